@@ -1,0 +1,64 @@
+// The whole pipeline of the library, in the order of DESIGN.md:
+// bytes -> decode -> layout -> projection -> derived forms.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+
+#include "probe/coefficients.h"
+#include "probe/decode.h"
+#include "probe/frame.h"
+#include "probe/layout.h"
+#include "probe/projection.h"
+
+namespace probe {
+
+struct ProbeOptions {
+    std::optional<Layout> layout;  // empty: auto, from the aspect ratio
+    int order = 2;                 // 1 or 2 for the document; projection accepts 0..kMaxOrder
+    Frame frame = Frame::ThreeJs;
+    DecodeOptions decode;
+};
+
+struct ProbeStats {
+    glm::dvec3 min{0.0}, max{0.0}, mean{0.0};  // radiance per channel (mean solid-angle weighted)
+    PixelCounts counts;                        // negative and non-finite texels found on decode
+    glm::dvec3 dominantDirection{0.0};  // unit, in the result's frame: from the l = 1 band of luminance
+    glm::dvec3 peakDirection{0.0};      // unit, in the result's frame: the brightest texel
+    double peakLuminance = 0.0;
+    double solidAngleSum = 0.0;  // 4 pi up to round-off
+};
+
+struct Timings {
+    double decodeMs = 0.0;
+    double projectMs = 0.0;
+    double deriveMs = 0.0;
+};
+
+struct ProbeResult {
+    LayoutChoice layout{Layout::Equirect, false};
+    int width = 0, height = 0;  // of the input (of one face for `faces`)
+    int order = 2;
+    Frame frame = Frame::ThreeJs;
+    RadianceSH radiance;        // in `frame`
+    IrradianceSH irradiance;    // in `frame`
+    IrradianceMatrices matrices;  // in `frame`
+    ProbeStats stats;
+    Timings timings;
+};
+
+// One image file's bytes. Throws Error (see decode.h and chooseLayout).
+ProbeResult analyzeProbe(std::span<const std::uint8_t> bytes, const ProbeOptions& options);
+// Six face files in the order px nx py ny pz nz (options.layout ignored: `faces`).
+ProbeResult analyzeFaces(const std::array<std::span<const std::uint8_t>, 6>& faces,
+                         const ProbeOptions& options);
+// An image already decoded (tests, benchmarks).
+ProbeResult analyzeImage(const Image& image, const ProbeOptions& options);
+
+// Six equal square faces px nx py ny pz nz side by side as a 6:1 strip.
+// Throws Error(Unusable, "wrong_shape") unless all are square and of one size.
+Image assembleFaces(const std::array<const Image*, 6>& faces);
+
+}  // namespace probe

@@ -1,0 +1,40 @@
+// The request parameters shared by probe-sh (options) and probe-server (query string):
+// parsed from key/value strings in one place, validated, and canonicalised for cache keys.
+//   layout    auto|equirect|angular|mirrorball|cross|strip|faces   (default auto)
+//   order     1|2                                                  (default 2)
+//   frame     threejs|paper                                        (default threejs)
+//   nonfinite reject|zero                                          (default reject)
+//   negative  keep|clamp                                           (default keep)
+//   encoding  auto|float-be|float-le  (Debevec's raw .float; auto = sniff an image format)
+//   format    json (the probe document; exports add their names)   (default json)
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "probe/probe.h"
+
+namespace probe {
+
+struct RequestParams {
+    ProbeOptions probe;
+    std::string format = "json";
+};
+
+using KeyValues = std::vector<std::pair<std::string, std::string>>;
+
+// Applies each known key of `kv` over `base`; unknown keys are ignored (they may belong to
+// another layer, e.g. preview `size`). Throws Error(BadParameter, "bad_parameter") with a
+// message naming the key, the value and the allowed values.
+RequestParams parseParams(const KeyValues& kv, RequestParams base = {});
+
+// The parameters that change the computed result, in a fixed order with every default
+// spelled out, e.g. "layout=auto&order=2&frame=threejs&nonfinite=reject&negative=keep&encoding=auto".
+std::string canonicalParams(const RequestParams& params);
+
+// The same parameters as key/value pairs (what a stored probe keeps).
+KeyValues paramsToKeyValues(const RequestParams& params);
+
+}  // namespace probe
