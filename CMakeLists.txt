@@ -11,6 +11,8 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(PROBE_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+# The sanitizer pass of script/test builds only the library, the CLI and their tests.
+option(PROBE_SANITIZER_SUBSET "Build only core, document, cli and their tests" OFF)
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(PROBE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -35,7 +37,11 @@ find_package(Threads REQUIRED)
 enable_testing()
 
 # One target per top-level folder; a folder joins the build once it has a CMakeLists.txt.
-foreach(dir core document render cli server bench tests)
+set(PROBE_FOLDERS core document render cli server bench tests)
+if(PROBE_SANITIZER_SUBSET)
+  set(PROBE_FOLDERS core document cli tests)
+endif()
+foreach(dir ${PROBE_FOLDERS})
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -6,7 +6,11 @@ include(GoogleTest)
 get_filename_component(PROBE_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
 
 # One folder per area, each with its own CMakeLists.txt.
-foreach(area core document cli server render web)
+set(PROBE_TEST_AREAS core document cli server render web)
+if(PROBE_SANITIZER_SUBSET)
+  set(PROBE_TEST_AREAS core document cli)
+endif()
+foreach(area ${PROBE_TEST_AREAS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
