@@ -26,6 +26,8 @@ struct Projection {
 };
 
 // `order` in 0..kMaxOrder. The image must have a shape the layout accepts (chooseLayout).
-Projection project(const Image& image, Layout layout, int order);
+// Rows are summed in fixed chunks combined in order, so the result is bit-identical whatever
+// `threads` is (0: one per hardware thread).
+Projection project(const Image& image, Layout layout, int order, int threads = 0);
 
 }  // namespace probe

@@ -1,0 +1,16 @@
+# probe_core: decoding, layouts, projection and derived forms. No HTTP, no GL, no JSON.
+add_library(probe_core
+  src/decode.cpp
+  src/layout.cpp
+  src/frame.cpp
+  src/sh.cpp
+  src/coefficients.cpp
+  src/irradiance.cpp
+  src/projection.cpp
+  src/probe.cpp
+)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/resample.cpp)
+  target_sources(probe_core PRIVATE src/resample.cpp)
+endif()
+target_include_directories(probe_core PUBLIC include)
+target_link_libraries(probe_core PUBLIC glm::glm PRIVATE OpenImageIO::OpenImageIO Threads::Threads)

@@ -1,0 +1,185 @@
+// Decoding from memory through OpenImageIO's IOMemReader, and Debevec's raw .float.
+#include "probe/decode.h"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <memory>
+
+#include "probe/error.h"
+
+namespace probe {
+
+namespace {
+
+constexpr int kHeaderBytesPerTexel = 3 * sizeof(float);
+
+std::string sizeText(std::uint64_t w, std::uint64_t h) {
+    return std::to_string(w) + "x" + std::to_string(h);
+}
+
+// Limits decided from the header alone (413), before any pixel is decoded.
+void checkLimits(std::uint64_t w, std::uint64_t h, const DecodeLimits& limits) {
+    if (w == 0 || h == 0) throw Error(ErrorKind::Unusable, "empty_image", "the image has no pixels");
+    const std::uint64_t texels = w * h;
+    if (w > (1u << 30) || h > (1u << 30) || texels > limits.maxPixels)
+        throw Error(ErrorKind::TooLarge, "too_many_pixels",
+                    "the image is " + sizeText(w, h) + " (" + std::to_string(texels) +
+                        " pixels); the limit is " + std::to_string(limits.maxPixels) + " pixels");
+    if (texels * kHeaderBytesPerTexel > limits.maxDecodedBytes)
+        throw Error(ErrorKind::TooLarge, "too_many_bytes",
+                    "decoding " + sizeText(w, h) + " would take " +
+                        std::to_string(texels * kHeaderBytesPerTexel) + " bytes; the limit is " +
+                        std::to_string(limits.maxDecodedBytes));
+}
+
+// ---------------------------------------------------------------- raw .float
+
+int rawFloatSide(std::size_t bytes) {
+    const std::size_t texels = bytes / kHeaderBytesPerTexel;
+    const auto side = std::size_t(std::llround(std::sqrt(double(texels))));
+    if (bytes == 0 || bytes % kHeaderBytesPerTexel != 0 || side * side != texels)
+        throw Error(ErrorKind::Undecodable, "not_raw_float",
+                    "a raw .float probe is N x N RGB float32 (12 N^2 bytes); " +
+                        std::to_string(bytes) + " bytes is not of that size");
+    return int(side);
+}
+
+Image decodeRawFloat(std::span<const std::uint8_t> bytes, RawFloat order) {
+    const int side = rawFloatSide(bytes.size());
+    Image image(side, side);
+    std::memcpy(image.rgb.data(), bytes.data(), bytes.size());
+    const bool fileIsBig = order == RawFloat::BigEndian;
+    const bool hostIsBig = std::endian::native == std::endian::big;
+    if (fileIsBig != hostIsBig) {
+        for (float& f : image.rgb) {
+            std::uint32_t u;
+            std::memcpy(&u, &f, 4);
+            u = __builtin_bswap32(u);
+            std::memcpy(&f, &u, 4);
+        }
+    }
+    return image;
+}
+
+// ---------------------------------------------------------------- OpenImageIO
+
+struct OpenedImage {
+    std::unique_ptr<OIIO::Filesystem::IOMemReader> memory;
+    std::unique_ptr<OIIO::ImageInput> input;
+};
+
+OpenedImage openImage(std::span<const std::uint8_t> bytes) {
+    if (bytes.empty()) throw Error(ErrorKind::Undecodable, "empty_body", "the probe file is empty");
+    OpenedImage o;
+    o.memory = std::make_unique<OIIO::Filesystem::IOMemReader>(
+        const_cast<std::uint8_t*>(bytes.data()), bytes.size());
+    o.input = OIIO::ImageInput::open("probe", nullptr, o.memory.get());
+    if (!o.input) {
+        (void)OIIO::geterror();  // clear the thread's error
+        throw Error(ErrorKind::Undecodable, "unsupported_media",
+                    "not a decodable image (expected Radiance .hdr, OpenEXR, PFM, TIFF, PNG or "
+                    "JPEG, or encoding=float-be|float-le for a raw .float)");
+    }
+    return o;
+}
+
+ImageHeader headerOf(const OIIO::ImageInput& input) {
+    const OIIO::ImageSpec& spec = input.spec();
+    return {spec.width, spec.height, spec.nchannels, input.format_name()};
+}
+
+// 8- and 16-bit integer images are sRGB-encoded unless the file says linear.
+bool isSrgbEncoded(const OIIO::ImageSpec& spec) {
+    if (spec.format.is_floating_point()) return false;
+    const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
+    return cs != "Linear" && cs != "linear";
+}
+
+float srgbToLinear(float c) {
+    return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+Image readPixels(OIIO::ImageInput& input) {
+    const OIIO::ImageSpec spec = input.spec();
+    const int channels = spec.nchannels;
+    if (channels < 1) throw Error(ErrorKind::Undecodable, "no_channels", "the image has no channels");
+    const int colour = channels >= 3 ? 3 : 1;  // RGB, or grey (with or without alpha)
+    std::vector<float> read(std::size_t(spec.width) * spec.height * colour);
+    if (!input.read_image(0, 0, 0, colour, OIIO::TypeDesc::FLOAT, read.data())) {
+        const std::string why = input.geterror();
+        throw Error(ErrorKind::Undecodable, "corrupt_image",
+                    "the image could not be decoded (truncated or corrupt): " +
+                        why.substr(0, std::min<std::size_t>(why.size(), 200)));
+    }
+    Image image(spec.width, spec.height);
+    const std::size_t n = image.texelCount();
+    for (std::size_t i = 0; i < n; ++i)
+        for (int c = 0; c < 3; ++c) image.rgb[i * 3 + c] = read[i * colour + (colour == 3 ? c : 0)];
+    if (isSrgbEncoded(spec))
+        for (float& v : image.rgb) v = srgbToLinear(v);
+    return image;
+}
+
+// ---------------------------------------------------------------- pixel policies
+
+PixelCounts applyPolicies(Image& image, const DecodeOptions& options) {
+    PixelCounts counts;
+    const std::size_t n = image.texelCount();
+    for (std::size_t i = 0; i < n; ++i) {
+        float* p = &image.rgb[i * 3];
+        const bool finite = std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+        if (!finite) {
+            ++counts.nonfinite;
+            if (options.nonfinite == NonFinitePolicy::Zero) p[0] = p[1] = p[2] = 0.0f;
+            continue;
+        }
+        if (p[0] < 0 || p[1] < 0 || p[2] < 0) {
+            ++counts.negative;
+            if (options.negative == NegativePolicy::Clamp)
+                for (int c = 0; c < 3; ++c) p[c] = std::max(p[c], 0.0f);
+        }
+    }
+    if (counts.nonfinite > 0 && options.nonfinite == NonFinitePolicy::Reject)
+        throw Error(ErrorKind::Unusable, "non_finite_pixels",
+                    std::to_string(counts.nonfinite) + " of " + std::to_string(n) +
+                        " pixels are NaN or infinite; pass nonfinite=zero to treat them as black");
+    return counts;
+}
+
+}  // namespace
+
+ImageHeader readHeader(std::span<const std::uint8_t> bytes, const DecodeOptions& options) {
+    if (options.raw != RawFloat::No) {
+        const int side = rawFloatSide(bytes.size());
+        checkLimits(std::uint64_t(side), std::uint64_t(side), options.limits);
+        return {side, side, 3, "float"};
+    }
+    OpenedImage o = openImage(bytes);
+    const ImageHeader header = headerOf(*o.input);
+    checkLimits(std::uint64_t(std::max(header.width, 0)), std::uint64_t(std::max(header.height, 0)),
+                options.limits);
+    return header;
+}
+
+Decoded decodeImage(std::span<const std::uint8_t> bytes, const DecodeOptions& options) {
+    Decoded out;
+    if (options.raw != RawFloat::No) {
+        out.header = readHeader(bytes, options);
+        out.image = decodeRawFloat(bytes, options.raw);
+    } else {
+        OpenedImage o = openImage(bytes);
+        out.header = headerOf(*o.input);
+        checkLimits(std::uint64_t(std::max(out.header.width, 0)),
+                    std::uint64_t(std::max(out.header.height, 0)), options.limits);
+        out.image = readPixels(*o.input);
+    }
+    out.counts = applyPolicies(out.image, options);
+    return out;
+}
+
+}  // namespace probe

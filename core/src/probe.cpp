@@ -1,0 +1,131 @@
+// The pipeline: decode -> layout -> projection -> derived forms, with timings.
+#include "probe/probe.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include <glm/geometric.hpp>
+
+#include "probe/error.h"
+#include "probe/irradiance.h"
+
+namespace probe {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+glm::dvec3 unitOrZero(glm::dvec3 v) {
+    const double len = glm::length(v);
+    return len > 0 ? v / len : glm::dvec3(0.0);
+}
+
+void checkOrder(int order) {
+    if (order < 1 || order > 2)
+        throw Error(ErrorKind::BadParameter, "bad_parameter", "order must be 1 or 2");
+}
+
+// Projection and derived forms of an image whose layout is chosen.
+ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& options,
+                   const PixelCounts& counts, Timings timings) {
+    auto t0 = Clock::now();
+    const Projection p = project(image, choice.layout == Layout::Faces ? Layout::Strip : choice.layout,
+                                 options.order);
+    timings.projectMs = msSince(t0);
+
+    t0 = Clock::now();
+    ProbeResult r;
+    r.layout = choice;
+    r.width = image.width;
+    r.height = image.height;
+    if (choice.layout == Layout::Faces) r.width = r.height = image.height;
+    r.order = options.order;
+    r.frame = options.frame;
+    r.radiance = toFrame(p.radiance, options.frame);
+    r.irradiance = irradiance(r.radiance);
+    r.matrices = irradianceMatrices(r.radiance);
+
+    ProbeStats& s = r.stats;
+    s.min = p.stats.min;
+    s.max = p.stats.max;
+    s.mean = p.stats.mean;
+    s.counts = counts;
+    s.solidAngleSum = p.stats.solidAngleSum;
+    s.peakLuminance = p.stats.peakLuminance;
+    s.peakDirection = fromPaperFrame(p.stats.peakDirection, options.frame);
+    if (r.order >= 1) {
+        // The l = 1 band of luminance points toward the dominant light: (L11, L1-1, L10) ~ (x, y, z).
+        const glm::dvec3 lum(0.2126, 0.7152, 0.0722);
+        s.dominantDirection = unitOrZero({glm::dot(r.radiance.L[shIndex(1, 1)], lum),
+                                          glm::dot(r.radiance.L[shIndex(1, -1)], lum),
+                                          glm::dot(r.radiance.L[shIndex(1, 0)], lum)});
+    }
+    timings.deriveMs = msSince(t0);
+    r.timings = timings;
+    return r;
+}
+
+}  // namespace
+
+ProbeResult analyzeImage(const Image& image, const ProbeOptions& options) {
+    checkOrder(options.order);
+    const LayoutChoice choice = chooseLayout(options.layout, image.width, image.height);
+    return derive(image, choice, options, {}, {});
+}
+
+ProbeResult analyzeProbe(std::span<const std::uint8_t> bytes, const ProbeOptions& options) {
+    checkOrder(options.order);
+    if (options.layout == Layout::Faces)
+        throw Error(ErrorKind::BadParameter, "bad_parameter",
+                    "layout=faces needs six images px nx py ny pz nz");
+    const auto t0 = Clock::now();
+    Decoded d = decodeImage(bytes, options.decode);
+    Timings timings;
+    timings.decodeMs = msSince(t0);
+    const LayoutChoice choice = chooseLayout(options.layout, d.image.width, d.image.height);
+    return derive(d.image, choice, options, d.counts, timings);
+}
+
+ProbeResult analyzeFaces(const std::array<std::span<const std::uint8_t>, 6>& faces,
+                         const ProbeOptions& options) {
+    checkOrder(options.order);
+    const auto t0 = Clock::now();
+    std::array<Decoded, 6> decoded;
+    PixelCounts counts;
+    for (int f = 0; f < 6; ++f) {
+        decoded[f] = decodeImage(faces[f], options.decode);
+        counts.negative += decoded[f].counts.negative;
+        counts.nonfinite += decoded[f].counts.nonfinite;
+    }
+    const Image strip = assembleFaces({&decoded[0].image, &decoded[1].image, &decoded[2].image,
+                                       &decoded[3].image, &decoded[4].image, &decoded[5].image});
+    Timings timings;
+    timings.decodeMs = msSince(t0);
+    return derive(strip, {Layout::Faces, false}, options, counts, timings);
+}
+
+Image assembleFaces(const std::array<const Image*, 6>& faces) {
+    static const char* names[6] = {"px", "nx", "py", "ny", "pz", "nz"};
+    const int F = faces[0]->width;
+    for (int f = 0; f < 6; ++f) {
+        const Image& im = *faces[f];
+        if (im.width != im.height || im.width != F || F <= 0)
+            throw Error(ErrorKind::Unusable, "wrong_shape",
+                        std::string("cube faces must be square and of one size: face ") + names[f] +
+                            " is " + std::to_string(im.width) + "x" + std::to_string(im.height) +
+                            ", face px is " + std::to_string(F) + "x" +
+                            std::to_string(faces[0]->height));
+    }
+    Image strip(6 * F, F);
+    for (int f = 0; f < 6; ++f)
+        for (int y = 0; y < F; ++y)
+            std::memcpy(strip.texel(f * F, y), faces[f]->row(y), sizeof(float) * 3 * F);
+    return strip;
+}
+
+}  // namespace probe
