@@ -1,0 +1,165 @@
+// probe-sh: prints the probe document of one probe file (or six cube faces) as JSON.
+// Exit codes: 0 success, 2 usage error, 3 input unreadable or rejected; reasons on stderr.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "probe/document.h"
+#include "probe/error.h"
+#include "probe/params.h"
+
+namespace {
+
+constexpr int kExitUsage = 2;
+constexpr int kExitRejected = 3;
+
+constexpr const char* kHelp = R"(usage: probe-sh [options] FILE
+       probe-sh --layout faces [options] PX NX PY NY PZ NZ
+
+Projects a light probe onto the Ramamoorthi-Hanrahan SH basis and prints the probe
+document (coefficients, irradiance, the matrices M with E(n) = n^T M n, stats, timings).
+
+options:
+  --layout L       auto|equirect|angular|mirrorball|cross|strip|faces   (default auto:
+                   2:1 equirect, 1:1 angular, 4:3/3:4 cross, 6:1/1:6 strip)
+  --order N        1|2                          (default 2)
+  --frame F        threejs|paper                (default threejs)
+  --nonfinite P    reject|zero                  (default reject)
+  --negative P     keep|clamp                   (default keep)
+  --encoding E     auto|float-be|float-le       (default auto; a FILE ending in .float is
+                   read as Debevec's raw big-endian float unless told otherwise)
+  --format F       json                         (default json)
+  --max-pixels N   refuse images with more pixels (default 134217728)
+  --help           this text
+
+exit status: 0 success, 2 usage error, 3 input unreadable or rejected.
+)";
+
+struct Usage {
+    std::string message;
+};
+
+struct Options {
+    probe::KeyValues params;
+    std::vector<std::string> files;
+    unsigned long long maxPixels = 0;
+    bool help = false;
+};
+
+bool isParam(const std::string& name) {
+    for (const char* p : {"layout", "order", "frame", "nonfinite", "negative", "encoding", "format"})
+        if (name == p) return true;
+    return false;
+}
+
+Options parseArguments(int argc, char** argv) {
+    Options o;
+    for (int i = 1; i < argc; ++i) {
+        std::string arg = argv[i];
+        if (arg == "--help" || arg == "-h") {
+            o.help = true;
+            continue;
+        }
+        if (arg.rfind("--", 0) != 0 || arg == "--") {
+            o.files.push_back(arg);
+            continue;
+        }
+        std::string name = arg.substr(2), value;
+        if (auto eq = name.find('='); eq != std::string::npos) {
+            value = name.substr(eq + 1);
+            name = name.substr(0, eq);
+        } else {
+            if (i + 1 >= argc) throw Usage{"option --" + name + " needs a value"};
+            value = argv[++i];
+        }
+        if (isParam(name)) {
+            o.params.emplace_back(name, value);
+        } else if (name == "max-pixels") {
+            try {
+                o.maxPixels = std::stoull(value);
+            } catch (...) {
+                throw Usage{"--max-pixels needs a positive integer, not " + value};
+            }
+        } else {
+            throw Usage{"unknown option --" + name + " (see --help)"};
+        }
+    }
+    return o;
+}
+
+std::string readFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw probe::Error(probe::ErrorKind::Undecodable, "unreadable", "cannot read " + path);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad()) throw probe::Error(probe::ErrorKind::Undecodable, "unreadable", "cannot read " + path);
+    return bytes;
+}
+
+std::span<const std::uint8_t> asBytes(const std::string& s) {
+    return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
+}
+
+bool endsWith(const std::string& s, const std::string& suffix) {
+    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+int run(const Options& o) {
+    probe::RequestParams base;
+    if (o.files.size() == 1 && endsWith(o.files[0], ".float"))
+        base.probe.decode.raw = probe::RawFloat::BigEndian;
+    probe::RequestParams params;
+    try {
+        params = probe::parseParams(o.params, base);
+    } catch (const probe::Error& e) {
+        throw Usage{e.what()};
+    }
+    if (o.maxPixels) params.probe.decode.limits.maxPixels = o.maxPixels;
+    const bool faces = params.probe.layout == probe::Layout::Faces;
+    if (faces && o.files.size() != 6)
+        throw Usage{"--layout faces needs six files px nx py ny pz nz, got " +
+                    std::to_string(o.files.size())};
+    if (!faces && o.files.size() != 1)
+        throw Usage{"expected one probe file, got " + std::to_string(o.files.size()) +
+                    " (six cube faces need --layout faces)"};
+
+    std::vector<std::string> bytes;
+    for (const auto& f : o.files) bytes.push_back(readFile(f));
+    probe::ProbeResult result;
+    std::string all;
+    if (faces) {
+        result = probe::analyzeFaces({asBytes(bytes[0]), asBytes(bytes[1]), asBytes(bytes[2]),
+                                      asBytes(bytes[3]), asBytes(bytes[4]), asBytes(bytes[5])},
+                                     params.probe);
+        for (const auto& b : bytes) all += b;
+    } else {
+        result = probe::analyzeProbe(asBytes(bytes[0]), params.probe);
+        all = bytes[0];
+    }
+    std::cout << probe::probeDocument(result, probe::sha256Hex(all)).dump(2) << "\n";
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    try {
+        const Options o = parseArguments(argc, argv);
+        if (o.help) {
+            std::cout << kHelp;
+            return 0;
+        }
+        return run(o);
+    } catch (const Usage& u) {
+        std::cerr << "probe-sh: " << u.message << "\n";
+        return kExitUsage;
+    } catch (const probe::Error& e) {
+        std::cerr << "probe-sh: " << e.what() << "\n";
+        return e.kind() == probe::ErrorKind::BadParameter ? kExitUsage : kExitRejected;
+    } catch (const std::exception& e) {
+        std::cerr << "probe-sh: " << e.what() << "\n";
+        return kExitRejected;
+    }
+}

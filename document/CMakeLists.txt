@@ -1,0 +1,8 @@
+# probe_document: request parameters, the JSON probe document, the probe id. Shared by
+# probe-sh and probe-server.
+add_library(probe_document
+  src/params.cpp
+  src/document.cpp
+)
+target_include_directories(probe_document PUBLIC include)
+target_link_libraries(probe_document PUBLIC probe_core nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto)

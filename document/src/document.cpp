@@ -1,0 +1,91 @@
+#include "probe/document.h"
+
+#include <openssl/evp.h>
+
+#include <cmath>
+#include <numbers>
+
+#include <glm/gtc/type_ptr.hpp>
+
+#include "probe/error.h"
+
+namespace probe {
+
+namespace {
+
+using nlohmann::json;
+
+json vec3(glm::dvec3 v) { return json::array({v.x, v.y, v.z}); }
+
+json coefficientArray(const std::vector<glm::dvec3>& c) {
+    json a = json::array();
+    for (const auto& v : c) a.push_back(vec3(v));
+    return a;
+}
+
+json matrix(const glm::dmat4& m) {
+    json a = json::array();
+    const double* p = glm::value_ptr(m);  // column-major, as gl.uniformMatrix4fv(loc, false, m)
+    for (int i = 0; i < 16; ++i) a.push_back(p[i]);
+    return a;
+}
+
+json stats(const ProbeStats& s) {
+    const double fourPi = 4 * std::numbers::pi;
+    return {
+        {"min", vec3(s.min)},
+        {"max", vec3(s.max)},
+        {"mean", vec3(s.mean)},
+        {"negative_pixels", s.counts.negative},
+        {"nonfinite_pixels", s.counts.nonfinite},
+        {"dominant_direction", vec3(s.dominantDirection)},
+        {"peak_direction", vec3(s.peakDirection)},
+        {"peak_luminance", s.peakLuminance},
+        {"solid_angle_sum", s.solidAngleSum},
+        {"solid_angle_error", std::abs(s.solidAngleSum - fourPi) / fourPi},
+    };
+}
+
+}  // namespace
+
+json probeDocument(const ProbeResult& r, const std::string& id) {
+    const Timings& t = r.timings;
+    return {
+        {"id", id},
+        {"layout", std::string(layoutName(r.layout.layout))},
+        {"layout_guessed", r.layout.guessed},
+        {"width", r.width},
+        {"height", r.height},
+        {"order", r.order},
+        {"frame", std::string(frameName(r.frame))},
+        {"basis", "real SH without Condon-Shortley phase, k = l*l + l + m (Ramamoorthi-Hanrahan)"},
+        {"coefficients", coefficientArray(r.radiance.L)},
+        {"irradiance", coefficientArray(r.irradiance.E)},
+        {"matrices",
+         {{"r", matrix(r.matrices.r)}, {"g", matrix(r.matrices.g)}, {"b", matrix(r.matrices.b)}}},
+        {"stats", stats(r.stats)},
+        {"timings_ms",
+         {{"decode", t.decodeMs}, {"project", t.projectMs}, {"derive", t.deriveMs},
+          {"total", t.decodeMs + t.projectMs + t.deriveMs}}},
+    };
+}
+
+json errorDocument(const std::string& code, const std::string& message) {
+    return {{"error", {{"code", code}, {"message", message}}}};
+}
+
+std::string sha256Hex(std::string_view bytes) {
+    unsigned char digest[EVP_MAX_MD_SIZE];
+    unsigned int length = 0;
+    if (EVP_Digest(bytes.data(), bytes.size(), digest, &length, EVP_sha256(), nullptr) != 1)
+        throw Error(ErrorKind::Internal, "internal", "SHA-256 failed");
+    static const char* hex = "0123456789abcdef";
+    std::string out;
+    for (unsigned int i = 0; i < length; ++i) {
+        out += hex[digest[i] >> 4];
+        out += hex[digest[i] & 15];
+    }
+    return out;
+}
+
+}  // namespace probe

@@ -1,0 +1,95 @@
+#include "probe/params.h"
+
+#include <charconv>
+
+#include "probe/error.h"
+
+namespace probe {
+
+namespace {
+
+[[noreturn]] void badValue(const std::string& key, const std::string& value,
+                           const std::string& allowed) {
+    throw Error(ErrorKind::BadParameter, "bad_parameter",
+                "parameter " + key + "=" + value.substr(0, 64) + " is not allowed; use " + allowed);
+}
+
+std::string_view encodingName(RawFloat raw) {
+    switch (raw) {
+        case RawFloat::No: return "auto";
+        case RawFloat::BigEndian: return "float-be";
+        case RawFloat::LittleEndian: return "float-le";
+    }
+    return "auto";
+}
+
+void apply(RequestParams& p, const std::string& key, const std::string& value) {
+    ProbeOptions& o = p.probe;
+    if (key == "layout") {
+        if (value == "auto") {
+            o.layout.reset();
+        } else if (auto l = parseLayout(value)) {
+            o.layout = *l;
+        } else {
+            badValue(key, value, "auto|equirect|angular|mirrorball|cross|strip|faces");
+        }
+    } else if (key == "order") {
+        if (value == "1" || value == "2")
+            o.order = value[0] - '0';
+        else
+            badValue(key, value, "1|2");
+    } else if (key == "frame") {
+        if (auto f = parseFrame(value))
+            o.frame = *f;
+        else
+            badValue(key, value, "threejs|paper");
+    } else if (key == "nonfinite") {
+        if (value == "reject") o.decode.nonfinite = NonFinitePolicy::Reject;
+        else if (value == "zero") o.decode.nonfinite = NonFinitePolicy::Zero;
+        else badValue(key, value, "reject|zero");
+    } else if (key == "negative") {
+        if (value == "keep") o.decode.negative = NegativePolicy::Keep;
+        else if (value == "clamp") o.decode.negative = NegativePolicy::Clamp;
+        else badValue(key, value, "keep|clamp");
+    } else if (key == "encoding") {
+        if (value == "auto") o.decode.raw = RawFloat::No;
+        else if (value == "float-be") o.decode.raw = RawFloat::BigEndian;
+        else if (value == "float-le") o.decode.raw = RawFloat::LittleEndian;
+        else badValue(key, value, "auto|float-be|float-le");
+    } else if (key == "format") {
+        if (value == "json")
+            p.format = value;
+        else
+            badValue(key, value, "json");
+    }
+}
+
+}  // namespace
+
+RequestParams parseParams(const KeyValues& kv, RequestParams base) {
+    for (const auto& [key, value] : kv) apply(base, key, value);
+    return base;
+}
+
+KeyValues paramsToKeyValues(const RequestParams& p) {
+    const ProbeOptions& o = p.probe;
+    return {
+        {"layout", o.layout ? std::string(layoutName(*o.layout)) : "auto"},
+        {"order", std::to_string(o.order)},
+        {"frame", std::string(frameName(o.frame))},
+        {"nonfinite", o.decode.nonfinite == NonFinitePolicy::Zero ? "zero" : "reject"},
+        {"negative", o.decode.negative == NegativePolicy::Clamp ? "clamp" : "keep"},
+        {"encoding", std::string(encodingName(o.decode.raw))},
+    };
+}
+
+std::string canonicalParams(const RequestParams& p) {
+    std::string s;
+    for (const auto& [key, value] : paramsToKeyValues(p)) {
+        if (!s.empty()) s += '&';
+        s += key + "=" + value;
+    }
+    return s;
+}
+
+}  // namespace probe
