@@ -1,0 +1,128 @@
+#!/usr/bin/env python3
+"""probe-sh end to end: builds its own inputs (PFM, raw .float), checks the document, the
+frames, the exit codes and the reasons. Usage: probe_sh_test.py PROBE_SH SHARED_DIR"""
+import json, math, os, struct, subprocess, sys, tempfile
+
+exe, shared = sys.argv[1], sys.argv[2]
+work = tempfile.mkdtemp(prefix="probe-sh-test-")
+failures = []
+
+
+def check(cond, what):
+    print(("ok   " if cond else "FAIL ") + what)
+    if not cond:
+        failures.append(what)
+
+
+def run(*args):
+    p = subprocess.run([exe, *args], capture_output=True, text=True)
+    return p.returncode, p.stdout, p.stderr
+
+
+def pfm(path, w, h, pixel):
+    """Little-endian colour PFM; PFM rows run bottom-up, pixel(x, y) takes y from the top."""
+    rows = []
+    for y in reversed(range(h)):
+        for x in range(w):
+            rows.extend(pixel(x, y))
+    with open(path, "wb") as f:
+        f.write(b"PF\n%d %d\n-1.0\n" % (w, h) + struct.pack("<%df" % len(rows), *rows))
+
+
+# A constant environment: L00 = 2 sqrt(pi) L, every other coefficient 0, E = pi L.
+const = os.path.join(work, "const.pfm")
+pfm(const, 64, 32, lambda x, y: (1.0, 0.5, 0.25))
+code, out, err = run("--frame", "paper", const)
+check(code == 0, "constant equirect accepted")
+doc = json.loads(out) if code == 0 else {}
+if doc:
+    for key in ("id", "layout", "width", "height", "order", "frame", "coefficients",
+                "irradiance", "matrices", "stats", "timings_ms"):
+        check(key in doc, "document has " + key)
+    check(doc["layout"] == "equirect" and doc["layout_guessed"] is True, "2:1 guessed as equirect")
+    L00 = doc["coefficients"][0]
+    check(all(abs(L00[c] - 2 * math.sqrt(math.pi) * v) < 1e-9 for c, v in enumerate((1, .5, .25))),
+          "white furnace: L00 = 2 sqrt(pi) L")
+    # Midpoint directions on a 64x32 grid: the others vanish to O(1/H^2), not to round-off.
+    worst = max(abs(v) for k in doc["coefficients"][1:] for v in k) / L00[0]
+    check(worst < 2e-3, f"other coefficients ~0 (largest {worst:.1e} of L00)")
+    check(abs(doc["stats"]["solid_angle_sum"] - 4 * math.pi) < 1e-12, "solid angles sum to 4 pi")
+    check("decode" in doc["timings_ms"] and "project" in doc["timings_ms"], "timings_ms has decode, project")
+    import hashlib
+    check(doc["id"] == hashlib.sha256(open(const, "rb").read()).hexdigest(), "id is SHA-256 of the file")
+    m = doc["matrices"]["r"]
+    E = sum(m[j * 4 + i] * v[i] * v[j] for v in [[0, 0, 1, 1]] for i in range(4) for j in range(4))
+    check(abs(E - math.pi) < 2e-3 * math.pi, f"E(n) = pi L from the matrix ({E:.6f})")
+
+# A probe lit only from +x (paper): L11 > 0 in paper, < 0 in threejs.
+side = os.path.join(work, "side.pfm")
+def lit_from_x(x, y):
+    phi = 2 * math.pi * (x + .5) / 64 - math.pi
+    theta = math.pi * (y + .5) / 32
+    px = -math.cos(phi) * math.sin(theta)   # paper x = -three.js x
+    return (max(px, 0.0),) * 3
+pfm(side, 64, 32, lit_from_x)
+_, p, _ = run("--frame", "paper", side)
+_, t, _ = run("--frame", "threejs", side)
+p, t = json.loads(p), json.loads(t)
+check(p["coefficients"][3][0] > 0.1 and p["stats"]["dominant_direction"][0] > 0.9,
+      "light from +x (paper) gives L11 > 0 and dominant direction +x")
+flip = [1, 1, 1, -1, -1, 1, 1, -1, 1]
+check(all(abs(t["coefficients"][k][0] - flip[k] * p["coefficients"][k][0]) < 1e-12 for k in range(9)),
+      "threejs = paper with L11, L2-2, L21 negated")
+_, o1, _ = run("--order", "1", side)
+check(len(json.loads(o1)["coefficients"]) == 4, "order 1 gives 4 coefficients")
+
+# Raw .float, big-endian by default for a .float file, little-endian on request.
+bef, lef = os.path.join(work, "p.float"), os.path.join(work, "le.float")
+vals = [0.5] * (8 * 8 * 3)
+open(bef, "wb").write(struct.pack(">%df" % len(vals), *vals))
+open(lef, "wb").write(struct.pack("<%df" % len(vals), *vals))
+c1, o, _ = run("--frame", "paper", bef)
+c2, o2, _ = run("--frame", "paper", "--encoding", "float-le", lef)
+check(c1 == 0 and c2 == 0 and json.loads(o)["layout"] == "angular", "raw .float decoded as angular")
+if c1 == 0 and c2 == 0:
+    check(json.loads(o)["coefficients"][0] == json.loads(o2)["coefficients"][0], "big- and little-endian agree")
+    check(abs(json.loads(o)["coefficients"][0][0] - 2 * math.sqrt(math.pi) * .5) < 1e-9,
+          "constant angular map white furnace")
+
+# Refusals: exit 2 for usage, 3 for rejected input, a reason on stderr each time.
+rand = os.path.join(work, "random.bin"); open(rand, "wb").write(os.urandom(50000))
+empty = os.path.join(work, "empty.hdr"); open(empty, "wb").close()
+nan = os.path.join(work, "nan.pfm"); pfm(nan, 8, 4, lambda x, y: (float("nan") if x == 3 else 1.0, 1, 1))
+square = os.path.join(work, "square.pfm"); pfm(square, 8, 8, lambda x, y: (1, 1, 1))
+odd = os.path.join(work, "odd.pfm"); pfm(odd, 10, 7, lambda x, y: (1, 1, 1))
+bomb = os.path.join(work, "bomb.hdr")
+open(bomb, "wb").write(b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 100000 +X 100000\n" + bytes(4096))
+for want, args, what in [
+        (3, [rand], "random bytes"), (3, [empty], "empty file"), (3, [nan], "NaN pixels"),
+        (3, [os.path.join(work, "missing.exr")], "missing file"),
+        (3, ["--layout", "equirect", square], "1:1 forced to equirect"),
+        (3, [odd], "aspect ratio of no layout"), (3, [bomb], "10^10-pixel header"),
+        (2, ["--order", "3", const], "order 3"), (2, ["--layout", "bogus", const], "unknown layout"),
+        (2, ["--frame", "opengl", const], "unknown frame"), (2, ["--bogus", const], "unknown option"),
+        (2, ["--layout", "faces", const], "faces with one file"), (2, [], "no file"),
+        (2, [const, const], "two files without faces")]:
+    code, _, err = run(*args)
+    check(code == want and err.strip() != "" and len(err.strip().splitlines()) == 1,
+          f"{what}: exit {code} (want {want}), reason: {err.strip()[:90]}")
+code, out, _ = run("--nonfinite", "zero", nan)
+check(code == 0 and json.loads(out)["stats"]["nonfinite_pixels"] == 4, "nonfinite=zero counts and accepts")
+code, out, _ = run("--help")
+check(code == 0 and "--layout" in out and "--frame" in out, "--help lists the options")
+
+# Six faces from ../shared (skipped with a message when absent).
+cube = os.path.join(shared, "probes/debevec/grace_cube")
+if os.path.isdir(cube):
+    faces = [os.path.join(cube, f + ".exr") for f in ("px", "nx", "py", "ny", "pz", "nz")]
+    code, out, _ = run("--layout", "faces", "--frame", "paper", *faces)
+    d = json.loads(out) if code == 0 else {}
+    check(code == 0 and d["layout"] == "faces" and d["width"] == 256, "six faces accepted")
+    import hashlib
+    check(d.get("id") == hashlib.sha256(b"".join(open(f, "rb").read() for f in faces)).hexdigest(),
+          "faces id = SHA-256 of the six files concatenated")
+else:
+    print("SKIP six faces: " + cube + " is absent")
+
+print(f"{len(failures)} failure(s)")
+sys.exit(1 if failures else 0)
