@@ -47,6 +47,11 @@ ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& 
     r.order = options.order;
     r.frame = options.frame;
     r.radiance = toFrame(p.radiance, options.frame);
+    r.exposure = autoExposure(r.radiance, options.exposureStatistic, options.exposureTarget);
+    if (options.normalize) {
+        r.normalizationScale = r.exposure.scale;
+        r.radiance = scaled(r.radiance, r.normalizationScale);
+    }
     r.irradiance = irradiance(r.radiance);
     r.matrices = irradianceMatrices(r.radiance);
 

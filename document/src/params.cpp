@@ -56,12 +56,35 @@ void apply(RequestParams& p, const std::string& key, const std::string& value) {
         else if (value == "float-be") o.decode.raw = RawFloat::BigEndian;
         else if (value == "float-le") o.decode.raw = RawFloat::LittleEndian;
         else badValue(key, value, "auto|float-be|float-le");
+    } else if (key == "auto_exposure") {
+        if (auto st = parseExposureStatistic(value))
+            o.exposureStatistic = *st;
+        else
+            badValue(key, value, "mean|p95|max");
+    } else if (key == "exposure_target") {
+        double t = 0;
+        const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), t);
+        if (ec != std::errc() || end != value.data() + value.size() || !(t > 0 && t <= 1e6))
+            badValue(key, value, "a number in (0, 1e6], e.g. 0.18");
+        o.exposureTarget = t;
+    } else if (key == "normalize") {
+        if (value == "0" || value == "1")
+            o.normalize = value == "1";
+        else
+            badValue(key, value, "0|1");
     } else if (key == "format") {
         if (value == "json")
             p.format = value;
         else
             badValue(key, value, "json");
     }
+}
+
+// Shortest text that reads back as the same double.
+std::string formatNumber(double v) {
+    char buf[32];
+    const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, ec == std::errc() ? end : buf);
 }
 
 }  // namespace
@@ -80,6 +103,9 @@ KeyValues paramsToKeyValues(const RequestParams& p) {
         {"nonfinite", o.decode.nonfinite == NonFinitePolicy::Zero ? "zero" : "reject"},
         {"negative", o.decode.negative == NegativePolicy::Clamp ? "clamp" : "keep"},
         {"encoding", std::string(encodingName(o.decode.raw))},
+        {"auto_exposure", std::string(exposureStatisticName(o.exposureStatistic))},
+        {"exposure_target", formatNumber(o.exposureTarget)},
+        {"normalize", o.normalize ? "1" : "0"},
     };
 }
 

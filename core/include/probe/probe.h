@@ -9,6 +9,7 @@
 
 #include "probe/coefficients.h"
 #include "probe/decode.h"
+#include "probe/exposure.h"
 #include "probe/frame.h"
 #include "probe/layout.h"
 #include "probe/projection.h"
@@ -20,6 +21,9 @@ struct ProbeOptions {
     int order = 2;                 // 1 or 2 for the document; projection accepts 0..kMaxOrder
     Frame frame = Frame::ThreeJs;
     DecodeOptions decode;
+    ExposureStatistic exposureStatistic = ExposureStatistic::Mean;  // for `exposure` (auto EV)
+    double exposureTarget = kMiddleGrey;
+    bool normalize = false;  // scale the coefficients by the auto exposure's 2^EV
 };
 
 struct ProbeStats {
@@ -46,6 +50,8 @@ struct ProbeResult {
     IrradianceSH irradiance;    // in `frame`
     IrradianceMatrices matrices;  // in `frame`
     ProbeStats stats;
+    AutoExposure exposure;         // of the coefficients before any normalisation
+    double normalizationScale = 1.0;  // applied to radiance, irradiance and matrices
     Timings timings;
 };
 

@@ -6,6 +6,9 @@
 //   nonfinite reject|zero                                          (default reject)
 //   negative  keep|clamp                                           (default keep)
 //   encoding  auto|float-be|float-le  (Debevec's raw .float; auto = sniff an image format)
+//   auto_exposure   mean|p95|max  statistic of E(n)/pi the auto exposure maps  (default mean)
+//   exposure_target number > 0    the value it maps to                         (default 0.18)
+//   normalize       0|1           scale the coefficients by the auto exposure  (default 0)
 //   format    json (the probe document; exports add their names)   (default json)
 #pragma once
 
