@@ -1,5 +1,6 @@
 // probe-sh: prints the probe document of one probe file (or six cube faces) as JSON.
 // Exit codes: 0 success, 2 usage error, 3 input unreadable or rejected; reasons on stderr.
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -31,6 +32,10 @@ options:
   --negative P     keep|clamp                   (default keep)
   --encoding E     auto|float-be|float-le       (default auto; a FILE ending in .float is
                    read as Debevec's raw big-endian float unless told otherwise)
+  --auto-exposure S  mean|p95|max: the statistic of E(n)/pi over the sphere that the
+                   document's exposure.ev maps to --exposure-target (default mean)
+  --exposure-target T  (default 0.18, middle grey)
+  --normalize 0|1  scale the coefficients by that exposure (default 0)
   --format F       json                         (default json)
   --max-pixels N   refuse images with more pixels (default 134217728)
   --help           this text
@@ -48,12 +53,6 @@ struct Options {
     unsigned long long maxPixels = 0;
     bool help = false;
 };
-
-bool isParam(const std::string& name) {
-    for (const char* p : {"layout", "order", "frame", "nonfinite", "negative", "encoding", "format"})
-        if (name == p) return true;
-    return false;
-}
 
 Options parseArguments(int argc, char** argv) {
     Options o;
@@ -75,8 +74,10 @@ Options parseArguments(int argc, char** argv) {
             if (i + 1 >= argc) throw Usage{"option --" + name + " needs a value"};
             value = argv[++i];
         }
-        if (isParam(name)) {
-            o.params.emplace_back(name, value);
+        std::string key = name;  // --auto-exposure is the parameter auto_exposure
+        std::replace(key.begin(), key.end(), '-', '_');
+        if (probe::isParamKey(key)) {
+            o.params.emplace_back(key, value);
         } else if (name == "max-pixels") {
             try {
                 o.maxPixels = std::stoull(value);

@@ -89,6 +89,12 @@ std::string formatNumber(double v) {
 
 }  // namespace
 
+bool isParamKey(std::string_view key) {
+    for (const auto& [k, v] : paramsToKeyValues({}))
+        if (k == key) return true;
+    return key == "format";
+}
+
 RequestParams parseParams(const KeyValues& kv, RequestParams base) {
     for (const auto& [key, value] : kv) apply(base, key, value);
     return base;

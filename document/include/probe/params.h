@@ -33,6 +33,9 @@ using KeyValues = std::vector<std::pair<std::string, std::string>>;
 // message naming the key, the value and the allowed values.
 RequestParams parseParams(const KeyValues& kv, RequestParams base = {});
 
+// Whether `key` is one of the parameters above (probe-sh turns them into options).
+bool isParamKey(std::string_view key);
+
 // The parameters that change the computed result, in a fixed order with every default
 // spelled out, e.g. "layout=auto&order=2&frame=threejs&nonfinite=reject&negative=keep&encoding=auto".
 std::string canonicalParams(const RequestParams& params);
