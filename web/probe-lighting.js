@@ -1,0 +1,222 @@
+// probe-lighting.js: light your own WebGL2 scene with a probe from probe-server.
+//
+// The server answers a probe document whose `matrices` hold, per colour channel, the 4x4
+// matrix M of Ramamoorthi and Hanrahan (2001) with E(n) = n^T M n, n = (x, y, z, 1): the
+// irradiance arriving at a surface with unit normal n. A white Lambertian surface reflects
+// radiance E(n)/pi; one of albedo a reflects a E(n)/pi. The matrices are column-major, ready for
+// gl.uniformMatrix4fv(location, false, m). Normals are in the document's `frame`: `threejs`
+// (the default: right-handed, +Y up, as three.js's world and its equirect backgrounds) or
+// `paper` (the paper's frame: threejs with x negated).
+//
+// Usage (a plain ES module, no build step):
+//
+//   import { fetchProbe, setIrradianceUniforms, GLSL_IRRADIANCE } from '/probe-lighting.js';
+//   const doc = await fetchProbe('http://127.0.0.1:8080', id, { frame: 'threejs' });
+//   const fs = `#version 300 es
+//   precision highp float;
+//   ${GLSL_IRRADIANCE}
+//   in vec3 vNormal; out vec4 color;
+//   void main() { color = vec4(probeIrradiance(normalize(vNormal)) / 3.14159265, 1.0); }`;
+//   // ... compile and link `program` ...
+//   setIrradianceUniforms(gl, program, doc);   // binds `program`, sets uMr, uMg, uMb
+//
+// The colour written above is linear radiance: apply your exposure, tone map and sRGB encoding
+// (or render into an sRGB target) as for any other light.
+
+/** An error of the probe service, or of the network on the way to it. */
+export class ProbeError extends Error {
+  /**
+   * @param {string} message  what went wrong, for a person (the server's message when it sent one)
+   * @param {{status?: number, code?: string}} [details]  HTTP status (0: no answer) and error code
+   */
+  constructor(message, { status = 0, code = '' } = {}) {
+    super(message);
+    this.name = 'ProbeError';
+    this.status = status;
+    this.code = code;
+  }
+}
+
+/**
+ * The GLSL ES 3.00 snippet for a fragment (or vertex) shader with other uniform names.
+ * @param {{r: string, g: string, b: string}} [names]
+ * @returns {string} three `uniform mat4` declarations and `vec3 probeIrradiance(vec3 n)`
+ */
+export function glslIrradiance(names = { r: 'uMr', g: 'uMg', b: 'uMb' }) {
+  return `// Irradiance of a probe (Ramamoorthi and Hanrahan 2001): E(n) = n^T M n, n = (x, y, z, 1),
+// per channel; n is a unit normal in the probe document's frame. Set the matrices with
+// setIrradianceUniforms(gl, program, doc). A Lambertian surface of albedo a reflects a E(n)/pi.
+uniform mat4 ${names.r};
+uniform mat4 ${names.g};
+uniform mat4 ${names.b};
+vec3 probeIrradiance(vec3 n) {
+    vec4 v = vec4(n, 1.0);
+    return vec3(dot(v, ${names.r} * v), dot(v, ${names.g} * v), dot(v, ${names.b} * v));
+}
+`;
+}
+
+/** The snippet to paste into a GLSL ES 3.00 shader: uniforms uMr, uMg, uMb and probeIrradiance(n). */
+export const GLSL_IRRADIANCE = glslIrradiance();
+
+function joinUrl(baseUrl, path) {
+  const base = baseUrl === undefined || baseUrl === null ? '' : String(baseUrl);
+  if (base === '') return path;
+  return base.replace(/\/+$/, '') + '/' + path.replace(/^\/+/, '');
+}
+
+/**
+ * The message of an error answer of the server ({"error": {"code", "message"}}), or a generic
+ * one with the status when the body is not such JSON.
+ * @param {number} status
+ * @param {string} bodyText
+ * @returns {ProbeError}
+ */
+export function errorFromResponse(status, bodyText) {
+  let code = '';
+  let message = '';
+  try {
+    const body = JSON.parse(bodyText);
+    if (body && body.error) {
+      code = String(body.error.code || '');
+      message = String(body.error.message || '');
+    }
+  } catch (_) {
+    // not JSON: fall through
+  }
+  if (!message) {
+    const text = (bodyText || '').trim().slice(0, 200);
+    message = `the server answered HTTP ${status}` + (text ? `: ${text}` : '');
+  }
+  return new ProbeError(message, { status, code });
+}
+
+/**
+ * Checks that `doc` has the matrices this module needs; throws ProbeError otherwise.
+ * @param {object} doc
+ */
+export function checkDocument(doc) {
+  const m = doc && doc.matrices;
+  for (const c of ['r', 'g', 'b']) {
+    if (!m || !Array.isArray(m[c]) || m[c].length !== 16 || !m[c].every(Number.isFinite))
+      throw new ProbeError(`the probe document has no usable matrices.${c} (16 finite numbers)`);
+  }
+  return doc;
+}
+
+/**
+ * GET /v1/probes/{id}: the probe document of a stored probe.
+ * @param {string} baseUrl  the server, e.g. 'http://127.0.0.1:8080'; '' for the page's own origin
+ * @param {string} id  64 hex digits (the SHA-256 of the image file)
+ * @param {{frame?: 'threejs'|'paper', order?: 1|2, layout?: string, signal?: AbortSignal}} [options]
+ *        query parameters (left out: the ones the probe was uploaded with)
+ * @returns {Promise<object>} the probe document (id, layout, order, frame, coefficients,
+ *          irradiance, matrices {r, g, b}, stats, timings_ms)
+ * @throws {ProbeError} with the server's message (status 404 for an unknown id)
+ */
+export async function fetchProbe(baseUrl, id, { frame, order, layout, signal } = {}) {
+  const query = new URLSearchParams();
+  if (frame !== undefined && frame !== null && frame !== '') query.set('frame', String(frame));
+  if (order !== undefined && order !== null && order !== '') query.set('order', String(order));
+  if (layout !== undefined && layout !== null && layout !== '') query.set('layout', String(layout));
+  const qs = query.toString();
+  const url = joinUrl(baseUrl, `v1/probes/${encodeURIComponent(id)}`) + (qs ? `?${qs}` : '');
+  let response;
+  try {
+    response = await fetch(url, { signal, headers: { Accept: 'application/json' } });
+  } catch (e) {
+    if (e && e.name === 'AbortError') throw e;
+    throw new ProbeError(`cannot reach the probe server (${e && e.message ? e.message : e})`);
+  }
+  const text = await response.text();
+  if (!response.ok) throw errorFromResponse(response.status, text);
+  let doc;
+  try {
+    doc = JSON.parse(text);
+  } catch (_) {
+    throw new ProbeError('the server answered something that is not JSON', { status: response.status });
+  }
+  return checkDocument(doc);
+}
+
+/**
+ * Binds `program` (gl.useProgram) and sets its three irradiance matrices from `doc`.
+ * @param {WebGL2RenderingContext} gl
+ * @param {WebGLProgram} program  a linked program that uses the three uniforms
+ * @param {object} doc  a probe document (or anything with matrices {r, g, b})
+ * @param {{r: string, g: string, b: string}} [names]  the uniforms' names
+ * @throws {Error} when the program has no active uniform of one of the names
+ */
+export function setIrradianceUniforms(gl, program, doc, names = { r: 'uMr', g: 'uMg', b: 'uMb' }) {
+  checkDocument(doc);
+  gl.useProgram(program);
+  for (const c of ['r', 'g', 'b']) {
+    const location = gl.getUniformLocation(program, names[c]);
+    if (location === null)
+      throw new Error(`the program has no active uniform mat4 ${names[c]} (is it used by the shader?)`);
+    gl.uniformMatrix4fv(location, false, new Float32Array(doc.matrices[c]));
+  }
+}
+
+/**
+ * E(n) on the CPU, the same as the shader: n^T M n per channel.
+ * @param {object} doc  a probe document
+ * @param {number[]} n  a unit normal [x, y, z] in the document's frame
+ * @returns {number[]} [r, g, b] irradiance
+ */
+export function evaluateIrradiance(doc, n) {
+  const v = [n[0], n[1], n[2], 1];
+  return ['r', 'g', 'b'].map((c) => {
+    const m = doc.matrices[c];
+    let e = 0;
+    for (let col = 0; col < 4; ++col)
+      for (let row = 0; row < 4; ++row) e += v[row] * m[col * 4 + row] * v[col];
+    return e;
+  });
+}
+
+/**
+ * POST /v1/probes with upload progress (XMLHttpRequest).
+ * @param {string} baseUrl  '' for the page's own origin
+ * @param {Blob|File|FormData} body  one image file (sent as application/octet-stream), or a
+ *        FormData with fields px nx py ny pz nz (layout=faces)
+ * @param {{layout?: string, order?: number|string, frame?: string}} [params]
+ * @param {{onProgress?: (sent: number, total: number) => void}} [options]
+ * @returns {Promise<{doc: object, status: number, created: boolean, location: string|null}>}
+ * @throws {ProbeError} with the server's message
+ */
+export function uploadProbe(baseUrl, body, params = {}, { onProgress } = {}) {
+  const query = new URLSearchParams();
+  for (const key of ['layout', 'order', 'frame']) {
+    const value = params[key];
+    if (value !== undefined && value !== null && value !== '') query.set(key, String(value));
+  }
+  const qs = query.toString();
+  const url = joinUrl(baseUrl, 'v1/probes') + (qs ? `?${qs}` : '');
+  return new Promise((resolve, reject) => {
+    const xhr = new XMLHttpRequest();
+    xhr.open('POST', url);
+    xhr.setRequestHeader('Accept', 'application/json');
+    if (!(body instanceof FormData)) xhr.setRequestHeader('Content-Type', 'application/octet-stream');
+    if (onProgress) {
+      xhr.upload.onprogress = (e) => onProgress(e.loaded, e.lengthComputable ? e.total : 0);
+      xhr.upload.onload = () => onProgress(1, 1);
+    }
+    xhr.onerror = () => reject(new ProbeError('the upload failed: the server could not be reached or closed the connection'));
+    xhr.onabort = () => reject(new ProbeError('the upload was cancelled'));
+    xhr.onload = () => {
+      const text = xhr.responseText;
+      if (xhr.status < 200 || xhr.status >= 300) {
+        reject(errorFromResponse(xhr.status, text));
+        return;
+      }
+      try {
+        const doc = checkDocument(JSON.parse(text));
+        resolve({ doc, status: xhr.status, created: xhr.status === 201, location: xhr.getResponseHeader('Location') });
+      } catch (e) {
+        reject(e instanceof ProbeError ? e : new ProbeError('the server answered something that is not a probe document', { status: xhr.status }));
+      }
+    };
+    xhr.send(body);
+  });
+}
