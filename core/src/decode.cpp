@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <optional>
 
 #include "probe/error.h"
 
@@ -73,17 +74,49 @@ struct OpenedImage {
     std::unique_ptr<OIIO::ImageInput> input;
 };
 
+// The formats we accept, told by their magic bytes (our own check in front of OpenImageIO,
+// so that it never runs plugins we do not use on untrusted bytes).
+struct Format {
+    const char* plugin;     // OpenImageIO format name
+    const char* extension;  // for the name OpenImageIO is given
+};
+
+std::optional<Format> sniffFormat(std::span<const std::uint8_t> b) {
+    auto starts = [&](std::initializer_list<std::uint8_t> magic) {
+        if (b.size() < magic.size()) return false;
+        return std::equal(magic.begin(), magic.end(), b.begin());
+    };
+    if (starts({'#', '?'})) return Format{"hdr", "hdr"};
+    if (starts({0x76, 0x2f, 0x31, 0x01})) return Format{"openexr", "exr"};
+    if (starts({'P', 'F'}) || starts({'P', 'f'})) return Format{"pnm", "pfm"};
+    if (starts({'I', 'I', 0x2a, 0x00}) || starts({'M', 'M', 0x00, 0x2a})) return Format{"tiff", "tif"};
+    if (starts({0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a})) return Format{"png", "png"};
+    if (starts({0xff, 0xd8, 0xff})) return Format{"jpeg", "jpg"};
+    return std::nullopt;
+}
+
+[[noreturn]] void notAnImage(const std::string& detail) {
+    throw Error(ErrorKind::Undecodable, "unsupported_media",
+                "not a decodable image" + detail +
+                    " (expected Radiance .hdr, OpenEXR, PFM, TIFF, PNG or JPEG, or "
+                    "encoding=float-be|float-le for a raw .float)");
+}
+
 OpenedImage openImage(std::span<const std::uint8_t> bytes) {
     if (bytes.empty()) throw Error(ErrorKind::Undecodable, "empty_body", "the probe file is empty");
+    const std::optional<Format> format = sniffFormat(bytes);
+    if (!format) notAnImage("");
     OpenedImage o;
     o.memory = std::make_unique<OIIO::Filesystem::IOMemReader>(
         const_cast<std::uint8_t*>(bytes.data()), bytes.size());
-    o.input = OIIO::ImageInput::open("probe", nullptr, o.memory.get());
-    if (!o.input) {
-        (void)OIIO::geterror();  // clear the thread's error
-        throw Error(ErrorKind::Undecodable, "unsupported_media",
-                    "not a decodable image (expected Radiance .hdr, OpenEXR, PFM, TIFF, PNG or "
-                    "JPEG, or encoding=float-be|float-le for a raw .float)");
+    o.input = OIIO::ImageInput::create(format->plugin, false, nullptr, o.memory.get());
+    OIIO::ImageSpec spec;
+    if (o.input) o.input->set_ioproxy(o.memory.get());
+    if (!o.input || !o.input->open(std::string("probe.") + format->extension, spec)) {
+        std::string why = o.input ? o.input->geterror() : OIIO::geterror();
+        (void)OIIO::geterror();
+        notAnImage(std::string(": a ") + format->extension + " header that cannot be read" +
+                   (why.empty() ? "" : " (" + why.substr(0, std::min<std::size_t>(why.size(), 160)) + ")"));
     }
     return o;
 }
