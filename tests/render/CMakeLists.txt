@@ -1,0 +1,15 @@
+# Tests of the preview renderer (real EGL: llvmpipe on a CPU machine, the GPU's driver on one)
+# and of resampling. They fail, never skip, when no EGL display can be had.
+add_executable(render_tests
+  render_test_support.cpp
+  shader_sources_test.cpp
+  resample_test.cpp
+  preview_test.cpp
+  background_test.cpp
+  orientation_test.cpp
+  renderer_test.cpp)
+target_include_directories(render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(render_tests PRIVATE probe_render probe_core OpenImageIO::OpenImageIO
+                      GTest::gtest_main Threads::Threads)
+gtest_discover_tests(render_tests TEST_PREFIX "render." DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS render TIMEOUT 300)
