@@ -55,7 +55,8 @@ function describeError(error, what) {
   };
   const status = error.status ? ` (HTTP ${error.status}${error.code ? `, ${error.code}` : ''})` : '';
   const hint = hints[error.status] ? ` ${hints[error.status]}` : '';
-  return `${what} failed${status}: ${error.message}.${hint}`.replace(/\.\./g, '.');
+  const text = error.message.replace(/[.\s]+$/, '');
+  return `${what} failed${status}: ${text}.${hint}`;
 }
 
 function fail(error, what) {

@@ -1,0 +1,402 @@
+// The web page (web/index.html) in a real headless Chromium (Debian's /usr/bin/chromium, driven
+// by playwright-core) against the real probe-server, started here on a free loopback port with
+// a temporary cache: upload a generated probe through the page's file input, compare #view's
+// pixels with sRGB(2^EV E(n)/pi) computed from the document's matrices, open ?probe=ID with
+// URL parameters, use probe-lighting.js, and check that bad input shows an error a person can
+// act on. Screenshots go to PAGE_TEST_ARTIFACTS (default: <repo>/artifacts/page).
+//
+//   node tests/web/page_test.mjs [path/to/probe-server]
+//   env: PROBE_SERVER, CHROMIUM (default /usr/bin/chromium), PAGE_TEST_ARTIFACTS,
+//        PROBE_SHARED_DIR (the shared probes, for the real-probe screenshot; skipped if absent)
+//
+// Needs node, chromium and `npm ci` in tests/web; a missing one FAILS the test (never skips).
+
+import { after, before, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn } from 'node:child_process';
+import fs from 'node:fs';
+import net from 'node:net';
+import os from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const HERE = path.dirname(fileURLToPath(import.meta.url));
+const REPO = path.resolve(HERE, '..', '..');
+const SERVER = process.env.PROBE_SERVER || process.argv[2] || path.join(REPO, 'build', 'bin', 'probe-server');
+const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
+const ARTIFACTS = process.env.PAGE_TEST_ARTIFACTS || path.join(REPO, 'artifacts', 'page');
+const SHARED = process.env.PROBE_SHARED_DIR || path.resolve(REPO, '..', 'shared');
+const CHROMIUM_ARGS = ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--disable-quic',
+  '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+const TOLERANCE = 2;  // of 255
+
+let browser;
+let server;
+let serverLog = '';
+let base;
+let cacheDir;
+let uploadedId;
+
+// ------------------------------------------------------------------------------------------
+// The probe: an equirect PFM (three.js convention) with a sky gradient, a warm sun lobe and a
+// brown ground, so that every SH band matters and the sphere has colour everywhere.
+
+function generatedProbe(width = 128, height = 64) {
+  const header = Buffer.from(`PF\n${width} ${height}\n-1.0\n`, 'latin1');
+  const data = Buffer.alloc(width * height * 12);
+  const sun = [0.45, 0.62, 0.64];
+  const sl = Math.hypot(...sun);
+  for (let y = 0; y < height; ++y) {
+    const theta = (Math.PI * (y + 0.5)) / height;
+    for (let x = 0; x < width; ++x) {
+      const phi = (2 * Math.PI * (x + 0.5)) / width - Math.PI;
+      const d = [Math.cos(phi) * Math.sin(theta), Math.cos(theta), Math.sin(phi) * Math.sin(theta)];
+      const s = Math.max(0, (d[0] * sun[0] + d[1] * sun[1] + d[2] * sun[2]) / sl) ** 12;
+      let c;
+      if (d[1] >= 0) c = [0.25 + 0.2 * d[1], 0.35 + 0.15 * d[1], 0.6 + 0.2 * d[1]];
+      else c = [0.32, 0.22, 0.14];
+      c = c.map((v, i) => v + 5 * s * [1.0, 0.75, 0.45][i]);
+      const row = height - 1 - y;  // PFM rows run bottom to top
+      for (let i = 0; i < 3; ++i) data.writeFloatLE(c[i], ((row * width + x) * 3 + i) * 4);
+    }
+  }
+  return Buffer.concat([header, data]);
+}
+
+// ------------------------------------------------------------------------------------------
+// Expected pixels
+
+function irradiance(m, n) {
+  const v = [n[0], n[1], n[2], 1];
+  return ['r', 'g', 'b'].map((c) => {
+    let e = 0;
+    for (let col = 0; col < 4; ++col) for (let row = 0; row < 4; ++row) e += v[row] * m[c][col * 4 + row] * v[col];
+    return e;
+  });
+}
+
+function aces(color) {  // common.glsl's tonemapAces
+  const inM = [[0.59719, 0.35458, 0.04823], [0.07600, 0.90834, 0.01566], [0.02840, 0.13383, 0.83777]];
+  const outM = [[1.60475, -0.53108, -0.07367], [-0.10208, 1.10813, -0.00605], [-0.00327, -0.07276, 1.07602]];
+  const mul = (m, v) => m.map((r) => r[0] * v[0] + r[1] * v[1] + r[2] * v[2]);
+  const fit = (v) => (v * (v + 0.0245786) - 0.000090537) / (v * (0.983729 * v + 0.4329510) + 0.238081);
+  return mul(outM, mul(inM, color.map((c) => c / 0.6)).map(fit)).map((c) => Math.min(Math.max(c, 0), 1));
+}
+
+function srgb8(x) {
+  x = Math.min(Math.max(x, 0), 1);
+  return Math.round(255 * (x <= 0.0031308 ? 12.92 * x : 1.055 * x ** (1 / 2.4) - 0.055));
+}
+
+function expectedPixel(doc, ev, tonemap, x, y) {
+  const n = [x, y, Math.sqrt(Math.max(0, 1 - x * x - y * y))];
+  let c = irradiance(doc.matrices, n).map((e) => Math.max(0, (2 ** ev * e) / Math.PI));
+  c = tonemap === 'aces' ? aces(c) : c.map((v) => Math.min(v, 1));
+  return c.map(srgb8);
+}
+
+// Reads #view's drawing buffer and compares it at a 25 x 25 grid of pixel centres (those near
+// the rim are left out: a pixel there is half in, half out).
+async function checkView(page, doc, ev, tonemap) {
+  const grid = 25;
+  const { width, height, samples } = await page.evaluate((grid) => {
+    const canvas = document.getElementById('view');
+    const gl = canvas.getContext('webgl2');
+    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    const px = new Uint8Array(w * h * 4);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    const out = [];
+    for (let a = 0; a < grid; ++a) {
+      for (let b = 0; b < grid; ++b) {
+        const col = Math.floor(((a + 0.5) / grid) * w), row = Math.floor(((b + 0.5) / grid) * h);  // row 0 = bottom
+        const o = (row * w + col) * 4;
+        out.push([col, row, px[o], px[o + 1], px[o + 2], px[o + 3]]);
+      }
+    }
+    return { width: w, height: h, samples: out };
+  }, grid);
+  assert.equal(width, height, `#view's drawing buffer must be square, is ${width}x${height}`);
+  assert.ok(width >= 64, `#view is only ${width} px`);
+  let inside = 0;
+  const bad = [];
+  for (const [col, row, r, g, b, a] of samples) {
+    const x = ((col + 0.5) / width) * 2 - 1, y = ((row + 0.5) / height) * 2 - 1;
+    const r2 = x * x + y * y;
+    if (Math.abs(r2 - 1) < 0.03) continue;
+    if (r2 > 1) {
+      if (a !== 0) bad.push(`outside the sphere at (${x.toFixed(2)}, ${y.toFixed(2)}): alpha ${a}, want 0`);
+      continue;
+    }
+    ++inside;
+    const want = expectedPixel(doc, ev, tonemap, x, y);
+    const got = [r, g, b];
+    if (a !== 255 || got.some((v, i) => Math.abs(v - want[i]) > TOLERANCE))
+      bad.push(`(${x.toFixed(2)}, ${y.toFixed(2)}): got ${got} alpha ${a}, want ${want}`);
+  }
+  assert.ok(inside > 300, `only ${inside} samples fell inside the sphere`);
+  assert.deepEqual(bad, [], `${bad.length} #view pixels differ from sRGB(2^EV E(n)/pi) by more than ${TOLERANCE}/255, e.g. ${bad.slice(0, 3).join('; ')}`);
+  return inside;
+}
+
+// The scene canvas must show a picture, not a flat colour.
+async function checkSceneDrawn(page) {
+  const spread = await page.evaluate(() => {
+    const gl = document.getElementById('scene').getContext('webgl2');
+    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    const px = new Uint8Array(w * h * 4);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    let min = 255, max = 0;
+    for (let i = 0; i < px.length; i += 4 * 97) {
+      const l = px[i] + px[i + 1] + px[i + 2];
+      min = Math.min(min, l / 3); max = Math.max(max, l / 3);
+    }
+    return max - min;
+  });
+  assert.ok(spread > 40, `#scene looks flat (luminance spread ${spread})`);
+}
+
+async function waitForState(page, states, timeout = 60000) {
+  try {
+    await page.waitForFunction((s) => s.includes(document.body.dataset.state), states, { timeout });
+  } catch (e) {
+    const st = await page.evaluate(() => document.body.dataset.state).catch(() => '?');
+    const msg = await page.evaluate(() => document.getElementById('message')?.textContent).catch(() => '');
+    throw new Error(`the page stayed in state '${st}' (want ${states.join('|')}); message: ${msg}`);
+  }
+  return page.evaluate(() => document.body.dataset.state);
+}
+
+async function newPage() {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
+  page.errors = [];
+  page.on('pageerror', (e) => page.errors.push(String(e)));
+  return page;
+}
+
+async function getDoc(id, query = '') {
+  const r = await fetch(`${base}/v1/probes/${id}${query}`);
+  assert.equal(r.status, 200, `GET /v1/probes/${id}${query}: ${r.status}`);
+  return r.json();
+}
+
+async function shot(page, name) {
+  fs.mkdirSync(ARTIFACTS, { recursive: true });
+  const file = path.join(ARTIFACTS, name);
+  await page.screenshot({ path: file, fullPage: true });
+  return file;
+}
+
+// ------------------------------------------------------------------------------------------
+
+function freePort() {
+  return new Promise((resolve, reject) => {
+    const s = net.createServer();
+    s.once('error', reject);
+    s.listen(0, '127.0.0.1', () => {
+      const { port } = s.address();
+      s.close(() => resolve(port));
+    });
+  });
+}
+
+before(async () => {
+  if (!fs.existsSync(CHROMIUM))
+    throw new Error(`Chromium is missing (${CHROMIUM}): install Debian's chromium (script/bootstrap does), or set CHROMIUM`);
+  let chromium;
+  try {
+    ({ chromium } = await import('playwright-core'));
+  } catch (e) {
+    throw new Error(`playwright-core is missing: run 'npm ci' in tests/web (${e.message})`);
+  }
+  if (!fs.existsSync(SERVER)) throw new Error(`probe-server is missing (${SERVER}): build it first (script/build)`);
+  cacheDir = fs.mkdtempSync(path.join(os.tmpdir(), 'page-test-cache-'));
+  const port = await freePort();
+  base = `http://127.0.0.1:${port}`;
+  server = spawn(SERVER, ['--host', '127.0.0.1', '--port', String(port), '--cache-dir', cacheDir, '--web-root', REPO],
+    { stdio: ['ignore', 'pipe', 'pipe'] });
+  server.stdout.on('data', (d) => { serverLog += d; });
+  server.stderr.on('data', (d) => { serverLog += d; });
+  const exited = new Promise((resolve) => server.once('exit', (code) => resolve(code)));
+  let up = false;
+  for (let i = 0; i < 150 && !up; ++i) {
+    const code = await Promise.race([exited, new Promise((r) => setTimeout(() => r(undefined), 100))]);
+    if (code !== undefined) throw new Error(`probe-server exited with ${code}: ${serverLog.slice(-500)}`);
+    up = await fetch(`${base}/healthz`).then((r) => r.ok, () => false);
+  }
+  if (!up) throw new Error(`probe-server did not answer /healthz within 15 s: ${serverLog.slice(-500)}`);
+  browser = await chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
+});
+
+after(async () => {
+  if (browser) await browser.close();
+  if (server && server.exitCode === null) {
+    server.kill('SIGTERM');
+    await new Promise((r) => { server.once('exit', r); setTimeout(r, 3000); });
+  }
+  if (cacheDir) fs.rmSync(cacheDir, { recursive: true, force: true });
+});
+
+test('an upload through the file input draws #view = sRGB(2^EV E(n)/pi)', async () => {
+  const page = await newPage();
+  const posts = [];
+  page.on('request', (r) => { if (r.method() === 'POST') posts.push(r); });
+  await page.goto(`${base}/?tonemap=none&exposure=-1`);
+  assert.equal(await waitForState(page, ['idle', 'error'], 30000), 'idle', 'the page must wait for a probe');
+  await page.setInputFiles('#file', { name: 'generated.pfm', mimeType: 'application/octet-stream', buffer: generatedProbe() });
+  const st = await waitForState(page, ['rendered', 'error']);
+  assert.equal(st, 'rendered', `state ${st}: ${await page.textContent('#message')}`);
+  assert.equal(posts.length, 1, 'one POST');
+  const url = new URL(posts[0].url());
+  assert.equal(url.pathname, '/v1/probes');
+  assert.deepEqual([url.searchParams.get('layout'), url.searchParams.get('order'), url.searchParams.get('frame')], ['auto', '2', 'threejs']);
+  assert.equal(posts[0].headers()['content-type'], 'application/octet-stream');
+  uploadedId = new URL(page.url()).searchParams.get('probe');
+  assert.match(uploadedId || '', /^[0-9a-f]{64}$/, 'the page puts ?probe=ID in its URL after an upload');
+  const doc = await getDoc(uploadedId);
+  const inside = await checkView(page, doc, -1, 'none');
+  await checkSceneDrawn(page);
+  assert.match(await page.textContent('#env-source'), /uploaded image/, 'an equirect PFM is shown as the background');
+  assert.equal(await page.locator('#coefficients tbody tr').count(), 9);
+  assert.match(await page.textContent('#timings'), /server/);
+  assert.deepEqual(page.errors, []);
+  console.log(`# ${inside} #view samples within ${TOLERANCE}/255; screenshot ${await shot(page, 'page-upload.png')}`);
+  await page.close();
+});
+
+test('?probe=ID with tonemap, exposure and frame parameters', async () => {
+  assert.ok(uploadedId, 'needs the upload of the previous test');
+  const page = await newPage();
+  await page.goto(`${base}/?probe=${uploadedId}&tonemap=aces&exposure=0.5&frame=paper`);
+  const st = await waitForState(page, ['rendered', 'error']);
+  assert.equal(st, 'rendered', `state ${st}: ${await page.textContent('#message')}`);
+  assert.equal(await page.inputValue('#tonemap'), 'aces');
+  assert.equal(await page.inputValue('#frame'), 'paper');
+  assert.equal(Number(await page.inputValue('#exposure')), 0.5);
+  const doc = await getDoc(uploadedId, '?frame=paper');
+  assert.equal(doc.frame, 'paper');
+  await checkView(page, doc, 0.5, 'aces');
+  await checkSceneDrawn(page);
+  // Changing the controls redraws with the new values (order 1: four coefficients).
+  await page.selectOption('#tonemap', 'none');
+  await page.selectOption('#order', '1');
+  await page.waitForFunction(() => document.querySelectorAll('#coefficients tbody tr').length === 4 && document.body.dataset.state === 'rendered');
+  await checkView(page, await getDoc(uploadedId, '?frame=paper&order=1'), 0.5, 'none');
+  assert.match(page.url(), /tonemap=none/);
+  assert.deepEqual(page.errors, []);
+  await shot(page, 'page-stored.png');
+  await page.close();
+});
+
+test('probe-lighting.js: fetchProbe, setIrradianceUniforms and GLSL_IRRADIANCE', async () => {
+  assert.ok(uploadedId, 'needs the upload of the first test');
+  const page = await newPage();
+  await page.goto(`${base}/?probe=${uploadedId}`);
+  await waitForState(page, ['rendered', 'error']);
+  const result = await page.evaluate(async (id) => {
+    const lib = await import('/probe-lighting.js');
+    const doc = await lib.fetchProbe(location.origin, id, { frame: 'threejs', order: 2 });
+    let missing = '';
+    try { await lib.fetchProbe('', '0'.repeat(64)); } catch (e) { missing = `${e.name} ${e.status} ${e.message}`; }
+    // Render probeIrradiance(n) for a few normals into a float target and read it back.
+    const canvas = document.createElement('canvas');
+    canvas.width = 8; canvas.height = 1;
+    const gl = canvas.getContext('webgl2');
+    gl.getExtension('EXT_color_buffer_float');
+    const vs = `#version 300 es
+      void main() { vec2 c = vec2(float((gl_VertexID & 1) << 2), float((gl_VertexID & 2) << 1)) - 1.0; gl_Position = vec4(c, 0.0, 1.0); }`;
+    const fs = `#version 300 es
+      precision highp float;
+      ${lib.GLSL_IRRADIANCE}
+      uniform vec3 uNormals[8];
+      out vec4 color;
+      void main() { color = vec4(probeIrradiance(uNormals[int(gl_FragCoord.x)]), 1.0); }`;
+    const prog = gl.createProgram();
+    for (const [type, src] of [[gl.VERTEX_SHADER, vs], [gl.FRAGMENT_SHADER, fs]]) {
+      const s = gl.createShader(type); gl.shaderSource(s, src); gl.compileShader(s);
+      if (!gl.getShaderParameter(s, gl.COMPILE_STATUS)) return { error: gl.getShaderInfoLog(s) };
+      gl.attachShader(prog, s);
+    }
+    gl.linkProgram(prog);
+    const normals = [[0, 0, 1], [0, 1, 0], [1, 0, 0], [0, -1, 0], [-1, 0, 0], [0, 0, -1], [0.6, 0.48, 0.64], [-0.36, -0.48, 0.8]];
+    lib.setIrradianceUniforms(gl, prog, doc);
+    gl.uniform3fv(gl.getUniformLocation(prog, 'uNormals'), normals.flat());
+    const tex = gl.createTexture();
+    gl.bindTexture(gl.TEXTURE_2D, tex);
+    gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RGBA32F, 8, 1);
+    const fb = gl.createFramebuffer();
+    gl.bindFramebuffer(gl.FRAMEBUFFER, fb);
+    gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, tex, 0);
+    gl.viewport(0, 0, 8, 1);
+    gl.bindVertexArray(gl.createVertexArray());
+    gl.drawArrays(gl.TRIANGLES, 0, 3);
+    const px = new Float32Array(32);
+    gl.readPixels(0, 0, 8, 1, gl.RGBA, gl.FLOAT, px);
+    const gpu = normals.map((n, i) => [px[i * 4], px[i * 4 + 1], px[i * 4 + 2]]);
+    const cpu = normals.map((n) => lib.evaluateIrradiance(doc, n));
+    let wrongName = '';
+    try { lib.setIrradianceUniforms(gl, prog, doc, { r: 'uRed', g: 'uMg', b: 'uMb' }); } catch (e) { wrongName = e.message; }
+    return { doc, missing, gpu, cpu, wrongName, snippet: lib.GLSL_IRRADIANCE };
+  }, uploadedId);
+  assert.ok(!result.error, `GLSL_IRRADIANCE does not compile: ${result.error}`);
+  const want = await getDoc(uploadedId, '?frame=threejs&order=2');
+  for (const key of ['id', 'layout', 'order', 'frame', 'coefficients', 'irradiance', 'matrices'])
+    assert.deepEqual(result.doc[key], want[key], `fetchProbe's document differs in ${key}`);
+  assert.match(result.missing, /^ProbeError 404 /);
+  assert.match(result.wrongName, /uRed/);
+  assert.match(result.snippet, /uniform mat4 uMr;/);
+  for (let i = 0; i < result.cpu.length; ++i) {
+    const want = irradiance(result.doc.matrices, [[0, 0, 1], [0, 1, 0], [1, 0, 0], [0, -1, 0], [-1, 0, 0], [0, 0, -1], [0.6, 0.48, 0.64], [-0.36, -0.48, 0.8]][i]);
+    for (let c = 0; c < 3; ++c) {
+      assert.ok(Math.abs(result.cpu[i][c] - want[c]) < 1e-9, 'evaluateIrradiance');
+      assert.ok(Math.abs(result.gpu[i][c] - want[c]) < 1e-4 * Math.max(1, Math.abs(want[c])), `shader E(n) ${result.gpu[i]} vs ${want}`);
+    }
+  }
+  await page.close();
+});
+
+test('a file the server cannot decode shows its error message', async () => {
+  const bytes = Buffer.from('this is a text file, not an HDR image\n'.repeat(20));
+  const direct = await fetch(`${base}/v1/probes`, { method: 'POST', headers: { 'Content-Type': 'application/octet-stream' }, body: bytes });
+  const body = await direct.json();
+  assert.ok(direct.status >= 400 && body.error && body.error.message, `the server should refuse text: ${direct.status}`);
+  const page = await newPage();
+  await page.goto(`${base}/`);
+  await waitForState(page, ['idle']);
+  await page.setInputFiles('#file', { name: 'notes.hdr', mimeType: 'application/octet-stream', buffer: bytes });
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'error');
+  const message = await page.textContent('#message');
+  assert.ok(message.includes(body.error.message), `the page shows '${message}', not the server's '${body.error.message}'`);
+  assert.ok(message.includes(String(direct.status)), `the message names the HTTP status: ${message}`);
+  assert.ok(await page.isVisible('#message'));
+  assert.deepEqual(page.errors, []);
+  await shot(page, 'page-error.png');
+  // An unknown id: 404, and the page says what to do.
+  await page.goto(`${base}/?probe=${'0'.repeat(64)}`);
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'error');
+  assert.match(await page.textContent('#message'), /404.*upload/is);
+  await page.close();
+});
+
+test('a real probe (shared/probes), for the README screenshot', async (t) => {
+  const candidates = ['polyhaven/venice_sunset_1k.hdr', 'probulator/pisa.hdr'].map((p) => path.join(SHARED, 'probes', p));
+  const file = candidates.find((f) => fs.existsSync(f));
+  if (!file) {
+    t.skip(`no shared probe in ${SHARED}/probes (venice_sunset_1k.hdr or pisa.hdr)`);
+    return;
+  }
+  const page = await newPage();
+  await page.goto(`${base}/?tonemap=aces&exposure=0`);
+  await waitForState(page, ['idle']);
+  await page.setInputFiles('#file', file);
+  const st = await waitForState(page, ['rendered', 'error'], 120000);
+  assert.equal(st, 'rendered', `state ${st}: ${await page.textContent('#message')}`);
+  const id = new URL(page.url()).searchParams.get('probe');
+  await checkView(page, await getDoc(id), 0, 'aces');
+  await checkSceneDrawn(page);
+  assert.match(await page.textContent('#env-source'), /uploaded image/);
+  fs.mkdirSync(ARTIFACTS, { recursive: true });
+  const out = path.join(ARTIFACTS, 'page-real.png');
+  await page.screenshot({ path: out, clip: { x: 0, y: 0, width: 1280, height: 860 } });
+  console.log(`# ${path.basename(file)}: screenshot ${out}`);
+  await page.close();
+});
