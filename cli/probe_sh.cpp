@@ -10,6 +10,7 @@
 
 #include "probe/document.h"
 #include "probe/error.h"
+#include "probe/exports_format.h"
 #include "probe/params.h"
 
 namespace {
@@ -36,7 +37,8 @@ options:
                    document's exposure.ev maps to --exposure-target (default mean)
   --exposure-target T  (default 0.18, middle grey)
   --normalize 0|1  scale the coefficients by that exposure (default 0)
-  --format F       json                         (default json)
+  --format F       json|threejs|unity|gltf|glsl (default json: the document; the others
+                   print that export instead, see docs/exports.md)
   --max-pixels N   refuse images with more pixels (default 134217728)
   --help           this text
 
@@ -139,7 +141,11 @@ int run(const Options& o) {
         result = probe::analyzeProbe(asBytes(bytes[0]), params.probe);
         all = bytes[0];
     }
-    std::cout << probe::probeDocument(result, probe::sha256Hex(all)).dump(2) << "\n";
+    const std::string id = probe::sha256Hex(all);
+    if (params.format == "json")
+        std::cout << probe::probeDocument(result, id).dump(2) << "\n";
+    else
+        std::cout << probe::renderExport(result, id, params.format).body;
     return 0;
 }
 

@@ -6,6 +6,7 @@ add_library(probe_core
   src/sh.cpp
   src/coefficients.cpp
   src/irradiance.cpp
+  src/exports.cpp
   src/projection.cpp
   src/probe.cpp
 )

@@ -3,6 +3,7 @@
 #include <charconv>
 
 #include "probe/error.h"
+#include "probe/exports_format.h"
 
 namespace probe {
 
@@ -73,10 +74,10 @@ void apply(RequestParams& p, const std::string& key, const std::string& value) {
         else
             badValue(key, value, "0|1");
     } else if (key == "format") {
-        if (value == "json")
+        if (parseExportFormat(value))
             p.format = value;
         else
-            badValue(key, value, "json");
+            badValue(key, value, kExportFormatNames);
     }
 }
 

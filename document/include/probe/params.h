@@ -9,7 +9,7 @@
 //   auto_exposure   mean|p95|max  statistic of E(n)/pi the auto exposure maps  (default mean)
 //   exposure_target number > 0    the value it maps to                         (default 0.18)
 //   normalize       0|1           scale the coefficients by the auto exposure  (default 0)
-//   format    json (the probe document; exports add their names)   (default json)
+//   format    json|threejs|unity|gltf|glsl  (json: the probe document; exports_format.h)  (default json)
 #pragma once
 
 #include <string>

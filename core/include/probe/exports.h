@@ -1,0 +1,82 @@
+// Exports of the irradiance representation to other tools. Each one starts from the radiance
+// coefficients in the PAPER frame and converts to the target's own frame, basis signs and
+// scaling itself; the numbers here are what the tool stores, serialised by document/.
+//
+// Frames (all +Y up; paper = threejs with x negated, DESIGN.md):
+//   threejs  three.js world space = our `threejs` frame (right-handed, camera looks down -Z).
+//   gltf     glTF 2.0 (right-handed, +Y up, asset front = +Z): three.js's GLTFLoader loads it
+//            untransformed, so gltf = threejs:  gltf (x, y, z) = paper (-x, y, z).
+//   unity    Unity world space (left-handed, +Y up, +Z forward, +X right). We map it so that
+//            Unity's own equirect sampling (Skybox/Panoramic and the lat-long cubemap importer:
+//            u = 0.5 - atan2(z, x)/(2 pi), v from the top = acos(y)/pi) sees the same texel as
+//            three.js does (u = 0.5 + atan2(z, x)/(2 pi)):  unity (x, y, z) = threejs (x, y, -z)
+//            = paper (-x, y, -z).  A reflection, so handedness flips as it must.
+//
+// Bases (index k = l*l + l + m everywhere): ours and three.js's have no Condon-Shortley phase;
+// Unity's SphericalHarmonicsL2 (Sloan, "Stupid SH Tricks") and Babylon.js's SphericalHarmonics
+// (the reference reader of EXT_lights_image_based) carry it: Y_lm^CS = (-1)^m Y_lm, so their
+// coefficients are ours times (-1)^m (k = 1, 3, 5, 7 change sign).
+#pragma once
+
+#include <array>
+
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+#include "probe/coefficients.h"
+#include "probe/probe.h"
+
+namespace probe {
+
+constexpr int kExportCoefficients = 9;  // every export holds l <= 2; order 1 pads with zeros
+using ExportCoefficients = std::array<glm::dvec3, kExportCoefficients>;
+
+// The radiance of a result in the paper frame, whatever frame the result was computed in
+// (toFrame is an involution). Exports take only this, so no frame can be applied twice.
+RadianceSH paperRadiance(const ProbeResult& result);
+
+// Direction maps from the paper frame (each one its own inverse).
+glm::dvec3 threeJsFromPaper(glm::dvec3 paper);  // (-x, y, z)
+glm::dvec3 gltfFromPaper(glm::dvec3 paper);     // (-x, y, z)
+glm::dvec3 unityFromPaper(glm::dvec3 paper);    // (-x, y, -z)
+
+// three.js: THREE.SphericalHarmonics3.coefficients, radiance L_lm in three.js's basis (the
+// paper's, no Condon-Shortley phase), threejs frame. sh.getIrradianceAt(n) then returns E(n)
+// (no 1/pi; three's BRDF_Lambert divides by pi later).
+struct ThreeJsExport {
+    ExportCoefficients coefficients{};
+};
+ThreeJsExport threeJsExport(const RadianceSH& paper);
+
+// glTF EXT_lights_image_based `irradianceCoefficients`: irradiance E_lm = A_l L_lm in the
+// Condon-Shortley basis, glTF frame, so that E(n) = sum_k E_k Y_k^CS(n). This is how Babylon.js
+// reads them (SphericalHarmonics.FromArray, then convertIrradianceToLambertianRadiance: / pi).
+struct GltfExport {
+    ExportCoefficients irradianceCoefficients{};
+};
+GltfExport gltfExport(const RadianceSH& paper);
+
+// Unity: the SphericalHarmonicsL2 coefficients (raw radiance with Condon-Shortley phase, Unity
+// frame, sh[channel, k]) and the seven shader constants Unity derives from them (Sloan's
+// SetSHEMapConstants, Appendix A10) for ShadeSH9 in UnityCG.cginc, which evaluates, with
+// n = (x, y, z) a unit world normal, N = (x, y, z, 1) and vB = (xy, yz, zz, zx):
+//   ShadeSH9(N).c = dot(SHAc, N) + dot(SHBc, vB) + SHC.c (x^2 - y^2)  =  E(n)/pi
+// (E in the Unity frame; linear colour space; a white Lambertian surface shows ShadeSH9).
+struct UnityExport {
+    ExportCoefficients sphericalHarmonicsL2{};
+    glm::dvec4 SHAr{0.0}, SHAg{0.0}, SHAb{0.0};
+    glm::dvec4 SHBr{0.0}, SHBg{0.0}, SHBb{0.0};
+    glm::dvec4 SHC{0.0};  // w = 1, as Unity sets it
+};
+UnityExport unityExport(const RadianceSH& paper);
+
+// GLSL: the matrices of eq. 12 in `frame` (the frame the probe document was asked in), which a
+// shader evaluates as E(n) = n^T M n, n = (x, y, z, 1). No 1/pi: it returns E(n).
+struct GlslExport {
+    Frame frame = Frame::ThreeJs;
+    int order = 2;
+    IrradianceMatrices matrices;
+};
+GlslExport glslExport(const RadianceSH& paper, Frame frame);
+
+}  // namespace probe

@@ -1,0 +1,46 @@
+// The bytes served for each `format` of GET /v1/probes/{id} and `probe-sh --format`:
+//   json     the probe document (document.h), application/json
+//   threejs  a three.js Object3D JSON of a LightProbe (ObjectLoader.parse), with the flat `sh`
+//            array (sh.fromArray) and `intensity` at the top level too, application/json
+//   unity    the SphericalHarmonicsL2 coefficients and the seven ShadeSH9 constants, application/json
+//   gltf     a glTF root fragment declaring one EXT_lights_image_based light, application/json
+//   glsl     GLSL ES 3.00 source of `vec3 probeIrradiance(vec3 n)`, text/plain
+// The numbers and their conventions are those of core's exports.h; docs/exports.md explains them.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "probe/exports.h"
+#include "probe/probe.h"
+
+namespace probe {
+
+enum class ExportFormat { Json, ThreeJs, Unity, Gltf, Glsl };
+
+std::string_view exportFormatName(ExportFormat format);  // "json", "threejs", ...
+std::optional<ExportFormat> parseExportFormat(std::string_view name);
+constexpr const char* kExportFormatNames = "json|threejs|unity|gltf|glsl";
+
+struct ExportBody {
+    std::string contentType;  // for the Content-Type header
+    std::string body;         // ends with a newline
+};
+
+// What the server answers and probe-sh prints. `result` is any result of analyze*, in the frame
+// it was computed in (the exports convert from result.frame themselves; only `glsl` and `json`
+// follow it). `id` is the probe id (the document's `id`).
+ExportBody renderExport(const ProbeResult& result, const std::string& id, ExportFormat format);
+// The same for a format name; throws Error(BadParameter, "bad_parameter") for an unknown name.
+ExportBody renderExport(const ProbeResult& result, const std::string& id, std::string_view format);
+
+// The JSON values inside the bodies (for tests and for embedding).
+nlohmann::json threeJsJson(const ThreeJsExport& e, const std::string& id, int order);
+nlohmann::json unityJson(const UnityExport& e, const std::string& id, int order);
+nlohmann::json gltfJson(const GltfExport& e, const std::string& id, int order);
+std::string glslSource(const GlslExport& e, const std::string& id);
+
+}  // namespace probe

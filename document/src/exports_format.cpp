@@ -1,0 +1,203 @@
+#include "probe/exports_format.h"
+
+#include <cstdio>
+
+#include "probe/document.h"
+#include "probe/error.h"
+
+namespace probe {
+
+namespace {
+
+using nlohmann::json;
+
+json vec3(glm::dvec3 v) { return json::array({v.x, v.y, v.z}); }
+json vec4(glm::dvec4 v) { return json::array({v.x, v.y, v.z, v.w}); }
+
+json coefficientRows(const ExportCoefficients& c) {
+    json a = json::array();
+    for (const auto& v : c) a.push_back(vec3(v));
+    return a;
+}
+
+json flat(const ExportCoefficients& c) {
+    json a = json::array();
+    for (const auto& v : c)
+        for (int i = 0; i < 3; ++i) a.push_back(v[i]);
+    return a;
+}
+
+// A UUID-shaped string derived from the probe id, so that the same probe exports the same bytes.
+std::string uuidFor(const std::string& id) {
+    const std::string h = sha256Hex("probe-lighting LightProbe " + id);
+    return h.substr(0, 8) + "-" + h.substr(8, 4) + "-" + h.substr(12, 4) + "-" + h.substr(16, 4) +
+           "-" + h.substr(20, 12);
+}
+
+// A GLSL float literal: 9 significant digits (float round trip), always with '.' or an exponent.
+std::string glslFloat(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    std::string s = buf;
+    if (s.find_first_of(".e") == std::string::npos) s += ".0";
+    return s;
+}
+
+std::string glslMatrix(const char* name, const glm::dmat4& m) {
+    std::string s = "const highp mat4 ";
+    s += name;
+    s += " = mat4(";
+    for (int column = 0; column < 4; ++column) {
+        s += "\n    ";
+        for (int row = 0; row < 4; ++row) {
+            s += glslFloat(m[column][row]);
+            if (column < 3 || row < 3) s += row < 3 ? ", " : ",";
+        }
+    }
+    s += ");\n";
+    return s;
+}
+
+ExportBody jsonBody(const json& j) { return {"application/json", j.dump(2) + "\n"}; }
+
+}  // namespace
+
+std::string_view exportFormatName(ExportFormat format) {
+    switch (format) {
+        case ExportFormat::Json: return "json";
+        case ExportFormat::ThreeJs: return "threejs";
+        case ExportFormat::Unity: return "unity";
+        case ExportFormat::Gltf: return "gltf";
+        case ExportFormat::Glsl: return "glsl";
+    }
+    return "json";
+}
+
+std::optional<ExportFormat> parseExportFormat(std::string_view name) {
+    for (ExportFormat f : {ExportFormat::Json, ExportFormat::ThreeJs, ExportFormat::Unity,
+                           ExportFormat::Gltf, ExportFormat::Glsl})
+        if (exportFormatName(f) == name) return f;
+    return std::nullopt;
+}
+
+// Object3D.toJSON's layout for a LightProbe (three.js r187: ObjectLoader.parse builds
+// `new LightProbe(new SphericalHarmonics3().fromArray(object.sh), object.intensity)`); `sh` and
+// `intensity` are repeated at the top for sh.fromArray(json.sh) and for the LightProbe.fromJSON
+// of three.js releases that had it (it read json.sh and json.intensity).
+json threeJsJson(const ThreeJsExport& e, const std::string& id, int order) {
+    const json sh = flat(e.coefficients);
+    return {
+        {"metadata", {{"version", 4.7}, {"type", "Object"}, {"generator", "probe-lighting"}}},
+        {"object",
+         {{"uuid", uuidFor(id)},
+          {"type", "LightProbe"},
+          {"name", "probe " + id},
+          {"layers", 1},
+          {"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}},
+          {"up", {0, 1, 0}},
+          {"color", 0xffffff},
+          {"intensity", 1},
+          {"sh", sh}}},
+        {"sh", sh},
+        {"intensity", 1},
+        {"probe",
+         {{"id", id},
+          {"order", order},
+          {"frame", "threejs"},
+          {"convention",
+           "THREE.SphericalHarmonics3 coefficients: radiance L_lm, k = l*l + l + m, no "
+           "Condon-Shortley phase, three.js world frame; sh.getIrradianceAt(n) = E(n)"}}},
+    };
+}
+
+json unityJson(const UnityExport& e, const std::string& id, int order) {
+    return {
+        {"probe", id},
+        {"order", order},
+        {"frame", "unity"},
+        {"frame_map", "unity (x, y, z) = threejs (x, y, -z) = paper (-x, y, -z)"},
+        {"color_space", "linear"},
+        {"evaluates",
+         "ShadeSH9(float4(n, 1)) = dot(SHA, (n, 1)) + dot(SHB, n.xyzz * n.yzzx) + "
+         "SHC.rgb * (n.x^2 - n.y^2) = E(n)/pi"},
+        {"unity_SHAr", vec4(e.SHAr)},
+        {"unity_SHAg", vec4(e.SHAg)},
+        {"unity_SHAb", vec4(e.SHAb)},
+        {"unity_SHBr", vec4(e.SHBr)},
+        {"unity_SHBg", vec4(e.SHBg)},
+        {"unity_SHBb", vec4(e.SHBb)},
+        {"unity_SHC", vec4(e.SHC)},
+        {"sphericalHarmonicsL2", coefficientRows(e.sphericalHarmonicsL2)},
+        {"sphericalHarmonicsL2_convention",
+         "SphericalHarmonicsL2[channel, k] = rows[k][channel]: radiance L_lm with "
+         "Condon-Shortley phase (Sloan's basis), Unity frame"},
+    };
+}
+
+json gltfJson(const GltfExport& e, const std::string& id, int order) {
+    json light = {
+        {"name", "probe " + id},
+        {"intensity", 1.0},
+        {"rotation", {0.0, 0.0, 0.0, 1.0}},
+        {"irradianceCoefficients", coefficientRows(e.irradianceCoefficients)},
+        {"extras",
+         {{"probe", id},
+          {"order", order},
+          {"frame", "gltf"},
+          {"convention",
+           "irradiance E_lm = A_l L_lm (A = pi, 2pi/3, pi/4), Condon-Shortley phase, "
+           "k = l*l + l + m, glTF frame (= threejs); E(n) = sum_k E_k Y_k(n); diffuse "
+           "radiance = albedo E(n)/pi (Babylon.js reading)"},
+          {"missing", "specularImages and specularImageSize (required by the extension) are not produced"}}},
+    };
+    return {
+        {"extensionsUsed", {"EXT_lights_image_based"}},
+        {"extensions", {{"EXT_lights_image_based", {{"lights", json::array({light})}}}}},
+        {"scenes", json::array({{{"extensions", {{"EXT_lights_image_based", {{"light", 0}}}}}}})},
+    };
+}
+
+std::string glslSource(const GlslExport& e, const std::string& id) {
+    const std::string frame(frameName(e.frame));
+    std::string s;
+    s += "// Irradiance of probe " + id + " (order " + std::to_string(e.order) + ", frame " + frame +
+         "), GLSL ES 3.00.\n";
+    s += "// E(n) = n^T M n with n = (x, y, z, 1) (Ramamoorthi & Hanrahan 2001, eq. 12-13): the\n";
+    s += "// irradiance itself, NOT divided by pi; a white Lambertian surface shows E(n)/pi.\n";
+    s += "// `n`: unit normal in the " + frame + " frame. Matrices are column-major (GLSL order).\n";
+    s += glslMatrix("probeMatrixR", e.matrices.r);
+    s += glslMatrix("probeMatrixG", e.matrices.g);
+    s += glslMatrix("probeMatrixB", e.matrices.b);
+    s += "highp vec3 probeIrradiance(highp vec3 n) {\n";
+    s += "    highp vec4 v = vec4(n, 1.0);\n";
+    s += "    return vec3(dot(v, probeMatrixR * v), dot(v, probeMatrixG * v), dot(v, probeMatrixB * v));\n";
+    s += "}\n";
+    return s;
+}
+
+ExportBody renderExport(const ProbeResult& result, const std::string& id, ExportFormat format) {
+    switch (format) {
+        case ExportFormat::Json: return jsonBody(probeDocument(result, id));
+        case ExportFormat::ThreeJs:
+            return jsonBody(threeJsJson(threeJsExport(paperRadiance(result)), id, result.order));
+        case ExportFormat::Unity:
+            return jsonBody(unityJson(unityExport(paperRadiance(result)), id, result.order));
+        case ExportFormat::Gltf:
+            return jsonBody(gltfJson(gltfExport(paperRadiance(result)), id, result.order));
+        case ExportFormat::Glsl:
+            return {"text/plain; charset=utf-8",
+                    glslSource(glslExport(paperRadiance(result), result.frame), id)};
+    }
+    throw Error(ErrorKind::Internal, "internal", "unhandled export format");
+}
+
+ExportBody renderExport(const ProbeResult& result, const std::string& id, std::string_view format) {
+    const auto f = parseExportFormat(format);
+    if (!f)
+        throw Error(ErrorKind::BadParameter, "bad_parameter",
+                    "parameter format=" + std::string(format.substr(0, 64)) + " is not allowed; use " +
+                        kExportFormatNames);
+    return renderExport(result, id, *f);
+}
+
+}  // namespace probe
