@@ -1,0 +1,24 @@
+# probe-server: the HTTP service. probe_server_lib holds everything but main() so that the
+# unit tests (tests/server) can use the cache, options and service without sockets.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+add_library(probe_server_lib STATIC
+  src/options.cpp
+  src/memory_lru.cpp
+  src/disk_store.cpp
+  src/cache.cpp
+  src/metrics.cpp
+  src/static_files.cpp
+  src/service.cpp
+  src/http_server.cpp
+)
+target_include_directories(probe_server_lib PUBLIC src)
+target_link_libraries(probe_server_lib
+  PUBLIC probe_document probe_core nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE PkgConfig::HTTPLIB)
+# Where `GET /` finds web/ and shaders/ by default (also searched beside the binary).
+set_source_files_properties(src/http_server.cpp PROPERTIES
+  COMPILE_DEFINITIONS "PROBE_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
+
+add_executable(probe-server main.cpp)
+target_link_libraries(probe-server PRIVATE probe_server_lib)

@@ -1,0 +1,277 @@
+#include "disk_store.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <fstream>
+#include <vector>
+
+#include "probe/document.h"
+
+namespace probe::server {
+namespace fs = std::filesystem;
+namespace {
+
+// Header: magic line, then "<sha256 of key+payload> <key bytes> <payload bytes>\n",
+// then the key, then the payload.
+constexpr std::string_view kMagic = "probe-cache 1\n";
+
+std::string checksum(const std::string& key, std::string_view payload) {
+    std::string all;
+    all.reserve(key.size() + payload.size());
+    all.append(key).append(payload);
+    return sha256Hex(all);
+}
+
+bool writeAll(int fd, std::string_view data) {
+    while (!data.empty()) {
+        ssize_t n = ::write(fd, data.data(), data.size());
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) return false;
+        data.remove_prefix(static_cast<std::size_t>(n));
+    }
+    return true;
+}
+
+bool fsyncPath(const fs::path& dir) {
+    int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0) return false;
+    bool ok = ::fsync(fd) == 0;
+    ::close(fd);
+    return ok;
+}
+
+std::optional<std::string> readFile(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return std::nullopt;
+    std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad()) return std::nullopt;
+    return data;
+}
+
+bool parseSize(std::string_view text, std::uint64_t& out) {
+    auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
+    return ec == std::errc() && ptr == text.data() + text.size() && !text.empty();
+}
+
+bool isHexName(const std::string& name) {
+    return name.size() == 64 && std::all_of(name.begin(), name.end(), [](char c) {
+               return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
+           });
+}
+
+}  // namespace
+
+std::string DiskStore::encode(const std::string& key, std::string_view payload) {
+    std::string out(kMagic);
+    out += checksum(key, payload) + " " + std::to_string(key.size()) + " " +
+           std::to_string(payload.size()) + "\n";
+    out += key;
+    out.append(payload);
+    return out;
+}
+
+std::optional<std::string> DiskStore::decode(const std::string& key, std::string_view file) {
+    if (file.substr(0, kMagic.size()) != kMagic) return std::nullopt;
+    file.remove_prefix(kMagic.size());
+    auto eol = file.find('\n');
+    if (eol == std::string_view::npos || eol > 200) return std::nullopt;
+    std::string_view line = file.substr(0, eol);
+    file.remove_prefix(eol + 1);
+    auto s1 = line.find(' ');
+    auto s2 = s1 == std::string_view::npos ? s1 : line.find(' ', s1 + 1);
+    if (s2 == std::string_view::npos) return std::nullopt;
+    std::string_view sum = line.substr(0, s1);
+    std::uint64_t keySize = 0, payloadSize = 0;
+    if (!parseSize(line.substr(s1 + 1, s2 - s1 - 1), keySize) ||
+        !parseSize(line.substr(s2 + 1), payloadSize))
+        return std::nullopt;
+    // Exact length: a truncated or extended file is damaged.
+    if (keySize != key.size() || file.size() != keySize + payloadSize) return std::nullopt;
+    if (file.substr(0, keySize) != key) return std::nullopt;
+    std::string_view payload = file.substr(keySize);
+    if (checksum(key, payload) != sum) return std::nullopt;
+    return std::string(payload);
+}
+
+DiskStore::DiskStore(fs::path dir, std::uint64_t capacityBytes)
+    : dir_(std::move(dir)), objects_(dir_ / "objects"), tmp_(dir_ / "tmp"),
+      capacity_(capacityBytes) {
+    if (capacity_ == 0) return;
+    std::error_code ec;
+    fs::create_directories(objects_, ec);
+    fs::create_directories(tmp_, ec);
+    // Temp files of a run that died mid-write are garbage.
+    for (const auto& e : fs::directory_iterator(tmp_, ec)) fs::remove(e.path(), ec);
+    scan();
+}
+
+void DiskStore::scan() {
+    struct Found {
+        std::string name;
+        std::uint64_t size;
+        fs::file_time_type mtime;
+    };
+    std::vector<Found> found;
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(objects_, ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        std::error_code e2;
+        if (!it->is_regular_file(e2)) continue;
+        std::string name = it->path().filename().string();
+        if (!isHexName(name)) continue;
+        auto size = it->file_size(e2);
+        auto mtime = it->last_write_time(e2);
+        if (!e2) found.push_back({name, size, mtime});
+    }
+    std::sort(found.begin(), found.end(),
+              [](const Found& a, const Found& b) { return a.mtime < b.mtime; });
+    std::lock_guard lock(mutex_);
+    for (const auto& f : found) {
+        Entry entry{f.size, nextTick_++};
+        index_[f.name] = entry;
+        byAccess_[entry.tick] = f.name;
+        bytes_ += f.size;
+    }
+    evictLocked("");
+}
+
+fs::path DiskStore::pathFor(const std::string& key) const {
+    std::string name = sha256Hex(key);
+    return objects_ / name.substr(0, 2) / name;
+}
+
+std::optional<std::string> DiskStore::get(const std::string& key) {
+    if (capacity_ == 0) return std::nullopt;
+    const fs::path path = pathFor(key);
+    const std::string name = path.filename().string();
+    auto file = readFile(path);
+    std::lock_guard lock(mutex_);
+    auto it = index_.find(name);
+    if (!file) {
+        if (it != index_.end()) forgetLocked(name);
+        return std::nullopt;
+    }
+    auto payload = decode(key, *file);
+    if (!payload) {
+        std::error_code ec;
+        fs::remove(path, ec);
+        if (it != index_.end()) forgetLocked(name);
+        ++corrupt_;
+        return std::nullopt;
+    }
+    if (it == index_.end()) {  // written by another process since the scan
+        it = index_.emplace(name, Entry{file->size(), 0}).first;
+        bytes_ += file->size();
+    }
+    touchLocked(name, it->second);
+    // Keep the access order across restarts (best effort).
+    ::utimensat(AT_FDCWD, path.c_str(), nullptr, 0);
+    return payload;
+}
+
+bool DiskStore::put(const std::string& key, std::string_view payload) {
+    if (capacity_ == 0) return false;
+    const std::string file = encode(key, payload);
+    if (file.size() > capacity_) return false;
+    const fs::path path = pathFor(key);
+    const std::string name = path.filename().string();
+    std::error_code ec;
+    bool newFolder = fs::create_directories(path.parent_path(), ec);
+    std::uint64_t serial;
+    {
+        std::lock_guard lock(mutex_);
+        serial = ++tempCounter_;
+    }
+    const fs::path tmp = tmp_ / (name + "." + std::to_string(::getpid()) + "." +
+                                 std::to_string(serial) + ".tmp");
+    int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    bool ok = fd >= 0;
+    if (ok) {
+        ok = writeAll(fd, file) && ::fsync(fd) == 0;
+        ok = (::close(fd) == 0) && ok;
+    }
+    if (ok) ok = ::rename(tmp.c_str(), path.c_str()) == 0;
+    if (ok) {
+        ok = fsyncPath(path.parent_path());
+        if (newFolder) fsyncPath(objects_);
+    }
+    std::lock_guard lock(mutex_);
+    if (!ok) {
+        fs::remove(tmp, ec);
+        ++writeFailures_;
+        return false;
+    }
+    if (auto it = index_.find(name); it != index_.end()) forgetLocked(name);
+    Entry entry{file.size(), 0};
+    auto& stored = index_[name] = entry;
+    bytes_ += entry.size;
+    touchLocked(name, stored);
+    evictLocked(name);
+    return true;
+}
+
+void DiskStore::erase(const std::string& key) {
+    if (capacity_ == 0) return;
+    const fs::path path = pathFor(key);
+    std::error_code ec;
+    std::lock_guard lock(mutex_);
+    fs::remove(path, ec);
+    forgetLocked(path.filename().string());
+}
+
+void DiskStore::touchLocked(const std::string& name, Entry& entry) {
+    if (entry.tick) byAccess_.erase(entry.tick);
+    entry.tick = nextTick_++;
+    byAccess_[entry.tick] = name;
+}
+
+void DiskStore::forgetLocked(const std::string& name) {
+    auto it = index_.find(name);
+    if (it == index_.end()) return;
+    byAccess_.erase(it->second.tick);
+    bytes_ -= it->second.size;
+    index_.erase(it);
+}
+
+void DiskStore::evictLocked(const std::string& keep) {
+    while (bytes_ > capacity_ && !byAccess_.empty()) {
+        auto oldest = byAccess_.begin();
+        std::string name = oldest->second;
+        if (name == keep) {
+            if (byAccess_.size() == 1) break;
+            name = std::next(oldest)->second;
+        }
+        std::error_code ec;
+        fs::remove(objects_ / name.substr(0, 2) / name, ec);
+        forgetLocked(name);
+        ++evictions_;
+    }
+}
+
+bool DiskStore::writable() const {
+    if (capacity_ == 0) return false;
+    std::string probeName;
+    {
+        std::lock_guard lock(mutex_);
+        probeName = "healthz." + std::to_string(::getpid()) + "." + std::to_string(++tempCounter_);
+    }
+    const fs::path p = tmp_ / probeName;
+    int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) return false;
+    bool ok = writeAll(fd, "ok");
+    ::close(fd);
+    ::unlink(p.c_str());
+    return ok;
+}
+
+DiskStoreStats DiskStore::stats() const {
+    std::lock_guard lock(mutex_);
+    return {index_.size(), bytes_, evictions_, corrupt_, writeFailures_};
+}
+
+}  // namespace probe::server

@@ -1,0 +1,70 @@
+// Content store on disk: one file per key under DIR/objects/xx/<sha256(key)>, each written
+// atomically (temp file in DIR/tmp, fsync, rename, fsync of the folder) with a header that
+// carries the SHA-256 of key and payload and their lengths. A read verifies all of it; a
+// corrupted or truncated file is deleted and reported as a miss, never returned. The total
+// size is bounded: the entries accessed longest ago go first (access times are kept in the
+// files' mtimes, so the order survives a restart). Thread-safe; IO errors are values.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+
+namespace probe::server {
+
+struct DiskStoreStats {
+    std::uint64_t entries = 0;
+    std::uint64_t bytes = 0;       // file sizes, headers included
+    std::uint64_t evictions = 0;
+    std::uint64_t corrupt = 0;     // entries found damaged and dropped
+    std::uint64_t writeFailures = 0;
+};
+
+class DiskStore {
+public:
+    // Creates the folders when missing and indexes what a previous run left. capacityBytes 0
+    // disables the store (every get misses, every put is skipped).
+    DiskStore(std::filesystem::path dir, std::uint64_t capacityBytes);
+
+    std::optional<std::string> get(const std::string& key);
+    bool put(const std::string& key, std::string_view payload);  // false: not stored
+    void erase(const std::string& key);
+
+    // True when a file can be created in the store now (checked by doing it).
+    bool writable() const;
+    DiskStoreStats stats() const;
+    const std::filesystem::path& dir() const { return dir_; }
+    std::filesystem::path pathFor(const std::string& key) const;  // where `key` lives
+
+    // The file format, exposed for tests.
+    static std::string encode(const std::string& key, std::string_view payload);
+    // The payload when `file` is a valid entry for `key`.
+    static std::optional<std::string> decode(const std::string& key, std::string_view file);
+
+private:
+    struct Entry {
+        std::uint64_t size = 0;
+        std::uint64_t tick = 0;  // larger = accessed more recently
+    };
+    void scan();
+    void touchLocked(const std::string& name, Entry& entry);
+    void forgetLocked(const std::string& name);
+    void evictLocked(const std::string& keep);
+
+    std::filesystem::path dir_, objects_, tmp_;
+    const std::uint64_t capacity_;
+    mutable std::mutex mutex_;
+    std::unordered_map<std::string, Entry> index_;      // by file name (hex)
+    std::map<std::uint64_t, std::string> byAccess_;     // tick -> file name
+    std::uint64_t nextTick_ = 1;
+    std::uint64_t bytes_ = 0;
+    std::uint64_t evictions_ = 0, corrupt_ = 0, writeFailures_ = 0;
+    mutable std::uint64_t tempCounter_ = 0;
+};
+
+}  // namespace probe::server

@@ -1,0 +1,528 @@
+#include "http_server.h"
+
+#include <httplib.h>
+#include <pthread.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <regex>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "cache.h"
+#include "metrics.h"
+#include "probe/document.h"
+#include "probe/error.h"
+#include "service.h"
+#include "static_files.h"
+
+#ifndef PROBE_SOURCE_DIR
+#define PROBE_SOURCE_DIR ""
+#endif
+
+namespace probe::server {
+namespace {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// Start of the request this worker thread serves: set before routing, read by the logger
+// (httplib runs a request's routing, handler and logger on one thread).
+thread_local Clock::time_point tlsRequestStart{};
+
+// JSON text that never throws on bytes that are not UTF-8 (messages may quote user input).
+std::string dumpJson(const nlohmann::json& j) {
+    return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+void sendError(httplib::Response& res, int status, const std::string& code,
+               const std::string& message) {
+    res.status = status;
+    res.set_content(dumpJson(errorDocument(code, message)) + "\n", "application/json");
+}
+
+int statusOf(ErrorKind kind) {
+    switch (kind) {
+        case ErrorKind::BadParameter: return 400;
+        case ErrorKind::TooLarge: return 413;
+        case ErrorKind::Undecodable: return 415;
+        case ErrorKind::Unusable: return 422;
+        case ErrorKind::Internal: return 500;
+    }
+    return 500;
+}
+
+int statusOf(ServiceErrorKind kind) {
+    switch (kind) {
+        case ServiceErrorKind::BadRequest: return 400;
+        case ServiceErrorKind::NotFound: return 404;
+        case ServiceErrorKind::Overloaded: return 429;
+        case ServiceErrorKind::Unavailable: return 503;
+    }
+    return 500;
+}
+
+// Runs a handler body, turning every failure into the contract's JSON error.
+template <class F>
+void guarded(httplib::Response& res, F&& body) {
+    try {
+        body();
+    } catch (const Error& e) {
+        sendError(res, statusOf(e.kind()), e.code(), e.what());
+    } catch (const ServiceError& e) {
+        if (e.kind() == ServiceErrorKind::Overloaded) res.set_header("Retry-After", "1");
+        sendError(res, statusOf(e.kind()), e.code(), e.what());
+    } catch (const std::exception& e) {
+        sendError(res, 500, "internal_error", e.what());
+    }
+}
+
+KeyValues queryOf(const httplib::Request& req) {
+    KeyValues kv;
+    for (const auto& [k, v] : req.params) kv.emplace_back(k, v);
+    return kv;
+}
+
+// If-None-Match (weak comparison, as RFC 9110 asks for this header).
+bool etagMatches(const std::string& header, const std::string& etag) {
+    std::size_t pos = 0;
+    while (pos < header.size()) {
+        std::size_t end = header.find(',', pos);
+        if (end == std::string::npos) end = header.size();
+        std::string tag = header.substr(pos, end - pos);
+        tag.erase(0, tag.find_first_not_of(" \t"));
+        tag.erase(tag.find_last_not_of(" \t") + 1);
+        if (tag.rfind("W/", 0) == 0) tag.erase(0, 2);
+        if (tag == "*" || tag == etag) return true;
+        pos = end + 1;
+    }
+    return false;
+}
+
+void sendReply(const httplib::Request& req, httplib::Response& res, const ProbeReply& reply,
+               int status) {
+    res.set_header("ETag", reply.etag);
+    res.set_header("Cache-Control", "no-cache");
+    res.set_header("X-Probe-Id", reply.id);
+    res.set_header("X-Probe-Cache", std::string(sourceName(reply.source)));
+    if ((req.method == "GET" || req.method == "HEAD") && req.has_header("If-None-Match") &&
+        etagMatches(req.get_header_value("If-None-Match"), reply.etag)) {
+        res.status = 304;
+        return;
+    }
+    res.status = status;
+    res.set_content(*reply.body, reply.contentType);
+}
+
+std::string isoNow() {
+    auto now = std::chrono::system_clock::now();
+    std::time_t t = std::chrono::system_clock::to_time_t(now);
+    auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()) % 1000;
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char buf[80];
+    std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
+                  tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec,
+                  static_cast<int>(ms.count()));
+    return buf;
+}
+
+// One line per event on stderr, written with a single call so lines never interleave.
+void logLine(nlohmann::json line) {
+    line["ts"] = isoNow();
+    std::string text = dumpJson(line) + "\n";
+    std::fwrite(text.data(), 1, text.size(), stderr);
+}
+
+fs::path executableDir() {
+    std::error_code ec;
+    fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    return ec ? fs::path() : exe.parent_path();
+}
+
+fs::path resolveWebRoot(const ServerOptions& options) {
+    if (!options.webRoot.empty()) return fs::absolute(options.webRoot);
+    fs::path bin = executableDir();
+    std::vector<fs::path> candidates = {fs::path(PROBE_SOURCE_DIR)};
+    if (!bin.empty()) {
+        candidates.push_back(bin / ".." / "share" / "probe-lighting");
+        candidates.push_back(bin / "..");
+        candidates.push_back(bin);
+    }
+    return StaticFiles::findRoot(candidates);
+}
+
+struct Route {
+    std::string pattern;
+    std::vector<std::string> allow;  // besides OPTIONS
+};
+
+const std::vector<Route>& routes() {
+    static const std::vector<Route> all = {
+        {"/v1/probes", {"POST"}},
+        {R"(/v1/probes/[^/]+/preview\.png)", {"GET", "HEAD"}},
+        {"/v1/probes/[^/]+", {"GET", "HEAD"}},
+        {"/healthz", {"GET", "HEAD"}},
+        {"/metrics", {"GET", "HEAD"}},
+    };
+    return all;
+}
+
+std::string allowHeader(const std::vector<std::string>& methods) {
+    std::string out;
+    for (const auto& m : methods) out += m + ", ";
+    return out + "OPTIONS";
+}
+
+// Everything one running server owns; handlers capture it by reference.
+class App {
+public:
+    App(const ServerOptions& options, PreviewRenderer* renderer)
+        : options_(options),
+          cache_(CacheConfig{options.cacheDir, options.cacheMb << 20, options.diskCacheMb << 20}),
+          service_(cache_, metrics_,
+                   ServiceConfig{options.maxPixels, options.queue, computeThreads(options),
+                                 options.debugComputeDelayMs},
+                   renderer),
+          statics_(resolveWebRoot(options)) {}
+
+    int run();
+
+private:
+    void configure();
+    void addRoutes();
+    void upload(const httplib::Request& req, httplib::Response& res);
+    void healthz(httplib::Response& res);
+    void metrics(httplib::Response& res);
+    void serveStatic(const httplib::Request& req, httplib::Response& res);
+    void logRequest(const httplib::Request& req, const httplib::Response& res);
+
+    const ServerOptions& options_;
+    Metrics metrics_;
+    Cache cache_;
+    ProbeService service_;
+    StaticFiles statics_;
+    httplib::Server svr_;
+};
+
+void App::configure() {
+    const unsigned threads = httpThreads(options_);
+    svr_.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+    svr_.set_read_timeout(static_cast<time_t>(options_.readTimeoutS), 0);
+    svr_.set_write_timeout(static_cast<time_t>(options_.writeTimeoutS), 0);
+    svr_.set_keep_alive_timeout(5);
+    svr_.set_payload_max_length(options_.maxUploadMb << 20);
+    svr_.set_default_headers({
+        {"Access-Control-Allow-Origin", "*"},
+        {"Access-Control-Expose-Headers", "ETag, Location, Retry-After, X-Probe-Id, X-Probe-Cache"},
+    });
+    svr_.set_pre_routing_handler([](const httplib::Request&, httplib::Response&) {
+        tlsRequestStart = Clock::now();
+        return httplib::Server::HandlerResponse::Unhandled;
+    });
+    // Responses httplib makes itself (413 over --max-upload-mb, 400 bad request line, 404
+    // unrouted) get the same JSON body as ours.
+    svr_.set_error_handler(httplib::Server::HandlerWithResponse(
+        [](const httplib::Request&, httplib::Response& res) {
+        if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+        switch (res.status) {
+            case 400: sendError(res, 400, "bad_request", "malformed request"); break;
+            case 404: sendError(res, 404, "not_found", "no such resource"); break;
+            case 405: sendError(res, 405, "method_not_allowed", "method not allowed"); break;
+            case 413:
+                sendError(res, 413, "payload_too_large",
+                          "the request body is larger than the server accepts");
+                break;
+            case 414: sendError(res, 414, "uri_too_long", "the request target is too long"); break;
+            default: sendError(res, res.status, "error", "request failed");
+        }
+        return httplib::Server::HandlerResponse::Handled;
+    }));
+    svr_.set_exception_handler(
+        [](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+            std::string what = "unexpected failure";
+            try {
+                if (ep) std::rethrow_exception(ep);
+            } catch (const std::exception& e) {
+                what = e.what();
+            } catch (...) {
+            }
+            sendError(res, 500, "internal_error", what);
+        });
+    svr_.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
+        logRequest(req, res);
+    });
+}
+
+void App::addRoutes() {
+    using httplib::Request;
+    using httplib::Response;
+    svr_.Post("/v1/probes", [this](const Request& req, Response& res) { upload(req, res); });
+    svr_.Get(R"(/v1/probes/([^/]+)/preview\.png)", [this](const Request& req, Response& res) {
+        guarded(res, [&] {
+            sendReply(req, res, service_.preview(req.matches[1].str(), queryOf(req)), 200);
+        });
+    });
+    svr_.Get("/v1/probes/([^/]+)", [this](const Request& req, Response& res) {
+        guarded(res,
+                [&] { sendReply(req, res, service_.get(req.matches[1].str(), queryOf(req)), 200); });
+    });
+    svr_.Get("/healthz", [this](const Request&, Response& res) { healthz(res); });
+    svr_.Get("/metrics", [this](const Request&, Response& res) { metrics(res); });
+
+    // Wrong methods on known routes: 405 with Allow.
+    for (const Route& route : routes()) {
+        auto notAllowed = [allow = allowHeader(route.allow)](const Request& req, Response& res) {
+            res.set_header("Allow", allow);
+            sendError(res, 405, "method_not_allowed",
+                      req.method + " is not allowed here; use " + allow);
+        };
+        auto has = [&](const char* m) {
+            return std::find(route.allow.begin(), route.allow.end(), m) != route.allow.end();
+        };
+        if (!has("GET")) svr_.Get(route.pattern, notAllowed);
+        if (!has("POST")) svr_.Post(route.pattern, notAllowed);
+        svr_.Put(route.pattern, notAllowed);
+        svr_.Patch(route.pattern, notAllowed);
+        svr_.Delete(route.pattern, notAllowed);
+    }
+    // CORS preflight on every path.
+    svr_.Options(".*", [](const Request& req, Response& res) {
+        std::string allow = "GET, HEAD, OPTIONS";
+        for (const Route& route : routes())
+            if (std::regex_match(req.path, std::regex(route.pattern)))
+                allow = allowHeader(route.allow);
+        res.status = 204;
+        res.set_header("Allow", allow);
+        res.set_header("Access-Control-Allow-Methods", allow);
+        res.set_header("Access-Control-Allow-Headers", "Content-Type, If-None-Match");
+        res.set_header("Access-Control-Max-Age", "86400");
+    });
+
+    // Everything else: the web page and its files, GET only.
+    svr_.Get("/.*", [this](const Request& req, Response& res) { serveStatic(req, res); });
+    auto otherMethods = [this](const Request& req, Response& res) {
+        if (statics_.resolve(req.path)) {
+            res.set_header("Allow", "GET, HEAD, OPTIONS");
+            sendError(res, 405, "method_not_allowed", req.method + " is not allowed here");
+        } else {
+            sendError(res, 404, "not_found", "no such resource: " + req.path);
+        }
+    };
+    svr_.Post("/.*", otherMethods);
+    svr_.Put("/.*", otherMethods);
+    svr_.Patch("/.*", otherMethods);
+    svr_.Delete("/.*", otherMethods);
+}
+
+void App::upload(const httplib::Request& req, httplib::Response& res) {
+    guarded(res, [&] {
+        // httplib checks Content-Length; a chunked body is checked here.
+        if (req.body.size() > (options_.maxUploadMb << 20))
+            throw Error(ErrorKind::TooLarge, "payload_too_large",
+                        "the request body is larger than " + std::to_string(options_.maxUploadMb) +
+                            " MiB");
+        std::vector<std::string_view> parts;
+        if (req.is_multipart_form_data()) {
+            static const char* kFaces[] = {"px", "nx", "py", "ny", "pz", "nz"};
+            if (auto it = req.files.find("probe"); it != req.files.end()) {
+                parts.push_back(it->second.content);
+            } else {
+                std::string missing;
+                for (const char* face : kFaces) {
+                    auto f = req.files.find(face);
+                    if (f == req.files.end())
+                        missing += std::string(missing.empty() ? "" : " ") + face;
+                    else
+                        parts.push_back(f->second.content);
+                }
+                if (!missing.empty())
+                    throw ServiceError(
+                        ServiceErrorKind::BadRequest, "missing_field",
+                        "multipart uploads carry a field 'probe', or six fields px nx py ny pz "
+                        "nz; missing: " + missing);
+            }
+        } else {
+            const std::string type = req.get_header_value("Content-Type");
+            const std::string base = type.substr(0, type.find(';'));
+            if (!base.empty() && base != "application/octet-stream" &&
+                base.rfind("image/", 0) != 0)
+                throw Error(ErrorKind::Undecodable, "unsupported_media_type",
+                            "send the image as application/octet-stream, an image/* type, or "
+                            "multipart/form-data; got " + base);
+            parts.push_back(req.body);
+        }
+        ProbeReply reply = service_.upload(parts, queryOf(req));
+        if (reply.created) res.set_header("Location", "/v1/probes/" + reply.id);
+        sendReply(req, res, reply, reply.created ? 201 : 200);
+    });
+}
+
+void App::healthz(httplib::Response& res) {
+    const CacheStats s = cache_.stats();
+    nlohmann::json j = {
+        {"status", "ok"},
+        {"cache",
+         {{"dir", cache_.dir().string()},
+          {"writable", cache_.writable()},
+          {"memory_bytes", s.memoryBytes},
+          {"memory_entries", s.memoryEntries},
+          {"disk_bytes", s.disk.bytes},
+          {"disk_entries", s.disk.entries}}},
+        {"renderer", service_.rendererStatus()},
+        {"web", {{"root", statics_.root().string()}, {"page", statics_.hasPage()}}},
+        {"queue",
+         {{"pending", service_.pendingComputations()},
+          {"running", service_.runningComputations()},
+          {"limit", options_.queue}}},
+    };
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(dumpJson(j) + "\n", "application/json");
+}
+
+void App::metrics(httplib::Response& res) {
+    const CacheStats s = cache_.stats();
+    auto d = [](std::uint64_t v) { return static_cast<double>(v); };
+    std::vector<Sample> samples = {
+        {"probe_cache_hits_total", MetricType::Counter, "Cache lookups answered, by tier.",
+         {{"tier", "memory"}}, d(s.memoryHits)},
+        {"probe_cache_hits_total", MetricType::Counter, "", {{"tier", "disk"}}, d(s.diskHits)},
+        {"probe_cache_misses_total", MetricType::Counter, "Cache lookups found in neither tier.",
+         {}, d(s.misses)},
+        {"probe_cache_bytes", MetricType::Gauge, "Bytes held by each cache tier.",
+         {{"tier", "memory"}}, d(s.memoryBytes)},
+        {"probe_cache_bytes", MetricType::Gauge, "", {{"tier", "disk"}}, d(s.disk.bytes)},
+        {"probe_cache_entries", MetricType::Gauge, "Entries held by each cache tier.",
+         {{"tier", "memory"}}, d(s.memoryEntries)},
+        {"probe_cache_entries", MetricType::Gauge, "", {{"tier", "disk"}}, d(s.disk.entries)},
+        {"probe_cache_evictions_total", MetricType::Counter, "Entries evicted to fit the bound.",
+         {{"tier", "memory"}}, d(s.memoryEvictions)},
+        {"probe_cache_evictions_total", MetricType::Counter, "", {{"tier", "disk"}},
+         d(s.disk.evictions)},
+        {"probe_cache_corrupt_total", MetricType::Counter,
+         "Disk entries found damaged (checksum, length) and dropped.", {}, d(s.disk.corrupt)},
+        {"probe_cache_write_failures_total", MetricType::Counter, "Disk writes that failed.", {},
+         d(s.disk.writeFailures)},
+        {"probe_queue_pending", MetricType::Gauge, "Computations running or waiting.", {},
+         d(service_.pendingComputations())},
+        {"probe_queue_running", MetricType::Gauge, "Computations running.", {},
+         d(service_.runningComputations())},
+    };
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(metrics_.render(samples), "text/plain; version=0.0.4; charset=utf-8");
+}
+
+void App::serveStatic(const httplib::Request& req, httplib::Response& res) {
+    auto file = statics_.resolve(req.path);
+    if (!file) {
+        sendError(res, 404, "not_found",
+                  req.path == "/" ? "the web page is not installed (no web/index.html)"
+                                  : "no such resource");
+        return;
+    }
+    std::ifstream in(file->path, std::ios::binary);
+    std::string body((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (!in.good() && !in.eof()) {
+        sendError(res, 500, "internal_error", "cannot read a static file");
+        return;
+    }
+    const std::string etag = quotedEtag(body);
+    res.set_header("ETag", etag);
+    res.set_header("Cache-Control", "no-cache");
+    if (req.has_header("If-None-Match") && etagMatches(req.get_header_value("If-None-Match"), etag)) {
+        res.status = 304;
+        return;
+    }
+    res.set_content(body, file->contentType);
+}
+
+void App::logRequest(const httplib::Request& req, const httplib::Response& res) {
+    double secs = 0.0;
+    if (tlsRequestStart != Clock::time_point{}) {
+        secs = std::chrono::duration<double>(Clock::now() - tlsRequestStart).count();
+        tlsRequestStart = {};
+    }
+    const std::string route = routeLabel(req.path);
+    const std::string status = std::to_string(res.status);
+    metrics_.inc("probe_http_requests_total",
+                 {{"route", route}, {"method", req.method}, {"status", status}});
+    metrics_.observe("probe_http_request_duration_seconds", {{"route", route}}, secs);
+    nlohmann::json line = {{"level", res.status >= 500 ? "error" : "info"},
+                           {"msg", "request"},
+                           {"method", req.method},
+                           {"path", req.path},
+                           {"status", res.status},
+                           {"bytes", res.body.size()},
+                           {"ms", std::round(secs * 1e5) / 100.0},
+                           {"remote", req.remote_addr}};
+    if (auto q = req.target.find('?'); q != std::string::npos) line["query"] = req.target.substr(q + 1);
+    if (res.has_header("X-Probe-Cache")) line["cache"] = res.get_header_value("X-Probe-Cache");
+    if (res.has_header("X-Probe-Id")) line["id"] = res.get_header_value("X-Probe-Id");
+    logLine(std::move(line));
+}
+
+int App::run() {
+    configure();
+    addRoutes();
+    // SIGINT/SIGTERM are taken by a waiting thread (no handler, no globals).
+    sigset_t stopSignals;
+    sigemptyset(&stopSignals);
+    sigaddset(&stopSignals, SIGINT);
+    sigaddset(&stopSignals, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &stopSignals, nullptr);
+
+    int port = options_.port;
+    bool bound = port == 0 ? (port = svr_.bind_to_any_port(options_.host)) > 0
+                           : svr_.bind_to_port(options_.host, port);
+    if (!bound) {
+        logLine({{"level", "error"},
+                 {"msg", "cannot listen"},
+                 {"host", options_.host},
+                 {"port", options_.port}});
+        return 1;
+    }
+    std::atomic<bool> finished{false};
+    std::thread stopper([&] {
+        int sig = 0;
+        sigwait(&stopSignals, &sig);
+        if (finished) return;
+        logLine({{"level", "info"}, {"msg", "stopping"}, {"signal", sig}});
+        // stop() does nothing until listening started: repeat until listen returned.
+        while (!finished) {
+            svr_.stop();
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        }
+    });
+    logLine({{"level", "info"},
+             {"msg", "listening"},
+             {"url", "http://" + options_.host + ":" + std::to_string(port)},
+             {"port", port},
+             {"cache_dir", cache_.dir().string()},
+             {"cache_writable", cache_.writable()},
+             {"web_root", statics_.root().string()},
+             {"threads", httpThreads(options_)},
+             {"compute_threads", computeThreads(options_)},
+             {"queue", options_.queue}});
+    bool ok = svr_.listen_after_bind();
+    finished = true;
+    pthread_kill(stopper.native_handle(), SIGTERM);  // wakes the waiter if the server failed
+    stopper.join();
+    logLine({{"level", "info"}, {"msg", "stopped"}});
+    return ok ? 0 : 1;
+}
+
+}  // namespace
+
+int runServer(const ServerOptions& options, PreviewRenderer* renderer) {
+    App app(options, renderer);
+    return app.run();
+}
+
+}  // namespace probe::server

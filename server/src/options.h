@@ -1,0 +1,46 @@
+// probe-server's command-line options: one struct, parsed from argv with the environment as
+// fallback (PROBE_PORT, PROBE_CACHE_DIR, ... and PORT), validated in one place.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace probe::server {
+
+struct ServerOptions {
+    std::string host = "127.0.0.1";
+    int port = 8080;                      // 0: any free port (printed on start)
+    std::string cacheDir = "var/cache";   // relative to the working directory
+    std::string webRoot;                  // folder holding web/ and shaders/; empty: search
+    std::uint64_t maxUploadMb = 256;      // request bodies above this answer 413
+    std::uint64_t maxPixels = std::uint64_t(16384) * 8192;  // texels per image, else 413
+    unsigned threads = 0;                 // HTTP worker threads; 0: from the cores
+    unsigned computeThreads = 0;          // concurrent computations; 0: the cores
+    unsigned queue = 16;                  // computations running or waiting, else 429
+    std::uint64_t cacheMb = 256;          // in-memory LRU, bytes of keys and values
+    std::uint64_t diskCacheMb = 4096;     // on-disk store under cacheDir
+    unsigned readTimeoutS = 30;
+    unsigned writeTimeoutS = 30;
+    unsigned debugComputeDelayMs = 0;     // testing: sleep inside every computation
+};
+
+struct OptionsOutcome {
+    ServerOptions options;
+    bool help = false;
+    std::string error;  // one line; non-empty means exit status 2
+};
+
+using GetEnv = std::function<const char*(const char* name)>;
+
+// args excludes argv[0]. Command line wins over PROBE_* variables, which win over PORT.
+OptionsOutcome parseOptions(const std::vector<std::string>& args, const GetEnv& getenv);
+
+std::string usage();
+
+// Threads to use once 0 ("from the cores") is resolved.
+unsigned httpThreads(const ServerOptions& options);
+unsigned computeThreads(const ServerOptions& options);
+
+}  // namespace probe::server

@@ -1,0 +1,35 @@
+// The hook for GET /v1/probes/{id}/preview.png: the server asks a PreviewRenderer (the EGL
+// renderer of render/, wired in by whoever links it) for the PNG and caches the bytes like any
+// other result. Without one the route answers 503 renderer_unavailable and /healthz says
+// "renderer": "not built".
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "probe/params.h"
+
+namespace probe::server {
+
+struct PreviewRequest {
+    const nlohmann::json& document;             // the probe document, in the requested frame
+    std::vector<std::string_view> imageParts;   // the stored image: one file or six faces
+    const KeyValues& query;                     // size, exposure, tonemap, background, ...
+};
+
+class PreviewRenderer {
+public:
+    virtual ~PreviewRenderer() = default;
+    // What /healthz reports under "renderer" (e.g. "ok", "unavailable: no EGL display").
+    virtual std::string status() const = 0;
+    // The preview options of `query` in a fixed order with defaults spelled out (part of the
+    // cache key). Throws probe::Error(BadParameter) for a bad value.
+    virtual std::string canonicalOptions(const KeyValues& query) const = 0;
+    // PNG bytes. Throws probe::Error (BadParameter, Internal) on failure.
+    virtual std::string renderPng(const PreviewRequest& request) = 0;
+};
+
+}  // namespace probe::server

@@ -1,0 +1,299 @@
+#include "service.h"
+
+#include <algorithm>
+#include <chrono>
+#include <span>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "probe/document.h"
+#include "probe/error.h"
+#include "probe/probe.h"
+
+namespace probe::server {
+namespace {
+
+std::string metaKey(const std::string& id) { return "probe/" + id; }
+std::string bytesKey(const std::string& id) { return "bytes/" + id; }
+
+std::span<const std::uint8_t> asBytes(std::string_view s) {
+    return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
+}
+
+}  // namespace
+
+std::string quotedEtag(std::string_view body) {
+    std::string tag(1, '"');
+    tag += sha256Hex(body);
+    tag += '"';
+    return tag;
+}
+
+namespace {
+
+double seconds(std::chrono::steady_clock::duration d) {
+    return std::chrono::duration<double>(d).count();
+}
+
+std::string kindLabel(ErrorKind kind) {
+    switch (kind) {
+        case ErrorKind::BadParameter: return "bad_parameter";
+        case ErrorKind::TooLarge: return "too_large";
+        case ErrorKind::Undecodable: return "undecodable";
+        case ErrorKind::Unusable: return "unusable";
+        case ErrorKind::Internal: return "internal";
+    }
+    return "internal";
+}
+
+}  // namespace
+
+std::string_view sourceName(ResultSource source) {
+    switch (source) {
+        case ResultSource::Memory: return "memory";
+        case ResultSource::Disk: return "disk";
+        case ResultSource::Computed: return "computed";
+        case ResultSource::Coalesced: return "coalesced";
+    }
+    return "computed";
+}
+
+std::vector<std::string_view> splitParts(std::string_view bytes,
+                                         const std::vector<std::size_t>& sizes) {
+    std::vector<std::string_view> parts;
+    for (std::size_t size : sizes) {
+        if (size > bytes.size()) return {};
+        parts.push_back(bytes.substr(0, size));
+        bytes.remove_prefix(size);
+    }
+    if (!bytes.empty()) return {};
+    return parts;
+}
+
+ProbeService::ProbeService(Cache& cache, Metrics& metrics, const ServiceConfig& config,
+                           PreviewRenderer* renderer)
+    : cache_(cache), metrics_(metrics), config_(config), renderer_(renderer),
+      gate_(config.queue, config.computeThreads) {}
+
+bool ProbeService::validId(std::string_view id) {
+    return id.size() == 64 && std::all_of(id.begin(), id.end(), [](char c) {
+               return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
+           });
+}
+
+std::string ProbeService::rendererStatus() const {
+    return renderer_ ? renderer_->status() : "not built";
+}
+
+RequestParams ProbeService::parseRequest(const KeyValues& query, RequestParams base,
+                                         bool faces) const {
+    RequestParams params = parseParams(query, std::move(base));
+    if (faces) {
+        params.probe.layout = Layout::Faces;
+    } else if (params.probe.layout == Layout::Faces) {
+        throw Error(ErrorKind::BadParameter, "bad_parameter",
+                    "layout=faces needs six multipart fields px nx py ny pz nz");
+    }
+    params.probe.decode.limits.maxPixels = config_.maxPixels;
+    return params;
+}
+
+ProbeReply ProbeService::upload(const std::vector<std::string_view>& parts,
+                                const KeyValues& query) {
+    if (parts.size() != 1 && parts.size() != 6)
+        throw ServiceError(ServiceErrorKind::BadRequest, "missing_image",
+                           "send one image, or six faces px nx py ny pz nz");
+    for (std::string_view p : parts)
+        if (p.empty())
+            throw ServiceError(ServiceErrorKind::BadRequest, "empty_body",
+                               "the request carries no image bytes");
+    RequestParams params = parseRequest(query, RequestParams{}, parts.size() == 6);
+    std::string id;
+    if (parts.size() == 1) {
+        id = sha256Hex(parts[0]);
+    } else {
+        std::string all;
+        for (std::string_view p : parts) all.append(p);
+        id = sha256Hex(all);
+    }
+    ProbeReply reply = document(id, params, &parts);
+    // Only a probe whose result was computed successfully is stored.
+    reply.created = remember(id, params, parts);
+    return reply;
+}
+
+ProbeReply ProbeService::get(const std::string& id, const KeyValues& query) {
+    if (!validId(id))
+        throw ServiceError(ServiceErrorKind::BadRequest, "invalid_id",
+                           "a probe id is 64 lower-case hex digits (the SHA-256 of the image)");
+    StoredProbe stored = loadProbe(id, false);
+    RequestParams params = parseRequest(query, stored.params, stored.partSizes.size() == 6);
+    return document(id, params, nullptr);
+}
+
+ProbeService::StoredProbe ProbeService::loadProbe(const std::string& id, bool needBytes) {
+    StoredProbe stored;
+    Bytes meta = cache_.get(metaKey(id));
+    if (!meta)
+        throw ServiceError(ServiceErrorKind::NotFound, "probe_not_found",
+                           "no probe with id " + id + " is stored; POST it to /v1/probes");
+    try {
+        auto j = nlohmann::json::parse(*meta);
+        KeyValues kv;
+        for (const auto& [k, v] : j.at("params").items()) kv.emplace_back(k, v.get<std::string>());
+        stored.params = parseParams(kv);
+        stored.partSizes = j.at("parts").get<std::vector<std::size_t>>();
+    } catch (const std::exception&) {
+        cache_.erase(metaKey(id));
+        throw ServiceError(ServiceErrorKind::NotFound, "probe_not_found",
+                           "the stored record of probe " + id + " was unreadable; upload it again");
+    }
+    if (needBytes) {
+        stored.bytes = cache_.get(bytesKey(id));
+        if (!stored.bytes || splitParts(*stored.bytes, stored.partSizes).empty() ||
+            sha256Hex(*stored.bytes) != id) {
+            if (stored.bytes) cache_.erase(bytesKey(id));
+            cache_.erase(metaKey(id));
+            throw ServiceError(ServiceErrorKind::NotFound, "probe_not_found",
+                               "the image of probe " + id +
+                                   " is no longer in the cache; upload it again");
+        }
+    }
+    return stored;
+}
+
+bool ProbeService::remember(const std::string& id, const RequestParams& params,
+                            const std::vector<std::string_view>& parts) {
+    std::lock_guard lock(storeMutex_);
+    if (cache_.get(metaKey(id))) return false;
+    auto bytes = std::make_shared<std::string>();
+    nlohmann::json sizes = nlohmann::json::array();
+    for (std::string_view p : parts) {
+        bytes->append(p);
+        sizes.push_back(p.size());
+    }
+    nlohmann::json kv = nlohmann::json::object();
+    for (const auto& [k, v] : paramsToKeyValues(params)) kv[k] = v;
+    nlohmann::json meta = {{"params", kv}, {"parts", sizes}};
+    // Bytes first: a record on disk always has its image behind it.
+    cache_.put(bytesKey(id), std::move(bytes));
+    cache_.put(metaKey(id), std::make_shared<const std::string>(meta.dump()));
+    return true;
+}
+
+ProbeReply ProbeService::document(const std::string& id, const RequestParams& params,
+                                  const std::vector<std::string_view>* parts) {
+    const std::string key = "result/" + id + "?" + canonicalParams(params);
+    ProbeReply reply;
+    reply.id = id;
+    CacheTier tier = CacheTier::None;
+    Bytes doc = cache_.get(key, &tier);
+    if (doc) {
+        reply.source = tier == CacheTier::Memory ? ResultSource::Memory : ResultSource::Disk;
+    } else {
+        auto outcome = inflight_.run(key, [&]() -> Bytes {
+            if (Bytes again = cache_.get(key)) return again;  // finished meanwhile
+            if (parts) return compute(id, params, *parts);
+            StoredProbe stored = loadProbe(id, true);
+            return compute(id, params, splitParts(*stored.bytes, stored.partSizes));
+        });
+        doc = outcome.value;
+        reply.source = outcome.leader ? ResultSource::Computed : ResultSource::Coalesced;
+        if (!outcome.leader) metrics_.inc("probe_coalesced_requests_total");
+    }
+    metrics_.inc("probe_result_lookups_total", {{"source", std::string(sourceName(reply.source))}});
+    if (params.format != "json")
+        throw ServiceError(ServiceErrorKind::BadRequest, "unsupported_format",
+                           "format '" + params.format + "' is not served by this server");
+    reply.body = doc;
+    reply.contentType = "application/json";
+    reply.etag = quotedEtag(*doc);
+    return reply;
+}
+
+Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
+                            const std::vector<std::string_view>& parts) {
+    auto ticket = gate_.enter();
+    if (!ticket) {
+        metrics_.inc("probe_rejected_total");
+        throw ServiceError(ServiceErrorKind::Overloaded, "overloaded",
+                           "too many computations are running or waiting; retry later");
+    }
+    if (config_.computeDelayMs)
+        std::this_thread::sleep_for(std::chrono::milliseconds(config_.computeDelayMs));
+    const auto start = std::chrono::steady_clock::now();
+    try {
+        ProbeResult result;
+        if (parts.size() == 6) {
+            std::array<std::span<const std::uint8_t>, 6> faces;
+            for (std::size_t i = 0; i < 6; ++i) faces[i] = asBytes(parts[i]);
+            result = analyzeFaces(faces, params.probe);
+        } else if (parts.size() == 1) {
+            result = analyzeProbe(asBytes(parts[0]), params.probe);
+        } else {
+            throw Error(ErrorKind::Internal, "internal", "stored probe has no image parts");
+        }
+        auto text = std::make_shared<const std::string>(probeDocument(result, id).dump());
+        metrics_.inc("probe_computations_total", {{"outcome", "ok"}});
+        metrics_.observe("probe_decode_seconds", {}, result.timings.decodeMs / 1000.0);
+        metrics_.observe("probe_projection_seconds", {}, result.timings.projectMs / 1000.0);
+        metrics_.observe("probe_computation_seconds", {},
+                         seconds(std::chrono::steady_clock::now() - start));
+        cache_.put("result/" + id + "?" + canonicalParams(params), text);
+        return text;
+    } catch (const Error& e) {
+        metrics_.inc("probe_computations_total", {{"outcome", kindLabel(e.kind())}});
+        throw;
+    } catch (const std::exception&) {
+        metrics_.inc("probe_computations_total", {{"outcome", "internal"}});
+        throw;
+    }
+}
+
+ProbeReply ProbeService::preview(const std::string& id, const KeyValues& query) {
+    if (!validId(id))
+        throw ServiceError(ServiceErrorKind::BadRequest, "invalid_id",
+                           "a probe id is 64 lower-case hex digits (the SHA-256 of the image)");
+    if (!renderer_)
+        throw ServiceError(ServiceErrorKind::Unavailable, "renderer_unavailable",
+                           "this server was built without the preview renderer");
+    StoredProbe stored = loadProbe(id, false);
+    RequestParams params = parseRequest(query, stored.params, stored.partSizes.size() == 6);
+    params.format = "json";
+    const std::string key =
+        "preview/" + id + "?" + canonicalParams(params) + "#" + renderer_->canonicalOptions(query);
+    ProbeReply reply;
+    reply.id = id;
+    CacheTier tier = CacheTier::None;
+    Bytes png = cache_.get(key, &tier);
+    if (png) {
+        reply.source = tier == CacheTier::Memory ? ResultSource::Memory : ResultSource::Disk;
+    } else {
+        ProbeReply doc = document(id, params, nullptr);
+        auto outcome = inflight_.run(key, [&]() -> Bytes {
+            if (Bytes again = cache_.get(key)) return again;
+            StoredProbe withBytes = loadProbe(id, true);
+            auto ticket = gate_.enter();
+            if (!ticket) {
+                metrics_.inc("probe_rejected_total");
+                throw ServiceError(ServiceErrorKind::Overloaded, "overloaded",
+                                   "too many computations are running or waiting; retry later");
+            }
+            auto json = nlohmann::json::parse(*doc.body);
+            PreviewRequest request{json, splitParts(*withBytes.bytes, withBytes.partSizes),
+                                   query};
+            auto bytes = std::make_shared<const std::string>(renderer_->renderPng(request));
+            cache_.put(key, bytes);
+            return bytes;
+        });
+        png = outcome.value;
+        reply.source = outcome.leader ? ResultSource::Computed : ResultSource::Coalesced;
+    }
+    reply.body = png;
+    reply.contentType = "image/png";
+    reply.etag = quotedEtag(*png);
+    return reply;
+}
+
+}  // namespace probe::server

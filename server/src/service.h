@@ -1,0 +1,112 @@
+// The probe service without HTTP: uploads and lookups of probes, each result computed once
+// (concurrent identical requests coalesce), cached by SHA-256 of the image bytes and the
+// canonical parameters, and admitted through a bounded work queue. The routes only parse the
+// request, call these, and serialise.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "cache.h"
+#include "compute_gate.h"
+#include "inflight.h"
+#include "metrics.h"
+#include "preview.h"
+#include "probe/params.h"
+
+namespace probe::server {
+
+// Failures of the service that are not the core's probe::Error.
+enum class ServiceErrorKind {
+    BadRequest,   // 400: malformed id, missing upload (HTTP: the code says which)
+    NotFound,     // 404
+    Overloaded,   // 429: the work queue is full
+    Unavailable,  // 503: the renderer is not available
+};
+
+class ServiceError : public std::runtime_error {
+public:
+    ServiceError(ServiceErrorKind kind, std::string code, const std::string& message)
+        : std::runtime_error(message), kind_(kind), code_(std::move(code)) {}
+    ServiceErrorKind kind() const { return kind_; }
+    const std::string& code() const { return code_; }
+
+private:
+    ServiceErrorKind kind_;
+    std::string code_;
+};
+
+enum class ResultSource { Memory, Disk, Computed, Coalesced };
+std::string_view sourceName(ResultSource source);
+
+struct ProbeReply {
+    std::string id;
+    Bytes body;                // the response body (the probe document as JSON, or a PNG)
+    std::string contentType;
+    std::string etag;          // strong, quoted: "\"<sha256 of body>\""
+    bool created = false;      // upload: the probe was not stored before
+    ResultSource source = ResultSource::Computed;
+};
+
+struct ServiceConfig {
+    std::uint64_t maxPixels = std::uint64_t(16384) * 8192;
+    std::size_t queue = 16;           // computations running or waiting
+    std::size_t computeThreads = 1;   // computations at once
+    unsigned computeDelayMs = 0;      // testing only
+};
+
+class ProbeService {
+public:
+    ProbeService(Cache& cache, Metrics& metrics, const ServiceConfig& config,
+                 PreviewRenderer* renderer = nullptr);
+
+    // One image file (parts.size() == 1) or six faces px nx py ny pz nz. Throws probe::Error
+    // (400/413/415/422) or ServiceError.
+    ProbeReply upload(const std::vector<std::string_view>& parts, const KeyValues& query);
+    // A stored probe with its upload parameters, overridden by `query`.
+    ProbeReply get(const std::string& id, const KeyValues& query);
+    // The preview PNG of a stored probe (ServiceError Unavailable without a renderer).
+    ProbeReply preview(const std::string& id, const KeyValues& query);
+
+    static bool validId(std::string_view id);  // 64 lower-case hex digits
+    std::string rendererStatus() const;
+    std::size_t pendingComputations() const { return gate_.pending(); }
+    std::size_t runningComputations() const { return gate_.running(); }
+
+private:
+    struct StoredProbe {
+        RequestParams params;                 // as uploaded
+        Bytes bytes;                          // all parts concatenated
+        std::vector<std::size_t> partSizes;   // 1 entry, or 6 for faces
+    };
+    RequestParams parseRequest(const KeyValues& query, RequestParams base, bool faces) const;
+    StoredProbe loadProbe(const std::string& id, bool needBytes);
+    bool remember(const std::string& id, const RequestParams& params,
+                  const std::vector<std::string_view>& parts);
+    ProbeReply document(const std::string& id, const RequestParams& params,
+                        const std::vector<std::string_view>* parts);
+    Bytes compute(const std::string& id, const RequestParams& params,
+                  const std::vector<std::string_view>& parts);
+
+    Cache& cache_;
+    Metrics& metrics_;
+    const ServiceConfig config_;
+    PreviewRenderer* renderer_;
+    ComputeGate gate_;
+    InFlight<Bytes> inflight_;
+    std::mutex storeMutex_;
+};
+
+// Strong entity tag of a body: its SHA-256 in quotes.
+std::string quotedEtag(std::string_view body);
+
+// Splits `bytes` into views of the given sizes (they must add up).
+std::vector<std::string_view> splitParts(std::string_view bytes,
+                                         const std::vector<std::size_t>& sizes);
+
+}  // namespace probe::server
