@@ -1,0 +1,407 @@
+// Geometry tables of the projection, computed once per (layout, size, solid-angle rule) and
+// kept in a small LRU cache; and the fixed per-band matrices from a local basis to the paper's.
+#include "projection_tables.h"
+
+#include <algorithm>
+#include <cmath>
+#include <list>
+#include <mutex>
+#include <numbers>
+#include <thread>
+
+#include <glm/geometric.hpp>
+
+namespace probe::detail {
+
+using std::numbers::pi;
+
+std::size_t EquirectTables::bytes() const {
+    return rowFactor.size() * sizeof(double) + modes.size() * sizeof(float) +
+           modesDouble.size() * sizeof(double);
+}
+
+std::size_t QuadrantTables::bytes() const {
+    return 4 * x.size() * sizeof(float) + extent.size() * sizeof(int);
+}
+
+double mirrorSignX(int m) {
+    if (m == 0) return 1.0;
+    const double s = (std::abs(m) % 2 == 0) ? 1.0 : -1.0;  // (-1)^|m|
+    return m > 0 ? s : -s;
+}
+
+double mirrorSignY(int m) { return m < 0 ? -1.0 : 1.0; }
+
+// ---------------------------------------------------------------- cache
+
+namespace {
+
+constexpr std::size_t kCacheBytes = std::size_t(1) << 30;
+constexpr std::size_t kCacheEntries = 12;
+
+struct Key {
+    int kind, a, b, rule;
+    bool operator==(const Key&) const = default;
+};
+
+struct Entry {
+    Key key;
+    std::shared_ptr<const void> value;
+    std::size_t bytes;
+};
+
+std::mutex cacheMutex;
+std::list<Entry> cache;  // most recent first
+
+template <class T, class Build>
+std::shared_ptr<const T> cached(Key key, Build build) {
+    {
+        std::lock_guard lock(cacheMutex);
+        for (auto it = cache.begin(); it != cache.end(); ++it) {
+            if (it->key == key) {
+                cache.splice(cache.begin(), cache, it);
+                return std::static_pointer_cast<const T>(cache.front().value);
+            }
+        }
+    }
+    std::shared_ptr<const T> value = build();  // outside the lock; two builders may race
+    std::lock_guard lock(cacheMutex);
+    const std::size_t bytes = value->bytes();
+    cache.push_front({key, value, bytes});
+    std::size_t total = 0, count = 0;
+    for (auto it = cache.begin(); it != cache.end();) {
+        total += it->bytes;
+        ++count;
+        if (it != cache.begin() && (total > kCacheBytes || count > kCacheEntries)) {
+            total -= it->bytes;
+            --count;
+            it = cache.erase(it);
+        } else {
+            ++it;
+        }
+    }
+    return value;
+}
+
+// Q_l^m(z) for m <= l <= order (the recurrence of sh.cpp), into q[pairIndex(l, m)].
+void legendreQ(int order, double z, double* q) {
+    for (int m = 0; m <= order; ++m) {
+        double qPrev = 0.0, qm = 1.0;
+        for (int i = 1; i <= m; ++i) qm *= 2.0 * i - 1.0;
+        for (int l = m; l <= order; ++l) {
+            if (l == m + 1) {
+                const double next = (2.0 * m + 1.0) * z * qm;
+                qPrev = qm;
+                qm = next;
+            } else if (l > m + 1) {
+                const double next = ((2.0 * l - 1.0) * z * qm - (l + m - 1.0) * qPrev) / (l - m);
+                qPrev = qm;
+                qm = next;
+            }
+            q[pairIndex(l, m)] = qm;
+        }
+    }
+}
+
+// Splits [0, n) over the hardware threads (table building only; results do not depend on it).
+template <class F>
+void parallelFor(int n, F f) {
+    const int threads = std::clamp(int(std::thread::hardware_concurrency()), 1, 64);
+    if (n < 64 || threads == 1) {
+        f(0, n);
+        return;
+    }
+    std::vector<std::thread> pool;
+    const int step = (n + threads - 1) / threads;
+    for (int t = 1; t < threads; ++t)
+        if (t * step < n) pool.emplace_back(f, t * step, std::min(n, (t + 1) * step));
+    f(0, std::min(n, step));
+    for (auto& th : pool) th.join();
+}
+
+std::shared_ptr<const EquirectTables> buildEquirect(int w, int h, SolidAngleRule rule) {
+    auto t = std::make_shared<EquirectTables>();
+    t->width = w;
+    t->height = h;
+    t->rowFactor.assign(std::size_t(h) * kPairs, 0.0);
+    double K[kPairs];
+    for (int l = 0; l <= kMaxOrder; ++l)
+        for (int m = 0; m <= l; ++m) K[pairIndex(l, m)] = shNormalization(l, m);
+    double rowSum = 0.0;
+    for (int y = 0; y < h; ++y) {
+        const double theta0 = pi * y / h, theta1 = pi * (y + 1) / h;
+        const double theta = 0.5 * (theta0 + theta1);
+        const double sinTheta = std::sin(theta), cosTheta = std::cos(theta);
+        // Exact: (2 pi/W)(cos theta0 - cos theta1), written as in layout.cpp.
+        const double omega = rule == SolidAngleRule::Exact
+                                 ? (2 * pi / w) * 2 * sinTheta * std::sin(0.5 * (theta1 - theta0))
+                                 : (2 * pi / w) * (pi / h) * sinTheta;
+        rowSum += omega;
+        double q[kPairs];
+        legendreQ(kMaxOrder, cosTheta, q);
+        for (int l = 0; l <= kMaxOrder; ++l) {
+            double sinPow = 1.0;
+            for (int m = 0; m <= l; ++m) {
+                t->rowFactor[std::size_t(y) * kPairs + pairIndex(l, m)] =
+                    omega * K[pairIndex(l, m)] * q[pairIndex(l, m)] * sinPow;
+                sinPow *= sinTheta;
+            }
+        }
+    }
+    const std::size_t n = std::size_t(3) * w;
+    t->modeStride = std::max(1, w / 2);
+    t->modes.assign(std::size_t(2 * kMaxOrder) * t->modeStride, 0.0f);
+    t->modesDouble.resize(2 * kMaxOrder * n);
+    for (int x = 0; x < w; ++x) {
+        const double phi = 2 * pi * (x + 0.5) / w - pi;
+        for (int m = 1; m <= kMaxOrder; ++m) {
+            const double c = std::cos(m * phi), s = std::sin(m * phi);
+            for (int ch = 0; ch < 3; ++ch) {
+                const std::size_t i = std::size_t(3) * x + ch;
+                t->modesDouble[(2 * m - 2) * n + i] = c;
+                t->modesDouble[(2 * m - 1) * n + i] = s;
+            }
+            if (x < w / 2) {
+                t->modes[std::size_t(2 * m - 2) * t->modeStride + x] = float(c);
+                t->modes[std::size_t(2 * m - 1) * t->modeStride + x] = float(s);
+            }
+        }
+    }
+    t->solidAngleSum = rowSum * w;
+    t->texels = std::size_t(w) * std::size_t(h);
+    return t;
+}
+
+double angularG(double r) { return 1.0 - std::cos(pi * r); }
+double mirrorBallG(double r) { return 2.0 * r * r; }
+
+// Solid angle and direction of one disc texel (u0..u1, v0..v1, centre u, v), as discTexel in
+// layout.cpp; interior texels of large discs use the Taylor expansion of the integral of the
+// Jacobian over the square, h^2 (f + h^2/24 Laplacian f), accurate to ~1e-10 for N > 256.
+void discTexelFast(bool angular, int N, double u0, double v0, double u1, double v1,
+                   SolidAngleRule rule, glm::dvec3& dir, double& omega) {
+    const double u = 0.5 * (u0 + u1), v = 0.5 * (v0 + v1);
+    const double r = std::sqrt(u * u + v * v);
+    const double h = u1 - u0;
+    const double farU = std::max(std::abs(u0), std::abs(u1)), farV = std::max(std::abs(v0), std::abs(v1));
+    const bool interior = farU * farU + farV * farV < 1.0;
+    double sinT = 0.0, cosT = 1.0;
+    if (angular) {
+        sinT = std::sin(pi * r);
+        cosT = std::cos(pi * r);
+    }
+    if (rule == SolidAngleRule::Midpoint) {
+        const double f = angular ? (r > 0 ? pi * sinT / r : pi * pi) : 4.0;
+        omega = r <= 1.0 ? h * h * f : 0.0;
+    } else if (!interior || N <= 256) {
+        omega = texelSolidAngleDisc(u0, v0, u1, v1, angular ? angularG : mirrorBallG);
+    } else if (!angular) {
+        omega = 4.0 * h * h;
+    } else {
+        // f = pi^2 g(rho), g = sin(rho)/rho, rho = pi r; Laplacian f = pi^4 (g'' + g'/rho).
+        const double rho = pi * r;
+        double g, lap;
+        if (rho < 0.05) {
+            const double r2 = rho * rho;
+            g = 1.0 - r2 / 6.0 + r2 * r2 / 120.0;
+            lap = -2.0 / 3.0 + 2.0 * r2 / 15.0 - r2 * r2 / 140.0;
+        } else {
+            g = sinT / rho;
+            lap = -sinT / rho - cosT / (rho * rho) + sinT / (rho * rho * rho);
+        }
+        omega = h * h * (pi * pi * g + h * h / 24.0 * pi * pi * pi * pi * lap);
+    }
+    if (r > 1.0) {
+        dir = {0, 0, -1};  // a rim texel whose centre lies outside the disc (layout.cpp)
+    } else if (angular) {
+        const double s = r > 0 ? sinT / r : 0.0;
+        dir = glm::normalize(glm::dvec3(s * u, s * v, cosT));
+    } else {
+        const double nz = std::sqrt(std::max(0.0, 1.0 - r * r));
+        dir = glm::normalize(glm::dvec3(2 * nz * u, 2 * nz * v, 2 * nz * nz - 1));
+    }
+}
+
+std::shared_ptr<const QuadrantTables> buildQuadrant(Layout kind, int side, SolidAngleRule rule) {
+    auto t = std::make_shared<QuadrantTables>();
+    const int N = side, half = N / 2, Q = N - half;
+    t->side = N;
+    t->half = half;
+    t->odd = N % 2;
+    t->quadrant = Q;
+    const std::size_t n = std::size_t(Q) * Q;
+    t->x.assign(n, 0.0f);
+    t->y.assign(n, 0.0f);
+    t->z.assign(n, 0.0f);
+    t->w.assign(n, 0.0f);
+    std::vector<double> omegaD(n, 0.0);
+    const bool cube = kind == Layout::Cross;
+    const bool angular = kind == Layout::Angular;
+    // One octant (a <= b); the transpose (b, a) mirrors it: disc (x, y) -> (-y, -x), face
+    // (s, t) -> (t, s), same solid angle.
+    parallelFor(Q, [&](int b0, int b1) {
+        for (int b = b0; b < b1; ++b) {
+            for (int a = 0; a <= b; ++a) {
+                glm::dvec3 dir;
+                double omega;
+                if (cube) {
+                    const double d = 2.0 / N;
+                    const double s0 = -1.0 + (half + a) * d, t0 = -1.0 + (half + b) * d;
+                    const double s = s0 + 0.5 * d, tt = t0 + 0.5 * d;
+                    const double len2 = s * s + tt * tt + 1.0;
+                    dir = glm::normalize(glm::dvec3(s, tt, 1.0));
+                    omega = rule == SolidAngleRule::Exact ? cubeSolidAngle(s0, t0, s0 + d, t0 + d)
+                                                          : d * d / (len2 * std::sqrt(len2));
+                } else {
+                    const double hN = 0.5 * N;
+                    const int x = half + a, y = half + b;
+                    const double u0 = (x - hN) / hN, u1 = (x + 1 - hN) / hN;
+                    const double v0 = (hN - y - 1) / hN, v1 = (hN - y) / hN;
+                    discTexelFast(angular, N, u0, v0, u1, v1, rule, dir, omega);
+                }
+                const std::size_t i = std::size_t(b) * Q + a, j = std::size_t(a) * Q + b;
+                const glm::dvec3 mirrored = cube ? glm::dvec3(dir.y, dir.x, dir.z)
+                                                 : glm::dvec3(-dir.y, -dir.x, dir.z);
+                omegaD[i] = omegaD[j] = omega;
+                t->x[i] = float(dir.x), t->y[i] = float(dir.y), t->z[i] = float(dir.z);
+                t->x[j] = float(mirrored.x), t->y[j] = float(mirrored.y), t->z[j] = float(mirrored.z);
+                if (i == j) t->x[i] = float(dir.x), t->y[i] = float(dir.y);
+            }
+        }
+    });
+    t->extent.assign(Q, 0);
+    double sum = 0.0;
+    std::size_t texels = 0;
+    for (int b = 0; b < Q; ++b) {
+        int end = 0;
+        for (int a = 0; a < Q; ++a)
+            if (omegaD[std::size_t(b) * Q + a] > 0.0) end = a + 1;
+        t->extent[b] = end;
+        const double rowMult = (t->odd && b == 0) ? 1.0 : 2.0;
+        for (int a = 0; a < end; ++a) {
+            const std::size_t i = std::size_t(b) * Q + a;
+            const double omega = std::max(0.0, omegaD[i]);
+            t->w[i] = float(omega);
+            const double mult = rowMult * ((t->odd && a == 0) ? 1.0 : 2.0);
+            sum += mult * omega;
+            if (omega > 0.0) texels += std::size_t(mult);
+        }
+    }
+    t->solidAngleSum = sum;
+    t->texels = texels;
+    return t;
+}
+
+}  // namespace
+
+std::shared_ptr<const EquirectTables> equirectTables(int width, int height, SolidAngleRule rule) {
+    return cached<EquirectTables>({0, width, height, int(rule)},
+                                  [&] { return buildEquirect(width, height, rule); });
+}
+
+std::shared_ptr<const QuadrantTables> quadrantTables(Layout kind, int side, SolidAngleRule rule) {
+    return cached<QuadrantTables>({1 + int(kind), side, side, int(rule)},
+                                  [&] { return buildQuadrant(kind, side, rule); });
+}
+
+void clearTables() {
+    std::lock_guard lock(cacheMutex);
+    cache.clear();
+}
+
+// ---------------------------------------------------------------- basis transforms
+
+std::vector<double> basisTransform(const AxisMap& P, int order) {
+    const int K = coefficientCount(order);
+    // Gauss-Legendre in z (8 nodes: exact to degree 15) times 16 uniform phi nodes: exact for
+    // the products of two harmonics of degree <= 4 each.
+    constexpr int nz = 8, nPhi = 16;
+    double zs[nz], ws[nz];
+    for (int i = 0; i < nz; ++i) {
+        double z = std::cos(pi * (i + 0.75) / (nz + 0.5)), dp = 1.0;
+        for (int it = 0; it < 100; ++it) {
+            double p0 = 1.0, p1 = z;
+            for (int k = 2; k <= nz; ++k) {
+                const double p2 = ((2.0 * k - 1.0) * z * p1 - (k - 1.0) * p0) / k;
+                p0 = p1;
+                p1 = p2;
+            }
+            dp = nz * (z * p1 - p0) / (z * z - 1.0);
+            const double dz = p1 / dp;
+            z -= dz;
+            if (std::abs(dz) < 1e-16) break;
+        }
+        zs[i] = z;
+        ws[i] = 2.0 / ((1.0 - z * z) * dp * dp);
+    }
+    std::vector<double> T(std::size_t(K) * K, 0.0);
+    double Yp[kMaxCoefficients], Yl[kMaxCoefficients];
+    for (int i = 0; i < nz; ++i) {
+        const double st = std::sqrt(std::max(0.0, 1.0 - zs[i] * zs[i]));
+        for (int j = 0; j < nPhi; ++j) {
+            const double phi = 2 * pi * (j + 0.5) / nPhi;
+            const glm::dvec3 l(st * std::cos(phi), st * std::sin(phi), zs[i]);
+            shEvaluate(order, P.apply(l), Yp);
+            shEvaluate(order, l, Yl);
+            const double w = ws[i] * 2 * pi / nPhi;
+            for (int a = 0; a < K; ++a)
+                for (int b = 0; b < K; ++b) T[std::size_t(a) * K + b] += w * Yp[a] * Yl[b];
+        }
+    }
+    // Block-diagonal by band; entries that are zero come out at ~1e-17.
+    for (int a = 0; a < K; ++a)
+        for (int b = 0; b < K; ++b) {
+            double& v = T[std::size_t(a) * K + b];
+            if (int(std::sqrt(double(a))) != int(std::sqrt(double(b))) || std::abs(v) < 1e-13) v = 0.0;
+        }
+    return T;
+}
+
+// ---------------------------------------------------------------- cube cells
+
+std::vector<CubeCell> cubeCells(Layout layout, int w, int h) {
+    struct Placed {
+        CubeFace face;
+        int cx, cy;
+        bool rotated;
+    };
+    std::vector<Placed> placed;
+    int F;
+    if (layout == Layout::Strip || layout == Layout::Faces) {
+        const bool horizontal = w >= h;
+        F = horizontal ? h : w;
+        for (int f = 0; f < 6; ++f)
+            placed.push_back({kCubeFaces[f], horizontal ? f : 0, horizontal ? 0 : f, false});
+    } else {
+        const bool horizontal = w > h;
+        F = horizontal ? w / 4 : w / 3;
+        placed = {{CubeFace::PY, 1, 0, false}, {CubeFace::NX, 0, 1, false},
+                  {CubeFace::PZ, 1, 1, false}, {CubeFace::PX, 2, 1, false},
+                  {CubeFace::NY, 1, 2, false}};
+        placed.push_back(horizontal ? Placed{CubeFace::NZ, 3, 1, false}
+                                    : Placed{CubeFace::NZ, 1, 3, true});
+    }
+    std::vector<CubeCell> cells;
+    for (const Placed& p : placed) {
+        const glm::dvec3 c0 = cubeFaceDirection(p.face, 0, 0);
+        const glm::dvec3 cs = cubeFaceDirection(p.face, 1, 0) - c0;
+        const glm::dvec3 ct = cubeFaceDirection(p.face, 0, 1) - c0;
+        const double rot = p.rotated ? -1.0 : 1.0;
+        CubeCell cell;
+        cell.x0 = p.cx * F;
+        cell.y0 = p.cy * F;
+        cell.size = F;
+        for (int i = 0; i < 3; ++i) {
+            if (cs[i] != 0) cell.P.from[i] = 0, cell.P.sign[i] = rot * cs[i];
+            else if (ct[i] != 0) cell.P.from[i] = 1, cell.P.sign[i] = rot * ct[i];
+            else cell.P.from[i] = 2, cell.P.sign[i] = c0[i];
+        }
+        cells.push_back(cell);
+    }
+    std::sort(cells.begin(), cells.end(), [](const CubeCell& a, const CubeCell& b) {
+        return a.y0 != b.y0 ? a.y0 < b.y0 : a.x0 < b.x0;
+    });
+    return cells;
+}
+
+}  // namespace probe::detail
