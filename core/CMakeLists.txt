@@ -8,6 +8,7 @@ add_library(probe_core
   src/irradiance.cpp
   src/exports.cpp
   src/projection.cpp
+  src/projection_tables.cpp
   src/probe.cpp
 )
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/resample.cpp)
