@@ -8,7 +8,7 @@
 // `loading`, `idle` (no probe yet), `rendered` (#view drawn) or `error` (message shown).
 //
 // The scene's background: the uploaded file itself when it is an equirect Radiance .hdr or
-// PFM (decoded here, box-filtered to at most 512 x 256); otherwise (a stored probe opened by
+// PFM (decoded here, box-filtered to at most 2048 x 1024); otherwise (a stored probe opened by
 // id, EXR, other layouts) the radiance of the SH coefficients, which is blurry by nature: the
 // server offers no endpoint for a downsampled environment.
 
@@ -26,7 +26,7 @@ const state = {
   tonemap: 'none',
   occlusion: true,
   environment: null,  // { id, image } decoded in the browser, threejs convention
-  camera: { yaw: 0.35, pitch: 0.32, distance: 5.2 },
+  camera: { yaw: 0.35, pitch: 0.3, distance: 4.4 },
   generation: 0,      // the newest load; older ones' results are dropped
   timings: {},        // the page's own, ms
 };
@@ -207,7 +207,7 @@ function uploadEnvironment() {
 
 function cameraBasis() {
   const { yaw, pitch, distance } = state.camera;
-  const target = [0, 0.45, 0];
+  const target = [0, 0.5, 0];
   const pos = [target[0] + distance * Math.cos(pitch) * Math.sin(yaw), target[1] + distance * Math.sin(pitch),
     target[2] + distance * Math.cos(pitch) * Math.cos(yaw)];
   const norm = (v) => { const l = Math.hypot(...v); return v.map((x) => x / l); };
@@ -242,7 +242,7 @@ function drawScene() {
   gl.uniform3fv(u.uCameraRight, cam.right);
   gl.uniform3fv(u.uCameraUp, cam.up);
   gl.uniform3fv(u.uCameraForward, cam.forward);
-  const tanY = Math.tan((40 * Math.PI) / 360);
+  const tanY = Math.tan((45 * Math.PI) / 360);  // 45 degrees vertically
   gl.uniform2f(u.uTanHalfFov, tanY * (canvas.width / canvas.height), tanY);
   gl.uniform2f(u.uPixelSize, 2 / canvas.width, 2 / canvas.height);
   gl.activeTexture(gl.TEXTURE0);
@@ -287,6 +287,9 @@ function formatValue(value) {
   return String(value);
 }
 
+// Y_lm up to a constant, in the document's frame (DESIGN.md's basis).
+const BASIS = ['1', 'y', 'z', 'x', 'xy', 'yz', '3z²−1', 'xz', 'x²−y²'];
+
 function lm(k) {
   const l = Math.floor(Math.sqrt(k));
   return [l, k - l * l - l];
@@ -311,6 +314,7 @@ function showDocument() {
     cell(row, String(k));
     cell(row, String(l));
     cell(row, String(m));
+    cell(row, BASIS[k] || '', 'basis');
     c.forEach((v, i) => cell(row, fmt(v), `num c${i}`));
     (doc.irradiance[k] || []).forEach((v, i) => cell(row, fmt(v), `num c${i}`));
     body.appendChild(row);
@@ -427,7 +431,7 @@ async function decodeForBackground(file, generation) {
     const t0 = performance.now();
     const image = decodeImage(bytes);
     if (!image || image.width !== 2 * image.height) return null;
-    const small = downsample(image, 512);
+    const small = downsample(image, 2048);
     return { original: { width: image.width, height: image.height }, image: small, decodeMs: performance.now() - t0 };
   } catch (e) {
     console.warn('background decode failed', e);
@@ -498,7 +502,9 @@ async function uploadFiles(fileList) {
       state.timings['decode background (page)'] = env.decodeMs;
     }
     $('progress-box').hidden = true;
-    showMessage(`${reply.created ? 'Uploaded' : 'Already known'}: ${label}`, 'info');
+    const d = reply.doc;
+    showMessage(`${label}: ${d.layout}${d.layout_guessed ? ' (from the aspect ratio)' : ''} ${d.width}×${d.height}, ` +
+      `${reply.created ? 'stored' : 'already stored'} as probe ${d.id.slice(0, 12)}…`, 'info');
     showDoc(reply.doc, generation);
   } catch (e) {
     if (generation === state.generation) fail(e, 'The upload');
@@ -604,7 +610,7 @@ function wireControls() {
     queueScene();
   }, { passive: false });
   canvas.addEventListener('dblclick', () => {
-    state.camera = { yaw: 0.35, pitch: 0.32, distance: 5.2 };
+    state.camera = { yaw: 0.35, pitch: 0.3, distance: 4.4 };
     queueScene();
   });
   new ResizeObserver(() => queueScene()).observe(canvas);

@@ -385,18 +385,18 @@ test('a real probe (shared/probes), for the README screenshot', async (t) => {
     return;
   }
   const page = await newPage();
-  await page.goto(`${base}/?tonemap=aces&exposure=0`);
+  await page.goto(`${base}/?tonemap=aces&exposure=-0.5`);
   await waitForState(page, ['idle']);
   await page.setInputFiles('#file', file);
   const st = await waitForState(page, ['rendered', 'error'], 120000);
   assert.equal(st, 'rendered', `state ${st}: ${await page.textContent('#message')}`);
   const id = new URL(page.url()).searchParams.get('probe');
-  await checkView(page, await getDoc(id), 0, 'aces');
+  await checkView(page, await getDoc(id), -0.5, 'aces');
   await checkSceneDrawn(page);
   assert.match(await page.textContent('#env-source'), /uploaded image/);
   fs.mkdirSync(ARTIFACTS, { recursive: true });
   const out = path.join(ARTIFACTS, 'page-real.png');
-  await page.screenshot({ path: out, clip: { x: 0, y: 0, width: 1280, height: 860 } });
+  await page.screenshot({ path: out, fullPage: true, clip: { x: 0, y: 0, width: 1280, height: 1240 } });
   console.log(`# ${path.basename(file)}: screenshot ${out}`);
   await page.close();
 });
