@@ -9,16 +9,17 @@
 //   env: PROBE_SERVER, CHROMIUM (default /usr/bin/chromium), PAGE_TEST_ARTIFACTS,
 //        PROBE_SHARED_DIR (the shared probes, for the real-probe screenshot; skipped if absent)
 //
-// Needs node, chromium and `npm ci` in tests/web; a missing one FAILS the test (never skips).
+// Needs node, npm (playwright-core is installed from package-lock.json when node_modules lacks
+// it) and chromium; a missing one FAILS the test (it never skips for them).
 
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import net from 'node:net';
 import os from 'node:os';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
+import { fileURLToPath, pathToFileURL } from 'node:url';
 
 const HERE = path.dirname(fileURLToPath(import.meta.url));
 const REPO = path.resolve(HERE, '..', '..');
@@ -188,6 +189,21 @@ async function shot(page, name) {
 
 // ------------------------------------------------------------------------------------------
 
+// playwright-core from tests/web/node_modules, installed from package-lock.json when missing
+// (npm ci --offline from npm's cache first, then from the registry).
+async function loadPlaywright() {
+  const entry = path.join(HERE, 'node_modules', 'playwright-core', 'index.mjs');
+  if (!fs.existsSync(entry)) {
+    console.log(`# installing the npm packages of package-lock.json into ${HERE}/node_modules`);
+    const npm = (args) => spawnSync('npm', args, { cwd: HERE, stdio: ['ignore', 'inherit', 'inherit'] });
+    let r = npm(['ci', '--offline', '--no-audit', '--no-fund']);
+    if (r.error || r.status !== 0) r = npm(['ci', '--no-audit', '--no-fund']);
+    if (r.error) throw new Error(`npm is missing (${r.error.message}): the page test needs Node.js and npm (Debian: apt-get install nodejs npm)`);
+    if (!fs.existsSync(entry)) throw new Error(`playwright-core is missing and 'npm ci' in ${HERE} did not install it (exit ${r.status})`);
+  }
+  return import(pathToFileURL(entry).href);
+}
+
 function freePort() {
   return new Promise((resolve, reject) => {
     const s = net.createServer();
@@ -202,12 +218,7 @@ function freePort() {
 before(async () => {
   if (!fs.existsSync(CHROMIUM))
     throw new Error(`Chromium is missing (${CHROMIUM}): install Debian's chromium (script/bootstrap does), or set CHROMIUM`);
-  let chromium;
-  try {
-    ({ chromium } = await import('playwright-core'));
-  } catch (e) {
-    throw new Error(`playwright-core is missing: run 'npm ci' in tests/web (${e.message})`);
-  }
+  const { chromium } = await loadPlaywright();
   if (!fs.existsSync(SERVER)) throw new Error(`probe-server is missing (${SERVER}): build it first (script/build)`);
   cacheDir = fs.mkdtempSync(path.join(os.tmpdir(), 'page-test-cache-'));
   const port = await freePort();
