@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <type_traits>
@@ -121,118 +122,185 @@ struct RowRange {
 inline float hmin(v4f v) { return std::min(std::min(v[0], v[1]), std::min(v[2], v[3])); }
 inline float hmax(v4f v) { return std::max(std::max(v[0], v[1]), std::max(v[2], v[3])); }
 
+// Lane policies of the equirect kernel: 4 lanes (SSE2, any x86-64) and 8 lanes (AVX2, chosen
+// at run time). Out-parameters, never 32-byte vectors by value (the psABI of non-AVX code).
+#define PROBE_INLINE inline __attribute__((always_inline))
+typedef float v8f __attribute__((vector_size(32)));
+
+struct Lanes4 {
+    using V = v4f;
+    static constexpr int N = 4;
+    static PROBE_INLINE void load(const float* p, V& v) { std::memcpy(&v, p, sizeof v); }
+    static PROBE_INLINE void splat(float x, V& v) { v = V{x, x, x, x}; }
+    static PROBE_INLINE void vmin(const V& a, const V& b, V& r) { r = a < b ? a : b; }
+    static PROBE_INLINE void vmax(const V& a, const V& b, V& r) { r = a > b ? a : b; }
+    // Texels t .. t+3 (p = their first float), deinterleaved; reversed: t+3 .. t.
+    static PROBE_INLINE void texels(const float* p, bool reversed, V& R, V& G, V& B) {
+        deinterleave4(p, R, G, B);
+        if (reversed) {
+            R = reverse4(R);
+            G = reverse4(G);
+            B = reverse4(B);
+        }
+    }
+    static PROBE_INLINE float lane(const V& v, int i) { return v[i]; }
+};
+
+struct Lanes8 {
+    using V = v8f;
+    static constexpr int N = 8;
+    static PROBE_INLINE void load(const float* p, V& v) { std::memcpy(&v, p, sizeof v); }
+    static PROBE_INLINE void splat(float x, V& v) { v = V{x, x, x, x, x, x, x, x}; }
+    static PROBE_INLINE void vmin(const V& a, const V& b, V& r) { r = a < b ? a : b; }
+    static PROBE_INLINE void vmax(const V& a, const V& b, V& r) { r = a > b ? a : b; }
+    static PROBE_INLINE void join(const float* lo, const float* hi, V& v) {
+        const v4f a = load4(lo), b = load4(hi);
+        v = __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7);
+    }
+    // Texels t .. t+7 (p = their first float); each 128-bit half is deinterleaved as Lanes4
+    // does (in-lane shuffles only). Reversed: the halves are loaded swapped, then each reversed.
+    static PROBE_INLINE void texels(const float* p, bool reversed, V& R, V& G, V& B) {
+        const float* first = reversed ? p + 12 : p;
+        const float* second = reversed ? p : p + 12;
+        V a, b, c;
+        join(first, second, a);
+        join(first + 4, second + 4, b);
+        join(first + 8, second + 8, c);
+        const V bc21 = __builtin_shufflevector(b, c, 2, 2, 9, 9, 6, 6, 13, 13);
+        R = __builtin_shufflevector(a, bc21, 0, 3, 9, 10, 4, 7, 13, 14);
+        const V ab10 = __builtin_shufflevector(a, b, 1, 1, 8, 8, 5, 5, 12, 12);
+        const V bc32 = __builtin_shufflevector(b, c, 3, 3, 10, 10, 7, 7, 14, 14);
+        G = __builtin_shufflevector(ab10, bc32, 0, 2, 8, 10, 4, 6, 12, 14);
+        const V ab21 = __builtin_shufflevector(a, b, 2, 2, 9, 9, 6, 6, 13, 13);
+        B = __builtin_shufflevector(ab21, c, 0, 2, 8, 11, 4, 6, 12, 15);
+        if (reversed) {
+            R = __builtin_shufflevector(R, R, 3, 2, 1, 0, 7, 6, 5, 4);
+            G = __builtin_shufflevector(G, G, 3, 2, 1, 0, 7, 6, 5, 4);
+            B = __builtin_shufflevector(B, B, 3, 2, 1, 0, 7, 6, 5, 4);
+        }
+    }
+    static PROBE_INLINE float lane(const V& v, int i) { return v[i]; }
+};
+
 // One equirect row: S[j * 3 + c] = sum_x L_c(x) mode_j(x) for the 2 Order + 1 Fourier modes.
 // Columns x and W-1-x have phi and -phi: with E = L(x) + L(W-1-x) and O = L(x) - L(W-1-x),
-// the cosine sums take E and the sine sums O, over half the row. 4 column pairs a step.
-template <int Order>
-void equirectRowFloat(const float* px, int w, const float* modes, int stride, double* S,
-                      RowRange& range) {
+// the cosine sums take E and the sine sums O, over half the row; N column pairs a step, the
+// last few pairs (and the middle column of an odd width) in scalar float.
+template <class Ln, int Order>
+PROBE_INLINE void equirectRowBody(const float* px, int w, const float* modes, int stride,
+                                  double* S, RowRange& range) {
+    using V = typename Ln::V;
+    constexpr int N = Ln::N;
     const int pairs = w / 2;
-    v4f s0[3], sc[Order + 1][3], ss[Order + 1][3];
+    V s0[3], sc[Order + 1][3], ss[Order + 1][3], lo[3], hi[3], lumMax, kr, kg, kb, zero;
+    Ln::splat(0.0f, zero);
     for (int c = 0; c < 3; ++c) {
-        s0[c] = splat4(0.0f);
-        for (int m = 0; m <= Order; ++m) sc[m][c] = ss[m][c] = splat4(0.0f);
+        s0[c] = zero;
+        for (int m = 0; m <= Order; ++m) sc[m][c] = ss[m][c] = zero;
+        Ln::splat(kInfF, lo[c]);
+        Ln::splat(-kInfF, hi[c]);
     }
-    v4f lo[3], hi[3];
-    for (int c = 0; c < 3; ++c) lo[c] = splat4(kInfF), hi[c] = splat4(-kInfF);
-    v4f lumMax = splat4(-kInfF);
-    const v4f kr = splat4(0.2126f), kg = splat4(0.7152f), kb = splat4(0.0722f);
-    auto step = [&](const v4f* a, const v4f* b, int x0) {
+    Ln::splat(-kInfF, lumMax);
+    Ln::splat(0.2126f, kr);
+    Ln::splat(0.7152f, kg);
+    Ln::splat(0.0722f, kb);
+    int x0 = 0;
+    for (; x0 + N <= pairs; x0 += N) {
+        V a[3], b[3];
+        Ln::texels(px + 3 * x0, false, a[0], a[1], a[2]);
+        Ln::texels(px + 3 * (w - N - x0), true, b[0], b[1], b[2]);
         for (int c = 0; c < 3; ++c) {
-            lo[c] = vmin(lo[c], vmin(a[c], b[c]));
-            hi[c] = vmax(hi[c], vmax(a[c], b[c]));
+            V t;
+            Ln::vmin(a[c], b[c], t);
+            Ln::vmin(lo[c], t, lo[c]);
+            Ln::vmax(a[c], b[c], t);
+            Ln::vmax(hi[c], t, hi[c]);
         }
-        lumMax = vmax(lumMax, vmax(kr * a[0] + kg * a[1] + kb * a[2], kr * b[0] + kg * b[1] + kb * b[2]));
-        const v4f E[3] = {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
-        const v4f O[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+        const V la = kr * a[0] + kg * a[1] + kb * a[2];
+        const V lb = kr * b[0] + kg * b[1] + kb * b[2];
+        V lm;
+        Ln::vmax(la, lb, lm);
+        Ln::vmax(lumMax, lm, lumMax);
+        const V E[3] = {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+        const V O[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
         for (int c = 0; c < 3; ++c) s0[c] += E[c];
         for (int m = 1; m <= Order; ++m) {
-            const v4f cm = load4(modes + (2 * m - 2) * stride + x0);
-            const v4f sm = load4(modes + (2 * m - 1) * stride + x0);
+            V cm, sm;
+            Ln::load(modes + (2 * m - 2) * stride + x0, cm);
+            Ln::load(modes + (2 * m - 1) * stride + x0, sm);
             for (int c = 0; c < 3; ++c) {
                 sc[m][c] += E[c] * cm;
                 ss[m][c] += O[c] * sm;
             }
         }
+    }
+    float lumTail = -kInfF, loTail[3] = {kInfF, kInfF, kInfF}, hiTail[3] = {-kInfF, -kInfF, -kInfF};
+    float t0[3] = {0, 0, 0}, tc[Order + 1][3] = {}, ts[Order + 1][3] = {};
+    auto texel = [&](const float* p) {
+        for (int c = 0; c < 3; ++c) loTail[c] = std::min(loTail[c], p[c]), hiTail[c] = std::max(hiTail[c], p[c]);
+        lumTail = std::max(lumTail, 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2]);
     };
-    int x0 = 0;
-    for (; x0 + 4 <= pairs; x0 += 4) {
-        v4f a[3], b[3];
-        deinterleave4(px + 3 * x0, a[0], a[1], a[2]);
-        deinterleave4(px + 3 * (w - 4 - x0), b[0], b[1], b[2]);
-        for (int c = 0; c < 3; ++c) b[c] = reverse4(b[c]);
-        step(a, b, x0);
-    }
-    if (x0 < pairs || w % 2 == 1) {
-        // The last 1..3 pairs, and the middle column of an odd width (phi = 0: cos 1, sin 0;
-        // as a "pair" with a zero partner). Padded lanes: zero radiance, neutral min/max.
-        float ta[3][4], tb[3][4], tm[2 * Order + 1][4] = {};
-        const float* first = px + 3 * x0;
-        for (int c = 0; c < 3; ++c)
-            for (int l = 0; l < 4; ++l) ta[c][l] = tb[c][l] = 0.0f;
-        float nlo[3], nhi[3];
-        for (int c = 0; c < 3; ++c) nlo[c] = nhi[c] = first[c];
-        int l = 0;
-        for (int x = x0; x < pairs; ++x, ++l) {
-            for (int c = 0; c < 3; ++c) ta[c][l] = px[3 * x + c], tb[c][l] = px[3 * (w - 1 - x) + c];
-            for (int j = 0; j < 2 * Order; ++j) tm[j][l] = modes[j * stride + x];
-        }
-        if (w % 2 == 1) {
-            for (int c = 0; c < 3; ++c) ta[c][l] = px[3 * pairs + c];
-            for (int m = 1; m <= Order; ++m) tm[2 * m - 2][l] = 1.0f;
-            ++l;
-        }
-        v4f a[3], b[3];
+    for (int x = x0; x < pairs; ++x) {
+        const float* pa = px + 3 * x;
+        const float* pb = px + 3 * (w - 1 - x);
+        texel(pa);
+        texel(pb);
         for (int c = 0; c < 3; ++c) {
-            a[c] = load4(ta[c]);
-            b[c] = load4(tb[c]);
-        }
-        // Min, max and luminance of the real texels only.
-        for (int i = 0; i < l; ++i) {
-            const bool middle = (w % 2 == 1) && i == l - 1;
-            for (int c = 0; c < 3; ++c) {
-                nlo[c] = std::min({nlo[c], ta[c][i], middle ? ta[c][i] : tb[c][i]});
-                nhi[c] = std::max({nhi[c], ta[c][i], middle ? ta[c][i] : tb[c][i]});
-            }
-            float lum = 0.2126f * ta[0][i] + 0.7152f * ta[1][i] + 0.0722f * ta[2][i];
-            if (!middle) lum = std::max(lum, 0.2126f * tb[0][i] + 0.7152f * tb[1][i] + 0.0722f * tb[2][i]);
-            lumMax[0] = std::max(lumMax[0], lum);
-        }
-        for (int c = 0; c < 3; ++c) {
-            lo[c][0] = std::min(lo[c][0], nlo[c]);
-            hi[c][0] = std::max(hi[c][0], nhi[c]);
-        }
-        // Sums: a step with tables from the padded copy, min/max/luminance discarded.
-        const v4f keepLo[3] = {lo[0], lo[1], lo[2]}, keepHi[3] = {hi[0], hi[1], hi[2]};
-        const v4f keepLum = lumMax;
-        auto sumsOnly = [&] {
-            const v4f E[3] = {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
-            const v4f O[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-            for (int c = 0; c < 3; ++c) s0[c] += E[c];
+            const float E = pa[c] + pb[c], O = pa[c] - pb[c];
+            t0[c] += E;
             for (int m = 1; m <= Order; ++m) {
-                const v4f cm = load4(tm[2 * m - 2]), sm = load4(tm[2 * m - 1]);
-                for (int c = 0; c < 3; ++c) {
-                    sc[m][c] += E[c] * cm;
-                    ss[m][c] += O[c] * sm;
-                }
+                tc[m][c] += E * modes[(2 * m - 2) * stride + x];
+                ts[m][c] += O * modes[(2 * m - 1) * stride + x];
             }
-        };
-        sumsOnly();
-        for (int c = 0; c < 3; ++c) lo[c] = keepLo[c], hi[c] = keepHi[c];
-        lumMax = keepLum;
-    }
-    auto hsum = [](v4f v) { return (double(v[0]) + double(v[1])) + (double(v[2]) + double(v[3])); };
-    for (int c = 0; c < 3; ++c) {
-        S[c] = hsum(s0[c]);
-        for (int m = 1; m <= Order; ++m) {
-            S[(2 * m - 1) * 3 + c] = hsum(sc[m][c]);
-            S[(2 * m) * 3 + c] = hsum(ss[m][c]);
         }
-        range.lo[c] = hmin(lo[c]);
-        range.hi[c] = hmax(hi[c]);
     }
-    range.lumMax = hmax(lumMax);
+    if (w % 2 == 1) {  // phi = 0: cos 1, sin 0
+        const float* p = px + 3 * pairs;
+        texel(p);
+        for (int c = 0; c < 3; ++c) {
+            t0[c] += p[c];
+            for (int m = 1; m <= Order; ++m) tc[m][c] += p[c];
+        }
+    }
+    auto hsum = [](const V& v) {
+        double s = 0.0;
+        for (int i = 0; i < N; i += 2) s += double(Ln::lane(v, i)) + double(Ln::lane(v, i + 1));
+        return s;
+    };
+    auto hmin = [](const V& v, float x) {
+        for (int i = 0; i < N; ++i) x = std::min(x, Ln::lane(v, i));
+        return x;
+    };
+    auto hmax = [](const V& v, float x) {
+        for (int i = 0; i < N; ++i) x = std::max(x, Ln::lane(v, i));
+        return x;
+    };
+    for (int c = 0; c < 3; ++c) {
+        S[c] = hsum(s0[c]) + double(t0[c]);
+        for (int m = 1; m <= Order; ++m) {
+            S[(2 * m - 1) * 3 + c] = hsum(sc[m][c]) + double(tc[m][c]);
+            S[(2 * m) * 3 + c] = hsum(ss[m][c]) + double(ts[m][c]);
+        }
+        range.lo[c] = hmin(lo[c], loTail[c]);
+        range.hi[c] = hmax(hi[c], hiTail[c]);
+    }
+    range.lumMax = hmax(lumMax, lumTail);
 }
+
+template <int Order>
+void equirectRowFloat(const float* px, int w, const float* modes, int stride, double* S,
+                      RowRange& range) {
+    equirectRowBody<Lanes4, Order>(px, w, modes, stride, S, range);
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define PROBE_HAVE_AVX2_KERNEL 1
+template <int Order>
+__attribute__((target("avx2"))) void equirectRowAvx2(const float* px, int w, const float* modes,
+                                                      int stride, double* S, RowRange& range) {
+    equirectRowBody<Lanes8, Order>(px, w, modes, stride, S, range);
+}
+#endif
 
 // The same in double lanes (SumPrecision::Double, and rows whose float sums overflow).
 template <int Order>
@@ -372,6 +440,24 @@ F byOrder(int order) {
     }
 }
 template <int O> struct PickEqF { static constexpr EquirectFloatKernel f = equirectRowFloat<O>; };
+#ifdef PROBE_HAVE_AVX2_KERNEL
+template <int O> struct PickEqAvx2 { static constexpr EquirectFloatKernel f = equirectRowAvx2<O>; };
+#endif
+
+// The 8-lane kernels where the CPU has AVX2 (PROBE_NO_AVX2=1 in the environment turns them
+// off, for comparisons); their sums group lanes differently, so results differ from the 4-lane
+// kernels' in the last bits (never with the thread count).
+bool useAvx2() {
+#ifdef PROBE_HAVE_AVX2_KERNEL
+    static const bool yes = [] {
+        const char* off = std::getenv("PROBE_NO_AVX2");
+        return __builtin_cpu_supports("avx2") && !(off && *off && *off != '0');
+    }();
+    return yes;
+#else
+    return false;
+#endif
+}
 template <int O> struct PickEqD { static constexpr EquirectDoubleKernel f = equirectRowDouble<O>; };
 template <int O> struct PickSoaF { static constexpr SoaKernel f = soaFloat<O>; };
 template <int O> struct PickSoaD { static constexpr SoaKernel f = soaDouble<O>; };
@@ -588,6 +674,10 @@ Projector::Projector(Layout layout, int width, int height, const ProjectOptions&
     s.options = options;
     s.K = coefficientCount(options.order);
     s.eqFloat = byOrder<PickEqF, EquirectFloatKernel>(options.order);
+#ifdef PROBE_HAVE_AVX2_KERNEL
+    if (options.lanes != 4 && useAvx2())
+        s.eqFloat = byOrder<PickEqAvx2, EquirectFloatKernel>(options.order);
+#endif
     s.eqDouble = byOrder<PickEqD, EquirectDoubleKernel>(options.order);
     s.soaF = byOrder<PickSoaF, SoaKernel>(options.order);
     s.soaD = byOrder<PickSoaD, SoaKernel>(options.order);
