@@ -1,0 +1,20 @@
+# Tests of probe_core: one file per concept of the core. Every test carries the label
+# `sanitize`, so script/test runs them again under AddressSanitizer + UBSan.
+
+# Independent oracles (SH from its textbook construction, layout geometry written again from
+# layout.h, quadrature, analytic environments): compiled once, shared by the test programs.
+add_library(probe_core_test_support STATIC support/reference.cpp)
+target_include_directories(probe_core_test_support PUBLIC support)
+target_link_libraries(probe_core_test_support PUBLIC probe_core glm::glm)
+target_compile_definitions(probe_core_test_support PUBLIC PROBE_SHARED_DIR="${PROBE_SHARED_DIR}")
+
+set(PROBE_CORE_TESTS sh layout projection irradiance decode paper_table)
+foreach(name ${PROBE_CORE_TESTS})
+  add_executable(core_${name}_test ${name}_test.cpp)
+  target_link_libraries(core_${name}_test PRIVATE probe_core_test_support probe_core
+                        OpenImageIO::OpenImageIO GTest::gtest_main)
+  gtest_discover_tests(core_${name}_test
+                       TEST_PREFIX "core."
+                       DISCOVERY_TIMEOUT 120
+                       PROPERTIES LABELS "sanitize" TIMEOUT 600)
+endforeach()

@@ -1,0 +1,406 @@
+// Decoding (decode.h): bad input of every kind is rejected with the right error kind, never a
+// crash; limits decided from the header; non-finite and negative pixels; sRGB to linear; raw
+// .float in both byte orders; half-float EXR. The test images are made here with OpenImageIO,
+// so these tests need no shared files (those that use the shared probes skip without them).
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include "probe/decode.h"
+#include "probe/error.h"
+#include "probe/probe.h"
+#include "reference.h"
+
+namespace {
+
+namespace OIIO = OIIO_NAMESPACE;
+using Bytes = std::vector<std::uint8_t>;
+
+// Encodes `pixels` (w x h x channels of `type`, rows top-down) as `format` in memory.
+Bytes encode(const std::string& format, int w, int h, int channels, OIIO::TypeDesc type,
+             const void* pixels) {
+    std::vector<unsigned char> buffer;
+    OIIO::Filesystem::IOVecOutput out(buffer);
+    auto writer = OIIO::ImageOutput::create(format);
+    if (!writer) throw std::runtime_error("no OpenImageIO writer for " + format);
+    writer->set_ioproxy(&out);
+    OIIO::ImageSpec spec(w, h, channels, type);
+    if (!writer->open("memory." + format, spec, OIIO::ImageOutput::Create))
+        throw std::runtime_error("open: " + writer->geterror());
+    if (!writer->write_image(type, pixels)) throw std::runtime_error("write: " + writer->geterror());
+    writer->close();
+    return Bytes(buffer.begin(), buffer.end());
+}
+
+Bytes encodeFloat(const std::string& format, int w, int h, const std::vector<float>& rgb) {
+    return encode(format, w, h, 3, OIIO::TypeDesc::FLOAT, rgb.data());
+}
+
+std::span<const std::uint8_t> span(const Bytes& b) { return {b.data(), b.size()}; }
+
+// A smooth positive test image, w x h RGB.
+std::vector<float> gradient(int w, int h) {
+    std::vector<float> rgb;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            rgb.push_back(0.1f + float(x) / float(w));
+            rgb.push_back(0.2f + float(y) / float(h));
+            rgb.push_back(0.5f + 0.25f * float((x + y) % 3));
+        }
+    return rgb;
+}
+
+// Runs `f` and checks it throws probe::Error of `kind` (and `code` if given); returns the message.
+template <class F>
+std::string expectError(F&& f, probe::ErrorKind kind, const std::string& what,
+                        const std::string& code = "") {
+    try {
+        f();
+        ADD_FAILURE() << what << ": accepted";
+    } catch (const probe::Error& e) {
+        EXPECT_EQ(int(e.kind()), int(kind)) << what << ": " << e.what() << " (code " << e.code() << ")";
+        if (!code.empty()) EXPECT_EQ(e.code(), code) << what;
+        return e.what();
+    } catch (const std::exception& e) {
+        ADD_FAILURE() << what << ": threw a non-probe exception: " << e.what();
+    }
+    return {};
+}
+
+void expectUndecodable(const Bytes& bytes, const std::string& what) {
+    const probe::DecodeOptions options;
+    expectError([&] { probe::decodeImage(span(bytes), options); }, probe::ErrorKind::Undecodable, what);
+}
+
+// ---- Bad input ----
+
+TEST(Decode, EmptyInputIsUndecodable) {
+    const Bytes empty;
+    expectUndecodable(empty, "empty");
+    expectError([&] { probe::readHeader(span(empty), {}); }, probe::ErrorKind::Undecodable, "empty header");
+}
+
+TEST(Decode, RandomBytesAreUndecodable) {
+    std::mt19937 rng(1234);
+    for (std::size_t size : {1u, 2u, 7u, 64u, 1000u, 4096u, 65536u}) {
+        Bytes bytes(size);
+        for (auto& b : bytes) b = std::uint8_t(rng() & 0xff);
+        expectUndecodable(bytes, "random " + std::to_string(size) + " bytes");
+    }
+}
+
+// Magic bytes of real formats followed by garbage: each decoder must fail cleanly.
+TEST(Decode, MagicFollowedByGarbageIsUndecodable) {
+    using namespace std::string_literals;
+    const std::vector<std::string> magics = {"#?RADIANCE\n"s, "\x76\x2f\x31\x01"s, "\x89PNG\r\n\x1a\n"s,
+                                             "\xff\xd8\xff\xe0"s, "PF\n"s, "II*\0"s, "MM\0*"s};
+    std::mt19937 rng(99);
+    for (const std::string& magic : magics) {
+        Bytes bytes(magic.begin(), magic.end());
+        for (int i = 0; i < 300; ++i) bytes.push_back(std::uint8_t(rng() & 0xff));
+        expectUndecodable(bytes, "magic " + std::to_string(std::uint8_t(magic[0])) + " + garbage");
+    }
+}
+
+std::vector<std::size_t> truncationPoints(std::size_t size) {
+    return {1, 10, 40, size / 4, size / 2, size - 16, size - 1};
+}
+
+TEST(Decode, TruncatedRadianceHdrIsUndecodable) {
+    const Bytes hdr = encodeFloat("hdr", 64, 32, gradient(64, 32));
+    ASSERT_NO_THROW(probe::decodeImage(span(hdr), {}));
+    for (std::size_t n : truncationPoints(hdr.size()))
+        expectUndecodable(Bytes(hdr.begin(), hdr.begin() + std::ptrdiff_t(n)),
+                          "hdr truncated to " + std::to_string(n) + " of " + std::to_string(hdr.size()));
+}
+
+TEST(Decode, TruncatedOpenExrIsUndecodable) {
+    const Bytes exr = encodeFloat("exr", 64, 32, gradient(64, 32));
+    ASSERT_NO_THROW(probe::decodeImage(span(exr), {}));
+    for (std::size_t n : truncationPoints(exr.size()))
+        expectUndecodable(Bytes(exr.begin(), exr.begin() + std::ptrdiff_t(n)),
+                          "exr truncated to " + std::to_string(n) + " of " + std::to_string(exr.size()));
+}
+
+TEST(Decode, TruncatedSharedProbesAreUndecodable) {
+    const std::string dir = probe_test::sharedProbesDir();
+    if (dir.empty()) GTEST_SKIP() << "no shared probes folder at " << PROBE_SHARED_DIR << "/probes";
+    for (const std::string file : {"/probulator/grace.hdr", "/debevec/grace_probe_250.exr"}) {
+        const Bytes bytes = probe_test::readFileBytes(dir + file);
+        ASSERT_NO_THROW(probe::decodeImage(span(bytes), {})) << file;
+        for (std::size_t n : {bytes.size() / 3, bytes.size() - 100})
+            expectUndecodable(Bytes(bytes.begin(), bytes.begin() + std::ptrdiff_t(n)),
+                              file + " truncated to " + std::to_string(n));
+    }
+}
+
+// ---- Limits, from the header ----
+
+TEST(Decode, RadianceHeaderClaimingTenBillionPixelsIsTooLargeBeforeDecoding) {
+    const std::string header = "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 100000 +X 100000\n";
+    Bytes bytes(header.begin(), header.end());
+    bytes.resize(bytes.size() + 64, 0x80);
+    const auto start = std::chrono::steady_clock::now();
+    expectError([&] { probe::readHeader(span(bytes), {}); }, probe::ErrorKind::TooLarge, "readHeader");
+    expectError([&] { probe::decodeImage(span(bytes), {}); }, probe::ErrorKind::TooLarge, "decodeImage");
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_LT(seconds, 2.0) << "the limit must be decided before decoding";
+}
+
+TEST(Decode, LimitsArePixelsAndDecodedBytes) {
+    const int w = 64, h = 32;
+    const Bytes exr = encodeFloat("exr", w, h, gradient(w, h));
+    probe::DecodeOptions options;
+    options.limits.maxPixels = std::uint64_t(w * h);
+    EXPECT_NO_THROW(probe::decodeImage(span(exr), options));
+    options.limits.maxPixels = std::uint64_t(w * h - 1);
+    expectError([&] { probe::decodeImage(span(exr), options); }, probe::ErrorKind::TooLarge, "maxPixels");
+    options = {};
+    options.limits.maxDecodedBytes = std::uint64_t(w * h * 12);
+    EXPECT_NO_THROW(probe::decodeImage(span(exr), options));
+    options.limits.maxDecodedBytes = std::uint64_t(w * h * 12 - 1);
+    expectError([&] { probe::decodeImage(span(exr), options); }, probe::ErrorKind::TooLarge, "maxDecodedBytes");
+}
+
+TEST(Decode, ReadHeaderReadsOnlyTheHeader) {
+    const Bytes hdr = encodeFloat("hdr", 64, 32, gradient(64, 32));
+    const probe::ImageHeader h = probe::readHeader(span(hdr), {});
+    EXPECT_EQ(h.width, 64);
+    EXPECT_EQ(h.height, 32);
+    EXPECT_EQ(h.channels, 3);
+    EXPECT_EQ(h.format, "hdr");
+    // The pixels truncated away: the header still reads, the image does not decode.
+    const Bytes cut(hdr.begin(), hdr.begin() + std::ptrdiff_t(hdr.size() / 2));
+    const probe::ImageHeader hc = probe::readHeader(span(cut), {});
+    EXPECT_EQ(hc.width, 64);
+    EXPECT_EQ(hc.height, 32);
+    expectUndecodable(cut, "hdr without half its pixels");
+}
+
+// ---- Shape ----
+
+TEST(Decode, SquareImageForcedToEquirectIsWrongShape) {
+    const Bytes exr = encodeFloat("exr", 32, 32, gradient(32, 32));
+    probe::ProbeOptions options;
+    options.layout = probe::Layout::Equirect;
+    expectError([&] { probe::analyzeProbe(span(exr), options); }, probe::ErrorKind::Unusable,
+                "1:1 as equirect", "wrong_shape");
+    options.layout.reset();  // auto: 1:1 is an angular map
+    EXPECT_EQ(probe::analyzeProbe(span(exr), options).layout.layout, probe::Layout::Angular);
+}
+
+// ---- Non-finite and negative pixels ----
+
+struct Planted {
+    std::vector<float> rgb;
+    std::vector<int> texels;  // indices of the planted texels
+};
+
+Planted plantNonFinite(int w, int h) {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const float inf = std::numeric_limits<float>::infinity();
+    Planted p{gradient(w, h), {3, 17, 40, 41, 100}};
+    const float values[5][3] = {{nan, nan, nan}, {inf, inf, inf}, {-inf, -inf, -inf}, {nan, inf, nan},
+                                {nan, nan, nan}};
+    for (std::size_t i = 0; i < p.texels.size(); ++i)
+        for (int ch = 0; ch < 3; ++ch) p.rgb[std::size_t(p.texels[i] * 3 + ch)] = values[i][ch];
+    return p;
+}
+
+TEST(Decode, NonFinitePixelsAreRejectedWithTheirCount) {
+    const Planted p = plantNonFinite(32, 16);
+    const Bytes exr = encodeFloat("exr", 32, 16, p.rgb);
+    const std::string message = expectError([&] { probe::decodeImage(span(exr), {}); },
+                                            probe::ErrorKind::Unusable, "NaN/Inf", "non_finite_pixels");
+    EXPECT_NE(message.find('5'), std::string::npos) << "the count 5 is not in: " << message;
+    probe::ProbeOptions options;
+    expectError([&] { probe::analyzeProbe(span(exr), options); }, probe::ErrorKind::Unusable,
+                "NaN/Inf through analyzeProbe", "non_finite_pixels");
+}
+
+TEST(Decode, NonFiniteZeroIsAcceptedAndCounted) {
+    const Planted p = plantNonFinite(32, 16);
+    const Bytes exr = encodeFloat("exr", 32, 16, p.rgb);
+    probe::DecodeOptions options;
+    options.nonfinite = probe::NonFinitePolicy::Zero;
+    const probe::Decoded d = probe::decodeImage(span(exr), options);
+    EXPECT_EQ(d.counts.nonfinite, 5u);
+    ASSERT_EQ(d.image.rgb.size(), p.rgb.size());
+    for (std::size_t i = 0; i < p.rgb.size(); ++i) {
+        ASSERT_TRUE(std::isfinite(d.image.rgb[i])) << "value " << i;
+        if (!std::isfinite(p.rgb[i]))
+            EXPECT_EQ(d.image.rgb[i], 0.0f) << "value " << i;
+        else if (std::find(p.texels.begin(), p.texels.end(), int(i / 3)) == p.texels.end())
+            EXPECT_EQ(d.image.rgb[i], p.rgb[i]) << "value " << i;
+    }
+}
+
+TEST(Decode, NegativePixelsAreCountedAndClampedOnRequest) {
+    const int w = 16, h = 8;
+    std::vector<float> rgb = gradient(w, h);
+    const int negativeTexels[] = {0, 5, 6, 127};
+    for (int t : negativeTexels) rgb[std::size_t(t * 3 + (t % 3))] = -0.75f;
+    const Bytes exr = encodeFloat("exr", w, h, rgb);
+    const probe::Decoded kept = probe::decodeImage(span(exr), {});
+    EXPECT_EQ(kept.counts.negative, 4u);
+    EXPECT_EQ(kept.image.rgb, rgb);
+    probe::DecodeOptions options;
+    options.negative = probe::NegativePolicy::Clamp;
+    const probe::Decoded clamped = probe::decodeImage(span(exr), options);
+    EXPECT_EQ(clamped.counts.negative, 4u);
+    for (std::size_t i = 0; i < rgb.size(); ++i)
+        EXPECT_EQ(clamped.image.rgb[i], std::max(rgb[i], 0.0f)) << "value " << i;
+}
+
+// ---- Formats ----
+
+double srgbToLinear(double c) {
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+TEST(Decode, EightBitPngIsSrgbDecodedToLinear) {
+    const std::vector<std::uint8_t> levels = {0, 1, 10, 11, 64, 128, 188, 254, 255};
+    std::vector<std::uint8_t> rgb;
+    for (std::uint8_t v : levels) rgb.insert(rgb.end(), {v, std::uint8_t(255 - v), v});
+    const Bytes png = encode("png", int(levels.size()), 1, 3, OIIO::TypeDesc::UINT8, rgb.data());
+    const probe::Decoded d = probe::decodeImage(span(png), {});
+    EXPECT_EQ(d.header.format, "png");
+    ASSERT_EQ(d.image.width, int(levels.size()));
+    for (std::size_t i = 0; i < levels.size(); ++i) {
+        EXPECT_NEAR(d.image.rgb[3 * i], srgbToLinear(levels[i] / 255.0), 1e-6) << int(levels[i]);
+        EXPECT_NEAR(d.image.rgb[3 * i + 1], srgbToLinear((255 - levels[i]) / 255.0), 1e-6);
+    }
+}
+
+TEST(Decode, SixteenBitPngIsSrgbDecodedToLinear) {
+    const std::vector<std::uint16_t> levels = {0, 100, 2650, 2651, 20000, 40000, 65535};
+    std::vector<std::uint16_t> rgb;
+    for (std::uint16_t v : levels) rgb.insert(rgb.end(), {v, v, v});
+    const Bytes png = encode("png", int(levels.size()), 1, 3, OIIO::TypeDesc::UINT16, rgb.data());
+    const probe::Decoded d = probe::decodeImage(span(png), {});
+    for (std::size_t i = 0; i < levels.size(); ++i)
+        EXPECT_NEAR(d.image.rgb[3 * i + 2], srgbToLinear(levels[i] / 65535.0), 2e-6) << levels[i];
+}
+
+TEST(Decode, RgbaPngKeepsTheColourOnly) {
+    const std::uint8_t rgba[] = {255, 0, 128, 7, 0, 255, 0, 255};
+    const Bytes png = encode("png", 2, 1, 4, OIIO::TypeDesc::UINT8, rgba);
+    const probe::Decoded d = probe::decodeImage(span(png), {});
+    ASSERT_EQ(d.image.rgb.size(), 6u);
+    EXPECT_NEAR(d.image.rgb[0], 1.0, 1e-6);
+    EXPECT_NEAR(d.image.rgb[1], 0.0, 1e-6);
+    EXPECT_NEAR(d.image.rgb[2], srgbToLinear(128 / 255.0), 1e-6);
+    EXPECT_NEAR(d.image.rgb[4], 1.0, 1e-6);
+}
+
+TEST(Decode, HalfFloatExrIsExact) {
+    // Values exactly representable in half precision.
+    const std::vector<float> values = {0.0f, 0.5f, 1.25f, 3.0f, 1024.0f, 65504.0f, 0.000061035156f, 7.75f, 0.1875f};
+    std::vector<half> halves(values.begin(), values.end());
+    const Bytes exr = encode("exr", 3, 1, 3, OIIO::TypeDesc::HALF, halves.data());
+    const probe::Decoded d = probe::decodeImage(span(exr), {});
+    EXPECT_EQ(d.header.format, "openexr");
+    EXPECT_EQ(d.header.width, 3);
+    EXPECT_EQ(d.header.height, 1);
+    EXPECT_EQ(d.image.rgb, values);
+}
+
+TEST(Decode, FloatExrRowsAreTopDown) {
+    const std::vector<float> rgb = gradient(8, 4);
+    const probe::Decoded d = probe::decodeImage(span(encodeFloat("exr", 8, 4, rgb)), {});
+    EXPECT_EQ(d.image.width, 8);
+    EXPECT_EQ(d.image.height, 4);
+    EXPECT_EQ(d.image.rgb, rgb);
+}
+
+TEST(Decode, RadianceHdrIsWithinRgbePrecision) {
+    const std::vector<float> rgb = gradient(16, 8);
+    const probe::Decoded d = probe::decodeImage(span(encodeFloat("hdr", 16, 8, rgb)), {});
+    ASSERT_EQ(d.image.rgb.size(), rgb.size());
+    for (std::size_t i = 0; i < rgb.size(); ++i)
+        EXPECT_NEAR(d.image.rgb[i], rgb[i], 0.01 * 1.5) << i;  // 8-bit mantissa of the largest channel
+}
+
+// ---- Debevec's raw .float ----
+
+Bytes rawFloat(const std::vector<float>& rgb, bool bigEndian) {
+    Bytes bytes;
+    for (float v : rgb) {
+        const std::uint32_t u = std::bit_cast<std::uint32_t>(v);
+        for (int i = 0; i < 4; ++i) {
+            const int shift = bigEndian ? 8 * (3 - i) : 8 * i;
+            bytes.push_back(std::uint8_t((u >> shift) & 0xffu));
+        }
+    }
+    return bytes;
+}
+
+TEST(Decode, RawFloatInBothByteOrders) {
+    const int n = 5;
+    const std::vector<float> rgb = gradient(n, n);
+    for (bool big : {true, false}) {
+        probe::DecodeOptions options;
+        options.raw = big ? probe::RawFloat::BigEndian : probe::RawFloat::LittleEndian;
+        const probe::Decoded d = probe::decodeImage(span(rawFloat(rgb, big)), options);
+        EXPECT_EQ(d.header.format, "float");
+        EXPECT_EQ(d.image.width, n);
+        EXPECT_EQ(d.image.height, n);
+        EXPECT_EQ(d.image.rgb, rgb) << (big ? "big" : "little") << "-endian";
+        // The other byte order is a different image.
+        options.raw = big ? probe::RawFloat::LittleEndian : probe::RawFloat::BigEndian;
+        try {
+            EXPECT_NE(probe::decodeImage(span(rawFloat(rgb, big)), options).image.rgb, rgb);
+        } catch (const probe::Error&) {
+            // Byte-swapped floats may be non-finite: a rejection is fine too.
+        }
+    }
+}
+
+TEST(Decode, RawFloatThatIsNoSquareIsRejected) {
+    probe::DecodeOptions options;
+    options.raw = probe::RawFloat::LittleEndian;
+    for (std::size_t floats : {std::size_t(0), std::size_t(3 * 6), std::size_t(3 * 25 + 1)}) {
+        const Bytes bytes = rawFloat(std::vector<float>(floats, 1.0f), false);
+        try {
+            probe::decodeImage(span(bytes), options);
+            ADD_FAILURE() << floats << " floats accepted";
+        } catch (const probe::Error& e) {
+            EXPECT_NE(int(e.kind()), int(probe::ErrorKind::Internal)) << e.what();
+        }
+    }
+    Bytes odd = rawFloat(std::vector<float>(3 * 4, 1.0f), false);
+    odd.push_back(0);  // not a whole number of floats
+    EXPECT_THROW(probe::decodeImage(span(odd), options), probe::Error);
+}
+
+TEST(Decode, SharedRawFloatEqualsItsExr) {
+    const std::string dir = probe_test::sharedProbesDir();
+    if (dir.empty()) GTEST_SKIP() << "no shared probes folder at " << PROBE_SHARED_DIR << "/probes";
+    probe::DecodeOptions options;
+    options.raw = probe::RawFloat::LittleEndian;
+    const probe::Decoded raw = probe::decodeImage(span(probe_test::readFileBytes(dir + "/debevec/grace_probe_250.float")), options);
+    const probe::Decoded exr = probe::decodeImage(span(probe_test::readFileBytes(dir + "/debevec/grace_probe_250.exr")), {});
+    ASSERT_EQ(raw.image.width, 250);
+    ASSERT_EQ(raw.image.height, 250);
+    ASSERT_EQ(exr.image.width, 250);
+    double worst = 0.0, peak = 0.0;
+    for (std::size_t i = 0; i < raw.image.rgb.size(); ++i) {
+        worst = std::max(worst, double(std::abs(raw.image.rgb[i] - exr.image.rgb[i])) /
+                                    std::max(1e-3, double(std::abs(raw.image.rgb[i]))));
+        peak = std::max(peak, double(raw.image.rgb[i]));
+    }
+    EXPECT_LT(worst, 1e-3) << "relative difference of the .float and .exr pixels";  // half precision
+    EXPECT_GT(peak, 1.0);
+}
+
+}  // namespace
