@@ -30,14 +30,15 @@ IrradianceSH irradiance(const RadianceSH& L) {
 }
 
 // With Y22 = k22 (x^2 - y^2), Y2-2 = 2 k22 xy, Y20 = k20 (3z^2 - 1), Y11 = k1 x, Y00 = k0:
-// c1 = A2 k22, c2 = A1 k1, c3 = 3 A2 k20, c4 = A0 k0, c5 = A2 k20 (eq. 13).
+// c1 = A2 k22, c2 = A1 k1 / 2, c3 = 3 A2 k20, c4 = A0 k0, c5 = A2 k20 (eq. 13; c2 is halved
+// because n^T M n counts each off-diagonal entry twice, M[0][3] x and M[3][0] x).
 MatrixConstants matrixConstants() {
     const double k0 = shNormalization(0, 0);
     const double k1 = shNormalization(1, 1);       // Q_1^1 = 1
     const double k20 = shNormalization(2, 0) / 2;  // P_2 = (3z^2 - 1)/2
     const double k22 = shNormalization(2, 2) * 3;  // Q_2^2 = 3
     const double A0 = cosineLobe(0), A1 = cosineLobe(1), A2 = cosineLobe(2);
-    return {A2 * k22, A1 * k1, 3.0 * A2 * k20, A0 * k0, A2 * k20};
+    return {A2 * k22, A1 * k1 / 2.0, 3.0 * A2 * k20, A0 * k0, A2 * k20};
 }
 
 // Eq. 12 for one channel.
