@@ -331,6 +331,13 @@ function showDocument() {
     cell(row, formatValue(value), 'num');
     stats.appendChild(row);
   }
+  const auto = $('auto-exposure');
+  const ev = doc.exposure && Number.isFinite(doc.exposure.ev) ? doc.exposure.ev : null;
+  auto.hidden = ev === null;
+  if (ev !== null) {
+    auto.dataset.ev = String(Math.round(ev * 100) / 100);
+    auto.textContent = `Use the suggested exposure, ${ev >= 0 ? '+' : ''}${ev.toFixed(2)} EV`;
+  }
   const q = new URLSearchParams({ order: String(doc.order), frame: doc.frame });
   $('json-link').href = `v1/probes/${doc.id}?${q}`;
   const pq = new URLSearchParams({ size: '512', exposure: String(state.exposure), tonemap: state.tonemap, background: '1', order: String(doc.order), frame: doc.frame });
@@ -450,7 +457,7 @@ async function uploadFiles(fileList) {
   let body;
   try {
     if (layout === 'faces') {
-      if (files.length !== 6) throw new ProbeError(`layout faces needs six files, ${files.length} chosen`);
+      if (files.length !== 6) throw new ProbeError(`layout faces needs six files (px nx py ny pz nz), ${files.length} chosen: pick six, or choose another layout`);
       body = faceForm(files);
     } else if (files.length !== 1) {
       throw new ProbeError(`choose one image file (or six faces with layout faces), ${files.length} chosen`);
@@ -461,9 +468,9 @@ async function uploadFiles(fileList) {
     fail(e, 'The upload');
     return;
   }
-  state.params = { layout, order: $('order').value, frame: $('frame').value };
+  state.params = { layout: $('layout').value, order: $('order').value, frame: $('frame').value };
   const total = files.reduce((s, f) => s + f.size, 0);
-  const label = files.length === 1 ? files[0].name : `${files.length} faces`;
+  const label = files.length === 1 ? files[0].name : `${files.length} face images`;
   $('progress-box').hidden = false;
   $('progress').value = 0;
   $('progress').removeAttribute('value');
@@ -472,7 +479,7 @@ async function uploadFiles(fileList) {
   const t0 = performance.now();
   let tUploaded = 0;
   try {
-    const reply = await uploadProbe(API, body, state.params, {
+    const reply = await uploadProbe(API, body, { ...state.params, layout }, {
       onProgress: (sent, all) => {
         if (generation !== state.generation) return;
         if (all > 0) {
@@ -571,6 +578,7 @@ function wireControls() {
   window.addEventListener('drop', (e) => e.preventDefault());
 
   $('exposure').addEventListener('input', (e) => { setExposure(Number(e.target.value), true); redraw(); });
+  $('auto-exposure').addEventListener('click', (e) => { setExposure(Number(e.target.dataset.ev), false); redraw(); });
   $('tonemap').addEventListener('change', (e) => { state.tonemap = e.target.value; redraw(); });
   $('occlusion').addEventListener('change', (e) => { state.occlusion = e.target.checked; queueScene(); });
   for (const id of ['order', 'frame', 'layout']) $(id).addEventListener('change', reloadWithParams);

@@ -274,6 +274,28 @@ test('an upload through the file input draws #view = sRGB(2^EV E(n)/pi)', async 
   await page.close();
 });
 
+test('the upload shows its progress (throttled network)', async () => {
+  const page = await newPage();
+  await page.goto(`${base}/`);
+  await waitForState(page, ['idle']);
+  const cdp = await page.context().newCDPSession(page);
+  await cdp.send('Network.enable');
+  await cdp.send('Network.emulateNetworkConditions', { offline: false, latency: 10, downloadThroughput: 100e6, uploadThroughput: 1e6 });
+  await page.evaluate(() => {
+    window.progressSeen = [];
+    const record = () => window.progressSeen.push([document.getElementById('progress').value,
+      document.getElementById('progress-box').hidden, document.getElementById('progress-text').textContent]);
+    new MutationObserver(record).observe(document.getElementById('controls'), { attributes: true, subtree: true, childList: true, characterData: true });
+  });
+  await page.setInputFiles('#file', { name: 'larger.pfm', mimeType: 'application/octet-stream', buffer: generatedProbe(256, 128) });
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+  const seen = await page.evaluate(() => window.progressSeen);
+  const partial = seen.filter(([v, hidden, text]) => !hidden && v > 0 && v < 1 && /Uploading .* of /.test(text));
+  assert.ok(partial.length >= 2, `the progress bar should move during the upload; saw ${JSON.stringify(seen.slice(0, 6))}`);
+  assert.ok(await page.isHidden('#progress-box'), 'the progress bar goes away once the probe is drawn');
+  await page.close();
+});
+
 test('?probe=ID with tonemap, exposure and frame parameters', async () => {
   assert.ok(uploadedId, 'needs the upload of the previous test');
   const page = await newPage();
@@ -293,6 +315,14 @@ test('?probe=ID with tonemap, exposure and frame parameters', async () => {
   await page.waitForFunction(() => document.querySelectorAll('#coefficients tbody tr').length === 4 && document.body.dataset.state === 'rendered');
   await checkView(page, await getDoc(uploadedId, '?frame=paper&order=1'), 0.5, 'none');
   assert.match(page.url(), /tonemap=none/);
+  // The server's suggested exposure (doc.exposure.ev), one click away.
+  const order1 = await getDoc(uploadedId, '?frame=paper&order=1');
+  if (order1.exposure && Number.isFinite(order1.exposure.ev)) {
+    await page.click('#auto-exposure');
+    const ev = Math.round(order1.exposure.ev * 100) / 100;
+    await page.waitForFunction((ev) => new URL(location.href).searchParams.get('exposure') === String(ev), ev);
+    await checkView(page, order1, ev, 'none');
+  }
   assert.deepEqual(page.errors, []);
   await shot(page, 'page-stored.png');
   await page.close();
