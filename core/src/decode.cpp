@@ -102,10 +102,74 @@ std::optional<Format> sniffFormat(std::span<const std::uint8_t> b) {
                     "encoding=float-be|float-le for a raw .float)");
 }
 
-OpenedImage openImage(std::span<const std::uint8_t> bytes) {
+// ---------------------------------------------------------------- OpenEXR header walk
+
+// OpenEXR 3.1 allocates what an attribute's size field claims before reading it, so a
+// 100-byte file can ask for gigabytes. Walk the header(s) first: every attribute must fit in
+// the bytes that remain, and a dataWindow must pass the pixel limits.
+// Layout: magic (4), version (4), then per header: attributes {name\0 type\0 int32 size,
+// value}, closed by an empty name; a multi-part file closes its list of headers with one more
+// empty name.
+struct ExrWalk {
+    std::span<const std::uint8_t> b;
+    std::size_t at = 8;
+
+    std::string cstring(std::size_t maxLength) {
+        std::string out;
+        while (at < b.size() && b[at] != 0) {
+            if (out.size() >= maxLength) corrupt("an attribute name is too long");
+            out += char(b[at++]);
+        }
+        if (at >= b.size()) corrupt("the header is truncated");
+        ++at;  // the terminating zero
+        return out;
+    }
+    std::int32_t int32() {
+        if (b.size() - at < 4) corrupt("the header is truncated");
+        const std::uint32_t v = std::uint32_t(b[at]) | std::uint32_t(b[at + 1]) << 8 |
+                                std::uint32_t(b[at + 2]) << 16 | std::uint32_t(b[at + 3]) << 24;
+        at += 4;
+        return std::int32_t(v);
+    }
+    [[noreturn]] static void corrupt(const std::string& why) {
+        throw Error(ErrorKind::Undecodable, "corrupt_image", "corrupt OpenEXR header: " + why);
+    }
+};
+
+void walkExrHeader(std::span<const std::uint8_t> b, const DecodeLimits& limits) {
+    ExrWalk w{b};
+    if (b.size() < 8) ExrWalk::corrupt("the header is truncated");
+    const std::uint32_t flags = std::uint32_t(b[5]) | std::uint32_t(b[6]) << 8 | std::uint32_t(b[7]) << 16;
+    const bool multipart = flags & 0x10;  // bit 12 of the version field
+    const std::size_t maxName = (flags & 0x4) ? 255 : 31;  // bit 10: long names
+    for (int part = 0;; ++part) {
+        bool any = false;
+        for (;;) {
+            const std::string name = w.cstring(maxName);
+            if (name.empty()) break;
+            any = true;
+            const std::string type = w.cstring(maxName);
+            const std::int32_t size = w.int32();
+            if (size < 0 || std::size_t(size) > b.size() - w.at)
+                ExrWalk::corrupt("attribute " + name.substr(0, 32) + " claims " + std::to_string(size) +
+                                 " bytes, more than the file holds");
+            if (name == "dataWindow" && type == "box2i" && size == 16) {
+                const std::int64_t x0 = w.int32(), y0 = w.int32(), x1 = w.int32(), y1 = w.int32();
+                if (x1 < x0 || y1 < y0) ExrWalk::corrupt("the data window is empty");
+                checkLimits(std::uint64_t(x1 - x0 + 1), std::uint64_t(y1 - y0 + 1), limits);
+            } else {
+                w.at += std::size_t(size);
+            }
+        }
+        if (!multipart || !any || part > 64) break;
+    }
+}
+
+OpenedImage openImage(std::span<const std::uint8_t> bytes, const DecodeLimits& limits) {
     if (bytes.empty()) throw Error(ErrorKind::Undecodable, "empty_body", "the probe file is empty");
     const std::optional<Format> format = sniffFormat(bytes);
     if (!format) notAnImage("");
+    if (std::string_view(format->plugin) == "openexr") walkExrHeader(bytes, limits);
     OpenedImage o;
     o.memory = std::make_unique<OIIO::Filesystem::IOMemReader>(
         const_cast<std::uint8_t*>(bytes.data()), bytes.size());
@@ -192,7 +256,7 @@ ImageHeader readHeader(std::span<const std::uint8_t> bytes, const DecodeOptions&
         checkLimits(std::uint64_t(side), std::uint64_t(side), options.limits);
         return {side, side, 3, "float"};
     }
-    OpenedImage o = openImage(bytes);
+    OpenedImage o = openImage(bytes, options.limits);
     const ImageHeader header = headerOf(*o.input);
     checkLimits(std::uint64_t(std::max(header.width, 0)), std::uint64_t(std::max(header.height, 0)),
                 options.limits);
@@ -205,7 +269,7 @@ Decoded decodeImage(std::span<const std::uint8_t> bytes, const DecodeOptions& op
         out.header = readHeader(bytes, options);
         out.image = decodeRawFloat(bytes, options.raw);
     } else {
-        OpenedImage o = openImage(bytes);
+        OpenedImage o = openImage(bytes, options.limits);
         out.header = headerOf(*o.input);
         checkLimits(std::uint64_t(std::max(out.header.width, 0)),
                     std::uint64_t(std::max(out.header.height, 0)), options.limits);
