@@ -1,0 +1,17 @@
+# Tests of the document library: the exports (core/exports.h) checked against independent
+# evaluations of each target tool's documented formula, and their serialisation.
+add_executable(document_export_tests
+  exports_test.cpp
+  exports_format_test.cpp
+)
+target_link_libraries(document_export_tests PRIVATE probe_document probe_core GTest::gtest_main)
+gtest_discover_tests(document_export_tests
+  TEST_PREFIX "document.export."
+  PROPERTIES LABELS sanitize
+)
+
+# The GLSL export compiled by the Khronos reference front end, when it is installed
+# (Debian: glslang-tools); skipped (exit 77) otherwise.
+add_test(NAME document.export.glsl_compiles
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glsl_compiles.sh $<TARGET_FILE:probe-sh> ${CMAKE_CURRENT_BINARY_DIR}/glsl)
+set_tests_properties(document.export.glsl_compiles PROPERTIES SKIP_RETURN_CODE 77)

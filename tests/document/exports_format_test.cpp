@@ -1,0 +1,182 @@
+// document/exports_format.h: the served bytes parse back, carry the numbers of core's exports,
+// and evaluate with each tool's formula to our E(n); `format` is parsed in one place.
+#include "probe/exports_format.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <regex>
+
+#include "export_support.h"
+#include "probe/document.h"
+#include "probe/error.h"
+#include "probe/irradiance.h"
+#include "probe/params.h"
+
+namespace probe {
+namespace {
+
+using nlohmann::json;
+using std::numbers::pi;
+using testing::analyze;
+using testing::colourfulEquirect;
+using testing::normals26;
+using testing::RelativeError;
+
+const std::string kId = "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef";
+
+glm::dvec3 ourIrradiance(const ProbeResult& r, Frame frame, glm::dvec3 n) {
+    return evaluateIrradiance(toFrame(paperRadiance(r), frame), n);  // eq. 11
+}
+
+glm::dvec3 row3(const json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+glm::dvec4 row4(const json& j) {
+    return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>(), j[3].get<double>()};
+}
+
+TEST(ExportFormat, NamesRoundTripAndParamsAcceptThem) {
+    for (ExportFormat f : {ExportFormat::Json, ExportFormat::ThreeJs, ExportFormat::Unity,
+                           ExportFormat::Gltf, ExportFormat::Glsl}) {
+        EXPECT_EQ(parseExportFormat(exportFormatName(f)), f);
+        const std::string name(exportFormatName(f));
+        EXPECT_EQ(parseParams({{"format", name}}).format, name);
+    }
+    EXPECT_EQ(parseExportFormat("JSON"), std::nullopt);
+    try {
+        parseParams({{"format", "xml"}});
+        FAIL() << "format=xml accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::BadParameter);
+        EXPECT_NE(std::string(e.what()).find("json|threejs|unity|gltf|glsl"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(renderExport(analyze(colourfulEquirect(), Frame::ThreeJs), kId, std::string_view("xml")), Error);
+}
+
+TEST(ExportFormat, JsonIsTheProbeDocument) {
+    const ProbeResult r = analyze(colourfulEquirect(), Frame::Paper);
+    const ExportBody b = renderExport(r, kId, ExportFormat::Json);
+    EXPECT_EQ(b.contentType, "application/json");
+    EXPECT_EQ(json::parse(b.body), probeDocument(r, kId));
+}
+
+class ExportFormatTest : public ::testing::TestWithParam<Frame> {
+protected:
+    ProbeResult result = analyze(colourfulEquirect(21, 20, 300.0f), GetParam());
+};
+
+TEST_P(ExportFormatTest, ThreeJsIsALightProbeObjectWhoseIrradianceIsOurs) {
+    const ExportBody b = renderExport(result, kId, ExportFormat::ThreeJs);
+    EXPECT_EQ(b.contentType, "application/json");
+    const json j = json::parse(b.body);
+    const json& object = j.at("object");
+    EXPECT_EQ(object.at("type"), "LightProbe");
+    EXPECT_TRUE(std::regex_match(object.at("uuid").get<std::string>(),
+                                 std::regex("[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}")));
+    EXPECT_EQ(object.at("intensity"), 1);
+    ASSERT_EQ(object.at("sh").size(), 27u);
+    EXPECT_EQ(object.at("sh"), j.at("sh"));
+    EXPECT_EQ(j.at("probe").at("frame"), "threejs");
+    // SphericalHarmonics3.fromArray(sh): coefficient i = sh[3i .. 3i+2]; getIrradianceAt as in three.js.
+    const json& sh = j.at("sh");
+    auto c = [&](int i) { return glm::dvec3(sh[3 * i].get<double>(), sh[3 * i + 1].get<double>(), sh[3 * i + 2].get<double>()); };
+    RelativeError err;
+    for (glm::dvec3 n : normals26()) {
+        const double x = n.x, y = n.y, z = n.z;
+        const glm::dvec3 E = c(0) * 0.886227 + c(1) * (2.0 * 0.511664 * y) + c(2) * (2.0 * 0.511664 * z) +
+                             c(3) * (2.0 * 0.511664 * x) + c(4) * (2.0 * 0.429043 * x * y) +
+                             c(5) * (2.0 * 0.429043 * y * z) + c(6) * (0.743125 * z * z - 0.247708) +
+                             c(7) * (2.0 * 0.429043 * x * z) + c(8) * (0.429043 * (x * x - y * y));
+        err.add(E, ourIrradiance(result, Frame::ThreeJs, n));
+    }
+    EXPECT_LT(err.worst(), 1e-5);
+    // Same probe, same bytes.
+    EXPECT_EQ(renderExport(result, kId, ExportFormat::ThreeJs).body, b.body);
+}
+
+TEST_P(ExportFormatTest, UnityConstantsRunThroughShadeSH9GiveIrradianceOverPi) {
+    const ExportBody b = renderExport(result, kId, ExportFormat::Unity);
+    EXPECT_EQ(b.contentType, "application/json");
+    const json j = json::parse(b.body);
+    EXPECT_EQ(j.at("frame"), "unity");
+    const char* names[7] = {"unity_SHAr", "unity_SHAg", "unity_SHAb", "unity_SHBr", "unity_SHBg", "unity_SHBb", "unity_SHC"};
+    glm::dvec4 v[7];
+    for (int i = 0; i < 7; ++i) v[i] = row4(j.at(names[i]));
+    RelativeError err;
+    for (glm::dvec3 u : normals26()) {
+        // UnityCG.cginc ShadeSH9, linear colour space.
+        const glm::dvec4 N(u, 1.0), vB(u.x * u.y, u.y * u.z, u.z * u.z, u.z * u.x);
+        const double vC = u.x * u.x - u.y * u.y;
+        const glm::dvec3 sh9(glm::dot(v[0], N) + glm::dot(v[3], vB) + v[6].x * vC,
+                             glm::dot(v[1], N) + glm::dot(v[4], vB) + v[6].y * vC,
+                             glm::dot(v[2], N) + glm::dot(v[5], vB) + v[6].z * vC);
+        err.add(sh9, ourIrradiance(result, Frame::ThreeJs, {u.x, u.y, -u.z}) / pi);
+    }
+    EXPECT_LT(err.worst(), 1e-12);
+    ASSERT_EQ(j.at("sphericalHarmonicsL2").size(), 9u);
+}
+
+TEST_P(ExportFormatTest, GltfFragmentDeclaresOneLightWithBabylonsReading) {
+    const ExportBody b = renderExport(result, kId, ExportFormat::Gltf);
+    const json j = json::parse(b.body);
+    EXPECT_EQ(j.at("extensionsUsed"), json::array({"EXT_lights_image_based"}));
+    EXPECT_EQ(j.at("scenes")[0].at("extensions").at("EXT_lights_image_based").at("light"), 0);
+    const json& light = j.at("extensions").at("EXT_lights_image_based").at("lights")[0];
+    EXPECT_EQ(light.at("intensity"), 1.0);
+    EXPECT_EQ(light.at("rotation"), json::array({0.0, 0.0, 0.0, 1.0}));
+    const json& E = light.at("irradianceCoefficients");
+    ASSERT_EQ(E.size(), 9u);
+    RelativeError err;
+    for (glm::dvec3 n : normals26()) {
+        // Babylon.js: SphericalHarmonics.FromArray, convertIrradianceToLambertianRadiance (/ pi),
+        // then sum_k c_k SH3ylmBasisConstants[k] SH3ylmBasisTrigonometricTerms[k](n) = E(n)/pi.
+        const double x = n.x, y = n.y, z = n.z;
+        const double Y[9] = {std::sqrt(1 / (4 * pi)),          -std::sqrt(3 / (4 * pi)) * y,
+                             std::sqrt(3 / (4 * pi)) * z,      -std::sqrt(3 / (4 * pi)) * x,
+                             std::sqrt(15 / (4 * pi)) * x * y, -std::sqrt(15 / (4 * pi)) * y * z,
+                             std::sqrt(5 / (16 * pi)) * (3 * z * z - 1), -std::sqrt(15 / (4 * pi)) * x * z,
+                             std::sqrt(15 / (16 * pi)) * (x * x - y * y)};
+        glm::dvec3 radiance(0.0);
+        for (int k = 0; k < 9; ++k) radiance += row3(E[k]) / pi * Y[k];
+        err.add(radiance, ourIrradiance(result, Frame::ThreeJs, n) / pi);  // glTF frame = threejs
+    }
+    EXPECT_LT(err.worst(), 1e-12);
+}
+
+TEST_P(ExportFormatTest, GlslLiteralsParseBackToTheMatricesOfTheRequestedFrame) {
+    const ExportBody b = renderExport(result, kId, ExportFormat::Glsl);
+    EXPECT_EQ(b.contentType, "text/plain; charset=utf-8");
+    EXPECT_NE(b.body.find("highp vec3 probeIrradiance(highp vec3 n) {"), std::string::npos);
+    EXPECT_NE(b.body.find("frame " + std::string(frameName(result.frame))), std::string::npos);
+    // const highp mat4 probeMatrixR = mat4(16 literals); column-major.
+    const std::regex matrix(R"(const highp mat4 probeMatrix([RGB]) = mat4\(([^)]*)\);)");
+    glm::dmat4 M[3];
+    int found = 0;
+    for (std::sregex_iterator it(b.body.begin(), b.body.end(), matrix), end; it != end; ++it, ++found) {
+        const int channel = int(std::string("RGB").find((*it)[1].str()[0]));
+        const std::string list = (*it)[2];
+        const std::regex number(R"([-+0-9.eE]+)");
+        int i = 0;
+        for (std::sregex_iterator n(list.begin(), list.end(), number), e; n != e; ++n, ++i) {
+            const std::string literal = n->str();
+            EXPECT_NE(literal.find_first_of(".eE"), std::string::npos) << literal << " is not a float literal";
+            ASSERT_LT(i, 16);
+            M[channel][i / 4][i % 4] = std::stod(literal);
+        }
+        EXPECT_EQ(i, 16);
+    }
+    ASSERT_EQ(found, 3);
+    RelativeError err;
+    for (glm::dvec3 n : normals26()) {
+        const glm::dvec4 v(n, 1.0);  // the function's body: dot(v, M * v) per channel
+        const glm::dvec3 E(glm::dot(v, M[0] * v), glm::dot(v, M[1] * v), glm::dot(v, M[2] * v));
+        err.add(E, evaluateIrradiance(result.radiance, n));  // eq. 11, in the result's own frame
+    }
+    EXPECT_LT(err.worst(), 1e-7);  // nine significant digits
+}
+
+INSTANTIATE_TEST_SUITE_P(BothResultFrames, ExportFormatTest, ::testing::Values(Frame::ThreeJs, Frame::Paper),
+                         [](const auto& p) { return std::string(frameName(p.param)); });
+
+}  // namespace
+}  // namespace probe

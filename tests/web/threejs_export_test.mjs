@@ -1,0 +1,131 @@
+// The `threejs` export checked with the real three.js package: probe-sh --format threejs is
+// loaded through THREE.ObjectLoader (and sh.fromArray), and LightProbe.sh.getIrradianceAt(n)
+// must equal our E(n) = n^T M n (the document's threejs-frame matrices) at 26 normals.
+// three.js's getIrradianceAt returns E(n) itself (no 1/pi: its BRDF_Lambert divides by pi
+// later), so the two are compared as they are.
+//
+// usage: node threejs_export_test.mjs PROBE_SH [SHARED_PROBES_DIR]
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, writeFileSync, existsSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import * as THREE from 'three';
+
+const [probeSh, sharedDir] = process.argv.slice(2);
+if (!probeSh) {
+  console.error('usage: node threejs_export_test.mjs PROBE_SH [SHARED_PROBES_DIR]');
+  process.exit(2);
+}
+const TOLERANCE = 1e-5; // relative to the largest |E| of the channel over the normals
+
+let failures = 0;
+function check(ok, message) {
+  if (!ok) {
+    failures++;
+    console.error('FAIL: ' + message);
+  }
+}
+
+function normals26() {
+  const n = [];
+  for (let x = -1; x <= 1; x++)
+    for (let y = -1; y <= 1; y++)
+      for (let z = -1; z <= 1; z++)
+        if (x || y || z) n.push(new THREE.Vector3(x, y, z).normalize());
+  return n;
+}
+
+// E(n) = v^T M v, v = (x, y, z, 1), M column-major as in the probe document.
+function quadraticForm(m, n) {
+  const v = [n.x, n.y, n.z, 1];
+  let e = 0;
+  for (let col = 0; col < 4; col++)
+    for (let row = 0; row < 4; row++) e += v[row] * m[col * 4 + row] * v[col];
+  return e;
+}
+
+// E(n) = sum_k E_k Y_k(n) (eq. 11) from the document's `irradiance`, our basis (no Condon-Shortley).
+function seriesIrradiance(E, n, c) {
+  const { x, y, z } = n;
+  const Y = [0.282095, 0.488603 * y, 0.488603 * z, 0.488603 * x, 1.092548 * x * y, 1.092548 * y * z,
+    0.315392 * (3 * z * z - 1), 1.092548 * x * z, 0.546274 * (x * x - y * y)];
+  return E.reduce((sum, e, k) => sum + e[c] * Y[k], 0);
+}
+
+function probeShJson(args) {
+  return JSON.parse(execFileSync(probeSh, args, { encoding: 'utf8', maxBuffer: 1 << 24 }));
+}
+
+// A 64 x 32 equirect PFM (little-endian, rows bottom-up) with colours varying by direction and
+// one bright texel, so that every coefficient is non-zero and the probe has a direction.
+function writeSyntheticProbe(dir) {
+  const w = 64, h = 32;
+  const header = Buffer.from(`PF\n${w} ${h}\n-1.0\n`, 'ascii');
+  const data = Buffer.alloc(w * h * 12);
+  for (let row = 0; row < h; row++) {
+    const y = h - 1 - row; // image row from the top
+    for (let x = 0; x < w; x++) {
+      const u = (x + 0.5) / w, v = (y + 0.5) / h;
+      let rgb = [1 + 0.8 * u + 0.3 * v * v, 0.5 + 0.4 * Math.sin(6 * u) * v, 0.2 + 0.9 * (1 - v) * (1 - v)];
+      if (x === 40 && y === 9) rgb = [300, 200, 100];
+      const o = (row * w + x) * 12;
+      rgb.forEach((c, i) => data.writeFloatLE(c, o + 4 * i));
+    }
+  }
+  const path = join(dir, 'synthetic_equirect.pfm');
+  writeFileSync(path, Buffer.concat([header, data]));
+  return path;
+}
+
+function checkProbe(file) {
+  const doc = probeShJson(['--frame', 'threejs', file]);
+  for (const frame of ['threejs', 'paper']) {
+    // The export is in three.js's frame whatever frame was requested.
+    const json = probeShJson(['--format', 'threejs', '--frame', frame, file]);
+    const loaded = new THREE.ObjectLoader().parse(json);
+    check(loaded.isLightProbe === true, `${file} (${frame}): ObjectLoader did not build a LightProbe`);
+    const fromArray = new THREE.LightProbe();
+    fromArray.sh.fromArray(json.sh);
+    fromArray.intensity = json.intensity;
+    const probes = [['ObjectLoader.parse', loaded], ['sh.fromArray', fromArray]];
+    if (typeof THREE.LightProbe.prototype.fromJSON === 'function')
+      probes.push(['LightProbe.fromJSON', new THREE.LightProbe().fromJSON(json)]);
+    const references = [
+      ['n^T M n of the document matrices', (n, c) => quadraticForm(doc.matrices['rgb'[c]], n)],
+      ['sum E_k Y_k of the document irradiance', (n, c) => seriesIrradiance(doc.irradiance, n, c)],
+    ];
+    for (const [how, probe] of probes) {
+      for (const [what, reference] of references) {
+        const maxRef = [0, 0, 0], maxDiff = [0, 0, 0];
+        for (const n of normals26()) {
+          const got = probe.sh.getIrradianceAt(n, new THREE.Vector3()).multiplyScalar(probe.intensity);
+          [got.x, got.y, got.z].forEach((g, c) => {
+            const want = reference(n, c);
+            maxRef[c] = Math.max(maxRef[c], Math.abs(want));
+            maxDiff[c] = Math.max(maxDiff[c], Math.abs(g - want));
+          });
+        }
+        const worst = Math.max(...maxDiff.map((d, c) => d / maxRef[c]));
+        const line = `${file} frame=${frame} ${how} vs ${what}: max relative error ${worst.toExponential(2)} over 26 normals`;
+        check(worst <= TOLERANCE, `${line} > ${TOLERANCE}`);
+        if (worst <= TOLERANCE) console.log('ok ' + line);
+      }
+    }
+  }
+}
+
+const work = mkdtempSync(join(tmpdir(), 'threejs-export-'));
+try {
+  console.log(`three.js r${THREE.REVISION}`);
+  checkProbe(writeSyntheticProbe(work));
+  const real = sharedDir && join(sharedDir, 'probes', 'polyhaven', 'venice_sunset_1k.hdr');
+  if (real && existsSync(real)) checkProbe(real);
+  else console.log(`SKIP (real probe): ${real || '(no shared dir given)'} not found`);
+} finally {
+  rmSync(work, { recursive: true, force: true });
+}
+if (failures) {
+  console.error(`${failures} check(s) failed`);
+  process.exit(1);
+}
+console.log('threejs export: all checks passed');
