@@ -25,7 +25,7 @@ using namespace probe::render;
 using Clock = std::chrono::steady_clock;
 
 struct Options {
-    int runs = 5;   // fresh renderers (start-up and first renders)
+    int runs = 5;   // fresh renderers (start-up and first renders), at least 2
     int warm = 15;  // warm renders per size per renderer
     EglPlatform platform = EglPlatform::Auto;
 };
@@ -94,7 +94,7 @@ struct Row {
 bool parse(int argc, char** argv, Options& o) {
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
-        if (a == "--runs" && i + 1 < argc) o.runs = std::max(1, std::atoi(argv[++i]));
+        if (a == "--runs" && i + 1 < argc) o.runs = std::max(2, std::atoi(argv[++i]));
         else if (a == "--warm" && i + 1 < argc) o.warm = std::max(1, std::atoi(argv[++i]));
         else if (a == "--platform" && i + 1 < argc) {
             std::string p = argv[++i];
@@ -157,9 +157,11 @@ int main(int argc, char** argv) {
     std::printf("renderer: %s\nmachine:  %s\n", description.c_str(), machine().c_str());
     std::printf("runs: %d fresh renderers (1 thread), %d warm renders per size each; medians\n\n",
                 options.runs, options.warm);
-    std::printf("EGL display open (first, once per process)  %8.1f ms\n", display);
-    std::printf("renderer create (context + shader build)    %8.1f ms  (context thread %.1f ms)\n\n",
-                median(startup), median(context));
+    std::printf("EGL display open (once per process)            %8.1f ms\n", display);
+    std::printf("first Renderer::create (display + context)     %8.1f ms\n", startup.front());
+    std::printf("later Renderer::create (context + shaders)     %8.1f ms  (median; render thread %.1f ms)\n",
+                median(std::vector<double>(startup.begin() + 1, startup.end())), median(context));
+    std::printf("first: the first render of that row on a fresh renderer (row 1 is its very first render)\n\n");
     std::printf("| size | background | first ms | warm ms | warm draw+readback ms | warm PNG encode ms | PNG bytes |\n");
     std::printf("|-----:|-----------:|---------:|--------:|----------------------:|-------------------:|----------:|\n");
     for (const Row& row : rows) {

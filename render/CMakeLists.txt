@@ -1,6 +1,6 @@
 # probe_render: headless preview rendering over EGL + GLES 3 (no HTTP). Shaders come from
 # ../shaders, embedded into a generated .cpp at build time.
-pkg_check_modules(PROBE_GLES REQUIRED IMPORTED_TARGET egl glesv2)
+pkg_check_modules(PROBE_GLES REQUIRED IMPORTED_TARGET GLOBAL egl glesv2)
 
 set(PROBE_SHADER_DIR ${CMAKE_SOURCE_DIR}/shaders)
 set(PROBE_SHADER_FILES

@@ -1,11 +1,13 @@
 #include "png_encode.h"
 
+#include <algorithm>
+
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 namespace probe::render::detail {
 
-bool encodePngBottomUp(const std::uint8_t* rgba, int width, int height,
+bool encodePngBottomUp(const std::uint8_t* rgba, int width, int height, int compression,
                        std::vector<std::uint8_t>& png, std::string& error) {
     png.clear();
     OIIO::Filesystem::IOVecOutput memory(png);
@@ -16,6 +18,7 @@ bool encodePngBottomUp(const std::uint8_t* rgba, int width, int height,
     }
     OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::UINT8);
     spec.attribute("oiio:ColorSpace", "sRGB");
+    spec.attribute("png:compressionLevel", std::clamp(compression, 0, 9));
     if (!out->set_ioproxy(&memory) || !out->open("preview.png", spec)) {
         error = "PNG open: " + out->geterror();
         return false;

@@ -66,7 +66,8 @@ std::string RenderTarget::bind(int size) {
     return "";
 }
 
-std::unique_ptr<PreviewPass> PreviewPass::create(std::size_t textureCapacity, std::string& error) {
+std::unique_ptr<PreviewPass> PreviewPass::create(std::size_t textureCapacity, int pngCompression,
+                                                 std::string& error) {
     if (!floatTargetsRenderable()) {
         error = "float render targets unsupported (GLES < 3.2 without GL_EXT_color_buffer_float)";
         return nullptr;
@@ -76,7 +77,7 @@ std::unique_ptr<PreviewPass> PreviewPass::create(std::size_t textureCapacity, st
     if (program == 0) return nullptr;
     GLuint vao = 0;
     glGenVertexArrays(1, &vao);  // the full-screen triangle has no attributes, but needs a VAO
-    auto pass = std::unique_ptr<PreviewPass>(new PreviewPass(program, vao, textureCapacity));
+    auto pass = std::unique_ptr<PreviewPass>(new PreviewPass(program, vao, textureCapacity, pngCompression));
     if (std::string errors = glErrors(); !errors.empty()) {
         error = "GL setup: " + errors;
         return nullptr;
@@ -84,8 +85,8 @@ std::unique_ptr<PreviewPass> PreviewPass::create(std::size_t textureCapacity, st
     return pass;
 }
 
-PreviewPass::PreviewPass(GLuint program, GLuint vao, std::size_t textureCapacity)
-    : program_(program), vao_(vao), textures_(textureCapacity) {
+PreviewPass::PreviewPass(GLuint program, GLuint vao, std::size_t textureCapacity, int pngCompression)
+    : program_(program), vao_(vao), textures_(textureCapacity), pngCompression_(pngCompression) {
     uniforms_ = Uniforms{glGetUniformLocation(program, "uMr"),
                          glGetUniformLocation(program, "uMg"),
                          glGetUniformLocation(program, "uMb"),
@@ -167,7 +168,7 @@ RenderResult PreviewPass::render(const PreviewRequest& request) {
     if (request.output == Output::Png) {
         auto encodeStart = std::chrono::steady_clock::now();
         std::string error;
-        if (!encodePngBottomUp(bytes.data(), request.size, request.size, result.png, error)) {
+        if (!encodePngBottomUp(bytes.data(), request.size, request.size, pngCompression_, result.png, error)) {
             return RenderResult::failure(RenderStatus::Failed, error);
         }
         result.timings.encodeMs = msSince(encodeStart);

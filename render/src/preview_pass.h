@@ -33,7 +33,8 @@ private:
 class PreviewPass {
 public:
     // nullptr with `error` set on failure (shader build, missing float render targets).
-    static std::unique_ptr<PreviewPass> create(std::size_t textureCapacity, std::string& error);
+    static std::unique_ptr<PreviewPass> create(std::size_t textureCapacity, int pngCompression,
+                                               std::string& error);
     ~PreviewPass();
     PreviewPass(const PreviewPass&) = delete;
     PreviewPass& operator=(const PreviewPass&) = delete;
@@ -46,7 +47,7 @@ private:
     struct Uniforms {
         GLint mr, mg, mb, exposureEv, tonemap, background, environment, linearOutput;
     };
-    PreviewPass(GLuint program, GLuint vao, std::size_t textureCapacity);
+    PreviewPass(GLuint program, GLuint vao, std::size_t textureCapacity, int pngCompression);
     std::string draw(const PreviewRequest& request);
     void setUniforms(const PreviewRequest& request);
 
@@ -57,6 +58,7 @@ private:
     RenderTarget linear_{GL_RGBA32F};
     TextureCache textures_;
     GLint maxSize_ = 0;
+    int pngCompression_;
 };
 
 }  // namespace probe::render::detail

@@ -123,7 +123,7 @@ void PoolRenderer::run(int index, std::promise<ThreadStart> started) {
     ThreadStart start;
     std::unique_ptr<detail::GlContext> context = detail::GlContext::createCurrent(display_, start.error);
     std::unique_ptr<detail::PreviewPass> pass;
-    if (context) pass = detail::PreviewPass::create(options_.texturesPerContext, start.error);
+    if (context) pass = detail::PreviewPass::create(options_.texturesPerContext, options_.pngCompression, start.error);
     start.ms = msBetween(begin, Clock::now());
     if (!pass) {
         started.set_value(std::move(start));

@@ -3,13 +3,15 @@
 add_executable(render_tests
   render_test_support.cpp
   shader_sources_test.cpp
+  shader_compile_test.cpp
   resample_test.cpp
   preview_test.cpp
   background_test.cpp
   orientation_test.cpp
   renderer_test.cpp)
-target_include_directories(render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(render_tests PRIVATE probe_render probe_core OpenImageIO::OpenImageIO
+# render/src: the shader-compile test uses the context helpers directly.
+target_include_directories(render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/render/src)
+target_link_libraries(render_tests PRIVATE probe_render probe_core OpenImageIO::OpenImageIO PkgConfig::PROBE_GLES
                       GTest::gtest_main Threads::Threads)
 gtest_discover_tests(render_tests TEST_PREFIX "render." DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS render TIMEOUT 300)

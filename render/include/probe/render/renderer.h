@@ -30,6 +30,9 @@ struct RendererOptions {
     int threads = 2;              // render threads, one GLES context each (1..64)
     std::size_t maxQueued = 64;   // render() answers Overloaded beyond this many waiting jobs
     std::size_t texturesPerContext = 4;  // background textures kept per context (LRU)
+    // zlib level of the PNGs, 0..9: 1 encodes a 1024 preview in about 33 ms (250 KB) on
+    // llvmpipe's 2-core machine, 6 (libpng's default) in 74 ms (145 KB).
+    int pngCompression = 1;
 };
 
 struct RendererStartup {
