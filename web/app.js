@@ -10,7 +10,8 @@
 // The scene's background: the uploaded file itself when it is an equirect Radiance .hdr or
 // PFM (decoded here, box-filtered to at most 2048 x 1024); otherwise (a stored probe opened by
 // id, EXR, other layouts) the radiance of the SH coefficients, which is blurry by nature: the
-// server offers no endpoint for a downsampled environment.
+// server offers no endpoint for a downsampled environment. The decoded image of the last few
+// uploads is kept in IndexedDB, so ?probe=ID opened later in the same browser shows it too.
 
 import { fetchProbe, uploadProbe, setIrradianceUniforms, ProbeError } from './probe-lighting.js';
 import { decodeImage, downsample } from './hdr-decode.js';
@@ -200,7 +201,7 @@ function uploadEnvironment() {
     sc.environmentId = env.id;
   }
   $('env-source').textContent = useImage
-    ? `Background: the uploaded image (${env.original.width}×${env.original.height}, shown at ${env.image.width}×${env.image.height}).`
+    ? `Background: the uploaded image (${env.original.width}×${env.original.height}, shown at ${env.image.width}×${env.image.height}${env.kept ? ', kept in this browser since its upload' : ''}).`
     : 'Background: the radiance of the SH coefficients (the probe\'s low frequencies, blurry by nature): the page decodes only equirect .hdr and .pfm uploads, and the server serves no environment image.';
   return useImage;
 }
@@ -388,13 +389,67 @@ async function openStored(id, params) {
   showMessage(`Loading probe ${id.slice(0, 12)}…`);
   const t0 = performance.now();
   try {
-    const doc = await fetchProbe(API, id, params);
+    const [doc, env] = await Promise.all([fetchProbe(API, id, params),
+      state.environment && state.environment.id === id ? Promise.resolve(null) : loadEnvironment(id)]);
+    if (env && generation === state.generation) state.environment = env;
     state.timings = { ...pick(state.timings, 'shader fetch + compile (page)'), 'GET document (page)': performance.now() - t0 };
     if (generation !== state.generation) return;
     showMessage('');
     showDoc(doc, generation);
   } catch (e) {
     if (generation === state.generation) fail(e, 'Loading the probe');
+  }
+}
+
+// The decoded background of the last few uploads, kept in this browser's IndexedDB (at most
+// 1024 x 512), so that ?probe=ID opened here later shows the image, not the SH radiance.
+// Failures (no IndexedDB, private mode, quota) only lose the picture.
+const ENV_DB = 'probe-page';
+const ENV_KEEP = 4;
+
+function openEnvDb() {
+  return new Promise((resolve, reject) => {
+    const r = indexedDB.open(ENV_DB, 1);
+    r.onupgradeneeded = () => {
+      if (!r.result.objectStoreNames.contains('environments')) r.result.createObjectStore('environments', { keyPath: 'id' });
+    };
+    r.onsuccess = () => resolve(r.result);
+    r.onerror = () => reject(r.error);
+  });
+}
+
+async function saveEnvironment(env) {
+  try {
+    const db = await openEnvDb();
+    const image = downsample(env.image, 1024);
+    const tx = db.transaction('environments', 'readwrite');
+    const store = tx.objectStore('environments');
+    store.put({ id: env.id, original: env.original, image, saved: Date.now() });
+    const all = store.getAll();
+    all.onsuccess = () => {
+      const old = all.result.sort((a, b) => b.saved - a.saved).slice(ENV_KEEP);
+      for (const e of old) store.delete(e.id);
+    };
+    await new Promise((resolve) => { tx.oncomplete = tx.onerror = tx.onabort = resolve; });
+    db.close();
+  } catch (e) {
+    console.warn('cannot keep the background for later', e);
+  }
+}
+
+async function loadEnvironment(id) {
+  try {
+    if (!window.indexedDB) return null;
+    const db = await openEnvDb();
+    const got = await new Promise((resolve) => {
+      const r = db.transaction('environments').objectStore('environments').get(id);
+      r.onsuccess = () => resolve(r.result || null);
+      r.onerror = () => resolve(null);
+    });
+    db.close();
+    return got && got.image && got.image.rgb instanceof Float32Array ? { id, original: got.original, image: got.image, kept: true } : null;
+  } catch (_) {
+    return null;
   }
 }
 
@@ -506,6 +561,7 @@ async function uploadFiles(fileList) {
     if (generation !== state.generation) return;
     if (env) {
       state.environment = { id: reply.doc.id, ...env };
+      saveEnvironment(state.environment);
       state.timings['decode background (page)'] = env.decodeMs;
     }
     $('progress-box').hidden = true;

@@ -271,6 +271,32 @@ test('an upload through the file input draws #view = sRGB(2^EV E(n)/pi)', async 
   assert.match(await page.textContent('#timings'), /server/);
   assert.deepEqual(page.errors, []);
   console.log(`# ${inside} #view samples within ${TOLERANCE}/255; screenshot ${await shot(page, 'page-upload.png')}`);
+  // Opened again by id in the same browser: the background decoded at upload is kept.
+  const kept = await page.evaluate(async (id) => {
+    for (let i = 0; i < 100; ++i) {
+      const found = await new Promise((resolve) => {
+        const r = indexedDB.open('probe-page');
+        r.onupgradeneeded = () => r.transaction.abort();  // not there yet: create nothing
+        r.onsuccess = () => {
+          try {
+            const g = r.result.transaction('environments').objectStore('environments').getKey(id);
+            g.onsuccess = () => { resolve(g.result === id); r.result.close(); };
+            g.onerror = () => resolve(false);
+          } catch (_) { resolve(false); }
+        };
+        r.onerror = () => resolve(false);
+      });
+      if (found) return true;
+      await new Promise((r) => setTimeout(r, 50));
+    }
+    return false;
+  }, uploadedId);
+  assert.ok(kept, 'the page keeps the decoded background in IndexedDB');
+  await page.goto(`${base}/?probe=${uploadedId}&exposure=-1`);
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+  assert.match(await page.textContent('#env-source'), /uploaded image.*kept in this browser/);
+  await checkView(page, doc, -1, 'none');
+  assert.deepEqual(page.errors, []);
   await page.close();
 });
 
