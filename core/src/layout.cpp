@@ -213,9 +213,10 @@ static double arcInside(double u0, double v0, double u1, double v1) {
     }
     auto inside = [&](double a) {
         const double u = std::cos(a), v = std::sin(a);
-        return u > u0 && u < u1 && v > v0 && v < v1;
+        return u >= u0 && u <= u1 && v >= v0 && v <= v1;  // an arc tangent to an edge is inside
     };
-    if (angles.empty()) return inside(0.0) ? 2 * pi : 0.0;
+    // No crossing: the whole circle is inside the square or none of it is.
+    if (angles.empty()) return u0 <= -1.0 && u1 >= 1.0 && v0 <= -1.0 && v1 >= 1.0 ? 2 * pi : 0.0;
     std::sort(angles.begin(), angles.end());
     double total = 0.0;
     for (std::size_t k = 0; k < angles.size(); ++k) {
