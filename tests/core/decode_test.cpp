@@ -2,6 +2,7 @@
 // crash; limits decided from the header; non-finite and negative pixels; sRGB to linear; raw
 // .float in both byte orders; half-float EXR. The test images are made here with OpenImageIO,
 // so these tests need no shared files (those that use the shared probes skip without them).
+#include <algorithm>
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -26,15 +27,16 @@ namespace {
 namespace OIIO = OIIO_NAMESPACE;
 using Bytes = std::vector<std::uint8_t>;
 
-// Encodes `pixels` (w x h x channels of `type`, rows top-down) as `format` in memory.
+// Encodes `pixels` (w x h x channels of `type`, rows top-down) as `format` in memory, stored
+// as `stored` (the pixel type by default).
 Bytes encode(const std::string& format, int w, int h, int channels, OIIO::TypeDesc type,
-             const void* pixels) {
+             const void* pixels, OIIO::TypeDesc stored = OIIO::TypeDesc::UNKNOWN) {
     std::vector<unsigned char> buffer;
     OIIO::Filesystem::IOVecOutput out(buffer);
     auto writer = OIIO::ImageOutput::create(format);
     if (!writer) throw std::runtime_error("no OpenImageIO writer for " + format);
     writer->set_ioproxy(&out);
-    OIIO::ImageSpec spec(w, h, channels, type);
+    OIIO::ImageSpec spec(w, h, channels, stored == OIIO::TypeDesc::UNKNOWN ? type : stored);
     if (!writer->open("memory." + format, spec, OIIO::ImageOutput::Create))
         throw std::runtime_error("open: " + writer->geterror());
     if (!writer->write_image(type, pixels)) throw std::runtime_error("write: " + writer->geterror());
@@ -69,7 +71,9 @@ std::string expectError(F&& f, probe::ErrorKind kind, const std::string& what,
         ADD_FAILURE() << what << ": accepted";
     } catch (const probe::Error& e) {
         EXPECT_EQ(int(e.kind()), int(kind)) << what << ": " << e.what() << " (code " << e.code() << ")";
-        if (!code.empty()) EXPECT_EQ(e.code(), code) << what;
+        if (!code.empty()) {
+            EXPECT_EQ(e.code(), code) << what;
+        }
         return e.what();
     } catch (const std::exception& e) {
         ADD_FAILURE() << what << ": threw a non-probe exception: " << e.what();
@@ -238,10 +242,12 @@ TEST(Decode, NonFiniteZeroIsAcceptedAndCounted) {
     ASSERT_EQ(d.image.rgb.size(), p.rgb.size());
     for (std::size_t i = 0; i < p.rgb.size(); ++i) {
         ASSERT_TRUE(std::isfinite(d.image.rgb[i])) << "value " << i;
-        if (!std::isfinite(p.rgb[i]))
+        const bool planted = std::find(p.texels.begin(), p.texels.end(), int(i / 3)) != p.texels.end();
+        if (!std::isfinite(p.rgb[i])) {
             EXPECT_EQ(d.image.rgb[i], 0.0f) << "value " << i;
-        else if (std::find(p.texels.begin(), p.texels.end(), int(i / 3)) == p.texels.end())
+        } else if (!planted) {
             EXPECT_EQ(d.image.rgb[i], p.rgb[i]) << "value " << i;
+        }
     }
 }
 
@@ -306,8 +312,7 @@ TEST(Decode, RgbaPngKeepsTheColourOnly) {
 TEST(Decode, HalfFloatExrIsExact) {
     // Values exactly representable in half precision.
     const std::vector<float> values = {0.0f, 0.5f, 1.25f, 3.0f, 1024.0f, 65504.0f, 0.000061035156f, 7.75f, 0.1875f};
-    std::vector<half> halves(values.begin(), values.end());
-    const Bytes exr = encode("exr", 3, 1, 3, OIIO::TypeDesc::HALF, halves.data());
+    const Bytes exr = encode("exr", 3, 1, 3, OIIO::TypeDesc::FLOAT, values.data(), OIIO::TypeDesc::HALF);
     const probe::Decoded d = probe::decodeImage(span(exr), {});
     EXPECT_EQ(d.header.format, "openexr");
     EXPECT_EQ(d.header.width, 3);

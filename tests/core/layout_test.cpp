@@ -136,8 +136,9 @@ TEST(TexelSolidAngle, EveryLayoutAndSizeSumsToFourPi) {
             for (int x = 0; x < c.width; ++x) {
                 const probe::TexelGeometry g = probe::texelGeometry(c.layout, c.width, c.height, x, y);
                 ASSERT_GE(g.solidAngle, 0.0) << describe(c) << " texel " << x << "," << y;
-                if (g.solidAngle > 0.0)
+                if (g.solidAngle > 0.0) {
                     ASSERT_NEAR(glm::length(g.direction), 1.0, 1e-12) << describe(c);
+                }
                 sum += g.solidAngle;
             }
         EXPECT_NEAR(sum / kFourPi, 1.0, 1e-9) << describe(c) << ": sum " << sum;

@@ -119,9 +119,10 @@ TEST(PaperTable, CubeFacesReproduceAll27Numbers) {
         EXPECT_LE(worst, 0.01) << p.name << ": " << 100.0 * worst << "% of L00";
         for (std::size_t k = 0; k < 9; ++k)
             for (int ch = 0; ch < 3; ++ch)
-                if (std::abs(table[k][ch]) > 0.03 * table[0][ch])  // signs, where they are clear
+                if (std::abs(table[k][ch]) > 0.03 * table[0][ch]) {  // signs, where they are clear
                     EXPECT_EQ(std::signbit(ours[k][ch]), std::signbit(table[k][ch]))
                         << p.name << " k=" << k << " channel " << ch;
+                }
     }
 }
 

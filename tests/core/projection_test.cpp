@@ -219,7 +219,7 @@ TEST(Projection, BandLimitedEnvironmentInEveryLayout) {
 // Its coefficients are L Y_k(d) dOmega with d and dOmega from the independent geometry.
 TEST(Projection, SingleBrightTexelGivesItsBasisTimesItsSolidAngle) {
     for (const LayoutCase& c : smallCases())
-        for (const auto [fx, fy] : {std::pair{0.5, 0.5}, std::pair{0.3, 0.7}, std::pair{0.55, 0.9}}) {
+        for (const auto& [fx, fy] : {std::pair{0.5, 0.5}, std::pair{0.3, 0.7}, std::pair{0.55, 0.9}}) {
             const int x = int(fx * c.width), y = int(fy * c.height);
             const auto d = probe_test::referenceTexelDirection(c.layout, c.width, c.height, x, y);
             if (!d) continue;  // an empty cross cell
