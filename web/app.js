@@ -365,7 +365,13 @@ function showTimings() {
 
 function updateUrl() {
   const q = new URLSearchParams(location.search);
-  if (state.doc) q.set('probe', state.doc.id);
+  if (state.doc) {
+    q.set('probe', state.doc.id);
+    q.set('order', String(state.doc.order));
+    q.set('frame', state.doc.frame);
+    if (state.params.layout !== 'auto') q.set('layout', state.params.layout);
+    else q.delete('layout');
+  }
   q.set('tonemap', state.tonemap);
   q.set('exposure', String(Math.round(state.exposure * 100) / 100));
   history.replaceState(null, '', `${location.pathname}?${q}`);
@@ -394,7 +400,7 @@ async function openStored(id, params) {
     if (env && generation === state.generation) state.environment = env;
     state.timings = { ...pick(state.timings, 'shader fetch + compile (page)'), 'GET document (page)': performance.now() - t0 };
     if (generation !== state.generation) return;
-    showMessage('');
+    showMessage(`Probe ${doc.id.slice(0, 12)}…: ${doc.layout} ${doc.width}×${doc.height}, order ${doc.order}, frame ${doc.frame}.`);
     showDoc(doc, generation);
   } catch (e) {
     if (generation === state.generation) fail(e, 'Loading the probe');

@@ -437,6 +437,16 @@ test('a file the server cannot decode shows its error message', async () => {
   assert.ok(await page.isVisible('#message'));
   assert.deepEqual(page.errors, []);
   await shot(page, 'page-error.png');
+  // The same through drag and drop onto the drop zone.
+  await page.goto(`${base}/`);
+  await waitForState(page, ['idle']);
+  await page.evaluate((text) => {
+    const dt = new DataTransfer();
+    dt.items.add(new File([text], 'dropped.hdr', { type: 'application/octet-stream' }));
+    document.getElementById('drop').dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+  }, bytes.toString('latin1'));
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'error');
+  assert.ok((await page.textContent('#message')).includes(body.error.message), 'a dropped file is uploaded too');
   // An unknown id: 404, and the page says what to do.
   await page.goto(`${base}/?probe=${'0'.repeat(64)}`);
   assert.equal(await waitForState(page, ['rendered', 'error']), 'error');
