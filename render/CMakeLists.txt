@@ -23,6 +23,7 @@ add_library(probe_render
   src/png_encode.cpp
   src/preview.cpp
   src/preview_pass.cpp
+  src/probe_preview.cpp
   src/renderer.cpp
   src/shader_sources.cpp
   src/texture_cache.cpp

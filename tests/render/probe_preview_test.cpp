@@ -1,0 +1,129 @@
+// From a probe to a preview (makePreviewRequest, EnvironmentCache), and real probes of
+// ../shared/probes end to end: decode, analyze, resample, render. Set PROBE_RENDER_DUMP to a
+// folder to keep the PNGs for a look.
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include "probe/decode.h"
+#include "probe/irradiance.h"
+#include "probe/render/probe_preview.h"
+#include "probe/resample.h"
+#include "render_test_support.h"
+
+namespace probe::render {
+namespace {
+
+using namespace probe::render::test;
+
+TEST(EnvironmentCache, MakesOncePerKeyAndDropsTheLeastRecentlyUsed) {
+    EnvironmentCache cache(2);
+    int made = 0;
+    auto make = [&] {
+        ++made;
+        return Image(2, 1);
+    };
+    auto a = cache.get("a", make);
+    EXPECT_EQ(cache.get("a", make), a);
+    EXPECT_EQ(made, 1);
+    cache.get("b", make);
+    cache.get("a", make);
+    cache.get("c", make);  // drops b
+    EXPECT_EQ(made, 3);
+    cache.get("a", make);
+    EXPECT_EQ(made, 3);
+    cache.get("b", make);
+    EXPECT_EQ(made, 4);
+    EXPECT_EQ(cache.size(), 2u);
+    EXPECT_THROW(cache.get("x", []() -> Image { throw std::runtime_error("no"); }), std::runtime_error);
+    EXPECT_EQ(cache.size(), 2u);
+}
+
+TEST(ProbePreview, RequestCarriesTheProbesMatricesAndParams) {
+    ProbeResult probe;
+    probe.matrices.g[1][2] = 0.25;
+    PreviewParams params{.size = 77, .exposureEv = -2.0, .tonemap = Tonemap::Aces, .background = false};
+    PreviewRequest r = makePreviewRequest(probe, params, std::make_shared<Image>(2, 1), "k");
+    EXPECT_EQ(r.matrices.g[1][2], 0.25);
+    EXPECT_EQ(r.size, 77);
+    EXPECT_EQ(r.exposureEv, -2.0);
+    EXPECT_EQ(r.tonemap, Tonemap::Aces);
+    EXPECT_FALSE(r.background);
+    EXPECT_EQ(r.backgroundEquirect, nullptr) << "no background: the image is not kept alive";
+    EXPECT_EQ(backgroundKey("abc", Frame::Paper), "abc/paper");
+}
+
+std::vector<std::uint8_t> readBytes(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+struct RealProbe {
+    const char* file;
+    Layout layout;
+};
+
+class RealProbes : public ::testing::TestWithParam<RealProbe> {};
+
+TEST_P(RealProbes, PreviewWithBackgroundMatchesTheCpu) {
+    const std::filesystem::path path = std::filesystem::path(PROBE_SHARED_DIR) / "probes" / GetParam().file;
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is absent (no ../shared/probes here)";
+    const std::vector<std::uint8_t> bytes = readBytes(path);
+    const Decoded decoded = decodeImage(bytes, DecodeOptions{});
+    for (Frame frame : {Frame::ThreeJs, Frame::Paper}) {
+        ProbeOptions options;
+        options.layout = GetParam().layout;
+        options.frame = frame;
+        const ProbeResult probe = analyzeImage(decoded.image, options);
+        EnvironmentCache environments;
+        auto environment = environments.get(backgroundKey(GetParam().file, frame), [&] {
+            return resampleToEquirect(decoded.image, probe.layout.layout, frame);
+        });
+        // Expose so that the mean radiance (E/pi of a uniform sky) lands at 0.18, as a user would.
+        const double ev = std::round(std::log2(0.18 / std::max(probe.stats.mean.y, 1e-9)));
+        PreviewParams params{.size = 128, .exposureEv = ev, .tonemap = Tonemap::None, .background = true};
+        PreviewRequest request = makePreviewRequest(probe, params, environment, backgroundKey(GetParam().file, frame));
+        const RenderResult png = sharedRenderer().renderNow(request);
+        ASSERT_TRUE(png.ok()) << png.error;
+        const Rgba8 image = decodePng(png.png);
+        int worst = 0;
+        for (int row = 0; row < 128; ++row) {
+            for (int column = 0; column < 128; ++column) {
+                const glm::dvec2 p = pixelPosition(column, row, 128);
+                const double r2 = glm::dot(p, p);
+                if (std::abs(r2 - 1.0) < 1e-5) continue;
+                EXPECT_EQ(image.at(column, row)[3], 255);  // sphere or background: opaque
+                if (r2 > 1.0) continue;
+                const glm::dvec3 v = std::exp2(ev) * evaluateIrradiance(probe.matrices, sphereNormal(p)) / std::acos(-1.0);
+                for (int k = 0; k < 3; ++k) {
+                    worst = std::max(worst, std::abs(int(image.at(column, row)[k]) - int(std::lround(255 * srgbEncode(v[k])))));
+                }
+            }
+        }
+        EXPECT_LE(worst, 1) << GetParam().file << " " << frameName(frame);
+        if (const char* dump = std::getenv("PROBE_RENDER_DUMP")) {
+            std::string name = std::filesystem::path(GetParam().file).stem().string() + "_" + std::string(frameName(frame)) + ".png";
+            std::ofstream(std::filesystem::path(dump) / name, std::ios::binary)
+                .write(reinterpret_cast<const char*>(png.png.data()), std::streamsize(png.png.size()));
+        }
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shared, RealProbes,
+                         ::testing::Values(RealProbe{"probulator/pisa.hdr", Layout::Equirect},
+                                           RealProbe{"polyhaven/venice_sunset_1k.hdr", Layout::Equirect},
+                                           RealProbe{"debevec/grace_probe_250.exr", Layout::Angular},
+                                           RealProbe{"debevec/grace_strip.exr", Layout::Strip}),
+                         [](const auto& testInfo) {
+                             std::string name = std::filesystem::path(testInfo.param.file).stem().string();
+                             for (char& c : name) if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                             return name;
+                         });
+
+}  // namespace
+}  // namespace probe::render
