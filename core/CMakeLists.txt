@@ -9,6 +9,8 @@ add_library(probe_core
   src/exports.cpp
   src/projection.cpp
   src/projection_tables.cpp
+  src/error_model.cpp
+  src/window.cpp
   src/probe.cpp
 )
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/resample.cpp)

@@ -34,8 +34,17 @@ void checkOrder(int order) {
 ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& options,
                    const PixelCounts& counts, Timings timings) {
     auto t0 = Clock::now();
-    const Projection p = project(image, choice.layout == Layout::Faces ? Layout::Strip : choice.layout,
-                                 options.order);
+    const Layout projected = choice.layout == Layout::Faces ? Layout::Strip : choice.layout;
+    ProjectOptions projectOptions;
+    projectOptions.order = options.order;
+    ToleranceResult level;
+    level.width = image.width;
+    level.height = image.height;
+    if (options.tolerance > 0)
+        level = projectWithTolerance(image, projected, options.tolerance, projectOptions);
+    else
+        level.projection = project(image, projected, projectOptions);
+    const Projection& p = level.projection;
     timings.projectMs = msSince(t0);
 
     t0 = Clock::now();
@@ -47,6 +56,8 @@ ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& 
     r.order = options.order;
     r.frame = options.frame;
     r.radiance = toFrame(p.radiance, options.frame);
+    const WindowResult windowed = applyWindow(r.radiance, options.window);
+    r.radiance = windowed.radiance;
     r.exposure = autoExposure(r.radiance, options.exposureStatistic, options.exposureTarget);
     if (options.normalize) {
         r.normalizationScale = r.exposure.scale;
@@ -63,6 +74,17 @@ ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& 
     s.solidAngleSum = p.stats.solidAngleSum;
     s.peakLuminance = p.stats.peakLuminance;
     s.peakDirection = fromPaperFrame(p.stats.peakDirection, options.frame);
+    if (options.errorModel) s.irradianceError = irradianceErrors(image, projected);
+    s.window = options.window;
+    s.windowFactors = windowed.factors;
+    s.windowStrength = windowed.strength;
+    s.minIrradianceBefore = windowed.minIrradianceBefore;
+    s.minIrradianceAfter = windowed.minIrradianceAfter;
+    s.tolerance = options.tolerance;
+    s.toleranceLevel = level.level;
+    s.projectedWidth = level.width;
+    s.projectedHeight = level.height;
+    s.toleranceEstimate = level.estimate;
     if (r.order >= 1) {
         // The l = 1 band of luminance points toward the dominant light: (L11, L1-1, L10) ~ (x, y, z).
         const glm::dvec3 lum(0.2126, 0.7152, 0.0722);

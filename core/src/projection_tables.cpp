@@ -176,8 +176,10 @@ double angularG(double r) { return 1.0 - std::cos(pi * r); }
 double mirrorBallG(double r) { return 2.0 * r * r; }
 
 // Solid angle and direction of one disc texel (u0..u1, v0..v1, centre u, v), as discTexel in
-// layout.cpp; interior texels of large discs use the Taylor expansion of the integral of the
-// Jacobian over the square, h^2 (f + h^2/24 Laplacian f), accurate to ~1e-10 for N > 256.
+// layout.cpp (Green's theorem, texelSolidAngleDisc) for rim texels and small discs; interior
+// texels of an angular map use 3 x 3 Gauss-Legendre (N <= 256) or the Taylor expansion of the
+// integral of the Jacobian over the square, h^2 (f + h^2/24 Laplacian f) (N > 256), both
+// accurate to ~1e-10 relative; a mirror ball's interior texels have exactly 4 h^2.
 void discTexelFast(bool angular, int N, double u0, double v0, double u1, double v1,
                    SolidAngleRule rule, glm::dvec3& dir, double& omega) {
     const double u = 0.5 * (u0 + u1), v = 0.5 * (v0 + v1);
@@ -193,10 +195,22 @@ void discTexelFast(bool angular, int N, double u0, double v0, double u1, double 
     if (rule == SolidAngleRule::Midpoint) {
         const double f = angular ? (r > 0 ? pi * sinT / r : pi * pi) : 4.0;
         omega = r <= 1.0 ? h * h * f : 0.0;
-    } else if (!interior || N <= 256) {
+    } else if (!interior || N <= 32) {
         omega = texelSolidAngleDisc(u0, v0, u1, v1, angular ? angularG : mirrorBallG);
     } else if (!angular) {
         omega = 4.0 * h * h;
+    } else if (N <= 256) {
+        // 3 x 3 Gauss-Legendre over the square (error ~ (pi h/2)^6 / 15750 relative).
+        static const double node[3] = {-std::sqrt(0.6), 0.0, std::sqrt(0.6)};
+        static const double weight[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+        double sum = 0.0;
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) {
+                const double uu = u + 0.5 * h * node[i], vv = v + 0.5 * h * node[j];
+                const double rr = std::sqrt(uu * uu + vv * vv);
+                sum += weight[i] * weight[j] * (rr > 0 ? pi * std::sin(pi * rr) / rr : pi * pi);
+            }
+        omega = 0.25 * h * h * sum;
     } else {
         // f = pi^2 g(rho), g = sin(rho)/rho, rho = pi r; Laplacian f = pi^4 (g'' + g'/rho).
         const double rho = pi * r;

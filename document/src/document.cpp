@@ -30,9 +30,36 @@ json matrix(const glm::dmat4& m) {
     return a;
 }
 
+// The error model, window and tolerance blocks of `stats` (core/error_model.h, window.h).
+json errorModel(const ProbeStats& s) {
+    const IrradianceErrorReport& e = s.irradianceError;
+    json byOrder = json::array();
+    for (int o = 0; o <= kMaxOrder; ++o)
+        byOrder.push_back({{"order", o}, {"mean", e.byOrder[o].mean}, {"max", e.byOrder[o].max}});
+    return {
+        {"order_1", {{"mean", e.byOrder[1].mean}, {"max", e.byOrder[1].max}}},
+        {"order_2", {{"mean", e.byOrder[2].mean}, {"max", e.byOrder[2].max}}},
+        {"by_order", byOrder},
+        {"normals", e.normals},
+        {"reference", std::to_string(e.referenceWidth) + "x" + std::to_string(e.referenceHeight)},
+        {"relative_to", "mean brute-force irradiance (luminance) over the normals"},
+        {"ms", e.millis},
+    };
+}
+
+json windowBlock(const ProbeStats& s) {
+    json factors = json::array();
+    for (double f : s.windowFactors) factors.push_back(f);
+    return {{"name", std::string(windowName(s.window))},
+            {"factors", factors},
+            {"strength", s.windowStrength},
+            {"min_irradiance_before", s.minIrradianceBefore},
+            {"min_irradiance_after", s.minIrradianceAfter}};
+}
+
 json stats(const ProbeStats& s) {
     const double fourPi = 4 * std::numbers::pi;
-    return {
+    json out = {
         {"min", vec3(s.min)},
         {"max", vec3(s.max)},
         {"mean", vec3(s.mean)},
@@ -44,6 +71,13 @@ json stats(const ProbeStats& s) {
         {"solid_angle_sum", s.solidAngleSum},
         {"solid_angle_error", std::abs(s.solidAngleSum - fourPi) / fourPi},
     };
+    if (s.irradianceError.normals > 0) out["irradiance_error"] = errorModel(s);
+    out["window"] = windowBlock(s);
+    if (s.tolerance > 0)
+        out["tolerance"] = {{"requested", s.tolerance}, {"estimate", s.toleranceEstimate},
+                            {"level", s.toleranceLevel}, {"width", s.projectedWidth},
+                            {"height", s.projectedHeight}};
+    return out;
 }
 
 }  // namespace

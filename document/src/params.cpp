@@ -73,6 +73,17 @@ void apply(RequestParams& p, const std::string& key, const std::string& value) {
             o.normalize = value == "1";
         else
             badValue(key, value, "0|1");
+    } else if (key == "window") {
+        if (auto w = parseWindow(value))
+            o.window = *w;
+        else
+            badValue(key, value, "none|hann|lanczos|dering");
+    } else if (key == "tolerance") {
+        double t = 0;
+        const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), t);
+        if (ec != std::errc() || end != value.data() + value.size() || !(t >= 0 && t <= 1))
+            badValue(key, value, "a relative coefficient error in [0, 1], e.g. 1e-3 (0: off)");
+        o.tolerance = t;
     } else if (key == "format") {
         if (parseExportFormat(value))
             p.format = value;
@@ -113,6 +124,8 @@ KeyValues paramsToKeyValues(const RequestParams& p) {
         {"auto_exposure", std::string(exposureStatisticName(o.exposureStatistic))},
         {"exposure_target", formatNumber(o.exposureTarget)},
         {"normalize", o.normalize ? "1" : "0"},
+        {"window", std::string(windowName(o.window))},
+        {"tolerance", formatNumber(o.tolerance)},
     };
 }
 

@@ -9,10 +9,12 @@
 
 #include "probe/coefficients.h"
 #include "probe/decode.h"
+#include "probe/error_model.h"
 #include "probe/exposure.h"
 #include "probe/frame.h"
 #include "probe/layout.h"
 #include "probe/projection.h"
+#include "probe/window.h"
 
 namespace probe {
 
@@ -24,6 +26,10 @@ struct ProbeOptions {
     ExposureStatistic exposureStatistic = ExposureStatistic::Mean;  // for `exposure` (auto EV)
     double exposureTarget = kMiddleGrey;
     bool normalize = false;  // scale the coefficients by the auto exposure's 2^EV
+    Window window = Window::None;  // `window`: per-band scaling against ringing (window.h)
+    double tolerance = 0.0;        // `tolerance`: > 0 projects the coarsest box-filtered level
+                                   // whose estimated coefficient error is within it
+    bool errorModel = true;        // compute stats.irradianceError (error_model.h)
 };
 
 struct ProbeStats {
@@ -33,6 +39,17 @@ struct ProbeStats {
     glm::dvec3 peakDirection{0.0};      // unit, in the result's frame: the brightest texel
     double peakLuminance = 0.0;
     double solidAngleSum = 0.0;  // 4 pi up to round-off
+    // The SH approximation's irradiance error, orders 0..4 (error_model.h).
+    IrradianceErrorReport irradianceError;
+    // The window applied (window.h): factors per band, min E(n) before and after.
+    Window window = Window::None;
+    std::array<double, kMaxOrder + 1> windowFactors{1, 1, 1, 1, 1};
+    double windowStrength = 0.0;
+    double minIrradianceBefore = 0.0, minIrradianceAfter = 0.0;
+    // tolerance mode: the level projected (0: full resolution), its size, the estimate.
+    double tolerance = 0.0;
+    int toleranceLevel = 0, projectedWidth = 0, projectedHeight = 0;
+    double toleranceEstimate = 0.0;
 };
 
 struct Timings {

@@ -9,6 +9,9 @@
 //   auto_exposure   mean|p95|max  statistic of E(n)/pi the auto exposure maps  (default mean)
 //   exposure_target number > 0    the value it maps to                         (default 0.18)
 //   normalize       0|1           scale the coefficients by the auto exposure  (default 0)
+//   window    none|hann|lanczos|dering  per-band scaling against ringing (window.h) (default none)
+//   tolerance EPS >= 0  project the coarsest box-filtered level whose estimated relative
+//             coefficient error is <= EPS (error_model.h); 0 = full resolution (default 0)
 //   format    json|threejs|unity|gltf|glsl  (json: the probe document; exports_format.h)  (default json)
 #pragma once
 

@@ -1,0 +1,60 @@
+// How good is the SH approximation for this probe? (The paper's central claim, 9 coefficients
+// are enough for diffuse lighting, measured on the user's own probe.) And how coarse may the
+// input be for a wanted coefficient accuracy?
+//
+//  - boxDownsample: an energy-preserving box filter in the probe's own layout. A k x k block
+//    of texels is exactly one texel of the k-times coarser image of the same layout, and exact
+//    solid angles are additive, so the coarse texel holds sum(L omega)/sum(omega) and the
+//    integral of L (hence L00) is unchanged.
+//  - irradianceErrors: brute-force irradiance E(n) = sum L omega max(0, n.d) over the texels of
+//    a small box-filtered copy (about 64 x 32 equirect, 64 x 64 disc, 6 x 24 x 24 cube texels),
+//    against the order-0..4 SH irradiance of the same copy, at 64 Fibonacci normals; errors
+//    of Rec. 709 luminance, relative to the mean brute-force irradiance over those normals.
+//  - projectWithTolerance: projects the coarsest 2^k level whose estimated coefficient error is
+//    within a tolerance; estimate = (4/3) max|L(level k) - L(level k-1)| / max|L| (the error of
+//    a midpoint-direction projection falls ~4x per halving of the texel size).
+#pragma once
+
+#include <array>
+#include <optional>
+
+#include "probe/coefficients.h"
+#include "probe/image.h"
+#include "probe/layout.h"
+#include "probe/projection.h"
+#include "probe/sh.h"
+
+namespace probe {
+
+// Whether `factor` divides the image's sizes (and the face size of a cube layout).
+bool canDownsample(Layout layout, int width, int height, int factor);
+// Throws Error(BadParameter) when !canDownsample.
+Image boxDownsample(const Image& image, Layout layout, int factor);
+
+struct ErrorStat {
+    double mean = 0.0, max = 0.0;
+};
+
+struct IrradianceErrorReport {
+    std::array<ErrorStat, kMaxOrder + 1> byOrder{};  // orders 0..4 (order 3 = order 2: A3 = 0)
+    int normals = 0;
+    int referenceWidth = 0, referenceHeight = 0;  // the box-filtered copy
+    double millis = 0.0;
+};
+
+IrradianceErrorReport irradianceErrors(const Image& image, Layout layout);
+
+// Relative coefficient difference max_{k,c} |a - b| / max_{k,c} |b| (orders as in b).
+double relativeCoefficientError(const RadianceSH& a, const RadianceSH& b);
+
+struct ToleranceResult {
+    Projection projection;   // of the level used
+    int level = 0;           // 0: full resolution; k: downsampled by 2^k
+    int width = 0, height = 0;
+    double estimate = 0.0;   // estimated relative coefficient error of that level
+};
+
+ToleranceResult projectWithTolerance(const Image& image, Layout layout, double tolerance,
+                                     const ProjectOptions& options);
+
+}  // namespace probe

@@ -1,0 +1,290 @@
+// Box-filtered levels of a probe, the brute-force irradiance error model, and projection with
+// a coefficient tolerance (error_model.h).
+#include "probe/error_model.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "probe/error.h"
+#include "probe/irradiance.h"
+#include "projection_tables.h"
+
+namespace probe {
+
+using std::numbers::pi;
+
+namespace {
+
+int faceSize(Layout layout, int w, int h) {
+    switch (layout) {
+        case Layout::Strip:
+        case Layout::Faces: return w >= h ? h : w;
+        case Layout::Cross: return w > h ? w / 4 : w / 3;
+        default: return 0;
+    }
+}
+
+bool isCube(Layout layout) {
+    return layout == Layout::Cross || layout == Layout::Strip || layout == Layout::Faces;
+}
+
+// Exact solid angles of row y (0 where a texel sees nothing), from the projection's tables.
+class RowSolidAngles {
+public:
+    RowSolidAngles(Layout layout, int w, int h) : layout_(layout), w_(w), h_(h) {
+        if (layout == Layout::Equirect) return;
+        if (isCube(layout)) {
+            cells_ = detail::cubeCells(layout, w, h);
+            quadrant_ = detail::quadrantTables(Layout::Cross, cells_[0].size, SolidAngleRule::Exact);
+        } else {
+            quadrant_ = detail::quadrantTables(layout, w, SolidAngleRule::Exact);
+        }
+    }
+
+    void row(int y, double* out) const {
+        if (layout_ == Layout::Equirect) {
+            const double theta = pi * (y + 0.5) / h_;
+            const double omega = (2 * pi / w_) * 2 * std::sin(theta) * std::sin(0.5 * pi / h_);
+            std::fill(out, out + w_, omega);
+            return;
+        }
+        std::fill(out, out + w_, 0.0);
+        const detail::QuadrantTables& q = *quadrant_;
+        auto fill = [&](int x0, int j) {
+            const int b = j < q.half ? q.side - 1 - j - q.half : j - q.half;
+            for (int i = 0; i < q.side; ++i) {
+                const int a = i >= q.half ? i - q.half : q.side - 1 - i - q.half;
+                if (a < q.extent[b]) out[x0 + i] = q.w[std::size_t(b) * q.quadrant + a];
+            }
+        };
+        if (!isCube(layout_)) return fill(0, y);
+        for (const auto& cell : cells_)
+            if (y >= cell.y0 && y < cell.y0 + cell.size) fill(cell.x0, y - cell.y0);
+    }
+
+private:
+    Layout layout_;
+    int w_, h_;
+    std::vector<detail::CubeCell> cells_;
+    std::shared_ptr<const detail::QuadrantTables> quadrant_;
+};
+
+const std::vector<glm::dvec3>& errorNormals() {
+    static const std::vector<glm::dvec3> normals = [] {
+        constexpr int n = 64;
+        std::vector<glm::dvec3> v;
+        const double golden = pi * (3.0 - std::sqrt(5.0));
+        for (int i = 0; i < n; ++i) {
+            const double z = 1.0 - (2.0 * i + 1.0) / n, r = std::sqrt(1.0 - z * z);
+            v.push_back({r * std::cos(golden * i), r * std::sin(golden * i), z});
+        }
+        return v;
+    }();
+    return normals;
+}
+
+// The factor for a reference copy of about `target` texels across (64 for equirect and discs,
+// 24 per cube face): the largest common divisor of the sizes that keeps at least that many.
+int referenceFactor(Layout layout, int w, int h) {
+    const int across = isCube(layout) ? faceSize(layout, w, h) : w;
+    const int target = isCube(layout) ? 24 : 64;
+    const int g = std::gcd(w, h);
+    int best = 1;
+    for (int k = 1; k <= g; ++k)
+        if (g % k == 0 && across / k >= target && canDownsample(layout, w, h, k)) best = k;
+    return best;
+}
+
+}  // namespace
+
+bool canDownsample(Layout layout, int w, int h, int factor) {
+    if (factor < 1 || w % factor != 0 || h % factor != 0) return false;
+    if (isCube(layout)) return faceSize(layout, w, h) % factor == 0;
+    return true;
+}
+
+namespace {
+
+// The box filter, with the coarse texels' solid angles (the sums of their blocks').
+Image downsample(const Image& image, Layout layout, int factor, std::vector<double>* weights) {
+    const int w = image.width, h = image.height;
+    if (!canDownsample(layout, w, h, factor))
+        throw Error(ErrorKind::BadParameter, "bad_parameter",
+                    "cannot box-filter a " + std::to_string(w) + "x" + std::to_string(h) + " " +
+                        std::string(layoutName(layout)) + " image by " + std::to_string(factor));
+    const int cw = w / factor, ch = h / factor;
+    std::vector<double> sum(std::size_t(cw) * ch * 3, 0.0), weight(std::size_t(cw) * ch, 0.0);
+    const RowSolidAngles omegas(layout, w, h);
+    std::vector<double> omega(w);
+    std::vector<double> rowSum(std::size_t(cw) * 3), rowWeight(cw);
+    for (int y = 0; y < h; ++y) {
+        omegas.row(y, omega.data());
+        const float* p = image.row(y);
+        std::fill(rowSum.begin(), rowSum.end(), 0.0);
+        std::fill(rowWeight.begin(), rowWeight.end(), 0.0);
+        for (int cx = 0; cx < cw; ++cx) {
+            double r = 0, g = 0, b = 0, o = 0;
+            for (int x = cx * factor; x < (cx + 1) * factor; ++x) {
+                const double wgt = omega[x];
+                r += p[3 * x] * wgt;
+                g += p[3 * x + 1] * wgt;
+                b += p[3 * x + 2] * wgt;
+                o += wgt;
+            }
+            rowSum[3 * cx] = r, rowSum[3 * cx + 1] = g, rowSum[3 * cx + 2] = b;
+            rowWeight[cx] = o;
+        }
+        const std::size_t base = std::size_t(y / factor) * cw;
+        for (int cx = 0; cx < cw; ++cx) {
+            for (int c = 0; c < 3; ++c) sum[(base + cx) * 3 + c] += rowSum[3 * cx + c];
+            weight[base + cx] += rowWeight[cx];
+        }
+    }
+    Image out(cw, ch);
+    for (std::size_t i = 0; i < weight.size(); ++i)
+        for (int c = 0; c < 3; ++c)
+            out.rgb[i * 3 + c] = weight[i] > 0 ? float(sum[i * 3 + c] / weight[i]) : 0.0f;
+    if (weights) *weights = std::move(weight);
+    return out;
+}
+
+// Direction of a texel's centre (texelGeometry without the slow exact disc solid angle).
+glm::dvec3 texelDirection(Layout layout, int w, int h, int x, int y) {
+    if (layout != Layout::Angular && layout != Layout::MirrorBall)
+        return texelGeometry(layout, w, h, x, y).direction;
+    const double half = 0.5 * w;
+    const double u = (x + 0.5 - half) / half, v = (half - y - 0.5) / half;
+    const double r = std::sqrt(u * u + v * v);
+    if (r > 1.0) return {0, 0, -1};
+    if (layout == Layout::Angular) {
+        const double s = r > 0 ? std::sin(pi * r) / r : 0.0;
+        return glm::dvec3(s * u, s * v, std::cos(pi * r)) /
+               std::sqrt(s * s * r * r + std::cos(pi * r) * std::cos(pi * r));
+    }
+    const double nz = std::sqrt(std::max(0.0, 1.0 - r * r));
+    return {2 * nz * u, 2 * nz * v, 2 * nz * nz - 1};
+}
+
+}  // namespace
+
+Image boxDownsample(const Image& image, Layout layout, int factor) {
+    if (factor == 1 && canDownsample(layout, image.width, image.height, 1)) return image;
+    return downsample(image, layout, factor, nullptr);
+}
+
+double relativeCoefficientError(const RadianceSH& a, const RadianceSH& b) {
+    double err = 0.0, mag = 0.0;
+    for (int k = 0; k < coefficientCount(b.order); ++k)
+        for (int c = 0; c < 3; ++c) {
+            const double av = k < int(a.L.size()) ? a.L[k][c] : 0.0;
+            err = std::max(err, std::abs(av - b.L[k][c]));
+            mag = std::max(mag, std::abs(b.L[k][c]));
+        }
+    return mag > 0 ? err / mag : err;
+}
+
+IrradianceErrorReport irradianceErrors(const Image& image, Layout layout) {
+    const auto t0 = std::chrono::steady_clock::now();
+    IrradianceErrorReport report;
+    if (layout == Layout::Faces) layout = Layout::Strip;
+    const int k = referenceFactor(layout, image.width, image.height);
+    std::vector<double> weights;
+    const Image coarse = downsample(image, layout, k, &weights);
+    report.referenceWidth = coarse.width;
+    report.referenceHeight = coarse.height;
+    ProjectOptions options;
+    options.order = kMaxOrder;
+    options.threads = 1;
+    const Projection p = project(coarse, layout, options);
+    // Brute force over the copy's texels (directions and exact solid angles of its layout).
+    struct Texel {
+        glm::dvec3 d;
+        double lumOmega;
+    };
+    std::vector<Texel> texels;
+    texels.reserve(coarse.texelCount());
+    for (int y = 0; y < coarse.height; ++y)
+        for (int x = 0; x < coarse.width; ++x) {
+            const double omega = weights[std::size_t(y) * coarse.width + x];
+            if (omega <= 0) continue;
+            const float* L = coarse.texel(x, y);
+            const double lum = 0.2126 * L[0] + 0.7152 * L[1] + 0.0722 * L[2];
+            texels.push_back({texelDirection(layout, coarse.width, coarse.height, x, y), lum * omega});
+        }
+    const auto& normals = errorNormals();
+    report.normals = int(normals.size());
+    std::vector<double> bf(normals.size(), 0.0);
+    for (std::size_t i = 0; i < normals.size(); ++i) {
+        double e = 0.0;
+        for (const Texel& t : texels) {
+            const double c = normals[i].x * t.d.x + normals[i].y * t.d.y + normals[i].z * t.d.z;
+            if (c > 0) e += t.lumOmega * c;
+        }
+        bf[i] = e;
+    }
+    double meanE = 0.0;
+    for (double e : bf) meanE += e;
+    meanE /= double(bf.size());
+    const double scale = meanE != 0.0 ? 1.0 / std::abs(meanE) : 1.0;
+    const glm::dvec3 lumW(0.2126, 0.7152, 0.0722);
+    double Y[kMaxCoefficients];
+    std::vector<std::array<double, kMaxOrder + 1>> sh(normals.size());
+    for (std::size_t i = 0; i < normals.size(); ++i) {
+        shEvaluate(kMaxOrder, normals[i], Y);
+        double e = 0.0;
+        for (int l = 0; l <= kMaxOrder; ++l) {
+            for (int m = -l; m <= l; ++m) {
+                const glm::dvec3& c = p.radiance.L[shIndex(l, m)];
+                e += cosineLobe(l) * (c.x * lumW.x + c.y * lumW.y + c.z * lumW.z) * Y[shIndex(l, m)];
+            }
+            sh[i][l] = e;
+        }
+    }
+    for (int o = 0; o <= kMaxOrder; ++o) {
+        ErrorStat s;
+        for (std::size_t i = 0; i < normals.size(); ++i) {
+            const double err = std::abs(sh[i][o] - bf[i]) * scale;
+            s.mean += err;
+            s.max = std::max(s.max, err);
+        }
+        s.mean /= double(normals.size());
+        report.byOrder[o] = s;
+    }
+    report.millis =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return report;
+}
+
+ToleranceResult projectWithTolerance(const Image& image, Layout layout, double tolerance,
+                                     const ProjectOptions& options) {
+    const Layout shapeLayout = layout == Layout::Faces ? Layout::Strip : layout;
+    // The pyramid: level k is the image box-filtered by 2^k, down to a few texels across.
+    std::vector<Image> levels;
+    levels.push_back(image);
+    while (true) {
+        const Image& last = levels.back();
+        const int across = isCube(shapeLayout) ? faceSize(shapeLayout, last.width, last.height)
+                                               : std::min(last.width, last.height);
+        if (across < 8 || !canDownsample(shapeLayout, last.width, last.height, 2)) break;
+        levels.push_back(boxDownsample(last, shapeLayout, 2));
+    }
+    std::vector<std::optional<Projection>> projected(levels.size());
+    auto get = [&](std::size_t k) -> const Projection& {
+        if (!projected[k]) projected[k] = project(levels[k], shapeLayout, options);
+        return *projected[k];
+    };
+    for (std::size_t k = levels.size() - 1; k >= 1; --k) {
+        // A factor of 2 (not 4/3): assumes the error at least halves per level.
+        const double estimate = 2.0 * relativeCoefficientError(get(k).radiance, get(k - 1).radiance);
+        if (estimate <= tolerance)
+            return {get(k), int(k), levels[k].width, levels[k].height, estimate};
+    }
+    return {get(0), 0, image.width, image.height, 0.0};
+}
+
+}  // namespace probe

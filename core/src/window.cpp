@@ -1,0 +1,139 @@
+// Windows against ringing; the dering search (window.h).
+#include "probe/window.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "probe/irradiance.h"
+
+namespace probe {
+
+using std::numbers::pi;
+
+std::string_view windowName(Window window) {
+    switch (window) {
+        case Window::None: return "none";
+        case Window::Hann: return "hann";
+        case Window::Lanczos: return "lanczos";
+        case Window::Dering: return "dering";
+    }
+    return "none";
+}
+
+std::optional<Window> parseWindow(std::string_view name) {
+    for (Window w : {Window::None, Window::Hann, Window::Lanczos, Window::Dering})
+        if (windowName(w) == name) return w;
+    return std::nullopt;
+}
+
+namespace {
+
+RadianceSH scaled(const RadianceSH& L, const std::array<double, kMaxOrder + 1>& w) {
+    RadianceSH out = L;
+    for (int l = 0; l <= L.order; ++l)
+        for (int m = -l; m <= l; ++m) out.L[shIndex(l, m)] *= w[l];
+    return out;
+}
+
+const std::vector<glm::dvec3>& fibonacciNormals() {
+    static const std::vector<glm::dvec3> normals = [] {
+        constexpr int n = 1024;
+        std::vector<glm::dvec3> v;
+        const double golden = pi * (3.0 - std::sqrt(5.0));
+        for (int i = 0; i < n; ++i) {
+            const double z = 1.0 - (2.0 * i + 1.0) / n, r = std::sqrt(1.0 - z * z);
+            v.push_back({r * std::cos(golden * i), r * std::sin(golden * i), z});
+        }
+        return v;
+    }();
+    return normals;
+}
+
+double minChannel(const RadianceSH& L, glm::dvec3 n) {
+    const glm::dvec3 e = evaluateIrradiance(L, n);
+    return std::min({e.x, e.y, e.z});
+}
+
+}  // namespace
+
+double minimumIrradiance(const RadianceSH& L) {
+    const auto& normals = fibonacciNormals();
+    std::vector<std::pair<double, int>> values;
+    values.reserve(normals.size());
+    for (int i = 0; i < int(normals.size()); ++i) values.push_back({minChannel(L, normals[i]), i});
+    const int keep = std::min<int>(6, int(values.size()));
+    std::partial_sort(values.begin(), values.begin() + keep, values.end());
+    double best = values[0].first;
+    // Pattern search on the sphere around the lowest samples (spacing ~0.11 rad).
+    for (int s = 0; s < keep; ++s) {
+        glm::dvec3 n = normals[values[s].second];
+        double v = values[s].first, step = 0.08;
+        for (int it = 0; it < 40 && step > 1e-7; ++it) {
+            const glm::dvec3 a = std::abs(n.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+            glm::dvec3 t1 = a - n * (a.x * n.x + a.y * n.y + a.z * n.z);
+            t1 /= std::sqrt(t1.x * t1.x + t1.y * t1.y + t1.z * t1.z);
+            const glm::dvec3 t2(n.y * t1.z - n.z * t1.y, n.z * t1.x - n.x * t1.z, n.x * t1.y - n.y * t1.x);
+            bool moved = false;
+            for (glm::dvec3 d : {t1, -t1, t2, -t2}) {
+                glm::dvec3 m = n + step * d;
+                m /= std::sqrt(m.x * m.x + m.y * m.y + m.z * m.z);
+                const double mv = minChannel(L, m);
+                if (mv < v) {
+                    v = mv;
+                    n = m;
+                    moved = true;
+                }
+            }
+            if (!moved) step *= 0.5;
+        }
+        best = std::min(best, v);
+    }
+    return best;
+}
+
+WindowResult applyWindow(const RadianceSH& L, Window window) {
+    WindowResult r;
+    r.factors.fill(1.0);
+    const int N = L.order;
+    r.minIrradianceBefore = minimumIrradiance(L);
+    switch (window) {
+        case Window::None: break;
+        case Window::Hann:
+            for (int l = 0; l <= N; ++l) r.factors[l] = 0.5 * (1.0 + std::cos(pi * l / (N + 1)));
+            break;
+        case Window::Lanczos:
+            for (int l = 1; l <= N; ++l) {
+                const double x = pi * l / (N + 1);
+                r.factors[l] = std::sin(x) / x;
+            }
+            break;
+        case Window::Dering: {
+            auto family = [&](double t) {
+                std::array<double, kMaxOrder + 1> f;
+                f.fill(1.0);
+                for (int l = 0; l <= N; ++l) f[l] = 1.0 / (1.0 + t * l * l * (l + 1.0) * (l + 1.0));
+                return f;
+            };
+            if (r.minIrradianceBefore >= 0.0) break;
+            // Bisection on t (the minimum of E rises with t for the usual probes; the search
+            // keeps the smallest t found with E >= 0).
+            double lo = 0.0, hi = 1.0;
+            while (minimumIrradiance(scaled(L, family(hi))) < 0.0 && hi < 1e6) hi *= 4.0;
+            for (int it = 0; it < 40; ++it) {
+                const double mid = 0.5 * (lo + hi);
+                if (minimumIrradiance(scaled(L, family(mid))) >= 0.0) hi = mid;
+                else lo = mid;
+            }
+            r.strength = hi;
+            r.factors = family(hi);
+            break;
+        }
+    }
+    r.radiance = scaled(L, r.factors);
+    r.minIrradianceAfter = window == Window::None ? r.minIrradianceBefore : minimumIrradiance(r.radiance);
+    return r;
+}
+
+}  // namespace probe
