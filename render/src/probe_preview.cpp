@@ -1,19 +1,121 @@
 #include "probe/render/probe_preview.h"
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <span>
+
+#include "probe/error.h"
+#include "probe/resample.h"
 
 namespace probe::render {
+namespace {
+
+[[noreturn]] void badParameter(const std::string& key, const std::string& value, const std::string& allowed) {
+    throw Error(ErrorKind::BadParameter, "bad_parameter",
+                "bad value '" + value + "' for " + key + ": expected " + allowed);
+}
+
+template <typename T>
+bool parseNumber(std::string_view text, T& out) {
+    if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+    if (text.empty()) return false;
+    auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), out);
+    return error == std::errc() && end == text.data() + text.size();
+}
+
+void applyParameter(const std::string& key, const std::string& value, PreviewParams& p) {
+    if (key == "size") {
+        int size = 0;
+        if (!parseNumber(value, size) || size < kMinPreviewSize || size > kMaxPreviewSize) {
+            badParameter(key, value, "an integer in " + std::to_string(kMinPreviewSize) + ".." +
+                                         std::to_string(kMaxPreviewSize));
+        }
+        p.size = size;
+    } else if (key == "exposure") {
+        double ev = 0.0;
+        p.autoExposure = value == "auto";
+        if (p.autoExposure) return;
+        if (!parseNumber(value, ev) || !std::isfinite(ev) || std::abs(ev) > 64.0) {
+            badParameter(key, value, "an EV number in -64..64, or auto");
+        }
+        p.exposureEv = ev;
+    } else if (key == "tonemap") {
+        std::optional<Tonemap> tonemap = parseTonemap(value);
+        if (!tonemap) badParameter(key, value, "none or aces");
+        p.tonemap = *tonemap;
+    } else if (key == "background") {
+        if (value != "0" && value != "1") badParameter(key, value, "0 or 1");
+        p.background = value == "1";
+    }
+}
+
+std::string shortest(double value) {
+    char buffer[64];
+    auto [end, error] = std::to_chars(buffer, buffer + sizeof buffer, value);
+    return error == std::errc() ? std::string(buffer, end) : std::to_string(value);
+}
+
+glm::dmat4 columnMajor(const std::array<double, 16>& m) {
+    glm::dmat4 out(0.0);
+    for (int c = 0; c < 4; ++c) {
+        for (int r = 0; r < 4; ++r) out[c][r] = m[std::size_t(c * 4 + r)];
+    }
+    return out;
+}
+
+std::span<const std::uint8_t> bytesOf(std::string_view part) {
+    return {reinterpret_cast<const std::uint8_t*>(part.data()), part.size()};
+}
+
+}  // namespace
+
+PreviewParams parsePreviewParams(const QueryPairs& query) {
+    PreviewParams params;
+    for (const auto& [key, value] : query) applyParameter(key, value, params);
+    return params;
+}
+
+std::string canonicalPreviewParams(const PreviewParams& p) {
+    return "size=" + std::to_string(p.size) + "&exposure=" + (p.autoExposure ? "auto" : shortest(p.exposureEv)) +
+           "&tonemap=" + std::string(tonemapName(p.tonemap)) + "&background=" + (p.background ? "1" : "0");
+}
+
+IrradianceMatrices matricesFromColumnMajor(const std::array<double, 16>& r, const std::array<double, 16>& g,
+                                           const std::array<double, 16>& b) {
+    return IrradianceMatrices{columnMajor(r), columnMajor(g), columnMajor(b)};
+}
+
+Image probeEnvironment(const std::vector<std::string_view>& parts, Layout layout, Frame frame,
+                       const DecodeOptions& decode) {
+    if (parts.size() == 6) {
+        std::array<Image, 6> faces;
+        std::array<const Image*, 6> pointers{};
+        for (std::size_t i = 0; i < 6; ++i) {
+            faces[i] = decodeImage(bytesOf(parts[i]), decode).image;
+            pointers[i] = &faces[i];
+        }
+        return resampleToEquirect(assembleFaces(pointers), Layout::Faces, frame);
+    }
+    if (parts.size() != 1) {
+        throw Error(ErrorKind::Internal, "bad_parts", "a probe is one image or six faces");
+    }
+    const Image image = decodeImage(bytesOf(parts[0]), decode).image;
+    chooseLayout(layout, image.width, image.height);  // throws for a shape the layout refuses
+    return resampleToEquirect(image, layout, frame);
+}
 
 std::string backgroundKey(std::string_view probeId, Frame frame) {
     return std::string(probeId) + "/" + std::string(frameName(frame));
 }
 
-PreviewRequest makePreviewRequest(const ProbeResult& probe, const PreviewParams& params,
-                                  std::shared_ptr<const Image> environment, std::string key) {
+PreviewRequest makePreviewRequest(const IrradianceMatrices& matrices, double autoExposureEv,
+                                  const PreviewParams& params, std::shared_ptr<const Image> environment,
+                                  std::string key) {
     PreviewRequest request;
-    request.matrices = probe.matrices;
+    request.matrices = matrices;
     request.size = params.size;
-    request.exposureEv = params.exposureEv;
+    request.exposureEv = params.autoExposure ? autoExposureEv : params.exposureEv;
     request.tonemap = params.tonemap;
     request.background = params.background;
     if (params.background) {
@@ -21,6 +123,13 @@ PreviewRequest makePreviewRequest(const ProbeResult& probe, const PreviewParams&
         request.backgroundKey = std::move(key);
     }
     return request;
+}
+
+PreviewRequest makePreviewRequest(const ProbeResult& probe, const PreviewParams& params,
+                                  std::shared_ptr<const Image> environment, std::string key) {
+    // The auto exposure was measured before any normalisation: take off what was applied.
+    const double autoEv = probe.exposure.ev - std::log2(probe.normalizationScale);
+    return makePreviewRequest(probe.matrices, autoEv, params, std::move(environment), std::move(key));
 }
 
 std::shared_ptr<const Image> EnvironmentCache::get(const std::string& key, const std::function<Image()>& make) {

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "probe/decode.h"
+#include "probe/error.h"
 #include "probe/irradiance.h"
 #include "probe/render/probe_preview.h"
 #include "probe/resample.h"
@@ -58,6 +59,60 @@ TEST(ProbePreview, RequestCarriesTheProbesMatricesAndParams) {
     EXPECT_EQ(backgroundKey("abc", Frame::Paper), "abc/paper");
 }
 
+TEST(PreviewParams, ParsesTheContractsQueryAndRefusesBadValues) {
+    PreviewParams p = parsePreviewParams({{"size", "65"}, {"exposure", "-1.5"}, {"tonemap", "aces"},
+                                          {"background", "1"}, {"frame", "paper"}});
+    EXPECT_EQ(p.size, 65);
+    EXPECT_EQ(p.exposureEv, -1.5);
+    EXPECT_EQ(p.tonemap, Tonemap::Aces);
+    EXPECT_TRUE(p.background);
+    EXPECT_EQ(canonicalPreviewParams(p), "size=65&exposure=-1.5&tonemap=aces&background=1");
+    EXPECT_EQ(canonicalPreviewParams(parsePreviewParams({})), "size=256&exposure=0&tonemap=none&background=0");
+    EXPECT_EQ(parsePreviewParams({{"exposure", "+2"}}).exposureEv, 2.0);
+    EXPECT_TRUE(parsePreviewParams({{"exposure", "auto"}}).autoExposure);
+    for (const QueryPairs& bad : std::vector<QueryPairs>{{{"size", "0"}},
+                                                         {{"size", "4097"}},
+                                                         {{"size", "12px"}},
+                                                         {{"size", ""}},
+                                                         {{"exposure", "nan"}},
+                                                         {{"exposure", "1e9"}},
+                                                         {{"exposure", "bright"}},
+                                                         {{"tonemap", "filmic"}},
+                                                         {{"background", "yes"}}}) {
+        try {
+            parsePreviewParams(bad);
+            ADD_FAILURE() << bad[0].first << "=" << bad[0].second << " was accepted";
+        } catch (const Error& e) {
+            EXPECT_EQ(e.kind(), ErrorKind::BadParameter);
+            EXPECT_EQ(e.code(), "bad_parameter");
+            EXPECT_NE(std::string(e.what()).find(bad[0].first), std::string::npos) << e.what();
+        }
+    }
+}
+
+TEST(PreviewParams, AutoExposureTakesTheProbesEvLessItsNormalisation) {
+    ProbeResult probe;
+    probe.exposure.ev = 3.0;
+    PreviewParams params;
+    params.autoExposure = true;
+    EXPECT_EQ(makePreviewRequest(probe, params).exposureEv, 3.0);
+    probe.normalizationScale = 8.0;  // normalize=1 applied 2^3 already
+    EXPECT_EQ(makePreviewRequest(probe, params).exposureEv, 0.0);
+    params.autoExposure = false;
+    params.exposureEv = -1.0;
+    EXPECT_EQ(makePreviewRequest(probe, params).exposureEv, -1.0);
+}
+
+TEST(PreviewParams, MatricesFromTheDocumentsColumnMajorNumbers) {
+    std::array<double, 16> r{}, g{}, b{};
+    for (std::size_t i = 0; i < 16; ++i) r[i] = double(i);
+    g[3] = 7.0;  // column 0, row 3
+    const IrradianceMatrices M = matricesFromColumnMajor(r, g, b);
+    EXPECT_EQ(M.r[1][2], 6.0);  // column 1, row 2
+    EXPECT_EQ(M.g[0][3], 7.0);
+    EXPECT_EQ(M.b[3][3], 0.0);
+}
+
 std::vector<std::uint8_t> readBytes(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -81,8 +136,9 @@ TEST_P(RealProbes, PreviewWithBackgroundMatchesTheCpu) {
         options.frame = frame;
         const ProbeResult probe = analyzeImage(decoded.image, options);
         EnvironmentCache environments;
+        const std::string_view part(reinterpret_cast<const char*>(bytes.data()), bytes.size());
         auto environment = environments.get(backgroundKey(GetParam().file, frame), [&] {
-            return resampleToEquirect(decoded.image, probe.layout.layout, frame);
+            return probeEnvironment({part}, probe.layout.layout, frame);
         });
         // Expose so that the mean radiance (E/pi of a uniform sky) lands at 0.18, as a user would.
         const double ev = std::round(std::log2(0.18 / std::max(probe.stats.mean.y, 1e-9)));
@@ -112,6 +168,30 @@ TEST_P(RealProbes, PreviewWithBackgroundMatchesTheCpu) {
                 .write(reinterpret_cast<const char*>(png.png.data()), std::streamsize(png.png.size()));
         }
     }
+}
+
+TEST(ProbeEnvironment, SixFacesGiveTheSameEnvironmentAsTheirStrip) {
+    const std::filesystem::path folder = std::filesystem::path(PROBE_SHARED_DIR) / "probes" / "debevec";
+    if (!std::filesystem::exists(folder / "grace_cube")) GTEST_SKIP() << folder << " is absent";
+    std::vector<std::vector<std::uint8_t>> faces;
+    for (const char* face : {"px", "nx", "py", "ny", "pz", "nz"}) {
+        faces.push_back(readBytes(folder / "grace_cube" / (std::string(face) + ".exr")));
+    }
+    std::vector<std::string_view> parts;
+    for (const auto& f : faces) parts.emplace_back(reinterpret_cast<const char*>(f.data()), f.size());
+    const std::vector<std::uint8_t> strip = readBytes(folder / "grace_strip.exr");
+    const std::string_view stripPart(reinterpret_cast<const char*>(strip.data()), strip.size());
+    for (Frame frame : {Frame::ThreeJs, Frame::Paper}) {
+        const Image fromFaces = probeEnvironment(parts, Layout::Faces, frame);
+        const Image fromStrip = probeEnvironment({stripPart}, Layout::Strip, frame);
+        ASSERT_EQ(fromFaces.rgb.size(), fromStrip.rgb.size());
+        double worst = 0.0;
+        for (std::size_t i = 0; i < fromFaces.rgb.size(); ++i) {
+            worst = std::max(worst, double(std::abs(fromFaces.rgb[i] - fromStrip.rgb[i])));
+        }
+        EXPECT_LT(worst, 1e-3) << frameName(frame);
+    }
+    EXPECT_THROW(probeEnvironment({stripPart}, Layout::Angular, Frame::ThreeJs), Error);  // 6:1 is not 1:1
 }
 
 INSTANTIATE_TEST_SUITE_P(Shared, RealProbes,

@@ -1,16 +1,17 @@
 // From a probe to a preview request: what GET /v1/probes/{id}/preview.png and
 // `probe-sh --preview out.png` both do.
 //
-//   probe::render::PreviewParams params{.size = 256, .exposureEv = 0, .tonemap = Tonemap::None,
-//                                       .background = true};
-//   auto environment = params.background
-//       ? environments.get(backgroundKey(id, result.frame),
-//                          [&] { return resampleToEquirect(decoded.image, result.layout.layout, result.frame); })
-//       : nullptr;
-//   RenderResult png = renderer.renderNow(makePreviewRequest(result, params, environment,
-//                                                            backgroundKey(id, result.frame)));
+//   PreviewParams params = parsePreviewParams(query);   // size, exposure, tonemap, background
+//   std::shared_ptr<const Image> environment;
+//   if (params.background)
+//       environment = environments.get(backgroundKey(id, frame),
+//                                      [&] { return probeEnvironment(parts, layout, frame); });
+//   RenderResult png = renderer.renderNow(
+//       makePreviewRequest(matrices, autoEv, params, environment, backgroundKey(id, frame)));
+//   if (!png.ok()) ... png.status (BadRequest 400, Unavailable 503, Overloaded 429, Failed 500)
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <functional>
 #include <list>
@@ -18,26 +19,59 @@
 #include <mutex>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
+#include "probe/decode.h"
 #include "probe/frame.h"
 #include "probe/image.h"
+#include "probe/layout.h"
 #include "probe/probe.h"
 #include "probe/render/preview.h"
 
 namespace probe::render {
 
+// The preview's query parameters (DESIGN.md): size=N&exposure=EV&tonemap=none|aces&background=0|1.
 struct PreviewParams {
-    int size = 256;
-    double exposureEv = 0.0;
+    int size = 256;           // 1..4096
+    double exposureEv = 0.0;  // `exposure`: a finite number in -64..64
     Tonemap tonemap = Tonemap::None;
     bool background = false;
+    bool autoExposure = false;  // `exposure=auto`: the probe's auto exposure EV instead
 };
+
+using QueryPairs = std::vector<std::pair<std::string, std::string>>;  // = probe::KeyValues
+
+// Reads size, exposure, tonemap and background from `query` (other keys ignored; a repeated key:
+// the last one wins). Throws probe::Error(BadParameter, "bad_parameter") naming the key, the
+// value and what is allowed.
+PreviewParams parsePreviewParams(const QueryPairs& query);
+// "size=256&exposure=0&tonemap=none&background=0" with every default spelled out, in this
+// order (a cache key); exposure in shortest round-trip form, or "auto".
+std::string canonicalPreviewParams(const PreviewParams& params);
+
+// Matrices from the probe document's `matrices` (16 numbers each, column-major).
+IrradianceMatrices matricesFromColumnMajor(const std::array<double, 16>& r, const std::array<double, 16>& g,
+                                           const std::array<double, 16>& b);
+
+// The environment of a stored probe for background=1: decodes `parts` (one image, or six faces
+// px nx py ny pz nz, assembled as layout `faces`) and resamples it to 256 x 128 in `frame`.
+// Throws probe::Error as decodeImage and assembleFaces do.
+Image probeEnvironment(const std::vector<std::string_view>& parts, Layout layout, Frame frame,
+                       const DecodeOptions& decode = {});
 
 // "<probe id>/<frame name>": the environment of one probe in one frame.
 std::string backgroundKey(std::string_view probeId, Frame frame);
 
-// The matrices of `probe` (already in its frame) with `params`; `environment` is required when
-// params.background is set (else the render answers BadRequest).
+// `matrices` in the requested frame with `params`; `autoExposureEv` (the EV that brings these
+// matrices to the target grey) is used when params.autoExposure is set. `environment` is required when params.background is set (else
+// the render answers BadRequest); it is dropped otherwise.
+PreviewRequest makePreviewRequest(const IrradianceMatrices& matrices, double autoExposureEv,
+                                  const PreviewParams& params,
+                                  std::shared_ptr<const Image> environment = nullptr,
+                                  std::string backgroundKey = {});
+// The same from a ProbeResult: its matrices, and for exposure=auto its exposure.ev less the
+// normalisation already applied (0 for normalize=1).
 PreviewRequest makePreviewRequest(const ProbeResult& probe, const PreviewParams& params,
                                   std::shared_ptr<const Image> environment = nullptr,
                                   std::string backgroundKey = {});
