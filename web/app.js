@@ -573,7 +573,8 @@ async function uploadFiles(fileList) {
     $('progress-box').hidden = true;
     const d = reply.doc;
     showMessage(`${label}: ${d.layout}${d.layout_guessed ? ' (from the aspect ratio)' : ''} ${d.width}×${d.height}, ` +
-      `${reply.created ? 'stored' : 'already stored'} as probe ${d.id.slice(0, 12)}…`, 'info');
+      `${reply.created ? 'stored' : 'already stored'} as probe ${d.id.slice(0, 12)}…` +
+      (reply.cache ? ` (result: ${reply.cache})` : ''), 'info');
     showDoc(reply.doc, generation);
   } catch (e) {
     if (generation === state.generation) fail(e, 'The upload');

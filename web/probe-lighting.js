@@ -182,7 +182,9 @@ export function evaluateIrradiance(doc, n) {
  *        FormData with fields px nx py ny pz nz (layout=faces)
  * @param {{layout?: string, order?: number|string, frame?: string}} [params]
  * @param {{onProgress?: (sent: number, total: number) => void}} [options]
- * @returns {Promise<{doc: object, status: number, created: boolean, location: string|null}>}
+ * @returns {Promise<{doc: object, status: number, created: boolean, location: string|null, cache: string|null}>}
+ *          status 201 (created) or 200 (already stored); cache: where the server found the
+ *          result (its X-Probe-Cache header, e.g. computed, memory, disk), when it says
  * @throws {ProbeError} with the server's message
  */
 export function uploadProbe(baseUrl, body, params = {}, { onProgress } = {}) {
@@ -212,7 +214,8 @@ export function uploadProbe(baseUrl, body, params = {}, { onProgress } = {}) {
       }
       try {
         const doc = checkDocument(JSON.parse(text));
-        resolve({ doc, status: xhr.status, created: xhr.status === 201, location: xhr.getResponseHeader('Location') });
+        resolve({ doc, status: xhr.status, created: xhr.status === 201, location: xhr.getResponseHeader('Location'),
+          cache: xhr.getResponseHeader('X-Probe-Cache') });
       } catch (e) {
         reject(e instanceof ProbeError ? e : new ProbeError('the server answered something that is not a probe document', { status: xhr.status }));
       }

@@ -354,6 +354,60 @@ test('?probe=ID with tonemap, exposure and frame parameters', async () => {
   await page.close();
 });
 
+test('#view equals the server preview PNG (the C++ EGL renderer) pixel for pixel', async (t) => {
+  assert.ok(uploadedId, 'needs the upload of the first test');
+  const page = await newPage();
+  await page.goto(`${base}/?probe=${uploadedId}&tonemap=aces&exposure=-0.5`);
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+  const size = await page.evaluate(() => document.getElementById('view').width);
+  const url = `${base}/v1/probes/${uploadedId}/preview.png?size=${size}&exposure=-0.5&tonemap=aces&background=0`;
+  const r = await fetch(url);
+  if (r.status === 503) {
+    const why = await r.text();
+    await page.close();
+    t.skip(`the server has no preview renderer: ${why}`);
+    return;
+  }
+  assert.equal(r.status, 200, `GET preview.png: ${r.status} ${r.status === 200 ? '' : await r.text()}`);
+  const png = Buffer.from(await r.arrayBuffer()).toString('base64');
+  const result = await page.evaluate(async (png) => {
+    const bytes = Uint8Array.from(atob(png), (c) => c.charCodeAt(0));
+    const bitmap = await createImageBitmap(new Blob([bytes], { type: 'image/png' }),
+      { colorSpaceConversion: 'none', premultiplyAlpha: 'none' });
+    const c = document.createElement('canvas');
+    c.width = bitmap.width; c.height = bitmap.height;
+    const ctx = c.getContext('2d');
+    ctx.drawImage(bitmap, 0, 0);
+    const ref = ctx.getImageData(0, 0, c.width, c.height).data;  // top row first
+    const gl = document.getElementById('view').getContext('webgl2');
+    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    if (w !== c.width || h !== c.height) return { error: `preview ${c.width}x${c.height}, #view ${w}x${h}` };
+    const px = new Uint8Array(w * h * 4);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);  // bottom row first
+    let compared = 0, maxDiff = 0, over = 0, alphaMismatch = 0;
+    for (let y = 0; y < h; ++y) {
+      for (let x = 0; x < w; ++x) {
+        const a = ((h - 1 - y) * w + x) * 4, b = (y * w + x) * 4;
+        if ((px[a + 3] === 255) !== (ref[b + 3] === 255)) { ++alphaMismatch; continue; }
+        if (ref[b + 3] !== 255) continue;
+        ++compared;
+        for (let i = 0; i < 3; ++i) {
+          const d = Math.abs(px[a + i] - ref[b + i]);
+          maxDiff = Math.max(maxDiff, d);
+          if (d > 2) ++over;
+        }
+      }
+    }
+    return { compared, maxDiff, over, alphaMismatch };
+  }, png);
+  assert.ok(!result.error, result.error);
+  assert.ok(result.compared > 0.7 * size * size, `compared only ${result.compared} pixels`);
+  assert.equal(result.alphaMismatch, 0, 'the sphere covers the same pixels');
+  assert.equal(result.over, 0, `${result.over} channel values differ by more than 2/255 (max ${result.maxDiff})`);
+  console.log(`# #view vs preview.png: ${result.compared} pixels, max difference ${result.maxDiff}/255`);
+  await page.close();
+});
+
 test('probe-lighting.js: fetchProbe, setIrradianceUniforms and GLSL_IRRADIANCE', async () => {
   assert.ok(uploadedId, 'needs the upload of the first test');
   const page = await newPage();
