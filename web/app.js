@@ -684,6 +684,17 @@ function wireControls() {
     state.camera = { yaw: 0.35, pitch: 0.3, distance: 4.4 };
     queueScene();
   });
+  canvas.addEventListener('keydown', (e) => {
+    const c = state.camera;
+    const step = { ArrowLeft: [0.1, 0, 1], ArrowRight: [-0.1, 0, 1], ArrowUp: [0, 0.08, 1], ArrowDown: [0, -0.08, 1],
+      '+': [0, 0, 0.9], '=': [0, 0, 0.9], '-': [0, 0, 1.1] }[e.key];
+    if (!step) return;
+    e.preventDefault();
+    c.yaw += step[0];
+    c.pitch = Math.min(1.45, Math.max(-0.3, c.pitch + step[1]));
+    c.distance = Math.min(14, Math.max(2.2, c.distance * step[2]));
+    queueScene();
+  });
   new ResizeObserver(() => queueScene()).observe(canvas);
 }
 

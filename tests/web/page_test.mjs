@@ -335,6 +335,24 @@ test('?probe=ID with tonemap, exposure and frame parameters', async () => {
   assert.equal(doc.frame, 'paper');
   await checkView(page, doc, 0.5, 'aces');
   await checkSceneDrawn(page);
+  // Orbiting the scene with the mouse changes the scene, not #view.
+  const sceneSum = () => page.evaluate(() => {
+    const gl = document.getElementById('scene').getContext('webgl2');
+    const px = new Uint8Array(gl.drawingBufferWidth * gl.drawingBufferHeight * 4);
+    gl.readPixels(0, 0, gl.drawingBufferWidth, gl.drawingBufferHeight, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    let h = 0;
+    for (let i = 0; i < px.length; i += 7) h = (h * 31 + px[i]) >>> 0;
+    return h;
+  });
+  const before = await sceneSum();
+  const box = await page.locator('#scene').boundingBox();
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width / 2 + 120, box.y + box.height / 2 + 30, { steps: 4 });
+  await page.mouse.up();
+  await page.waitForFunction(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(() => r(true)))));
+  assert.notEqual(await sceneSum(), before, 'dragging in #scene orbits the camera');
+  await checkView(page, doc, 0.5, 'aces');
   // Changing the controls redraws with the new values (order 1: four coefficients).
   await page.selectOption('#tonemap', 'none');
   await page.selectOption('#order', '1');
