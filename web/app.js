@@ -3,7 +3,8 @@
 // after the #version line as the C++ renderer does), and a small ray-cast scene
 // (shaders/scene.frag) lit by the same matrices in #scene.
 //
-// URL parameters: probe (id), tonemap (none|aces), exposure (EV), and optionally order, frame,
+// URL parameters: probe (id), tonemap (none|aces), exposure (EV, or `auto`: the document's
+// exposure.ev less the normalisation already applied, as preview.png), and optionally order, frame,
 // layout (override what the probe was uploaded with). document.body.dataset.state is
 // `loading`, `idle` (no probe yet), `rendered` (#view drawn) or `error` (message shown).
 //
@@ -24,6 +25,7 @@ const state = {
   doc: null,
   params: { layout: 'auto', order: '2', frame: 'threejs' },
   exposure: 0,
+  exposureAuto: false,  // exposure=auto: follow the document's suggestion
   tonemap: 'none',
   occlusion: true,
   environment: null,  // { id, image } decoded in the browser, threejs convention
@@ -333,15 +335,12 @@ function showDocument() {
     stats.appendChild(row);
   }
   const auto = $('auto-exposure');
-  const ev = doc.exposure && Number.isFinite(doc.exposure.ev) ? doc.exposure.ev : null;
+  const ev = autoExposureEv(doc);
   auto.hidden = ev === null;
-  if (ev !== null) {
-    auto.dataset.ev = String(Math.round(ev * 100) / 100);
-    auto.textContent = `Use the suggested exposure, ${ev >= 0 ? '+' : ''}${ev.toFixed(2)} EV`;
-  }
+  if (ev !== null) auto.textContent = `Auto exposure (${ev >= 0 ? '+' : ''}${ev.toFixed(2)} EV)`;
   const q = new URLSearchParams({ order: String(doc.order), frame: doc.frame });
   $('json-link').href = `v1/probes/${doc.id}?${q}`;
-  const pq = new URLSearchParams({ size: '512', exposure: String(state.exposure), tonemap: state.tonemap, background: '1', order: String(doc.order), frame: doc.frame });
+  const pq = new URLSearchParams({ size: '512', exposure: exposureParam(), tonemap: state.tonemap, background: '1', order: String(doc.order), frame: doc.frame });
   $('preview-link').href = `v1/probes/${doc.id}/preview.png?${pq}`;
 }
 
@@ -373,13 +372,27 @@ function updateUrl() {
     else q.delete('layout');
   }
   q.set('tonemap', state.tonemap);
-  q.set('exposure', String(Math.round(state.exposure * 100) / 100));
+  q.set('exposure', exposureParam());
   history.replaceState(null, '', `${location.pathname}?${q}`);
+}
+
+// The EV of exposure=auto for `doc`: as the server's preview, exposure.ev less the
+// normalisation already applied to the matrices; null when the document has none.
+function autoExposureEv(doc) {
+  const e = doc && doc.exposure;
+  if (!e || !Number.isFinite(e.ev)) return null;
+  const scale = Number.isFinite(e.normalization_scale) && e.normalization_scale > 0 ? e.normalization_scale : 1;
+  return e.ev - Math.log2(scale);
+}
+
+function exposureParam() {
+  return state.exposureAuto ? 'auto' : String(Math.round(state.exposure * 1000) / 1000);
 }
 
 function showDoc(doc, generation) {
   if (generation !== state.generation) return;
   state.doc = doc;
+  if (state.exposureAuto) setExposure(autoExposureEv(doc) ?? 0, false);
   $('layout').value = state.params.layout === 'auto' ? 'auto' : doc.layout;
   $('order').value = String(doc.order);
   $('frame').value = doc.frame;
@@ -603,7 +616,7 @@ function redraw() {
     showTimings();
     updateUrl();
     const pq = new URL($('preview-link').href, location.href);
-    pq.searchParams.set('exposure', String(state.exposure));
+    pq.searchParams.set('exposure', exposureParam());
     pq.searchParams.set('tonemap', state.tonemap);
     $('preview-link').href = pq.pathname.replace(/^\//, '') + pq.search;
     if (document.body.dataset.state !== 'error') setState('rendered');
@@ -640,8 +653,18 @@ function wireControls() {
   window.addEventListener('dragover', (e) => e.preventDefault());
   window.addEventListener('drop', (e) => e.preventDefault());
 
-  $('exposure').addEventListener('input', (e) => { setExposure(Number(e.target.value), true); redraw(); });
-  $('auto-exposure').addEventListener('click', (e) => { setExposure(Number(e.target.dataset.ev), false); redraw(); });
+  $('exposure').addEventListener('input', (e) => {
+    state.exposureAuto = false;
+    setExposure(Number(e.target.value), true);
+    redraw();
+  });
+  $('auto-exposure').addEventListener('click', () => {
+    const ev = autoExposureEv(state.doc);
+    if (ev === null) return;
+    state.exposureAuto = true;
+    setExposure(ev, false);
+    redraw();
+  });
   $('tonemap').addEventListener('change', (e) => { state.tonemap = e.target.value; redraw(); });
   $('occlusion').addEventListener('change', (e) => { state.occlusion = e.target.checked; queueScene(); });
   for (const id of ['order', 'frame', 'layout']) $(id).addEventListener('change', reloadWithParams);
@@ -707,9 +730,11 @@ function readUrl() {
   }
   $('tonemap').value = state.tonemap;
   const exposure = q.get('exposure');
-  if (exposure !== null) {
+  if (exposure === 'auto') {
+    state.exposureAuto = true;
+  } else if (exposure !== null) {
     const ev = Number(exposure);
-    if (exposure.trim() === '' || !Number.isFinite(ev)) throw new Error(`the URL parameter exposure=${exposure} is not a number (EV, e.g. -1 or 0.5)`);
+    if (exposure.trim() === '' || !Number.isFinite(ev)) throw new Error(`the URL parameter exposure=${exposure} is not allowed; use a number of EV (e.g. -1 or 0.5) or auto`);
     state.exposure = ev;
   }
   setExposure(state.exposure, false);

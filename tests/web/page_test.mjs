@@ -362,10 +362,15 @@ test('?probe=ID with tonemap, exposure and frame parameters', async () => {
   // The server's suggested exposure (doc.exposure.ev), one click away.
   const order1 = await getDoc(uploadedId, '?frame=paper&order=1');
   if (order1.exposure && Number.isFinite(order1.exposure.ev)) {
+    const ev = order1.exposure.ev - Math.log2(order1.exposure.normalization_scale || 1);
     await page.click('#auto-exposure');
-    const ev = Math.round(order1.exposure.ev * 100) / 100;
-    await page.waitForFunction((ev) => new URL(location.href).searchParams.get('exposure') === String(ev), ev);
+    await page.waitForFunction(() => new URL(location.href).searchParams.get('exposure') === 'auto');
     await checkView(page, order1, ev, 'none');
+    // exposure=auto in the URL, as for preview.png.
+    await page.goto(`${base}/?probe=${uploadedId}&exposure=auto&tonemap=aces`);
+    assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+    const doc2 = await getDoc(uploadedId);
+    await checkView(page, doc2, doc2.exposure.ev - Math.log2(doc2.exposure.normalization_scale || 1), 'aces');
   }
   assert.deepEqual(page.errors, []);
   await shot(page, 'page-stored.png');
