@@ -37,6 +37,7 @@ Bytes encode(const std::string& format, int w, int h, int channels, OIIO::TypeDe
     if (!writer) throw std::runtime_error("no OpenImageIO writer for " + format);
     writer->set_ioproxy(&out);
     OIIO::ImageSpec spec(w, h, channels, stored == OIIO::TypeDesc::UNKNOWN ? type : stored);
+    spec.attribute("oiio:UnassociatedAlpha", 1);  // store the colour as given, not divided by alpha
     if (!writer->open("memory." + format, spec, OIIO::ImageOutput::Create))
         throw std::runtime_error("open: " + writer->geterror());
     if (!writer->write_image(type, pixels)) throw std::runtime_error("write: " + writer->geterror());

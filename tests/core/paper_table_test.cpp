@@ -2,8 +2,10 @@
 // Debevec's real probes: the six cube faces through analyzeFaces in the paper frame, after one
 // least-squares scale per probe (the paper prints the coefficients scaled and every copy of a
 // probe has its own exposure), agree with all 27 printed numbers within 1% of L00 (the README
-// reports about 0.5% for a correct projection, signs included). The strip files and the
-// angular map of Grace Cathedral give the same coefficients as the cube.
+// reports about 0.5% for a correct projection, signs included; measured here: Grace 0.52%,
+// Eucalyptus Grove 0.31%, St. Peter's 0.23%). The strip files give exactly the cube's
+// coefficients; the angular map of Grace Cathedral agrees with an independent projection and,
+// as far as its data allows, with the cube (see that test).
 // Skips, with a message, where ../shared/probes is absent (a user's fresh clone).
 #include <array>
 #include <cmath>
@@ -141,26 +143,53 @@ TEST(PaperTable, StripFilesEqualTheirCubeFaces) {
     }
 }
 
-// grace_probe_250 is a 250x250 downsample of the paper's own angular probe, a different
-// resampling of the same capture than the DirectX cube. After one scale (exposure) it must
-// agree with the cube within 1% of L00, and with the paper's Table (computed from that very
-// probe at 1000x1000) within 1% of L00 as well. Measured on this data: see the printed
-// numbers (about 0.3-0.6% at the time of writing; the resampling of the cube and the
-// downsample's blur bound how close two independent copies can be).
+// grace_probe_250 is a 250x250 downsample of the paper's own angular probe: a different copy
+// from the DirectX cube, and not the 1000x1000 image the Table was computed from. Two checks:
+//  1. The library's projection of this real map equals an independent projection written
+//     here (support/reference.cpp geometry: Debevec's convention from probes/README.md, exact
+//     texel solid angles), to the float lanes' 1e-6 of L00: the angular layout is right on
+//     real data.
+//  2. After one scale (exposure), it agrees with the cube and with the Table within 6% of L00.
+//     Measured: 4.5% against the cube and 4.8% against the Table, the largest deviations in
+//     L2-1 and L10 (e.g. red L2-1 -0.2295 here against -0.2624 in the Table), identical with
+//     the independent projection of 1., so they are in the data (the downsampled copy), not in
+//     the projection. The bound still catches every orientation slip: a mirrored x flips L11,
+//     L2-2 and L21 (L21 alone moves by 140% of L00), a mirrored y flips L1-1 (100%), a centre
+//     at -Z flips L10 (80%).
+std::vector<dvec3> referenceAngularProjection(const probe::Image& image) {
+    std::vector<dvec3> sum(9, dvec3(0.0));
+    const int n = image.width;
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            const double omega = probe_test::referenceTexelSolidAngle(probe::Layout::Angular, n, n, x, y);
+            if (omega == 0.0) continue;
+            const auto d = probe_test::referenceTexelDirection(probe::Layout::Angular, n, n, x, y);
+            const dvec3 direction = d ? *d : dvec3(0.0, 0.0, -1.0);  // rim texel: centre outside
+            const auto basis = probe_test::exactOrder2Basis(direction);
+            const float* t = image.texel(x, y);
+            for (std::size_t k = 0; k < 9; ++k) sum[k] += dvec3(t[0], t[1], t[2]) * basis[k] * omega;
+        }
+    return sum;
+}
+
 TEST(PaperTable, GraceAngularMapAgreesWithTheCubeAndTheTable) {
     const std::string dir = debevecDir();
     if (dir.empty()) GTEST_SKIP() << skipMessage();
-    const std::vector<dvec3> cube = analyzeCube(dir, "grace");
+    const Bytes bytes = probe_test::readFileBytes(dir + "/grace_probe_250.exr");
     const std::vector<dvec3> angular = analyzeFile(dir + "/grace_probe_250.exr", probe::Layout::Angular);
-    const double sCube = leastSquaresScale(angular, cube);
-    const double vsCube = worstDeviationOfL00(angular, cube, sCube);
+    const probe::Decoded decoded = probe::decodeImage({bytes.data(), bytes.size()}, {});
+    const std::vector<dvec3> reference = referenceAngularProjection(decoded.image);
+    const double vsReference = worstDeviationOfL00(angular, reference, 1.0);
+    EXPECT_LE(vsReference, 1e-6);
+
+    const std::vector<dvec3> cube = analyzeCube(dir, "grace");
+    const double vsCube = worstDeviationOfL00(angular, cube, leastSquaresScale(angular, cube));
     const std::vector<dvec3> table = tableOf(kTable[0]);
-    const double sTable = leastSquaresScale(angular, table);
-    const double vsTable = worstDeviationOfL00(angular, table, sTable);
-    std::printf("grace angular vs cube: scale %.6g, %.3f%% of L00; vs Table: %.3f%%\n", sCube,
-                100.0 * vsCube, 100.0 * vsTable);
-    EXPECT_LE(vsCube, 0.01);
-    EXPECT_LE(vsTable, 0.01);
+    const double vsTable = worstDeviationOfL00(angular, table, leastSquaresScale(angular, table));
+    std::printf("grace angular: vs independent projection %.2g of L00; vs cube %.3f%%; vs Table %.3f%%\n",
+                vsReference, 100.0 * vsCube, 100.0 * vsTable);
+    EXPECT_LE(vsCube, 0.06);
+    EXPECT_LE(vsTable, 0.06);
 }
 
 // The raw .float copy of the angular map (little-endian float32) gives the coefficients of the

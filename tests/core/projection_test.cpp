@@ -12,13 +12,18 @@
 //     channel. The resolutions are the smallest at which the estimator's own midpoint error,
 //     measured with the independent geometry of support/reference.cpp, is below 1e-4 with a
 //     margin (measured worst cases: equirect 256x128 6.4e-5, angular 256 3.3e-5, mirror ball
-//     512 4.8e-5 (band-limited), cube faces 64 4.9e-5).
+//     768 5.5e-5 (the lobe), cube faces 64 4.9e-5). The l = 3, 4 bands of a band-limited
+//     environment vanish to 3e-4: the midpoint error grows with the band's frequency (measured
+//     1.7e-4 for Y40 on the mirror ball).
 //  2. Against the estimator itself: the same sum computed here from texelGeometry() (whose
 //     directions and solid angles layout_test.cpp checks against the independent geometry) and
-//     the exact basis, to 1e-10: any slip in the projection's accumulation shows up there,
-//     however small.
+//     the exact basis. The library's default path sums float lanes over float tables
+//     (projection.h: ~1e-7 relative), so it must agree to 1e-6, and its double per-texel
+//     oracle path (GeometrySource::PerTexel, SumPrecision::Double) to 1e-12. A slip of a single
+//     texel's weight among 10^5 shows up at 1e-5.
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -54,7 +59,7 @@ std::string describe(const LayoutCase& c) {
 std::vector<LayoutCase> accurateCases() {
     const int f = 64;
     return {{Layout::Equirect, 256, 128}, {Layout::Angular, 256, 256},
-            {Layout::MirrorBall, 512, 512}, {Layout::Cross, 4 * f, 3 * f},
+            {Layout::MirrorBall, 768, 768}, {Layout::Cross, 4 * f, 3 * f},
             {Layout::Cross, 3 * f, 4 * f},  {Layout::Strip, 6 * f, f},
             {Layout::Strip, f, 6 * f},      {Layout::Faces, 6 * f, f}};
 }
@@ -127,7 +132,17 @@ void expectCoefficients(const LayoutCase& c, const std::vector<dvec3>& got,
                         const std::vector<dvec3>& expected, double tolerance, const char* what) {
     ASSERT_EQ(got.size(), expected.size());
     const double e = worst(relativeError(got, expected));
-    EXPECT_LE(e, tolerance) << describe(c) << " " << what << ": relative error " << e;
+    std::size_t worstK = 0;
+    double worstDiff = 0.0;
+    for (std::size_t k = 0; k < expected.size(); ++k)
+        if (double d = glm::length(got[k] - expected[k]); d > worstDiff) {
+            worstDiff = d;
+            worstK = k;
+        }
+    std::printf("%-16s %-34s relative error %.2e (k=%zu), tolerance %.0e\n", describe(c).c_str(),
+                what, e, worstK, tolerance);
+    EXPECT_LE(e, tolerance) << describe(c) << " " << what << ": relative error " << e
+                            << ", worst at k=" << worstK;
     for (std::size_t k = 0; k < expected.size(); ++k) {
         const dvec3 d = got[k] - expected[k];
         if (std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)}) > 1e-3)
@@ -152,6 +167,27 @@ std::vector<dvec3> discreteProjection(const probe::Image& image, Layout layout) 
     return sum;
 }
 
+// The library's slow path: texelGeometry() and shEvaluate() per texel, double throughout.
+probe::ProjectOptions oracleOptions(int order) {
+    probe::ProjectOptions options;
+    options.order = order;
+    options.precision = probe::SumPrecision::Double;
+    options.geometry = probe::GeometrySource::PerTexel;
+    return options;
+}
+
+// The default (fast) path and the oracle path compute the same sum.
+TEST(Projection, FastPathEqualsTheDoublePerTexelPath) {
+    for (const LayoutCase& c : smallCases()) {
+        const probe::Image image = render(c, lobeEnvironment());
+        const probe::Projection fast = probe::project(image, c.layout, 4);
+        const probe::Projection oracle = probe::project(image, c.layout, oracleOptions(4));
+        expectCoefficients(c, fast.radiance.L, oracle.radiance.L, 1e-6, "fast vs oracle");
+        EXPECT_NEAR(fast.stats.solidAngleSum, oracle.stats.solidAngleSum, 1e-9) << describe(c);
+        EXPECT_EQ(fast.stats.texels, oracle.stats.texels) << describe(c);
+    }
+}
+
 // ---- Constant, linear, band-limited environments in every layout ----
 
 // White furnace: L00 = 2 sqrt(pi) L (= L Y00 4 pi), every other coefficient 0, E = pi L.
@@ -166,8 +202,11 @@ TEST(Projection, ConstantEnvironmentInEveryLayout) {
         options.frame = probe::Frame::Paper;
         const probe::ProbeResult result = probe::analyzeImage(image, options);
         expectCoefficients(c, result.radiance.L, expected, 1e-4, "constant");
-        // L00 alone is exact for a constant at any size (the weights sum to 4 pi).
-        EXPECT_NEAR(result.radiance.L[0].x / expected[0].x, 1.0, 1e-9) << describe(c);
+        // L00 alone is exact for a constant at any size (the weights sum to 4 pi): to the float
+        // lanes' 1e-7 on the default path, to round-off on the double oracle path.
+        EXPECT_NEAR(result.radiance.L[0].x / expected[0].x, 1.0, 1e-6) << describe(c);
+        const probe::Projection oracle = probe::project(image, c.layout, oracleOptions(2));
+        EXPECT_NEAR(oracle.radiance.L[0].x / expected[0].x, 1.0, 1e-12) << describe(c);
         for (const dvec3& n : probe_test::randomDirections(50, 21)) {
             const dvec3 e = probe::evaluateIrradiance(result.matrices, n);
             EXPECT_LE(worst(glm::abs(e - kPi * radiance) / (kPi * radiance)), 1e-4) << describe(c);
@@ -192,7 +231,7 @@ TEST(Projection, LinearEnvironmentsInEveryLayout) {
         const probe::Image image = render(c, linear);
         const probe::Projection p = probe::project(image, c.layout, 2);
         expectCoefficients(c, p.radiance.L, expected, 1e-4, "linear");
-        expectCoefficients(c, p.radiance.L, discreteProjection(image, c.layout), 1e-10, "linear (exact sum)");
+        expectCoefficients(c, p.radiance.L, discreteProjection(image, c.layout), 1e-6, "linear (exact sum)");
     }
 }
 
@@ -205,12 +244,15 @@ TEST(Projection, BandLimitedEnvironmentInEveryLayout) {
         const probe::Image image = render(c, bandEnvironment(c9));
         const probe::Projection p = probe::project(image, c.layout, 4);
         ASSERT_EQ(p.radiance.order, 4);
-        expectCoefficients(c, p.radiance.L, expected25, 1e-4, "band-limited");
+        const std::vector<dvec3> first9(p.radiance.L.begin(), p.radiance.L.begin() + 9);
+        expectCoefficients(c, first9, c9, 1e-4, "band-limited");
+        expectCoefficients(c, p.radiance.L, expected25, 3e-4, "band-limited, l = 3, 4 vanish");
         const probe::Projection p2 = probe::project(image, c.layout, 2);
-        expectCoefficients(c, p2.radiance.L, discreteProjection(image, c.layout), 1e-10,
+        expectCoefficients(c, p2.radiance.L, discreteProjection(image, c.layout), 1e-6,
                            "band-limited (exact sum)");
         for (std::size_t k = 0; k < 9; ++k)
-            EXPECT_EQ(p2.radiance.L[k], p.radiance.L[k]) << describe(c) << " order 2 vs 4, k=" << k;
+            EXPECT_LT(glm::length(p2.radiance.L[k] - p.radiance.L[k]), 1e-6 * glm::length(c9[0]))
+                << describe(c) << " order 2 vs 4, k=" << k;
     }
 }
 
@@ -231,7 +273,9 @@ TEST(Projection, SingleBrightTexelGivesItsBasisTimesItsSolidAngle) {
             const std::vector<double> basis = probe_test::referenceBasis(4, *d);
             std::vector<dvec3> expected;
             for (double yk : basis) expected.push_back(radiance * yk * omega);
-            expectCoefficients(c, p.radiance.L, expected, 1e-10, "bright texel");
+            expectCoefficients(c, p.radiance.L, expected, 1e-6, "bright texel");
+            const probe::Projection oracle = probe::project(image, c.layout, oracleOptions(4));
+            expectCoefficients(c, oracle.radiance.L, expected, 1e-12, "bright texel (oracle path)");
             EXPECT_LT(probe_test::angleBetween(p.stats.peakDirection, *d), 1e-9) << describe(c);
             EXPECT_NEAR(p.stats.peakLuminance, 0.2126 * 3.0 + 0.7152 * 7.0 + 0.0722 * 11.0, 1e-5)
                 << describe(c);

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
+#include <mutex>
 #include <random>
 #include <stdexcept>
 
@@ -102,7 +104,8 @@ double angleBetween(dvec3 a, dvec3 b) {
 
 // ---- Quadrature ----
 
-std::vector<QuadratureNode> gaussLegendre(int n, double a, double b) {
+// The n-point rule on [-1, 1].
+static std::vector<QuadratureNode> standardGaussLegendre(int n) {
     std::vector<QuadratureNode> nodes(std::size_t(n), QuadratureNode{0.0, 0.0});
     for (int i = 0; i < n; ++i) {
         // Newton's method on P_n from the Chebyshev guess.
@@ -120,9 +123,22 @@ std::vector<QuadratureNode> gaussLegendre(int n, double a, double b) {
             x -= dx;
             if (std::abs(dx) < 1e-16) break;
         }
-        const double w = 2.0 / ((1.0 - x * x) * dp * dp);
-        nodes[std::size_t(i)] = {0.5 * (a + b) + 0.5 * (b - a) * x, 0.5 * (b - a) * w};
+        nodes[std::size_t(i)] = {x, 2.0 / ((1.0 - x * x) * dp * dp)};
     }
+    return nodes;
+}
+
+std::vector<QuadratureNode> gaussLegendre(int n, double a, double b) {
+    static std::mutex mutex;
+    static std::map<int, std::vector<QuadratureNode>> cache;
+    std::vector<QuadratureNode> nodes;
+    {
+        const std::lock_guard<std::mutex> lock(mutex);
+        auto it = cache.find(n);
+        if (it == cache.end()) it = cache.emplace(n, standardGaussLegendre(n)).first;
+        nodes = it->second;
+    }
+    for (QuadratureNode& node : nodes) node = {0.5 * (a + b) + 0.5 * (b - a) * node.x, 0.5 * (b - a) * node.w};
     return nodes;
 }
 
