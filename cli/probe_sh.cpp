@@ -12,6 +12,7 @@
 #include "probe/error.h"
 #include "probe/exports_format.h"
 #include "probe/params.h"
+#include "probe/stream.h"
 
 namespace {
 
@@ -128,11 +129,21 @@ int run(const Options& o) {
         throw Usage{"expected one probe file, got " + std::to_string(o.files.size()) +
                     " (six cube faces need --layout faces)"};
 
-    std::vector<std::string> bytes;
-    for (const auto& f : o.files) bytes.push_back(readFile(f));
     probe::ProbeResult result;
+    std::string id;
+    // Large single images: project while decoding by scanlines, memory bounded (stream.h).
+    if (!faces && probe::streamingPays(o.files[0], params.probe)) {
+        probe::StreamOptions so;
+        so.probe = params.probe;
+        result = probe::analyzeProbeFile(o.files[0], so);
+        id = probe::sha256HexOfFile(o.files[0]);
+    }
+    std::vector<std::string> bytes;
+    if (id.empty())
+        for (const auto& f : o.files) bytes.push_back(readFile(f));
     std::string all;
-    if (faces) {
+    if (!id.empty()) {
+    } else if (faces) {
         result = probe::analyzeFaces({asBytes(bytes[0]), asBytes(bytes[1]), asBytes(bytes[2]),
                                       asBytes(bytes[3]), asBytes(bytes[4]), asBytes(bytes[5])},
                                      params.probe);
@@ -141,7 +152,7 @@ int run(const Options& o) {
         result = probe::analyzeProbe(asBytes(bytes[0]), params.probe);
         all = bytes[0];
     }
-    const std::string id = probe::sha256Hex(all);
+    if (id.empty()) id = probe::sha256Hex(all);
     if (params.format == "json")
         std::cout << probe::probeDocument(result, id).dump(2) << "\n";
     else

@@ -11,6 +11,7 @@ add_library(probe_core
   src/projection_tables.cpp
   src/error_model.cpp
   src/window.cpp
+  src/stream.cpp
   src/probe.cpp
 )
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/resample.cpp)

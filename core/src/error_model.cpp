@@ -88,6 +88,14 @@ const std::vector<glm::dvec3>& errorNormals() {
     return normals;
 }
 
+}  // namespace
+
+bool canDownsample(Layout layout, int w, int h, int factor) {
+    if (factor < 1 || w % factor != 0 || h % factor != 0) return false;
+    if (isCube(layout)) return faceSize(layout, w, h) % factor == 0;
+    return true;
+}
+
 // The factor for a reference copy of about `target` texels across (64 for equirect and discs,
 // 24 per cube face): the largest common divisor of the sizes that keeps at least that many.
 int referenceFactor(Layout layout, int w, int h) {
@@ -100,57 +108,14 @@ int referenceFactor(Layout layout, int w, int h) {
     return best;
 }
 
-}  // namespace
-
-bool canDownsample(Layout layout, int w, int h, int factor) {
-    if (factor < 1 || w % factor != 0 || h % factor != 0) return false;
-    if (isCube(layout)) return faceSize(layout, w, h) % factor == 0;
-    return true;
-}
 
 namespace {
 
 // The box filter, with the coarse texels' solid angles (the sums of their blocks').
 Image downsample(const Image& image, Layout layout, int factor, std::vector<double>* weights) {
-    const int w = image.width, h = image.height;
-    if (!canDownsample(layout, w, h, factor))
-        throw Error(ErrorKind::BadParameter, "bad_parameter",
-                    "cannot box-filter a " + std::to_string(w) + "x" + std::to_string(h) + " " +
-                        std::string(layoutName(layout)) + " image by " + std::to_string(factor));
-    const int cw = w / factor, ch = h / factor;
-    std::vector<double> sum(std::size_t(cw) * ch * 3, 0.0), weight(std::size_t(cw) * ch, 0.0);
-    const RowSolidAngles omegas(layout, w, h);
-    std::vector<double> omega(w);
-    std::vector<double> rowSum(std::size_t(cw) * 3), rowWeight(cw);
-    for (int y = 0; y < h; ++y) {
-        omegas.row(y, omega.data());
-        const float* p = image.row(y);
-        std::fill(rowSum.begin(), rowSum.end(), 0.0);
-        std::fill(rowWeight.begin(), rowWeight.end(), 0.0);
-        for (int cx = 0; cx < cw; ++cx) {
-            double r = 0, g = 0, b = 0, o = 0;
-            for (int x = cx * factor; x < (cx + 1) * factor; ++x) {
-                const double wgt = omega[x];
-                r += p[3 * x] * wgt;
-                g += p[3 * x + 1] * wgt;
-                b += p[3 * x + 2] * wgt;
-                o += wgt;
-            }
-            rowSum[3 * cx] = r, rowSum[3 * cx + 1] = g, rowSum[3 * cx + 2] = b;
-            rowWeight[cx] = o;
-        }
-        const std::size_t base = std::size_t(y / factor) * cw;
-        for (int cx = 0; cx < cw; ++cx) {
-            for (int c = 0; c < 3; ++c) sum[(base + cx) * 3 + c] += rowSum[3 * cx + c];
-            weight[base + cx] += rowWeight[cx];
-        }
-    }
-    Image out(cw, ch);
-    for (std::size_t i = 0; i < weight.size(); ++i)
-        for (int c = 0; c < 3; ++c)
-            out.rgb[i * 3 + c] = weight[i] > 0 ? float(sum[i * 3 + c] / weight[i]) : 0.0f;
-    if (weights) *weights = std::move(weight);
-    return out;
+    BoxFilterStream stream(layout, image.width, image.height, factor);
+    stream.addRows(0, image.height, image.rgb.data());
+    return stream.finish(weights);
 }
 
 // Direction of a texel's centre (texelGeometry without the slow exact disc solid angle).
@@ -172,6 +137,85 @@ glm::dvec3 texelDirection(Layout layout, int w, int h, int x, int y) {
 
 }  // namespace
 
+struct BoxFilterStream::State {
+    Layout layout;
+    int w, h, factor, cw, ch, next = 0;
+    RowSolidAngles omegas;
+    std::vector<double> sum, weight, omega;
+    State(Layout l, int width, int height, int k)
+        : layout(l), w(width), h(height), factor(k), cw(width / k), ch(height / k), omegas(l, width, height),
+          sum(std::size_t(cw) * ch * 3, 0.0), weight(std::size_t(cw) * ch, 0.0), omega(width) {}
+};
+
+BoxFilterStream::BoxFilterStream(Layout layout, int w, int h, int factor) {
+    if (layout == Layout::Faces) layout = Layout::Strip;
+    if (!canDownsample(layout, w, h, factor))
+        throw Error(ErrorKind::BadParameter, "bad_parameter",
+                    "cannot box-filter a " + std::to_string(w) + "x" + std::to_string(h) + " " +
+                        std::string(layoutName(layout)) + " image by " + std::to_string(factor));
+    state_ = std::make_unique<State>(layout, w, h, factor);
+}
+BoxFilterStream::~BoxFilterStream() = default;
+BoxFilterStream::BoxFilterStream(BoxFilterStream&&) noexcept = default;
+
+void BoxFilterStream::addRows(int y0, int count, const float* rgb) {
+    State& s = *state_;
+    if (y0 != s.next) throw Error(ErrorKind::Internal, "internal", "box filter rows out of order");
+    const int k = s.factor;
+    for (int y = y0; y < y0 + count; ++y) {
+        s.omegas.row(y, s.omega.data());
+        const float* p = rgb + std::size_t(y - y0) * s.w * 3;
+        const std::size_t base = std::size_t(y / k) * s.cw;
+        const bool uniformRow = s.layout == Layout::Equirect;  // one solid angle per row
+        for (int cx = 0; cx < s.cw; ++cx) {
+            // Float partial sums over the block's k texels (two interleaved sets), then double.
+            float r[2] = {0, 0}, g[2] = {0, 0}, b[2] = {0, 0};
+            double o = 0;
+            const int x0 = cx * k;
+            if (uniformRow) {
+                const float* q = p + 3 * x0;
+                float r0 = 0, g0 = 0, b0 = 0, r1 = 0, g1 = 0, b1 = 0;
+                int i = 0;
+                for (; i + 2 <= k; i += 2, q += 6) {
+                    r0 += q[0], g0 += q[1], b0 += q[2];
+                    r1 += q[3], g1 += q[4], b1 += q[5];
+                }
+                if (i < k) r0 += q[0], g0 += q[1], b0 += q[2];
+                r[0] = r0, r[1] = r1, g[0] = g0, g[1] = g1, b[0] = b0, b[1] = b1;
+                const double wgt = s.omega[x0];
+                o = wgt * k;
+                double* out = &s.sum[(base + cx) * 3];
+                out[0] += (double(r[0]) + double(r[1])) * wgt;
+                out[1] += (double(g[0]) + double(g[1])) * wgt;
+                out[2] += (double(b[0]) + double(b[1])) * wgt;
+            } else {
+                for (int i = 0; i < k; ++i) {
+                    const float* q = p + 3 * (x0 + i);
+                    const float wgt = float(s.omega[x0 + i]);
+                    r[i & 1] += q[0] * wgt, g[i & 1] += q[1] * wgt, b[i & 1] += q[2] * wgt;
+                    o += s.omega[x0 + i];
+                }
+                double* out = &s.sum[(base + cx) * 3];
+                out[0] += double(r[0]) + double(r[1]);
+                out[1] += double(g[0]) + double(g[1]);
+                out[2] += double(b[0]) + double(b[1]);
+            }
+            s.weight[base + cx] += o;
+        }
+    }
+    s.next = y0 + count;
+}
+
+Image BoxFilterStream::finish(std::vector<double>* weights) {
+    State& s = *state_;
+    Image out(s.cw, s.ch);
+    for (std::size_t i = 0; i < s.weight.size(); ++i)
+        for (int c = 0; c < 3; ++c)
+            out.rgb[i * 3 + c] = s.weight[i] > 0 ? float(s.sum[i * 3 + c] / s.weight[i]) : 0.0f;
+    if (weights) *weights = s.weight;
+    return out;
+}
+
 Image boxDownsample(const Image& image, Layout layout, int factor) {
     if (factor == 1 && canDownsample(layout, image.width, image.height, 1)) return image;
     return downsample(image, layout, factor, nullptr);
@@ -190,11 +234,21 @@ double relativeCoefficientError(const RadianceSH& a, const RadianceSH& b) {
 
 IrradianceErrorReport irradianceErrors(const Image& image, Layout layout) {
     const auto t0 = std::chrono::steady_clock::now();
-    IrradianceErrorReport report;
     if (layout == Layout::Faces) layout = Layout::Strip;
     const int k = referenceFactor(layout, image.width, image.height);
     std::vector<double> weights;
     const Image coarse = downsample(image, layout, k, &weights);
+    IrradianceErrorReport report = irradianceErrorsOfCopy(coarse, weights, layout);
+    report.millis =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return report;
+}
+
+IrradianceErrorReport irradianceErrorsOfCopy(const Image& coarse, const std::vector<double>& weights,
+                                             Layout layout) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (layout == Layout::Faces) layout = Layout::Strip;
+    IrradianceErrorReport report;
     report.referenceWidth = coarse.width;
     report.referenceHeight = coarse.height;
     ProjectOptions options;

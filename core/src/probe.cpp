@@ -44,15 +44,24 @@ ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& 
         level = projectWithTolerance(image, projected, options.tolerance, projectOptions);
     else
         level.projection = project(image, projected, projectOptions);
-    const Projection& p = level.projection;
     timings.projectMs = msSince(t0);
+    return deriveFromProjection(level, choice, image.width, image.height, options, counts, timings,
+                                [&] { return irradianceErrors(image, projected); });
+}
 
-    t0 = Clock::now();
+}  // namespace
+
+ProbeResult deriveFromProjection(const ToleranceResult& level, LayoutChoice choice, int width,
+                                 int height, const ProbeOptions& options, const PixelCounts& counts,
+                                 Timings timings,
+                                 const std::function<IrradianceErrorReport()>& errorModel) {
+    const Projection& p = level.projection;
+    const auto t0 = Clock::now();
     ProbeResult r;
     r.layout = choice;
-    r.width = image.width;
-    r.height = image.height;
-    if (choice.layout == Layout::Faces) r.width = r.height = image.height;
+    r.width = width;
+    r.height = height;
+    if (choice.layout == Layout::Faces) r.width = r.height = height;
     r.order = options.order;
     r.frame = options.frame;
     r.radiance = toFrame(p.radiance, options.frame);
@@ -74,7 +83,7 @@ ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& 
     s.solidAngleSum = p.stats.solidAngleSum;
     s.peakLuminance = p.stats.peakLuminance;
     s.peakDirection = fromPaperFrame(p.stats.peakDirection, options.frame);
-    if (options.errorModel) s.irradianceError = irradianceErrors(image, projected);
+    if (options.errorModel && errorModel) s.irradianceError = errorModel();
     s.window = options.window;
     s.windowFactors = windowed.factors;
     s.windowStrength = windowed.strength;
@@ -96,8 +105,6 @@ ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& 
     r.timings = timings;
     return r;
 }
-
-}  // namespace
 
 ProbeResult analyzeImage(const Image& image, const ProbeOptions& options) {
     checkOrder(options.order);

@@ -16,6 +16,8 @@
 #pragma once
 
 #include <array>
+#include <memory>
+#include <vector>
 #include <optional>
 
 #include "probe/coefficients.h"
@@ -43,6 +45,27 @@ struct IrradianceErrorReport {
 };
 
 IrradianceErrorReport irradianceErrors(const Image& image, Layout layout);
+
+// The same box filter fed row by row (streaming decoders): rows top to bottom.
+class BoxFilterStream {
+public:
+    BoxFilterStream(Layout layout, int width, int height, int factor);
+    ~BoxFilterStream();
+    BoxFilterStream(BoxFilterStream&&) noexcept;
+    void addRows(int y0, int count, const float* rgb);
+    // The coarse image, and each coarse texel's solid angle (sum of its block's).
+    Image finish(std::vector<double>* weights = nullptr);
+
+private:
+    struct State;
+    std::unique_ptr<State> state_;
+};
+
+// The factor of the error model's reference copy for an image of this layout and size.
+int referenceFactor(Layout layout, int width, int height);
+// The error model from a reference copy made by BoxFilterStream (weights from its finish()).
+IrradianceErrorReport irradianceErrorsOfCopy(const Image& copy, const std::vector<double>& weights,
+                                             Layout layout);
 
 // Relative coefficient difference max_{k,c} |a - b| / max_{k,c} |b| (orders as in b).
 double relativeCoefficientError(const RadianceSH& a, const RadianceSH& b);

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 
@@ -79,6 +80,14 @@ ProbeResult analyzeFaces(const std::array<std::span<const std::uint8_t>, 6>& fac
                          const ProbeOptions& options);
 // An image already decoded (tests, benchmarks).
 ProbeResult analyzeImage(const Image& image, const ProbeOptions& options);
+
+// The derived forms and stats from a projection already made (the pipeline after `project`;
+// streaming decoders call it): frame, window, exposure, irradiance, matrices, stats; the error
+// model from `errorModel` when options.errorModel. width, height: of the projected input.
+ProbeResult deriveFromProjection(const ToleranceResult& level, LayoutChoice choice, int width,
+                                 int height, const ProbeOptions& options, const PixelCounts& counts,
+                                 Timings timings,
+                                 const std::function<IrradianceErrorReport()>& errorModel);
 
 // Six equal square faces px nx py ny pz nz side by side as a 6:1 strip.
 // Throws Error(Unusable, "wrong_shape") unless all are square and of one size.

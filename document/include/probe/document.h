@@ -18,5 +18,8 @@ nlohmann::json errorDocument(const std::string& code, const std::string& message
 
 // Lower-case hex SHA-256 (OpenSSL EVP) of the bytes: the probe id.
 std::string sha256Hex(std::string_view bytes);
+// The same of a file's bytes, read in blocks (bounded memory). Throws Error(Undecodable,
+// "unreadable") when the file cannot be read.
+std::string sha256HexOfFile(const std::string& path);
 
 }  // namespace probe

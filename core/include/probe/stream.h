@@ -1,0 +1,31 @@
+// Streaming: a probe file projected while OpenImageIO decodes it, a band of scanlines (or one
+// row of tiles) at a time, so memory stays bounded whatever the image size (the layout's
+// tables, one band, the error model's small copy): an 8192 x 4096 float equirect needs
+// ~40 MiB instead of the 400 MiB of its decoded pixels. Results are bit-identical to
+// analyzeProbe on the same bytes (same chunks of rows, same box filter).
+// Not for: six face files, raw .float, tolerance=EPS (needs the whole image); the caller
+// decodes those whole.
+#pragma once
+
+#include <string>
+
+#include "probe/probe.h"
+
+namespace probe {
+
+struct StreamOptions {
+    ProbeOptions probe;
+    int bandRows = 64;  // scanlines per read (tiled files: one row of tiles)
+};
+
+// Throws Error as analyzeProbe (decode.h, chooseLayout): Undecodable, TooLarge, Unusable.
+ProbeResult analyzeProbeFile(const std::string& path, const StreamOptions& options);
+// The projection alone (order options.probe.order), for benchmarks.
+Projection projectFile(const std::string& path, const StreamOptions& options);
+
+// Whether streaming saves memory for this file: an image (not raw .float) of at least
+// `minTexels` texels, readable by OpenImageIO, single-file options. False on any doubt.
+bool streamingPays(const std::string& path, const ProbeOptions& options,
+                   std::uint64_t minTexels = std::uint64_t(1) << 24);
+
+}  // namespace probe
