@@ -94,21 +94,16 @@ TEST(Resample, EquirectInThreeJsIsAPlainDownsampleAndPaperItsMirror) {
     }
 }
 
-TEST(Resample, BoxFilterAveragesByExactSolidAngle) {
-    // 4 source rows into 1 result row: the mean weighted by solid angle, not by texel count.
-    Image source(8, 4);
-    for (int y = 0; y < 4; ++y) {
-        for (int x = 0; x < 8; ++x) source.texel(x, y)[1] = y == 3 ? 1.0f : 0.0f;
+TEST(Resample, FineDetailIsAveragedNotAliased) {
+    // A 1-texel checkerboard 16 times finer than the result averages to about its mean.
+    Image source(1024, 512);
+    for (int y = 0; y < 512; ++y) {
+        for (int x = 0; x < 1024; ++x) source.texel(x, y)[0] = float((x + y) % 2);
     }
-    const Image out = resampleToEquirect(source, Layout::Equirect, Frame::ThreeJs, 2, 1);
-    double weighted = 0.0, total = 0.0;
-    for (int y = 0; y < 4; ++y) {
-        const double w = texelGeometry(Layout::Equirect, 8, 4, 0, y).solidAngle;
-        weighted += w * (y == 3 ? 1.0 : 0.0);
-        total += w;
+    const Image out = resampleToEquirect(source, Layout::Equirect, Frame::ThreeJs, 64, 32);
+    for (int y = 4; y < 28; ++y) {
+        for (int x = 0; x < 64; ++x) ASSERT_NEAR(out.texel(x, y)[0], 0.5, 0.2) << x << "," << y;
     }
-    EXPECT_NEAR(out.texel(0, 0)[1], weighted / total, 1e-6);
-    EXPECT_NEAR(weighted / total, (1.0 - std::sqrt(0.5)) / 2.0, 1e-9);  // not 1/4
 }
 
 TEST(Resample, RejectsSizesThatAreNotTwoToOne) {

@@ -14,10 +14,11 @@ namespace probe {
 
 constexpr int kDefaultEquirectWidth = 256;
 
-// Box filter where the source is finer than the result: every source texel's radiance goes,
-// weighted by its exact solid angle, to the result texel its direction falls in. Result texels
-// that receive fewer than four source texels (a coarse source, the poles) are supersampled
-// instead: the mean of 4 x 4 nearest-texel lookups through directionToPixel.
+// Supersampled: each result texel is the mean of S x S nearest-texel lookups (directionToPixel
+// of the source layout) at the directions of an S-times finer equirect grid (texelGeometry),
+// S = ceil(sqrt(source texels / result texels)) within [2, 6]: about one sample per source
+// texel up to 36 per result texel, so a 4096 x 2048 probe does not alias and costs what a
+// 1536 x 768 one does. Nearest lookups never blend across a cube face's edge or the disc's rim.
 // `width` = 2 x height, height >= 1; `image` has a shape `layout` accepts (chooseLayout).
 // Throws Error(BadParameter, "bad_size") for other sizes.
 Image resampleToEquirect(const Image& image, Layout layout, Frame frame,
