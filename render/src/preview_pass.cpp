@@ -21,6 +21,16 @@ void setMatrix(GLint location, const glm::dmat4& m) {
     glUniformMatrix4fv(location, 1, GL_FALSE, glm::value_ptr(single));  // column-major, like glm
 }
 
+// Reverses the order of the rows (of `row` floats each) in place.
+void flipRows(std::vector<float>& pixels, std::size_t row) {
+    const std::size_t rows = pixels.size() / row;
+    if (rows < 2) return;
+    for (std::size_t top = 0, bottom = rows - 1; top < bottom; ++top, --bottom) {
+        std::swap_ranges(pixels.begin() + std::ptrdiff_t(top * row), pixels.begin() + std::ptrdiff_t((top + 1) * row),
+                         pixels.begin() + std::ptrdiff_t(bottom * row));
+    }
+}
+
 bool hasGlExtension(const char* name) {
     GLint count = 0;
     glGetIntegerv(GL_NUM_EXTENSIONS, &count);
@@ -150,13 +160,9 @@ RenderResult PreviewPass::render(const PreviewRequest& request) {
     std::vector<std::uint8_t> bytes;
     glPixelStorei(GL_PACK_ALIGNMENT, 4);
     if (request.output == Output::LinearFloat) {
-        std::vector<float> bottomUp(pixels * 4);
-        glReadPixels(0, 0, request.size, request.size, GL_RGBA, GL_FLOAT, bottomUp.data());
-        result.rgba.resize(bottomUp.size());
-        const std::size_t row = std::size_t(request.size) * 4;
-        for (std::size_t y = 0; y < std::size_t(request.size); ++y) {
-            std::copy_n(&bottomUp[(std::size_t(request.size) - 1 - y) * row], row, &result.rgba[y * row]);
-        }
+        result.rgba.resize(pixels * 4);
+        glReadPixels(0, 0, request.size, request.size, GL_RGBA, GL_FLOAT, result.rgba.data());
+        flipRows(result.rgba, std::size_t(request.size) * 4);  // GL rows are bottom-up
     } else {
         bytes.resize(pixels * 4);
         glReadPixels(0, 0, request.size, request.size, GL_RGBA, GL_UNSIGNED_BYTE, bytes.data());
