@@ -531,6 +531,35 @@ test('a file the server cannot decode shows its error message', async () => {
   await page.close();
 });
 
+test('hdr-decode.js reads Radiance .hdr (RLE, as OpenImageIO writes it) and PFM', async () => {
+  const { decodeImage, decodeRadiance, decodePfm, downsample } = await import(pathToFileURL(path.join(REPO, 'web', 'hdr-decode.js')).href);
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'page-test-hdr-'));
+  try {
+    const pfm = generatedProbe(96, 48);
+    fs.writeFileSync(path.join(dir, 'a.pfm'), pfm);
+    const r = spawnSync('oiiotool', [path.join(dir, 'a.pfm'), '-o', path.join(dir, 'a.hdr')], { encoding: 'utf8' });
+    assert.ok(!r.error && r.status === 0, `oiiotool (openimageio-tools, script/bootstrap installs it) could not write an .hdr: ${r.error || r.stderr}`);
+    const fromPfm = decodePfm(new Uint8Array(pfm));
+    const fromHdr = decodeRadiance(new Uint8Array(fs.readFileSync(path.join(dir, 'a.hdr'))));
+    assert.ok(fromPfm && fromHdr, 'both decode');
+    assert.deepEqual([fromHdr.width, fromHdr.height], [96, 48]);
+    let worst = 0;
+    for (let i = 0; i < fromPfm.rgb.length; ++i) {  // RGBE: 8 bits of mantissa below a shared exponent
+      const t = i - (i % 3);
+      const max = Math.max(fromPfm.rgb[t], fromPfm.rgb[t + 1], fromPfm.rgb[t + 2]);
+      worst = Math.max(worst, Math.abs(fromHdr.rgb[i] - fromPfm.rgb[i]) / max);
+    }
+    assert.ok(worst < 1 / 128, `RGBE differs from the floats by ${worst} of the texel's largest channel`);
+    assert.equal(decodeImage(new TextEncoder().encode('not an image')), null);
+    const small = downsample(fromPfm, 24);
+    assert.deepEqual([small.width, small.height], [24, 12]);
+    const mean = (img) => img.rgb.reduce((a, b) => a + b, 0) / img.rgb.length;
+    assert.ok(Math.abs(mean(small) - mean(fromPfm)) < 1e-5, 'the box filter keeps the mean');
+  } finally {
+    fs.rmSync(dir, { recursive: true, force: true });
+  }
+});
+
 test('a real probe (shared/probes), for the README screenshot', async (t) => {
   const candidates = ['polyhaven/venice_sunset_1k.hdr', 'probulator/pisa.hdr'].map((p) => path.join(SHARED, 'probes', p));
   const file = candidates.find((f) => fs.existsSync(f));
