@@ -9,6 +9,7 @@ add_library(probe_server_lib STATIC
   src/cache.cpp
   src/metrics.cpp
   src/static_files.cpp
+  src/result_bundle.cpp
   src/service.cpp
   src/http_server.cpp
 )

@@ -1,5 +1,7 @@
 #include "service.h"
 
+#include "result_bundle.h"
+
 #include <algorithm>
 #include <chrono>
 #include <span>
@@ -8,14 +10,13 @@
 #include <nlohmann/json.hpp>
 
 #include "probe/document.h"
+#include "probe/exports_format.h"
 #include "probe/error.h"
 #include "probe/probe.h"
 
 namespace probe::server {
 namespace {
 
-std::string metaKey(const std::string& id) { return "probe/" + id; }
-std::string bytesKey(const std::string& id) { return "bytes/" + id; }
 
 std::span<const std::uint8_t> asBytes(std::string_view s) {
     return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
@@ -48,6 +49,12 @@ std::string kindLabel(ErrorKind kind) {
 }
 
 }  // namespace
+
+std::string metaKey(const std::string& id) { return "probe/" + id; }
+std::string bytesKey(const std::string& id) { return "bytes/" + id; }
+std::string resultKey(const std::string& id, const RequestParams& params) {
+    return "result/" + id + "?" + canonicalParams(params);
+}
 
 std::string_view sourceName(ResultSource source) {
     switch (source) {
@@ -184,31 +191,34 @@ bool ProbeService::remember(const std::string& id, const RequestParams& params,
 
 ProbeReply ProbeService::document(const std::string& id, const RequestParams& params,
                                   const std::vector<std::string_view>* parts) {
-    const std::string key = "result/" + id + "?" + canonicalParams(params);
+    const std::string key = resultKey(id, params);
+    const std::string& format = params.format;
+    auto usable = [&](const Bytes& bundle) { return bundle && findInBundle(*bundle, format); };
     ProbeReply reply;
     reply.id = id;
     CacheTier tier = CacheTier::None;
-    Bytes doc = cache_.get(key, &tier);
-    if (doc) {
+    Bytes bundle = cache_.get(key, &tier);
+    if (usable(bundle)) {
         reply.source = tier == CacheTier::Memory ? ResultSource::Memory : ResultSource::Disk;
     } else {
+        // A bundle without this format predates it: compute again.
         auto outcome = inflight_.run(key, [&]() -> Bytes {
-            if (Bytes again = cache_.get(key)) return again;  // finished meanwhile
+            if (Bytes again = cache_.get(key); usable(again)) return again;  // finished meanwhile
             if (parts) return compute(id, params, *parts);
             StoredProbe stored = loadProbe(id, true);
             return compute(id, params, splitParts(*stored.bytes, stored.partSizes));
         });
-        doc = outcome.value;
+        bundle = outcome.value;
         reply.source = outcome.leader ? ResultSource::Computed : ResultSource::Coalesced;
         if (!outcome.leader) metrics_.inc("probe_coalesced_requests_total");
     }
     metrics_.inc("probe_result_lookups_total", {{"source", std::string(sourceName(reply.source))}});
-    if (params.format != "json")
-        throw ServiceError(ServiceErrorKind::BadRequest, "unsupported_format",
-                           "format '" + params.format + "' is not served by this server");
-    reply.body = doc;
-    reply.contentType = "application/json";
-    reply.etag = quotedEtag(*doc);
+    auto view = findInBundle(*bundle, format);
+    if (!view)
+        throw Error(ErrorKind::Internal, "internal_error", "format " + format + " was not produced");
+    reply.body = std::make_shared<const std::string>(view->body);
+    reply.contentType = std::string(view->contentType);
+    reply.etag = quotedEtag(view->body);
     return reply;
 }
 
@@ -234,13 +244,22 @@ Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
         } else {
             throw Error(ErrorKind::Internal, "internal", "stored probe has no image parts");
         }
-        auto text = std::make_shared<const std::string>(probeDocument(result, id).dump());
+        // Every format at once: the exports are small next to the projection.
+        std::vector<BundleEntry> entries;
+        std::string_view names = kExportFormatNames;
+        while (!names.empty()) {
+            const std::size_t bar = std::min(names.find('|'), names.size());
+            ExportBody out = renderExport(result, id, names.substr(0, bar));
+            entries.push_back({std::string(names.substr(0, bar)), out.contentType, out.body});
+            names.remove_prefix(std::min(bar + 1, names.size()));
+        }
+        auto text = std::make_shared<const std::string>(encodeBundle(entries));
         metrics_.inc("probe_computations_total", {{"outcome", "ok"}});
         metrics_.observe("probe_decode_seconds", {}, result.timings.decodeMs / 1000.0);
         metrics_.observe("probe_projection_seconds", {}, result.timings.projectMs / 1000.0);
         metrics_.observe("probe_computation_seconds", {},
                          seconds(std::chrono::steady_clock::now() - start));
-        cache_.put("result/" + id + "?" + canonicalParams(params), text);
+        cache_.put(resultKey(id, params), text);
         return text;
     } catch (const Error& e) {
         metrics_.inc("probe_computations_total", {{"outcome", kindLabel(e.kind())}});

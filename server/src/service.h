@@ -102,6 +102,12 @@ private:
     std::mutex storeMutex_;
 };
 
+// Cache keys: a stored probe's record (its upload parameters and part sizes), its image
+// bytes, and the result bundle of one parameter set.
+std::string metaKey(const std::string& id);
+std::string bytesKey(const std::string& id);
+std::string resultKey(const std::string& id, const RequestParams& params);
+
 // Strong entity tag of a body: its SHA-256 in quotes.
 std::string quotedEtag(std::string_view body);
 

@@ -1,0 +1,25 @@
+# probe-server tests.
+#   server.unit: the cache tiers, coalescing, admission, options, bundles, static files and
+#                metrics, in-process and without sockets.
+#   server.http: the REAL probe-server binary started on free loopback ports, driven over HTTP.
+pkg_check_modules(HTTPLIB_TEST REQUIRED IMPORTED_TARGET cpp-httplib)
+
+add_executable(server_unit_tests
+  cache_test.cpp
+  concurrency_test.cpp
+  options_test.cpp
+  parts_test.cpp
+)
+target_link_libraries(server_unit_tests PRIVATE probe_server_lib GTest::gtest_main)
+gtest_discover_tests(server_unit_tests TEST_PREFIX "server.unit." DISCOVERY_TIMEOUT 60)
+
+add_executable(server_http_tests http_test.cpp server_process.cpp)
+target_link_libraries(server_http_tests PRIVATE
+  probe_document OpenImageIO::OpenImageIO PkgConfig::HTTPLIB_TEST GTest::gtest_main Threads::Threads)
+target_compile_definitions(server_http_tests PRIVATE
+  PROBE_SERVER_BIN="$<TARGET_FILE:probe-server>"
+  PROBE_SHARED_DIR="${PROBE_SHARED_DIR}")
+add_dependencies(server_http_tests probe-server)
+# One test process: the cases share little state but each starts its own server.
+add_test(NAME server.http COMMAND server_http_tests)
+set_tests_properties(server.http PROPERTIES TIMEOUT 300)

@@ -1,0 +1,265 @@
+// The cache tiers without sockets: the memory LRU's byte bound, the disk store's atomic
+// checksummed files (corruption and truncation are misses, never values), its eviction by
+// oldest access, and both surviving a restart.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "cache.h"
+#include "disk_store.h"
+#include "memory_lru.h"
+
+namespace fs = std::filesystem;
+using namespace probe::server;
+
+namespace {
+
+Bytes bytes(const std::string& s) { return std::make_shared<const std::string>(s); }
+
+struct TempDir {
+    fs::path path;
+    TempDir() {
+        std::string tmpl = (fs::temp_directory_path() / "probe-cache-test-XXXXXX").string();
+        path = mkdtemp(tmpl.data());
+    }
+    ~TempDir() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+};
+
+std::string readAll(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void writeAll(const fs::path& p, const std::string& data) {
+    std::ofstream out(p, std::ios::binary | std::ios::trunc);
+    out << data;
+}
+
+}  // namespace
+
+TEST(MemoryLru, HitsAndMisses) {
+    MemoryLru lru(1000);
+    EXPECT_EQ(lru.get("a"), nullptr);
+    lru.put("a", bytes("alpha"));
+    ASSERT_NE(lru.get("a"), nullptr);
+    EXPECT_EQ(*lru.get("a"), "alpha");
+    EXPECT_EQ(lru.bytes(), 1u + 5u);
+    lru.put("a", bytes("beta!!"));  // replace: accounting follows
+    EXPECT_EQ(lru.bytes(), 1u + 6u);
+    EXPECT_EQ(lru.entries(), 1u);
+}
+
+TEST(MemoryLru, EvictsLeastRecentlyUsedToFitTheByteBound) {
+    MemoryLru lru(30);  // three entries of 1 + 9 bytes
+    lru.put("a", bytes(std::string(9, 'a')));
+    lru.put("b", bytes(std::string(9, 'b')));
+    lru.put("c", bytes(std::string(9, 'c')));
+    ASSERT_NE(lru.get("a"), nullptr);  // a is now the newest: b is the oldest
+    lru.put("d", bytes(std::string(9, 'd')));
+    EXPECT_EQ(lru.get("b"), nullptr);
+    EXPECT_NE(lru.get("a"), nullptr);
+    EXPECT_NE(lru.get("c"), nullptr);
+    EXPECT_NE(lru.get("d"), nullptr);
+    EXPECT_LE(lru.bytes(), 30u);
+    EXPECT_EQ(lru.evictions(), 1u);
+}
+
+TEST(MemoryLru, ValueLargerThanCapacityIsNotKept) {
+    MemoryLru lru(10);
+    lru.put("small", bytes("x"));
+    lru.put("big", bytes(std::string(100, 'x')));
+    EXPECT_EQ(lru.get("big"), nullptr);
+    EXPECT_NE(lru.get("small"), nullptr);
+    MemoryLru off(0);
+    off.put("a", bytes("a"));
+    EXPECT_EQ(off.get("a"), nullptr);
+}
+
+TEST(DiskStore, RoundTripAndRestart) {
+    TempDir dir;
+    const std::string payload("binary\0payload\n\xff", 16);
+    {
+        DiskStore store(dir.path, 1 << 20);
+        EXPECT_FALSE(store.get("k").has_value());
+        ASSERT_TRUE(store.put("k", payload));
+        EXPECT_EQ(store.get("k").value(), payload);
+        EXPECT_TRUE(store.writable());
+    }
+    DiskStore again(dir.path, 1 << 20);  // a new process over the same folder
+    EXPECT_EQ(again.stats().entries, 1u);
+    EXPECT_EQ(again.get("k").value(), payload);
+    // No temp files are left behind by a successful write.
+    EXPECT_TRUE(fs::is_empty(dir.path / "tmp"));
+}
+
+TEST(DiskStore, FlippedByteIsDetectedAndDropped) {
+    TempDir dir;
+    DiskStore store(dir.path, 1 << 20);
+    ASSERT_TRUE(store.put("k", std::string(1000, 'v')));
+    const fs::path file = store.pathFor("k");
+    std::string data = readAll(file);
+    data[data.size() - 10] ^= 0x01;
+    writeAll(file, data);
+    EXPECT_FALSE(store.get("k").has_value());
+    EXPECT_FALSE(fs::exists(file));  // dropped, so that it is recomputed and rewritten
+    EXPECT_EQ(store.stats().corrupt, 1u);
+    EXPECT_EQ(store.stats().entries, 0u);
+    ASSERT_TRUE(store.put("k", std::string(1000, 'v')));
+    EXPECT_EQ(store.get("k").value(), std::string(1000, 'v'));
+}
+
+TEST(DiskStore, TruncatedOrExtendedFileIsAMiss) {
+    TempDir dir;
+    DiskStore store(dir.path, 1 << 20);
+    ASSERT_TRUE(store.put("t", std::string(500, 't')));
+    ASSERT_TRUE(store.put("e", std::string(500, 'e')));
+    fs::resize_file(store.pathFor("t"), fs::file_size(store.pathFor("t")) - 1);
+    writeAll(store.pathFor("e"), readAll(store.pathFor("e")) + "x");
+    EXPECT_FALSE(store.get("t").has_value());
+    EXPECT_FALSE(store.get("e").has_value());
+    EXPECT_EQ(store.stats().corrupt, 2u);
+    // A file emptied by a crash (zero length) and one with a damaged header too.
+    ASSERT_TRUE(store.put("z", "zzz"));
+    writeAll(store.pathFor("z"), "");
+    EXPECT_FALSE(store.get("z").has_value());
+    ASSERT_TRUE(store.put("h", "hhh"));
+    std::string h = readAll(store.pathFor("h"));
+    h[0] = 'X';
+    writeAll(store.pathFor("h"), h);
+    EXPECT_FALSE(store.get("h").has_value());
+}
+
+TEST(DiskStore, FileOfAnotherKeyIsNotServed) {
+    TempDir dir;
+    DiskStore store(dir.path, 1 << 20);
+    ASSERT_TRUE(store.put("a", "value of a"));
+    ASSERT_TRUE(store.put("b", "value of b"));
+    fs::copy_file(store.pathFor("a"), store.pathFor("b"), fs::copy_options::overwrite_existing);
+    EXPECT_FALSE(store.get("b").has_value());
+    EXPECT_EQ(store.get("a").value(), "value of a");
+}
+
+TEST(DiskStore, DecodeRejectsEveryDamagedForm) {
+    const std::string file = DiskStore::encode("key", "payload");
+    EXPECT_EQ(DiskStore::decode("key", file).value(), "payload");
+    EXPECT_FALSE(DiskStore::decode("other", file));
+    for (std::size_t cut = 0; cut < file.size(); ++cut)
+        EXPECT_FALSE(DiskStore::decode("key", file.substr(0, cut))) << "cut at " << cut;
+    for (std::size_t i = 0; i < file.size(); ++i) {
+        std::string damaged = file;
+        damaged[i] ^= 0x20;
+        EXPECT_FALSE(DiskStore::decode("key", damaged)) << "byte " << i;
+    }
+}
+
+TEST(DiskStore, EvictsOldestAccessFirstAndKeepsTheOrderAcrossRestarts) {
+    TempDir dir;
+    const std::string value(1000, 'x');
+    const std::uint64_t one = DiskStore::encode("a", value).size();
+    {
+        DiskStore store(dir.path, 3 * one + one / 2);  // room for three
+        ASSERT_TRUE(store.put("a", value));
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        ASSERT_TRUE(store.put("b", value));
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        ASSERT_TRUE(store.put("c", value));
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        ASSERT_TRUE(store.get("a"));  // b is now the oldest access
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        ASSERT_TRUE(store.put("d", value));
+        EXPECT_FALSE(store.get("b").has_value());
+        EXPECT_EQ(store.stats().evictions, 1u);
+        EXPECT_EQ(store.stats().entries, 3u);
+        EXPECT_LE(store.stats().bytes, 3 * one + one / 2);
+    }
+    // Order now (oldest first): c, a, d. A restart keeps it.
+    DiskStore again(dir.path, 3 * one + one / 2);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    ASSERT_TRUE(again.put("e", value));
+    EXPECT_FALSE(again.get("c").has_value());
+    EXPECT_TRUE(again.get("a").has_value());
+    EXPECT_TRUE(again.get("d").has_value());
+    EXPECT_TRUE(again.get("e").has_value());
+}
+
+TEST(DiskStore, SmallerBoundOnRestartEvicts) {
+    TempDir dir;
+    const std::string value(1000, 'x');
+    {
+        DiskStore store(dir.path, 1 << 20);
+        for (int i = 0; i < 10; ++i) ASSERT_TRUE(store.put("k" + std::to_string(i), value));
+    }
+    const std::uint64_t one = DiskStore::encode("k0", value).size();
+    DiskStore small(dir.path, 2 * one);
+    EXPECT_EQ(small.stats().entries, 2u);
+    EXPECT_LE(small.stats().bytes, 2 * one);
+}
+
+TEST(DiskStore, LeftoverTempFilesAreRemovedOnStart) {
+    TempDir dir;
+    { DiskStore store(dir.path, 1 << 20); }
+    writeAll(dir.path / "tmp" / "dead.123.1.tmp", "half-written");
+    DiskStore store(dir.path, 1 << 20);
+    EXPECT_TRUE(fs::is_empty(dir.path / "tmp"));
+    EXPECT_EQ(store.stats().entries, 0u);
+}
+
+TEST(DiskStore, UnusableFolderFailsAsValues) {
+    TempDir dir;
+    writeAll(dir.path / "file", "not a folder");
+    DiskStore store(dir.path / "file" / "cache", 1 << 20);
+    EXPECT_FALSE(store.writable());
+    EXPECT_FALSE(store.put("k", "v"));
+    EXPECT_FALSE(store.get("k").has_value());
+    EXPECT_EQ(store.stats().writeFailures, 1u);
+    DiskStore off(dir.path / "off", 0);  // disabled
+    EXPECT_FALSE(off.put("k", "v"));
+    EXPECT_FALSE(off.get("k").has_value());
+}
+
+TEST(Cache, DiskHitIsPromotedToMemory) {
+    TempDir dir;
+    {
+        Cache cache({dir.path, 1 << 20, 1 << 20});
+        ASSERT_TRUE(cache.put("k", bytes("value")));
+        CacheTier tier = CacheTier::None;
+        EXPECT_EQ(*cache.get("k", &tier), "value");
+        EXPECT_EQ(tier, CacheTier::Memory);
+    }
+    Cache cache({dir.path, 1 << 20, 1 << 20});  // restart: memory is empty
+    CacheTier tier = CacheTier::None;
+    EXPECT_EQ(*cache.get("k", &tier), "value");
+    EXPECT_EQ(tier, CacheTier::Disk);
+    EXPECT_EQ(*cache.get("k", &tier), "value");
+    EXPECT_EQ(tier, CacheTier::Memory);
+    EXPECT_EQ(cache.get("missing", &tier), nullptr);
+    EXPECT_EQ(tier, CacheTier::None);
+    CacheStats s = cache.stats();
+    EXPECT_EQ(s.diskHits, 1u);
+    EXPECT_EQ(s.memoryHits, 1u);
+    EXPECT_EQ(s.misses, 1u);
+    EXPECT_EQ(s.disk.entries, 1u);
+}
+
+TEST(Cache, CorruptDiskEntryIsAMissEvenWithoutMemory) {
+    TempDir dir;
+    {
+        Cache cache({dir.path, 1 << 20, 1 << 20});
+        ASSERT_TRUE(cache.put("k", bytes(std::string(100, 'v'))));
+    }
+    Cache cache({dir.path, 1 << 20, 1 << 20});
+    fs::path file = cache.disk().pathFor("k");
+    std::string data = readAll(file);
+    data.back() ^= 1;
+    writeAll(file, data);
+    EXPECT_EQ(cache.get("k"), nullptr);
+    EXPECT_EQ(cache.stats().disk.corrupt, 1u);
+}

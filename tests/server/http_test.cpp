@@ -1,0 +1,561 @@
+// probe-server over real HTTP: the REAL binary on a free loopback port, driven by
+// httplib::Client. Uploads and ids, stored parameters, multipart and six faces, ETags, every
+// error status with its JSON body, coalescing of 16 parallel uploads, restart and corrupted
+// cache files, static files without escapes, CORS, and the server healthy after all of it.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include <OpenImageIO/imageio.h>
+#include <nlohmann/json.hpp>
+
+#include "probe/document.h"
+#include "server_process.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using probe::test::makeTempDir;
+using probe::test::ServerProcess;
+
+namespace {
+
+const fs::path kShared = PROBE_SHARED_DIR;
+
+// A small Radiance .hdr written by OpenImageIO (smooth sky, `seed` makes it unique).
+std::string makeHdr(int width, int height, int seed) {
+    const fs::path dir = makeTempDir("probe-img");
+    const fs::path file = dir / "probe.hdr";
+    std::vector<float> px(std::size_t(width) * height * 3);
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            float* p = &px[(std::size_t(y) * width + x) * 3];
+            const float up = 1.0f - float(y) / float(height);
+            p[0] = 0.2f + up + 0.01f * float(seed % 97);
+            p[1] = 0.3f + 0.5f * up + 0.001f * float(x);
+            p[2] = 0.5f + 0.25f * float(seed % 7);
+        }
+    auto out = OIIO::ImageOutput::create(file.string());
+    OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::FLOAT);
+    EXPECT_TRUE(out && out->open(file.string(), spec));
+    out->write_image(OIIO::TypeDesc::FLOAT, px.data());
+    out->close();
+    std::ifstream in(file, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    fs::remove_all(dir);
+    return bytes;
+}
+
+// A PFM with one NaN texel: decodable but unusable (422).
+std::string nanPfm() {
+    std::string s = "PF\n8 4\n-1.0\n";
+    std::vector<float> v(96, 1.0f);
+    v[40] = std::nanf("");
+    s.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
+    return s;
+}
+
+std::string readFile(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+json body(const httplib::Result& r) { return json::parse(r->body); }
+
+// The error contract: JSON {"error": {"code", "message"}} with both non-empty.
+void expectError(const httplib::Result& r, int status, const std::string& code = "") {
+    ASSERT_TRUE(r) << "no response";
+    EXPECT_EQ(r->status, status) << r->body;
+    EXPECT_EQ(r->get_header_value("Content-Type"), "application/json");
+    json j;
+    ASSERT_NO_THROW(j = json::parse(r->body)) << r->body;
+    ASSERT_TRUE(j.contains("error")) << r->body;
+    EXPECT_FALSE(j["error"].value("code", "").empty());
+    EXPECT_FALSE(j["error"].value("message", "").empty());
+    if (!code.empty()) {
+        EXPECT_EQ(j["error"]["code"], code) << r->body;
+    }
+}
+
+double metric(ServerProcess& s, const std::string& series) {
+    auto r = s.client()->Get("/metrics");
+    if (!r) return -1;
+    std::size_t at = 0;
+    while ((at = r->body.find(series + " ", at)) != std::string::npos) {
+        if (at == 0 || r->body[at - 1] == '\n') return std::stod(r->body.substr(at + series.size()));
+        at += series.size();
+    }
+    return 0;
+}
+
+httplib::Result post(ServerProcess& s, const std::string& bytes, const std::string& query = "",
+                     const std::string& type = "application/octet-stream") {
+    return s.client()->Post(("/v1/probes" + query).c_str(), bytes, type.c_str());
+}
+
+class Server : public ::testing::Test {
+protected:
+    void SetUp() override { dir_ = makeTempDir("probe-server-test"); }
+    void TearDown() override {
+        // After everything a test did, the server still answers /healthz.
+        for (auto* s : servers_) {
+            if (!s->started() || s->stopped()) continue;
+            EXPECT_TRUE(s->alive()) << s->log();
+            auto r = s->client()->Get("/healthz");
+            ASSERT_TRUE(r);
+            EXPECT_EQ(r->status, 200);
+            EXPECT_EQ(body(r)["status"], "ok");
+            EXPECT_EQ(s->stop(), 0) << "clean exit on SIGTERM";
+        }
+        std::error_code ec;
+        fs::remove_all(dir_, ec);
+    }
+    ServerProcess& start(std::vector<std::string> extra = {}, const std::string& cache = "cache") {
+        owned_.push_back(std::make_unique<ServerProcess>(dir_ / cache, std::move(extra)));
+        servers_.push_back(owned_.back().get());
+        EXPECT_TRUE(owned_.back()->started()) << owned_.back()->log();
+        return *owned_.back();
+    }
+    fs::path dir_;
+    std::vector<std::unique_ptr<ServerProcess>> owned_;
+    std::vector<ServerProcess*> servers_;
+};
+
+}  // namespace
+
+TEST_F(Server, UploadThenReuploadKnowsTheProbe) {
+    auto& s = start();
+    const std::string hdr = makeHdr(64, 32, 1);
+    const std::string id = probe::sha256Hex(hdr);
+    auto first = post(s, hdr);
+    ASSERT_TRUE(first);
+    ASSERT_EQ(first->status, 201) << first->body;
+    EXPECT_EQ(first->get_header_value("Location"), "/v1/probes/" + id);
+    EXPECT_EQ(first->get_header_value("Access-Control-Allow-Origin"), "*");
+    EXPECT_FALSE(first->get_header_value("ETag").empty());
+    json doc = body(first);
+    EXPECT_EQ(doc["id"], id);
+    EXPECT_EQ(doc["layout"], "equirect");
+    EXPECT_EQ(doc["width"], 64);
+    EXPECT_EQ(doc["order"], 2);
+    EXPECT_EQ(doc["frame"], "threejs");
+    EXPECT_EQ(doc["coefficients"].size(), 9u);
+    EXPECT_EQ(doc["matrices"]["r"].size(), 16u);
+
+    auto again = post(s, hdr);
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->status, 200);
+    EXPECT_FALSE(again->has_header("Location"));
+    EXPECT_EQ(body(again)["id"], id);
+    EXPECT_EQ(again->get_header_value("X-Probe-Cache"), "memory");
+    EXPECT_EQ(metric(s, "probe_computations_total{outcome=\"ok\"}"), 1.0);
+}
+
+TEST_F(Server, StoredProbeKeepsItsParametersAndQueriesOverrideThem) {
+    auto& s = start();
+    const std::string hdr = makeHdr(64, 32, 2);
+    auto up = post(s, hdr, "?order=1&frame=paper");
+    ASSERT_TRUE(up);
+    ASSERT_EQ(up->status, 201) << up->body;
+    const std::string id = body(up)["id"];
+    EXPECT_EQ(body(up)["coefficients"].size(), 4u);
+
+    auto c = s.client();
+    auto stored = c->Get(("/v1/probes/" + id).c_str());
+    ASSERT_TRUE(stored);
+    ASSERT_EQ(stored->status, 200);
+    EXPECT_EQ(body(stored)["order"], 1);
+    EXPECT_EQ(body(stored)["frame"], "paper");
+
+    auto order2 = c->Get(("/v1/probes/" + id + "?order=2").c_str());
+    ASSERT_TRUE(order2);
+    EXPECT_EQ(body(order2)["order"], 2);
+    EXPECT_EQ(body(order2)["frame"], "paper");
+    auto three = c->Get(("/v1/probes/" + id + "?frame=threejs&order=2").c_str());
+    ASSERT_TRUE(three);
+    json p = body(order2), t = body(three);
+    EXPECT_EQ(t["frame"], "threejs");
+    // paper = threejs with x negated: L11 (k = 3) flips sign, L10 (k = 2) does not.
+    EXPECT_NEAR(double(p["coefficients"][3][0]), -double(t["coefficients"][3][0]), 1e-9);
+    EXPECT_NEAR(double(p["coefficients"][2][0]), double(t["coefficients"][2][0]), 1e-9);
+
+    auto glsl = c->Get(("/v1/probes/" + id + "?format=glsl").c_str());
+    ASSERT_TRUE(glsl);
+    EXPECT_EQ(glsl->status, 200);
+    EXPECT_NE(glsl->get_header_value("Content-Type").find("text/plain"), std::string::npos);
+    EXPECT_NE(glsl->body.find("probeIrradiance"), std::string::npos);
+    auto three_js = c->Get(("/v1/probes/" + id + "?format=threejs").c_str());
+    ASSERT_TRUE(three_js);
+    EXPECT_EQ(three_js->status, 200);
+    EXPECT_NO_THROW(json::parse(three_js->body));
+    // Formats of one parameter set come from one computation.
+    EXPECT_EQ(metric(s, "probe_computations_total{outcome=\"ok\"}"), 3.0);
+}
+
+TEST_F(Server, MultipartProbeFieldAndSixFaces) {
+    auto& s = start();
+    const std::string hdr = makeHdr(64, 32, 3);
+    httplib::MultipartFormDataItems one = {{"probe", hdr, "probe.hdr", "image/vnd.radiance"}};
+    auto r = s.client()->Post("/v1/probes", one);
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 201) << r->body;
+    EXPECT_EQ(body(r)["id"], probe::sha256Hex(hdr));  // of the file, not of the envelope
+
+    std::vector<std::string> faces;
+    std::string all;
+    httplib::MultipartFormDataItems six;
+    const char* names[] = {"px", "nx", "py", "ny", "pz", "nz"};
+    for (int i = 0; i < 6; ++i) {
+        faces.push_back(makeHdr(16, 16, 10 + i));
+        all += faces.back();
+        six.push_back({names[i], faces.back(), std::string(names[i]) + ".hdr", "image/vnd.radiance"});
+    }
+    auto f = s.client()->Post("/v1/probes?order=1", six);
+    ASSERT_TRUE(f);
+    ASSERT_EQ(f->status, 201) << f->body;
+    json doc = body(f);
+    EXPECT_EQ(doc["id"], probe::sha256Hex(all));
+    EXPECT_EQ(doc["layout"], "faces");
+    EXPECT_EQ(doc["width"], 16);
+    auto again = s.client()->Get(("/v1/probes/" + std::string(doc["id"]) + "?order=2").c_str());
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->status, 200);
+    EXPECT_EQ(body(again)["layout"], "faces");
+    EXPECT_EQ(body(again)["order"], 2);
+
+    six.pop_back();
+    expectError(s.client()->Post("/v1/probes", six), 400, "missing_field");
+}
+
+TEST_F(Server, SixFacesOfGraceCube) {
+    const fs::path cube = kShared / "probes" / "debevec" / "grace_cube";
+    if (!fs::is_directory(cube)) GTEST_SKIP() << "no " << cube << " (../shared is absent)";
+    auto& s = start();
+    std::map<std::string, fs::path> found;
+    for (const auto& e : fs::directory_iterator(cube)) {
+        std::string stem = e.path().stem().string();
+        for (const char* n : {"px", "nx", "py", "ny", "pz", "nz"})
+            if (stem == n || (stem.size() > 2 && stem.substr(stem.size() - 2) == n &&
+                              !std::isalpha(static_cast<unsigned char>(stem[stem.size() - 3]))))
+                found[n] = e.path();
+    }
+    if (found.size() != 6) GTEST_SKIP() << "grace_cube does not hold px nx py ny pz nz files";
+    httplib::MultipartFormDataItems six;
+    std::string all;
+    for (const char* n : {"px", "nx", "py", "ny", "pz", "nz"}) {
+        std::string bytes = readFile(found[n]);
+        all += bytes;
+        six.push_back({n, bytes, found[n].filename().string(), "application/octet-stream"});
+    }
+    auto r = s.client()->Post("/v1/probes", six);
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 201) << r->body;
+    EXPECT_EQ(body(r)["id"], probe::sha256Hex(all));
+    EXPECT_EQ(body(r)["layout"], "faces");
+}
+
+TEST_F(Server, EtagAndNotModified) {
+    auto& s = start();
+    const std::string hdr = makeHdr(64, 32, 4);
+    auto up = post(s, hdr);
+    ASSERT_TRUE(up);
+    const std::string id = body(up)["id"], path = "/v1/probes/" + id;
+    auto c = s.client();
+    auto a = c->Get(path.c_str());
+    ASSERT_TRUE(a);
+    const std::string etag = a->get_header_value("ETag");
+    ASSERT_EQ(etag.size(), 66u);  // "<64 hex>"
+    EXPECT_EQ(etag.front(), '"');
+    EXPECT_EQ(etag, up->get_header_value("ETag"));  // same bytes, same tag
+    auto b = c->Get(path.c_str());
+    EXPECT_EQ(b->get_header_value("ETag"), etag);
+    EXPECT_EQ(b->body, a->body);
+
+    auto notModified = c->Get(path.c_str(), {{"If-None-Match", etag}});
+    ASSERT_TRUE(notModified);
+    EXPECT_EQ(notModified->status, 304);
+    EXPECT_TRUE(notModified->body.empty());
+    EXPECT_EQ(c->Get(path.c_str(), {{"If-None-Match", "\"other\", " + etag}})->status, 304);
+    EXPECT_EQ(c->Get(path.c_str(), {{"If-None-Match", "\"other\""}})->status, 200);
+    // Another parameter set is another entity.
+    auto paper = c->Get((path + "?frame=paper").c_str(), {{"If-None-Match", etag}});
+    EXPECT_EQ(paper->status, 200);
+    EXPECT_NE(paper->get_header_value("ETag"), etag);
+}
+
+TEST_F(Server, EveryErrorHasItsStatusAndJsonBody) {
+    auto& s = start({"--max-upload-mb", "1"});
+    auto c = s.client();
+    std::string random(100000, '\0');
+    for (std::size_t i = 0; i < random.size(); ++i) random[i] = char((i * 2654435761u) >> 13);
+    expectError(post(s, random), 415);
+    expectError(post(s, makeHdr(64, 32, 5), "", "text/plain"), 415, "unsupported_media_type");
+    // A decompression bomb: the header claims 8e10 pixels; refused before decoding.
+    std::string bomb = "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 200000 +X 400000\n";
+    bomb += std::string(4096, '\0');
+    expectError(post(s, bomb), 413);
+    // A body over --max-upload-mb (1 MiB), raw and multipart.
+    const std::string big(3 << 20, 'x');
+    expectError(post(s, big), 413);
+    httplib::MultipartFormDataItems bigPart = {{"probe", big, "big.hdr", "application/octet-stream"}};
+    expectError(c->Post("/v1/probes", bigPart), 413);
+    expectError(post(s, nanPfm()), 422);
+    expectError(post(s, makeHdr(60, 32, 5), "?layout=equirect"), 422);  // wrong shape
+    expectError(post(s, makeHdr(64, 32, 5), "?order=9"), 400, "bad_parameter");
+    expectError(post(s, makeHdr(64, 32, 5), "?frame=left"), 400, "bad_parameter");
+    expectError(post(s, makeHdr(64, 32, 5), "?layout=faces"), 400, "bad_parameter");
+    expectError(post(s, ""), 400, "empty_body");
+    expectError(c->Get(("/v1/probes/" + std::string(64, 'a')).c_str()), 404, "probe_not_found");
+    expectError(c->Get("/v1/probes/NOT-AN-ID"), 400, "invalid_id");
+    expectError(c->Get("/v1/nothing"), 404);
+    expectError(c->Get("/no-such-file.html"), 404);
+
+    auto del = c->Delete(("/v1/probes/" + std::string(64, 'a')).c_str());
+    expectError(del, 405, "method_not_allowed");
+    EXPECT_EQ(del->get_header_value("Allow"), "GET, HEAD, OPTIONS");
+    auto getList = c->Get("/v1/probes");
+    expectError(getList, 405);
+    EXPECT_EQ(getList->get_header_value("Allow"), "POST, OPTIONS");
+    expectError(c->Post("/healthz", "x", "text/plain"), 405);
+    expectError(c->Put("/metrics", "x", "text/plain"), 405);
+
+    // Errors on a stored probe's query, and nothing failed was cached.
+    auto ok = post(s, makeHdr(64, 32, 6));
+    ASSERT_EQ(ok->status, 201);
+    const std::string id = body(ok)["id"];
+    expectError(c->Get(("/v1/probes/" + id + "?order=7").c_str()), 400);
+    expectError(c->Get(("/v1/probes/" + id + "?format=pdf").c_str()), 400);
+    EXPECT_EQ(post(s, nanPfm())->status, 422);  // still refused: the failure was not kept
+    expectError(c->Get(("/v1/probes/" + probe::sha256Hex(nanPfm())).c_str()), 404);
+    EXPECT_GE(metric(s, "probe_computations_total{outcome=\"unusable\"}"), 2.0);
+}
+
+TEST_F(Server, PathTraversalNeverEscapes) {
+    const fs::path web = dir_ / "site";
+    fs::create_directories(web / "web");
+    fs::create_directories(web / "shaders");
+    std::ofstream(web / "web" / "index.html") << "<!doctype html><title>probe</title>";
+    std::ofstream(web / "shaders" / "sphere.frag") << "#version 300 es\n";
+    std::ofstream(dir_ / "secret.txt") << "TOP-SECRET";
+    fs::create_symlink(dir_ / "secret.txt", web / "web" / "leak.txt");
+    auto& s = start({"--web-root", web.string()});
+    auto c = s.client();
+    auto index = c->Get("/");
+    ASSERT_TRUE(index);
+    EXPECT_EQ(index->status, 200);
+    EXPECT_EQ(index->get_header_value("Content-Type"), "text/html; charset=utf-8");
+    EXPECT_NE(index->body.find("<title>probe</title>"), std::string::npos);
+    auto shader = c->Get("/shaders/sphere.frag");
+    ASSERT_TRUE(shader);
+    EXPECT_EQ(shader->status, 200);
+    EXPECT_EQ(c->Get("/", {{"If-None-Match", index->get_header_value("ETag")}})->status, 304);
+
+    for (const char* path :
+         {"/../secret.txt", "/..%2fsecret.txt", "/%2e%2e/secret.txt", "/shaders/../../secret.txt",
+          "/leak.txt", "/v1/probes/..%2f..%2f..%2fetc%2fpasswd", "/v1/probes/..",
+          "/v1/probes/%2e%2e%2f%2e%2e%2fsecret.txt", "/..%5c..%5csecret.txt", "/%00",
+          "/v1/probes/" "../../../../etc/passwd"}) {
+        auto r = c->Get(path);
+        ASSERT_TRUE(r) << path;
+        EXPECT_TRUE(r->status == 404 || r->status == 400) << path << " -> " << r->status;
+        EXPECT_EQ(r->body.find("TOP-SECRET"), std::string::npos) << path;
+        EXPECT_EQ(r->body.find("root:"), std::string::npos) << path;
+        expectError(r, r->status);
+    }
+}
+
+TEST_F(Server, CorsPreflightAndHeaders) {
+    auto& s = start();
+    auto c = s.client();
+    auto pre = c->Options("/v1/probes", {{"Origin", "http://example.com"},
+                                         {"Access-Control-Request-Method", "POST"}});
+    ASSERT_TRUE(pre);
+    EXPECT_EQ(pre->status, 204);
+    EXPECT_EQ(pre->get_header_value("Access-Control-Allow-Origin"), "*");
+    EXPECT_NE(pre->get_header_value("Access-Control-Allow-Methods").find("POST"), std::string::npos);
+    EXPECT_NE(pre->get_header_value("Access-Control-Allow-Headers").find("Content-Type"),
+              std::string::npos);
+    auto err = c->Get("/v1/probes/nope");
+    EXPECT_EQ(err->get_header_value("Access-Control-Allow-Origin"), "*");
+    EXPECT_NE(err->get_header_value("Access-Control-Expose-Headers").find("ETag"), std::string::npos);
+}
+
+TEST_F(Server, SixteenParallelUploadsComputeOnce) {
+    // The delay keeps the computation running while all 16 requests arrive.
+    auto& s = start({"--debug-compute-delay-ms", "500", "--threads", "32"});
+    const std::string hdr = makeHdr(128, 64, 7);
+    std::vector<int> status(16, 0);
+    std::vector<std::string> ids(16);
+    std::vector<std::thread> threads;
+    for (int i = 0; i < 16; ++i)
+        threads.emplace_back([&, i] {
+            auto r = post(s, hdr);
+            if (!r) return;
+            status[i] = r->status;
+            ids[i] = json::parse(r->body).value("id", "");
+        });
+    for (auto& t : threads) t.join();
+    int created = 0;
+    for (int i = 0; i < 16; ++i) {
+        EXPECT_TRUE(status[i] == 200 || status[i] == 201) << status[i];
+        created += status[i] == 201;
+        EXPECT_EQ(ids[i], probe::sha256Hex(hdr));
+    }
+    EXPECT_EQ(created, 1);
+    EXPECT_EQ(metric(s, "probe_computations_total{outcome=\"ok\"}"), 1.0);
+    EXPECT_GE(metric(s, "probe_coalesced_requests_total"), 1.0);
+}
+
+TEST_F(Server, FullQueueAnswers429WithRetryAfter) {
+    auto& s = start({"--debug-compute-delay-ms", "1500", "--compute-threads", "1", "--queue", "1"});
+    std::vector<std::optional<httplib::Result>> results(4);
+    std::vector<std::thread> threads;
+    for (int i = 0; i < 4; ++i)
+        threads.emplace_back([&, i] { results[i].emplace(post(s, makeHdr(64, 32, 100 + i))); });
+    for (auto& t : threads) t.join();
+    int ok = 0, busy = 0;
+    for (auto& slot : results) {
+        ASSERT_TRUE(slot && *slot);
+        const httplib::Result& r = *slot;
+        if (r->status == 201) ++ok;
+        if (r->status == 429) {
+            ++busy;
+            expectError(r, 429, "overloaded");
+            EXPECT_EQ(r->get_header_value("Retry-After"), "1");
+        }
+    }
+    EXPECT_GE(ok, 1);
+    EXPECT_GE(busy, 1);
+    EXPECT_EQ(ok + busy, 4);
+    EXPECT_EQ(metric(s, "probe_rejected_total"), double(busy));
+}
+
+TEST_F(Server, RestartKeepsResultsAndCorruptFilesAreRecomputed) {
+    const std::string hdr = makeHdr(64, 32, 8);
+    const std::string id = probe::sha256Hex(hdr);
+    json threejs, paper;
+    {
+        auto& s = start();
+        auto up = post(s, hdr);
+        ASSERT_EQ(up->status, 201);
+        threejs = body(up);
+        auto p = s.client()->Get(("/v1/probes/" + id + "?frame=paper").c_str());
+        ASSERT_EQ(p->status, 200);
+        paper = body(p);
+        EXPECT_EQ(s.stop(), 0);
+    }
+    // Restart over the same folder: both results come from disk, nothing is computed.
+    {
+        auto& s = start();
+        auto a = s.client()->Get(("/v1/probes/" + id).c_str());
+        ASSERT_TRUE(a);
+        ASSERT_EQ(a->status, 200) << a->body;
+        EXPECT_EQ(a->get_header_value("X-Probe-Cache"), "disk");
+        EXPECT_EQ(body(a)["coefficients"], threejs["coefficients"]);
+        auto again = post(s, hdr);
+        EXPECT_EQ(again->status, 200);  // still known after the restart
+        EXPECT_EQ(metric(s, "probe_computations_total{outcome=\"ok\"}"), 0.0);
+        EXPECT_EQ(s.stop(), 0);
+    }
+    // Damage the two result files: flip a byte in one, truncate the other.
+    std::vector<fs::path> results;
+    for (const auto& e : fs::recursive_directory_iterator(dir_ / "cache" / "objects")) {
+        if (!e.is_regular_file()) continue;
+        std::string data = readFile(e.path());
+        if (data.find("\nresult/" + id) != std::string::npos) results.push_back(e.path());
+    }
+    ASSERT_EQ(results.size(), 2u);
+    {
+        std::string data = readFile(results[0]);
+        data[data.size() / 2] ^= 0x04;
+        std::ofstream(results[0], std::ios::binary | std::ios::trunc) << data;
+        fs::resize_file(results[1], fs::file_size(results[1]) / 2);
+    }
+    {
+        auto& s = start();
+        auto c = s.client();
+        auto a = c->Get(("/v1/probes/" + id).c_str());
+        auto p = c->Get(("/v1/probes/" + id + "?frame=paper").c_str());
+        ASSERT_TRUE(a && p);
+        ASSERT_EQ(a->status, 200) << a->body;
+        ASSERT_EQ(p->status, 200) << p->body;
+        EXPECT_EQ(a->get_header_value("X-Probe-Cache"), "computed");
+        EXPECT_EQ(p->get_header_value("X-Probe-Cache"), "computed");
+        EXPECT_EQ(body(a)["coefficients"], threejs["coefficients"]);
+        EXPECT_EQ(body(p)["coefficients"], paper["coefficients"]);
+        EXPECT_EQ(metric(s, "probe_cache_corrupt_total"), 2.0);
+        EXPECT_EQ(metric(s, "probe_computations_total{outcome=\"ok\"}"), 2.0);
+        // Rewritten whole: the next lookups are hits again.
+        EXPECT_EQ(c->Get(("/v1/probes/" + id).c_str())->get_header_value("X-Probe-Cache"), "memory");
+    }
+}
+
+TEST_F(Server, HealthzMetricsAndAccessLog) {
+    auto& s = start();
+    auto c = s.client();
+    auto h = c->Get("/healthz");
+    ASSERT_TRUE(h);
+    json j = body(h);
+    EXPECT_EQ(j["status"], "ok");
+    EXPECT_EQ(j["cache"]["writable"], true);
+    EXPECT_EQ(j["renderer"], "not built");
+    ASSERT_EQ(post(s, makeHdr(64, 32, 9))->status, 201);
+    // Requests are counted once their response is written: wait for the POST to show.
+    httplib::Result m = c->Get("/metrics");
+    for (int i = 0; i < 50 && m && m->body.find("status=\"201\"") == std::string::npos; ++i) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        m = c->Get("/metrics");
+    }
+    ASSERT_TRUE(m);
+    EXPECT_NE(m->get_header_value("Content-Type").find("text/plain"), std::string::npos);
+    for (const char* needle :
+         {"# TYPE probe_http_requests_total counter",
+          "probe_http_requests_total{route=\"/v1/probes\",method=\"POST\",status=\"201\"} 1",
+          "probe_http_request_duration_seconds_bucket{route=\"/healthz\",le=\"+Inf\"}",
+          "# TYPE probe_decode_seconds histogram", "probe_projection_seconds_count 1",
+          "probe_cache_misses_total", "probe_cache_bytes{tier=\"disk\"}",
+          "probe_cache_hits_total{tier=\"memory\"}"})
+        EXPECT_NE(m->body.find(needle), std::string::npos) << needle;
+    // One JSON line per request on stderr.
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::istringstream log(s.log());
+    int requests = 0;
+    for (std::string line; std::getline(log, line);) {
+        json l = json::parse(line);  // every line is JSON
+        if (l.value("msg", "") != "request") continue;
+        ++requests;
+        EXPECT_TRUE(l.contains("status") && l.contains("ms") && l.contains("path"));
+    }
+    EXPECT_GE(requests, 3);
+}
+
+TEST(ServerCli, HelpAndUsageErrors) {
+    auto run = [](const std::string& args, std::string& out) {
+        std::string cmd = std::string(PROBE_SERVER_BIN) + " " + args + " 2>&1";
+        FILE* p = popen(cmd.c_str(), "r");
+        char buf[4096];
+        out.clear();
+        while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+        int status = pclose(p);
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    };
+    std::string out;
+    EXPECT_EQ(run("--help", out), 0);
+    for (const char* o : {"--host", "--port", "--cache-dir", "--max-upload-mb", "--max-pixels",
+                          "--threads", "--cache-mb", "--disk-cache-mb", "--queue", "--web-root"})
+        EXPECT_NE(out.find(o), std::string::npos) << o;
+    EXPECT_EQ(run("--frobnicate", out), 2);
+    EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+    EXPECT_NE(out.find("--frobnicate"), std::string::npos);
+    EXPECT_EQ(run("--port banana", out), 2);
+}

@@ -1,0 +1,70 @@
+// Command-line and environment options of probe-server.
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "options.h"
+
+using namespace probe::server;
+
+namespace {
+OptionsOutcome parse(std::vector<std::string> args, std::map<std::string, std::string> env = {}) {
+    return parseOptions(args, [env](const char* name) -> const char* {
+        auto it = env.find(name);
+        return it == env.end() ? nullptr : it->second.c_str();
+    });
+}
+}  // namespace
+
+TEST(Options, Defaults) {
+    auto o = parse({});
+    ASSERT_EQ(o.error, "");
+    EXPECT_EQ(o.options.host, "127.0.0.1");
+    EXPECT_EQ(o.options.port, 8080);
+    EXPECT_EQ(o.options.cacheDir, "var/cache");
+    EXPECT_FALSE(o.help);
+    EXPECT_GE(httpThreads(o.options), 16u);
+    EXPECT_GE(computeThreads(o.options), 1u);
+}
+
+TEST(Options, CommandLineBeatsProbeVariablesWhichBeatPort) {
+    EXPECT_EQ(parse({}, {{"PORT", "9000"}}).options.port, 9000);
+    EXPECT_EQ(parse({}, {{"PORT", "9000"}, {"PROBE_PORT", "9001"}}).options.port, 9001);
+    EXPECT_EQ(parse({"--port", "9002"}, {{"PROBE_PORT", "9001"}}).options.port, 9002);
+    EXPECT_EQ(parse({"--port=9003"}).options.port, 9003);
+    auto o = parse({"--cache-dir", "/tmp/c", "--queue", "3", "--cache-mb", "0"},
+                   {{"PROBE_MAX_UPLOAD_MB", "5"}, {"PROBE_HOST", "0.0.0.0"}});
+    ASSERT_EQ(o.error, "");
+    EXPECT_EQ(o.options.cacheDir, "/tmp/c");
+    EXPECT_EQ(o.options.queue, 3u);
+    EXPECT_EQ(o.options.cacheMb, 0u);
+    EXPECT_EQ(o.options.maxUploadMb, 5u);
+    EXPECT_EQ(o.options.host, "0.0.0.0");
+}
+
+TEST(Options, ErrorsAreOneLine) {
+    for (auto args : std::vector<std::vector<std::string>>{{"--bogus"},
+                                                           {"--port"},
+                                                           {"--port", "http"},
+                                                           {"--port", "70000"},
+                                                           {"--threads", "0"},
+                                                           {"--max-upload-mb", "-1"},
+                                                           {"stray"},
+                                                           {"--host="}}) {
+        auto o = parse(args);
+        EXPECT_NE(o.error, "") << args[0];
+        EXPECT_EQ(o.error.find('\n'), std::string::npos);
+    }
+    EXPECT_NE(parse({"--bogus"}).error.find("--bogus"), std::string::npos);
+    EXPECT_NE(parse({}, {{"PROBE_PORT", "x"}}).error.find("PROBE_PORT"), std::string::npos);
+}
+
+TEST(Options, HelpListsEveryOptionAndItsVariable) {
+    EXPECT_TRUE(parse({"--help"}).help);
+    const std::string text = usage();
+    for (const char* name : {"--host", "--port", "--cache-dir", "--web-root", "--max-upload-mb",
+                             "--max-pixels", "--threads", "--compute-threads", "--queue",
+                             "--cache-mb", "--disk-cache-mb", "--read-timeout", "--write-timeout",
+                             "--help", "PROBE_PORT", "PORT"})
+        EXPECT_NE(text.find(name), std::string::npos) << name;
+}

@@ -1,0 +1,43 @@
+// A real probe-server process for the HTTP tests: started on a free loopback port with its
+// own arguments, waited for on /healthz, stopped with SIGTERM.
+#pragma once
+
+#include <sys/types.h>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <httplib.h>
+
+namespace probe::test {
+
+class ServerProcess {
+public:
+    // Starts PROBE_SERVER_BIN --host 127.0.0.1 --port <free> --cache-dir <cacheDir> <extra...>.
+    ServerProcess(const std::filesystem::path& cacheDir, std::vector<std::string> extra = {});
+    ~ServerProcess();
+    ServerProcess(const ServerProcess&) = delete;
+    ServerProcess& operator=(const ServerProcess&) = delete;
+
+    bool started() const { return started_; }
+    bool stopped() const { return stopped_; }  // stop() was called
+    int port() const { return port_; }
+    std::unique_ptr<httplib::Client> client() const;  // a fresh client (one per thread)
+    bool alive() const;
+    int stop();                 // SIGTERM, then the exit status (or -1)
+    std::string log() const;    // its stderr so far
+
+private:
+    mutable pid_t pid_ = -1;  // -1 once reaped
+    int port_ = 0;
+    bool started_ = false;
+    bool stopped_ = false;
+    std::filesystem::path logPath_;
+};
+
+int freePort();
+std::filesystem::path makeTempDir(const std::string& prefix);
+
+}  // namespace probe::test
