@@ -264,6 +264,10 @@ test('an upload through the file input draws #view = sRGB(2^EV E(n)/pi)', async 
   uploadedId = new URL(page.url()).searchParams.get('probe');
   assert.match(uploadedId || '', /^[0-9a-f]{64}$/, 'the page puts ?probe=ID in its URL after an upload');
   const doc = await getDoc(uploadedId);
+  assert.deepEqual(await page.evaluate(() => ['view', 'scene'].map((id) => {
+    const gl = document.getElementById(id).getContext('webgl2');
+    return gl instanceof WebGL2RenderingContext && gl.getContextAttributes().preserveDrawingBuffer;
+  })), [true, true], 'both canvases are WebGL2 with preserveDrawingBuffer: true');
   const inside = await checkView(page, doc, -1, 'none');
   await checkSceneDrawn(page);
   assert.match(await page.textContent('#env-source'), /uploaded image/, 'an equirect PFM is shown as the background');
