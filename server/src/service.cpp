@@ -274,10 +274,10 @@ ProbeReply ProbeService::preview(const std::string& id, const KeyValues& query) 
     if (!validId(id))
         throw ServiceError(ServiceErrorKind::BadRequest, "invalid_id",
                            "a probe id is 64 lower-case hex digits (the SHA-256 of the image)");
+    StoredProbe stored = loadProbe(id, false);  // 404 before 503
     if (!renderer_)
         throw ServiceError(ServiceErrorKind::Unavailable, "renderer_unavailable",
                            "this server was built without the preview renderer");
-    StoredProbe stored = loadProbe(id, false);
     RequestParams params = parseRequest(query, stored.params, stored.partSizes.size() == 6);
     params.format = "json";
     const std::string key =

@@ -509,7 +509,15 @@ TEST_F(Server, HealthzMetricsAndAccessLog) {
     EXPECT_EQ(j["status"], "ok");
     EXPECT_EQ(j["cache"]["writable"], true);
     EXPECT_EQ(j["renderer"], "not built");
-    ASSERT_EQ(post(s, makeHdr(64, 32, 9))->status, 201);
+    // The preview hook answers 503 until a renderer is wired in (and 404/400 come first).
+    auto up = post(s, makeHdr(64, 32, 9));
+    ASSERT_EQ(up->status, 201);
+    const std::string id = body(up)["id"];
+    expectError(c->Get(("/v1/probes/" + id + "/preview.png?size=64").c_str()), 503,
+                "renderer_unavailable");
+    expectError(c->Get("/v1/probes/xyz/preview.png"), 400, "invalid_id");
+    expectError(c->Get(("/v1/probes/" + std::string(64, 'b') + "/preview.png").c_str()), 404);
+    expectError(c->Post(("/v1/probes/" + id + "/preview.png").c_str(), "x", "text/plain"), 405);
     // Requests are counted once their response is written: wait for the POST to show.
     httplib::Result m = c->Get("/metrics");
     for (int i = 0; i < 50 && m && m->body.find("status=\"201\"") == std::string::npos; ++i) {
