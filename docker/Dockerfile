@@ -1,8 +1,8 @@
+# syntax=docker/dockerfile:1
 # probe-server image: a build stage that runs the project's own scripts, and a slim runtime
 # stage with only the shared libraries, the binary, the web page and the shaders.
 #   docker build -f docker/Dockerfile -t probe-server .      (from the project root)
 #   docker run -p 8080:8080 -v probe-cache:/var/cache/probe probe-server
-# syntax=docker/dockerfile:1
 
 FROM debian:12 AS build
 ENV DEBIAN_FRONTEND=noninteractive
