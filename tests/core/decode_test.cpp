@@ -337,6 +337,97 @@ TEST(Decode, RadianceHdrIsWithinRgbePrecision) {
         EXPECT_NEAR(d.image.rgb[i], rgb[i], 0.01 * 1.5) << i;  // 8-bit mantissa of the largest channel
 }
 
+// A colour PFM written by hand: "PF", the size, a negative scale for little-endian, then the
+// rows bottom-up.
+Bytes pfmBytes(int w, int h, const std::vector<float>& rgb) {
+    const std::string header = "PF\n" + std::to_string(w) + " " + std::to_string(h) + "\n-1.0\n";
+    Bytes bytes(header.begin(), header.end());
+    for (int y = h - 1; y >= 0; --y)
+        for (int i = 0; i < 3 * w; ++i) {
+            const std::uint32_t u = std::bit_cast<std::uint32_t>(rgb[std::size_t(3 * w * y + i)]);
+            for (int b = 0; b < 4; ++b) bytes.push_back(std::uint8_t((u >> (8 * b)) & 0xffu));
+        }
+    return bytes;
+}
+
+TEST(Decode, PfmRowsAreTopDown) {
+    // PFM stores its rows bottom-up; the decoded image is top-down like every other.
+    const std::vector<float> rgb = gradient(8, 4);
+    const Bytes pfm = pfmBytes(8, 4, rgb);
+    const probe::Decoded d = probe::decodeImage(span(pfm), {});
+    EXPECT_EQ(d.image.width, 8);
+    EXPECT_EQ(d.image.height, 4);
+    EXPECT_EQ(d.image.rgb, rgb);
+}
+
+TEST(Decode, FloatTiffIsLinearAndSixteenBitTiffIsSrgb) {
+    const std::vector<float> rgb = gradient(8, 4);
+    const probe::Decoded f = probe::decodeImage(span(encodeFloat("tiff", 8, 4, rgb)), {});
+    EXPECT_EQ(f.header.format, "tiff");
+    EXPECT_EQ(f.image.rgb, rgb);
+    const std::vector<std::uint16_t> levels = {0, 2650, 2651, 30000, 65535, 12345};
+    const Bytes tiff = encode("tiff", 2, 1, 3, OIIO::TypeDesc::UINT16, levels.data());
+    const probe::Decoded i = probe::decodeImage(span(tiff), {});
+    for (std::size_t k = 0; k < levels.size(); ++k)
+        EXPECT_NEAR(i.image.rgb[k], srgbToLinear(levels[k] / 65535.0), 2e-6) << levels[k];
+}
+
+TEST(Decode, JpegIsSrgbDecodedToLinear) {
+    // A flat colour survives JPEG within a level or two.
+    std::vector<std::uint8_t> rgb;
+    for (int t = 0; t < 16 * 16; ++t) rgb.insert(rgb.end(), {200, 128, 40});
+    const Bytes jpeg = encode("jpg", 16, 16, 3, OIIO::TypeDesc::UINT8, rgb.data());
+    const probe::Decoded d = probe::decodeImage(span(jpeg), {});
+    EXPECT_EQ(d.image.width, 16);
+    const double levels[3] = {200, 128, 40};
+    for (int ch = 0; ch < 3; ++ch) {
+        const float got = d.image.texel(8, 8)[ch];
+        EXPECT_GE(got, srgbToLinear((levels[ch] - 2.5) / 255.0)) << ch;
+        EXPECT_LE(got, srgbToLinear((levels[ch] + 2.5) / 255.0)) << ch;
+    }
+}
+
+// ---- Through the whole pipeline ----
+
+TEST(AnalyzeProbe, ReportsTheShapeTheGuessAndTheCounts) {
+    const int w = 64, h = 32;
+    std::vector<float> rgb = gradient(w, h);
+    rgb[0] = -1.0f;
+    rgb[3 * 100 + 2] = -0.5f;
+    const Bytes exr = encodeFloat("exr", w, h, rgb);
+    probe::ProbeOptions options;
+    const probe::ProbeResult r = probe::analyzeProbe(span(exr), options);
+    EXPECT_EQ(r.layout.layout, probe::Layout::Equirect);
+    EXPECT_TRUE(r.layout.guessed);
+    EXPECT_EQ(r.width, w);
+    EXPECT_EQ(r.height, h);
+    EXPECT_EQ(r.order, 2);
+    EXPECT_EQ(r.frame, probe::Frame::ThreeJs);
+    EXPECT_EQ(r.stats.counts.negative, 2u);
+    EXPECT_NEAR(r.stats.solidAngleSum, 4.0 * probe_test::kPi, 1e-9);
+    // The same pixels decoded and analysed directly give the same coefficients.
+    probe::DecodeOptions decodeOptions;
+    const probe::ProbeResult direct = probe::analyzeImage(probe::decodeImage(span(exr), decodeOptions).image, options);
+    for (std::size_t k = 0; k < 9; ++k) EXPECT_EQ(r.radiance.L[k], direct.radiance.L[k]) << k;
+}
+
+TEST(AnalyzeFaces, RejectsFacesOfDifferentSizes) {
+    const Bytes a = encodeFloat("exr", 8, 8, gradient(8, 8)), b = encodeFloat("exr", 4, 4, gradient(4, 4));
+    const Bytes wide = encodeFloat("exr", 8, 4, gradient(8, 4));
+    probe::ProbeOptions options;
+    expectError([&] { probe::analyzeFaces({span(a), span(a), span(b), span(a), span(a), span(a)}, options); },
+                probe::ErrorKind::Unusable, "faces of two sizes", "wrong_shape");
+    expectError([&] { probe::analyzeFaces({span(wide), span(wide), span(wide), span(wide), span(wide), span(wide)}, options); },
+                probe::ErrorKind::Unusable, "non-square faces", "wrong_shape");
+    const Bytes junk = {1, 2, 3, 4};
+    expectError([&] { probe::analyzeFaces({span(a), span(a), span(a), span(a), span(junk), span(a)}, options); },
+                probe::ErrorKind::Undecodable, "one undecodable face");
+    const probe::ProbeResult ok = probe::analyzeFaces({span(a), span(a), span(a), span(a), span(a), span(a)}, options);
+    EXPECT_EQ(ok.layout.layout, probe::Layout::Faces);
+    EXPECT_EQ(ok.width, 8);
+    EXPECT_EQ(ok.height, 8);
+}
+
 // ---- Debevec's raw .float ----
 
 Bytes rawFloat(const std::vector<float>& rgb, bool bigEndian) {

@@ -413,6 +413,38 @@ TEST(AnalyzeImage, OrderOneHasFourCoefficientsAndMatchesOrderTwo) {
     for (std::size_t k = 0; k < 4; ++k) EXPECT_LT(glm::length(r1.radiance.L[k] - r2.radiance.L[k]), 1e-12);
 }
 
+// ---- Streaming ----
+
+// Rows fed in blocks of any size give project()'s result bit for bit (projection.h).
+TEST(Projector, StreamedRowsEqualTheWholeImage) {
+    for (const LayoutCase& c : smallCases()) {
+        const probe::Image image = render(c, lobeEnvironment());
+        probe::ProjectOptions options;
+        options.order = 2;
+        const probe::Projection whole = probe::project(image, c.layout, options);
+        for (int block : {1, 3, 8, c.height}) {
+            probe::Projector projector(c.layout, c.width, c.height, options);
+            for (int y = 0; y < c.height; y += block) {
+                const int count = std::min(block, c.height - y);
+                ASSERT_EQ(projector.nextRow(), y);
+                projector.addRows(y, count, image.row(y));
+            }
+            const probe::Projection streamed = projector.finish();
+            for (std::size_t k = 0; k < 9; ++k)
+                EXPECT_EQ(streamed.radiance.L[k], whole.radiance.L[k]) << describe(c) << " block " << block;
+            EXPECT_EQ(streamed.stats.solidAngleSum, whole.stats.solidAngleSum);
+        }
+    }
+}
+
+TEST(Projector, MissingRowsAreAnError) {
+    probe::ProjectOptions options;
+    probe::Projector projector(Layout::Equirect, 16, 8, options);
+    const probe::Image image(16, 8);
+    projector.addRows(0, 5, image.row(0));
+    EXPECT_THROW(projector.finish(), probe::Error);
+}
+
 // ---- Faces ----
 
 TEST(AssembleFaces, PutsTheSixFacesSideBySide) {
