@@ -89,7 +89,9 @@ TEST_P(Orientation, SphereLightsTowardTheSpotInBothFrames) {
 INSTANTIATE_TEST_SUITE_P(Layouts, Orientation,
                          ::testing::Values(LayoutCase{Layout::Equirect, 256, 128},
                                            LayoutCase{Layout::Angular, 128, 128},
-                                           LayoutCase{Layout::Cross, 128, 96}),
+                                           LayoutCase{Layout::MirrorBall, 128, 128},
+                                           LayoutCase{Layout::Cross, 128, 96},
+                                           LayoutCase{Layout::Strip, 384, 64}),
                          [](const auto& testInfo) { return std::string(layoutName(testInfo.param.layout)); });
 
 }  // namespace
