@@ -105,8 +105,10 @@ Image probeEnvironment(const std::vector<std::string_view>& parts, Layout layout
     return resampleToEquirect(image, layout, frame);
 }
 
-std::string backgroundKey(std::string_view probeId, Frame frame) {
-    return std::string(probeId) + "/" + std::string(frameName(frame));
+std::string backgroundKey(std::string_view probeId, Layout layout, Frame frame, std::string_view decodeParams) {
+    std::string key = std::string(probeId) + "/" + std::string(layoutName(layout)) + "/" + std::string(frameName(frame));
+    if (!decodeParams.empty()) key.append("?").append(decodeParams);
+    return key;
 }
 
 PreviewRequest makePreviewRequest(const IrradianceMatrices& matrices, double autoExposureEv,

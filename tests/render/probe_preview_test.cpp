@@ -56,7 +56,8 @@ TEST(ProbePreview, RequestCarriesTheProbesMatricesAndParams) {
     EXPECT_EQ(r.tonemap, Tonemap::Aces);
     EXPECT_FALSE(r.background);
     EXPECT_EQ(r.backgroundEquirect, nullptr) << "no background: the image is not kept alive";
-    EXPECT_EQ(backgroundKey("abc", Frame::Paper), "abc/paper");
+    EXPECT_EQ(backgroundKey("abc", Layout::Cross, Frame::Paper), "abc/cross/paper");
+    EXPECT_EQ(backgroundKey("abc", Layout::Equirect, Frame::ThreeJs, "negative=clamp"), "abc/equirect/threejs?negative=clamp");
 }
 
 TEST(PreviewParams, ParsesTheContractsQueryAndRefusesBadValues) {
@@ -137,13 +138,13 @@ TEST_P(RealProbes, PreviewWithBackgroundMatchesTheCpu) {
         const ProbeResult probe = analyzeImage(decoded.image, options);
         EnvironmentCache environments;
         const std::string_view part(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-        auto environment = environments.get(backgroundKey(GetParam().file, frame), [&] {
+        auto environment = environments.get(backgroundKey(GetParam().file, GetParam().layout, frame), [&] {
             return probeEnvironment({part}, probe.layout.layout, frame);
         });
         // Expose so that the mean radiance (E/pi of a uniform sky) lands at 0.18, as a user would.
         const double ev = std::round(std::log2(0.18 / std::max(probe.stats.mean.y, 1e-9)));
         PreviewParams params{.size = 128, .exposureEv = ev, .tonemap = Tonemap::None, .background = true};
-        PreviewRequest request = makePreviewRequest(probe, params, environment, backgroundKey(GetParam().file, frame));
+        PreviewRequest request = makePreviewRequest(probe, params, environment, backgroundKey(GetParam().file, GetParam().layout, frame));
         const RenderResult png = sharedRenderer().renderNow(request);
         ASSERT_TRUE(png.ok()) << png.error;
         const Rgba8 image = decodePng(png.png);

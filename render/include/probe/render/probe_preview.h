@@ -4,10 +4,10 @@
 //   PreviewParams params = parsePreviewParams(query);   // size, exposure, tonemap, background
 //   std::shared_ptr<const Image> environment;
 //   if (params.background)
-//       environment = environments.get(backgroundKey(id, frame),
+//       environment = environments.get(backgroundKey(id, layout, frame),
 //                                      [&] { return probeEnvironment(parts, layout, frame); });
 //   RenderResult png = renderer.renderNow(
-//       makePreviewRequest(matrices, autoEv, params, environment, backgroundKey(id, frame)));
+//       makePreviewRequest(matrices, autoEv, params, environment, backgroundKey(id, layout, frame)));
 //   if (!png.ok()) ... png.status (BadRequest 400, Unavailable 503, Overloaded 429, Failed 500)
 #pragma once
 
@@ -60,8 +60,10 @@ IrradianceMatrices matricesFromColumnMajor(const std::array<double, 16>& r, cons
 Image probeEnvironment(const std::vector<std::string_view>& parts, Layout layout, Frame frame,
                        const DecodeOptions& decode = {});
 
-// "<probe id>/<frame name>": the environment of one probe in one frame.
-std::string backgroundKey(std::string_view probeId, Frame frame);
+// "<probe id>/<layout>/<frame>[?<decodeParams>]": names the environment of one probe read in
+// one layout, in one frame, decoded one way; everything that changes its pixels must be in it
+// (pass the canonical nonfinite/negative/raw parameters as decodeParams when they can vary).
+std::string backgroundKey(std::string_view probeId, Layout layout, Frame frame, std::string_view decodeParams = {});
 
 // `matrices` in the requested frame with `params`; `autoExposureEv` (the EV that brings these
 // matrices to the target grey) is used when params.autoExposure is set. `environment` is required when params.background is set (else
