@@ -1,5 +1,6 @@
 #include "egl_display.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <map>
@@ -78,8 +79,17 @@ bool openDevice(EglDisplay& out, std::string& why) {
         why += "device: eglQueryDevicesEXT failed; ";
         return false;
     }
-    for (EGLint i = 0; i < count; ++i) {
-        EGLDisplay display = platformDisplay(EGL_PLATFORM_DEVICE_EXT, devices[std::size_t(i)], nullptr);
+    devices.resize(std::size_t(count));
+    // A GPU before Mesa's software device (both are listed where glvnd has both vendors).
+    auto queryString = reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(
+        eglGetProcAddress("eglQueryDeviceStringEXT"));
+    auto software = [&](EGLDeviceEXT device) {
+        return queryString != nullptr &&
+               hasExtension(queryString(device, EGL_EXTENSIONS), "EGL_MESA_device_software");
+    };
+    std::stable_partition(devices.begin(), devices.end(), [&](EGLDeviceEXT d) { return !software(d); });
+    for (EGLDeviceEXT device : devices) {
+        EGLDisplay display = platformDisplay(EGL_PLATFORM_DEVICE_EXT, device, nullptr);
         if (initialise(display, "device", out, why)) return true;
     }
     return false;
