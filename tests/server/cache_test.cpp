@@ -195,7 +195,11 @@ TEST(DiskStore, SmallerBoundOnRestartEvicts) {
     const std::string value(1000, 'x');
     {
         DiskStore store(dir.path, 1 << 20);
-        for (int i = 0; i < 10; ++i) ASSERT_TRUE(store.put("k" + std::to_string(i), value));
+        for (int i = 0; i < 10; ++i) {
+            std::string key(1, 'k');
+            key += std::to_string(i);
+            ASSERT_TRUE(store.put(key, value));
+        }
     }
     const std::uint64_t one = DiskStore::encode("k0", value).size();
     DiskStore small(dir.path, 2 * one);
