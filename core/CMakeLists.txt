@@ -13,6 +13,7 @@ add_library(probe_core
   src/window.cpp
   src/stream.cpp
   src/probe.cpp
+  src/exposure.cpp
 )
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/resample.cpp)
   target_sources(probe_core PRIVATE src/resample.cpp)
