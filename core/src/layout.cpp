@@ -354,7 +354,7 @@ glm::dvec2 directionToPixel(Layout layout, int w, int h, glm::dvec3 d) {
         case Layout::Angular: {
             const double r = std::acos(std::clamp(d.z, -1.0, 1.0)) / pi;
             const double rho = std::hypot(d.x, d.y);
-            const double u = rho > 0 ? r * d.x / rho : 0.0, v = rho > 0 ? r * d.y / rho : 0.0;
+            const double u = rho > 0 ? r * d.x / rho : r, v = rho > 0 ? r * d.y / rho : 0.0;  // -Z: a rim point
             return {(u + 1) * 0.5 * w, (1 - v) * 0.5 * h};
         }
         case Layout::MirrorBall: {
