@@ -329,6 +329,43 @@ TEST(DirectionToPixel, LandsInTheTexelThatSeesTheDirection) {
         }
 }
 
+// The six axes, the cube's corners and the poles: the directions where conventions meet.
+TEST(DirectionToPixel, AxesAndCornersLandInTheirTexels) {
+    std::vector<dvec3> directions = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    for (double x : {-1.0, 1.0})
+        for (double y : {-1.0, 1.0})
+            for (double z : {-1.0, 1.0}) directions.push_back(glm::normalize(dvec3(x, y, z)));
+    const std::vector<LayoutCase> cases = {
+        {Layout::Equirect, 64, 32}, {Layout::Angular, 32, 32}, {Layout::MirrorBall, 33, 33},
+        {Layout::Cross, 32, 24},    {Layout::Cross, 24, 32},   {Layout::Strip, 48, 8},
+        {Layout::Strip, 8, 48},     {Layout::Faces, 30, 5}};
+    for (const LayoutCase& c : cases)
+        for (const dvec3& d : directions) {
+            const glm::dvec2 p = probe::directionToPixel(c.layout, c.width, c.height, d);
+            ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y)) << describe(c);
+            ASSERT_TRUE(p.x >= 0.0 && p.x <= c.width && p.y >= 0.0 && p.y <= c.height)
+                << describe(c) << " direction " << d.x << "," << d.y << "," << d.z << " -> " << p.x << "," << p.y;
+            if (isDisc(c.layout) && d.z < -0.999) {
+                // -Z is the whole rim.
+                EXPECT_NEAR(std::hypot(p.x - 0.5 * c.width, p.y - 0.5 * c.height), 0.5 * c.width, 1e-6)
+                    << describe(c) << ": -Z -> " << p.x << "," << p.y;
+                continue;
+            }
+            // These directions fall on texel corners: one of the texels touching p must see d.
+            bool seen = false;
+            for (double dx : {-1e-9, 1e-9})
+                for (double dy : {-1e-9, 1e-9}) {
+                    const int x = std::clamp(int(std::floor(p.x + dx)), 0, c.width - 1);
+                    const int y = std::clamp(int(std::floor(p.y + dy)), 0, c.height - 1);
+                    const probe::TexelGeometry g = probe::texelGeometry(c.layout, c.width, c.height, x, y);
+                    seen = seen || (g.solidAngle > 0.0 &&
+                                    probe_test::angleBetween(d, g.direction) <= 1.05 * texelRadius(c, x, y, g.direction) + 1e-9);
+                }
+            EXPECT_TRUE(seen) << describe(c) << " direction " << d.x << "," << d.y << "," << d.z << " -> "
+                              << p.x << "," << p.y;
+        }
+}
+
 // ---- Cube seams ----
 
 // In the crosses every pair of image-adjacent texels of two cells is adjacent on the cube too
