@@ -21,6 +21,7 @@
 //     (projection.h: ~1e-7 relative), so it must agree to 1e-6, and its double per-texel
 //     oracle path (GeometrySource::PerTexel, SumPrecision::Double) to 1e-12. A slip of a single
 //     texel's weight among 10^5 shows up at 1e-5.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -185,6 +186,50 @@ TEST(Projection, FastPathEqualsTheDoublePerTexelPath) {
         expectCoefficients(c, fast.radiance.L, oracle.radiance.L, 1e-6, "fast vs oracle");
         EXPECT_NEAR(fast.stats.solidAngleSum, oracle.stats.solidAngleSum, 1e-9) << describe(c);
         EXPECT_EQ(fast.stats.texels, oracle.stats.texels) << describe(c);
+    }
+}
+
+// Tiny and odd shapes, where the fast path's quadrant symmetry has a centre row and column.
+std::vector<LayoutCase> oddAndTinyCases() {
+    std::vector<LayoutCase> cases;
+    for (int h : {1, 2, 3, 7}) cases.push_back({Layout::Equirect, 2 * h, h});
+    for (int n : {1, 2, 3, 5, 8, 9, 31}) {
+        cases.push_back({Layout::Angular, n, n});
+        cases.push_back({Layout::MirrorBall, n, n});
+    }
+    for (int f : {1, 2, 3, 5, 8}) {
+        cases.push_back({Layout::Cross, 4 * f, 3 * f});
+        cases.push_back({Layout::Cross, 3 * f, 4 * f});
+        cases.push_back({Layout::Strip, 6 * f, f});
+        cases.push_back({Layout::Strip, f, 6 * f});
+        cases.push_back({Layout::Faces, 6 * f, f});
+    }
+    return cases;
+}
+
+TEST(Projection, FastPathEqualsTheOracleAtTinyAndOddSizes) {
+    for (const LayoutCase& c : oddAndTinyCases()) {
+        const probe::Image image = probe_test::renderEnvironment(c.layout, c.width, c.height, lobeEnvironment(), 2);
+        const probe::Projection fast = probe::project(image, c.layout, 4);
+        const probe::Projection oracle = probe::project(image, c.layout, oracleOptions(4));
+        expectCoefficients(c, fast.radiance.L, oracle.radiance.L, 1e-6, "fast vs oracle, tiny/odd");
+        // And the oracle is the sum of the contract, with the independent geometry.
+        std::vector<dvec3> expected(25, dvec3(0.0));
+        for (int y = 0; y < c.height; ++y)
+            for (int x = 0; x < c.width; ++x) {
+                const double omega = probe_test::referenceTexelSolidAngle(c.layout, c.width, c.height, x, y);
+                if (omega == 0.0) continue;
+                const probe::TexelGeometry g = probe::texelGeometry(c.layout, c.width, c.height, x, y);
+                const std::vector<double> basis = probe_test::referenceBasis(4, g.direction);
+                const float* t = image.texel(x, y);
+                for (std::size_t k = 0; k < 25; ++k) expected[k] += dvec3(t[0], t[1], t[2]) * basis[k] * omega;
+            }
+        expectCoefficients(c, oracle.radiance.L, expected, 1e-12, "oracle vs contract sum, tiny/odd");
+        const probe::Image flat(c.width, c.height);
+        probe::Image white = flat;
+        std::fill(white.rgb.begin(), white.rgb.end(), 1.0f);
+        EXPECT_NEAR(probe::project(white, c.layout, 2).radiance.L[0].x / (2.0 * std::sqrt(kPi)), 1.0, 1e-6)
+            << describe(c);
     }
 }
 
