@@ -26,6 +26,7 @@ namespace {
 
 namespace OIIO = OIIO_NAMESPACE;
 using Bytes = std::vector<std::uint8_t>;
+using probe_test::dvec3;
 
 // Encodes `pixels` (w x h x channels of `type`, rows top-down) as `format` in memory, stored
 // as `stored` (the pixel type by default).
@@ -240,6 +241,11 @@ TEST(Decode, NonFiniteZeroIsAcceptedAndCounted) {
     options.nonfinite = probe::NonFinitePolicy::Zero;
     const probe::Decoded d = probe::decodeImage(span(exr), options);
     EXPECT_EQ(d.counts.nonfinite, 5u);
+    probe::ProbeOptions probeOptions;
+    probeOptions.decode = options;
+    const probe::ProbeResult r = probe::analyzeProbe(span(exr), probeOptions);
+    EXPECT_EQ(r.stats.counts.nonfinite, 5u);
+    for (const dvec3& c : r.radiance.L) EXPECT_TRUE(std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z));
     ASSERT_EQ(d.image.rgb.size(), p.rgb.size());
     for (std::size_t i = 0; i < p.rgb.size(); ++i) {
         ASSERT_TRUE(std::isfinite(d.image.rgb[i])) << "value " << i;
