@@ -345,24 +345,31 @@ void errorAgainstTime(const std::string& outDir, bool quick) {
     std::printf("\n(plot: %s; the reference itself, error 0, is left out)\n", svg.c_str());
 }
 
-// Peak RSS of f run in a child process (KiB), and f's result through a pipe.
-long childPeak(const std::function<double()>& f, double& result) {
-    int fd[2];
-    if (pipe(fd) != 0) return -1;
+// Peak RSS (KiB) and wall time (ms) of this program re-run as `--child MODE PATH` in a fresh
+// process (a forked copy would inherit OpenEXR's thread pool without its threads).
+long childPeak(const std::string& mode, const std::string& path, double& ms) {
+    const auto t0 = Clock::now();
     const pid_t pid = fork();
     if (pid == 0) {
-        close(fd[0]);
-        const double r = f();
-        if (write(fd[1], &r, sizeof r) != sizeof r) _exit(1);
-        _exit(0);
+        execl("/proc/self/exe", "projection-bench", "--child", mode.c_str(), path.c_str(), (char*)nullptr);
+        _exit(127);
     }
-    close(fd[1]);
-    if (read(fd[0], &result, sizeof result) != sizeof result) result = -1;
-    close(fd[0]);
     int status = 0;
     rusage usage{};
     wait4(pid, &status, 0, &usage);
-    return usage.ru_maxrss;
+    ms = msSince(t0);
+    return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? usage.ru_maxrss : -1;
+}
+
+int childMain(const std::string& mode, const std::string& path) {
+    if (mode == "stream") {
+        StreamOptions so;
+        return std::isfinite(projectFile(path, so).radiance.L[0].x) ? 0 : 1;
+    }
+    std::ifstream in(path, std::ios::binary);
+    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const Decoded d = decodeImage(bytes, {});
+    return std::isfinite(project(d.image, Layout::Equirect, 2).radiance.L[0].x) ? 0 : 1;
 }
 
 void decodeFormats(bool quick, int streamWidth) {
@@ -408,10 +415,7 @@ void decodeFormats(bool quick, int streamWidth) {
         const double dec = timeIt(quick ? 1 : 5, [&] { d = decodeImage(bytes, {}); });
         const double proj = timeIt(quick ? 3 : 9, [&] { (void)project(d.image, Layout::Equirect, 2); });
         double ignored = 0;
-        const long peak = childPeak([&] {
-            const Decoded dd = decodeImage(bytes, {});
-            return project(dd.image, Layout::Equirect, 2).radiance.L[0].x;
-        }, ignored);
+        const long peak = childPeak("whole", path, ignored);
         std::printf("| %s | %.1f | %.1f | %.2f | %.0f |\n", f.name.c_str(), double(bytes.size()) / 1e6, dec, proj,
                     double(peak) / 1024.0);
         std::fflush(stdout);
@@ -419,7 +423,7 @@ void decodeFormats(bool quick, int streamWidth) {
     // Streaming: project while decoding scanlines, memory bounded (stream.h).
     const int SW = streamWidth, SH = streamWidth / 2;
     std::printf("\n## Streaming %dx%d (decode by scanline and project; peak RSS of a child process)\n\n", SW, SH);
-    std::printf("| format | file MB | stream ms | peak RSS MiB | whole-image decode + project peak RSS MiB |\n|---|---|---|---|---|\n");
+    std::printf("| format | file MB | stream: process ms | stream: peak RSS MiB | whole image: process ms | whole image: peak RSS MiB |\n|---|---|---|---|---|---|\n");
     for (const Format& f : {formats[0], formats[1]}) {
         const std::string path = dir + "/big-" + f.compression + "." + f.ext;
         {
@@ -438,22 +442,11 @@ void decodeFormats(bool quick, int streamWidth) {
             out->close();
         }
         const double mb = double(std::filesystem::file_size(path)) / 1e6;
-        double ms = 0;
-        const long peak = childPeak([&] {
-            const auto t0 = Clock::now();
-            StreamOptions so;
-            (void)projectFile(path, so);
-            return msSince(t0);
-        }, ms);
-        double ignored = 0;
-        const long whole = quick ? 0 : childPeak([&] {
-            std::ifstream in(path, std::ios::binary);
-            const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-            const Decoded dd = decodeImage(bytes, {});
-            return project(dd.image, Layout::Equirect, 2).radiance.L[0].x;
-        }, ignored);
-        std::printf("| %s | %.0f | %.0f | %.0f | %.0f |\n", f.name.c_str(), mb, ms, double(peak) / 1024.0,
-                    double(whole) / 1024.0);
+        double ms = 0, wholeMs = 0;
+        const long peak = childPeak("stream", path, ms);
+        const long whole = childPeak("whole", path, wholeMs);
+        std::printf("| %s | %.0f | %.0f | %.0f | %.0f | %.0f |\n", f.name.c_str(), mb, ms, double(peak) / 1024.0,
+                    wholeMs, double(whole) / 1024.0);
         std::fflush(stdout);
         std::filesystem::remove(path);
     }
@@ -500,6 +493,7 @@ int main(int argc, char** argv) {
     bool quick = false;
     int maxWidth = 16384, streamWidth = 8192;
     std::string probes = "../shared/probes", out = "bench/out";
+    if (argc == 4 && std::string(argv[1]) == "--child") return childMain(argv[2], argv[3]);
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--quick") quick = true;
