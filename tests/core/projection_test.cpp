@@ -11,10 +11,10 @@
 //     a high-order sphere quadrature), to 1e-4 relative to the largest coefficient of the
 //     channel. The resolutions are the smallest at which the estimator's own midpoint error,
 //     measured with the independent geometry of support/reference.cpp, is below 1e-4 with a
-//     margin (measured worst cases: equirect 256x128 6.4e-5, angular 256 3.3e-5, mirror ball
-//     768 5.5e-5 (the lobe), cube faces 64 4.9e-5). The l = 3, 4 bands of a band-limited
-//     environment vanish to 3e-4: the midpoint error grows with the band's frequency (measured
-//     1.7e-4 for Y40 on the mirror ball).
+//     margin of about 2 (measured worst cases over the four environments: equirect 320x160
+//     4.8e-5, angular 256 4.7e-5, mirror ball 768 5.7e-5, cube faces 80 4.7e-5). The l = 3, 4
+//     bands of a band-limited environment vanish to 3e-4: the midpoint error grows with the
+//     band's frequency (measured 1.1e-4 for Y40 on the angular map).
 //  2. Against the estimator itself: the same sum computed here from texelGeometry() (whose
 //     directions and solid angles layout_test.cpp checks against the independent geometry) and
 //     the exact basis. The library's default path sums float lanes over float tables
@@ -58,8 +58,8 @@ std::string describe(const LayoutCase& c) {
 
 // The resolutions of point 1 above.
 std::vector<LayoutCase> accurateCases() {
-    const int f = 64;
-    return {{Layout::Equirect, 256, 128}, {Layout::Angular, 256, 256},
+    const int f = 80;
+    return {{Layout::Equirect, 320, 160}, {Layout::Angular, 256, 256},
             {Layout::MirrorBall, 768, 768}, {Layout::Cross, 4 * f, 3 * f},
             {Layout::Cross, 3 * f, 4 * f},  {Layout::Strip, 6 * f, f},
             {Layout::Strip, f, 6 * f},      {Layout::Faces, 6 * f, f}};
