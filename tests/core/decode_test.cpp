@@ -163,6 +163,58 @@ TEST(Decode, RadianceHeaderClaimingTenBillionPixelsIsTooLargeBeforeDecoding) {
     EXPECT_LT(seconds, 2.0) << "the limit must be decided before decoding";
 }
 
+// A valid small file whose header is patched to claim 100000 x 100000 texels.
+void patchInt32LE(Bytes& b, std::size_t at, std::int32_t v) {
+    for (int i = 0; i < 4; ++i) b[at + std::size_t(i)] = std::uint8_t((std::uint32_t(v) >> (8 * i)) & 0xffu);
+}
+
+std::size_t find(const Bytes& b, const std::string& needle) {
+    const auto it = std::search(b.begin(), b.end(), needle.begin(), needle.end());
+    if (it == b.end()) throw std::runtime_error("not found: " + needle);
+    return std::size_t(it - b.begin());
+}
+
+TEST(Decode, OpenExrDataWindowClaimingTenBillionPixelsIsTooLarge) {
+    Bytes exr = encodeFloat("exr", 8, 4, gradient(8, 4));
+    // dataWindow box2i: name, type, int32 size 16, then xMin yMin xMax yMax.
+    const std::string attribute("dataWindow\0box2i\0", 17);
+    const std::size_t at = find(exr, attribute) + attribute.size() + 4;
+    patchInt32LE(exr, at + 8, 99999);
+    patchInt32LE(exr, at + 12, 99999);
+    expectError([&] { probe::readHeader(span(exr), {}); }, probe::ErrorKind::TooLarge, "exr header");
+    expectError([&] { probe::decodeImage(span(exr), {}); }, probe::ErrorKind::TooLarge, "exr decode");
+}
+
+std::uint32_t crc32(const std::uint8_t* p, std::size_t n) {
+    std::uint32_t c = 0xffffffffu;
+    for (std::size_t i = 0; i < n; ++i) {
+        c ^= p[i];
+        for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+    }
+    return c ^ 0xffffffffu;
+}
+
+TEST(Decode, PngHeaderClaimingTenBillionPixelsIsTooLarge) {
+    std::vector<std::uint8_t> rgb(8 * 4 * 3, 100);
+    Bytes png = encode("png", 8, 4, 3, OIIO::TypeDesc::UINT8, rgb.data());
+    // IHDR: big-endian width and height right after the chunk type, then the CRC of type+data.
+    const std::size_t type = find(png, "IHDR");
+    for (std::size_t field : {type + 4, type + 8})
+        for (int i = 0; i < 4; ++i) png[field + std::size_t(i)] = std::uint8_t((100000u >> (8 * (3 - i))) & 0xffu);
+    const std::uint32_t crc = crc32(&png[type], 4 + 13);
+    for (int i = 0; i < 4; ++i) png[type + 17 + std::size_t(i)] = std::uint8_t((crc >> (8 * (3 - i))) & 0xffu);
+    expectError([&] { probe::readHeader(span(png), {}); }, probe::ErrorKind::TooLarge, "png header");
+    expectError([&] { probe::decodeImage(span(png), {}); }, probe::ErrorKind::TooLarge, "png decode");
+}
+
+TEST(Decode, PfmHeaderClaimingTenBillionPixelsIsTooLarge) {
+    const std::string header = "PF\n100000 100000\n-1.0\n";
+    Bytes pfm(header.begin(), header.end());
+    pfm.resize(pfm.size() + 120, 0);
+    expectError([&] { probe::readHeader(span(pfm), {}); }, probe::ErrorKind::TooLarge, "pfm header");
+    expectError([&] { probe::decodeImage(span(pfm), {}); }, probe::ErrorKind::TooLarge, "pfm decode");
+}
+
 TEST(Decode, LimitsArePixelsAndDecodedBytes) {
     const int w = 64, h = 32;
     const Bytes exr = encodeFloat("exr", w, h, gradient(w, h));
