@@ -1,0 +1,66 @@
+// A 16384 x 8192 synthetic probe written to a temporary float EXR and projected while
+// OpenImageIO decodes it (stream.h): right coefficients, bounded memory.
+#include <gtest/gtest.h>
+
+#include <sys/resource.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <numbers>
+#include <vector>
+
+#include "probe/projection.h"
+#include "probe/stream.h"
+
+namespace {
+
+using namespace probe;
+using std::numbers::pi;
+
+// L(d) = a + b y (paper frame, y up): each equirect row is constant, a + b cos(theta).
+// L00 = a sqrt(4 pi), L1-1 = b sqrt(4 pi / 3), the others 0.
+TEST(Speed, Streams16384x8192) {
+    const int W = 16384, H = 8192;
+    const double a = 2.0, b = 1.5;
+    const auto path = std::filesystem::temp_directory_path() /
+                      ("speed-stream-" + std::to_string(::getpid()) + ".exr");
+    {
+        auto out = OIIO::ImageOutput::create(path.string());
+        ASSERT_TRUE(out);
+        OIIO::ImageSpec spec(W, H, 3, OIIO::TypeDesc::FLOAT);
+        spec.attribute("compression", "zip");
+        ASSERT_TRUE(out->open(path.string(), spec));
+        std::vector<float> rows(std::size_t(W) * 3 * 16);
+        for (int y = 0; y < H; y += 16) {
+            for (int j = 0; j < 16; ++j) {
+                const float v = float(a + b * std::cos(pi * (y + j + 0.5) / H));
+                std::fill(rows.begin() + std::size_t(j) * W * 3, rows.begin() + std::size_t(j + 1) * W * 3, v);
+            }
+            ASSERT_TRUE(out->write_scanlines(y, y + 16, 0, OIIO::TypeDesc::FLOAT, rows.data()));
+        }
+        out->close();
+    }
+    rusage before{};
+    getrusage(RUSAGE_SELF, &before);
+    StreamOptions options;
+    ProbeResult r;
+    ASSERT_TRUE(streamingPays(path.string(), options.probe));
+    r = analyzeProbeFile(path.string(), options);
+    rusage after{};
+    getrusage(RUSAGE_SELF, &after);
+    std::filesystem::remove(path);
+    EXPECT_EQ(r.width, W);
+    EXPECT_EQ(r.height, H);
+    // threejs frame: L1-1 (y) is unchanged by x -> -x.
+    EXPECT_NEAR(r.radiance.L[0].x, a * std::sqrt(4 * pi), 1e-5);
+    EXPECT_NEAR(r.radiance.L[1].y, b * std::sqrt(4 * pi / 3), 1e-5);
+    for (int k = 2; k < 9; ++k) EXPECT_NEAR(r.radiance.L[k].z, 0.0, 1e-5) << k;
+    EXPECT_NEAR(r.stats.solidAngleSum, 4 * pi, 1e-9);
+    // The decoded image alone would be 1.5 GiB; the stream keeps one band of scanlines.
+    EXPECT_LT(after.ru_maxrss, 512L * 1024) << "peak RSS " << after.ru_maxrss / 1024 << " MiB";
+}
+
+}  // namespace
