@@ -345,6 +345,38 @@ TEST(Projection, EveryLayoutGivesTheSameCoefficientsForOneEnvironment) {
                 << describe(accurateCases()[i]) << " vs " << describe(accurateCases()[j]);
 }
 
+// Rotating the environment keeps the energy of every band, sum_m L_lm^2 (the bands are
+// rotation-invariant subspaces). A lobe and its image under rotations that map the grid of
+// no layout onto itself, in three layouts at modest size: agreement to 2e-4 of L00^2 (each
+// projection's midpoint error, ~5e-5 per coefficient here, enters the energies about twice;
+// measured 3e-5 to 4.3e-5).
+TEST(Projection, RotationKeepsTheEnergyOfEveryBand) {
+    auto lobeAround = [](dvec3 axis) {
+        return [axis](dvec3 d) { return dvec3(1.0) + dvec3(4.0) * std::exp(5.0 * (glm::dot(d, axis) - 1.0)); };
+    };
+    const dvec3 axes[] = {glm::normalize(dvec3(0.2, 0.7, -0.4)), glm::normalize(dvec3(-0.7, 0.2, -0.4)),
+                          glm::normalize(dvec3(0.6, -0.3, 0.74)), glm::normalize(dvec3(0.0, 0.0, 1.0))};
+    for (const LayoutCase& c : {LayoutCase{Layout::Equirect, 256, 128}, LayoutCase{Layout::Angular, 256, 256},
+                                LayoutCase{Layout::Cross, 256, 192}}) {
+        std::vector<std::array<double, 5>> energies;
+        for (const dvec3& axis : axes) {
+            const probe::Projection p = probe::project(render(c, lobeAround(axis)), c.layout, 4);
+            std::array<double, 5> band{};
+            for (int l = 0; l <= 4; ++l)
+                for (int m = -l; m <= l; ++m) band[std::size_t(l)] += std::pow(p.radiance.L[std::size_t(probe::shIndex(l, m))].x, 2);
+            energies.push_back(band);
+        }
+        double worstDeviation = 0.0;
+        for (std::size_t i = 1; i < energies.size(); ++i)
+            for (std::size_t l = 0; l <= 4; ++l) {
+                worstDeviation = std::max(worstDeviation, std::abs(energies[i][l] - energies[0][l]) / energies[0][0]);
+                EXPECT_NEAR(energies[i][l], energies[0][l], 2e-4 * energies[0][0])
+                    << describe(c) << " axis " << i << " band " << l;
+            }
+        std::printf("%-16s band energies agree to %.2e of L00^2\n", describe(c).c_str(), worstDeviation);
+    }
+}
+
 // ---- Frames ----
 
 TEST(Frame, NamesAndTheReflection) {
