@@ -9,6 +9,7 @@ add_executable(server_unit_tests
   concurrency_test.cpp
   options_test.cpp
   parts_test.cpp
+  service_test.cpp
 )
 target_link_libraries(server_unit_tests PRIVATE probe_server_lib GTest::gtest_main)
 gtest_discover_tests(server_unit_tests TEST_PREFIX "server.unit." DISCOVERY_TIMEOUT 60)

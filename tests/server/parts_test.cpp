@@ -102,7 +102,7 @@ TEST(Metrics, RouteLabelsAreBounded) {
     EXPECT_EQ(routeLabel("/index.html"), "static");
 }
 
-TEST(Service, IdsAndParts) {
+TEST(ServiceIds, IdsAndParts) {
     EXPECT_TRUE(ProbeService::validId(std::string(64, 'a')));
     EXPECT_FALSE(ProbeService::validId(std::string(64, 'A')));
     EXPECT_FALSE(ProbeService::validId(std::string(63, 'a')));

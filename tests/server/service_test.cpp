@@ -1,0 +1,178 @@
+// ProbeService without sockets: created/known, stored parameters, failures never stored,
+// restart over the same cache folder, coalescing of concurrent identical requests.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "probe/document.h"
+#include "probe/error.h"
+#include "service.h"
+
+namespace fs = std::filesystem;
+using namespace probe::server;
+using nlohmann::json;
+
+namespace {
+
+// A little-endian PFM equirect (2:1), `seed` makes it unique; `nan` puts a NaN in one texel.
+std::string pfm(int seed, bool nan = false) {
+    const int w = 16, h = 8;
+    std::string s = "PF\n" + std::to_string(w) + " " + std::to_string(h) + "\n-1.0\n";
+    std::vector<float> v(std::size_t(w) * h * 3);
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = 0.1f + 0.01f * float(i % 17) + 0.1f * float(seed);
+    if (nan) v[5] = std::nanf("");
+    s.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
+    return s;
+}
+
+struct Fixture : ::testing::Test {
+    fs::path dir;
+    void SetUp() override {
+        std::string tmpl = (fs::temp_directory_path() / "probe-service-XXXXXX").string();
+        dir = mkdtemp(tmpl.data());
+    }
+    void TearDown() override { fs::remove_all(dir); }
+    CacheConfig config() const { return {dir, 1 << 20, 1 << 24}; }
+};
+
+using Service = Fixture;
+
+json doc(const ProbeReply& r) { return json::parse(*r.body); }
+
+}  // namespace
+
+TEST_F(Service, UploadKnownAndStoredParameters) {
+    Cache cache(config());
+    Metrics metrics;
+    ProbeService service(cache, metrics, ServiceConfig{});
+    const std::string bytes = pfm(1);
+    const std::string id = probe::sha256Hex(bytes);
+
+    ProbeReply first = service.upload({bytes}, {{"order", "1"}});
+    EXPECT_TRUE(first.created);
+    EXPECT_EQ(first.id, id);
+    EXPECT_EQ(first.source, ResultSource::Computed);
+    EXPECT_EQ(first.contentType, "application/json");
+    EXPECT_EQ(doc(first)["order"], 1);
+    EXPECT_EQ(first.etag, quotedEtag(*first.body));
+
+    ProbeReply again = service.upload({bytes}, {{"order", "1"}});
+    EXPECT_FALSE(again.created);
+    EXPECT_EQ(again.source, ResultSource::Memory);
+    EXPECT_EQ(*again.body, *first.body);
+
+    EXPECT_EQ(doc(service.get(id, {}))["order"], 1);  // the upload's parameters
+    ProbeReply paper = service.get(id, {{"frame", "paper"}});
+    EXPECT_EQ(doc(paper)["frame"], "paper");
+    EXPECT_EQ(doc(paper)["order"], 1);
+    EXPECT_EQ(service.get(id, {{"format", "glsl"}}).contentType, "text/plain; charset=utf-8");
+    EXPECT_EQ(metrics.counter("probe_computations_total", {{"outcome", "ok"}}), 2.0);
+}
+
+TEST_F(Service, FailuresAreThrownAndNeverStored) {
+    Cache cache(config());
+    Metrics metrics;
+    ProbeService service(cache, metrics, ServiceConfig{});
+    const std::string bad = pfm(2, true);
+    for (int i = 0; i < 2; ++i) {
+        try {
+            service.upload({bad}, {});
+            FAIL() << "a NaN texel must be refused";
+        } catch (const probe::Error& e) {
+            EXPECT_EQ(e.kind(), probe::ErrorKind::Unusable);
+        }
+    }
+    EXPECT_EQ(metrics.counter("probe_computations_total", {{"outcome", "unusable"}}), 2.0);
+    EXPECT_EQ(cache.stats().disk.entries, 0u);
+    try {
+        service.get(probe::sha256Hex(bad), {});
+        FAIL();
+    } catch (const ServiceError& e) {
+        EXPECT_EQ(e.kind(), ServiceErrorKind::NotFound);
+    }
+    EXPECT_THROW(service.get("../etc/passwd", {}), ServiceError);
+    EXPECT_THROW(service.upload({pfm(3)}, {{"order", "9"}}), probe::Error);
+    EXPECT_THROW(service.upload({""}, {}), ServiceError);
+    EXPECT_THROW(service.upload({pfm(3), pfm(4)}, {}), ServiceError);  // neither 1 nor 6 parts
+    try {
+        service.preview(probe::sha256Hex(pfm(3)), {});
+        FAIL();
+    } catch (const ServiceError& e) {
+        EXPECT_EQ(e.kind(), ServiceErrorKind::NotFound);
+    }
+}
+
+TEST_F(Service, RestartServesFromDiskAndRecomputesOtherParameters) {
+    const std::string bytes = pfm(5);
+    const std::string id = probe::sha256Hex(bytes);
+    std::string body;
+    {
+        Cache cache(config());
+        Metrics metrics;
+        ProbeService service(cache, metrics, ServiceConfig{});
+        body = *service.upload({bytes}, {}).body;
+    }
+    Cache cache(config());
+    Metrics metrics;
+    ProbeService service(cache, metrics, ServiceConfig{});
+    ProbeReply r = service.get(id, {});
+    EXPECT_EQ(r.source, ResultSource::Disk);
+    EXPECT_EQ(*r.body, body);
+    EXPECT_FALSE(service.upload({bytes}, {}).created);
+    // A new parameter set is computed from the stored bytes.
+    EXPECT_EQ(service.get(id, {{"order", "1"}}).source, ResultSource::Computed);
+    // A damaged result is recomputed, never served.
+    const probe::RequestParams defaults = probe::parseParams(probe::KeyValues{});
+    fs::path file = cache.disk().pathFor(resultKey(id, defaults));
+    cache.memory().erase(resultKey(id, defaults));
+    fs::resize_file(file, fs::file_size(file) - 3);
+    ProbeReply again = service.get(id, {});
+    EXPECT_EQ(again.source, ResultSource::Computed);
+    EXPECT_EQ(json::parse(*again.body)["coefficients"], json::parse(body)["coefficients"]);
+    EXPECT_EQ(cache.stats().disk.corrupt, 1u);
+}
+
+TEST_F(Service, ConcurrentIdenticalRequestsComputeOnce) {
+    Cache cache(config());
+    Metrics metrics;
+    ServiceConfig sc;
+    sc.computeDelayMs = 300;
+    ProbeService service(cache, metrics, sc);
+    const std::string bytes = pfm(6);
+    std::vector<std::thread> threads;
+    std::atomic<int> created{0};
+    for (int i = 0; i < 8; ++i)
+        threads.emplace_back([&] {
+            if (service.upload({bytes}, {}).created) ++created;
+        });
+    for (auto& t : threads) t.join();
+    EXPECT_EQ(created.load(), 1);
+    EXPECT_EQ(metrics.counter("probe_computations_total", {{"outcome", "ok"}}), 1.0);
+    EXPECT_EQ(metrics.counter("probe_coalesced_requests_total"), 7.0);
+}
+
+TEST_F(Service, FullQueueIsOverloaded) {
+    Cache cache(config());
+    Metrics metrics;
+    ServiceConfig sc;
+    sc.computeDelayMs = 500;
+    sc.queue = 1;
+    sc.computeThreads = 1;
+    ProbeService service(cache, metrics, sc);
+    std::thread busy([&] { service.upload({pfm(7)}, {}); });
+    while (service.pendingComputations() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    try {
+        service.upload({pfm(8)}, {});
+        FAIL() << "the queue holds one computation";
+    } catch (const ServiceError& e) {
+        EXPECT_EQ(e.kind(), ServiceErrorKind::Overloaded);
+    }
+    busy.join();
+    EXPECT_TRUE(service.upload({pfm(8)}, {}).created);  // room again
+}
