@@ -50,34 +50,39 @@ constexpr double doubleFactorial(int m) {
 
 // Four float lanes (SSE2 on any x86-64, NEON on ARM); GCC and Clang vector extensions.
 typedef float v4f __attribute__((vector_size(16)));
+typedef float v8f __attribute__((vector_size(32)));
 inline v4f splat4(float x) { return v4f{x, x, x, x}; }
 
-template <typename A>
-inline A lit(double x) {
-    if constexpr (std::is_same_v<A, v4f>) return splat4(float(x));
-    else return A(x);
-}
+// The scalar of a lane type: float for the vectors, else itself. Vector-scalar arithmetic
+// broadcasts, so the basis below is written once for double, float and the vectors.
+template <typename A> struct ScalarOf { using type = A; };
+template <> struct ScalarOf<v4f> { using type = float; };
+template <> struct ScalarOf<v8f> { using type = float; };
 
 // Y_k(x, y, z) for k < (Order+1)^2: the construction of sh.cpp, unrolled by the compiler.
 template <typename A, int Order>
-inline void basis(A x, A y, A z, const A* norm, A* out) {
+inline __attribute__((always_inline)) void basis(const A& x, const A& y, const A& z, const A* norm,
+                                                 A* out) {
+    using Sc = typename ScalarOf<A>::type;
+    // Lane values from scalars: z * 0 + c is exactly c for the finite z of a direction.
+    const A zero = z * Sc(0);
     A C[Order + 1], S[Order + 1];
-    C[0] = lit<A>(1);
-    S[0] = lit<A>(0);
+    C[0] = zero + Sc(1);
+    S[0] = zero;
     for (int m = 1; m <= Order; ++m) {
         C[m] = x * C[m - 1] - y * S[m - 1];
         S[m] = x * S[m - 1] + y * C[m - 1];
     }
     for (int m = 0; m <= Order; ++m) {
-        A qPrev = lit<A>(0), q = lit<A>(doubleFactorial(m));
+        A qPrev = zero, q = zero + Sc(doubleFactorial(m));
         for (int l = m; l <= Order; ++l) {
             if (l == m + 1) {
-                const A next = lit<A>(2 * m + 1) * z * q;
+                const A next = Sc(2 * m + 1) * z * q;
                 qPrev = q;
                 q = next;
             } else if (l > m + 1) {
                 const A next =
-                    (lit<A>(2 * l - 1) * z * q - lit<A>(l + m - 1) * qPrev) * lit<A>(1.0 / (l - m));
+                    (Sc(2 * l - 1) * z * q - Sc(l + m - 1) * qPrev) * Sc(1.0 / (l - m));
                 qPrev = q;
                 q = next;
             }
@@ -125,7 +130,6 @@ inline float hmax(v4f v) { return std::max(std::max(v[0], v[1]), std::max(v[2], 
 // Lane policies of the equirect kernel: 4 lanes (SSE2, any x86-64) and 8 lanes (AVX2, chosen
 // at run time). Out-parameters, never 32-byte vectors by value (the psABI of non-AVX code).
 #define PROBE_INLINE inline __attribute__((always_inline))
-typedef float v8f __attribute__((vector_size(32)));
 
 struct Lanes4 {
     using V = v4f;
@@ -393,6 +397,107 @@ void soaFloat(const float* px, const SegmentTable& t, int n, double* out, RowRan
     range.lumMax = hmax(lumMax);
 }
 
+// Whether Y_k is even under x -> -x (its m: cosine terms of even m, sine terms of odd |m|).
+constexpr bool evenInX(int k) {
+    int l = 0;
+    while ((l + 1) * (l + 1) <= k) ++l;
+    const int m = k - l * l - l;
+    if (m == 0) return true;
+    const bool oddM = (m > 0 ? m : -m) % 2 == 1;
+    return m > 0 ? !oddM : oddM;
+}
+
+// Texels a in [a0, a1) of a quadrant row and their mirror images in x, which share the table
+// entry: harmonics even in x take E = L(right) + L(left), the odd ones O = L(right) - L(left),
+// so the basis and the sums are computed once per pair. Right texel a at pr + 3a, its mirror
+// at pl - 3a. Sums in the right-hand set (no mirror sign left to apply). N pairs a step.
+template <class Ln, int Order>
+PROBE_INLINE void pairBody(const float* pr, const float* pl, const SegmentTable& t, int a0, int a1,
+                           double* out, RowRange& range) {
+    using V = typename Ln::V;
+    constexpr int K = coefficientCount(Order), N = Ln::N;
+    static const float* norm = normTable<float>();
+    V nk[K], acc[K][3], lo[3], hi[3], lumMax, kr, kg, kb, zero;
+    for (int k = 0; k < K; ++k) Ln::splat(norm[k], nk[k]);
+    Ln::splat(0.0f, zero);
+    for (int k = 0; k < K; ++k) acc[k][0] = acc[k][1] = acc[k][2] = zero;
+    for (int c = 0; c < 3; ++c) Ln::splat(kInfF, lo[c]), Ln::splat(-kInfF, hi[c]);
+    Ln::splat(-kInfF, lumMax);
+    Ln::splat(0.2126f, kr);
+    Ln::splat(0.7152f, kg);
+    Ln::splat(0.0722f, kb);
+    float tail[10][N];  // padded last pairs: 3 + 3 channels, x, y, z, w
+    int a = a0;
+    while (a < a1) {
+        V A[3], B[3], x, y, z, w;
+        if (a + N <= a1) {
+            Ln::texels(pr + 3 * a, false, A[0], A[1], A[2]);
+            Ln::texels(pl - 3 * (a + N - 1), true, B[0], B[1], B[2]);
+            Ln::load(t.X + a, x), Ln::load(t.Y + a, y), Ln::load(t.Z + a, z), Ln::load(t.W + a, w);
+        } else {  // the last pairs, padded with zero solid angle and copies of the first
+            for (int l = 0; l < N; ++l) {
+                const int i = a + l < a1 ? a + l : a;
+                for (int c = 0; c < 3; ++c) tail[c][l] = pr[3 * i + c], tail[3 + c][l] = pl[-3 * i + c];
+                const bool real = a + l < a1;
+                tail[6][l] = real ? t.X[i] : 0.0f, tail[7][l] = real ? t.Y[i] : 0.0f;
+                tail[8][l] = real ? t.Z[i] : 0.0f, tail[9][l] = real ? t.W[i] : 0.0f;
+            }
+            for (int c = 0; c < 3; ++c) Ln::load(tail[c], A[c]), Ln::load(tail[3 + c], B[c]);
+            Ln::load(tail[6], x), Ln::load(tail[7], y), Ln::load(tail[8], z), Ln::load(tail[9], w);
+        }
+        a += N;
+        V Yk[K];
+        basis<V, Order>(x, y, z, nk, Yk);
+        const V E[3] = {(A[0] + B[0]) * w, (A[1] + B[1]) * w, (A[2] + B[2]) * w};
+        const V O[3] = {(A[0] - B[0]) * w, (A[1] - B[1]) * w, (A[2] - B[2]) * w};
+        for (int k = 0; k < K; ++k) {
+            const V* src = evenInX(k) ? E : O;
+            acc[k][0] += src[0] * Yk[k];
+            acc[k][1] += src[1] * Yk[k];
+            acc[k][2] += src[2] * Yk[k];
+        }
+        for (int c = 0; c < 3; ++c) {
+            V t1;
+            Ln::vmin(A[c], B[c], t1);
+            Ln::vmin(lo[c], t1, lo[c]);
+            Ln::vmax(A[c], B[c], t1);
+            Ln::vmax(hi[c], t1, hi[c]);
+        }
+        const V la = kr * A[0] + kg * A[1] + kb * A[2], lb = kr * B[0] + kg * B[1] + kb * B[2];
+        V lm;
+        Ln::vmax(la, lb, lm);
+        Ln::vmax(lumMax, lm, lumMax);
+    }
+    for (int k = 0; k < K; ++k)
+        for (int c = 0; c < 3; ++c) {
+            double sum = 0.0;
+            for (int i = 0; i < N; i += 2) sum += double(Ln::lane(acc[k][c], i)) + double(Ln::lane(acc[k][c], i + 1));
+            out[k * 3 + c] += sum;
+        }
+    for (int c = 0; c < 3; ++c) {
+        float l0 = kInfF, h0 = -kInfF;
+        for (int i = 0; i < N; ++i) l0 = std::min(l0, Ln::lane(lo[c], i)), h0 = std::max(h0, Ln::lane(hi[c], i));
+        range.lo[c] = l0, range.hi[c] = h0;
+    }
+    float lm0 = -kInfF;
+    for (int i = 0; i < N; ++i) lm0 = std::max(lm0, Ln::lane(lumMax, i));
+    range.lumMax = lm0;
+}
+
+template <int Order>
+void soaFloatPair(const float* pr, const float* pl, const SegmentTable& t, int a0, int a1,
+                  double* out, RowRange& range) {
+    pairBody<Lanes4, Order>(pr, pl, t, a0, a1, out, range);
+}
+
+#ifdef PROBE_HAVE_AVX2_KERNEL
+template <int Order>
+__attribute__((target("avx2"))) void soaPairAvx2(const float* pr, const float* pl, const SegmentTable& t,
+                                                  int a0, int a1, double* out, RowRange& range) {
+    pairBody<Lanes8, Order>(pr, pl, t, a0, a1, out, range);
+}
+#endif
+
 // The same in double (SumPrecision::Double, and segments whose float sums overflow).
 template <int Order>
 void soaDouble(const float* px, const SegmentTable& t, int n, double* out, RowRange& range) {
@@ -461,6 +566,11 @@ bool useAvx2() {
 template <int O> struct PickEqD { static constexpr EquirectDoubleKernel f = equirectRowDouble<O>; };
 template <int O> struct PickSoaF { static constexpr SoaKernel f = soaFloat<O>; };
 template <int O> struct PickSoaD { static constexpr SoaKernel f = soaDouble<O>; };
+using PairKernel = void (*)(const float*, const float*, const SegmentTable&, int, int, double*, RowRange&);
+template <int O> struct PickPair { static constexpr PairKernel f = soaFloatPair<O>; };
+#ifdef PROBE_HAVE_AVX2_KERNEL
+template <int O> struct PickPairAvx2 { static constexpr PairKernel f = soaPairAvx2<O>; };
+#endif
 
 bool allFinite(const double* v, int n) {
     for (int i = 0; i < n; ++i)
@@ -501,6 +611,7 @@ struct Projector::State {
     EquirectFloatKernel eqFloat = nullptr;
     EquirectDoubleKernel eqDouble = nullptr;
     SoaKernel soaF = nullptr, soaD = nullptr;
+    PairKernel pairF = nullptr;
 
     bool perTexel() const { return options.geometry == GeometrySource::PerTexel; }
     bool isCube() const {
@@ -511,6 +622,7 @@ struct Projector::State {
     void equirectRow(int y, const float* px, ChunkSums& s) const;
     void segment(int y, int x0, int count, int b, bool left, int set, const float* px,
                  ChunkSums& s) const;
+    void halves(int y, int x0, int end, int b, int set, const float* px, ChunkSums& s) const;
     void perTexelRow(int y, const float* px, ChunkSums& s) const;
     void finishRange(int y, int x0, int n, const float* px, const RowRange& r, ChunkSums& s) const;
 };
@@ -590,6 +702,39 @@ void Projector::State::segment(int y, int x0, int count, int b, bool left, int s
     finishRange(y, x0, count, p, range, s);
 }
 
+// One quadrant row's texels a < end on both sides of the vertical axis of a disc or face
+// whose first column is x0: left pixels [x0 + quadrant - end, x0 + half), right pixels
+// [x0 + half, x0 + half + end). Float sums fold mirrored pairs (soaFloatPair); double sums,
+// and float sums that overflow, take the two sides apart.
+void Projector::State::halves(int y, int x0, int end, int b, int set, const float* px,
+                              ChunkSums& s) const {
+    const QuadrantTables& q = *quadrant;
+    const int odd = q.odd;
+    const int leftStart = x0 + q.quadrant - end, leftCount = end - odd, right = x0 + q.half;
+    if (options.precision == SumPrecision::Double || end <= odd) {
+        segment(y, leftStart, leftCount, b, true, set + 1, px, s);
+        segment(y, right, end, b, false, set, px, s);
+        return;
+    }
+    const std::size_t row = std::size_t(b) * q.quadrant;
+    const SegmentTable table{&q.x[row], &q.y[row], &q.z[row], &q.w[row], false, 0};
+    const int K3 = K * 3;
+    double part[kMaxCoefficients * 3] = {};
+    RowRange range;
+    // Right texel a at column right + a; its mirror at x0 + quadrant - 1 - a.
+    pairF(px + std::size_t(3) * right, px + std::size_t(3) * (x0 + q.quadrant - 1), table, odd, end, part, range);
+    if (!allFinite(part, K3)) {  // overflow of float lanes: each side again, in double
+        segment(y, leftStart, leftCount, b, true, set + 1, px, s);
+        segment(y, right, end, b, false, set, px, s);
+        return;
+    }
+    double* L = &s.L[std::size_t(set) * K3];
+    for (int i = 0; i < K3; ++i) L[i] += part[i];
+    finishRange(y, leftStart, leftCount, px + std::size_t(3) * leftStart, range, s);
+    if (odd) segment(y, right, 1, b, false, set, px, s);  // the centre column, x = 0
+    finishRange(y, right + odd, end - odd, px + std::size_t(3) * (right + odd), range, s);
+}
+
 void Projector::State::perTexelRow(int y, const float* pixels, ChunkSums& s) const {
     double Y[kMaxCoefficients];
     const int n = K;
@@ -642,11 +787,8 @@ void Projector::State::processRow(int y, const float* px, ChunkSums& s) const {
         int b;
         bool upper;
         rowOf(y, b, upper);
-        const int end = q.extent[b];
         const int set = upper ? 2 : 0;
-        // Left: pixels [quadrant - end, half) (table columns end-1 .. odd); right: [half, half + end).
-        segment(y, q.quadrant - end, end - q.odd, b, true, set + 1, px, s);
-        segment(y, q.half, end, b, false, set, px, s);
+        halves(y, 0, q.extent[b], b, set, px, s);
         return;
     }
     for (std::size_t c = 0; c < cells.size(); ++c) {
@@ -656,8 +798,7 @@ void Projector::State::processRow(int y, const float* px, ChunkSums& s) const {
         bool upper;
         rowOf(y - cell.y0, b, upper);
         const int set = int(c) * 4 + (upper ? 2 : 0);
-        segment(y, cell.x0, q.half, b, true, set + 1, px, s);
-        segment(y, cell.x0 + q.half, q.quadrant, b, false, set, px, s);
+        halves(y, cell.x0, q.quadrant, b, set, px, s);
     }
 }
 
@@ -674,9 +815,12 @@ Projector::Projector(Layout layout, int width, int height, const ProjectOptions&
     s.options = options;
     s.K = coefficientCount(options.order);
     s.eqFloat = byOrder<PickEqF, EquirectFloatKernel>(options.order);
+    s.pairF = byOrder<PickPair, PairKernel>(options.order);
 #ifdef PROBE_HAVE_AVX2_KERNEL
-    if (options.lanes != 4 && useAvx2())
+    if (options.lanes != 4 && useAvx2()) {
         s.eqFloat = byOrder<PickEqAvx2, EquirectFloatKernel>(options.order);
+        s.pairF = byOrder<PickPairAvx2, PairKernel>(options.order);
+    }
 #endif
     s.eqDouble = byOrder<PickEqD, EquirectDoubleKernel>(options.order);
     s.soaF = byOrder<PickSoaF, SoaKernel>(options.order);

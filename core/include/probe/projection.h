@@ -63,7 +63,7 @@ struct ProjectOptions {
     SumPrecision precision = SumPrecision::Float;
     SolidAngleRule solidAngles = SolidAngleRule::Exact;
     GeometrySource geometry = GeometrySource::Tables;
-    // Float lanes of the equirect kernel: 0 = the widest this CPU runs (8 with AVX2, chosen at
+    // Float lanes of the kernels: 0 = the widest this CPU runs (8 with AVX2, chosen at
     // run time; PROBE_NO_AVX2=1 in the environment vetoes it), or 4 (SSE2, any x86-64).
     // Lane counts group the sums differently: results agree to ~1e-7, not bit for bit.
     int lanes = 0;
