@@ -175,8 +175,11 @@ OpenedImage openImage(std::span<const std::uint8_t> bytes, const DecodeLimits& l
         const_cast<std::uint8_t*>(bytes.data()), bytes.size());
     o.input = OIIO::ImageInput::create(format->plugin, false, nullptr, o.memory.get());
     OIIO::ImageSpec spec;
+    // Colour is radiance, alpha is not a coverage to premultiply by: read colour as stored.
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
     if (o.input) o.input->set_ioproxy(o.memory.get());
-    if (!o.input || !o.input->open(std::string("probe.") + format->extension, spec)) {
+    if (!o.input || !o.input->open(std::string("probe.") + format->extension, spec, config)) {
         std::string why = o.input ? o.input->geterror() : OIIO::geterror();
         (void)OIIO::geterror();
         notAnImage(std::string(": a ") + format->extension + " header that cannot be read" +

@@ -41,7 +41,7 @@ if doc:
         check(key in doc, "document has " + key)
     check(doc["layout"] == "equirect" and doc["layout_guessed"] is True, "2:1 guessed as equirect")
     L00 = doc["coefficients"][0]
-    check(all(abs(L00[c] - 2 * math.sqrt(math.pi) * v) < 1e-9 for c, v in enumerate((1, .5, .25))),
+    check(all(abs(L00[c] / (2 * math.sqrt(math.pi) * v) - 1) < 1e-6 for c, v in enumerate((1, .5, .25))),
           "white furnace: L00 = 2 sqrt(pi) L")
     # Midpoint directions on a 64x32 grid: the others vanish to O(1/H^2), not to round-off.
     worst = max(abs(v) for k in doc["coefficients"][1:] for v in k) / L00[0]
@@ -83,7 +83,8 @@ c2, o2, _ = run("--frame", "paper", "--encoding", "float-le", lef)
 check(c1 == 0 and c2 == 0 and json.loads(o)["layout"] == "angular", "raw .float decoded as angular")
 if c1 == 0 and c2 == 0:
     check(json.loads(o)["coefficients"][0] == json.loads(o2)["coefficients"][0], "big- and little-endian agree")
-    check(abs(json.loads(o)["coefficients"][0][0] - 2 * math.sqrt(math.pi) * .5) < 1e-9,
+    # The default projection sums float lanes flushed to double per row: ~1e-7 relative.
+    check(abs(json.loads(o)["coefficients"][0][0] / (2 * math.sqrt(math.pi) * .5) - 1) < 1e-6,
           "constant angular map white furnace")
 
 # Refusals: exit 2 for usage, 3 for rejected input, a reason on stderr each time.
