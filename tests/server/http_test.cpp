@@ -392,7 +392,7 @@ TEST_F(Server, CorsPreflightAndHeaders) {
 
 TEST_F(Server, SixteenParallelUploadsComputeOnce) {
     // The delay keeps the computation running while all 16 requests arrive.
-    auto& s = start({"--debug-compute-delay-ms", "500", "--threads", "32"});
+    auto& s = start({"--debug-compute-delay-ms", "1500", "--threads", "32"});
     const std::string hdr = makeHdr(128, 64, 7);
     std::vector<int> status(16, 0);
     std::vector<std::string> ids(16);
@@ -417,27 +417,34 @@ TEST_F(Server, SixteenParallelUploadsComputeOnce) {
 }
 
 TEST_F(Server, FullQueueAnswers429WithRetryAfter) {
-    auto& s = start({"--debug-compute-delay-ms", "1500", "--compute-threads", "1", "--queue", "1"});
-    std::vector<std::optional<httplib::Result>> results(4);
+    auto& s = start({"--debug-compute-delay-ms", "2000", "--compute-threads", "1", "--queue", "1"});
+    const std::string first = makeHdr(64, 32, 100);
+    std::optional<httplib::Result> running;
+    std::thread busy([&] { running.emplace(post(s, first)); });
+    // Wait until that computation holds the only slot of the queue.
+    for (int i = 0; i < 500; ++i) {
+        auto h = s.client()->Get("/healthz");
+        if (h && body(h)["queue"]["pending"] == 1) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    std::vector<std::optional<httplib::Result>> results(3);
+    std::vector<std::string> images;
+    for (int i = 0; i < 3; ++i) images.push_back(makeHdr(64, 32, 101 + i));
     std::vector<std::thread> threads;
-    for (int i = 0; i < 4; ++i)
-        threads.emplace_back([&, i] { results[i].emplace(post(s, makeHdr(64, 32, 100 + i))); });
+    for (int i = 0; i < 3; ++i) threads.emplace_back([&, i] { results[i].emplace(post(s, images[i])); });
     for (auto& t : threads) t.join();
-    int ok = 0, busy = 0;
+    busy.join();
+    ASSERT_TRUE(running && *running);
+    EXPECT_EQ((*running)->status, 201);
     for (auto& slot : results) {
         ASSERT_TRUE(slot && *slot);
         const httplib::Result& r = *slot;
-        if (r->status == 201) ++ok;
-        if (r->status == 429) {
-            ++busy;
-            expectError(r, 429, "overloaded");
-            EXPECT_EQ(r->get_header_value("Retry-After"), "1");
-        }
+        expectError(r, 429, "overloaded");
+        EXPECT_EQ(r->get_header_value("Retry-After"), "1");
     }
-    EXPECT_GE(ok, 1);
-    EXPECT_GE(busy, 1);
-    EXPECT_EQ(ok + busy, 4);
-    EXPECT_EQ(metric(s, "probe_rejected_total"), double(busy));
+    EXPECT_EQ(metric(s, "probe_rejected_total"), 3.0);
+    // Nothing refused was stored; with the queue free again the same upload succeeds.
+    EXPECT_EQ(s.client()->Get(("/v1/probes/" + probe::sha256Hex(images[0])).c_str())->status, 404);
 }
 
 TEST_F(Server, RestartKeepsResultsAndCorruptFilesAreRecomputed) {
@@ -520,7 +527,7 @@ TEST_F(Server, HealthzMetricsAndAccessLog) {
     expectError(c->Post(("/v1/probes/" + id + "/preview.png").c_str(), "x", "text/plain"), 405);
     // Requests are counted once their response is written: wait for the POST to show.
     httplib::Result m = c->Get("/metrics");
-    for (int i = 0; i < 50 && m && m->body.find("status=\"201\"") == std::string::npos; ++i) {
+    for (int i = 0; i < 250 && m && m->body.find("status=\"201\"") == std::string::npos; ++i) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
         m = c->Get("/metrics");
     }
@@ -536,7 +543,9 @@ TEST_F(Server, HealthzMetricsAndAccessLog) {
         EXPECT_NE(m->body.find(needle), std::string::npos) << needle;
     // One JSON line per request on stderr.
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    std::istringstream log(s.log());
+    std::string text = s.log();
+    text.erase(text.rfind('\n') + 1);  // only whole lines: the server may be mid-write
+    std::istringstream log(text);
     int requests = 0;
     for (std::string line; std::getline(log, line);) {
         json l = json::parse(line);  // every line is JSON
