@@ -5,7 +5,8 @@
 // memory per format; the irradiance error model on the real probes. Medians of several runs,
 // baselines in the same run. Writes bench/out/projection_error_time.svg.
 //
-//   projection-bench [--quick] [--max-width N] [--probes DIR] [--out DIR]
+//   projection-bench [--quick] [--anchor] [--max-width N] [--stream-width N] [--probes DIR] [--out DIR]
+//   (--anchor: only the 2048x1024 anchor case; run from the project root for ../shared/probes)
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -240,6 +241,52 @@ void writeSvg(const std::string& path, const std::vector<Point>& points, const s
 }
 
 // ---------------------------------------------------------------- parts
+
+// The anchor case, interleaved so that load from other processes hits all alike:
+// rounds of (project, project 1 thread, floor, floor 1 thread); min and median of each.
+void headline(bool quick) {
+    const int W = 2048, H = 1024, threads = threadCount();
+    const Image im = randomImage(W, H);
+    (void)project(im, Layout::Equirect, 2);
+    ProjectOptions one;
+    one.threads = 1;
+    std::vector<double> tp, tp1, tf, tf1, tt;
+    const int rounds = quick ? 7 : 41;
+    for (int r = 0; r < rounds; ++r) {
+        auto t0 = Clock::now();
+        (void)project(im, Layout::Equirect, 2);
+        tp.push_back(msSince(t0));
+        t0 = Clock::now();
+        (void)project(im, Layout::Equirect, one);
+        tp1.push_back(msSince(t0));
+        t0 = Clock::now();
+        volatile float a = floorPass(im, threads);
+        (void)a;
+        tf.push_back(msSince(t0));
+        t0 = Clock::now();
+        volatile float b = floorPass(im, 1);
+        (void)b;
+        tf1.push_back(msSince(t0));
+    }
+    for (int r = 0; r < (quick ? 1 : 5); ++r) {
+        const auto t0 = Clock::now();
+        (void)trigLoop(im, Layout::Equirect);
+        tt.push_back(msSince(t0));
+    }
+    auto mn = [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); };
+    std::printf("\n## Anchor: 2048x1024 float RGB equirect, order 2 (%d interleaved rounds)\n\n", rounds);
+    std::printf("| pass | min ms | median ms |\n|---|---|---|\n");
+    std::printf("| projection, %d threads | %.2f | %.2f |\n", threads, mn(tp), median(tp));
+    std::printf("| projection, 1 thread | %.2f | %.2f |\n", mn(tp1), median(tp1));
+    std::printf("| floor (one vectorised pass over the 25 MB), %d threads | %.2f | %.2f |\n", threads, mn(tf), median(tf));
+    std::printf("| floor, 1 thread | %.2f | %.2f |\n", mn(tf1), median(tf1));
+    std::printf("| per-pixel-trig double loop, 1 thread | %.1f | %.1f |\n", mn(tt), median(tt));
+    std::printf("\nRatios (medians): projection / floor at %d threads %.2f, 1 thread %.2f; trig loop / projection "
+                "%.0fx (%d threads), %.0fx (1 thread).\n",
+                threads, median(tp) / median(tf), median(tp1) / median(tf1), median(tt) / median(tp), threads,
+                median(tt) / median(tp1));
+    std::fflush(stdout);
+}
 
 void throughput(int maxWidth, bool quick) {
     const int threads = threadCount();
@@ -490,7 +537,7 @@ void realProbes(const std::string& dir) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    bool quick = false;
+    bool quick = false, anchorOnly = false;
     int maxWidth = 16384, streamWidth = 8192;
     std::string probes = "../shared/probes", out = "bench/out";
     if (argc == 4 && std::string(argv[1]) == "--child") return childMain(argv[2], argv[3]);
@@ -501,8 +548,9 @@ int main(int argc, char** argv) {
         else if (a == "--stream-width" && i + 1 < argc) streamWidth = std::atoi(argv[++i]);
         else if (a == "--probes" && i + 1 < argc) probes = argv[++i];
         else if (a == "--out" && i + 1 < argc) out = argv[++i];
+        else if (a == "--anchor") anchorOnly = true;
         else {
-            std::fprintf(stderr, "usage: projection-bench [--quick] [--max-width N] [--stream-width N] [--probes DIR] [--out DIR]\n");
+            std::fprintf(stderr, "usage: projection-bench [--quick] [--anchor] [--max-width N] [--stream-width N] [--probes DIR] [--out DIR]\n");
             return 2;
         }
     }
@@ -515,6 +563,8 @@ int main(int argc, char** argv) {
                 "debug"
 #endif
     );
+    headline(quick);
+    if (anchorOnly) return 0;
     throughput(maxWidth, quick);
     errorAgainstTime(out, quick);
     decodeFormats(quick, streamWidth);
