@@ -38,6 +38,10 @@ options:
                    document's exposure.ev maps to --exposure-target (default mean)
   --exposure-target T  (default 0.18, middle grey)
   --normalize 0|1  scale the coefficients by that exposure (default 0)
+  --window W       none|hann|lanczos|dering     (default none; dering: the mildest window
+                   with E(n) >= 0 everywhere)
+  --tolerance EPS  project the coarsest box-filtered level whose estimated relative
+                   coefficient error is <= EPS (default 0: full resolution)
   --format F       json|threejs|unity|gltf|glsl (default json: the document; the others
                    print that export instead, see docs/exports.md)
   --max-pixels N   refuse images with more pixels (default 134217728)
