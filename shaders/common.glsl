@@ -14,6 +14,28 @@ vec3 irradianceRH(mat4 Mr, mat4 Mg, mat4 Mb, vec3 normal) {
     return vec3(dot(n, Mr * n), dot(n, Mg * n), dot(n, Mb * n));
 }
 
+// The seed viewer's point light (issue 7): the radiance a white surface point p with unit
+// normal n reflects toward the unit direction viewDir (from p to the eye), lit by a point
+// light at lightPos. `intensity` is the irradiance the light gives a surface facing it at
+// distance 1: it falls off as 1/d^2, E_light = intensity max(n.l, 0)/d^2. Reflected:
+//   E_light (1/pi + specular (hardness + 8)/(8 pi) (n.h)^hardness),  h = normalize(l + viewDir),
+// a Lambertian term of albedo 1 (E/pi, as for the probe's E(n)) plus Blinn's half-vector lobe
+// (Blinn 1977) with the energy normalisation (hardness + 8)/(8 pi) of Real-Time Rendering (3rd
+// ed., eq. 7.49). Zero where the light is below the surface's horizon. hardness >= 1.
+vec3 blinnPhong(vec3 n, vec3 p, vec3 viewDir, vec3 lightPos, vec3 intensity, vec3 specular,
+                float hardness) {
+    vec3 toLight = lightPos - p;
+    float distance2 = dot(toLight, toLight);
+    vec3 l = toLight * inversesqrt(distance2);
+    float cosTheta = dot(n, l);
+    if (cosTheta <= 0.0) return vec3(0.0);
+    vec3 h = normalize(l + viewDir);
+    float cosThetaH = max(dot(n, h), 0.0);
+    vec3 irradiance = intensity * (cosTheta / distance2);
+    float lobe = (hardness + 8.0) / (8.0 * PI) * pow(cosThetaH, hardness);
+    return irradiance * (1.0 / PI + specular * lobe);
+}
+
 // Tone map `aces`: three.js's ACESFilmicToneMapping, i.e. Stephen Hill's fit of the ACES
 // RRT + sRGB ODT (BakingLab ACES.hlsl, matrices transposed for GLSL) with three.js's 1/0.6
 // pre-scale, so a three.js scene with toneMappingExposure = 2^EV looks the same.

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <glm/geometric.hpp>
+
 namespace probe::render {
 namespace {
 
@@ -14,7 +16,30 @@ bool finite(const glm::dmat4& m) {
     return true;
 }
 
+bool finite(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+bool within(const glm::dvec3& v, double low, double high) {
+    return finite(v) && v.x >= low && v.y >= low && v.z >= low && v.x <= high && v.y <= high && v.z <= high;
+}
+
+bool within(double v, double low, double high) { return std::isfinite(v) && v >= low && v <= high; }
+
 }  // namespace
+
+std::string validateLighting(const PreviewLighting& lighting) {
+    if (!within(lighting.envStrength, 0.0, kMaxLightValue)) return "env_strength must be finite in 0..1e9";
+    if (!within(lighting.ambient, 0.0, kMaxLightValue)) return "ambient must be finite in 0..1e9 per channel";
+    if (!lighting.pointLight) return "";
+    const PointLight& light = lighting.light;
+    if (!within(light.position, -kMaxLightDistance, kMaxLightDistance) ||
+        glm::dot(light.position, light.position) <= 1.0) {
+        return "the light's position must be outside the unit sphere, each coordinate in -1000..1000";
+    }
+    if (!within(light.intensity, 0.0, kMaxLightValue)) return "intensity must be finite in 0..1e9 per channel";
+    if (!within(light.specular, 0.0, kMaxLightValue)) return "specular must be finite in 0..1e9 per channel";
+    if (!within(light.hardness, kMinHardness, kMaxHardness)) return "hardness must be finite in 1..10000";
+    return "";
+}
 
 std::string_view tonemapName(Tonemap tonemap) { return tonemap == Tonemap::Aces ? "aces" : "none"; }
 
@@ -53,6 +78,7 @@ std::string validatePreviewRequest(const PreviewRequest& request) {
     if (!finite(request.matrices.r) || !finite(request.matrices.g) || !finite(request.matrices.b)) {
         return "irradiance matrices must be finite";
     }
+    if (std::string error = validateLighting(request.lighting); !error.empty()) return error;
     if (request.background) {
         const Image* image = request.backgroundEquirect.get();
         if (image == nullptr) return "background requested without a background image";

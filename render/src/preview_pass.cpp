@@ -21,6 +21,8 @@ void setMatrix(GLint location, const glm::dmat4& m) {
     glUniformMatrix4fv(location, 1, GL_FALSE, glm::value_ptr(single));  // column-major, like glm
 }
 
+void setVector(GLint location, const glm::dvec3& v) { glUniform3f(location, float(v.x), float(v.y), float(v.z)); }
+
 // Reverses the order of the rows (of `row` floats each) in place.
 void flipRows(std::vector<float>& pixels, std::size_t row) {
     const std::size_t rows = pixels.size() / row;
@@ -77,13 +79,14 @@ std::string RenderTarget::bind(int size) {
 }
 
 std::unique_ptr<PreviewPass> PreviewPass::create(std::size_t textureCapacity, int pngCompression,
-                                                 std::string& error) {
+                                                 std::string& error, const std::string& fragmentSource) {
     if (!floatTargetsRenderable()) {
         error = "float render targets unsupported (GLES < 3.2 without GL_EXT_color_buffer_float)";
         return nullptr;
     }
     GLuint program = buildProgram(assembledShader("fullscreen.vert"),
-                                  assembledShader("preview.frag"), error);
+                                  fragmentSource.empty() ? assembledShader("preview.frag") : fragmentSource,
+                                  error);
     if (program == 0) return nullptr;
     GLuint vao = 0;
     glGenVertexArrays(1, &vao);  // the full-screen triangle has no attributes, but needs a VAO
@@ -104,7 +107,15 @@ PreviewPass::PreviewPass(GLuint program, GLuint vao, std::size_t textureCapacity
                          glGetUniformLocation(program, "uTonemap"),
                          glGetUniformLocation(program, "uBackground"),
                          glGetUniformLocation(program, "uEnvironment"),
-                         glGetUniformLocation(program, "uLinearOutput")};
+                         glGetUniformLocation(program, "uLinearOutput"),
+                         glGetUniformLocation(program, "uLighting"),
+                         glGetUniformLocation(program, "uEnvStrength"),
+                         glGetUniformLocation(program, "uAmbient"),
+                         glGetUniformLocation(program, "uPointLight"),
+                         glGetUniformLocation(program, "uLightPosition"),
+                         glGetUniformLocation(program, "uLightIntensity"),
+                         glGetUniformLocation(program, "uSpecular"),
+                         glGetUniformLocation(program, "uHardness")};
     GLint viewport[2] = {0, 0};
     glGetIntegerv(GL_MAX_VIEWPORT_DIMS, viewport);
     GLint renderbuffer = 0;
@@ -126,6 +137,16 @@ void PreviewPass::setUniforms(const PreviewRequest& request) {
     glUniform1i(uniforms_.background, request.background ? 1 : 0);
     glUniform1i(uniforms_.environment, 0);
     glUniform1i(uniforms_.linearOutput, request.output == Output::LinearFloat ? 1 : 0);
+    // The lights of issue 7: all of them are set every time (a context's program outlives a request).
+    const PreviewLighting& lighting = request.lighting;
+    glUniform1i(uniforms_.lighting, lighting.on() ? 1 : 0);
+    glUniform1f(uniforms_.envStrength, float(lighting.envStrength));
+    setVector(uniforms_.ambient, lighting.ambient);
+    glUniform1i(uniforms_.pointLight, lighting.pointLight ? 1 : 0);
+    setVector(uniforms_.lightPosition, lighting.light.position);
+    setVector(uniforms_.lightIntensity, lighting.light.intensity);
+    setVector(uniforms_.specular, lighting.light.specular);
+    glUniform1f(uniforms_.hardness, float(lighting.light.hardness));
 }
 
 std::string PreviewPass::draw(const PreviewRequest& request) {

@@ -33,8 +33,10 @@ private:
 class PreviewPass {
 public:
     // nullptr with `error` set on failure (shader build, missing float render targets).
+    // `fragmentSource`: an assembled fragment stage to use instead of preview.frag (tests keep
+    // the shader of before a change as an oracle; uniforms it lacks are skipped by GL).
     static std::unique_ptr<PreviewPass> create(std::size_t textureCapacity, int pngCompression,
-                                               std::string& error);
+                                               std::string& error, const std::string& fragmentSource = {});
     ~PreviewPass();
     PreviewPass(const PreviewPass&) = delete;
     PreviewPass& operator=(const PreviewPass&) = delete;
@@ -46,6 +48,7 @@ public:
 private:
     struct Uniforms {
         GLint mr, mg, mb, exposureEv, tonemap, background, environment, linearOutput;
+        GLint lighting, envStrength, ambient, pointLight, lightPosition, lightIntensity, specular, hardness;
     };
     PreviewPass(GLuint program, GLuint vao, std::size_t textureCapacity, int pngCompression);
     std::string draw(const PreviewRequest& request);

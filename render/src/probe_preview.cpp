@@ -5,6 +5,8 @@
 #include <cmath>
 #include <span>
 
+#include <glm/geometric.hpp>
+
 #include "probe/error.h"
 #include "probe/resample.h"
 
@@ -22,6 +24,31 @@ bool parseNumber(std::string_view text, T& out) {
     if (text.empty()) return false;
     auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), out);
     return error == std::errc() && end == text.data() + text.size();
+}
+
+bool within(double v, double low, double high) { return std::isfinite(v) && v >= low && v <= high; }
+
+bool within(const glm::dvec3& v, double low, double high) {
+    return within(v.x, low, high) && within(v.y, low, high) && within(v.z, low, high);
+}
+
+// "x,y,z", or with `grey` also one number g for (g, g, g).
+bool parseVector(std::string_view text, bool grey, glm::dvec3& out) {
+    double parts[3] = {0.0, 0.0, 0.0};
+    int count = 0;
+    for (;;) {
+        const std::size_t comma = text.find(',');
+        if (count == 3 || !parseNumber(text.substr(0, comma), parts[count])) return false;
+        ++count;
+        if (comma == std::string_view::npos) break;
+        text.remove_prefix(comma + 1);
+    }
+    if (count == 1 && grey) {
+        out = glm::dvec3(parts[0]);
+        return true;
+    }
+    out = glm::dvec3(parts[0], parts[1], parts[2]);
+    return count == 3;
 }
 
 void applyParameter(const std::string& key, const std::string& value, PreviewParams& p) {
@@ -47,14 +74,48 @@ void applyParameter(const std::string& key, const std::string& value, PreviewPar
     } else if (key == "background") {
         if (value != "0" && value != "1") badParameter(key, value, "0 or 1");
         p.background = value == "1";
+    } else if (key == "light") {
+        if (value == "off") {
+            p.lighting.pointLight = false;
+            return;
+        }
+        glm::dvec3 position;
+        if (!parseVector(value, false, position) || !within(position, -kMaxLightDistance, kMaxLightDistance) ||
+            glm::dot(position, position) <= 1.0) {
+            badParameter(key, value, "x,y,z outside the unit sphere (|x,y,z| > 1), each in -1000..1000, or off");
+        }
+        p.lighting.pointLight = true;
+        p.lighting.light.position = position;
+    } else if (key == "intensity" || key == "specular" || key == "ambient") {
+        glm::dvec3 colour;
+        if (!parseVector(value, true, colour) || !within(colour, 0.0, kMaxLightValue)) {
+            badParameter(key, value, "one number or r,g,b, each in 0..1e9");
+        }
+        (key == "intensity" ? p.lighting.light.intensity : key == "specular" ? p.lighting.light.specular
+                                                                             : p.lighting.ambient) = colour;
+    } else if (key == "hardness") {
+        double hardness = 0.0;
+        if (!parseNumber(value, hardness) || !within(hardness, kMinHardness, kMaxHardness)) {
+            badParameter(key, value, "a Blinn exponent in 1..10000");
+        }
+        p.lighting.light.hardness = hardness;
+    } else if (key == "env_strength") {
+        double strength = 0.0;
+        if (!parseNumber(value, strength) || !within(strength, 0.0, kMaxLightValue)) {
+            badParameter(key, value, "a number in 0..1e9");
+        }
+        p.lighting.envStrength = strength;
     }
 }
 
 std::string shortest(double value) {
+    value += 0.0;  // -0 reads "0"
     char buffer[64];
     auto [end, error] = std::to_chars(buffer, buffer + sizeof buffer, value);
     return error == std::errc() ? std::string(buffer, end) : std::to_string(value);
 }
+
+std::string shortest(const glm::dvec3& v) { return shortest(v.x) + "," + shortest(v.y) + "," + shortest(v.z); }
 
 glm::dmat4 columnMajor(const std::array<double, 16>& m) {
     glm::dmat4 out(0.0);
@@ -68,6 +129,17 @@ std::span<const std::uint8_t> bytesOf(std::string_view part) {
     return {reinterpret_cast<const std::uint8_t*>(part.data()), part.size()};
 }
 
+// Empty while the lighting is off, so that light-off cache keys stay those of before issue 7.
+std::string canonicalLighting(const PreviewLighting& l) {
+    if (!l.on()) return "";
+    std::string out;
+    if (l.pointLight) {
+        out += "&light=" + shortest(l.light.position) + "&intensity=" + shortest(l.light.intensity) +
+               "&specular=" + shortest(l.light.specular) + "&hardness=" + shortest(l.light.hardness);
+    }
+    return out + "&ambient=" + shortest(l.ambient) + "&env_strength=" + shortest(l.envStrength);
+}
+
 }  // namespace
 
 PreviewParams parsePreviewParams(const QueryPairs& query) {
@@ -78,7 +150,8 @@ PreviewParams parsePreviewParams(const QueryPairs& query) {
 
 std::string canonicalPreviewParams(const PreviewParams& p) {
     return "size=" + std::to_string(p.size) + "&exposure=" + (p.autoExposure ? "auto" : shortest(p.exposureEv)) +
-           "&tonemap=" + std::string(tonemapName(p.tonemap)) + "&background=" + (p.background ? "1" : "0");
+           "&tonemap=" + std::string(tonemapName(p.tonemap)) + "&background=" + (p.background ? "1" : "0") +
+           canonicalLighting(p.lighting);
 }
 
 IrradianceMatrices matricesFromColumnMajor(const std::array<double, 16>& r, const std::array<double, 16>& g,
@@ -120,6 +193,7 @@ PreviewRequest makePreviewRequest(const IrradianceMatrices& matrices, double aut
     request.exposureEv = params.autoExposure ? autoExposureEv : params.exposureEv;
     request.tonemap = params.tonemap;
     request.background = params.background;
+    request.lighting = params.lighting;
     if (params.background) {
         request.backgroundEquirect = std::move(environment);
         request.backgroundKey = std::move(key);

@@ -11,6 +11,8 @@
 #include <string_view>
 #include <vector>
 
+#include <glm/vec3.hpp>
+
 #include "probe/coefficients.h"
 #include "probe/image.h"
 
@@ -25,6 +27,37 @@ enum class Output {
     Png,          // RGBA8 sRGB (tone mapped) encoded as PNG bytes
     LinearFloat,  // RGBA32F linear 2^EV * value, no tone map, no sRGB (exact readback tests)
 };
+
+// The seed viewer's Blinn-Phong point light (issue 7), in the preview's world: the unit sphere
+// at the origin, the camera on +Z looking toward -Z, +Y up, axes of the requested frame.
+struct PointLight {
+    glm::dvec3 position{0.0, 0.0, 3.0};  // `light=x,y,z`: outside the sphere (|position| > 1)
+    glm::dvec3 intensity{1.0};  // `intensity`: the irradiance facing the light at distance 1,
+                                // falling off as 1/d^2
+    glm::dvec3 specular{0.5};   // `specular`: Blinn-Phong specular colour
+    double hardness = 32.0;     // `hardness`: Blinn exponent, 1..10000
+};
+
+// Off by default (on() false): a sphere pixel shows 2^EV E(n)/pi, bit for bit the preview of
+// before issue 7. On: 2^EV (envStrength E(n)/pi + ambient + point light) with the point light
+// of shaders/common.glsl's blinnPhong (Lambertian albedo 1 plus normalised Blinn-Phong); the
+// background (background=1) is not changed. Every value is finite and within the bounds below.
+struct PreviewLighting {
+    double envStrength = 1.0;     // `env_strength`: multiplies E(n)/pi, 0..1e9
+    glm::dvec3 ambient{0.0};      // `ambient`: radiance added to every sphere pixel (what a
+                                  // uniform sky of that radiance adds), 0..1e9 per channel
+    bool pointLight = false;      // `light=x,y,z` turns it on, `light=off` (the default) off
+    PointLight light;             // read only when pointLight
+
+    bool on() const { return pointLight || envStrength != 1.0 || ambient != glm::dvec3(0.0); }
+};
+
+constexpr double kMaxLightValue = 1e9;     // intensity, specular, ambient, env_strength
+constexpr double kMaxLightDistance = 1e3;  // each coordinate of the light's position
+constexpr double kMinHardness = 1.0, kMaxHardness = 1e4;
+
+// "" when every value of `lighting` is finite and within its bounds, otherwise why not.
+std::string validateLighting(const PreviewLighting& lighting);
 
 constexpr int kMinPreviewSize = 1;
 constexpr int kMaxPreviewSize = 4096;
@@ -42,6 +75,7 @@ struct PreviewRequest {
     // empty: uploaded for this render only. One key must always name the same pixels.
     std::string backgroundKey;
     Output output = Output::Png;
+    PreviewLighting lighting{};   // off by default
 };
 
 enum class RenderStatus {

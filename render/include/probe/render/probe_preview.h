@@ -31,23 +31,30 @@
 
 namespace probe::render {
 
-// The preview's query parameters (DESIGN.md): size=N&exposure=EV&tonemap=none|aces&background=0|1.
+// The preview's query parameters (DESIGN.md): size=N&exposure=EV&tonemap=none|aces&background=0|1,
+// and the lights of issue 7 (all off by default; preview.h, PreviewLighting):
+//   light=x,y,z|off  intensity=I|r,g,b  specular=S|r,g,b  hardness=H  ambient=A|r,g,b  env_strength=S
 struct PreviewParams {
     int size = 256;           // 1..4096
     double exposureEv = 0.0;  // `exposure`: a finite number in -64..64
     Tonemap tonemap = Tonemap::None;
     bool background = false;
     bool autoExposure = false;  // `exposure=auto`: the probe's auto exposure EV instead
+    PreviewLighting lighting{}; // off unless light, ambient or env_strength say otherwise
 };
 
 using QueryPairs = std::vector<std::pair<std::string, std::string>>;  // = probe::KeyValues
 
-// Reads size, exposure, tonemap and background from `query` (other keys ignored; a repeated key:
-// the last one wins). Throws probe::Error(BadParameter, "bad_parameter") naming the key, the
-// value and what is allowed.
+// Reads size, exposure, tonemap, background and the light parameters from `query` (other keys
+// ignored; a repeated key: the last one wins). Colours take one grey value or r,g,b; numbers are
+// plain decimals (a leading + allowed). Throws probe::Error(BadParameter, "bad_parameter")
+// naming the key, the value and what is allowed.
 PreviewParams parsePreviewParams(const QueryPairs& query);
 // "size=256&exposure=0&tonemap=none&background=0" with every default spelled out, in this
-// order (a cache key); exposure in shortest round-trip form, or "auto".
+// order (a cache key); exposure in shortest round-trip form, or "auto". When the lighting is
+// on (PreviewLighting::on), "&light=x,y,z&intensity=r,g,b&specular=r,g,b&hardness=H" (only with
+// the point light on) then "&ambient=r,g,b&env_strength=S" follow; light-off keys are the
+// four parameters alone, as before issue 7.
 std::string canonicalPreviewParams(const PreviewParams& params);
 
 // Matrices from the probe document's `matrices` (16 numbers each, column-major).
