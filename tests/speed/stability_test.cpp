@@ -46,6 +46,12 @@ Image noise(int w, int h, std::uint32_t seed = 7) {
     return im;
 }
 
+glm::dvec3 oracleStatsMax(const Image& im, Layout layout) {
+    ProjectOptions o;
+    o.geometry = GeometrySource::PerTexel;
+    return project(im, layout, o).stats.max;
+}
+
 struct Shape {
     Layout layout;
     int w, h;
@@ -300,6 +306,21 @@ TEST(Speed, ThreadCountIndependenceBitForBit) {
                 EXPECT_EQ(a.stats.mean, b.stats.mean) << name(s);
             }
         }
+    }
+}
+
+TEST(Speed, FourLaneKernelsAgreeWithTheOracle) {
+    // The SSE2 kernels (what a CPU without AVX2 runs), whatever this CPU has.
+    for (const Shape& s : shapes()) {
+        const Image im = noise(s.w, s.h, 11);
+        ProjectOptions o;
+        o.lanes = 4;
+        const Projection p = project(im, s.layout, o);
+        EXPECT_LT(relativeCoefficientError(p.radiance, oracle(im, s.layout)), 2e-6) << name(s);
+        o.threads = 3;
+        const Projection q = project(im, s.layout, o);
+        EXPECT_EQ(0, std::memcmp(p.radiance.L.data(), q.radiance.L.data(), sizeof(glm::dvec3) * 9)) << name(s);
+        EXPECT_EQ(p.stats.max, oracleStatsMax(im, s.layout)) << name(s);
     }
 }
 

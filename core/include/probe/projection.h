@@ -49,7 +49,8 @@ enum class SumPrecision {
 };
 enum class SolidAngleRule {
     Exact,     // the exact solid angle of each texel (default; layout.h)
-    Midpoint,  // Jacobian at the texel centre times the texel's area (benchmarks only)
+    Midpoint,  // Jacobian at the texel centre times the texel's area (benchmarks only;
+               // with GeometrySource::PerTexel for equirect only, the others stay exact)
 };
 enum class GeometrySource {
     Tables,       // cached per-layout tables (default)
