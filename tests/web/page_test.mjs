@@ -565,20 +565,21 @@ test('hdr-decode.js reads Radiance .hdr (RLE, as OpenImageIO writes it) and PFM'
 });
 
 test('a real probe (shared/probes), for the README screenshot', async (t) => {
-  const candidates = ['polyhaven/venice_sunset_1k.hdr', 'probulator/pisa.hdr'].map((p) => path.join(SHARED, 'probes', p));
+  const candidates = ['polyhaven/rooitou_park_1k.hdr', 'polyhaven/venice_sunset_1k.hdr', 'probulator/pisa.hdr'].map((p) => path.join(SHARED, 'probes', p));
   const file = candidates.find((f) => fs.existsSync(f));
   if (!file) {
-    t.skip(`no shared probe in ${SHARED}/probes (venice_sunset_1k.hdr or pisa.hdr)`);
+    t.skip(`no shared probe in ${SHARED}/probes (rooitou_park_1k.hdr, venice_sunset_1k.hdr or pisa.hdr)`);
     return;
   }
   const page = await newPage();
-  await page.goto(`${base}/?tonemap=aces&exposure=-0.5`);
+  await page.goto(`${base}/?tonemap=aces&exposure=auto`);
   await waitForState(page, ['idle']);
   await page.setInputFiles('#file', file);
   const st = await waitForState(page, ['rendered', 'error'], 120000);
   assert.equal(st, 'rendered', `state ${st}: ${await page.textContent('#message')}`);
   const id = new URL(page.url()).searchParams.get('probe');
-  await checkView(page, await getDoc(id), -0.5, 'aces');
+  const doc = await getDoc(id);
+  await checkView(page, doc, doc.exposure ? doc.exposure.ev - Math.log2(doc.exposure.normalization_scale || 1) : 0, 'aces');
   await checkSceneDrawn(page);
   assert.match(await page.textContent('#env-source'), /uploaded image/);
   fs.mkdirSync(ARTIFACTS, { recursive: true });
