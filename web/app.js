@@ -571,8 +571,8 @@ async function uploadFiles(fileList) {
     if (generation !== state.generation) return;
     state.timings = pick(state.timings, 'shader fetch + compile (page)');
     if (tUploaded) {
-      state.timings['upload (page)'] = tUploaded - t0;
-      state.timings['server answer after upload (page)'] = t1 - tUploaded;
+      state.timings['body sent (page)'] = tUploaded - t0;
+      state.timings['answer after body sent (page)'] = t1 - tUploaded;
     } else {
       state.timings['POST round trip (page)'] = t1 - t0;
     }
