@@ -5,7 +5,8 @@
 // memory per format; the irradiance error model on the real probes. Medians of several runs,
 // baselines in the same run. Writes bench/out/projection_error_time.svg.
 //
-//   projection-bench [--quick] [--anchor] [--max-width N] [--stream-width N] [--probes DIR] [--out DIR]
+//   projection-bench [--quick] [--anchor | --only anchor|throughput|error|decode|probes]
+//                    [--max-width N] [--stream-width N] [--probes DIR] [--out DIR]
 //   (--anchor: only the 2048x1024 anchor case; run from the project root for ../shared/probes)
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -537,7 +538,8 @@ void realProbes(const std::string& dir) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    bool quick = false, anchorOnly = false;
+    bool quick = false;
+    std::string only;  // anchor|throughput|error|decode|probes; empty: all
     int maxWidth = 16384, streamWidth = 8192;
     std::string probes = "../shared/probes", out = "bench/out";
     if (argc == 4 && std::string(argv[1]) == "--child") return childMain(argv[2], argv[3]);
@@ -548,9 +550,10 @@ int main(int argc, char** argv) {
         else if (a == "--stream-width" && i + 1 < argc) streamWidth = std::atoi(argv[++i]);
         else if (a == "--probes" && i + 1 < argc) probes = argv[++i];
         else if (a == "--out" && i + 1 < argc) out = argv[++i];
-        else if (a == "--anchor") anchorOnly = true;
+        else if (a == "--anchor") only = "anchor";
+        else if (a == "--only" && i + 1 < argc) only = argv[++i];
         else {
-            std::fprintf(stderr, "usage: projection-bench [--quick] [--anchor] [--max-width N] [--stream-width N] [--probes DIR] [--out DIR]\n");
+            std::fprintf(stderr, "usage: projection-bench [--quick] [--anchor | --only PART] [--max-width N] [--stream-width N] [--probes DIR] [--out DIR]\n");
             return 2;
         }
     }
@@ -563,11 +566,11 @@ int main(int argc, char** argv) {
                 "debug"
 #endif
     );
-    headline(quick);
-    if (anchorOnly) return 0;
-    throughput(maxWidth, quick);
-    errorAgainstTime(out, quick);
-    decodeFormats(quick, streamWidth);
-    realProbes(probes);
+    auto run = [&](const char* part) { return only.empty() || only == part; };
+    if (run("anchor")) headline(quick);
+    if (run("throughput")) throughput(maxWidth, quick);
+    if (run("error")) errorAgainstTime(out, quick);
+    if (run("decode")) decodeFormats(quick, streamWidth);
+    if (run("probes")) realProbes(probes);
     return 0;
 }
