@@ -24,7 +24,10 @@ double msSince(Clock::time_point t0) {
 }
 
 std::unique_ptr<OIIO::ImageInput> openFile(const std::string& path) {
-    auto in = OIIO::ImageInput::open(path);
+    // As decode.cpp: colour is radiance, alpha no coverage to premultiply by.
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(path, &config);
     if (!in) {
         (void)OIIO::geterror();
         throw Error(ErrorKind::Undecodable, "unsupported_media",

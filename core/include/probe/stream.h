@@ -4,7 +4,9 @@
 // ~40 MiB instead of the 400 MiB of its decoded pixels. Results are bit-identical to
 // analyzeProbe on the same bytes (same chunks of rows, same box filter).
 // Not for: six face files, raw .float, tolerance=EPS (needs the whole image); the caller
-// decodes those whole.
+// decodes those whole. For local files (probe-sh): OpenImageIO opens the file by name, so the
+// in-memory decoder's own header checks (decode.cpp: format sniffing, the OpenEXR header walk)
+// are not repeated; the header limits (pixels, decoded bytes) are.
 #pragma once
 
 #include <string>
