@@ -10,13 +10,16 @@ add_executable(render_tests
   orientation_test.cpp
   renderer_test.cpp
   probe_preview_test.cpp
-  lighting_test.cpp)
+  lighting_test.cpp
+  exposure_preview_test.cpp
+  gallery_test.cpp)
 # render/src: the shader-compile test uses the context helpers directly.
 target_include_directories(render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/render/src)
 target_link_libraries(render_tests PRIVATE probe_render probe_core OpenImageIO::OpenImageIO PkgConfig::PROBE_GLES
-                      GTest::gtest_main Threads::Threads)
+                      nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
 # oracle/: the preview shader of before issue 7, drawn beside the current one (lighting_test).
 target_compile_definitions(render_tests PRIVATE PROBE_SHARED_DIR="${PROBE_SHARED_DIR}"
-                           PROBE_RENDER_ORACLE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/oracle")
+                           PROBE_RENDER_ORACLE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/oracle"
+                           PROBE_WEB_PROBES_DIR="${CMAKE_SOURCE_DIR}/web/probes")
 gtest_discover_tests(render_tests TEST_PREFIX "render." DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS render TIMEOUT 300)
