@@ -60,7 +60,7 @@ constexpr double kMinHardness = 1.0, kMaxHardness = 1e4;
 std::string validateLighting(const PreviewLighting& lighting);
 
 constexpr int kMinPreviewSize = 1;
-constexpr int kMaxPreviewSize = 4096;
+constexpr int kMaxPreviewSize = 2048;  // issue 4: `size` past 2048 is a 400
 
 struct PreviewRequest {
     IrradianceMatrices matrices;  // in the requested frame (ProbeResult::matrices)
