@@ -2,6 +2,7 @@
 
 #include <httplib.h>
 #include <pthread.h>
+#include <sys/socket.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -478,6 +479,13 @@ int App::run() {
     sigaddset(&stopSignals, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &stopSignals, nullptr);
 
+    // httplib listens with a backlog of 5 (compiled into Debian's .so): a burst of clients
+    // overflows it and connections are reset. Listening again on the bound socket raises it.
+    int listenFd = -1;
+    svr_.set_socket_options([&listenFd](socket_t sock) {
+        httplib::default_socket_options(sock);
+        listenFd = sock;
+    });
     int port = options_.port;
     bool bound = port == 0 ? (port = svr_.bind_to_any_port(options_.host)) > 0
                            : svr_.bind_to_port(options_.host, port);
@@ -488,6 +496,7 @@ int App::run() {
                  {"port", options_.port}});
         return 1;
     }
+    if (listenFd >= 0) ::listen(listenFd, SOMAXCONN);
     std::atomic<bool> finished{false};
     std::thread stopper([&] {
         int sig = 0;

@@ -400,7 +400,11 @@ TEST_F(Server, SixteenParallelUploadsComputeOnce) {
     for (int i = 0; i < 16; ++i)
         threads.emplace_back([&, i] {
             auto r = post(s, hdr);
-            if (!r) return;
+            if (!r) {
+                ADD_FAILURE() << "request " << i << ": " << httplib::to_string(r.error()) << "\n"
+                              << s.log();
+                return;
+            }
             status[i] = r->status;
             ids[i] = json::parse(r->body).value("id", "");
         });
