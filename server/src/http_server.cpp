@@ -219,6 +219,7 @@ void App::configure() {
     svr_.set_read_timeout(static_cast<time_t>(options_.readTimeoutS), 0);
     svr_.set_write_timeout(static_cast<time_t>(options_.writeTimeoutS), 0);
     svr_.set_keep_alive_timeout(5);
+    svr_.set_tcp_nodelay(true);  // small responses (100 Continue, documents) go out at once
     svr_.set_payload_max_length(options_.maxUploadMb << 20);
     svr_.set_default_headers({
         {"Access-Control-Allow-Origin", "*"},
