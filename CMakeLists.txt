@@ -12,7 +12,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(PROBE_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 # The sanitizer pass of script/test builds only the library, the CLI and their tests.
-option(PROBE_SANITIZER_SUBSET "Build only core, document, cli and their tests" OFF)
+option(PROBE_SANITIZER_SUBSET "Build only core, document, render (for probe-sh), cli and their tests" OFF)
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 # libFuzzer targets (clang): the library instrumented for coverage, fuzzers in tests/fuzz.
 option(PROBE_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
@@ -45,7 +45,7 @@ enable_testing()
 # One target per top-level folder; a folder joins the build once it has a CMakeLists.txt.
 set(PROBE_FOLDERS core document render cli server bench tests)
 if(PROBE_SANITIZER_SUBSET)
-  set(PROBE_FOLDERS core document cli tests)
+  set(PROBE_FOLDERS core document render cli tests)
 endif()
 if(PROBE_FUZZ)
   set(PROBE_FOLDERS core document tests)

@@ -12,6 +12,8 @@
 #include "probe/error.h"
 #include "probe/exports_format.h"
 #include "probe/params.h"
+#include "probe/render/probe_preview.h"
+#include "probe/render/renderer.h"
 #include "probe/stream.h"
 
 namespace {
@@ -45,6 +47,11 @@ options:
   --format F       json|threejs|unity|gltf|glsl (default json: the document; the others
                    print that export instead, see docs/exports.md)
   --max-pixels N   refuse images with more pixels (default 134217728)
+  --preview OUT.png  also render the preview image of GET /v1/probes/{id}/preview.png
+                   (headless EGL), with its options:
+    --size N (256, up to 2048)  --exposure EV|auto (0)  --tonemap none|aces (none)
+    --background 0|1 (0)  --light x,y,z|off  --intensity I|r,g,b  --specular S|r,g,b
+    --hardness H  --ambient A|r,g,b  --env-strength S   (the point light is off by default)
   --help           this text
 
 exit status: 0 success, 2 usage error, 3 input unreadable or rejected.
@@ -56,6 +63,8 @@ struct Usage {
 
 struct Options {
     probe::KeyValues params;
+    probe::KeyValues previewParams;
+    std::string previewPath;
     std::vector<std::string> files;
     unsigned long long maxPixels = 0;
     bool help = false;
@@ -85,6 +94,10 @@ Options parseArguments(int argc, char** argv) {
         std::replace(key.begin(), key.end(), '-', '_');
         if (probe::isParamKey(key)) {
             o.params.emplace_back(key, value);
+        } else if (probe::render::isPreviewParamKey(key)) {
+            o.previewParams.emplace_back(key, value);
+        } else if (name == "preview") {
+            o.previewPath = value;
         } else if (name == "max-pixels") {
             try {
                 o.maxPixels = std::stoull(value);
@@ -114,16 +127,92 @@ bool endsWith(const std::string& s, const std::string& suffix) {
     return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+struct Analysis {
+    probe::ProbeResult result;
+    std::string id;
+    std::vector<std::string> parts;  // the file bytes, when read (not for a streamed file)
+};
+
+Analysis analyze(const Options& o, const probe::RequestParams& params, bool faces) {
+    Analysis a;
+    // Large single images: project while decoding by scanlines, memory bounded (stream.h).
+    if (!faces && probe::streamingPays(o.files[0], params.probe)) {
+        probe::StreamOptions so;
+        so.probe = params.probe;
+        a.result = probe::analyzeProbeFile(o.files[0], so);
+        a.id = probe::sha256HexOfFile(o.files[0]);
+        return a;
+    }
+    for (const auto& f : o.files) a.parts.push_back(readFile(f));
+    if (faces) {
+        const auto& b = a.parts;
+        a.result = probe::analyzeFaces({asBytes(b[0]), asBytes(b[1]), asBytes(b[2]), asBytes(b[3]),
+                                        asBytes(b[4]), asBytes(b[5])},
+                                       params.probe);
+    } else {
+        a.result = probe::analyzeProbe(asBytes(a.parts[0]), params.probe);
+    }
+    std::string all;
+    for (const auto& b : a.parts) all += b;  // six faces: their bytes concatenated px..nz
+    a.id = probe::sha256Hex(all);
+    return a;
+}
+
+// Writes to a temporary file beside `path`, then renames: never a half-written image.
+void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+    const std::string temp = path + ".tmp";
+    {
+        std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+        out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+        if (!out) {
+            std::remove(temp.c_str());
+            throw probe::Error(probe::ErrorKind::Internal, "write_failed", "cannot write " + path);
+        }
+    }
+    if (std::rename(temp.c_str(), path.c_str()) != 0) {
+        std::remove(temp.c_str());
+        throw probe::Error(probe::ErrorKind::Internal, "write_failed", "cannot write " + path);
+    }
+}
+
+// The same image as GET /v1/probes/{id}/preview.png with the same parameters.
+void writePreview(const Options& o, const probe::render::PreviewParams& preview,
+                  const probe::RequestParams& params, Analysis& a) {
+    namespace render = probe::render;
+    const auto renderer = render::Renderer::create(1);
+    if (!renderer->available())
+        throw probe::Error(probe::ErrorKind::Internal, "renderer_unavailable",
+                           "no EGL renderer for --preview: " + renderer->unavailableReason());
+    std::shared_ptr<const probe::Image> environment;
+    const probe::Layout layout = a.result.layout.layout;
+    if (preview.background) {
+        if (a.parts.empty()) a.parts.push_back(readFile(o.files[0]));
+        const std::vector<std::string_view> views(a.parts.begin(), a.parts.end());
+        environment = std::make_shared<const probe::Image>(
+            render::probeEnvironment(views, layout, a.result.frame, params.probe.decode));
+    }
+    const render::RenderResult r = renderer->renderNow(render::makePreviewRequest(
+        a.result, preview, environment, render::backgroundKey(a.id, layout, a.result.frame)));
+    if (!r.ok())
+        throw probe::Error(probe::ErrorKind::Internal, "render_failed",
+                           "the preview could not be rendered: " + r.error);
+    writeFileAtomically(o.previewPath, r.png);
+}
+
 int run(const Options& o) {
     probe::RequestParams base;
     if (o.files.size() == 1 && endsWith(o.files[0], ".float"))
         base.probe.decode.raw = probe::RawFloat::BigEndian;
     probe::RequestParams params;
+    probe::render::PreviewParams preview;
     try {
         params = probe::parseParams(o.params, base);
+        preview = probe::render::parsePreviewParams(o.previewParams);
     } catch (const probe::Error& e) {
         throw Usage{e.what()};
     }
+    if (!o.previewParams.empty() && o.previewPath.empty())
+        throw Usage{"--" + o.previewParams[0].first + " is a --preview option; pass --preview OUT.png"};
     if (o.maxPixels) params.probe.decode.limits.maxPixels = o.maxPixels;
     const bool faces = params.probe.layout == probe::Layout::Faces;
     if (faces && o.files.size() != 6)
@@ -133,34 +222,12 @@ int run(const Options& o) {
         throw Usage{"expected one probe file, got " + std::to_string(o.files.size()) +
                     " (six cube faces need --layout faces)"};
 
-    probe::ProbeResult result;
-    std::string id;
-    // Large single images: project while decoding by scanlines, memory bounded (stream.h).
-    if (!faces && probe::streamingPays(o.files[0], params.probe)) {
-        probe::StreamOptions so;
-        so.probe = params.probe;
-        result = probe::analyzeProbeFile(o.files[0], so);
-        id = probe::sha256HexOfFile(o.files[0]);
-    }
-    std::vector<std::string> bytes;
-    if (id.empty())
-        for (const auto& f : o.files) bytes.push_back(readFile(f));
-    std::string all;
-    if (!id.empty()) {
-    } else if (faces) {
-        result = probe::analyzeFaces({asBytes(bytes[0]), asBytes(bytes[1]), asBytes(bytes[2]),
-                                      asBytes(bytes[3]), asBytes(bytes[4]), asBytes(bytes[5])},
-                                     params.probe);
-        for (const auto& b : bytes) all += b;
-    } else {
-        result = probe::analyzeProbe(asBytes(bytes[0]), params.probe);
-        all = bytes[0];
-    }
-    if (id.empty()) id = probe::sha256Hex(all);
+    Analysis a = analyze(o, params, faces);
+    if (!o.previewPath.empty()) writePreview(o, preview, params, a);
     if (params.format == "json")
-        std::cout << probe::probeDocument(result, id).dump(2) << "\n";
+        std::cout << probe::probeDocument(a.result, a.id).dump(2) << "\n";
     else
-        std::cout << probe::renderExport(result, id, params.format).body;
+        std::cout << probe::renderExport(a.result, a.id, params.format).body;
     return 0;
 }
 

@@ -51,6 +51,9 @@ bool parseVector(std::string_view text, bool grey, glm::dvec3& out) {
     return count == 3;
 }
 
+constexpr std::string_view kPreviewKeys[] = {"size",     "exposure", "tonemap",  "background", "light",
+                                             "intensity", "specular", "hardness", "ambient",    "env_strength"};
+
 void applyParameter(const std::string& key, const std::string& value, PreviewParams& p) {
     if (key == "size") {
         int size = 0;
@@ -141,6 +144,10 @@ std::string canonicalLighting(const PreviewLighting& l) {
 }
 
 }  // namespace
+
+bool isPreviewParamKey(std::string_view key) {
+    return std::find(std::begin(kPreviewKeys), std::end(kPreviewKeys), key) != std::end(kPreviewKeys);
+}
 
 PreviewParams parsePreviewParams(const QueryPairs& query) {
     PreviewParams params;

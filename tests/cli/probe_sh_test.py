@@ -112,6 +112,33 @@ check(code == 0 and json.loads(out)["stats"]["nonfinite_pixels"] == 4, "nonfinit
 code, out, _ = run("--help")
 check(code == 0 and "--layout" in out and "--frame" in out, "--help lists the options")
 
+# --preview: the same image as the server's preview.png (headless EGL), written whole.
+def srgb8(x):
+    x = min(max(x, 0.0), 1.0)
+    return round(255 * (12.92 * x if x <= 0.0031308 else 1.055 * x ** (1 / 2.4) - 0.055))
+
+png = os.path.join(work, "side.png")
+code, out, err = run("--preview", png, "--size", "33", "--exposure", "-1", side)
+check(code == 0 and os.path.getsize(png) > 0, f"--preview writes a PNG ({err.strip()[:80]})")
+if code == 0:
+    M = json.loads(out)["matrices"]
+    ppm = os.path.join(work, "side.ppm")
+    subprocess.run(["oiiotool", png, "--ch", "R,G,B", "-d", "uint8", "-o", ppm], check=True)
+    raw = open(ppm, "rb").read().split(b"\n", 3)[3]
+    worst = 0
+    for i in range(2, 33, 5):
+        for j in range(2, 33, 5):
+            x, y = (j + .5) / 33 * 2 - 1, 1 - (i + .5) / 33 * 2
+            if x * x + y * y > 0.9:
+                continue
+            v = [x, y, math.sqrt(1 - x * x - y * y), 1]
+            for c, ch in enumerate("rgb"):
+                E = sum(M[ch][b * 4 + a] * v[a] * v[b] for a in range(4) for b in range(4))
+                worst = max(worst, abs(raw[(i * 33 + j) * 3 + c] - srgb8(0.5 * E / math.pi)))
+    check(worst <= 1, f"--preview pixels = sRGB(2^EV E(n)/pi) (worst {worst}/255)")
+code, _, err = run("--preview", png, "--size", "4097", side)
+check(code == 2, f"--preview --size 4097 is a usage error ({err.strip()[:60]})")
+
 # Six faces from ../shared (skipped with a message when absent).
 cube = os.path.join(shared, "probes/debevec/grace_cube")
 if os.path.isdir(cube):

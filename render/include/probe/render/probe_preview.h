@@ -50,6 +50,8 @@ using QueryPairs = std::vector<std::pair<std::string, std::string>>;  // = probe
 // plain decimals (a leading + allowed). Throws probe::Error(BadParameter, "bad_parameter")
 // naming the key, the value and what is allowed.
 PreviewParams parsePreviewParams(const QueryPairs& query);
+// Whether `key` is one of the parameters parsePreviewParams reads.
+bool isPreviewParamKey(std::string_view key);
 // "size=256&exposure=0&tonemap=none&background=0" with every default spelled out, in this
 // order (a cache key); exposure in shortest round-trip form, or "auto". When the lighting is
 // on (PreviewLighting::on), "&light=x,y,z&intensity=r,g,b&specular=r,g,b&hardness=H" (only with
