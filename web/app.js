@@ -520,13 +520,13 @@ async function decodeForBackground(file, generation) {
   }
 }
 
-async function uploadFiles(fileList) {
+async function uploadFiles(fileList, { layout: forcedLayout } = {}) {
   const files = Array.from(fileList || []);
   if (!files.length) return;
   const generation = ++state.generation;
   setState('loading');
   showMessage('');
-  let layout = $('layout').value;
+  let layout = forcedLayout || $('layout').value;
   if (files.length === 6 && layout === 'auto') layout = 'faces';
   let body;
   try {
@@ -721,6 +721,48 @@ function wireControls() {
   new ResizeObserver(() => queueScene()).observe(canvas);
 }
 
+// Sample probes (web/probes/index.json, when the server has them): a click fetches the file and
+// uploads it like a chosen one.
+async function loadSamples() {
+  let list;
+  try {
+    const r = await fetch('probes/index.json');
+    if (!r.ok) return;
+    list = await r.json();
+  } catch (_) {
+    return;
+  }
+  if (!Array.isArray(list) || !list.length) return;
+  const box = $('samples');
+  for (const sample of list) {
+    if (!sample || !sample.file) continue;
+    const b = document.createElement('button');
+    b.type = 'button';
+    b.className = 'sample';
+    b.dataset.file = sample.file;
+    b.title = `Upload ${sample.file}${sample.title ? ` (${sample.title})` : ''}`;
+    if (sample.thumbnail) {
+      const img = document.createElement('img');
+      img.src = `probes/${encodeURIComponent(sample.thumbnail)}`;
+      img.alt = '';
+      b.appendChild(img);
+    }
+    b.appendChild(document.createTextNode(sample.title || sample.name || sample.file));
+    b.addEventListener('click', async () => {
+      try {
+        const r = await fetch(`probes/${encodeURIComponent(sample.file)}`);
+        if (!r.ok) throw new Error(`cannot fetch the sample ${sample.file}: HTTP ${r.status}`);
+        const file = new File([await r.blob()], sample.file, { type: 'application/octet-stream' });
+        await uploadFiles([file], { layout: sample.layout && sample.layout !== 'auto' ? sample.layout : undefined });
+      } catch (e) {
+        fail(e, 'The sample');
+      }
+    });
+    box.appendChild(b);
+  }
+  box.hidden = false;
+}
+
 function readUrl() {
   const q = new URLSearchParams(location.search);
   const tonemap = q.get('tonemap');
@@ -757,6 +799,7 @@ async function main() {
   try {
     wireControls();
     request = readUrl();
+    loadSamples();
     await setUpGraphics();
   } catch (e) {
     fail(e, 'Starting the page');
@@ -765,7 +808,7 @@ async function main() {
   if (request.id) {
     await openStored(request.id, request.params);
   } else {
-    showMessage('Drop a probe file (or choose one) to compute its irradiance.');
+    showMessage('Drop a probe file, choose one, or try a sample to compute its irradiance.');
     setState('idle');
   }
 }

@@ -564,6 +564,30 @@ test('hdr-decode.js reads Radiance .hdr (RLE, as OpenImageIO writes it) and PFM'
   }
 });
 
+test('a sample probe (web/probes) is one click away', async (t) => {
+  const index = path.join(REPO, 'web', 'probes', 'index.json');
+  if (!fs.existsSync(index)) {
+    t.skip('web/probes/index.json is absent: the page shows no samples');
+    return;
+  }
+  const samples = JSON.parse(fs.readFileSync(index, 'utf8'));
+  const page = await newPage();
+  await page.goto(`${base}/?tonemap=aces&exposure=auto`);
+  await waitForState(page, ['idle']);
+  await page.locator('#samples button.sample').first().waitFor();
+  assert.equal(await page.locator('#samples button.sample').count(), samples.length);
+  await page.locator('#samples button.sample').first().click();
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered', await page.textContent('#message'));
+  const id = new URL(page.url()).searchParams.get('probe');
+  const doc = await getDoc(id);
+  assert.equal(doc.layout, samples[0].layout || doc.layout);
+  await checkView(page, doc, doc.exposure.ev - Math.log2(doc.exposure.normalization_scale || 1), 'aces');
+  assert.match(await page.textContent('#env-source'), /uploaded image/);
+  assert.match(await page.textContent('#message'), new RegExp(samples[0].file.replace('.', '\\.')));
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
 test('a real probe (shared/probes), for the README screenshot', async (t) => {
   const candidates = ['polyhaven/rooitou_park_1k.hdr', 'polyhaven/venice_sunset_1k.hdr', 'probulator/pisa.hdr'].map((p) => path.join(SHARED, 'probes', p));
   const file = candidates.find((f) => fs.existsSync(f));
