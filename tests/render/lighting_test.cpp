@@ -2,6 +2,7 @@
 // default and then bit for bit the preview of before (the shader of before is kept in
 // oracle/ and drawn beside the new one); on, every sphere pixel against a CPU Blinn-Phong.
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -219,6 +220,15 @@ TEST(PointLight, FloatReadbackMatchesTheCpuBlinnPhongToOneInTenThousand) {
     for (int k = 0; k < 3; ++k) EXPECT_EQ(floatPixel(lit, column, row)[k], floatPixel(unlit, column, row)[k]);
 }
 
+// three.js ACESFilmicToneMapping (Hill's fit, 1/0.6 pre-scale), as preview_test's oracle.
+glm::dvec3 aces(glm::dvec3 c) {
+    const glm::dmat3 input(0.59719, 0.07600, 0.02840, 0.35458, 0.90834, 0.13383, 0.04823, 0.01566, 0.83777);
+    const glm::dmat3 output(1.60475, -0.10208, -0.00327, -0.53108, 1.10813, -0.07276, -0.07367, -0.00605, 1.07602);
+    const glm::dvec3 v = input * (glm::max(c, 0.0) / 0.6);
+    const glm::dvec3 fit = (v * (v + 0.0245786) - 0.000090537) / (v * (0.983729 * v + 0.4329510) + 0.238081);
+    return glm::clamp(output * fit, 0.0, 1.0);
+}
+
 TEST(PointLight, PngMatchesTheCpuWithinOneStepOf255) {
     const IrradianceMatrices M = irradianceMatrices(syntheticRadiance());
     const PreviewLighting lighting = sampleLighting();
@@ -242,20 +252,17 @@ TEST(PointLight, PngMatchesTheCpuWithinOneStepOf255) {
                 const glm::dvec3 n = sphereNormal(p);
                 const glm::dvec3 value = expectedRadiance(M, lighting, ev, n);
                 if (lightTerm(lighting, n).g > 0.05) ++lit;
+                const glm::dvec3 mapped = tonemap == Tonemap::Aces ? aces(value) : value;
                 for (int k = 0; k < 3; ++k) {
-                    const double mapped = tonemap == Tonemap::None ? value[k] : 0.0;
-                    int expected = int(std::lround(255.0 * srgbEncode(mapped)));
-                    if (tonemap == Tonemap::Aces) {
-                        // three.js ACESFilmic (Hill), as preview_test's oracle.
-                        const glm::dmat3 in(0.59719, 0.07600, 0.02840, 0.35458, 0.90834, 0.13383, 0.04823, 0.01566, 0.83777);
-                        const glm::dmat3 out(1.60475, -0.10208, -0.00327, -0.53108, 1.10813, -0.07276, -0.07367, -0.00605, 1.07602);
-                        const glm::dvec3 v = in * (glm::max(value, 0.0) / 0.6);
-                        const glm::dvec3 fit = (v * (v + 0.0245786) - 0.000090537) / (v * (0.983729 * v + 0.4329510) + 0.238081);
-                        expected = int(std::lround(255.0 * srgbEncode(std::clamp((out * fit)[k], 0.0, 1.0))));
-                    }
+                    const int expected = int(std::lround(255.0 * srgbEncode(mapped[k])));
                     worst = std::max(worst, std::abs(int(image.at(column, row)[k]) - expected));
                 }
             }
+        }
+        if (const char* folder = std::getenv("PROBE_RENDER_DUMP")) {  // for a look
+            std::ofstream(std::filesystem::path(folder) / ("point_light_" + std::string(tonemapName(tonemap)) + ".png"),
+                          std::ios::binary)
+                .write(reinterpret_cast<const char*>(result.png.data()), std::streamsize(result.png.size()));
         }
         EXPECT_GT(lit, size * size / 8) << "the light should reach a good part of the sphere";
         EXPECT_LE(worst, 1) << tonemapName(tonemap) << ": largest difference in 1/255 steps";

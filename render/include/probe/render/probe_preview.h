@@ -35,7 +35,7 @@ namespace probe::render {
 // and the lights of issue 7 (all off by default; preview.h, PreviewLighting):
 //   light=x,y,z|off  intensity=I|r,g,b  specular=S|r,g,b  hardness=H  ambient=A|r,g,b  env_strength=S
 struct PreviewParams {
-    int size = 256;           // 1..4096
+    int size = 256;           // 1..2048 (kMaxPreviewSize)
     double exposureEv = 0.0;  // `exposure`: a finite number in -64..64
     Tonemap tonemap = Tonemap::None;
     bool background = false;
