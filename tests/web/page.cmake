@@ -8,8 +8,12 @@ if(NOT PROBE_NODE)
 elseif(NOT TARGET probe-server)
   add_test(NAME web.page COMMAND sh -c "echo 'FAIL: probe-server is not part of this build'; exit 1")
 else()
+  set(_page_args $<TARGET_FILE:probe-server>)
+  if(TARGET probe-sh)
+    list(APPEND _page_args $<TARGET_FILE:probe-sh>)  # probe-sh --preview, the C++ preview
+  endif()
   add_test(NAME web.page
-    COMMAND ${PROBE_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/page_test.mjs $<TARGET_FILE:probe-server>)
+    COMMAND ${PROBE_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/page_test.mjs ${_page_args})
 endif()
 set_tests_properties(web.page PROPERTIES
   ENVIRONMENT "PAGE_TEST_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts/page;PROBE_SHARED_DIR=${PROBE_SHARED_DIR}"

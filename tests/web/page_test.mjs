@@ -5,8 +5,9 @@
 // URL parameters, use probe-lighting.js, and check that bad input shows an error a person can
 // act on. Screenshots go to PAGE_TEST_ARTIFACTS (default: <repo>/artifacts/page).
 //
-//   node tests/web/page_test.mjs [path/to/probe-server]
-//   env: PROBE_SERVER, CHROMIUM (default /usr/bin/chromium), PAGE_TEST_ARTIFACTS,
+//   node tests/web/page_test.mjs [path/to/probe-server [path/to/probe-sh]]
+//   env: PROBE_SERVER, PROBE_SH (for --preview when the server has no renderer; default: beside
+//        probe-server), CHROMIUM (default /usr/bin/chromium), PAGE_TEST_ARTIFACTS,
 //        PROBE_SHARED_DIR (the shared probes, for the real-probe screenshot; skipped if absent)
 //
 // Needs node, npm (playwright-core is installed from package-lock.json when node_modules lacks
@@ -381,22 +382,42 @@ test('?probe=ID with tonemap, exposure and frame parameters', async () => {
   await page.close();
 });
 
-test('#view equals the server preview PNG (the C++ EGL renderer) pixel for pixel', async (t) => {
+// The C++ EGL renderer's preview of the generated probe: from the server, or (when the server
+// was built without its renderer) from probe-sh --preview beside it; null with the reason.
+async function cppPreview(size, exposure, tonemap) {
+  const url = `${base}/v1/probes/${uploadedId}/preview.png?size=${size}&exposure=${exposure}&tonemap=${tonemap}&background=0`;
+  const r = await fetch(url);
+  if (r.status === 200) return { png: Buffer.from(await r.arrayBuffer()), source: 'GET preview.png' };
+  const why = await r.text();
+  assert.equal(r.status, 503, `GET preview.png: ${r.status} ${why}`);
+  const probeSh = process.env.PROBE_SH || process.argv[3] || path.join(path.dirname(SERVER), 'probe-sh');
+  if (!fs.existsSync(probeSh)) return { skip: `the server has no preview renderer (${why.trim()}) and there is no ${probeSh}` };
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'page-test-preview-'));
+  try {
+    fs.writeFileSync(path.join(dir, 'generated.pfm'), generatedProbe());
+    const out = path.join(dir, 'preview.png');
+    const p = spawnSync(probeSh, ['--preview', out, '--size', String(size), '--exposure', String(exposure), '--tonemap', tonemap,
+      path.join(dir, 'generated.pfm')], { encoding: 'utf8' });
+    if (p.status !== 0 || !fs.existsSync(out)) return { skip: `the server has no preview renderer and probe-sh --preview failed: ${(p.stderr || '').trim()}` };
+    return { png: fs.readFileSync(out), source: 'probe-sh --preview' };
+  } finally {
+    fs.rmSync(dir, { recursive: true, force: true });
+  }
+}
+
+test('#view equals the C++ EGL preview (preview.png, or probe-sh --preview) pixel for pixel', async (t) => {
   assert.ok(uploadedId, 'needs the upload of the first test');
   const page = await newPage();
   await page.goto(`${base}/?probe=${uploadedId}&tonemap=aces&exposure=-0.5`);
   assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
   const size = await page.evaluate(() => document.getElementById('view').width);
-  const url = `${base}/v1/probes/${uploadedId}/preview.png?size=${size}&exposure=-0.5&tonemap=aces&background=0`;
-  const r = await fetch(url);
-  if (r.status === 503) {
-    const why = await r.text();
+  const preview = await cppPreview(size, -0.5, 'aces');
+  if (preview.skip) {
     await page.close();
-    t.skip(`the server has no preview renderer: ${why}`);
+    t.skip(preview.skip);
     return;
   }
-  assert.equal(r.status, 200, `GET preview.png: ${r.status} ${r.status === 200 ? '' : await r.text()}`);
-  const png = Buffer.from(await r.arrayBuffer()).toString('base64');
+  const png = preview.png.toString('base64');
   const result = await page.evaluate(async (png) => {
     const bytes = Uint8Array.from(atob(png), (c) => c.charCodeAt(0));
     const bitmap = await createImageBitmap(new Blob([bytes], { type: 'image/png' }),
@@ -431,7 +452,7 @@ test('#view equals the server preview PNG (the C++ EGL renderer) pixel for pixel
   assert.ok(result.compared > 0.7 * size * size, `compared only ${result.compared} pixels`);
   assert.equal(result.alphaMismatch, 0, 'the sphere covers the same pixels');
   assert.equal(result.over, 0, `${result.over} channel values differ by more than 2/255 (max ${result.maxDiff})`);
-  console.log(`# #view vs preview.png: ${result.compared} pixels, max difference ${result.maxDiff}/255`);
+  console.log(`# #view vs ${preview.source}: ${result.compared} pixels, max difference ${result.maxDiff}/255`);
   await page.close();
 });
 
