@@ -9,13 +9,13 @@
 // `loading`, `idle` (no probe yet), `rendered` (#view drawn) or `error` (message shown).
 //
 // The scene's background: the uploaded file itself when it is an equirect Radiance .hdr or
-// PFM (decoded here, box-filtered to at most 2048 x 1024); otherwise (a stored probe opened by
+// PFM of at most 4096 x 2048 (decoded here, box-filtered to at most 2048 x 1024); otherwise (a stored probe opened by
 // id, EXR, other layouts) the radiance of the SH coefficients, which is blurry by nature: the
 // server offers no endpoint for a downsampled environment. The decoded image of the last few
 // uploads is kept in IndexedDB, so ?probe=ID opened later in the same browser shows it too.
 
 import { fetchProbe, uploadProbe, setIrradianceUniforms, ProbeError } from './probe-lighting.js';
-import { decodeImage, downsample } from './hdr-decode.js';
+import { decodeImage, downsample, looksDecodable } from './hdr-decode.js';
 
 const $ = (id) => document.getElementById(id);
 const API = '';  // the page's own origin (relative URLs, so a path prefix in front works too)
@@ -508,6 +508,7 @@ function formatBytes(n) {
 
 async function decodeForBackground(file, generation) {
   try {
+    if (!looksDecodable(new Uint8Array(await file.slice(0, 16).arrayBuffer()))) return null;
     const bytes = new Uint8Array(await file.arrayBuffer());
     const t0 = performance.now();
     const image = decodeImage(bytes);

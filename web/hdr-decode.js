@@ -15,8 +15,11 @@ function readLine(bytes, pos) {
   return { text: text.replace(/\r$/, ''), next: end + 1 };
 }
 
-/** Radiance RGBE; null when `bytes` is not one this decoder reads. */
-export function decodeRadiance(bytes) {
+// Larger images are not decoded (null): 4096 x 2048 floats are 100 MB already.
+export const MAX_PIXELS = 4096 * 2048;
+
+/** Radiance RGBE; null when `bytes` is not one this decoder reads, or has more than maxPixels. */
+export function decodeRadiance(bytes, { maxPixels = MAX_PIXELS } = {}) {
   let line = readLine(bytes, 0);
   if (!line || !line.text.startsWith('#?')) return null;
   let pos = line.next;
@@ -35,7 +38,7 @@ export function decodeRadiance(bytes) {
   if (!res) return null;
   const height = Number(res[1]);
   const width = Number(res[2]);
-  if (!(width > 0 && height > 0) || width * height > 64 * 1024 * 1024) return null;
+  if (!(width > 0 && height > 0) || width * height > maxPixels) return null;
   const rgb = new Float32Array(width * height * 3);
   const scan = new Uint8Array(width * 4);
   for (let y = 0; y < height; ++y) {
@@ -91,8 +94,8 @@ export function decodeRadiance(bytes) {
   return { width, height, rgb };
 }
 
-/** Portable float map (PF / Pf); null when `bytes` is not one. */
-export function decodePfm(bytes) {
+/** Portable float map (PF / Pf); null when `bytes` is not one, or has more than maxPixels. */
+export function decodePfm(bytes, { maxPixels = MAX_PIXELS } = {}) {
   if (bytes.length < 3 || bytes[0] !== 0x50 || (bytes[1] !== 0x46 && bytes[1] !== 0x66)) return null;
   const channels = bytes[1] === 0x46 ? 3 : 1;
   // Three whitespace-separated tokens after the magic, then exactly one whitespace byte.
@@ -110,6 +113,7 @@ export function decodePfm(bytes) {
   const height = Number(tokens[1]);
   const scale = Number(tokens[2]);
   if (!Number.isInteger(width) || !Number.isInteger(height) || width <= 0 || height <= 0 || !scale) return null;
+  if (width * height > maxPixels) return null;
   const count = width * height * channels;
   if (pos + count * 4 > bytes.length) return null;
   const view = new DataView(bytes.buffer, bytes.byteOffset + pos, count * 4);
@@ -130,8 +134,14 @@ export function decodePfm(bytes) {
 }
 
 /** Either format, sniffed from the bytes. */
-export function decodeImage(bytes) {
-  return decodeRadiance(bytes) || decodePfm(bytes);
+export function decodeImage(bytes, options = {}) {
+  return decodeRadiance(bytes, options) || decodePfm(bytes, options);
+}
+
+/** Whether the first bytes of a file look like one of the two formats (worth reading whole). */
+export function looksDecodable(head) {
+  return (head.length >= 2 && head[0] === 0x23 && head[1] === 0x3f) ||  // "#?"
+    (head.length >= 3 && head[0] === 0x50 && (head[1] === 0x46 || head[1] === 0x66) && /\s/.test(String.fromCharCode(head[2])));
 }
 
 /**
