@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "egl_preview_renderer.h"
 #include "http_server.h"
 #include "options.h"
 
@@ -19,5 +20,9 @@ int main(int argc, char** argv) {
         std::cout << usage();
         return 0;
     }
-    return runServer(parsed.options);
+    const ServerOptions& o = parsed.options;
+    blockStopSignals();  // before the render threads start: SIGTERM must reach runServer
+    // Created once, destroyed before main returns (its destructor joins the render threads).
+    EglPreviewRenderer renderer(int(o.renderThreads), o.renderer == "egl");
+    return runServer(o, &renderer);
 }

@@ -8,7 +8,7 @@ get_filename_component(PROBE_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
 # One folder per area, each with its own CMakeLists.txt.
 set(PROBE_TEST_AREAS core document cli server render web speed)
 if(PROBE_SANITIZER_SUBSET)
-  set(PROBE_TEST_AREAS core document cli)
+  set(PROBE_TEST_AREAS core document cli speed)
 endif()
 if(PROBE_FUZZ)
   set(PROBE_TEST_AREAS fuzz)

@@ -30,6 +30,20 @@
 #endif
 
 namespace probe::server {
+
+static sigset_t stopSignalSet() {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    return set;
+}
+
+void blockStopSignals() {
+    const sigset_t set = stopSignalSet();
+    pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
 namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -474,11 +488,8 @@ int App::run() {
     configure();
     addRoutes();
     // SIGINT/SIGTERM are taken by a waiting thread (no handler, no globals).
-    sigset_t stopSignals;
-    sigemptyset(&stopSignals);
-    sigaddset(&stopSignals, SIGINT);
-    sigaddset(&stopSignals, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &stopSignals, nullptr);
+    const sigset_t stopSignals = stopSignalSet();
+    blockStopSignals();
 
     // httplib listens with a backlog of 5 (compiled into Debian's .so): a burst of clients
     // overflows it and connections are reset. Listening again on the bound socket raises it.

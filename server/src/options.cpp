@@ -89,6 +89,17 @@ const std::vector<OptionSpec>& specs() {
         {"write-timeout", "PROBE_WRITE_TIMEOUT", "S",
          "socket write timeout in seconds (default 30)",
          number(&ServerOptions::writeTimeoutS, 1u, 3600u)},
+        {"render-threads", "PROBE_RENDER_THREADS", "N",
+         "preview render threads, one EGL context each (default 2)",
+         number(&ServerOptions::renderThreads, 1u, 64u)},
+        {"renderer", "PROBE_RENDERER", "egl|none",
+         "preview renderer: egl (headless EGL, device platform first), or none (previews "
+         "answer 503) (default egl)",
+         [](ServerOptions& o, const std::string& v) -> std::string {
+             if (v != "egl" && v != "none") return "expects egl or none, got '" + v + "'";
+             o.renderer = v;
+             return "";
+         }},
         {"debug-compute-delay-ms", "PROBE_DEBUG_COMPUTE_DELAY_MS", "MS",
          "testing only: sleep this long inside every computation (default 0)",
          number(&ServerOptions::debugComputeDelayMs, 0u, 600000u)},

@@ -24,6 +24,8 @@ struct ServerOptions {
     unsigned readTimeoutS = 30;
     unsigned writeTimeoutS = 30;
     unsigned debugComputeDelayMs = 0;     // testing: sleep inside every computation
+    unsigned renderThreads = 2;           // preview render threads (one GLES context each)
+    std::string renderer = "egl";         // egl | none (previews answer 503)
 };
 
 struct OptionsOutcome {

@@ -16,6 +16,7 @@ namespace probe::server {
 
 struct PreviewRequest {
     const nlohmann::json& document;             // the probe document, in the requested frame
+    const RequestParams& params;                // the probe's parameters (decode policies, ...)
     std::vector<std::string_view> imageParts;   // the stored image: one file or six faces
     const KeyValues& query;                     // size, exposure, tonemap, background, ...
 };
@@ -28,7 +29,8 @@ public:
     // The preview options of `query` in a fixed order with defaults spelled out (part of the
     // cache key). Throws probe::Error(BadParameter) for a bad value.
     virtual std::string canonicalOptions(const KeyValues& query) const = 0;
-    // PNG bytes. Throws probe::Error (BadParameter, Internal) on failure.
+    // PNG bytes. Throws probe::Error (BadParameter, Internal) on failure, or ServiceError
+    // (Unavailable: 503, Overloaded: 429) when the renderer cannot take the job.
     virtual std::string renderPng(const PreviewRequest& request) = 0;
 };
 

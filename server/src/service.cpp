@@ -300,8 +300,8 @@ ProbeReply ProbeService::preview(const std::string& id, const KeyValues& query) 
                                    "too many computations are running or waiting; retry later");
             }
             auto json = nlohmann::json::parse(*doc.body);
-            PreviewRequest request{json, splitParts(*withBytes.bytes, withBytes.partSizes),
-                                   query};
+            PreviewRequest request{json, params,
+                                   splitParts(*withBytes.bytes, withBytes.partSizes), query};
             auto bytes = std::make_shared<const std::string>(renderer_->renderPng(request));
             cache_.put(key, bytes);
             return bytes;

@@ -511,6 +511,67 @@ TEST_F(Server, RestartKeepsResultsAndCorruptFilesAreRecomputed) {
     }
 }
 
+// Previews through the real EGL renderer: a PNG of the asked size, cached (the second answer
+// comes from the cache with the same strong ETag), 400 past 2048 px, and a parallel burst.
+TEST_F(Server, PreviewsRenderAndAreCached) {
+    auto& s = start();
+    auto c = s.client();
+    auto up = post(s, makeHdr(64, 32, 9));
+    ASSERT_EQ(up->status, 201);
+    const std::string id = body(up)["id"];
+    const std::string url = "/v1/probes/" + id + "/preview.png?size=48&exposure=-1&tonemap=aces";
+    const auto t0 = std::chrono::steady_clock::now();
+    auto first = c->Get(url.c_str());
+    const auto t1 = std::chrono::steady_clock::now();
+    auto second = c->Get(url.c_str());
+    const auto t2 = std::chrono::steady_clock::now();
+    ASSERT_TRUE(first && second);
+    ASSERT_EQ(first->status, 200) << first->body;
+    EXPECT_EQ(first->get_header_value("Content-Type"), "image/png");
+    EXPECT_EQ(first->body.substr(1, 3), "PNG");
+    EXPECT_EQ(second->body, first->body);
+    EXPECT_EQ(second->get_header_value("ETag"), first->get_header_value("ETag"));
+    EXPECT_EQ(second->get_header_value("X-Probe-Cache"), "memory");
+    std::cout << "preview first " << std::chrono::duration<double, std::milli>(t1 - t0).count()
+              << " ms, cached " << std::chrono::duration<double, std::milli>(t2 - t1).count()
+              << " ms\n";
+    auto bg = c->Get(("/v1/probes/" + id + "/preview.png?size=32&background=1").c_str());
+    ASSERT_TRUE(bg);
+    EXPECT_EQ(bg->status, 200) << bg->body;
+    expectError(c->Get(("/v1/probes/" + id + "/preview.png?size=2049").c_str()), 400,
+                "bad_parameter");
+    expectError(c->Get(("/v1/probes/" + id + "/preview.png?tonemap=reinhard").c_str()), 400,
+                "bad_parameter");
+    std::vector<std::thread> burst;
+    std::vector<int> codes(8, 0);
+    for (int i = 0; i < 8; ++i)
+        burst.emplace_back([&, i] {
+            auto r = s.client()->Get(("/v1/probes/" + id + "/preview.png?size=" +
+                                      std::to_string(40 + i)).c_str());
+            codes[i] = r ? r->status : -1;
+        });
+    for (auto& t : burst) t.join();
+    for (int code : codes) EXPECT_EQ(code, 200);
+}
+
+// Without EGL (--renderer none) previews answer 503 with a JSON error and everything else
+// keeps working; /healthz says why.
+TEST_F(Server, PreviewsWithoutRendererAnswer503) {
+    auto& s = start({"--renderer", "none"});
+    auto c = s.client();
+    auto up = post(s, makeHdr(64, 32, 9));
+    ASSERT_EQ(up->status, 201);
+    const std::string id = body(up)["id"];
+    expectError(c->Get(("/v1/probes/" + id + "/preview.png?size=64").c_str()), 503,
+                "renderer_unavailable");
+    auto doc = c->Get(("/v1/probes/" + id + "?frame=paper").c_str());
+    ASSERT_TRUE(doc);
+    EXPECT_EQ(doc->status, 200);
+    json h = body(c->Get("/healthz"));
+    EXPECT_NE(h["renderer"].get<std::string>().find("unavailable"), std::string::npos);
+    EXPECT_EQ(h["status"], "ok");
+}
+
 TEST_F(Server, HealthzMetricsAndAccessLog) {
     auto& s = start();
     auto c = s.client();
@@ -519,13 +580,10 @@ TEST_F(Server, HealthzMetricsAndAccessLog) {
     json j = body(h);
     EXPECT_EQ(j["status"], "ok");
     EXPECT_EQ(j["cache"]["writable"], true);
-    EXPECT_EQ(j["renderer"], "not built");
-    // The preview hook answers 503 until a renderer is wired in (and 404/400 come first).
+    EXPECT_EQ(j["renderer"], "ok");  // real EGL (llvmpipe here)
     auto up = post(s, makeHdr(64, 32, 9));
     ASSERT_EQ(up->status, 201);
     const std::string id = body(up)["id"];
-    expectError(c->Get(("/v1/probes/" + id + "/preview.png?size=64").c_str()), 503,
-                "renderer_unavailable");
     expectError(c->Get("/v1/probes/xyz/preview.png"), 400, "invalid_id");
     expectError(c->Get(("/v1/probes/" + std::string(64, 'b') + "/preview.png").c_str()), 404);
     expectError(c->Post(("/v1/probes/" + id + "/preview.png").c_str(), "x", "text/plain"), 405);
