@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
+#include <chrono>
 #include <fstream>
+#include <thread>
 #include <vector>
 
 #include "probe/document.h"
@@ -192,7 +194,14 @@ bool DiskStore::put(const std::string& key, std::string_view payload) {
     int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     bool ok = fd >= 0;
     if (ok) {
-        ok = writeAll(fd, file) && ::fsync(fd) == 0;
+        if (const unsigned delay = debugWriteDelayMs_.load()) {
+            const std::string_view all(file);
+            ok = writeAll(fd, all.substr(0, all.size() / 2));
+            std::this_thread::sleep_for(std::chrono::milliseconds(delay));
+            ok = ok && writeAll(fd, all.substr(all.size() / 2)) && ::fsync(fd) == 0;
+        } else {
+            ok = writeAll(fd, file) && ::fsync(fd) == 0;
+        }
         ok = (::close(fd) == 0) && ok;
     }
     if (ok) ok = ::rename(tmp.c_str(), path.c_str()) == 0;

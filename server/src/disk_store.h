@@ -6,6 +6,7 @@
 // files' mtimes, so the order survives a restart). Thread-safe; IO errors are values.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -40,6 +41,9 @@ public:
     DiskStoreStats stats() const;
     const std::filesystem::path& dir() const { return dir_; }
     std::filesystem::path pathFor(const std::string& key) const;  // where `key` lives
+    // Testing only (--debug-disk-write-delay-ms): every put writes half of its temp file,
+    // sleeps this long, then writes the rest, so that a kill lands mid-write.
+    void setDebugWriteDelayMs(unsigned ms) { debugWriteDelayMs_ = ms; }
 
     // The file format, exposed for tests.
     static std::string encode(const std::string& key, std::string_view payload);
@@ -65,6 +69,7 @@ private:
     std::uint64_t bytes_ = 0;
     std::uint64_t evictions_ = 0, corrupt_ = 0, writeFailures_ = 0;
     mutable std::uint64_t tempCounter_ = 0;
+    std::atomic<unsigned> debugWriteDelayMs_{0};
 };
 
 }  // namespace probe::server

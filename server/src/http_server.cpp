@@ -174,6 +174,31 @@ fs::path resolveWebRoot(const ServerOptions& options) {
     return StaticFiles::findRoot(candidates);
 }
 
+// Equal strings, in a time that does not depend on where they differ (both are hashed first,
+// so neither the length nor a prefix of the secret leaks through timing).
+bool constantTimeEquals(std::string_view a, std::string_view b) {
+    const std::string ha = sha256Hex(a), hb = sha256Hex(b);
+    unsigned diff = 0;
+    for (std::size_t i = 0; i < ha.size(); ++i)
+        diff |= static_cast<unsigned>(static_cast<unsigned char>(ha[i]) ^
+                                      static_cast<unsigned char>(hb[i]));
+    return diff == 0;
+}
+
+std::vector<std::string> splitList(const std::string& text) {
+    std::vector<std::string> out;
+    std::size_t pos = 0;
+    while (pos <= text.size()) {
+        std::size_t end = std::min(text.find(',', pos), text.size());
+        std::string item = text.substr(pos, end - pos);
+        item.erase(0, item.find_first_not_of(" \t"));
+        item.erase(item.find_last_not_of(" \t") + 1);
+        if (!item.empty()) out.push_back(item);
+        pos = end + 1;
+    }
+    return out;
+}
+
 struct Route {
     std::string pattern;
     std::vector<std::string> allow;  // besides OPTIONS
@@ -206,7 +231,9 @@ public:
                    ServiceConfig{options.maxPixels, options.queue, computeThreads(options),
                                  options.debugComputeDelayMs},
                    renderer),
-          statics_(resolveWebRoot(options)) {}
+          statics_(resolveWebRoot(options)) {
+        cache_.disk().setDebugWriteDelayMs(options.debugDiskWriteDelayMs);
+    }
 
     int run();
 
@@ -235,12 +262,24 @@ void App::configure() {
     svr_.set_keep_alive_timeout(5);
     svr_.set_tcp_nodelay(true);  // small responses (100 Continue, documents) go out at once
     svr_.set_payload_max_length(options_.maxUploadMb << 20);
-    svr_.set_default_headers({
-        {"Access-Control-Allow-Origin", "*"},
+    // CORS: '*' for every origin (the default), or the request's Origin echoed when it is in
+    // the --cors-origins allow-list (nothing for other origins, so browsers refuse them).
+    const std::vector<std::string> origins = splitList(options_.corsOrigins);
+    const bool anyOrigin = std::find(origins.begin(), origins.end(), "*") != origins.end();
+    httplib::Headers defaults = {
         {"Access-Control-Expose-Headers", "ETag, Location, Retry-After, X-Probe-Id, X-Probe-Cache"},
-    });
-    svr_.set_pre_routing_handler([](const httplib::Request&, httplib::Response&) {
+    };
+    if (anyOrigin) defaults.emplace("Access-Control-Allow-Origin", "*");
+    svr_.set_default_headers(defaults);
+    svr_.set_pre_routing_handler([origins, anyOrigin](const httplib::Request& req,
+                                                      httplib::Response& res) {
         tlsRequestStart = Clock::now();
+        if (!anyOrigin) {
+            res.set_header("Vary", "Origin");
+            const std::string origin = req.get_header_value("Origin");
+            if (!origin.empty() && std::find(origins.begin(), origins.end(), origin) != origins.end())
+                res.set_header("Access-Control-Allow-Origin", origin);
+        }
         return httplib::Server::HandlerResponse::Unhandled;
     });
     // Responses httplib makes itself (413 over --max-upload-mb, 400 bad request line, 404
@@ -318,7 +357,8 @@ void App::addRoutes() {
         res.status = 204;
         res.set_header("Allow", allow);
         res.set_header("Access-Control-Allow-Methods", allow);
-        res.set_header("Access-Control-Allow-Headers", "Content-Type, If-None-Match");
+        res.set_header("Access-Control-Allow-Headers",
+                       "Content-Type, If-None-Match, Authorization");
         res.set_header("Access-Control-Max-Age", "86400");
     });
 
@@ -340,6 +380,20 @@ void App::addRoutes() {
 
 void App::upload(const httplib::Request& req, httplib::Response& res) {
     guarded(res, [&] {
+        if (!options_.apiToken.empty()) {
+            const std::string auth = req.get_header_value("Authorization");
+            const std::string_view prefix = "Bearer ";
+            const bool ok = auth.size() > prefix.size() && auth.compare(0, prefix.size(), prefix) == 0 &&
+                            constantTimeEquals(std::string_view(auth).substr(prefix.size()),
+                                               options_.apiToken);
+            if (!ok) {
+                res.set_header("WWW-Authenticate", "Bearer");
+                sendError(res, 401, "unauthorized",
+                          "uploads need the header 'Authorization: Bearer <token>' with this "
+                          "server's --api-token");
+                return;
+            }
+        }
         // httplib checks Content-Length; a chunked body is checked here.
         if (req.body.size() > (options_.maxUploadMb << 20))
             throw Error(ErrorKind::TooLarge, "payload_too_large",
@@ -383,11 +437,15 @@ void App::upload(const httplib::Request& req, httplib::Response& res) {
 
 void App::healthz(httplib::Response& res) {
     const CacheStats s = cache_.stats();
+    // An enabled disk cache that cannot be written: answers still come (computed, or from
+    // memory), but new results are not durable. "degraded" until a write works again.
+    const bool writable = cache_.writable();
+    const bool degraded = options_.diskCacheMb > 0 && !writable;
     nlohmann::json j = {
-        {"status", "ok"},
+        {"status", degraded ? "degraded" : "ok"},
         {"cache",
          {{"dir", cache_.dir().string()},
-          {"writable", cache_.writable()},
+          {"writable", writable},
           {"memory_bytes", s.memoryBytes},
           {"memory_entries", s.memoryEntries},
           {"disk_bytes", s.disk.bytes},

@@ -103,6 +103,17 @@ const std::vector<OptionSpec>& specs() {
         {"debug-compute-delay-ms", "PROBE_DEBUG_COMPUTE_DELAY_MS", "MS",
          "testing only: sleep this long inside every computation (default 0)",
          number(&ServerOptions::debugComputeDelayMs, 0u, 600000u)},
+        {"debug-disk-write-delay-ms", "PROBE_DEBUG_DISK_WRITE_DELAY_MS", "MS",
+         "testing only: pause this long halfway through every cache file write (default 0)",
+         number(&ServerOptions::debugDiskWriteDelayMs, 0u, 600000u)},
+        {"api-token", "PROBE_API_TOKEN", "T",
+         "POST /v1/probes needs 'Authorization: Bearer T' (else 401); GETs stay open "
+         "(default: none, uploads open)",
+         text(&ServerOptions::apiToken)},
+        {"cors-origins", "PROBE_CORS_ORIGINS", "LIST",
+         "origins allowed by CORS, comma-separated (e.g. https://a.example,https://b.example), "
+         "or * for any (default *)",
+         text(&ServerOptions::corsOrigins)},
     };
     return all;
 }

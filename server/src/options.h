@@ -26,6 +26,9 @@ struct ServerOptions {
     unsigned debugComputeDelayMs = 0;     // testing: sleep inside every computation
     unsigned renderThreads = 2;           // preview render threads (one GLES context each)
     std::string renderer = "egl";         // egl | none (previews answer 503)
+    unsigned debugDiskWriteDelayMs = 0;   // testing: pause halfway through every disk write
+    std::string apiToken;                 // non-empty: POST needs Authorization: Bearer <token>
+    std::string corsOrigins = "*";        // "*" or a comma-separated allow-list of origins
 };
 
 struct OptionsOutcome {

@@ -24,3 +24,15 @@ add_dependencies(server_http_tests probe-server)
 # One test process: the cases share little state but each starts its own server.
 add_test(NAME server.http COMMAND server_http_tests)
 set_tests_properties(server.http PROPERTIES TIMEOUT 300)
+
+# Faults: kill -9 mid-write, an unwritable cache folder, slow and vanishing clients, tokens,
+# CORS allow-lists; real processes like server.http.
+add_executable(server_fault_tests faults_test.cpp server_process.cpp)
+target_link_libraries(server_fault_tests PRIVATE
+  probe_server_lib probe_document OpenImageIO::OpenImageIO PkgConfig::HTTPLIB_TEST
+  GTest::gtest_main Threads::Threads)
+target_compile_definitions(server_fault_tests PRIVATE
+  PROBE_SERVER_BIN="$<TARGET_FILE:probe-server>")
+add_dependencies(server_fault_tests probe-server)
+add_test(NAME server.faults COMMAND server_fault_tests)
+set_tests_properties(server.faults PROPERTIES TIMEOUT 240)

@@ -99,6 +99,15 @@ int ServerProcess::stop() {
     return -1;
 }
 
+void ServerProcess::kill9() {
+    stopped_ = true;
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+}
+
 std::string ServerProcess::log() const {
     std::ifstream in(logPath_);
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};

@@ -27,6 +27,7 @@ public:
     std::unique_ptr<httplib::Client> client() const;  // a fresh client (one per thread)
     bool alive() const;
     int stop();                 // SIGTERM, then the exit status (or -1)
+    void kill9();               // SIGKILL (a crash: no cleanup at all), then reaped
     std::string log() const;    // its stderr so far
 
 private:

@@ -1,0 +1,488 @@
+// probe-server under faults, with REAL processes (the binary on free loopback ports):
+//   - kill -9 while a cache file is half written (--debug-disk-write-delay-ms pauses every
+//     write halfway): after a restart on the same folder nothing damaged is served, temp files
+//     are gone, every answer equals a fresh computation, and every probe whose POST had been
+//     answered 201 is still there;
+//   - a cache folder whose writes fail (its tmp/ replaced by a file: works as root, where chmod
+//     does not stop writes): answers still come from compute, /healthz says "degraded" with
+//     cache.writable false, and all is well again once the folder is writable;
+//   - clients that stall mid-body or vanish mid-upload: disconnected, nothing cached, the
+//     server stays healthy;
+//   - --api-token (401 JSON for uploads without the token, GETs open) and --cors-origins.
+//
+// "Acknowledged" here: the server answers 201 only after the disk store's put returned, which
+// wrote a temp file, fsync'ed it, renamed it into objects/ and fsync'ed the folder. A kill -9
+// cannot lose such a probe (tested below); power loss is what the fsyncs are for (not testable
+// here). When the disk write fails (the degraded state) the 201 is served from memory only:
+// /healthz says so, and such a probe does not survive a restart.
+#include <gtest/gtest.h>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <thread>
+
+#include <OpenImageIO/imageio.h>
+#include <nlohmann/json.hpp>
+
+#include "disk_store.h"
+#include "probe/document.h"
+#include "server_process.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using probe::test::makeTempDir;
+using probe::test::ServerProcess;
+using namespace std::chrono_literals;
+
+namespace {
+
+// A small Radiance .hdr (unique per seed).
+std::string makeHdr(int width, int height, int seed) {
+    const fs::path dir = makeTempDir("probe-fault-img");
+    const fs::path file = dir / "probe.hdr";
+    std::vector<float> px(std::size_t(width) * std::size_t(height) * 3);
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            float* p = &px[(std::size_t(y) * std::size_t(width) + std::size_t(x)) * 3];
+            const float up = 1.0f - float(y) / float(height);
+            p[0] = 0.2f + up + 0.01f * float(seed % 97);
+            p[1] = 0.3f + 0.5f * up + 0.001f * float(x);
+            p[2] = 0.5f + 0.25f * float(seed % 7);
+        }
+    auto out = OIIO::ImageOutput::create(file.string());
+    OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::FLOAT);
+    EXPECT_TRUE(out && out->open(file.string(), spec));
+    out->write_image(OIIO::TypeDesc::FLOAT, px.data());
+    out->close();
+    std::ifstream in(file, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    fs::remove_all(dir);
+    return bytes;
+}
+
+httplib::Result post(const ServerProcess& s, const std::string& bytes,
+                     const httplib::Headers& headers = {}) {
+    return s.client()->Post("/v1/probes", headers, bytes, "application/octet-stream");
+}
+
+json healthz(const ServerProcess& s) {
+    auto r = s.client()->Get("/healthz");
+    if (!r || r->status != 200) return json();
+    return json::parse(r->body);
+}
+
+double metric(const ServerProcess& s, const std::string& series) {
+    auto r = s.client()->Get("/metrics");
+    if (!r) return -1;
+    std::size_t at = 0;
+    while ((at = r->body.find(series + " ", at)) != std::string::npos) {
+        if (at == 0 || r->body[at - 1] == '\n') return std::stod(r->body.substr(at + series.size()));
+        at += series.size();
+    }
+    return 0;
+}
+
+void expectJsonError(const httplib::Result& r, int status, const std::string& code) {
+    ASSERT_TRUE(r) << "no response";
+    EXPECT_EQ(r->status, status) << r->body;
+    EXPECT_EQ(r->get_header_value("Content-Type"), "application/json");
+    json j = json::parse(r->body, nullptr, false);
+    ASSERT_TRUE(j.is_object() && j.contains("error")) << r->body;
+    EXPECT_EQ(j["error"].value("code", ""), code) << r->body;
+    EXPECT_FALSE(j["error"].value("message", "").empty());
+}
+
+// The parts of a probe document that a computation decides (timings differ run to run).
+json essence(const std::string& body) {
+    json j = json::parse(body);
+    return {{"id", j.at("id")},
+            {"layout", j.at("layout")},
+            {"width", j.at("width")},
+            {"height", j.at("height")},
+            {"order", j.at("order")},
+            {"frame", j.at("frame")},
+            {"coefficients", j.at("coefficients")},
+            {"irradiance", j.at("irradiance")},
+            {"matrices", j.at("matrices")}};
+}
+
+// Every object file in the store is a complete, checksummed entry for the key it names.
+void expectStoreIntact(const fs::path& cache) {
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(cache / "objects", ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        if (!it->is_regular_file()) continue;
+        std::ifstream in(it->path(), std::ios::binary);
+        std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        // Header: "probe-cache 1\n<sum> <key bytes> <payload bytes>\n<key><payload>".
+        const auto l1 = file.find('\n'), l2 = file.find('\n', l1 + 1);
+        ASSERT_NE(l2, std::string::npos) << it->path();
+        const std::string line = file.substr(l1 + 1, l2 - l1 - 1);
+        const auto s1 = line.find(' '), s2 = line.find(' ', s1 + 1);
+        ASSERT_NE(s2, std::string::npos) << it->path();
+        const std::size_t keySize = std::stoul(line.substr(s1 + 1, s2 - s1 - 1));
+        const std::string key = file.substr(l2 + 1, keySize);
+        EXPECT_TRUE(probe::server::DiskStore::decode(key, file)) << "damaged " << it->path();
+        EXPECT_EQ(it->path().filename().string(), probe::sha256Hex(key));
+    }
+}
+
+std::size_t tempFiles(const fs::path& cache) {
+    std::size_t n = 0;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(cache / "tmp", ec))
+        if (e.path().extension() == ".tmp") ++n;
+    return n;
+}
+
+std::size_t objectFiles(const fs::path& cache) {
+    std::size_t n = 0;
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(cache / "objects", ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+        if (it->is_regular_file()) ++n;
+    return n;
+}
+
+// Waits (generously) until `pred` holds.
+template <class F>
+bool waitFor(F pred, std::chrono::milliseconds limit = 20s) {
+    const auto end = std::chrono::steady_clock::now() + limit;
+    while (std::chrono::steady_clock::now() < end) {
+        if (pred()) return true;
+        std::this_thread::sleep_for(5ms);
+    }
+    return pred();
+}
+
+class Faults : public ::testing::Test {
+protected:
+    void SetUp() override { dir_ = makeTempDir("probe-faults-test"); }
+    void TearDown() override {
+        std::error_code ec;
+        fs::permissions(dir_, fs::perms::owner_all, fs::perm_options::add, ec);
+        fs::remove_all(dir_, ec);
+    }
+    // The document a fresh server on an empty folder computes for `bytes`.
+    json fresh(const std::string& bytes) {
+        ServerProcess ref(dir_ / ("ref" + std::to_string(++refs_)), {"--renderer", "none"});
+        EXPECT_TRUE(ref.started()) << ref.log();
+        auto r = post(ref, bytes);
+        EXPECT_TRUE(r && r->status == 201);
+        EXPECT_EQ(ref.stop(), 0);
+        return r ? essence(r->body) : json();
+    }
+    fs::path dir_;
+    int refs_ = 0;
+};
+
+// A raw TCP connection to the server (for clients httplib::Client cannot be).
+int connectTo(int port) {
+    int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    addr.sin_port = htons(static_cast<std::uint16_t>(port));
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+        ::close(fd);
+        return -1;
+    }
+    return fd;
+}
+
+bool sendAll(int fd, const std::string& data) {
+    std::size_t done = 0;
+    while (done < data.size()) {
+        ssize_t n = ::send(fd, data.data() + done, data.size() - done, MSG_NOSIGNAL);
+        if (n <= 0) return false;
+        done += static_cast<std::size_t>(n);
+    }
+    return true;
+}
+
+}  // namespace
+
+TEST_F(Faults, KillDuringEachCacheWriteServesNothingWrongAndLosesNothingAcknowledged) {
+    const fs::path cache = dir_ / "cache";
+    const std::string acked = makeHdr(64, 32, 1);
+    const std::string ackedId = probe::sha256Hex(acked);
+    const json ackedFresh = fresh(acked);
+
+    // Acknowledged: a 201 means the entries are in objects/ already; a crash right after it
+    // loses nothing.
+    {
+        ServerProcess s(cache, {"--renderer", "none", "--debug-disk-write-delay-ms", "100"});
+        ASSERT_TRUE(s.started()) << s.log();
+        auto r = post(s, acked);
+        ASSERT_TRUE(r);
+        ASSERT_EQ(r->status, 201) << r->body;
+        s.kill9();
+    }
+
+    // The three writes of an upload, in order: its result bundle, its bytes, its record.
+    // Kill during each; the record is written last, so the probe was never acknowledged.
+    const char* phases[] = {"result", "bytes", "probe"};
+    int seed = 10;
+    for (const char* phase : phases) {
+        SCOPED_TRACE(phase);
+        const std::string bytes = makeHdr(64, 32, ++seed);
+        const std::string id = probe::sha256Hex(bytes);
+        const std::string target =
+            std::string(phase) == "result" ? "" : probe::sha256Hex(std::string(phase) + "/" + id);
+        {
+            ServerProcess s(cache, {"--renderer", "none", "--debug-disk-write-delay-ms", "1500"});
+            ASSERT_TRUE(s.started()) << s.log();
+            std::atomic<int> status{-1};
+            std::thread client([&] {
+                auto r = post(s, bytes);
+                status = r ? r->status : 0;
+            });
+            // The temp file of the targeted write appears, half written (the write pauses).
+            const bool midWrite = waitFor([&] {
+                std::error_code ec;
+                for (const auto& e : fs::directory_iterator(cache / "tmp", ec)) {
+                    const std::string name = e.path().filename().string();
+                    if (e.path().extension() == ".tmp" &&
+                        (target.empty() || name.rfind(target, 0) == 0))
+                        return true;
+                }
+                return false;
+            });
+            EXPECT_TRUE(midWrite) << s.log();
+            s.kill9();
+            client.join();
+            EXPECT_EQ(status.load(), 0) << "no answer may come from a killed server";
+            if (midWrite) {
+                EXPECT_GE(tempFiles(cache), 1u) << "the kill left the partial write";
+            }
+        }
+        expectStoreIntact(cache);  // a partial write never reaches objects/
+
+        ServerProcess s(cache, {"--renderer", "none"});
+        ASSERT_TRUE(s.started()) << s.log();
+        EXPECT_EQ(tempFiles(cache), 0u) << "a restart removes the temp files of a crash";
+        // The acknowledged probe is there and correct.
+        auto a = s.client()->Get(("/v1/probes/" + ackedId).c_str());
+        ASSERT_TRUE(a);
+        ASSERT_EQ(a->status, 200) << a->body;
+        EXPECT_EQ(essence(a->body), ackedFresh);
+        // The interrupted one was never acknowledged: unknown, and an upload stores it anew,
+        // correct, reusing the result when that write had completed.
+        auto g = s.client()->Get(("/v1/probes/" + id).c_str());
+        ASSERT_TRUE(g);
+        EXPECT_EQ(g->status, 404) << g->body;
+        auto p = post(s, bytes);
+        ASSERT_TRUE(p);
+        EXPECT_EQ(p->status, 201) << p->body;
+        EXPECT_EQ(essence(p->body), fresh(bytes));
+        EXPECT_EQ(p->get_header_value("X-Probe-Cache"),
+                  std::string(phase) == "result" ? "computed" : "disk");
+        EXPECT_EQ(metric(s, "probe_cache_corrupt_total"), 0);
+        EXPECT_EQ(healthz(s).value("status", ""), "ok");
+        EXPECT_EQ(s.stop(), 0);
+    }
+    expectStoreIntact(cache);
+}
+
+TEST_F(Faults, UnwritableCacheDegradesToComputeAndRecovers) {
+    const fs::path cache = dir_ / "cache";
+    ServerProcess s(cache, {"--renderer", "none"});
+    ASSERT_TRUE(s.started()) << s.log();
+    json h = healthz(s);
+    EXPECT_EQ(h["status"], "ok");
+    EXPECT_EQ(h["cache"]["writable"], true);
+
+    // Writes fail: tmp/ (where every write starts) becomes a file. Unlike chmod a-w this also
+    // stops a server running as root.
+    fs::rename(cache / "tmp", cache / "tmp.away");
+    std::ofstream(cache / "tmp") << "not a folder";
+    h = healthz(s);
+    EXPECT_EQ(h["status"], "degraded") << h.dump();
+    EXPECT_EQ(h["cache"]["writable"], false) << h.dump();
+
+    // Still answering, and correctly: from compute, then from memory.
+    const std::string bytes = makeHdr(64, 32, 3);
+    const std::string id = probe::sha256Hex(bytes);
+    const std::size_t objectsBefore = objectFiles(cache);
+    auto r = post(s, bytes);
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 201) << r->body;
+    const json expected = fresh(bytes);
+    EXPECT_EQ(essence(r->body), expected);
+    auto g = s.client()->Get(("/v1/probes/" + id).c_str());
+    ASSERT_TRUE(g);
+    EXPECT_EQ(g->status, 200);
+    EXPECT_EQ(essence(g->body), expected);
+    EXPECT_GE(metric(s, "probe_cache_write_failures_total"), 1);
+    EXPECT_EQ(objectFiles(cache), objectsBefore) << "nothing half-written reached objects/";
+
+    // Writable again: healthy, and new results are durable again.
+    fs::remove(cache / "tmp");
+    fs::rename(cache / "tmp.away", cache / "tmp");
+    h = healthz(s);
+    EXPECT_EQ(h["status"], "ok") << h.dump();
+    EXPECT_EQ(h["cache"]["writable"], true);
+    const std::string later = makeHdr(64, 32, 4);
+    auto r2 = post(s, later);
+    ASSERT_TRUE(r2);
+    EXPECT_EQ(r2->status, 201);
+    EXPECT_EQ(s.stop(), 0);
+
+    ServerProcess again(cache, {"--renderer", "none"});
+    ASSERT_TRUE(again.started()) << again.log();
+    auto g2 = again.client()->Get(("/v1/probes/" + probe::sha256Hex(later)).c_str());
+    ASSERT_TRUE(g2);
+    EXPECT_EQ(g2->status, 200) << "written after recovery: on disk";
+    EXPECT_EQ(g2->get_header_value("X-Probe-Cache"), "disk");
+    // The probe acknowledged while degraded lived in memory only (as /healthz had said).
+    auto g3 = again.client()->Get(("/v1/probes/" + id).c_str());
+    ASSERT_TRUE(g3);
+    EXPECT_EQ(g3->status, 404);
+    expectStoreIntact(cache);
+    EXPECT_EQ(again.stop(), 0);
+}
+
+TEST_F(Faults, UnwritableAsNonRootByChmod) {
+    if (::geteuid() == 0) GTEST_SKIP() << "root writes through chmod a-w (covered above)";
+    const fs::path cache = dir_ / "cache";
+    ServerProcess s(cache, {"--renderer", "none"});
+    ASSERT_TRUE(s.started()) << s.log();
+    fs::permissions(cache / "tmp", fs::perms::owner_write | fs::perms::group_write |
+                                       fs::perms::others_write,
+                    fs::perm_options::remove);
+    json h = healthz(s);
+    EXPECT_EQ(h["status"], "degraded") << h.dump();
+    auto r = post(s, makeHdr(32, 16, 5));
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 201);
+    fs::permissions(cache / "tmp", fs::perms::owner_all, fs::perm_options::add);
+    EXPECT_EQ(healthz(s)["status"], "ok");
+    EXPECT_EQ(s.stop(), 0);
+}
+
+TEST_F(Faults, StalledAndVanishingUploadsAreDroppedAndNothingIsCached) {
+    const fs::path cache = dir_ / "cache";
+    ServerProcess s(cache, {"--renderer", "none", "--read-timeout", "1"});
+    ASSERT_TRUE(s.started()) << s.log();
+    const std::string bytes = makeHdr(64, 32, 6);
+    const std::string head = "POST /v1/probes HTTP/1.1\r\nHost: x\r\n"
+                             "Content-Type: application/octet-stream\r\nContent-Length: " +
+                             std::to_string(bytes.size()) + "\r\n\r\n";
+
+    // Stalls after half the body: the server closes the connection after the read timeout.
+    int fd = connectTo(s.port());
+    ASSERT_GE(fd, 0);
+    ASSERT_TRUE(sendAll(fd, head + bytes.substr(0, bytes.size() / 2)));
+    timeval tv{20, 0};  // generous: the server must act long before this
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    const auto start = std::chrono::steady_clock::now();
+    char buf[4096];
+    ssize_t n;
+    std::string answer;
+    while ((n = ::recv(fd, buf, sizeof buf, 0)) > 0) answer.append(buf, std::size_t(n));
+    const int recvErrno = errno;
+    const double waited =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ::close(fd);
+    // Closed (or reset) by the server, not ended by our own 20 s receive timeout.
+    EXPECT_TRUE(n == 0 || (recvErrno != EAGAIN && recvErrno != EWOULDBLOCK)) << recvErrno;
+    EXPECT_LT(waited, 15.0);
+    EXPECT_EQ(answer.find("201"), std::string::npos) << answer;
+
+    // Vanishes mid-body: several clients close their sockets halfway.
+    for (int i = 0; i < 4; ++i) {
+        int c = connectTo(s.port());
+        ASSERT_GE(c, 0);
+        sendAll(c, head + bytes.substr(0, bytes.size() / 3));
+        ::close(c);
+    }
+    // Still healthy; nothing of the unfinished uploads was cached.
+    ASSERT_TRUE(waitFor([&] { return healthz(s).value("status", "") == "ok"; }));
+    EXPECT_EQ(objectFiles(cache), 0u);
+    auto g = s.client()->Get(("/v1/probes/" + probe::sha256Hex(bytes)).c_str());
+    ASSERT_TRUE(g);
+    EXPECT_EQ(g->status, 404);
+    EXPECT_EQ(metric(s, "probe_computations_total{outcome=\"ok\"}"), 0);
+    // And a whole upload still works.
+    auto r = post(s, bytes);
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 201);
+    EXPECT_TRUE(s.alive());
+    EXPECT_EQ(s.stop(), 0);
+}
+
+TEST_F(Faults, ApiTokenGuardsUploadsOnly) {
+    const fs::path cache = dir_ / "cache";
+    ServerProcess s(cache, {"--renderer", "none", "--api-token", "s3cret-token"});
+    ASSERT_TRUE(s.started()) << s.log();
+    const std::string bytes = makeHdr(32, 16, 7);
+    const std::string id = probe::sha256Hex(bytes);
+    auto none = post(s, bytes);
+    expectJsonError(none, 401, "unauthorized");
+    EXPECT_EQ(none->get_header_value("WWW-Authenticate"), "Bearer");
+    expectJsonError(post(s, bytes, {{"Authorization", "Bearer s3cret-tokeN"}}), 401,
+                    "unauthorized");
+    expectJsonError(post(s, bytes, {{"Authorization", "Bearer s3cret"}}), 401, "unauthorized");
+    expectJsonError(post(s, bytes, {{"Authorization", "s3cret-token"}}), 401, "unauthorized");
+    // Refused uploads stored nothing.
+    auto g = s.client()->Get(("/v1/probes/" + id).c_str());
+    ASSERT_TRUE(g);
+    EXPECT_EQ(g->status, 404);
+    auto ok = post(s, bytes, {{"Authorization", "Bearer s3cret-token"}});
+    ASSERT_TRUE(ok);
+    EXPECT_EQ(ok->status, 201) << ok->body;
+    // Reads stay open.
+    g = s.client()->Get(("/v1/probes/" + id).c_str());
+    ASSERT_TRUE(g);
+    EXPECT_EQ(g->status, 200);
+    EXPECT_EQ(healthz(s)["status"], "ok");
+    EXPECT_EQ(s.stop(), 0);
+}
+
+TEST_F(Faults, CorsAllowListEchoesOnlyListedOrigins) {
+    const fs::path cache = dir_ / "cache";
+    ServerProcess s(cache, {"--renderer", "none", "--cors-origins",
+                            "https://a.example, https://b.example"});
+    ASSERT_TRUE(s.started()) << s.log();
+    auto get = [&](const std::string& origin) {
+        return s.client()->Get("/healthz", httplib::Headers{{"Origin", origin}});
+    };
+    auto a = get("https://a.example");
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a->get_header_value("Access-Control-Allow-Origin"), "https://a.example");
+    EXPECT_EQ(a->get_header_value("Vary"), "Origin");
+    auto b = get("https://b.example");
+    ASSERT_TRUE(b);
+    EXPECT_EQ(b->get_header_value("Access-Control-Allow-Origin"), "https://b.example");
+    auto evil = get("https://evil.example");
+    ASSERT_TRUE(evil);
+    EXPECT_EQ(evil->status, 200);
+    EXPECT_FALSE(evil->has_header("Access-Control-Allow-Origin"));
+    auto pre = s.client()->Options(
+        "/v1/probes", httplib::Headers{{"Origin", "https://b.example"},
+                                       {"Access-Control-Request-Method", "POST"}});
+    ASSERT_TRUE(pre);
+    EXPECT_EQ(pre->status, 204);
+    EXPECT_EQ(pre->get_header_value("Access-Control-Allow-Origin"), "https://b.example");
+    EXPECT_NE(pre->get_header_value("Access-Control-Allow-Headers").find("Authorization"),
+              std::string::npos);
+    EXPECT_EQ(s.stop(), 0);
+
+    // The default stays '*'.
+    ServerProcess open(dir_ / "cache2", {"--renderer", "none"});
+    ASSERT_TRUE(open.started()) << open.log();
+    auto any = open.client()->Get("/healthz", httplib::Headers{{"Origin", "https://evil.example"}});
+    ASSERT_TRUE(any);
+    EXPECT_EQ(any->get_header_value("Access-Control-Allow-Origin"), "*");
+    EXPECT_EQ(open.stop(), 0);
+}
