@@ -80,6 +80,7 @@ int statusOf(ServiceErrorKind kind) {
         case ServiceErrorKind::NotFound: return 404;
         case ServiceErrorKind::Overloaded: return 429;
         case ServiceErrorKind::Unavailable: return 503;
+        case ServiceErrorKind::Deadline: return 504;
     }
     return 500;
 }
@@ -229,7 +230,8 @@ public:
           cache_(CacheConfig{options.cacheDir, options.cacheMb << 20, options.diskCacheMb << 20}),
           service_(cache_, metrics_,
                    ServiceConfig{options.maxPixels, options.queue, computeThreads(options),
-                                 options.debugComputeDelayMs},
+                                 options.debugComputeDelayMs, options.pixelBudgetMb << 20,
+                                 options.deadlineS * 1000},
                    renderer),
           statics_(resolveWebRoot(options)) {
         cache_.disk().setDebugWriteDelayMs(options.debugDiskWriteDelayMs);
@@ -456,6 +458,10 @@ void App::healthz(httplib::Response& res) {
          {{"pending", service_.pendingComputations()},
           {"running", service_.runningComputations()},
           {"limit", options_.queue}}},
+        {"pixels",
+         {{"bytes_in_use", service_.pixelBudget().used()},
+          {"peak_bytes", service_.pixelBudget().peak()},
+          {"budget_bytes", service_.pixelBudget().limit()}}},
     };
     res.set_header("Cache-Control", "no-store");
     res.set_content(dumpJson(j) + "\n", "application/json");

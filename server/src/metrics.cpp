@@ -73,6 +73,8 @@ Metrics::Metrics() {
              "Requests that waited for an identical computation already running.");
     describe("probe_rejected_total", MetricType::Counter,
              "Computations refused because the work queue was full (HTTP 429).");
+    describe("probe_deadline_exceeded_total", MetricType::Counter,
+             "Computations past --deadline-s (HTTP 504, nothing cached).");
     describe("probe_decode_seconds", MetricType::Histogram, "Image decode time per computation.",
              kLatencyBuckets);
     describe("probe_projection_seconds", MetricType::Histogram,

@@ -29,6 +29,8 @@ struct ServerOptions {
     unsigned debugDiskWriteDelayMs = 0;   // testing: pause halfway through every disk write
     std::string apiToken;                 // non-empty: POST needs Authorization: Bearer <token>
     std::string corsOrigins = "*";        // "*" or a comma-separated allow-list of origins
+    std::uint64_t pixelBudgetMb = 0;      // decoded pixels in flight, MiB; 0: unbounded
+    unsigned deadlineS = 0;               // per computation; 0: none
 };
 
 struct OptionsOutcome {

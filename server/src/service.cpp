@@ -13,6 +13,7 @@
 #include "probe/exports_format.h"
 #include "probe/error.h"
 #include "probe/probe.h"
+#include "probe/decode.h"
 
 namespace probe::server {
 namespace {
@@ -81,7 +82,7 @@ std::vector<std::string_view> splitParts(std::string_view bytes,
 ProbeService::ProbeService(Cache& cache, Metrics& metrics, const ServiceConfig& config,
                            PreviewRenderer* renderer)
     : cache_(cache), metrics_(metrics), config_(config), renderer_(renderer),
-      gate_(config.queue, config.computeThreads) {}
+      gate_(config.queue, config.computeThreads), pixels_(config.pixelBudgetBytes) {}
 
 bool ProbeService::validId(std::string_view id) {
     return id.size() == 64 && std::all_of(id.begin(), id.end(), [](char c) {
@@ -224,12 +225,34 @@ ProbeReply ProbeService::document(const std::string& id, const RequestParams& pa
 
 Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
                             const std::vector<std::string_view>& parts) {
+    const auto entered = std::chrono::steady_clock::now();
+    auto pastDeadline = [&] {
+        return config_.deadlineMs && std::chrono::steady_clock::now() - entered >
+                                         std::chrono::milliseconds(config_.deadlineMs);
+    };
+    auto deadlineError = [&](const char* when) {
+        metrics_.inc("probe_deadline_exceeded_total");
+        return ServiceError(ServiceErrorKind::Deadline, "deadline_exceeded",
+                            std::string("the computation ") + when + " its deadline of " +
+                                std::to_string(config_.deadlineMs / 1000) +
+                                " s (--deadline-s); retry later");
+    };
     auto ticket = gate_.enter();
     if (!ticket) {
         metrics_.inc("probe_rejected_total");
         throw ServiceError(ServiceErrorKind::Overloaded, "overloaded",
                            "too many computations are running or waiting; retry later");
     }
+    // Decoded float RGB bytes of every part, from the headers (their 413/415 come from here).
+    std::uint64_t pixelBytes = 0;
+    if (pixels_.limit()) {
+        for (std::string_view p : parts) {
+            const ImageHeader h = readHeader(asBytes(p), params.probe.decode);
+            pixelBytes += std::uint64_t(h.width) * std::uint64_t(h.height) * 3 * sizeof(float);
+        }
+    }
+    auto lease = pixels_.acquire(pixelBytes);
+    if (pastDeadline()) throw deadlineError("waited past");
     if (config_.computeDelayMs)
         std::this_thread::sleep_for(std::chrono::milliseconds(config_.computeDelayMs));
     const auto start = std::chrono::steady_clock::now();
@@ -259,6 +282,8 @@ Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
         metrics_.observe("probe_projection_seconds", {}, result.timings.projectMs / 1000.0);
         metrics_.observe("probe_computation_seconds", {},
                          seconds(std::chrono::steady_clock::now() - start));
+        // Too late: answered as a failure and not cached.
+        if (pastDeadline()) throw deadlineError("ran past");
         cache_.put(resultKey(id, params), text);
         return text;
     } catch (const Error& e) {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <mutex>
 #include <stdexcept>
@@ -27,6 +28,7 @@ enum class ServiceErrorKind {
     NotFound,     // 404
     Overloaded,   // 429: the work queue is full
     Unavailable,  // 503: the renderer is not available
+    Deadline,     // 504: the computation did not finish within --deadline-s (not cached)
 };
 
 class ServiceError : public std::runtime_error {
@@ -58,6 +60,62 @@ struct ServiceConfig {
     std::size_t queue = 16;           // computations running or waiting
     std::size_t computeThreads = 1;   // computations at once
     unsigned computeDelayMs = 0;      // testing only
+    std::uint64_t pixelBudgetBytes = 0;  // decoded float RGB bytes at once; 0: unbounded
+    unsigned deadlineMs = 0;          // per computation, queue wait included; 0: none
+};
+
+// Bytes of decoded pixels in flight: a computation takes its share (from the image headers)
+// before decoding and gives it back when done; one that does not fit waits (it already holds
+// a place in the bounded queue, so waiters are bounded). One image larger than the whole
+// budget runs alone.
+class PixelBudget {
+public:
+    explicit PixelBudget(std::uint64_t limit) : limit_(limit) {}
+    class Lease {
+    public:
+        Lease(PixelBudget* budget, std::uint64_t bytes) : budget_(budget), bytes_(bytes) {}
+        Lease(Lease&& o) noexcept : budget_(o.budget_), bytes_(o.bytes_) { o.budget_ = nullptr; }
+        Lease(const Lease&) = delete;
+        Lease& operator=(const Lease&) = delete;
+        Lease& operator=(Lease&&) = delete;
+        ~Lease() {
+            if (budget_) budget_->release(bytes_);
+        }
+
+    private:
+        PixelBudget* budget_;
+        std::uint64_t bytes_;
+    };
+    Lease acquire(std::uint64_t bytes) {
+        if (limit_ == 0) return Lease(nullptr, 0);
+        std::unique_lock lock(mutex_);
+        freed_.wait(lock, [&] { return used_ == 0 || used_ + bytes <= limit_; });
+        used_ += bytes;
+        if (used_ > peak_) peak_ = used_;
+        return Lease(this, bytes);
+    }
+    std::uint64_t used() const {
+        std::lock_guard lock(mutex_);
+        return used_;
+    }
+    std::uint64_t peak() const {
+        std::lock_guard lock(mutex_);
+        return peak_;
+    }
+    std::uint64_t limit() const { return limit_; }
+
+private:
+    void release(std::uint64_t bytes) {
+        {
+            std::lock_guard lock(mutex_);
+            used_ -= bytes;
+        }
+        freed_.notify_all();
+    }
+    const std::uint64_t limit_;
+    mutable std::mutex mutex_;
+    std::condition_variable freed_;
+    std::uint64_t used_ = 0, peak_ = 0;
 };
 
 class ProbeService {
@@ -77,6 +135,7 @@ public:
     std::string rendererStatus() const;
     std::size_t pendingComputations() const { return gate_.pending(); }
     std::size_t runningComputations() const { return gate_.running(); }
+    const PixelBudget& pixelBudget() const { return pixels_; }
 
 private:
     struct StoredProbe {
@@ -98,6 +157,7 @@ private:
     const ServiceConfig config_;
     PreviewRenderer* renderer_;
     ComputeGate gate_;
+    PixelBudget pixels_;
     InFlight<Bytes> inflight_;
     std::mutex storeMutex_;
 };

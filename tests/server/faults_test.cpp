@@ -486,3 +486,63 @@ TEST_F(Faults, CorsAllowListEchoesOnlyListedOrigins) {
     EXPECT_EQ(any->get_header_value("Access-Control-Allow-Origin"), "*");
     EXPECT_EQ(open.stop(), 0);
 }
+
+TEST_F(Faults, DeadlineAnswers504AndCachesNothing) {
+    const fs::path cache = dir_ / "cache";
+    ServerProcess s(cache, {"--renderer", "none", "--deadline-s", "1",
+                            "--debug-compute-delay-ms", "2000"});
+    ASSERT_TRUE(s.started()) << s.log();
+    const std::string bytes = makeHdr(32, 16, 8);
+    expectJsonError(post(s, bytes), 504, "deadline_exceeded");
+    auto g = s.client()->Get(("/v1/probes/" + probe::sha256Hex(bytes)).c_str());
+    ASSERT_TRUE(g);
+    EXPECT_EQ(g->status, 404) << "a computation past its deadline stores nothing";
+    expectJsonError(post(s, bytes), 504, "deadline_exceeded");  // computed again, not cached
+    EXPECT_EQ(metric(s, "probe_deadline_exceeded_total"), 2);
+    EXPECT_EQ(objectFiles(cache), 0u);
+    EXPECT_EQ(healthz(s)["status"], "ok");
+    EXPECT_EQ(s.stop(), 0);
+}
+
+TEST_F(Faults, PixelBudgetBoundsDecodedPixelsInFlight) {
+    const fs::path cache = dir_ / "cache";
+    // 256x128 float RGB = 384 KiB each: two fit in 1 MiB, a third waits.
+    ServerProcess s(cache, {"--renderer", "none", "--pixel-budget-mb", "1",
+                            "--compute-threads", "4", "--debug-compute-delay-ms", "700"});
+    ASSERT_TRUE(s.started()) << s.log();
+    std::vector<std::string> images;
+    for (int i = 0; i < 4; ++i) images.push_back(makeHdr(256, 128, 20 + i));
+    std::vector<int> status(images.size(), -1);
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<std::thread> clients;
+    for (std::size_t i = 0; i < images.size(); ++i)
+        clients.emplace_back([&, i] {
+            auto r = post(s, images[i]);
+            status[i] = r ? r->status : 0;
+        });
+    for (auto& t : clients) t.join();
+    const double took =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    for (int st : status) EXPECT_EQ(st, 201);
+    const json h = healthz(s);
+    EXPECT_EQ(h["pixels"]["budget_bytes"], 1u << 20);
+    EXPECT_LE(h["pixels"]["peak_bytes"].get<std::uint64_t>(), 1u << 20);
+    EXPECT_GE(h["pixels"]["peak_bytes"].get<std::uint64_t>(), 256u * 128 * 12);
+    EXPECT_EQ(h["pixels"]["bytes_in_use"], 0u);
+    EXPECT_GE(took, 1.4) << "at most two of the four ran at once";  // a lower bound only
+    EXPECT_EQ(s.stop(), 0);
+}
+
+TEST_F(Faults, OversizedHeadersAndTargetsGetJsonErrors) {
+    const fs::path cache = dir_ / "cache";
+    ServerProcess s(cache, {"--renderer", "none"});
+    ASSERT_TRUE(s.started()) << s.log();
+    const std::string big(9000, 'a');
+    auto h = s.client()->Get("/healthz", httplib::Headers{{"X-Big", big}});
+    ASSERT_TRUE(h);
+    EXPECT_TRUE(h->status == 400 || h->status == 431) << h->status;
+    EXPECT_EQ(h->get_header_value("Content-Type"), "application/json");
+    expectJsonError(s.client()->Get(("/healthz?q=" + big).c_str()), 414, "uri_too_long");
+    EXPECT_EQ(healthz(s)["status"], "ok");
+    EXPECT_EQ(s.stop(), 0);
+}
