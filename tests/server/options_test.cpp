@@ -68,3 +68,28 @@ TEST(Options, HelpListsEveryOptionAndItsVariable) {
                              "--help", "PROBE_PORT", "PORT"})
         EXPECT_NE(text.find(name), std::string::npos) << name;
 }
+
+TEST(Options, DependabilityOptionsFromEnvironmentAndCommandLine) {
+    auto d = parse({});
+    ASSERT_EQ(d.error, "");
+    EXPECT_EQ(d.options.apiToken, "");
+    EXPECT_EQ(d.options.corsOrigins, "*");
+    EXPECT_EQ(d.options.pixelBudgetMb, 0u);
+    EXPECT_EQ(d.options.deadlineS, 0u);
+    auto o = parse({"--deadline-s", "7"}, {{"PROBE_API_TOKEN", "tok"},
+                                           {"PROBE_CORS_ORIGINS", "https://a.example"},
+                                           {"PROBE_PIXEL_BUDGET_MB", "512"},
+                                           {"PROBE_DEADLINE_S", "3"},
+                                           {"PROBE_DEBUG_DISK_WRITE_DELAY_MS", "5"}});
+    ASSERT_EQ(o.error, "");
+    EXPECT_EQ(o.options.apiToken, "tok");
+    EXPECT_EQ(o.options.corsOrigins, "https://a.example");
+    EXPECT_EQ(o.options.pixelBudgetMb, 512u);
+    EXPECT_EQ(o.options.deadlineS, 7u);
+    EXPECT_EQ(o.options.debugDiskWriteDelayMs, 5u);
+    EXPECT_NE(parse({"--deadline-s", "-1"}).error, "");
+    EXPECT_NE(parse({"--api-token", ""}).error, "");
+    for (const char* name : {"--api-token", "--cors-origins", "--pixel-budget-mb", "--deadline-s",
+                             "--debug-disk-write-delay-ms"})
+        EXPECT_NE(usage().find(name), std::string::npos) << name;
+}
