@@ -21,7 +21,8 @@ if(PROBE_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 if(PROBE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -O1 -g1: quick to compile, line numbers in reports (script/test's budget is tight on 2 cores).
+  add_compile_options(-O1 -g1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
