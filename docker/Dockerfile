@@ -16,11 +16,11 @@ RUN rm -rf build && JOBS="$(nproc)" script/build \
 
 FROM debian:12 AS runtime
 ENV DEBIAN_FRONTEND=noninteractive
-# Runtime libraries only: OpenImageIO, cpp-httplib, OpenSSL, EGL/GLES (Mesa) for previews,
-# and curl for the health check.
+# Runtime libraries only: OpenImageIO, cpp-httplib, OpenSSL, hiredis (--cache redis://),
+# EGL/GLES (Mesa) for previews, and curl for the health check.
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
-      libopenimageio2.4 libcpp-httplib0.11 libssl3 \
+      libopenimageio2.4 libcpp-httplib0.11 libssl3 libhiredis0.14 \
       libegl1 libgles2 libegl-mesa0 libgl1-mesa-dri \
       curl ca-certificates \
  && rm -rf /var/lib/apt/lists/*

@@ -1,12 +1,16 @@
 # probe-server: the HTTP service. probe_server_lib holds everything but main() so that the
 # unit tests (tests/server) can use the cache, options and service without sockets.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# hiredis 0.14 (Debian libhiredis-dev) for the Redis cache backend; its CMake config sets only
+# variables, pkg-config gives a target (include dir /usr/include/hiredis).
+pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 
 add_library(probe_server_lib STATIC
   src/options.cpp
   src/memory_lru.cpp
   src/disk_store.cpp
   src/cache.cpp
+  src/redis_store.cpp
   src/metrics.cpp
   src/static_files.cpp
   src/result_bundle.cpp
@@ -16,7 +20,7 @@ add_library(probe_server_lib STATIC
 target_include_directories(probe_server_lib PUBLIC src)
 target_link_libraries(probe_server_lib
   PUBLIC probe_document probe_core nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE PkgConfig::HTTPLIB)
+  PRIVATE PkgConfig::HTTPLIB PkgConfig::HIREDIS)
 # Where `GET /` finds web/ and shaders/ by default (also searched beside the binary).
 set_source_files_properties(src/http_server.cpp PROPERTIES
   COMPILE_DEFINITIONS "PROBE_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")

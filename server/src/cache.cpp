@@ -1,9 +1,59 @@
 #include "cache.h"
 
+#include <stdexcept>
+
+#include "redis_store.h"
+
 namespace probe::server {
+namespace {
+
+// The embedded disk store as the cache's store tier.
+class DiskTier final : public Store {
+public:
+    explicit DiskTier(DiskStore& disk) : disk_(disk) {}
+    std::optional<std::string> get(const std::string& key) override { return disk_.get(key); }
+    bool put(const std::string& key, std::string_view payload) override {
+        return disk_.put(key, payload);
+    }
+    void erase(const std::string& key) override { disk_.erase(key); }
+    std::string_view backend() const override { return "disk"; }
+    std::string location() const override { return disk_.dir().string(); }
+    bool writable() const override { return disk_.writable(); }
+    StoreStats stats() const override {
+        const DiskStoreStats d = disk_.stats();
+        StoreStats s;
+        s.entries = d.entries;
+        s.bytes = d.bytes;
+        s.evictions = d.evictions;
+        s.corrupt = d.corrupt;
+        s.writeFailures = d.writeFailures;
+        return s;
+    }
+
+private:
+    DiskStore& disk_;
+};
+
+bool isDisk(const std::string& backend) { return backend.empty() || backend == "disk"; }
+
+}  // namespace
 
 Cache::Cache(const CacheConfig& config)
-    : memory_(config.memoryBytes), disk_(config.dir, config.diskBytes) {}
+    : memory_(config.memoryBytes),
+      disk_(config.dir, isDisk(config.backend) ? config.diskBytes : 0) {
+    if (isDisk(config.backend)) {
+        store_ = std::make_unique<DiskTier>(disk_);
+        return;
+    }
+    std::string error;
+    auto url = parseRedisUrl(config.backend, &error);
+    if (!url) throw std::invalid_argument("cache backend: " + error);
+    RedisConfig redis;
+    redis.url = *url;
+    redis.ttlSeconds = config.ttlSeconds;
+    store_ = std::make_unique<RedisStore>(std::move(redis));
+    remote_ = true;
+}
 
 Bytes Cache::get(const std::string& key, CacheTier* tier) {
     if (Bytes hit = memory_.get(key)) {
@@ -11,9 +61,9 @@ Bytes Cache::get(const std::string& key, CacheTier* tier) {
         if (tier) *tier = CacheTier::Memory;
         return hit;
     }
-    if (auto payload = disk_.get(key)) {
+    if (auto payload = store_->get(key)) {
         ++diskHits_;
-        if (tier) *tier = CacheTier::Disk;
+        if (tier) *tier = remote_ ? CacheTier::Remote : CacheTier::Disk;
         auto value = std::make_shared<const std::string>(std::move(*payload));
         memory_.put(key, value);
         return value;
@@ -26,12 +76,12 @@ Bytes Cache::get(const std::string& key, CacheTier* tier) {
 bool Cache::put(const std::string& key, Bytes value) {
     if (!value) return false;
     memory_.put(key, value);
-    return disk_.put(key, *value);
+    return store_->put(key, *value);
 }
 
 void Cache::erase(const std::string& key) {
     memory_.erase(key);
-    disk_.erase(key);
+    store_->erase(key);
 }
 
 CacheStats Cache::stats() const {
@@ -42,7 +92,13 @@ CacheStats Cache::stats() const {
     s.memoryBytes = memory_.bytes();
     s.memoryEntries = memory_.entries();
     s.memoryEvictions = memory_.evictions();
-    s.disk = disk_.stats();
+    const StoreStats t = store_->stats();
+    s.disk.entries = t.entries;
+    s.disk.bytes = t.bytes;
+    s.disk.evictions = t.evictions;
+    s.disk.corrupt = t.corrupt;
+    s.disk.writeFailures = t.writeFailures;
+    s.storeErrors = t.errors;
     return s;
 }
 

@@ -1,15 +1,18 @@
-// The two-tier cache of the service: an in-memory LRU in front of the on-disk store. Both are
-// keyed by strings the service builds from SHA-256 ids and canonical parameters; values are
-// immutable bytes. Writes go to both tiers; a disk hit is promoted into memory.
+// The two-tier cache of the service: an in-memory LRU in front of a store (store.h): the
+// on-disk store by default, or Redis shared by several replicas (`backend` redis://...). Both
+// are keyed by strings the service builds from SHA-256 ids and canonical parameters; values are
+// immutable bytes. Writes go to both tiers; a store hit is promoted into memory.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include "disk_store.h"
 #include "memory_lru.h"
+#include "store.h"
 
 namespace probe::server {
 
@@ -17,18 +20,25 @@ struct CacheConfig {
     std::filesystem::path dir;
     std::uint64_t memoryBytes = 0;
     std::uint64_t diskBytes = 0;
+    // "disk" (or empty): DiskStore under `dir`. "redis://HOST:PORT[/DB]": RedisStore, entries
+    // living `ttlSeconds` after their last read (0: forever); the disk store is then disabled.
+    std::string backend = "disk";
+    std::uint64_t ttlSeconds = 7 * 24 * 3600;
 };
 
-enum class CacheTier { Memory, Disk, None };
+// Disk: found in the store tier, whichever it is (disk or redis); Remote: in a remote store.
+enum class CacheTier { Memory, Disk, None, Remote };
 
 struct CacheStats {
     std::uint64_t memoryHits = 0, diskHits = 0, misses = 0;
     std::uint64_t memoryBytes = 0, memoryEntries = 0, memoryEvictions = 0;
     DiskStoreStats disk;
+    std::uint64_t storeErrors = 0;  // failed round trips to a remote store
 };
 
 class Cache {
 public:
+    // Throws std::invalid_argument for a backend it does not know.
     explicit Cache(const CacheConfig& config);
 
     // nullptr on a miss. `tier` (optional) tells where it was found.
@@ -37,15 +47,21 @@ public:
     bool put(const std::string& key, Bytes value);
     void erase(const std::string& key);
 
-    bool writable() const { return disk_.writable(); }
-    CacheStats stats() const;
+    bool writable() const { return store_->writable(); }
+    // Whether the store tier answers (a remote store pings; see Store::reachable).
+    bool reachable() { return store_->reachable(); }
+    CacheStats stats() const;  // `disk`: the store tier's figures, whichever it is
     const std::filesystem::path& dir() const { return disk_.dir(); }
-    DiskStore& disk() { return disk_; }
+    DiskStore& disk() { return disk_; }  // disabled (capacity 0) with a remote store
+    Store& store() { return *store_; }
+    bool remote() const { return remote_; }
     MemoryLru& memory() { return memory_; }
 
 private:
     MemoryLru memory_;
     DiskStore disk_;
+    std::unique_ptr<Store> store_;  // the disk store (through an adapter) or a remote one
+    bool remote_ = false;
     std::atomic<std::uint64_t> memoryHits_{0}, diskHits_{0}, misses_{0};
 };
 

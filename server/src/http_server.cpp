@@ -227,7 +227,8 @@ class App {
 public:
     App(const ServerOptions& options, PreviewRenderer* renderer)
         : options_(options),
-          cache_(CacheConfig{options.cacheDir, options.cacheMb << 20, options.diskCacheMb << 20}),
+          cache_(CacheConfig{options.cacheDir, options.cacheMb << 20, options.diskCacheMb << 20,
+                             options.cache, options.cacheTtlS}),
           service_(cache_, metrics_,
                    ServiceConfig{options.maxPixels, options.queue, computeThreads(options),
                                  options.debugComputeDelayMs, options.pixelBudgetMb << 20,
@@ -463,6 +464,17 @@ void App::healthz(httplib::Response& res) {
           {"peak_bytes", service_.pixelBudget().peak()},
           {"budget_bytes", service_.pixelBudget().limit()}}},
     };
+    j["cache"]["backend"] = std::string(cache_.store().backend());
+    if (cache_.remote()) {
+        // A shared store (Redis) that does not answer: answers still come (from memory, or
+        // computed here), but replicas no longer share them. "degraded" until it answers.
+        const bool reachable = cache_.reachable();
+        j["cache"]["location"] = cache_.store().location();
+        j["cache"]["reachable"] = reachable;
+        j["cache"]["writable"] = cache_.writable();
+        j["cache"]["errors"] = s.storeErrors;
+        j["status"] = reachable ? "ok" : "degraded";
+    }
     res.set_header("Cache-Control", "no-store");
     res.set_content(dumpJson(j) + "\n", "application/json");
 }
@@ -490,6 +502,12 @@ void App::metrics(httplib::Response& res) {
          "Disk entries found damaged (checksum, length) and dropped.", {}, d(s.disk.corrupt)},
         {"probe_cache_write_failures_total", MetricType::Counter, "Disk writes that failed.", {},
          d(s.disk.writeFailures)},
+        {"probe_cache_store_up", MetricType::Gauge,
+         "1 when the cache's store tier (disk, or a shared Redis) answered its last round trip.",
+         {{"backend", std::string(cache_.store().backend())}}, cache_.writable() ? 1.0 : 0.0},
+        {"probe_cache_store_errors_total", MetricType::Counter,
+         "Failed round trips to a remote store (unreachable, timeouts, error replies).", {},
+         d(s.storeErrors)},
         {"probe_queue_pending", MetricType::Gauge, "Computations running or waiting.", {},
          d(service_.pendingComputations())},
         {"probe_queue_running", MetricType::Gauge, "Computations running.", {},

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <thread>
 
+#include "redis_store.h"
+
 namespace probe::server {
 namespace {
 
@@ -84,6 +86,22 @@ const std::vector<OptionSpec>& specs() {
         {"disk-cache-mb", "PROBE_DISK_CACHE_MB", "N",
          "on-disk cache size in MiB, oldest access evicted first, 0 to disable (default 4096)",
          number(&ServerOptions::diskCacheMb, std::uint64_t(0), kMb)},
+        {"cache", "PROBE_CACHE", "disk|URL",
+         "where results, uploads and previews are kept behind the memory LRU: disk (under "
+         "--cache-dir), or redis://HOST[:PORT][/DB] shared by replicas (default disk)",
+         [](ServerOptions& o, const std::string& v) -> std::string {
+             std::string error;
+             if (v != "disk" && !parseRedisUrl(v, &error))
+                 return v.rfind("redis://", 0) == 0
+                            ? error
+                            : "expects disk or redis://HOST[:PORT][/DB], got '" + v + "'";
+             o.cache = v;
+             return "";
+         }},
+        {"cache-ttl-s", "PROBE_CACHE_TTL_S", "S",
+         "lifetime of a Redis entry after its last read in seconds, 0 for none (default "
+         "604800, 7 days)",
+         number(&ServerOptions::cacheTtlS, std::uint64_t(0), std::uint64_t(10) * 365 * 86400)},
         {"read-timeout", "PROBE_READ_TIMEOUT", "S", "socket read timeout in seconds (default 30)",
          number(&ServerOptions::readTimeoutS, 1u, 3600u)},
         {"write-timeout", "PROBE_WRITE_TIMEOUT", "S",

@@ -21,6 +21,8 @@ struct ServerOptions {
     unsigned queue = 16;                  // computations running or waiting, else 429
     std::uint64_t cacheMb = 256;          // in-memory LRU, bytes of keys and values
     std::uint64_t diskCacheMb = 4096;     // on-disk store under cacheDir
+    std::string cache = "disk";           // store tier: disk, or redis://HOST[:PORT][/DB]
+    std::uint64_t cacheTtlS = 7 * 24 * 3600;  // Redis entries: seconds after the last read
     unsigned readTimeoutS = 30;
     unsigned writeTimeoutS = 30;
     unsigned debugComputeDelayMs = 0;     // testing: sleep inside every computation

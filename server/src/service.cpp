@@ -63,8 +63,18 @@ std::string_view sourceName(ResultSource source) {
         case ResultSource::Disk: return "disk";
         case ResultSource::Computed: return "computed";
         case ResultSource::Coalesced: return "coalesced";
+        case ResultSource::Remote: return "redis";
     }
     return "computed";
+}
+
+// Where a cache hit came from (tier is not None).
+static ResultSource sourceOf(CacheTier tier) {
+    switch (tier) {
+        case CacheTier::Memory: return ResultSource::Memory;
+        case CacheTier::Remote: return ResultSource::Remote;
+        default: return ResultSource::Disk;
+    }
 }
 
 std::vector<std::string_view> splitParts(std::string_view bytes,
@@ -200,7 +210,7 @@ ProbeReply ProbeService::document(const std::string& id, const RequestParams& pa
     CacheTier tier = CacheTier::None;
     Bytes bundle = cache_.get(key, &tier);
     if (usable(bundle)) {
-        reply.source = tier == CacheTier::Memory ? ResultSource::Memory : ResultSource::Disk;
+        reply.source = sourceOf(tier);
     } else {
         // A bundle without this format predates it: compute again.
         auto outcome = inflight_.run(key, [&]() -> Bytes {
@@ -312,7 +322,7 @@ ProbeReply ProbeService::preview(const std::string& id, const KeyValues& query) 
     CacheTier tier = CacheTier::None;
     Bytes png = cache_.get(key, &tier);
     if (png) {
-        reply.source = tier == CacheTier::Memory ? ResultSource::Memory : ResultSource::Disk;
+        reply.source = sourceOf(tier);
     } else {
         ProbeReply doc = document(id, params, nullptr);
         auto outcome = inflight_.run(key, [&]() -> Bytes {

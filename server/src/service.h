@@ -43,7 +43,7 @@ private:
     std::string code_;
 };
 
-enum class ResultSource { Memory, Disk, Computed, Coalesced };
+enum class ResultSource { Memory, Disk, Computed, Coalesced, Remote };  // Remote: "redis"
 std::string_view sourceName(ResultSource source);
 
 struct ProbeReply {

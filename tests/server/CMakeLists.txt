@@ -9,10 +9,24 @@ add_executable(server_unit_tests
   concurrency_test.cpp
   options_test.cpp
   parts_test.cpp
+  redis_store_test.cpp
   service_test.cpp
 )
 target_link_libraries(server_unit_tests PRIVATE probe_server_lib GTest::gtest_main)
 gtest_discover_tests(server_unit_tests TEST_PREFIX "server.unit." DISCOVERY_TIMEOUT 60)
+
+# server.replicas: a real redis-server, two probe-server replicas with --cache redis://... and
+# nginx in front of them (script/bootstrap installs both; skipped, and reported so, without).
+pkg_check_modules(HIREDIS_TEST REQUIRED IMPORTED_TARGET hiredis)
+add_executable(server_replicas_tests replicas_test.cpp server_process.cpp)
+target_link_libraries(server_replicas_tests PRIVATE
+  probe_server_lib OpenImageIO::OpenImageIO PkgConfig::HTTPLIB_TEST PkgConfig::HIREDIS_TEST
+  GTest::gtest_main Threads::Threads)
+target_compile_definitions(server_replicas_tests PRIVATE
+  PROBE_SERVER_BIN="$<TARGET_FILE:probe-server>")
+add_dependencies(server_replicas_tests probe-server)
+gtest_discover_tests(server_replicas_tests TEST_PREFIX "server.replicas." DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 120)  # gtest_discover_tests reports GTEST_SKIP as skipped
 
 add_executable(server_http_tests http_test.cpp server_process.cpp)
 target_link_libraries(server_http_tests PRIVATE

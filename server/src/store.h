@@ -1,0 +1,41 @@
+// The storage tier behind the memory LRU (cache.h): a byte store keyed by the service's cache
+// keys. Two implementations: the embedded on-disk store (DiskStore, the default, one replica)
+// and RedisStore (several replicas sharing one cache). Implementations are thread-safe, never
+// throw for IO, and never return a value whose checksum does not match (it is dropped and
+// counted as corrupt instead).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace probe::server {
+
+struct StoreStats {
+    std::uint64_t entries = 0;   // what the store knows of (0 where it does not count)
+    std::uint64_t bytes = 0;
+    std::uint64_t evictions = 0;
+    std::uint64_t corrupt = 0;         // values found damaged and dropped
+    std::uint64_t writeFailures = 0;
+    std::uint64_t errors = 0;          // failed round trips (unreachable, timeouts, error replies)
+};
+
+class Store {
+public:
+    virtual ~Store() = default;
+
+    virtual std::optional<std::string> get(const std::string& key) = 0;
+    virtual bool put(const std::string& key, std::string_view payload) = 0;  // false: not stored
+    virtual void erase(const std::string& key) = 0;
+
+    virtual std::string_view backend() const = 0;  // "disk", "redis"
+    virtual std::string location() const = 0;      // a folder, or redis://host:port/db
+    // Whether the store answers now. May do a round trip (a remote store pings, unless it is
+    // waiting out a reconnection backoff); a local store is always reachable.
+    virtual bool reachable() { return true; }
+    virtual bool writable() const = 0;
+    virtual StoreStats stats() const = 0;
+};
+
+}  // namespace probe::server
