@@ -6,6 +6,11 @@
 // probe document's frame. A surface of albedo a shows a E(n)/pi, times an optional ambient
 // occlusion term (the analytic occlusion of a sphere; the box counts as its inscribed sphere),
 // an approximation the matrices alone do not give: the matrices light an unoccluded surface.
+// With uLighting = 1 the preview's lights (preview.frag, issue 7) light it too: uEnvStrength
+// scales a E(n)/pi, uAmbient adds a uAmbient (a uniform sky, occluded like the probe's light),
+// and the point light at uLightPosition (the same coordinates, in this scene's world: floor at
+// y = 0, objects around the origin) adds a blinnPhong term, diffuse times the albedo, with a
+// hard shadow. Off (0, what GL starts every uniform at) the image is that of before.
 
 uniform mat4 uMr;  // E(n) = n^T M n per channel, column-major
 uniform mat4 uMg;
@@ -24,6 +29,14 @@ uniform vec3 uCameraUp;     // unit, the image's +y
 uniform vec3 uCameraForward;  // unit, toward the scene
 uniform vec2 uTanHalfFov;   // tan(fov/2) horizontally and vertically
 uniform vec2 uPixelSize;    // one pixel in vPosition units (2/width, 2/height)
+uniform int uLighting;         // as preview.frag: 1 for the lights below
+uniform float uEnvStrength;    // multiplies E(n)/pi (not the background)
+uniform vec3 uAmbient;         // radiance of a uniform sky added to the probe's light
+uniform int uPointLight;       // 1: the point light is on
+uniform vec3 uLightPosition;   // in the scene's world
+uniform vec3 uLightIntensity;  // irradiance facing the light at distance 1 (1/d^2 falloff)
+uniform vec3 uSpecular;        // Blinn-Phong specular colour
+uniform float uHardness;       // Blinn exponent, >= 1
 
 in vec2 vPosition;
 out vec4 fragColor;
@@ -127,6 +140,19 @@ vec3 environment(vec3 d) {
     return texture(uEnvironment, equirectUv(vec3(uEnvironmentMirrorX * d.x, d.y, d.z))).rgb;
 }
 
+// The point light's contribution at p (normal n, toward the eye v): blinnPhong's Lambertian
+// part times the albedo plus its specular lobe, zero in the shadow of another object.
+vec3 pointLight(vec3 p, vec3 n, vec3 v, vec3 albedo) {
+    vec3 toLight = uLightPosition - p;
+    float distance = length(toLight);
+    if (dot(n, toLight) <= 0.0) return vec3(0.0);
+    Hit blocker = trace(p + 1e-3 * n, toLight / distance);
+    if (blocker.object != 0 && blocker.t < distance) return vec3(0.0);
+    vec3 diffuse = blinnPhong(n, p, v, uLightPosition, uLightIntensity, vec3(0.0), uHardness);
+    vec3 full = blinnPhong(n, p, v, uLightPosition, uLightIntensity, uSpecular, uHardness);
+    return albedo * diffuse + (full - diffuse);
+}
+
 vec3 radiance(vec2 p) {
     vec3 rd = normalize(uCameraForward + p.x * uTanHalfFov.x * uCameraRight +
                         p.y * uTanHalfFov.y * uCameraUp);
@@ -135,7 +161,13 @@ vec3 radiance(vec2 p) {
     vec3 pos = uCameraPosition + hit.t * rd;
     vec3 e = max(irradianceRH(uMr, uMg, uMb, hit.normal), vec3(0.0));
     float ao = uOcclusion == 1 ? occlusion(pos, hit.normal, hit.object) : 1.0;
-    vec3 l = hit.albedo * e * ao / PI;
+    vec3 l;
+    if (uLighting == 1) {
+        l = hit.albedo * (uEnvStrength * e / PI + uAmbient) * ao;
+        if (uPointLight == 1) l += pointLight(pos, hit.normal, -rd, hit.albedo);
+    } else {
+        l = hit.albedo * e * ao / PI;
+    }
     if (hit.object == 1) {  // fade the floor's rim into the environment
         float r = length(pos.xz) / kFloorRadius;
         l = mix(l, environment(rd), smoothstep(0.85, 1.0, r));

@@ -5,7 +5,9 @@
 //
 // URL parameters: probe (id), tonemap (none|aces), exposure (EV, or `auto`: the document's
 // exposure.ev less the normalisation already applied, as preview.png), and optionally order, frame,
-// layout (override what the probe was uploaded with). document.body.dataset.state is
+// layout (override what the probe was uploaded with), and the preview's lights (light, intensity,
+// specular, hardness, ambient, env_strength: parsed, checked and meant exactly as
+// render/src/probe_preview.cpp does for preview.png). document.body.dataset.state is
 // `loading`, `idle` (no probe yet), `rendered` (#view drawn) or `error` (message shown).
 //
 // The scene's background: the uploaded file itself when it is an equirect Radiance .hdr or
@@ -28,6 +30,8 @@ const state = {
   exposureAuto: false,  // exposure=auto: follow the document's suggestion
   tonemap: 'none',
   occlusion: true,
+  lighting: defaultLighting(),  // the preview's lights (issue 7), as PreviewLighting in C++
+  lightError: false,  // a light control holds a value the server would refuse
   environment: null,  // { id, image } decoded in the browser, threejs convention
   camera: { yaw: 0.35, pitch: 0.3, distance: 4.4 },
   generation: 0,      // the newest load; older ones' results are dropped
@@ -67,6 +71,189 @@ function fail(error, what) {
   showMessage(describeError(error, what), 'error');
   $('progress-box').hidden = true;
   setState('error');
+}
+
+// ---------------------------------------------------------------------------------------------
+// The preview's lights (issue 7): the URL parameters of preview.png, parsed and checked as
+// render/src/probe_preview.cpp (applyParameter) does, with the defaults of
+// render/include/probe/render/preview.h (PreviewLighting, PointLight), and set on preview.frag
+// as render/src/preview_pass.cpp does, so #view equals preview.png with the same parameters.
+
+const LIGHT_KEYS = ['light', 'intensity', 'specular', 'hardness', 'ambient', 'env_strength'];
+const MAX_LIGHT_VALUE = 1e9;     // intensity, specular, ambient, env_strength
+const MAX_LIGHT_DISTANCE = 1e3;  // each coordinate of the light's position
+const MIN_HARDNESS = 1, MAX_HARDNESS = 1e4;
+
+function defaultLighting() {
+  return { pointLight: false, position: [0, 0, 3], intensity: [1, 1, 1], specular: [0.5, 0.5, 0.5], hardness: 32,
+    ambient: [0, 0, 0], envStrength: 1 };
+}
+
+// On unless the light is off, ambient is 0 and env_strength 1 (PreviewLighting::on): off, the
+// shader takes the plain path, bit for bit the preview of before the lights.
+function lightingOn(l) {
+  return l.pointLight || l.envStrength !== 1 || l.ambient.some((v) => v !== 0);
+}
+
+// As parseNumber in probe_preview.cpp: one leading '+' dropped, then std::from_chars of the
+// whole text (decimal, optional exponent; no spaces, no hex). inf and nan fail the bounds there.
+function parseLightNumber(text) {
+  if (text.startsWith('+')) text = text.slice(1);
+  const m = /^-?(\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?$/.exec(text);
+  if (!m) return null;
+  const v = Number(text);
+  if (v === 0 && /[1-9]/.test(m[1])) return null;  // from_chars: out of range (underflow)
+  return v;
+}
+
+// "x,y,z", or with `grey` also one number g for (g, g, g) (parseVector).
+function parseLightVector(text, grey) {
+  const parts = text.split(',');
+  if (parts.length > 3) return null;
+  const v = parts.map(parseLightNumber);
+  if (v.some((x) => x === null)) return null;
+  if (v.length === 1 && grey) return [v[0], v[0], v[0]];
+  return v.length === 3 ? v : null;
+}
+
+const withinRange = (v, low, high) => Number.isFinite(v) && v >= low && v <= high;
+
+class LightParameterError extends Error {
+  constructor(key, value, allowed) {
+    super(`bad value '${value}' for ${key}: expected ${allowed}`);  // the server's words
+    Object.assign(this, { key, value, allowed });
+  }
+}
+
+// One key=value into `l` (a copy is the caller's business); throws LightParameterError.
+function applyLightParameter(key, value, l) {
+  if (key === 'light') {
+    if (value === 'off') {
+      l.pointLight = false;
+      return;
+    }
+    const p = parseLightVector(value, false);
+    if (!p || !p.every((x) => withinRange(x, -MAX_LIGHT_DISTANCE, MAX_LIGHT_DISTANCE)) || p[0] * p[0] + p[1] * p[1] + p[2] * p[2] <= 1)
+      throw new LightParameterError(key, value, 'x,y,z outside the unit sphere (|x,y,z| > 1), each in -1000..1000, or off');
+    l.pointLight = true;
+    l.position = p;
+  } else if (key === 'intensity' || key === 'specular' || key === 'ambient') {
+    const c = parseLightVector(value, true);
+    if (!c || !c.every((x) => withinRange(x, 0, MAX_LIGHT_VALUE)))
+      throw new LightParameterError(key, value, 'one number or r,g,b, each in 0..1e9');
+    l[key] = c;
+  } else if (key === 'hardness') {
+    const h = parseLightNumber(value);
+    if (h === null || !withinRange(h, MIN_HARDNESS, MAX_HARDNESS))
+      throw new LightParameterError(key, value, 'a Blinn exponent in 1..10000');
+    l.hardness = h;
+  } else if (key === 'env_strength') {
+    const e = parseLightNumber(value);
+    if (e === null || !withinRange(e, 0, MAX_LIGHT_VALUE)) throw new LightParameterError(key, value, 'a number in 0..1e9');
+    l.envStrength = e;
+  }
+}
+
+// The lights of a query, every light key applied in order as the server does (the last wins).
+function lightingFromQuery(q) {
+  const l = defaultLighting();
+  for (const [key, value] of q) if (LIGHT_KEYS.includes(key)) applyLightParameter(key, value, l);
+  return l;
+}
+
+const sameVector = (a, b) => a.every((v, i) => v === b[i]);
+const formatLightVector = (v) => (v[0] === v[1] && v[1] === v[2] ? String(v[0]) : v.map(String).join(','));
+
+// The query pairs of `l` that differ from the defaults ([] while off): the same image from
+// preview.png. intensity, specular and hardness are read only with the light on.
+function lightingParams(l) {
+  const d = defaultLighting();
+  const out = [];
+  if (l.pointLight) {
+    out.push(['light', l.position.map(String).join(',')]);
+    if (!sameVector(l.intensity, d.intensity)) out.push(['intensity', formatLightVector(l.intensity)]);
+    if (!sameVector(l.specular, d.specular)) out.push(['specular', formatLightVector(l.specular)]);
+    if (l.hardness !== d.hardness) out.push(['hardness', String(l.hardness)]);
+  }
+  if (!sameVector(l.ambient, d.ambient)) out.push(['ambient', formatLightVector(l.ambient)]);
+  if (l.envStrength !== d.envStrength) out.push(['env_strength', String(l.envStrength)]);
+  return out;
+}
+
+// The uniforms of preview.frag (and scene.frag), all of them every time, as preview_pass.cpp.
+function setLightingUniforms(gl, u, l) {
+  const set = (name, f) => { if (u[name]) f(u[name]); };
+  set('uLighting', (loc) => gl.uniform1i(loc, lightingOn(l) ? 1 : 0));
+  set('uEnvStrength', (loc) => gl.uniform1f(loc, l.envStrength));
+  set('uAmbient', (loc) => gl.uniform3fv(loc, l.ambient));
+  set('uPointLight', (loc) => gl.uniform1i(loc, l.pointLight ? 1 : 0));
+  set('uLightPosition', (loc) => gl.uniform3fv(loc, l.position));
+  set('uLightIntensity', (loc) => gl.uniform3fv(loc, l.intensity));
+  set('uSpecular', (loc) => gl.uniform3fv(loc, l.specular));
+  set('uHardness', (loc) => gl.uniform1f(loc, l.hardness));
+}
+
+// Controls <-> state.lighting. The controls take the URL's syntax: a number, or r,g,b.
+const LIGHT_CONTROLS = { intensity: 'intensity', specular: 'specular', hardness: 'hardness', ambient: 'ambient', env_strength: 'env-strength' };
+const POSITION_CONTROLS = ['light-x', 'light-y', 'light-z'];
+
+function showLightControls(l) {
+  $('point-light').checked = l.pointLight;
+  POSITION_CONTROLS.forEach((id, i) => { $(id).value = String(l.position[i]); });
+  $('intensity').value = formatLightVector(l.intensity);
+  $('specular').value = formatLightVector(l.specular);
+  $('hardness').value = String(l.hardness);
+  $('ambient').value = formatLightVector(l.ambient);
+  $('env-strength').value = String(l.envStrength);
+  enableLightControls(l.pointLight);
+}
+
+function enableLightControls(pointLight) {
+  for (const id of [...POSITION_CONTROLS, 'intensity', 'specular', 'hardness']) $(id).disabled = !pointLight;
+  $('lights').classList.toggle('light-off', !pointLight);
+}
+
+function lightingFromControls() {
+  const l = { ...defaultLighting(), position: state.lighting.position };
+  const errors = [];
+  const apply = (key, value, ids) => {
+    try {
+      applyLightParameter(key, value, l);
+      for (const id of ids) { $(id).setCustomValidity(''); $(id).removeAttribute('aria-invalid'); }
+    } catch (e) {
+      errors.push(e.message);
+      for (const id of ids) { $(id).setCustomValidity(e.message); $(id).setAttribute('aria-invalid', 'true'); }
+    }
+  };
+  const on = $('point-light').checked;
+  if (on) apply('light', POSITION_CONTROLS.map((id) => $(id).value.trim()).join(','), POSITION_CONTROLS);
+  for (const key of on ? ['intensity', 'specular', 'hardness'] : []) apply(key, $(LIGHT_CONTROLS[key]).value.trim(), [LIGHT_CONTROLS[key]]);
+  if (!on) {  // kept for when the light is turned on again, not read meanwhile
+    for (const key of ['intensity', 'specular', 'hardness']) l[key] = state.lighting[key];
+    for (const id of [...POSITION_CONTROLS, 'intensity', 'specular', 'hardness']) { $(id).setCustomValidity(''); $(id).removeAttribute('aria-invalid'); }
+  }
+  apply('ambient', $('ambient').value.trim(), ['ambient']);
+  apply('env_strength', $('env-strength').value.trim(), ['env-strength']);
+  return { lighting: l, errors };
+}
+
+function onLightControl() {
+  enableLightControls($('point-light').checked);
+  const { lighting, errors } = lightingFromControls();
+  if (errors.length) {
+    state.lightError = true;
+    showMessage(`The lights: ${errors.join('; ')}. #view keeps the last valid lights.`, 'error');
+    if (state.doc) setState('error');
+    return;
+  }
+  state.lighting = lighting;
+  if (state.lightError) {
+    state.lightError = false;
+    showMessage('');
+    if (state.doc) setState('rendered');
+  }
+  if (state.doc) redraw();
+  else updateUrl();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -175,6 +362,7 @@ function drawView() {
   gl.uniform1i(u.uTonemap, state.tonemap === 'aces' ? 1 : 0);
   if (u.uBackground) gl.uniform1i(u.uBackground, 0);
   if (u.uLinearOutput) gl.uniform1i(u.uLinearOutput, 0);
+  setLightingUniforms(gl, u, state.lighting);
   gl.activeTexture(gl.TEXTURE0);
   gl.bindTexture(gl.TEXTURE_2D, environment);
   if (u.uEnvironment) gl.uniform1i(u.uEnvironment, 0);
@@ -240,6 +428,7 @@ function drawScene() {
   if (u.uSh) gl.uniform3fv(u.uSh, sh);
   if (u.uShCount) gl.uniform1i(u.uShCount, doc.coefficients.length >= 9 ? 9 : 4);
   gl.uniform1i(u.uOcclusion, state.occlusion ? 1 : 0);
+  setLightingUniforms(gl, u, state.lighting);  // the same lights, in the scene's world
   const cam = cameraBasis();
   gl.uniform3fv(u.uCameraPosition, cam.pos);
   gl.uniform3fv(u.uCameraRight, cam.right);
@@ -340,8 +529,20 @@ function showDocument() {
   if (ev !== null) auto.textContent = `Auto exposure (${ev >= 0 ? '+' : ''}${ev.toFixed(2)} EV)`;
   const q = new URLSearchParams({ order: String(doc.order), frame: doc.frame });
   $('json-link').href = `v1/probes/${doc.id}?${q}`;
+  $('preview-link').href = previewHref();
+}
+
+// The server's preview of what #view shows (with the background), for the link.
+function previewHref() {
+  const doc = state.doc;
   const pq = new URLSearchParams({ size: '512', exposure: exposureParam(), tonemap: state.tonemap, background: '1', order: String(doc.order), frame: doc.frame });
-  $('preview-link').href = `v1/probes/${doc.id}/preview.png?${pq}`;
+  for (const [key, value] of lightingParams(state.lighting)) pq.set(key, value);
+  return `v1/probes/${doc.id}/preview.png?${queryString(pq)}`;
+}
+
+// Commas stay commas (light=2,2,2), as a person would type them.
+function queryString(q) {
+  return q.toString().replace(/%2C/gi, ',');
 }
 
 function showTimings() {
@@ -373,7 +574,9 @@ function updateUrl() {
   }
   q.set('tonemap', state.tonemap);
   q.set('exposure', exposureParam());
-  history.replaceState(null, '', `${location.pathname}?${q}`);
+  for (const key of LIGHT_KEYS) q.delete(key);
+  for (const [key, value] of lightingParams(state.lighting)) q.append(key, value);
+  history.replaceState(null, '', `${location.pathname}?${queryString(q)}`);
 }
 
 // The EV of exposure=auto for `doc`: as the server's preview, exposure.ev less the
@@ -616,10 +819,7 @@ function redraw() {
     queueScene();
     showTimings();
     updateUrl();
-    const pq = new URL($('preview-link').href, location.href);
-    pq.searchParams.set('exposure', exposureParam());
-    pq.searchParams.set('tonemap', state.tonemap);
-    $('preview-link').href = pq.pathname.replace(/^\//, '') + pq.search;
+    $('preview-link').href = previewHref();
     if (document.body.dataset.state !== 'error') setState('rendered');
   } catch (e) {
     fail(e, 'Drawing');
@@ -668,6 +868,7 @@ function wireControls() {
   });
   $('tonemap').addEventListener('change', (e) => { state.tonemap = e.target.value; redraw(); });
   $('occlusion').addEventListener('change', (e) => { state.occlusion = e.target.checked; queueScene(); });
+  for (const id of ['point-light', ...POSITION_CONTROLS, ...Object.values(LIGHT_CONTROLS)]) $(id).addEventListener('input', onLightControl);
   for (const id of ['order', 'frame', 'layout']) $(id).addEventListener('change', reloadWithParams);
 
   $('copy-matrices').addEventListener('click', async () => {
@@ -781,6 +982,13 @@ function readUrl() {
     state.exposure = ev;
   }
   setExposure(state.exposure, false);
+  try {
+    state.lighting = lightingFromQuery(q);
+  } catch (e) {
+    if (!(e instanceof LightParameterError)) throw e;
+    throw new Error(`the URL parameter ${e.key}=${e.value} is not allowed; expected ${e.allowed} (as for preview.png)`);
+  }
+  showLightControls(state.lighting);
   const params = {};
   for (const key of ['order', 'frame', 'layout']) {
     const v = q.get(key);

@@ -16,6 +16,7 @@
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn, spawnSync } from 'node:child_process';
+import crypto from 'node:crypto';
 import fs from 'node:fs';
 import net from 'node:net';
 import os from 'node:os';
@@ -168,8 +169,8 @@ async function waitForState(page, states, timeout = 60000) {
   return page.evaluate(() => document.body.dataset.state);
 }
 
-async function newPage() {
-  const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
+async function newPage(viewport = { width: 1280, height: 900 }) {
+  const page = await browser.newPage({ viewport });
   page.errors = [];
   page.on('pageerror', (e) => page.errors.push(String(e)));
   return page;
@@ -384,8 +385,10 @@ test('?probe=ID with tonemap, exposure and frame parameters', async () => {
 
 // The C++ EGL renderer's preview of the generated probe: from the server, or (when the server
 // was built without its renderer) from probe-sh --preview beside it; null with the reason.
-async function cppPreview(size, exposure, tonemap) {
-  const url = `${base}/v1/probes/${uploadedId}/preview.png?size=${size}&exposure=${exposure}&tonemap=${tonemap}&background=0`;
+// `lights`: the preview's light parameters ({ light: '2,2,2', intensity: '5', ... }).
+async function cppPreview(size, exposure, tonemap, lights = {}) {
+  const lightQuery = Object.entries(lights).map(([k, v]) => `&${k}=${encodeURIComponent(v).replace(/%2C/g, ',')}`).join('');
+  const url = `${base}/v1/probes/${uploadedId}/preview.png?size=${size}&exposure=${exposure}&tonemap=${tonemap}&background=0${lightQuery}`;
   const r = await fetch(url);
   if (r.status === 200) return { png: Buffer.from(await r.arrayBuffer()), source: 'GET preview.png' };
   const why = await r.text();
@@ -396,8 +399,9 @@ async function cppPreview(size, exposure, tonemap) {
   try {
     fs.writeFileSync(path.join(dir, 'generated.pfm'), generatedProbe());
     const out = path.join(dir, 'preview.png');
+    const lightArgs = Object.entries(lights).flatMap(([k, v]) => [`--${k.replace('_', '-')}`, v]);
     const p = spawnSync(probeSh, ['--preview', out, '--size', String(size), '--exposure', String(exposure), '--tonemap', tonemap,
-      path.join(dir, 'generated.pfm')], { encoding: 'utf8' });
+      ...lightArgs, path.join(dir, 'generated.pfm')], { encoding: 'utf8' });
     if (p.status !== 0 || !fs.existsSync(out)) return { skip: `the server has no preview renderer and probe-sh --preview failed: ${(p.stderr || '').trim()}` };
     return { png: fs.readFileSync(out), source: 'probe-sh --preview' };
   } finally {
@@ -405,20 +409,11 @@ async function cppPreview(size, exposure, tonemap) {
   }
 }
 
-test('#view equals the C++ EGL preview (preview.png, or probe-sh --preview) pixel for pixel', async (t) => {
-  assert.ok(uploadedId, 'needs the upload of the first test');
-  const page = await newPage();
-  await page.goto(`${base}/?probe=${uploadedId}&tonemap=aces&exposure=-0.5`);
-  assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
-  const size = await page.evaluate(() => document.getElementById('view').width);
-  const preview = await cppPreview(size, -0.5, 'aces');
-  if (preview.skip) {
-    await page.close();
-    t.skip(preview.skip);
-    return;
-  }
-  const png = preview.png.toString('base64');
-  const result = await page.evaluate(async (png) => {
+// #view's drawing buffer against a PNG (decoded by the browser, no colour conversion): the
+// pixels compared (alpha 255 in the PNG), the largest difference, how many channel values
+// differ by more than TOLERANCE, and how many pixels the sphere covers in one but not the other.
+async function compareViewWithPng(page, pngBuffer) {
+  return page.evaluate(async ({ png, tolerance }) => {
     const bytes = Uint8Array.from(atob(png), (c) => c.charCodeAt(0));
     const bitmap = await createImageBitmap(new Blob([bytes], { type: 'image/png' }),
       { colorSpaceConversion: 'none', premultiplyAlpha: 'none' });
@@ -442,17 +437,237 @@ test('#view equals the C++ EGL preview (preview.png, or probe-sh --preview) pixe
         for (let i = 0; i < 3; ++i) {
           const d = Math.abs(px[a + i] - ref[b + i]);
           maxDiff = Math.max(maxDiff, d);
-          if (d > 2) ++over;
+          if (d > tolerance) ++over;
         }
       }
     }
     return { compared, maxDiff, over, alphaMismatch };
-  }, png);
+  }, { png: pngBuffer.toString('base64'), tolerance: TOLERANCE });
+}
+
+// A canvas's drawing buffer, bottom row first: { w, h, px } (px a Buffer of RGBA bytes).
+async function readCanvas(page, id) {
+  const { w, h, b64 } = await page.evaluate((id) => {
+    const gl = document.getElementById(id).getContext('webgl2');
+    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    const px = new Uint8Array(w * h * 4);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    let s = '';
+    for (let i = 0; i < px.length; i += 0x8000) s += String.fromCharCode.apply(null, px.subarray(i, i + 0x8000));
+    return { w, h, b64: btoa(s) };
+  }, id);
+  return { w, h, px: Buffer.from(b64, 'base64') };
+}
+
+// Two animation frames: what queueScene asked for is drawn.
+const nextFrames = (page) => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(() => r(true)))));
+
+test('#view equals the C++ EGL preview (preview.png, or probe-sh --preview) pixel for pixel', async (t) => {
+  assert.ok(uploadedId, 'needs the upload of the first test');
+  const page = await newPage();
+  await page.goto(`${base}/?probe=${uploadedId}&tonemap=aces&exposure=-0.5`);
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+  const size = await page.evaluate(() => document.getElementById('view').width);
+  const preview = await cppPreview(size, -0.5, 'aces');
+  if (preview.skip) {
+    await page.close();
+    t.skip(preview.skip);
+    return;
+  }
+  const result = await compareViewWithPng(page, preview.png);
   assert.ok(!result.error, result.error);
   assert.ok(result.compared > 0.7 * size * size, `compared only ${result.compared} pixels`);
   assert.equal(result.alphaMismatch, 0, 'the sphere covers the same pixels');
   assert.equal(result.over, 0, `${result.over} channel values differ by more than 2/255 (max ${result.maxDiff})`);
   console.log(`# #view vs ${preview.source}: ${result.compared} pixels, max difference ${result.maxDiff}/255`);
+  await page.close();
+});
+
+const LIGHT_KEYS = ['light', 'intensity', 'specular', 'hardness', 'ambient', 'env_strength'];
+
+// A narrower window for the next two tests: the same 400 px #view, a smaller #scene (software
+// GL redraws it for every control).
+const NARROW = { width: 960, height: 900 };
+
+test('the light parameters: #view equals preview.png with the same lights; light off is the plain preview', async (t) => {
+  assert.ok(uploadedId, 'needs the upload of the first test');
+  const page = await newPage(NARROW);
+  const open = async (query) => {
+    await page.goto(`${base}/?probe=${uploadedId}&${query}`);
+    const st = await waitForState(page, ['rendered', 'error']);
+    assert.equal(st, 'rendered', `?${query}: state ${st}: ${await page.textContent('#message')}`);
+    return readCanvas(page, 'view');
+  };
+  const lightsInUrl = async () => {  // location itself: page.url() follows replaceState late
+    const q = new URL(await page.evaluate(() => location.href)).searchParams;
+    return Object.fromEntries(LIGHT_KEYS.filter((k) => q.has(k)).map((k) => [k, q.get(k)]));
+  };
+  const plain = await open('tonemap=none');
+  const plainScene = await readCanvas(page, 'scene');
+  assert.equal(await page.isChecked('#point-light'), false, 'the point light is off by default');
+  assert.deepEqual(await lightsInUrl(), {}, 'no light parameters in the URL by default');
+  // Off: the bytes of the plain preview (intensity is not read with the light off).
+  const off = await open('tonemap=none&light=off&ambient=0&env_strength=1&intensity=7');
+  assert.ok(off.px.equals(plain.px), 'light=off, ambient=0, env_strength=1 give the bytes of the plain preview');
+  // On.
+  const lit = await open('light=2,2,2&intensity=5&tonemap=none');
+  assert.deepEqual(page.errors, []);
+  assert.equal(await page.isChecked('#point-light'), true);
+  assert.deepEqual(await Promise.all(['#light-x', '#light-y', '#light-z', '#intensity', '#specular', '#hardness', '#ambient', '#env-strength']
+    .map((id) => page.inputValue(id))), ['2', '2', '2', '5', '0.5', '32', '0', '1'], 'the controls show the URL and the defaults');
+  assert.deepEqual(await lightsInUrl(), { light: '2,2,2', intensity: '5' }, 'the page keeps the lights in its URL');
+  // Where the light hits (the upper right front) #view gets brighter: by 8/255 summed over the
+  // channels, or up to white where less headroom is left (tonemap none clips, and the probe's
+  // sun is there too). Nowhere darker; where the light cannot reach (n.(L - n) < 0) the bytes
+  // are those of the plain preview.
+  const { w, h } = lit;
+  let hit = 0, hitChanged = 0, hitSum = 0, behind = 0, behindMax = 0, white = 0, darker = 0;
+  for (let row = 0; row < h; ++row) {
+    for (let col = 0; col < w; ++col) {
+      const x = ((col + 0.5) / w) * 2 - 1, y = ((row + 0.5) / h) * 2 - 1, r2 = x * x + y * y;
+      if (r2 > 0.97) continue;
+      const n = [x, y, Math.sqrt(1 - r2)];
+      const facing = n[0] * (2 - n[0]) + n[1] * (2 - n[1]) + n[2] * (2 - n[2]);
+      const o = (row * w + col) * 4;
+      let gain = 0, headroom = 0, d = 0;
+      for (let i = 0; i < 3; ++i) {
+        gain += lit.px[o + i] - plain.px[o + i];
+        headroom += 255 - plain.px[o + i];
+        d = Math.max(d, Math.abs(lit.px[o + i] - plain.px[o + i]));
+        if (lit.px[o + i] < plain.px[o + i]) ++darker;
+      }
+      if (x > 0.25 && y > 0.25 && n[2] > 0.25) {
+        if (headroom === 0) {
+          ++white;
+          continue;
+        }
+        ++hit;
+        hitSum += gain;
+        if (gain >= Math.min(8, headroom)) ++hitChanged;
+      } else if (facing < -0.05) {
+        ++behind;
+        behindMax = Math.max(behindMax, d);
+      }
+    }
+  }
+  assert.ok(hit > 2000 && behind > 2000, `too few pixels: ${hit} lit, ${behind} behind`);
+  assert.equal(darker, 0, 'the light only adds');
+  assert.ok(hitChanged >= 0.95 * hit, `only ${hitChanged} of ${hit} pixels of the upper right front (not white unlit) got brighter by 8/255 (or to white)`);
+  assert.equal(behindMax, 0, 'pixels the light cannot reach are unchanged');
+  // The scene gets the same lights.
+  const litScene = await readCanvas(page, 'scene');
+  let sceneChanged = 0;
+  for (let i = 0; i < litScene.px.length; i += 4) if (litScene.px[i] !== plainScene.px[i] || litScene.px[i + 1] !== plainScene.px[i + 1]) ++sceneChanged;
+  assert.ok(sceneChanged > 0.02 * litScene.w * litScene.h, `the point light changes only ${sceneChanged} scene pixels`);
+  // The server's preview with the same parameters.
+  const compare = async (lights, what) => {
+    const preview = await cppPreview(w, 0, 'none', lights);
+    if (preview.skip) return preview.skip;
+    const r = await compareViewWithPng(page, preview.png);
+    assert.ok(!r.error, r.error);
+    assert.ok(r.compared > 0.7 * w * h, `compared only ${r.compared} pixels`);
+    assert.equal(r.alphaMismatch, 0, `${what}: the sphere covers the same pixels`);
+    assert.equal(r.over, 0, `${what}: ${r.over} channel values differ from ${preview.source} by more than ${TOLERANCE}/255 (max ${r.maxDiff})`);
+    console.log(`# ${what}: #view vs ${preview.source} ${JSON.stringify(lights)}: ${r.compared} pixels, max difference ${r.maxDiff}/255`);
+    return '';
+  };
+  const skipped = await compare({ light: '2,2,2', intensity: '5' }, 'light=2,2,2&intensity=5');
+  console.log(`# light=2,2,2&intensity=5: ${hitChanged}/${hit} pixels of the upper right front brighter by 8/255 or to white (mean gain ${(hitSum / hit).toFixed(1)}/255 over r+g+b; ${white} white unlit), ${behind} behind unchanged`);
+  await shot(page, 'page-light.png');
+  // The checkbox: off gives the plain bytes again and drops light from the URL; on restores.
+  await page.uncheck('#point-light');
+  await page.waitForFunction(() => !new URL(location.href).searchParams.has('light'));
+  assert.ok((await readCanvas(page, 'view')).px.equals(plain.px), 'unchecking the point light gives the plain preview');
+  await page.check('#point-light');
+  await page.waitForFunction(() => new URL(location.href).searchParams.get('light') === '2,2,2');
+  assert.ok((await readCanvas(page, 'view')).px.equals(lit.px), 'checking it again gives the lit preview');
+  // Every control, into the URL, and the same image as the server's with that URL's lights.
+  // (Five values set quietly, then one typed: the page reads every control on each input, and
+  // one redraw of #scene in software GL is what costs here.)
+  await page.evaluate(() => Object.entries({ 'light-x': '-3', specular: '1,0.5,0.25', hardness: '8', ambient: '0.02,0,0.05', 'env-strength': '0.5' })
+    .forEach(([id, v]) => { document.getElementById(id).value = v; }));
+  await page.fill('#intensity', '9,6,3');
+  const want = { light: '-3,2,2', intensity: '9,6,3', specular: '1,0.5,0.25', hardness: '8', ambient: '0.02,0,0.05', env_strength: '0.5' };
+  assert.deepEqual(await lightsInUrl(), want, 'the controls go into the URL');
+  assert.equal(await page.evaluate(() => document.body.dataset.state), 'rendered');
+  if (!skipped) await compare(await lightsInUrl(), 'the controls');
+  // A value the server refuses: the page says so and keeps the last valid lights.
+  const before = await readCanvas(page, 'view');
+  await page.fill('#hardness', '0');
+  assert.equal(await waitForState(page, ['error']), 'error');
+  assert.match(await page.textContent('#message'), /hardness.*1\.\.10000/);
+  assert.ok((await readCanvas(page, 'view')).px.equals(before.px), 'a refused value changes nothing');
+  await page.fill('#hardness', '8');
+  assert.equal(await waitForState(page, ['rendered']), 'rendered');
+  assert.equal(await page.textContent('#message'), '');
+  // The URL refuses what the server refuses, in its words.
+  for (const bad of ['light=0,0,1', 'intensity=1,2']) {
+    const r = await fetch(`${base}/v1/probes/${uploadedId}/preview.png?size=8&${bad}`);
+    assert.equal(r.status, 400, `the server refuses ${bad}`);
+    const expected = (await r.json()).error.message.replace(/^.*expected /, '');
+    await page.goto(`${base}/?probe=${uploadedId}&${bad}`);
+    assert.equal(await waitForState(page, ['rendered', 'error']), 'error', `the page refuses ${bad}`);
+    const message = await page.textContent('#message');
+    assert.ok(message.includes(bad) && message.includes(expected), `the page says '${message}' for ${bad}, the server '${expected}'`);
+  }
+  assert.deepEqual(page.errors, []);
+  await page.close();
+  if (skipped) t.skip(`not compared with the C++ preview: ${skipped}`);
+});
+
+test('the ambient-occlusion toggle changes the scene near the contact points, not #view', async () => {
+  assert.ok(uploadedId, 'needs the upload of the first test');
+  const page = await newPage(NARROW);
+  await page.goto(`${base}/?probe=${uploadedId}&tonemap=none`);
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+  assert.equal(await page.isChecked('#occlusion'), true, 'ambient occlusion is on by default');
+  await nextFrames(page);
+  const view0 = await readCanvas(page, 'view'), scene0 = await readCanvas(page, 'scene');
+  await page.uncheck('#occlusion');
+  await nextFrames(page);
+  const view1 = await readCanvas(page, 'view'), scene1 = await readCanvas(page, 'scene');
+  assert.ok(view1.px.equals(view0.px), 'the toggle changes nothing in #view');
+  // The default camera of app.js (yaw 0.35, pitch 0.3, distance 4.4 around (0, 0.5, 0), 45
+  // degrees vertically), to find the contact points of the two spheres with the floor.
+  const { w, h } = scene0;
+  const [yaw, pitch, dist] = [0.35, 0.3, 4.4];
+  const pos = [dist * Math.cos(pitch) * Math.sin(yaw), 0.5 + dist * Math.sin(pitch), dist * Math.cos(pitch) * Math.cos(yaw)];
+  const norm = (v) => { const l = Math.hypot(...v); return v.map((x) => x / l); };
+  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+  const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  const forward = norm([-pos[0], 0.5 - pos[1], -pos[2]]);
+  const right = norm(cross(forward, [0, 1, 0]));
+  const up = cross(right, forward);
+  const tanY = Math.tan((45 * Math.PI) / 360), tanX = tanY * (w / h);
+  const project = (p) => {
+    const d = p.map((v, i) => v - pos[i]);
+    const z = dot(d, forward);
+    return [((dot(d, right) / (z * tanX) + 1) / 2) * w, ((dot(d, up) / (z * tanY) + 1) / 2) * h];  // row 0 = bottom
+  };
+  const darker = (o) => Math.max(scene1.px[o] - scene0.px[o], scene1.px[o + 1] - scene0.px[o + 1], scene1.px[o + 2] - scene0.px[o + 2]);
+  const found = {};
+  for (const [name, contact] of [['sphere A', [-0.85, 0, 0.15]], ['sphere B', [0.78, 0, 0.72]]]) {
+    const [cx, cy] = project(contact);
+    const r = Math.round(0.06 * h);
+    let most = 0;
+    for (let row = Math.max(0, Math.round(cy) - r); row <= Math.min(h - 1, Math.round(cy) + r); ++row)
+      for (let col = Math.max(0, Math.round(cx) - r); col <= Math.min(w - 1, Math.round(cx) + r); ++col) most = Math.max(most, darker((row * w + col) * 4));
+    found[name] = most;
+  }
+  for (const [name, most] of Object.entries(found)) assert.ok(most >= 12, `near ${name}'s contact point the occlusion darkens by only ${most}/255`);
+  let brighter = 0, changed = 0, top = 0;
+  for (let i = 0; i < scene0.px.length; i += 4) {
+    if (-darker(i) > 1) ++brighter;
+    if (darker(i) !== 0 || -darker(i) !== 0) {
+      ++changed;
+      if (i / 4 >= w * Math.floor(0.9 * h)) ++top;  // the top tenth: the environment
+    }
+  }
+  assert.equal(brighter, 0, 'occlusion only darkens');
+  assert.equal(top, 0, 'the environment (top of the image) is unchanged');
+  assert.ok(changed > 0.02 * w * h, `the toggle changes only ${changed} scene pixels`);
+  console.log(`# occlusion: ${changed} scene pixels change, at most ${found['sphere A']}/255 and ${found['sphere B']}/255 near the contact points; #view unchanged`);
+  assert.deepEqual(page.errors, []);
   await page.close();
 });
 
@@ -597,14 +812,28 @@ test('a sample probe (web/probes) is one click away', async (t) => {
   await waitForState(page, ['idle']);
   await page.locator('#samples button.sample').first().waitFor();
   assert.equal(await page.locator('#samples button.sample').count(), samples.length);
+  const sha256 = (file) => crypto.createHash('sha256').update(fs.readFileSync(path.join(REPO, 'web', 'probes', file))).digest('hex');
   await page.locator('#samples button.sample').first().click();
   assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered', await page.textContent('#message'));
   const id = new URL(page.url()).searchParams.get('probe');
+  assert.equal(id, sha256(samples[0].file), `the probe of ${samples[0].file} is the sha256 of the file`);
   const doc = await getDoc(id);
   assert.equal(doc.layout, samples[0].layout || doc.layout);
   await checkView(page, doc, doc.exposure.ev - Math.log2(doc.exposure.normalization_scale || 1), 'aces');
   assert.match(await page.textContent('#env-source'), /uploaded image/);
   assert.match(await page.textContent('#message'), new RegExp(samples[0].file.replace('.', '\\.')));
+  // Another sample, clicked on the rendered page: its own probe.
+  if (samples.length > 1) {
+    const want = sha256(samples[1].file);
+    await page.locator('#samples button.sample').nth(1).click();
+    await page.waitForFunction((id) => document.body.dataset.state === 'error' ||
+      (document.body.dataset.state === 'rendered' && new URL(location.href).searchParams.get('probe') === id), want, { timeout: 60000 });
+    assert.equal(await page.evaluate(() => document.body.dataset.state), 'rendered', await page.textContent('#message'));
+    assert.equal(new URL(page.url()).searchParams.get('probe'), want, `the probe of ${samples[1].file}`);
+    assert.match(await page.textContent('#message'), new RegExp(samples[1].file.replace('.', '\\.')));
+    const doc1 = await getDoc(want);
+    await checkView(page, doc1, doc1.exposure.ev - Math.log2(doc1.exposure.normalization_scale || 1), 'aces');
+  }
   assert.deepEqual(page.errors, []);
   await page.close();
 });
