@@ -1,4 +1,5 @@
 // probe-server: options into a struct, then the service runs until SIGINT or SIGTERM.
+#include <csignal>
 #include <cstdlib>
 #include <iostream>
 #include <string>
@@ -21,6 +22,9 @@ int main(int argc, char** argv) {
         return 0;
     }
     const ServerOptions& o = parsed.options;
+    // A cache file over RLIMIT_FSIZE must fail its write (EFBIG: counted, served from compute),
+    // not kill the server with SIGXFSZ's default action.
+    std::signal(SIGXFSZ, SIG_IGN);
     blockStopSignals();  // before the render threads start: SIGTERM must reach runServer
     // Created once, destroyed before main returns (its destructor joins the render threads).
     EglPreviewRenderer renderer(int(o.renderThreads), o.renderer == "egl");

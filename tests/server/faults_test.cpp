@@ -20,6 +20,7 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -545,4 +546,36 @@ TEST_F(Faults, OversizedHeadersAndTargetsGetJsonErrors) {
     expectJsonError(s.client()->Get(("/healthz?q=" + big).c_str()), 414, "uri_too_long");
     EXPECT_EQ(healthz(s)["status"], "ok");
     EXPECT_EQ(s.stop(), 0);
+}
+
+// A "full" store without root: RLIMIT_FSIZE on the server process (inherited through fork),
+// so that cache files over the limit fail with EFBIG. The server must not die of SIGXFSZ.
+TEST_F(Faults, FileSizeLimitFailsWritesButNotTheServer) {
+    const fs::path cache = dir_ / "cache";
+    // An uncompressed PFM of 256x128: its bytes entry (~384 KiB) exceeds the limit.
+    std::string pfm = "PF\n256 128\n-1.0\n";
+    std::vector<float> v(256 * 128 * 3);
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = 0.1f + 0.001f * float(i % 1000);
+    pfm.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
+
+    rlimit old{};
+    ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+    rlimit small = old;
+    small.rlim_cur = 200 * 1024;
+    ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+    auto s = std::make_unique<ServerProcess>(cache, std::vector<std::string>{"--renderer", "none"});
+    ::setrlimit(RLIMIT_FSIZE, &old);  // only the server keeps the small limit
+    ASSERT_TRUE(s->started()) << s->log();
+
+    auto r = post(*s, pfm);
+    ASSERT_TRUE(r) << "the server died: " << s->log();
+    EXPECT_EQ(r->status, 201) << r->body;
+    EXPECT_EQ(essence(r->body), fresh(pfm));
+    EXPECT_TRUE(s->alive());
+    EXPECT_GE(metric(*s, "probe_cache_write_failures_total"), 1);
+    auto g = s->client()->Get(("/v1/probes/" + probe::sha256Hex(pfm)).c_str());
+    ASSERT_TRUE(g);
+    EXPECT_EQ(g->status, 200);
+    expectStoreIntact(cache);
+    EXPECT_EQ(s->stop(), 0);
 }
