@@ -2,8 +2,8 @@
 // by playwright-core) against the real probe-server, started here on a free loopback port with
 // a temporary cache: upload a generated probe through the page's file input, compare #view's
 // pixels with sRGB(2^EV E(n)/pi) computed from the document's matrices, open ?probe=ID with
-// URL parameters, use probe-lighting.js, and check that bad input shows an error a person can
-// act on. Screenshots go to PAGE_TEST_ARTIFACTS (default: <repo>/artifacts/page).
+// URL parameters (the preview's lights too, against preview.png), use probe-lighting.js, and
+// check that bad input shows an error a person can act on. Screenshots go to PAGE_TEST_ARTIFACTS (default: <repo>/artifacts/page).
 //
 //   node tests/web/page_test.mjs [path/to/probe-server [path/to/probe-sh]]
 //   env: PROBE_SERVER, PROBE_SH (for --preview when the server has no renderer; default: beside
@@ -169,6 +169,10 @@ async function waitForState(page, states, timeout = 60000) {
   return page.evaluate(() => document.body.dataset.state);
 }
 
+// A narrower window for tests that redraw #scene often: the same 400 px #view, a #scene of a
+// third of the pixels (software GL draws it).
+const NARROW = { width: 960, height: 900 };
+
 async function newPage(viewport = { width: 1280, height: 900 }) {
   const page = await browser.newPage({ viewport });
   page.errors = [];
@@ -330,7 +334,7 @@ test('the upload shows its progress (throttled network)', async () => {
 
 test('?probe=ID with tonemap, exposure and frame parameters', async () => {
   assert.ok(uploadedId, 'needs the upload of the previous test');
-  const page = await newPage();
+  const page = await newPage(NARROW);
   await page.goto(`${base}/?probe=${uploadedId}&tonemap=aces&exposure=0.5&frame=paper`);
   const st = await waitForState(page, ['rendered', 'error']);
   assert.equal(st, 'rendered', `state ${st}: ${await page.textContent('#message')}`);
@@ -484,10 +488,6 @@ test('#view equals the C++ EGL preview (preview.png, or probe-sh --preview) pixe
 });
 
 const LIGHT_KEYS = ['light', 'intensity', 'specular', 'hardness', 'ambient', 'env_strength'];
-
-// A narrower window for the next two tests: the same 400 px #view, a smaller #scene (software
-// GL redraws it for every control).
-const NARROW = { width: 960, height: 900 };
 
 test('the light parameters: #view equals preview.png with the same lights; light off is the plain preview', async (t) => {
   assert.ok(uploadedId, 'needs the upload of the first test');
