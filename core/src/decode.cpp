@@ -1,9 +1,6 @@
 // Decoding from memory through OpenImageIO's IOMemReader, and Debevec's raw .float.
 #include "probe/decode.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -11,15 +8,18 @@
 #include <memory>
 #include <optional>
 
+#include "image_input.h"
 #include "probe/error.h"
 
 namespace probe {
 
-namespace {
+namespace detail {
+
+using probe::Error;
 
 constexpr int kHeaderBytesPerTexel = 3 * sizeof(float);
 
-std::string sizeText(std::uint64_t w, std::uint64_t h) {
+static std::string sizeText(std::uint64_t w, std::uint64_t h) {
     return std::to_string(w) + "x" + std::to_string(h);
 }
 
@@ -37,6 +37,13 @@ void checkLimits(std::uint64_t w, std::uint64_t h, const DecodeLimits& limits) {
                         std::to_string(texels * kHeaderBytesPerTexel) + " bytes; the limit is " +
                         std::to_string(limits.maxDecodedBytes));
 }
+
+}  // namespace detail
+
+namespace {
+
+using detail::checkLimits;
+using detail::kHeaderBytesPerTexel;
 
 // ---------------------------------------------------------------- raw .float
 
@@ -69,10 +76,6 @@ Image decodeRawFloat(std::span<const std::uint8_t> bytes, RawFloat order) {
 
 // ---------------------------------------------------------------- OpenImageIO
 
-struct OpenedImage {
-    std::unique_ptr<OIIO::Filesystem::IOMemReader> memory;
-    std::unique_ptr<OIIO::ImageInput> input;
-};
 
 // The formats we accept, told by their magic bytes (our own check in front of OpenImageIO,
 // so that it never runs plugins we do not use on untrusted bytes).
@@ -165,6 +168,10 @@ void walkExrHeader(std::span<const std::uint8_t> b, const DecodeLimits& limits) 
     }
 }
 
+}  // namespace
+
+namespace detail {
+
 OpenedImage openImage(std::span<const std::uint8_t> bytes, const DecodeLimits& limits) {
     if (bytes.empty()) throw Error(ErrorKind::Undecodable, "empty_body", "the probe file is empty");
     const std::optional<Format> format = sniffFormat(bytes);
@@ -188,20 +195,51 @@ OpenedImage openImage(std::span<const std::uint8_t> bytes, const DecodeLimits& l
     return o;
 }
 
-ImageHeader headerOf(const OIIO::ImageInput& input) {
-    const OIIO::ImageSpec& spec = input.spec();
-    return {spec.width, spec.height, spec.nchannels, input.format_name()};
-}
-
-// 8- and 16-bit integer images are sRGB-encoded unless the file says linear.
 bool isSrgbEncoded(const OIIO::ImageSpec& spec) {
     if (spec.format.is_floating_point()) return false;
     const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
     return cs != "Linear" && cs != "linear";
 }
 
-float srgbToLinear(float c) {
+static float srgbToLinear(float c) {
     return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+void applyPixelRules(float* rgb, std::size_t texels, bool srgb, const DecodeOptions& options,
+                     PixelCounts& counts) {
+    for (std::size_t i = 0; i < texels; ++i) {
+        float* p = rgb + i * 3;
+        if (srgb)
+            for (int c = 0; c < 3; ++c) p[c] = srgbToLinear(p[c]);
+        if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]))) {
+            ++counts.nonfinite;
+            p[0] = p[1] = p[2] = 0.0f;  // black; the whole image is refused unless nonfinite=zero
+            continue;
+        }
+        if (p[0] < 0 || p[1] < 0 || p[2] < 0) {
+            ++counts.negative;
+            if (options.negative == NegativePolicy::Clamp)
+                for (int c = 0; c < 3; ++c) p[c] = std::max(p[c], 0.0f);
+        }
+    }
+}
+
+void rejectNonFinite(const PixelCounts& counts, std::uint64_t texels, const DecodeOptions& options) {
+    if (counts.nonfinite > 0 && options.nonfinite == NonFinitePolicy::Reject)
+        throw Error(ErrorKind::Unusable, "non_finite_pixels",
+                    std::to_string(counts.nonfinite) + " of " + std::to_string(texels) +
+                        " pixels are NaN or infinite; pass nonfinite=zero to treat them as black");
+}
+
+}  // namespace detail
+
+namespace {
+
+using detail::OpenedImage;
+
+ImageHeader headerOf(const OIIO::ImageInput& input) {
+    const OIIO::ImageSpec& spec = input.spec();
+    return {spec.width, spec.height, spec.nchannels, input.format_name()};
 }
 
 Image readPixels(OIIO::ImageInput& input) {
@@ -220,35 +258,7 @@ Image readPixels(OIIO::ImageInput& input) {
     const std::size_t n = image.texelCount();
     for (std::size_t i = 0; i < n; ++i)
         for (int c = 0; c < 3; ++c) image.rgb[i * 3 + c] = read[i * colour + (colour == 3 ? c : 0)];
-    if (isSrgbEncoded(spec))
-        for (float& v : image.rgb) v = srgbToLinear(v);
     return image;
-}
-
-// ---------------------------------------------------------------- pixel policies
-
-PixelCounts applyPolicies(Image& image, const DecodeOptions& options) {
-    PixelCounts counts;
-    const std::size_t n = image.texelCount();
-    for (std::size_t i = 0; i < n; ++i) {
-        float* p = &image.rgb[i * 3];
-        const bool finite = std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
-        if (!finite) {
-            ++counts.nonfinite;
-            if (options.nonfinite == NonFinitePolicy::Zero) p[0] = p[1] = p[2] = 0.0f;
-            continue;
-        }
-        if (p[0] < 0 || p[1] < 0 || p[2] < 0) {
-            ++counts.negative;
-            if (options.negative == NegativePolicy::Clamp)
-                for (int c = 0; c < 3; ++c) p[c] = std::max(p[c], 0.0f);
-        }
-    }
-    if (counts.nonfinite > 0 && options.nonfinite == NonFinitePolicy::Reject)
-        throw Error(ErrorKind::Unusable, "non_finite_pixels",
-                    std::to_string(counts.nonfinite) + " of " + std::to_string(n) +
-                        " pixels are NaN or infinite; pass nonfinite=zero to treat them as black");
-    return counts;
 }
 
 }  // namespace
@@ -259,7 +269,7 @@ ImageHeader readHeader(std::span<const std::uint8_t> bytes, const DecodeOptions&
         checkLimits(std::uint64_t(side), std::uint64_t(side), options.limits);
         return {side, side, 3, "float"};
     }
-    OpenedImage o = openImage(bytes, options.limits);
+    OpenedImage o = detail::openImage(bytes, options.limits);
     const ImageHeader header = headerOf(*o.input);
     checkLimits(std::uint64_t(std::max(header.width, 0)), std::uint64_t(std::max(header.height, 0)),
                 options.limits);
@@ -268,17 +278,20 @@ ImageHeader readHeader(std::span<const std::uint8_t> bytes, const DecodeOptions&
 
 Decoded decodeImage(std::span<const std::uint8_t> bytes, const DecodeOptions& options) {
     Decoded out;
+    bool srgb = false;
     if (options.raw != RawFloat::No) {
         out.header = readHeader(bytes, options);
         out.image = decodeRawFloat(bytes, options.raw);
     } else {
-        OpenedImage o = openImage(bytes, options.limits);
+        OpenedImage o = detail::openImage(bytes, options.limits);
         out.header = headerOf(*o.input);
         checkLimits(std::uint64_t(std::max(out.header.width, 0)),
                     std::uint64_t(std::max(out.header.height, 0)), options.limits);
+        srgb = detail::isSrgbEncoded(o.input->spec());
         out.image = readPixels(*o.input);
     }
-    out.counts = applyPolicies(out.image, options);
+    detail::applyPixelRules(out.image.rgb.data(), out.image.texelCount(), srgb, options, out.counts);
+    detail::rejectNonFinite(out.counts, out.image.texelCount(), options);
     return out;
 }
 

@@ -9,6 +9,7 @@
 
 #include "probe/error.h"
 #include "probe/irradiance.h"
+#include "probe/stream.h"
 
 namespace probe {
 
@@ -117,6 +118,15 @@ ProbeResult analyzeProbe(std::span<const std::uint8_t> bytes, const ProbeOptions
     if (options.layout == Layout::Faces)
         throw Error(ErrorKind::BadParameter, "bad_parameter",
                     "layout=faces needs six images px nx py ny pz nz");
+    // Large images are projected while they decode (stream.h): bounded memory, same result.
+    if (options.decode.raw == RawFloat::No && options.tolerance <= 0) {
+        const ImageHeader h = readHeader(bytes, options.decode);
+        if (std::uint64_t(h.width) * std::uint64_t(h.height) >= kStreamingTexels) {
+            StreamOptions so;
+            so.probe = options;
+            return analyzeProbeBytes(bytes, so);
+        }
+    }
     const auto t0 = Clock::now();
     Decoded d = decodeImage(bytes, options.decode);
     Timings timings;

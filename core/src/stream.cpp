@@ -10,6 +10,7 @@
 #include <cmath>
 #include <memory>
 
+#include "image_input.h"
 #include "probe/error.h"
 #include "probe/error_model.h"
 
@@ -37,25 +38,6 @@ std::unique_ptr<OIIO::ImageInput> openFile(const std::string& path) {
     return in;
 }
 
-// decode.cpp's header limits.
-void checkLimits(std::uint64_t w, std::uint64_t h, const DecodeLimits& limits) {
-    const std::string size = std::to_string(w) + "x" + std::to_string(h);
-    if (w == 0 || h == 0) throw Error(ErrorKind::Unusable, "empty_image", "the image has no pixels");
-    const std::uint64_t texels = w * h;
-    if (w > (1u << 30) || h > (1u << 30) || texels > limits.maxPixels)
-        throw Error(ErrorKind::TooLarge, "too_many_pixels",
-                    "the image is " + size + " (" + std::to_string(texels) + " pixels); the limit is " +
-                        std::to_string(limits.maxPixels) + " pixels");
-    if (texels * 12 > limits.maxDecodedBytes)
-        throw Error(ErrorKind::TooLarge, "too_many_bytes",
-                    "decoding " + size + " would take " + std::to_string(texels * 12) +
-                        " bytes; the limit is " + std::to_string(limits.maxDecodedBytes));
-}
-
-float srgbToLinear(float c) {
-    return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
-}
-
 struct Streamed {
     Projection projection;
     LayoutChoice choice{Layout::Equirect, false};
@@ -65,15 +47,11 @@ struct Streamed {
     double decodeMs = 0.0, projectMs = 0.0, errorMs = 0.0;
 };
 
-Streamed stream(const std::string& path, const StreamOptions& options, bool errorModel) {
+Streamed stream(OIIO::ImageInput* in, Clock::time_point t0, const StreamOptions& options,
+                bool errorModel) {
     const ProbeOptions& po = options.probe;
-    if (po.layout == Layout::Faces)
-        throw Error(ErrorKind::BadParameter, "bad_parameter",
-                    "layout=faces needs six images px nx py ny pz nz");
-    auto t0 = Clock::now();
-    auto in = openFile(path);
     const OIIO::ImageSpec spec = in->spec();
-    checkLimits(std::uint64_t(std::max(spec.width, 0)), std::uint64_t(std::max(spec.height, 0)),
+    detail::checkLimits(std::uint64_t(std::max(spec.width, 0)), std::uint64_t(std::max(spec.height, 0)),
                 po.decode.limits);
     Streamed out;
     out.width = spec.width;
@@ -82,9 +60,7 @@ Streamed stream(const std::string& path, const StreamOptions& options, bool erro
     const Layout layout = out.choice.layout;
     if (spec.nchannels < 1) throw Error(ErrorKind::Undecodable, "no_channels", "the image has no channels");
     const int colour = spec.nchannels >= 3 ? 3 : 1;
-    const bool srgb = !spec.format.is_floating_point() &&
-                      spec.get_string_attribute("oiio:ColorSpace") != "Linear" &&
-                      spec.get_string_attribute("oiio:ColorSpace") != "linear";
+    const bool srgb = detail::isSrgbEncoded(spec);
     ProjectOptions projectOptions;
     projectOptions.order = po.order;
     Projector projector(layout, spec.width, spec.height, projectOptions);
@@ -111,22 +87,9 @@ Streamed stream(const std::string& path, const StreamOptions& options, bool erro
                             why.substr(0, std::min<std::size_t>(why.size(), 200)));
         }
         const std::size_t texels = w * n;
-        for (std::size_t i = 0; i < texels; ++i) {
-            float* p = &rgb[i * 3];
-            for (int c = 0; c < 3; ++c) p[c] = read[i * colour + (colour == 3 ? c : 0)];
-            if (srgb)
-                for (int c = 0; c < 3; ++c) p[c] = srgbToLinear(p[c]);
-            if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]))) {
-                ++out.counts.nonfinite;
-                p[0] = p[1] = p[2] = 0.0f;  // projected as black; rejected below unless zero
-                continue;
-            }
-            if (p[0] < 0 || p[1] < 0 || p[2] < 0) {
-                ++out.counts.negative;
-                if (po.decode.negative == NegativePolicy::Clamp)
-                    for (int c = 0; c < 3; ++c) p[c] = std::max(p[c], 0.0f);
-            }
-        }
+        for (std::size_t i = 0; i < texels; ++i)
+            for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = read[i * colour + (colour == 3 ? c : 0)];
+        detail::applyPixelRules(rgb.data(), texels, srgb, po.decode, out.counts);
         out.decodeMs += msSince(t0);
         t0 = Clock::now();
         projector.addRows(y, n, rgb.data());
@@ -137,11 +100,8 @@ Streamed stream(const std::string& path, const StreamOptions& options, bool erro
             out.errorMs += msSince(t0);
         }
     }
-    if (out.counts.nonfinite > 0 && po.decode.nonfinite == NonFinitePolicy::Reject)
-        throw Error(ErrorKind::Unusable, "non_finite_pixels",
-                    std::to_string(out.counts.nonfinite) + " of " +
-                        std::to_string(std::uint64_t(spec.width) * std::uint64_t(spec.height)) +
-                        " pixels are NaN or infinite; pass nonfinite=zero to treat them as black");
+    detail::rejectNonFinite(out.counts, std::uint64_t(spec.width) * std::uint64_t(spec.height),
+                            po.decode);
     t0 = Clock::now();
     out.projection = projector.finish();
     out.projectMs += msSince(t0);
@@ -155,15 +115,18 @@ Streamed stream(const std::string& path, const StreamOptions& options, bool erro
     return out;
 }
 
-}  // namespace
 
-ProbeResult analyzeProbeFile(const std::string& path, const StreamOptions& options) {
-    const ProbeOptions& po = options.probe;
+void checkStreamable(const ProbeOptions& po) {
     if (po.order < 1 || po.order > 2)
         throw Error(ErrorKind::BadParameter, "bad_parameter", "order must be 1 or 2");
     if (po.tolerance > 0)
         throw Error(ErrorKind::BadParameter, "bad_parameter", "tolerance needs the whole image");
-    Streamed s = stream(path, options, po.errorModel);
+    if (po.layout == Layout::Faces)
+        throw Error(ErrorKind::BadParameter, "bad_parameter",
+                    "layout=faces needs six images px nx py ny pz nz");
+}
+
+ProbeResult resultOf(Streamed s, const ProbeOptions& po) {
     Timings timings;
     timings.decodeMs = s.decodeMs;
     timings.projectMs = s.projectMs;
@@ -176,8 +139,25 @@ ProbeResult analyzeProbeFile(const std::string& path, const StreamOptions& optio
                                 [&] { return errors; });
 }
 
+}  // namespace
+
+ProbeResult analyzeProbeFile(const std::string& path, const StreamOptions& options) {
+    checkStreamable(options.probe);
+    const auto t0 = Clock::now();
+    auto in = openFile(path);
+    return resultOf(stream(in.get(), t0, options, options.probe.errorModel), options.probe);
+}
+
+ProbeResult analyzeProbeBytes(std::span<const std::uint8_t> bytes, const StreamOptions& options) {
+    checkStreamable(options.probe);
+    const auto t0 = Clock::now();
+    detail::OpenedImage o = detail::openImage(bytes, options.probe.decode.limits);
+    return resultOf(stream(o.input.get(), t0, options, options.probe.errorModel), options.probe);
+}
+
 Projection projectFile(const std::string& path, const StreamOptions& options) {
-    return stream(path, options, false).projection;
+    auto in = openFile(path);
+    return stream(in.get(), Clock::now(), options, false).projection;
 }
 
 bool streamingPays(const std::string& path, const ProbeOptions& options, std::uint64_t minTexels) {

@@ -9,6 +9,8 @@
 // are not repeated; the header limits (pixels, decoded bytes) are.
 #pragma once
 
+#include <cstdint>
+#include <span>
 #include <string>
 
 #include "probe/probe.h"
@@ -22,12 +24,18 @@ struct StreamOptions {
 
 // Throws Error as analyzeProbe (decode.h, chooseLayout): Undecodable, TooLarge, Unusable.
 ProbeResult analyzeProbeFile(const std::string& path, const StreamOptions& options);
+// The same from bytes in memory (an upload), with decode.cpp's checks in front of
+// OpenImageIO (format by magic bytes, the OpenEXR header walk): the decoded float image is
+// never held whole. analyzeProbe uses it for images of kStreamingTexels or more.
+ProbeResult analyzeProbeBytes(std::span<const std::uint8_t> bytes, const StreamOptions& options);
+
+constexpr std::uint64_t kStreamingTexels = std::uint64_t(1) << 24;
 // The projection alone (order options.probe.order), for benchmarks.
 Projection projectFile(const std::string& path, const StreamOptions& options);
 
 // Whether streaming saves memory for this file: an image (not raw .float) of at least
 // `minTexels` texels, readable by OpenImageIO, single-file options. False on any doubt.
 bool streamingPays(const std::string& path, const ProbeOptions& options,
-                   std::uint64_t minTexels = std::uint64_t(1) << 24);
+                   std::uint64_t minTexels = kStreamingTexels);
 
 }  // namespace probe
