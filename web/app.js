@@ -250,7 +250,7 @@ function onLightControl() {
   if (state.lightError) {
     state.lightError = false;
     showMessage('');
-    if (state.doc) setState('rendered');
+    if (state.doc && document.body.dataset.state === 'error') setState('rendered');
   }
   if (state.doc) redraw();
   else updateUrl();
