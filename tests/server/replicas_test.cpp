@@ -1,8 +1,8 @@
 // Scale-out with real processes on free loopback ports: a redis-server, RedisStore against it
 // (round trip, TTL, corrupted values dropped, down and back), and two probe-server replicas
 // with --cache redis://127.0.0.1:PORT behind Debian's nginx (generated nginx.conf, upstream of
-// both). Through the balancer and directly: a result computed by one replica is served by the
-// other from Redis without computing; with one replica killed nginx keeps answering; with Redis
+// both). Through the balancer and directly: a result (and a preview) computed by one replica is
+// served by the other from Redis without computing; with one replica killed nginx keeps answering; with Redis
 // stopped the replicas compute locally and /healthz says degraded; with Redis back, sharing
 // resumes. Skipped, with the reason, when redis-server or nginx is not installed
 // (script/bootstrap installs both).
@@ -220,7 +220,8 @@ public:
                                      std::to_string(port_), "--cache-dir",
                                      (dir / (name + "-cache")).string(), "--cache",
                                      "redis://127.0.0.1:" + std::to_string(redisPort),
-                                     "--renderer", "none", "--threads", "16"},
+                                     "--renderer", "egl", "--render-threads", "1",
+                                     "--threads", "16"},
             dir / (name + ".log"));
         started_ = waitFor([&] { return child_->alive() && !healthz(port_).is_null(); }, 15s);
     }
@@ -468,6 +469,17 @@ TEST_F(Live, ReplicasShareOneRedisBehindNginx) {
     ASSERT_TRUE(again);
     EXPECT_EQ(again->status, 200) << again->body;
     EXPECT_EQ(computed(other.port()), 0.0);
+    // Previews are shared too: rendered once, the same PNG from the other replica.
+    const std::string preview = "/v1/probes/" + id1 + "/preview.png?size=32";
+    auto png1 = client(computer.port())->Get(preview.c_str());
+    ASSERT_TRUE(png1);
+    ASSERT_EQ(png1->status, 200) << png1->body;
+    EXPECT_EQ(png1->get_header_value("X-Probe-Cache"), "computed");
+    auto png2 = client(other.port())->Get(preview.c_str());
+    ASSERT_TRUE(png2);
+    ASSERT_EQ(png2->status, 200) << png2->body;
+    EXPECT_EQ(png2->get_header_value("X-Probe-Cache"), "redis");
+    EXPECT_EQ(png2->body, png1->body);
     // Balanced GETs reach both replicas, and all answer.
     std::set<std::string> upstreams;
     for (int i = 0; i < 6; ++i) {
