@@ -14,6 +14,7 @@ add_library(probe_core
   src/stream.cpp
   src/probe.cpp
   src/exposure.cpp
+  src/quadrature.cpp
 )
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/resample.cpp)
   target_sources(probe_core PRIVATE src/resample.cpp)

@@ -1,5 +1,6 @@
 // Box-filtered levels of a probe, the brute-force irradiance error model, and projection with
 // a coefficient tolerance (error_model.h).
+#include "quadrature.h"
 #include "probe/error_model.h"
 
 #include <algorithm>
@@ -75,16 +76,7 @@ private:
 };
 
 const std::vector<glm::dvec3>& errorNormals() {
-    static const std::vector<glm::dvec3> normals = [] {
-        constexpr int n = 64;
-        std::vector<glm::dvec3> v;
-        const double golden = pi * (3.0 - std::sqrt(5.0));
-        for (int i = 0; i < n; ++i) {
-            const double z = 1.0 - (2.0 * i + 1.0) / n, r = std::sqrt(1.0 - z * z);
-            v.push_back({r * std::cos(golden * i), r * std::sin(golden * i), z});
-        }
-        return v;
-    }();
+    static const std::vector<glm::dvec3> normals = detail::fibonacciSphere(64);
     return normals;
 }
 

@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 
 #include "probe/irradiance.h"
+#include "quadrature.h"
 
 namespace probe {
 
@@ -15,13 +16,6 @@ namespace {
 
 const glm::dvec3 kLuminance(0.2126, 0.7152, 0.0722);  // Rec. 709
 
-// Equal-area Fibonacci points: z uniform in (-1, 1), azimuth advancing by the golden angle.
-glm::dvec3 fibonacciNormal(int i, int n) {
-    const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
-    const double z = 1.0 - (2.0 * i + 1.0) / n;
-    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-    return {r * std::cos(golden * i), r * std::sin(golden * i), z};
-}
 
 double reflectedLuminance(const RadianceSH& L, glm::dvec3 n) {
     return glm::dot(evaluateIrradiance(L, n), kLuminance) / std::numbers::pi;
@@ -53,8 +47,9 @@ AutoExposure autoExposure(const RadianceSH& L, ExposureStatistic statistic, doub
         // (1/4pi) integral of E/pi = A_0 L00 Y00 / pi = L00 Y00.
         a.value = glm::dot(L.L[0], kLuminance) * shNormalization(0, 0);
     } else {
-        std::vector<double> values(samples);
-        for (int i = 0; i < samples; ++i) values[i] = reflectedLuminance(L, fibonacciNormal(i, samples));
+        std::vector<double> values;
+        for (const glm::dvec3& n : detail::fibonacciSphere(samples))
+            values.push_back(reflectedLuminance(L, n));
         if (statistic == ExposureStatistic::Max) {
             a.value = *std::max_element(values.begin(), values.end());
         } else {

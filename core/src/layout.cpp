@@ -11,6 +11,7 @@
 #include <glm/geometric.hpp>
 
 #include "probe/error.h"
+#include "quadrature.h"
 
 namespace probe {
 
@@ -143,29 +144,11 @@ static TexelGeometry cubeTexel(const FaceTexel& f) {
 
 // ---------------------------------------------------------------- discs (angular, mirror ball)
 
-// Gauss-Legendre nodes and weights on [-1, 1], computed once by Newton's iteration.
+// Gauss-Legendre nodes and weights on [-1, 1], computed once.
 struct GaussLegendre {
     static constexpr int n = 24;
     double x[n], w[n];
-    GaussLegendre() {
-        for (int i = 0; i < n; ++i) {
-            double z = std::cos(pi * (i + 0.75) / (n + 0.5)), dp = 0.0;
-            for (int it = 0; it < 100; ++it) {
-                double p0 = 1.0, p1 = z;
-                for (int k = 2; k <= n; ++k) {
-                    const double p2 = ((2.0 * k - 1.0) * z * p1 - (k - 1.0) * p0) / k;
-                    p0 = p1;
-                    p1 = p2;
-                }
-                dp = n * (z * p1 - p0) / (z * z - 1.0);
-                const double dz = p1 / dp;
-                z -= dz;
-                if (std::abs(dz) < 1e-16) break;
-            }
-            x[i] = z;
-            w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
-        }
-    }
+    GaussLegendre() { detail::gaussLegendre(n, x, w); }
 };
 
 static const GaussLegendre& gaussLegendre() {

@@ -1,6 +1,7 @@
 // Geometry tables of the projection, computed once per (layout, size, solid-angle rule) and
 // kept in a small LRU cache; and the fixed per-band matrices from a local basis to the paper's.
 #include "projection_tables.h"
+#include "quadrature.h"
 
 #include <algorithm>
 #include <cmath>
@@ -331,23 +332,7 @@ std::vector<double> basisTransform(const AxisMap& P, int order) {
     // the products of two harmonics of degree <= 4 each.
     constexpr int nz = 8, nPhi = 16;
     double zs[nz], ws[nz];
-    for (int i = 0; i < nz; ++i) {
-        double z = std::cos(pi * (i + 0.75) / (nz + 0.5)), dp = 1.0;
-        for (int it = 0; it < 100; ++it) {
-            double p0 = 1.0, p1 = z;
-            for (int k = 2; k <= nz; ++k) {
-                const double p2 = ((2.0 * k - 1.0) * z * p1 - (k - 1.0) * p0) / k;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = nz * (z * p1 - p0) / (z * z - 1.0);
-            const double dz = p1 / dp;
-            z -= dz;
-            if (std::abs(dz) < 1e-16) break;
-        }
-        zs[i] = z;
-        ws[i] = 2.0 / ((1.0 - z * z) * dp * dp);
-    }
+    detail::gaussLegendre(nz, zs, ws);
     std::vector<double> T(std::size_t(K) * K, 0.0);
     double Yp[kMaxCoefficients], Yl[kMaxCoefficients];
     for (int i = 0; i < nz; ++i) {

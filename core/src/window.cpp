@@ -1,4 +1,5 @@
 // Windows against ringing; the dering search (window.h).
+#include "quadrature.h"
 #include "probe/window.h"
 
 #include <algorithm>
@@ -38,16 +39,7 @@ RadianceSH scaled(const RadianceSH& L, const std::array<double, kMaxOrder + 1>& 
 }
 
 const std::vector<glm::dvec3>& fibonacciNormals() {
-    static const std::vector<glm::dvec3> normals = [] {
-        constexpr int n = 1024;
-        std::vector<glm::dvec3> v;
-        const double golden = pi * (3.0 - std::sqrt(5.0));
-        for (int i = 0; i < n; ++i) {
-            const double z = 1.0 - (2.0 * i + 1.0) / n, r = std::sqrt(1.0 - z * z);
-            v.push_back({r * std::cos(golden * i), r * std::sin(golden * i), z});
-        }
-        return v;
-    }();
+    static const std::vector<glm::dvec3> normals = detail::fibonacciSphere(1024);
     return normals;
 }
 
