@@ -1,0 +1,39 @@
+#include "quadrature.h"
+
+#include <cmath>
+#include <numbers>
+
+namespace probe::detail {
+
+std::vector<glm::dvec3> fibonacciSphere(int n) {
+    const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+    std::vector<glm::dvec3> points;
+    points.reserve(std::size_t(n));
+    for (int i = 0; i < n; ++i) {
+        const double z = 1.0 - (2.0 * i + 1.0) / n, r = std::sqrt(1.0 - z * z);
+        points.push_back({r * std::cos(golden * i), r * std::sin(golden * i), z});
+    }
+    return points;
+}
+
+void gaussLegendre(int n, double* x, double* w) {
+    for (int i = 0; i < n; ++i) {
+        double z = std::cos(std::numbers::pi * (i + 0.75) / (n + 0.5)), dp = 1.0;
+        for (int it = 0; it < 100; ++it) {
+            double p0 = 1.0, p1 = z;
+            for (int k = 2; k <= n; ++k) {
+                const double p2 = ((2.0 * k - 1.0) * z * p1 - (k - 1.0) * p0) / k;
+                p0 = p1;
+                p1 = p2;
+            }
+            dp = n * (z * p1 - p0) / (z * z - 1.0);
+            const double dz = p1 / dp;
+            z -= dz;
+            if (std::abs(dz) < 1e-16) break;
+        }
+        x[i] = z;
+        w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
+    }
+}
+
+}  // namespace probe::detail
