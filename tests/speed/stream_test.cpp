@@ -23,6 +23,25 @@ namespace {
 using namespace probe;
 using std::numbers::pi;
 
+// Writes a W x H zip EXR whose rows are a + b cos(theta) (an equirect of a + b y).
+void writeRowsExr(const std::filesystem::path& path, int W, int H, double a, double b,
+                  OIIO::TypeDesc type) {
+    auto out = OIIO::ImageOutput::create(path.string());
+    ASSERT_TRUE(out);
+    OIIO::ImageSpec spec(W, H, 3, type);
+    spec.attribute("compression", "zip");
+    ASSERT_TRUE(out->open(path.string(), spec));
+    std::vector<float> rows(std::size_t(W) * 3 * 16);
+    for (int y = 0; y < H; y += 16) {
+        for (int j = 0; j < 16; ++j) {
+            const float v = float(a + b * std::cos(pi * (y + j + 0.5) / H));
+            std::fill(rows.begin() + std::size_t(j) * W * 3, rows.begin() + std::size_t(j + 1) * W * 3, v);
+        }
+        ASSERT_TRUE(out->write_scanlines(y, y + 16, 0, OIIO::TypeDesc::FLOAT, rows.data()));
+    }
+    out->close();
+}
+
 // L(d) = a + b y (paper frame, y up): each equirect row is constant, a + b cos(theta).
 // L00 = a sqrt(4 pi), L1-1 = b sqrt(4 pi / 3), the others 0.
 TEST(Speed, Streams16384x8192) {
@@ -30,22 +49,8 @@ TEST(Speed, Streams16384x8192) {
     const double a = 2.0, b = 1.5;
     const auto path = std::filesystem::temp_directory_path() /
                       ("speed-stream-" + std::to_string(::getpid()) + ".exr");
-    {
-        auto out = OIIO::ImageOutput::create(path.string());
-        ASSERT_TRUE(out);
-        OIIO::ImageSpec spec(W, H, 3, OIIO::TypeDesc::FLOAT);
-        spec.attribute("compression", "zip");
-        ASSERT_TRUE(out->open(path.string(), spec));
-        std::vector<float> rows(std::size_t(W) * 3 * 16);
-        for (int y = 0; y < H; y += 16) {
-            for (int j = 0; j < 16; ++j) {
-                const float v = float(a + b * std::cos(pi * (y + j + 0.5) / H));
-                std::fill(rows.begin() + std::size_t(j) * W * 3, rows.begin() + std::size_t(j + 1) * W * 3, v);
-            }
-            ASSERT_TRUE(out->write_scanlines(y, y + 16, 0, OIIO::TypeDesc::FLOAT, rows.data()));
-        }
-        out->close();
-    }
+    writeRowsExr(path, W, H, a, b, OIIO::TypeDesc::FLOAT);
+    if (HasFatalFailure()) return;
     rusage before{};
     getrusage(RUSAGE_SELF, &before);
     StreamOptions options;
@@ -74,22 +79,8 @@ TEST(Speed, AnalyzeProbeStreamsLargeUploadsFromMemory) {
     const double a = 0.5, b = 2.0;
     const auto path = std::filesystem::temp_directory_path() /
                       ("speed-bytes-" + std::to_string(::getpid()) + ".exr");
-    {
-        auto out = OIIO::ImageOutput::create(path.string());
-        ASSERT_TRUE(out);
-        OIIO::ImageSpec spec(W, H, 3, OIIO::TypeDesc::HALF);
-        spec.attribute("compression", "zip");
-        ASSERT_TRUE(out->open(path.string(), spec));
-        std::vector<float> rows(std::size_t(W) * 3 * 16);
-        for (int y = 0; y < H; y += 16) {
-            for (int j = 0; j < 16; ++j) {
-                const float v = float(a + b * std::cos(pi * (y + j + 0.5) / H));
-                std::fill(rows.begin() + std::size_t(j) * W * 3, rows.begin() + std::size_t(j + 1) * W * 3, v);
-            }
-            ASSERT_TRUE(out->write_scanlines(y, y + 16, 0, OIIO::TypeDesc::FLOAT, rows.data()));
-        }
-        out->close();
-    }
+    writeRowsExr(path, W, H, a, b, OIIO::TypeDesc::HALF);
+    if (HasFatalFailure()) return;
     std::ifstream in(path, std::ios::binary);
     const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     ASSERT_LT(bytes.size(), std::size_t(64) << 20);
