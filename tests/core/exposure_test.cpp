@@ -1,11 +1,15 @@
 // Exposure from the coefficients (exposure.h): the statistic of the luminance of the reflected
 // radiance E(n)/pi of a white Lambertian surface over all normals, and the EV that maps it to
 // the target. Checked on environments whose statistics are known in closed form.
+#include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "probe/exposure.h"
+#include "probe/irradiance.h"
 #include "reference.h"
 
 namespace {
@@ -70,6 +74,48 @@ TEST(AutoExposure, BlackEnvironmentKeepsTheExposure) {
     const probe::AutoExposure e = probe::autoExposure(probe::RadianceSH(2), ExposureStatistic::Mean);
     EXPECT_EQ(e.ev, 0.0);
     EXPECT_EQ(e.scale, 1.0);
+}
+
+// Brute force: the statistics of E(n)/pi over a dense equal-angle grid of normals weighted by
+// exact solid angles (1024 x 512 cells, a weighted quantile for p95), for coefficients with
+// every band present, against autoExposure from the coefficients alone.
+TEST(AutoExposure, MatchesABruteForceDenseSphereGrid) {
+    probe::RadianceSH L(2);
+    const double c[9][3] = {{1.8, 1.7, 2.2}, {0.65, 0.87, 1.43}, {0.78, 0.40, 0.19},
+                            {1.25, 0.83, 0.66}, {0.49, 0.35, 0.29}, {0.33, 0.20, 0.10},
+                            {0.13, 0.10, 0.05}, {0.98, 0.50, 0.29}, {0.93, 0.44, 0.08}};
+    for (int k = 0; k < 9; ++k) L.L[k] = dvec3(c[k][0], c[k][1], c[k][2]);
+    const int W = 1024, H = 512;
+    std::vector<std::pair<double, double>> values;  // (luminance of E/pi, solid angle)
+    double weighted = 0.0, total = 0.0, maxValue = -1e300;
+    for (int y = 0; y < H; ++y) {
+        const double t0 = kPi * y / H, t1 = kPi * (y + 1) / H, theta = 0.5 * (t0 + t1);
+        const double omega = (2 * kPi / W) * (std::cos(t0) - std::cos(t1));
+        for (int x = 0; x < W; ++x) {
+            const double phi = 2 * kPi * (x + 0.5) / W;
+            const dvec3 n(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+            const double v = luminance(probe::evaluateIrradiance(L, n)) / kPi;
+            values.emplace_back(v, omega);
+            weighted += v * omega;
+            total += omega;
+            maxValue = std::max(maxValue, v);
+        }
+    }
+    std::sort(values.begin(), values.end());
+    double below = 0.0, p95 = values.back().first;
+    for (const auto& [v, w] : values) {
+        below += w;
+        if (below >= 0.95 * total) {
+            p95 = v;
+            break;
+        }
+    }
+    const double mean = weighted / total;
+    EXPECT_NEAR(probe::autoExposure(L, ExposureStatistic::Mean).value, mean, 1e-5 * mean);
+    EXPECT_NEAR(probe::autoExposure(L, ExposureStatistic::P95).value, p95, 2e-3 * p95);
+    EXPECT_NEAR(probe::autoExposure(L, ExposureStatistic::Max).value, maxValue, 1e-3 * maxValue);
+    const probe::AutoExposure e = probe::autoExposure(L, ExposureStatistic::P95, 0.5);
+    EXPECT_NEAR(std::exp2(e.ev) * e.value, 0.5, 1e-12);
 }
 
 TEST(Scaled, ScalesEveryCoefficient) {
