@@ -1,6 +1,6 @@
 # libFuzzer targets (clang only; script/fuzz and script/test build them in build-fuzz/ with
 # -DPROBE_FUZZ=ON). Each takes bytes and must never crash, leak or hit undefined behaviour.
-foreach(target decode layout params faces)
+foreach(target decode layout params faces exports)
   add_executable(fuzz-${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz-${target} PRIVATE probe_document probe_core)
   target_compile_options(fuzz-${target} PRIVATE -fsanitize=fuzzer)
