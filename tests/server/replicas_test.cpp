@@ -39,6 +39,7 @@
 namespace fs = std::filesystem;
 using nlohmann::json;
 using probe::test::freePort;
+using probe::test::makeHdr;
 using probe::test::makeTempDir;
 using namespace std::chrono_literals;
 
@@ -305,29 +306,6 @@ std::string servedBy(const httplib::Result& r) {
     return up;
 }
 
-// A small Radiance .hdr written by OpenImageIO (`seed` makes it unique).
-std::string makeHdr(int width, int height, int seed) {
-    const fs::path dir = makeTempDir("probe-replicas-img");
-    const fs::path file = dir / "probe.hdr";
-    std::vector<float> px(std::size_t(width) * std::size_t(height) * 3);
-    for (int y = 0; y < height; ++y)
-        for (int x = 0; x < width; ++x) {
-            float* p = &px[(std::size_t(y) * std::size_t(width) + std::size_t(x)) * 3];
-            const float up = 1.0f - float(y) / float(height);
-            p[0] = 0.2f + up + 0.01f * float(seed % 97);
-            p[1] = 0.3f + 0.5f * up + 0.001f * float(x);
-            p[2] = 0.5f + 0.25f * float(seed % 7);
-        }
-    auto out = OIIO::ImageOutput::create(file.string());
-    OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::FLOAT);
-    EXPECT_TRUE(out && out->open(file.string(), spec));
-    out->write_image(OIIO::TypeDesc::FLOAT, px.data());
-    out->close();
-    std::ifstream in(file, std::ios::binary);
-    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    fs::remove_all(dir);
-    return bytes;
-}
 
 httplib::Result upload(int port, const std::string& bytes) {
     return client(port)->Post("/v1/probes", bytes, "application/octet-stream");

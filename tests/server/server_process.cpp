@@ -10,7 +10,12 @@
 
 #include <chrono>
 #include <fstream>
+#include <iterator>
 #include <thread>
+#include <vector>
+
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
 
 namespace probe::test {
 namespace fs = std::filesystem;
@@ -111,6 +116,29 @@ void ServerProcess::kill9() {
 std::string ServerProcess::log() const {
     std::ifstream in(logPath_);
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string makeHdr(int width, int height, int seed) {
+    const std::filesystem::path dir = makeTempDir("probe-img");
+    const std::filesystem::path file = dir / "probe.hdr";
+    std::vector<float> px(std::size_t(width) * std::size_t(height) * 3);
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            float* p = &px[(std::size_t(y) * std::size_t(width) + std::size_t(x)) * 3];
+            const float up = 1.0f - float(y) / float(height);
+            p[0] = 0.2f + up + 0.01f * float(seed % 97);
+            p[1] = 0.3f + 0.5f * up + 0.001f * float(x);
+            p[2] = 0.5f + 0.25f * float(seed % 7);
+        }
+    auto out = OIIO::ImageOutput::create(file.string());
+    OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::FLOAT);
+    EXPECT_TRUE(out && out->open(file.string(), spec));
+    out->write_image(OIIO::TypeDesc::FLOAT, px.data());
+    out->close();
+    std::ifstream in(file, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::filesystem::remove_all(dir);
+    return bytes;
 }
 
 }  // namespace probe::test

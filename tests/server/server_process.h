@@ -41,4 +41,8 @@ private:
 int freePort();
 std::filesystem::path makeTempDir(const std::string& prefix);
 
+// A small float Radiance .hdr written by OpenImageIO: a sky brighter at the top, `seed` makes
+// the bytes (and so the probe id) unique.
+std::string makeHdr(int width, int height, int seed);
+
 }  // namespace probe::test
