@@ -27,14 +27,6 @@ using namespace probe::render::test;
 
 const double kPi = std::acos(-1.0);
 
-RadianceSH syntheticRadiance() {
-    RadianceSH L(2);
-    L.L = {{1.00, 0.90, 0.80}, {0.20, -0.15, 0.10}, {0.15, 0.20, -0.15}, {-0.20, 0.10, 0.20},
-           {0.06, -0.05, 0.04}, {-0.05, 0.06, 0.05}, {0.08, 0.02, -0.06}, {0.05, -0.07, 0.05},
-           {-0.06, 0.04, 0.07}};
-    return L;
-}
-
 std::string readFile(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
     std::ostringstream text;

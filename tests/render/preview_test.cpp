@@ -15,15 +15,6 @@ using namespace probe::render::test;
 
 const double kPi = std::acos(-1.0);
 
-// A synthetic probe: L00 dominant so E(n) > 0.2 everywhere (relative errors stay meaningful),
-// every band present, and bright enough to reach the clamp at EV 1.5.
-RadianceSH syntheticRadiance() {
-    RadianceSH L(2);
-    L.L = {{1.00, 0.90, 0.80}, {0.20, -0.15, 0.10}, {0.15, 0.20, -0.15}, {-0.20, 0.10, 0.20},
-           {0.06, -0.05, 0.04}, {-0.05, 0.06, 0.05}, {0.08, 0.02, -0.06}, {0.05, -0.07, 0.05},
-           {-0.06, 0.04, 0.07}};
-    return L;
-}
 
 // Matrices with E(n) = (x, y, z): M[3][c] = M[c][3] = 1/2 for channel c's coordinate.
 IrradianceMatrices normalMatrices() {

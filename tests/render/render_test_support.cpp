@@ -9,6 +9,14 @@
 
 namespace probe::render::test {
 
+RadianceSH syntheticRadiance() {
+    RadianceSH L(2);
+    L.L = {{1.00, 0.90, 0.80}, {0.20, -0.15, 0.10}, {0.15, 0.20, -0.15}, {-0.20, 0.10, 0.20},
+           {0.06, -0.05, 0.04}, {-0.05, 0.06, 0.05}, {0.08, 0.02, -0.06}, {0.05, -0.07, 0.05},
+           {-0.06, 0.04, 0.07}};
+    return L;
+}
+
 Renderer& sharedRenderer() {
     static std::unique_ptr<Renderer> renderer = Renderer::create(2);
     return *renderer;

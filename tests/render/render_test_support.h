@@ -9,11 +9,16 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include "probe/coefficients.h"
 #include "probe/image.h"
 #include "probe/layout.h"
 #include "probe/render/renderer.h"
 
 namespace probe::render::test {
+
+// A synthetic probe: L00 dominant so E(n) > 0.2 everywhere (relative errors stay meaningful),
+// every band present, and bright enough to reach the clamp at EV 1.5.
+RadianceSH syntheticRadiance();
 
 // One renderer for the whole test binary (2 threads, the default platform). Tests that need
 // it assert it is available: a machine without EGL fails them, it does not skip them.
