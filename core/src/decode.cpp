@@ -276,21 +276,31 @@ ImageHeader readHeader(std::span<const std::uint8_t> bytes, const DecodeOptions&
     return header;
 }
 
-Decoded decodeImage(std::span<const std::uint8_t> bytes, const DecodeOptions& options) {
+namespace detail {
+
+Decoded decodeOpened(OpenedImage& o, const DecodeOptions& options) {
     Decoded out;
-    bool srgb = false;
-    if (options.raw != RawFloat::No) {
-        out.header = readHeader(bytes, options);
-        out.image = decodeRawFloat(bytes, options.raw);
-    } else {
+    out.header = headerOf(*o.input);
+    checkLimits(std::uint64_t(std::max(out.header.width, 0)),
+                std::uint64_t(std::max(out.header.height, 0)), options.limits);
+    out.image = readPixels(*o.input);
+    applyPixelRules(out.image.rgb.data(), out.image.texelCount(), isSrgbEncoded(o.input->spec()),
+                    options, out.counts);
+    rejectNonFinite(out.counts, out.image.texelCount(), options);
+    return out;
+}
+
+}  // namespace detail
+
+Decoded decodeImage(std::span<const std::uint8_t> bytes, const DecodeOptions& options) {
+    if (options.raw == RawFloat::No) {
         OpenedImage o = detail::openImage(bytes, options.limits);
-        out.header = headerOf(*o.input);
-        checkLimits(std::uint64_t(std::max(out.header.width, 0)),
-                    std::uint64_t(std::max(out.header.height, 0)), options.limits);
-        srgb = detail::isSrgbEncoded(o.input->spec());
-        out.image = readPixels(*o.input);
+        return detail::decodeOpened(o, options);
     }
-    detail::applyPixelRules(out.image.rgb.data(), out.image.texelCount(), srgb, options, out.counts);
+    Decoded out;
+    out.header = readHeader(bytes, options);
+    out.image = decodeRawFloat(bytes, options.raw);
+    detail::applyPixelRules(out.image.rgb.data(), out.image.texelCount(), false, options, out.counts);
     detail::rejectNonFinite(out.counts, out.image.texelCount(), options);
     return out;
 }

@@ -10,6 +10,7 @@
 #include <span>
 
 #include "probe/decode.h"
+#include "probe/stream.h"
 
 namespace probe::detail {
 
@@ -25,6 +26,13 @@ struct OpenedImage {
 // OpenImageIO plugin on the bytes (which must outlive the result). Throws Undecodable,
 // TooLarge (an OpenEXR dataWindow over the limits).
 OpenedImage openImage(std::span<const std::uint8_t> bytes, const DecodeLimits& limits);
+
+// The whole image of an opened file: header limits, pixels, pixel rules (decodeImage's work
+// after openImage).
+Decoded decodeOpened(OpenedImage& opened, const DecodeOptions& options);
+
+// An opened file projected while it decodes (analyzeProbeBytes' work after openImage).
+ProbeResult analyzeOpened(OpenedImage& opened, const StreamOptions& options);
 
 // 8- and 16-bit integer images are sRGB-encoded unless the file says linear.
 bool isSrgbEncoded(const OIIO::ImageSpec& spec);

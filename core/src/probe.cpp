@@ -1,6 +1,7 @@
 // The pipeline: decode -> layout -> projection -> derived forms, with timings.
 #include "probe/probe.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -9,6 +10,7 @@
 
 #include "probe/error.h"
 #include "probe/irradiance.h"
+#include "image_input.h"
 #include "probe/stream.h"
 
 namespace probe {
@@ -118,17 +120,24 @@ ProbeResult analyzeProbe(std::span<const std::uint8_t> bytes, const ProbeOptions
     if (options.layout == Layout::Faces)
         throw Error(ErrorKind::BadParameter, "bad_parameter",
                     "layout=faces needs six images px nx py ny pz nz");
-    // Large images are projected while they decode (stream.h): bounded memory, same result.
-    if (options.decode.raw == RawFloat::No && options.tolerance <= 0) {
-        const ImageHeader h = readHeader(bytes, options.decode);
-        if (std::uint64_t(h.width) * std::uint64_t(h.height) >= kStreamingTexels) {
+    const auto t0 = Clock::now();
+    Decoded d;
+    if (options.decode.raw == RawFloat::No) {
+        // One open of the bytes; large images are projected while they decode (stream.h):
+        // bounded memory, the same result.
+        detail::OpenedImage opened = detail::openImage(bytes, options.decode.limits);
+        const OIIO::ImageSpec& spec = opened.input->spec();
+        if (options.tolerance <= 0 &&
+            std::uint64_t(std::max(spec.width, 0)) * std::uint64_t(std::max(spec.height, 0)) >=
+                kStreamingTexels) {
             StreamOptions so;
             so.probe = options;
-            return analyzeProbeBytes(bytes, so);
+            return detail::analyzeOpened(opened, so);
         }
+        d = detail::decodeOpened(opened, options.decode);
+    } else {
+        d = decodeImage(bytes, options.decode);
     }
-    const auto t0 = Clock::now();
-    Decoded d = decodeImage(bytes, options.decode);
     Timings timings;
     timings.decodeMs = msSince(t0);
     const LayoutChoice choice = chooseLayout(options.layout, d.image.width, d.image.height);

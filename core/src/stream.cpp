@@ -150,9 +150,14 @@ ProbeResult analyzeProbeFile(const std::string& path, const StreamOptions& optio
 
 ProbeResult analyzeProbeBytes(std::span<const std::uint8_t> bytes, const StreamOptions& options) {
     checkStreamable(options.probe);
-    const auto t0 = Clock::now();
     detail::OpenedImage o = detail::openImage(bytes, options.probe.decode.limits);
-    return resultOf(stream(o.input.get(), t0, options, options.probe.errorModel), options.probe);
+    return detail::analyzeOpened(o, options);
+}
+
+ProbeResult detail::analyzeOpened(OpenedImage& o, const StreamOptions& options) {
+    checkStreamable(options.probe);
+    return resultOf(stream(o.input.get(), Clock::now(), options, options.probe.errorModel),
+                    options.probe);
 }
 
 Projection projectFile(const std::string& path, const StreamOptions& options) {
