@@ -47,6 +47,20 @@ std::string EglPreviewRenderer::canonicalOptions(const KeyValues& query) const {
     return render::canonicalPreviewParams(render::parsePreviewParams(query));
 }
 
+// renderPng's host memory: the RGBA8 readback (size x size x 4 bytes; the float readback is
+// for LinearFloat, which previews never ask for), the PNG, at most about as large, and the
+// std::string copy of it. With background=1 it decodes the probe (counted by the service) and
+// resamples it to 256 x 128 float RGB, which the texture upload copies once more.
+PreviewRenderer::Footprint EglPreviewRenderer::footprint(const KeyValues& query) const {
+    const render::PreviewParams params = render::parsePreviewParams(query);
+    const std::uint64_t pixels = std::uint64_t(params.size) * std::uint64_t(params.size);
+    Footprint f;
+    f.bufferBytes = 3 * pixels * 4;
+    f.decodesImage = params.background;
+    if (params.background) f.bufferBytes += 2 * std::uint64_t(256) * 128 * 3 * sizeof(float);
+    return f;
+}
+
 std::string EglPreviewRenderer::renderPng(const PreviewRequest& in) {
     using namespace probe::render;
     const PreviewParams params = parsePreviewParams(in.query);  // throws BadParameter

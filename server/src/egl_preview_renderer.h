@@ -22,6 +22,7 @@ public:
 
     std::string status() const override;
     std::string canonicalOptions(const KeyValues& query) const override;
+    Footprint footprint(const KeyValues& query) const override;
     std::string renderPng(const PreviewRequest& request) override;
 
 private:

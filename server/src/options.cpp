@@ -129,12 +129,13 @@ const std::vector<OptionSpec>& specs() {
          "(default: none, uploads open)",
          text(&ServerOptions::apiToken)},
         {"pixel-budget-mb", "PROBE_PIXEL_BUDGET_MB", "N",
-         "decoded pixels (float RGB, from the headers) of all computations at once in MiB; "
-         "more wait in the queue; 0 for no bound (default 0)",
+         "decoded pixels (float RGB, from the headers) of all computations at once in MiB, "
+         "previews included (their decoded probe and readback/PNG buffers); more wait in the "
+         "queue; 0 for no bound (default 0)",
          number(&ServerOptions::pixelBudgetMb, std::uint64_t(0), kMb)},
         {"deadline-s", "PROBE_DEADLINE_S", "S",
-         "a computation (queue wait included) past this answers 504 and is not cached; 0 for "
-         "none (default 0)",
+         "a computation or preview render (queue and pixel-budget wait included) past this "
+         "answers 504 and is not cached; 0 for none (default 0)",
          number(&ServerOptions::deadlineS, 0u, 3600u)},
         {"cors-origins", "PROBE_CORS_ORIGINS", "LIST",
          "origins allowed by CORS, comma-separated (e.g. https://a.example,https://b.example), "

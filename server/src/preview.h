@@ -4,6 +4,7 @@
 // "renderer": "not built".
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -29,6 +30,15 @@ public:
     // The preview options of `query` in a fixed order with defaults spelled out (part of the
     // cache key). Throws probe::Error(BadParameter) for a bad value.
     virtual std::string canonicalOptions(const KeyValues& query) const = 0;
+    // What one renderPng of `query` holds in memory, for the pixel budget (--pixel-budget-mb):
+    // its own buffers (readback, PNG) in bytes, and whether it decodes the stored image (the
+    // service adds that image's decoded size, estimated from the headers as for uploads).
+    // Throws like canonicalOptions.
+    struct Footprint {
+        std::uint64_t bufferBytes = 0;
+        bool decodesImage = true;
+    };
+    virtual Footprint footprint(const KeyValues& query) const = 0;
     // PNG bytes. Throws probe::Error (BadParameter, Internal) on failure, or ServiceError
     // (Unavailable: 503, Overloaded: 429) when the renderer cannot take the job.
     virtual std::string renderPng(const PreviewRequest& request) = 0;

@@ -49,6 +49,30 @@ std::string kindLabel(ErrorKind kind) {
     return "internal";
 }
 
+// The --deadline-s clock of one computation or preview, started when it is constructed
+// (before the queue and the pixel budget): past it the work answers 504 and caches nothing.
+class Deadline {
+public:
+    Deadline(unsigned ms, Metrics& metrics, const char* what)
+        : ms_(ms), metrics_(metrics), what_(what), entered_(std::chrono::steady_clock::now()) {}
+    bool passed() const {
+        return ms_ && std::chrono::steady_clock::now() - entered_ > std::chrono::milliseconds(ms_);
+    }
+    // Counts probe_deadline_exceeded_total; `when`: "waited past" or "ran past".
+    ServiceError error(const char* when) const {
+        metrics_.inc("probe_deadline_exceeded_total");
+        return ServiceError(ServiceErrorKind::Deadline, "deadline_exceeded",
+                            std::string("the ") + what_ + " " + when + " its deadline of " +
+                                std::to_string(ms_ / 1000) + " s (--deadline-s); retry later");
+    }
+
+private:
+    unsigned ms_;
+    Metrics& metrics_;
+    const char* what_;
+    std::chrono::steady_clock::time_point entered_;
+};
+
 }  // namespace
 
 std::string metaKey(const std::string& id) { return "probe/" + id; }
@@ -233,36 +257,35 @@ ProbeReply ProbeService::document(const std::string& id, const RequestParams& pa
     return reply;
 }
 
-Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
-                            const std::vector<std::string_view>& parts) {
-    const auto entered = std::chrono::steady_clock::now();
-    auto pastDeadline = [&] {
-        return config_.deadlineMs && std::chrono::steady_clock::now() - entered >
-                                         std::chrono::milliseconds(config_.deadlineMs);
-    };
-    auto deadlineError = [&](const char* when) {
-        metrics_.inc("probe_deadline_exceeded_total");
-        return ServiceError(ServiceErrorKind::Deadline, "deadline_exceeded",
-                            std::string("the computation ") + when + " its deadline of " +
-                                std::to_string(config_.deadlineMs / 1000) +
-                                " s (--deadline-s); retry later");
-    };
+ComputeGate::Ticket ProbeService::enterGate() {
     auto ticket = gate_.enter();
     if (!ticket) {
         metrics_.inc("probe_rejected_total");
         throw ServiceError(ServiceErrorKind::Overloaded, "overloaded",
                            "too many computations are running or waiting; retry later");
     }
+    return std::move(*ticket);
+}
+
+std::uint64_t ProbeService::decodedBytes(const RequestParams& params,
+                                         const std::vector<std::string_view>& parts) const {
     // Decoded float RGB bytes of every part, from the headers (their 413/415 come from here).
-    std::uint64_t pixelBytes = 0;
+    std::uint64_t bytes = 0;
     if (pixels_.limit()) {
         for (std::string_view p : parts) {
             const ImageHeader h = readHeader(asBytes(p), params.probe.decode);
-            pixelBytes += std::uint64_t(h.width) * std::uint64_t(h.height) * 3 * sizeof(float);
+            bytes += std::uint64_t(h.width) * std::uint64_t(h.height) * 3 * sizeof(float);
         }
     }
-    auto lease = pixels_.acquire(pixelBytes);
-    if (pastDeadline()) throw deadlineError("waited past");
+    return bytes;
+}
+
+Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
+                            const std::vector<std::string_view>& parts) {
+    const Deadline deadline(config_.deadlineMs, metrics_, "computation");
+    auto ticket = enterGate();
+    auto lease = pixels_.acquire(decodedBytes(params, parts));
+    if (deadline.passed()) throw deadline.error("waited past");
     if (config_.computeDelayMs)
         std::this_thread::sleep_for(std::chrono::milliseconds(config_.computeDelayMs));
     const auto start = std::chrono::steady_clock::now();
@@ -293,7 +316,7 @@ Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
         metrics_.observe("probe_computation_seconds", {},
                          seconds(std::chrono::steady_clock::now() - start));
         // Too late: answered as a failure and not cached.
-        if (pastDeadline()) throw deadlineError("ran past");
+        if (deadline.passed()) throw deadline.error("ran past");
         cache_.put(resultKey(id, params), text);
         return text;
     } catch (const Error& e) {
@@ -327,17 +350,25 @@ ProbeReply ProbeService::preview(const std::string& id, const KeyValues& query) 
         ProbeReply doc = document(id, params, nullptr);
         auto outcome = inflight_.run(key, [&]() -> Bytes {
             if (Bytes again = cache_.get(key)) return again;
+            // Like a computation: its deadline counts the queue and the pixel budget, and
+            // it holds the bytes of what it decodes and renders until it is done.
+            const Deadline deadline(config_.deadlineMs, metrics_, "preview");
             StoredProbe withBytes = loadProbe(id, true);
-            auto ticket = gate_.enter();
-            if (!ticket) {
-                metrics_.inc("probe_rejected_total");
-                throw ServiceError(ServiceErrorKind::Overloaded, "overloaded",
-                                   "too many computations are running or waiting; retry later");
+            const std::vector<std::string_view> parts =
+                splitParts(*withBytes.bytes, withBytes.partSizes);
+            auto ticket = enterGate();
+            std::uint64_t leased = 0;
+            if (pixels_.limit()) {
+                const PreviewRenderer::Footprint footprint = renderer_->footprint(query);
+                leased = footprint.bufferBytes;
+                if (footprint.decodesImage) leased += decodedBytes(params, parts);
             }
+            auto lease = pixels_.acquire(leased);
+            if (deadline.passed()) throw deadline.error("waited past");
             auto json = nlohmann::json::parse(*doc.body);
-            PreviewRequest request{json, params,
-                                   splitParts(*withBytes.bytes, withBytes.partSizes), query};
+            PreviewRequest request{json, params, parts, query};
             auto bytes = std::make_shared<const std::string>(renderer_->renderPng(request));
+            if (deadline.passed()) throw deadline.error("ran past");  // not cached
             cache_.put(key, bytes);
             return bytes;
         });

@@ -28,7 +28,7 @@ enum class ServiceErrorKind {
     NotFound,     // 404
     Overloaded,   // 429: the work queue is full
     Unavailable,  // 503: the renderer is not available
-    Deadline,     // 504: the computation did not finish within --deadline-s (not cached)
+    Deadline,     // 504: a computation or preview did not finish within --deadline-s (not cached)
 };
 
 class ServiceError : public std::runtime_error {
@@ -61,13 +61,14 @@ struct ServiceConfig {
     std::size_t computeThreads = 1;   // computations at once
     unsigned computeDelayMs = 0;      // testing only
     std::uint64_t pixelBudgetBytes = 0;  // decoded float RGB bytes at once; 0: unbounded
-    unsigned deadlineMs = 0;          // per computation, queue wait included; 0: none
+    unsigned deadlineMs = 0;          // per computation or preview render, waits included; 0: none
 };
 
 // Bytes of decoded pixels in flight: a computation takes its share (from the image headers)
-// before decoding and gives it back when done; one that does not fit waits (it already holds
-// a place in the bounded queue, so waiters are bounded). One image larger than the whole
-// budget runs alone.
+// before decoding and gives it back when done, and so does a preview render (the probe it
+// decodes and the renderer's buffers, PreviewRenderer::footprint); one that does not fit
+// waits (it already holds a place in the bounded queue, so waiters are bounded). One image
+// larger than the whole budget runs alone.
 class PixelBudget {
 public:
     explicit PixelBudget(std::uint64_t limit) : limit_(limit) {}
@@ -151,6 +152,11 @@ private:
                         const std::vector<std::string_view>* parts);
     Bytes compute(const std::string& id, const RequestParams& params,
                   const std::vector<std::string_view>& parts);
+    // A place in the bounded work queue (ServiceError Overloaded when it is full).
+    ComputeGate::Ticket enterGate();
+    // The decoded float RGB bytes of `parts`, from their headers (0 without a pixel budget).
+    std::uint64_t decodedBytes(const RequestParams& params,
+                               const std::vector<std::string_view>& parts) const;
 
     Cache& cache_;
     Metrics& metrics_;

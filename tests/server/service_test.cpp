@@ -1,9 +1,13 @@
 // ProbeService without sockets: created/known, stored parameters, failures never stored,
-// restart over the same cache folder, coalescing of concurrent identical requests.
+// restart over the same cache folder, coalescing of concurrent identical requests, and
+// previews (a fake renderer) under the pixel budget and the deadline.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <thread>
@@ -44,6 +48,40 @@ struct Fixture : ::testing::Test {
 using Service = Fixture;
 
 json doc(const ProbeReply& r) { return json::parse(*r.body); }
+
+// A PreviewRenderer without GL: each render sleeps delayMs, counts itself and how many run at
+// once, and notes the pixel budget's use while it runs. Its options are the query as given
+// (different queries: different previews); it holds bufferBytes and decodes the image.
+struct FakeRenderer final : PreviewRenderer {
+    std::atomic<unsigned> delayMs{0};
+    std::uint64_t bufferBytes = 1000;
+    const PixelBudget* budget = nullptr;
+    std::atomic<int> renders{0}, running{0}, maxRunning{0};
+    std::atomic<std::uint64_t> maxUsedWhileRendering{0};
+
+    std::string status() const override { return "ok"; }
+    std::string canonicalOptions(const probe::KeyValues& query) const override {
+        std::string options;
+        for (const auto& [k, v] : query) options += k + "=" + v + "&";
+        return options;
+    }
+    Footprint footprint(const probe::KeyValues&) const override { return {bufferBytes, true}; }
+    std::string renderPng(const PreviewRequest& request) override {
+        ++renders;
+        const int now = ++running;
+        for (int seen = maxRunning; now > seen && !maxRunning.compare_exchange_weak(seen, now);) {}
+        if (budget) {
+            const std::uint64_t used = budget->used();
+            for (std::uint64_t seen = maxUsedWhileRendering;
+                 used > seen && !maxUsedWhileRendering.compare_exchange_weak(seen, used);) {}
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(delayMs.load()));
+        --running;
+        return "png of " + request.document.at("id").get<std::string>();
+    }
+};
+
+constexpr std::uint64_t kPfmPixelBytes = 16 * 8 * 3 * sizeof(float);  // pfm(): 16 x 8 float RGB
 
 }  // namespace
 
@@ -175,4 +213,91 @@ TEST_F(Service, FullQueueIsOverloaded) {
     }
     busy.join();
     EXPECT_TRUE(service.upload({pfm(8)}, {}).created);  // room again
+}
+
+TEST_F(Service, PreviewPastTheDeadlineIs504AndNotCached) {
+    Cache cache(config());
+    Metrics metrics;
+    FakeRenderer fake;
+    ServiceConfig sc;
+    sc.deadlineMs = 200;
+    ProbeService service(cache, metrics, sc, &fake);
+    const std::string id = service.upload({pfm(9)}, {}).id;
+    fake.delayMs = 500;
+    for (int i = 1; i <= 2; ++i) {
+        try {
+            service.preview(id, {});
+            FAIL() << "a render of 500 ms is past a deadline of 200 ms";
+        } catch (const ServiceError& e) {
+            EXPECT_EQ(e.kind(), ServiceErrorKind::Deadline);
+            EXPECT_EQ(e.code(), "deadline_exceeded");
+        }
+        EXPECT_EQ(fake.renders.load(), i) << "the late preview was not cached: rendered again";
+    }
+    EXPECT_EQ(metrics.counter("probe_deadline_exceeded_total"), 2.0);
+    EXPECT_EQ(service.pixelBudget().used(), 0u);
+    // In time it is cached as usual.
+    fake.delayMs = 0;
+    EXPECT_EQ(service.preview(id, {}).source, ResultSource::Computed);
+    ProbeReply cached = service.preview(id, {});
+    EXPECT_EQ(cached.source, ResultSource::Memory);
+    EXPECT_EQ(*cached.body, "png of " + id);
+    EXPECT_EQ(fake.renders.load(), 3);
+    EXPECT_EQ(metrics.counter("probe_deadline_exceeded_total"), 2.0);
+}
+
+TEST_F(Service, PreviewHoldsItsPixelLeaseWhileRendering) {
+    Cache cache(config());
+    Metrics metrics;
+    FakeRenderer fake;
+    fake.bufferBytes = 256 * 256 * 4;
+    ServiceConfig sc;
+    sc.pixelBudgetBytes = 64 << 20;
+    ProbeService service(cache, metrics, sc, &fake);
+    fake.budget = &service.pixelBudget();
+    const std::string id = service.upload({pfm(10)}, {}).id;
+    ASSERT_EQ(service.pixelBudget().used(), 0u);
+    fake.delayMs = 300;
+    std::thread render([&] { EXPECT_EQ(service.preview(id, {}).source, ResultSource::Computed); });
+    while (fake.running == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    // The decoded probe (from its header) and the renderer's own buffers.
+    EXPECT_GE(service.pixelBudget().used(), kPfmPixelBytes + fake.bufferBytes);
+    render.join();
+    EXPECT_EQ(fake.maxUsedWhileRendering.load(), kPfmPixelBytes + fake.bufferBytes);
+    EXPECT_EQ(service.pixelBudget().used(), 0u);
+    EXPECT_EQ(fake.renders.load(), 1);
+}
+
+TEST_F(Service, PreviewsBeyondThePixelBudgetTakeTurns) {
+    // Two previews at once (the queue lets two run), in a budget of room for `fit` of them;
+    // each run its own probe (the cache folder is shared).
+    auto run = [&](std::uint64_t fit, FakeRenderer& fake, int seed) {
+        Cache cache(config());
+        Metrics metrics;
+        fake.bufferBytes = 1'000'000;
+        const std::uint64_t one = fake.bufferBytes + kPfmPixelBytes;
+        ServiceConfig sc;
+        sc.computeThreads = 2;
+        sc.pixelBudgetBytes = fit * one + one / 2;
+        ProbeService service(cache, metrics, sc, &fake);
+        const std::string id = service.upload({pfm(seed)}, {}).id;
+        fake.delayMs = 300;
+        std::atomic<int> ok{0};
+        std::vector<std::thread> threads;
+        for (const char* size : {"64", "128"})
+            threads.emplace_back([&, size] {
+                if (*service.preview(id, {{"size", size}}).body == "png of " + id) ++ok;
+            });
+        for (auto& t : threads) t.join();
+        EXPECT_EQ(ok.load(), 2);
+        EXPECT_EQ(fake.renders.load(), 2);
+        EXPECT_LE(service.pixelBudget().peak(), service.pixelBudget().limit());
+        EXPECT_EQ(service.pixelBudget().used(), 0u);
+    };
+    FakeRenderer tight;
+    run(1, tight, 11);
+    EXPECT_EQ(tight.maxRunning.load(), 1) << "the second preview waits for the first's lease";
+    FakeRenderer roomy;  // the control: with room for both they do overlap
+    run(2, roomy, 12);
+    EXPECT_EQ(roomy.maxRunning.load(), 2);
 }
