@@ -15,6 +15,9 @@ add_library(probe_server_lib STATIC
   src/static_files.cpp
   src/result_bundle.cpp
   src/service.cpp
+  src/request_limits.cpp
+  src/connection.cpp
+  src/listener.cpp
   src/http_server.cpp
 )
 target_include_directories(probe_server_lib PUBLIC src)

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +20,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cache.h"
+#include "connection.h"
+#include "listener.h"
 #include "metrics.h"
 #include "probe/document.h"
 #include "probe/error.h"
@@ -51,6 +54,29 @@ using Clock = std::chrono::steady_clock;
 // Start of the request this worker thread serves: set before routing, read by the logger
 // (httplib runs a request's routing, handler and logger on one thread).
 thread_local Clock::time_point tlsRequestStart{};
+// The connection this worker thread serves (its limiter learns where the headers end).
+thread_local Connection* tlsConnection = nullptr;
+
+// httplib's keep-alive defaults (CPPHTTPLIB_KEEPALIVE_MAX_COUNT), kept: a connection holds a
+// worker while it lives, so a short life keeps the workers fair among many clients.
+constexpr unsigned kKeepAliveRequests = 5;
+constexpr std::chrono::milliseconds kKeepAliveIdle{5000};
+
+// httplib's process_request, which reads and answers one request from any Stream, is
+// protected: this is the whole of what we need beyond its public API.
+class HttpServer : public httplib::Server {
+public:
+    using httplib::Server::process_request;
+};
+
+std::optional<std::uint64_t> contentLengthOf(const httplib::Request& req) {
+    if (req.has_header("Transfer-Encoding") || !req.has_header("Content-Length")) return std::nullopt;
+    const std::string text = req.get_header_value("Content-Length");
+    std::uint64_t value = 0;
+    auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (ec != std::errc() || ptr != text.data() + text.size()) return std::nullopt;
+    return value;
+}
 
 // JSON text that never throws on bytes that are not UTF-8 (messages may quote user input).
 std::string dumpJson(const nlohmann::json& j) {
@@ -222,6 +248,8 @@ std::string allowHeader(const std::vector<std::string>& methods) {
     return out + "OPTIONS";
 }
 
+}  // namespace
+
 // Everything one running server owns; handlers capture it by reference.
 class App {
 public:
@@ -236,13 +264,19 @@ public:
                    renderer),
           statics_(resolveWebRoot(options)) {
         cache_.disk().setDebugWriteDelayMs(options.debugDiskWriteDelayMs);
+        configure();
+        addRoutes();
     }
 
     int run();
+    // Serves every request on one connection, socket or memory, on the calling thread.
+    void serve(Connection& connection);
+    RequestLimits limits() const;
 
 private:
     void configure();
     void addRoutes();
+    std::string refusalResponse(ReadRefusal refusal);
     void upload(const httplib::Request& req, httplib::Response& res);
     void healthz(httplib::Response& res);
     void metrics(httplib::Response& res);
@@ -254,16 +288,82 @@ private:
     Cache cache_;
     ProbeService service_;
     StaticFiles statics_;
-    httplib::Server svr_;
+    HttpServer svr_;
 };
 
+namespace {
+
+struct Refusal {
+    int status;
+    const char* reason;  // the status line's phrase
+    const char* code;
+    const char* message;
+};
+
+// The answer to a request whose reading broke a limit (RequestLimiter).
+Refusal refusalOf(ReadRefusal refusal) {
+    switch (refusal) {
+        case ReadRefusal::RequestLineTooLong:
+            return {414, "URI Too Long", "uri_too_long", "the request line is longer than 8 KiB"};
+        case ReadRefusal::HeaderTooLarge:
+            return {431, "Request Header Fields Too Large", "request_header_fields_too_large",
+                    "a header line is longer than 8 KiB, or all of them longer than "
+                    "--max-header-kb"};
+        case ReadRefusal::Timeout:
+            return {408, "Request Timeout", "request_timeout",
+                    "the request did not arrive in time (--header-timeout-s for the headers, "
+                    "--min-upload-rate-kb for the body)"};
+        case ReadRefusal::None: break;
+    }
+    return {400, "Bad Request", "bad_request", "malformed request"};
+}
+
+const char* refusalReason(ReadRefusal refusal) {
+    switch (refusal) {
+        case ReadRefusal::RequestLineTooLong: return "request_line_too_long";
+        case ReadRefusal::HeaderTooLarge: return "header_too_large";
+        case ReadRefusal::Timeout: return "timeout";
+        case ReadRefusal::None: break;
+    }
+    return "none";
+}
+
+}  // namespace
+
+RequestLimits App::limits() const {
+    RequestLimits l;
+    l.maxHeaderBytes = std::uint64_t(options_.maxHeaderKb) << 10;
+    l.headerTimeout = std::chrono::seconds(options_.headerTimeoutS);
+    l.minBodyBytesPerSecond = std::uint64_t(options_.minUploadRateKb) << 10;
+    l.maxBodyBytes = options_.maxUploadMb << 20;
+    return l;
+}
+
+std::string App::refusalResponse(ReadRefusal refusal) {
+    const Refusal r = refusalOf(refusal);
+    metrics_.inc("probe_http_refused_total", {{"reason", refusalReason(refusal)}});
+    const std::string body = dumpJson(errorDocument(r.code, r.message)) + "\n";
+    return "HTTP/1.1 " + std::to_string(r.status) + " " + r.reason +
+           "\r\nContent-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
+           "\r\nConnection: close\r\n\r\n" + body;
+}
+
+void App::serve(Connection& connection) {
+    tlsConnection = &connection;
+    serveConnection(
+        connection, kKeepAliveRequests, kKeepAliveIdle,
+        [&](bool last) {
+            bool closed = false;
+            const bool written = svr_.process_request(connection, last, closed, nullptr);
+            return written && !closed;
+        },
+        [&](ReadRefusal refusal) { return refusalResponse(refusal); });
+    tlsConnection = nullptr;
+}
+
 void App::configure() {
-    const unsigned threads = httpThreads(options_);
-    svr_.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
-    svr_.set_read_timeout(static_cast<time_t>(options_.readTimeoutS), 0);
-    svr_.set_write_timeout(static_cast<time_t>(options_.writeTimeoutS), 0);
-    svr_.set_keep_alive_timeout(5);
-    svr_.set_tcp_nodelay(true);  // small responses (100 Continue, documents) go out at once
+    // Sockets, threads, timeouts and keep-alive are ours (listener.h, connection.h); httplib
+    // parses and routes.
     svr_.set_payload_max_length(options_.maxUploadMb << 20);
     // CORS: '*' for every origin (the default), or the request's Origin echoed when it is in
     // the --cors-origins allow-list (nothing for other origins, so browsers refuse them).
@@ -277,6 +377,7 @@ void App::configure() {
     svr_.set_pre_routing_handler([origins, anyOrigin](const httplib::Request& req,
                                                       httplib::Response& res) {
         tlsRequestStart = Clock::now();
+        if (tlsConnection) tlsConnection->limiter().headersDone(tlsRequestStart, contentLengthOf(req));
         if (!anyOrigin) {
             res.set_header("Vary", "Origin");
             const std::string origin = req.get_header_value("Origin");
@@ -288,8 +389,17 @@ void App::configure() {
     // Responses httplib makes itself (413 over --max-upload-mb, 400 bad request line, 404
     // unrouted) get the same JSON body as ours.
     svr_.set_error_handler(httplib::Server::HandlerWithResponse(
-        [](const httplib::Request&, httplib::Response& res) {
+        [this](const httplib::Request&, httplib::Response& res) {
         if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+        // A read our limiter refused: httplib saw a failed read and says 400.
+        if (const ReadRefusal refusal =
+                tlsConnection ? tlsConnection->limiter().refusal() : ReadRefusal::None;
+            refusal != ReadRefusal::None) {
+            const Refusal r = refusalOf(refusal);
+            metrics_.inc("probe_http_refused_total", {{"reason", refusalReason(refusal)}});
+            sendError(res, r.status, r.code, r.message);
+            return httplib::Server::HandlerResponse::Handled;
+        }
         switch (res.status) {
             case 400: sendError(res, 400, "bad_request", "malformed request"); break;
             case 404: sendError(res, 404, "not_found", "no such resource"); break;
@@ -567,42 +677,28 @@ void App::logRequest(const httplib::Request& req, const httplib::Response& res) 
 }
 
 int App::run() {
-    configure();
-    addRoutes();
     // SIGINT/SIGTERM are taken by a waiting thread (no handler, no globals).
     const sigset_t stopSignals = stopSignalSet();
     blockStopSignals();
 
-    // httplib listens with a backlog of 5 (compiled into Debian's .so): a burst of clients
-    // overflows it and connections are reset. Listening again on the bound socket raises it.
-    int listenFd = -1;
-    svr_.set_socket_options([&listenFd](socket_t sock) {
-        httplib::default_socket_options(sock);
-        listenFd = sock;
-    });
-    int port = options_.port;
-    bool bound = port == 0 ? (port = svr_.bind_to_any_port(options_.host)) > 0
-                           : svr_.bind_to_port(options_.host, port);
-    if (!bound) {
+    Listener listener;
+    if (const std::string error = listener.open(options_.host, options_.port); !error.empty()) {
         logLine({{"level", "error"},
                  {"msg", "cannot listen"},
                  {"host", options_.host},
-                 {"port", options_.port}});
+                 {"port", options_.port},
+                 {"error", error}});
         return 1;
     }
-    if (listenFd >= 0) ::listen(listenFd, SOMAXCONN);
     std::atomic<bool> finished{false};
     std::thread stopper([&] {
         int sig = 0;
         sigwait(&stopSignals, &sig);
         if (finished) return;
         logLine({{"level", "info"}, {"msg", "stopping"}, {"signal", sig}});
-        // stop() does nothing until listening started: repeat until listen returned.
-        while (!finished) {
-            svr_.stop();
-            std::this_thread::sleep_for(std::chrono::milliseconds(10));
-        }
+        listener.stop();
     });
+    const int port = listener.port();
     logLine({{"level", "info"},
              {"msg", "listening"},
              {"url", "http://" + options_.host + ":" + std::to_string(port)},
@@ -613,15 +709,38 @@ int App::run() {
              {"threads", httpThreads(options_)},
              {"compute_threads", computeThreads(options_)},
              {"queue", options_.queue}});
-    bool ok = svr_.listen_after_bind();
+    {
+        // Accepted connections wait here for a worker; each worker serves one at a time.
+        httplib::ThreadPool workers(httpThreads(options_));
+        const RequestLimits requestLimits = limits();
+        const auto readTimeout = std::chrono::seconds(options_.readTimeoutS);
+        const auto writeTimeout = std::chrono::seconds(options_.writeTimeoutS);
+        listener.run([&](int fd) {
+            workers.enqueue([this, fd, requestLimits, readTimeout, writeTimeout] {
+                SocketConnection connection(fd, requestLimits, readTimeout, writeTimeout);
+                serve(connection);
+            });
+        });
+        workers.shutdown();  // serves what was accepted, then joins
+    }
     finished = true;
-    pthread_kill(stopper.native_handle(), SIGTERM);  // wakes the waiter if the server failed
+    pthread_kill(stopper.native_handle(), SIGTERM);  // wakes the waiter if it still waits
     stopper.join();
     logLine({{"level", "info"}, {"msg", "stopped"}});
-    return ok ? 0 : 1;
+    return 0;
 }
 
-}  // namespace
+InProcessServer::InProcessServer(const ServerOptions& options)
+    : options_(std::make_unique<ServerOptions>(options)),
+      app_(std::make_unique<App>(*options_, nullptr)) {}
+
+InProcessServer::~InProcessServer() = default;
+
+std::string InProcessServer::exchange(std::string_view request) {
+    MemoryConnection connection(request, app_->limits());
+    app_->serve(connection);
+    return connection.output();
+}
 
 int runServer(const ServerOptions& options, PreviewRenderer* renderer) {
     App app(options, renderer);

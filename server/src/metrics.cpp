@@ -67,6 +67,9 @@ Metrics::Metrics() {
     describe("probe_http_request_duration_seconds", MetricType::Histogram,
              "Time from the request line read to the response written, by route.",
              kLatencyBuckets);
+    describe("probe_http_refused_total", MetricType::Counter,
+             "Requests cut off while being read, by reason (request_line_too_long: 414, "
+             "header_too_large: 431, timeout: 408).");
     describe("probe_computations_total", MetricType::Counter,
              "Probe analyses run (decode, projection, derived forms), by outcome.");
     describe("probe_coalesced_requests_total", MetricType::Counter,

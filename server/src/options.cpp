@@ -107,6 +107,17 @@ const std::vector<OptionSpec>& specs() {
         {"write-timeout", "PROBE_WRITE_TIMEOUT", "S",
          "socket write timeout in seconds (default 30)",
          number(&ServerOptions::writeTimeoutS, 1u, 3600u)},
+        {"max-header-kb", "PROBE_MAX_HEADER_KB", "N",
+         "request line and headers together in KiB; more answer 431 (one line: 8 KiB, the "
+         "request line 414) (default 32)",
+         number(&ServerOptions::maxHeaderKb, 1u, 1024u)},
+        {"header-timeout-s", "PROBE_HEADER_TIMEOUT_S", "S",
+         "the whole request line and headers must arrive within this, else 408 (default 20)",
+         number(&ServerOptions::headerTimeoutS, 1u, 3600u)},
+        {"min-upload-rate-kb", "PROBE_MIN_UPLOAD_RATE_KB", "N",
+         "a body must arrive at this many KiB/s on average after a grace of "
+         "--header-timeout-s, else 408: cuts off clients that trickle (default 16)",
+         number(&ServerOptions::minUploadRateKb, 1u, 1u << 20)},
         {"render-threads", "PROBE_RENDER_THREADS", "N",
          "preview render threads, one EGL context each (default 2)",
          number(&ServerOptions::renderThreads, 1u, 64u)},

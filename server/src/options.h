@@ -25,6 +25,9 @@ struct ServerOptions {
     std::uint64_t cacheTtlS = 7 * 24 * 3600;  // Redis entries: seconds after the last read
     unsigned readTimeoutS = 30;
     unsigned writeTimeoutS = 30;
+    unsigned maxHeaderKb = 32;            // request line and headers together, else 431
+    unsigned headerTimeoutS = 20;         // all headers within this of the first byte, else 408
+    unsigned minUploadRateKb = 16;        // body KiB/s on average after that grace, else 408
     unsigned debugComputeDelayMs = 0;     // testing: sleep inside every computation
     unsigned renderThreads = 2;           // preview render threads (one GLES context each)
     std::string renderer = "egl";         // egl | none (previews answer 503)

@@ -8,7 +8,8 @@
 //     cache.writable false, and all is well again once the folder is writable;
 //   - clients that stall mid-body or vanish mid-upload: disconnected, nothing cached, the
 //     server stays healthy;
-//   - --api-token (401 JSON for uploads without the token, GETs open) and --cors-origins.
+//   - --api-token (401 JSON for uploads without the token, GETs open) and --cors-origins;
+//   - oversized and flooding headers (414, 431, bounded reading) and trickling clients (408).
 //
 // "Acknowledged" here: the server answers 201 only after the disk store's put returned, which
 // wrote a temp file, fsync'ed it, renamed it into objects/ and fsync'ed the folder. A kill -9
@@ -514,15 +515,103 @@ TEST_F(Faults, PixelBudgetBoundsDecodedPixelsInFlight) {
 
 TEST_F(Faults, OversizedHeadersAndTargetsGetJsonErrors) {
     const fs::path cache = dir_ / "cache";
-    ServerProcess s(cache, {"--renderer", "none"});
+    ServerProcess s(cache, {"--renderer", "none", "--max-header-kb", "16"});
     ASSERT_TRUE(s.started()) << s.log();
     const std::string big(9000, 'a');
-    auto h = s.client()->Get("/healthz", httplib::Headers{{"X-Big", big}});
-    ASSERT_TRUE(h);
-    EXPECT_TRUE(h->status == 400 || h->status == 431) << h->status;
-    EXPECT_EQ(h->get_header_value("Content-Type"), "application/json");
+    // One header line over 8 KiB, and many short ones over --max-header-kb: 431.
+    expectJsonError(s.client()->Get("/healthz", httplib::Headers{{"X-Big", big}}), 431,
+                    "request_header_fields_too_large");
+    httplib::Headers many;
+    for (int i = 0; i < 40; ++i) many.emplace("X-Many-" + std::to_string(i), std::string(500, 'b'));
+    expectJsonError(s.client()->Get("/healthz", many), 431, "request_header_fields_too_large");
+    // Just under the limit is fine.
+    many.erase(many.find("X-Many-0"), many.end());
+    for (int i = 0; i < 25; ++i) many.emplace("X-Ok-" + std::to_string(i), std::string(500, 'b'));
+    auto fine = s.client()->Get("/healthz", many);
+    ASSERT_TRUE(fine);
+    EXPECT_EQ(fine->status, 200);
+    // A request target over 8 KiB: 414, also when the line goes on far longer.
     expectJsonError(s.client()->Get(("/healthz?q=" + big).c_str()), 414, "uri_too_long");
+    expectJsonError(s.client()->Get(("/healthz?q=" + std::string(100000, 'c')).c_str()), 414,
+                    "uri_too_long");
+
+    // A flood of header lines (httplib alone keeps them all in memory: 300 MB of them took
+    // 800 MB of RSS): the server answers 431 and closes after the limit, long before 64 MB.
+    int fd = connectTo(s.port());
+    ASSERT_GE(fd, 0);
+    ASSERT_TRUE(sendAll(fd, "GET /healthz HTTP/1.1\r\nHost: x\r\n"));
+    std::string lines;
+    for (int i = 0; i < 10000; ++i) lines += "X-Flood: 0123456789abcdef0123456789abcdef\r\n";
+    std::size_t sent = 0;
+    while (sent < (std::size_t(64) << 20) && sendAll(fd, lines)) sent += lines.size();
+    EXPECT_LT(sent, std::size_t(64) << 20) << "the server kept reading header lines";
+    ::close(fd);
+    EXPECT_GE(metric(s, "probe_http_refused_total{reason=\"header_too_large\"}"), 3);
     EXPECT_EQ(healthz(s)["status"], "ok");
+    EXPECT_EQ(s.stop(), 0);
+}
+
+// Reads what the server answers on `fd` until it closes (or `limit` passes); the seconds it took.
+double readAnswer(int fd, std::string& answer, int limitS = 20) {
+    timeval tv{limitS, 0};
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    const auto start = std::chrono::steady_clock::now();
+    char buf[4096];
+    ssize_t n;
+    while ((n = ::recv(fd, buf, sizeof buf, 0)) > 0) answer.append(buf, std::size_t(n));
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// A client that sends a byte now and then never waits past a per-read timeout, so only a
+// deadline on the whole request cuts it off: 408 after --header-timeout-s for the headers,
+// and for a body once it falls below --min-upload-rate-kb (after that grace).
+TEST_F(Faults, TricklingClientsAreCutOffWith408) {
+    const fs::path cache = dir_ / "cache";
+    ServerProcess s(cache, {"--renderer", "none", "--read-timeout", "30", "--header-timeout-s",
+                            "1", "--min-upload-rate-kb", "1"});
+    ASSERT_TRUE(s.started()) << s.log();
+    std::atomic<bool> stop{false};
+    auto trickle = [&](int fd, const std::string& text) {
+        for (char c : text) {
+            if (stop || !sendAll(fd, std::string(1, c))) return;
+            std::this_thread::sleep_for(200ms);
+        }
+    };
+    {  // Headers, a byte every 200 ms.
+        int fd = connectTo(s.port());
+        ASSERT_GE(fd, 0);
+        std::thread t(trickle, fd, "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Slow: " + std::string(200, 'z'));
+        std::string answer;
+        const double took = readAnswer(fd, answer);
+        stop = true;
+        t.join();
+        ::close(fd);
+        EXPECT_EQ(answer.rfind("HTTP/1.1 408", 0), 0u) << answer;
+        EXPECT_NE(answer.find("request_timeout"), std::string::npos) << answer;
+        EXPECT_LT(took, 6.0);
+        stop = false;
+    }
+    {  // A 2 KiB body at 5 bytes/s: its deadline is 1 s + 2 KiB / (1 KiB/s) = 3 s.
+        int fd = connectTo(s.port());
+        ASSERT_GE(fd, 0);
+        ASSERT_TRUE(sendAll(fd, "POST /v1/probes HTTP/1.1\r\nHost: x\r\nContent-Type: "
+                                "application/octet-stream\r\nContent-Length: 2048\r\n\r\n"));
+        std::thread t(trickle, fd, std::string(2048, 'p'));
+        std::string answer;
+        const double took = readAnswer(fd, answer);
+        stop = true;
+        t.join();
+        ::close(fd);
+        EXPECT_EQ(answer.rfind("HTTP/1.1 408", 0), 0u) << answer;
+        EXPECT_GT(took, 2.0);
+        EXPECT_LT(took, 8.0);
+    }
+    EXPECT_EQ(metric(s, "probe_http_refused_total{reason=\"timeout\"}"), 2);
+    EXPECT_EQ(objectFiles(cache), 0u);
+    // An upload at full speed is not affected.
+    auto r = post(s, makeHdr(64, 32, 9));
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 201);
     EXPECT_EQ(s.stop(), 0);
 }
 
