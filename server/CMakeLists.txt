@@ -28,9 +28,12 @@ target_link_libraries(probe_server_lib
 set_source_files_properties(src/http_server.cpp PROPERTIES
   COMPILE_DEFINITIONS "PROBE_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
 
-# The EGL preview renderer behind the PreviewRenderer hook (render/).
-add_library(probe_server_preview STATIC src/egl_preview_renderer.cpp)
-target_link_libraries(probe_server_preview PUBLIC probe_server_lib PRIVATE probe_render)
+# The EGL preview renderer behind the PreviewRenderer hook (render/), and the binary; not in
+# the fuzz build, which has no render/ and fuzzes the library (tests/fuzz/fuzz_http.cpp).
+if(TARGET probe_render)
+  add_library(probe_server_preview STATIC src/egl_preview_renderer.cpp)
+  target_link_libraries(probe_server_preview PUBLIC probe_server_lib PRIVATE probe_render)
 
-add_executable(probe-server main.cpp)
-target_link_libraries(probe-server PRIVATE probe_server_preview probe_server_lib)
+  add_executable(probe-server main.cpp)
+  target_link_libraries(probe-server PRIVATE probe_server_preview probe_server_lib)
+endif()

@@ -662,6 +662,7 @@ void App::logRequest(const httplib::Request& req, const httplib::Response& res) 
     metrics_.inc("probe_http_requests_total",
                  {{"route", route}, {"method", req.method}, {"status", status}});
     metrics_.observe("probe_http_request_duration_seconds", {{"route", route}}, secs);
+    if (!options_.accessLog && res.status < 500) return;  // 5xx lines are always written
     nlohmann::json line = {{"level", res.status >= 500 ? "error" : "info"},
                            {"msg", "request"},
                            {"method", req.method},

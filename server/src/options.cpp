@@ -148,6 +148,14 @@ const std::vector<OptionSpec>& specs() {
          "a computation or preview render (queue and pixel-budget wait included) past this "
          "answers 504 and is not cached; 0 for none (default 0)",
          number(&ServerOptions::deadlineS, 0u, 3600u)},
+        {"access-log", "PROBE_ACCESS_LOG", "on|off",
+         "one JSON line per request on stderr; off keeps only start, stop and errors "
+         "(default on)",
+         [](ServerOptions& o, const std::string& v) -> std::string {
+             if (v != "on" && v != "off") return "expects on or off, got '" + v + "'";
+             o.accessLog = v == "on";
+             return "";
+         }},
         {"cors-origins", "PROBE_CORS_ORIGINS", "LIST",
          "origins allowed by CORS, comma-separated (e.g. https://a.example,https://b.example), "
          "or * for any (default *)",

@@ -33,6 +33,7 @@ struct ServerOptions {
     std::string renderer = "egl";         // egl | none (previews answer 503)
     unsigned debugDiskWriteDelayMs = 0;   // testing: pause halfway through every disk write
     std::string apiToken;                 // non-empty: POST needs Authorization: Bearer <token>
+    bool accessLog = true;                // one JSON line per request on stderr
     std::string corsOrigins = "*";        // "*" or a comma-separated allow-list of origins
     std::uint64_t pixelBudgetMb = 0;      // decoded pixels in flight, MiB; 0: unbounded
     unsigned deadlineS = 0;               // per computation; 0: none

@@ -6,3 +6,8 @@ foreach(target decode layout params faces exports)
   target_compile_options(fuzz-${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz-${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
+# Raw HTTP through the server library (connection, limits, httplib, routes, multipart).
+add_executable(fuzz-http fuzz_http.cpp)
+target_link_libraries(fuzz-http PRIVATE probe_server_lib)
+target_compile_options(fuzz-http PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz-http PRIVATE -fsanitize=fuzzer)
