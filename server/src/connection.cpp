@@ -114,14 +114,14 @@ void SocketConnection::get_local_ip_and_port(std::string& ip, int& port) const {
     if (::getsockname(fd_, reinterpret_cast<sockaddr*>(&addr), &len) == 0) addressOf(addr, ip, port);
 }
 
-bool SocketConnection::waitForRequest(std::chrono::milliseconds idle) {
-    if (buffered()) return true;
-    if (!waitFor(fd_, POLLIN, static_cast<int>(idle.count()))) return false;
+Connection::Next SocketConnection::waitForRequest(std::chrono::milliseconds idle) {
+    if (buffered()) return Next::Request;
+    if (!waitFor(fd_, POLLIN, static_cast<int>(idle.count()))) return Next::Silent;
     char probe;
     ssize_t n;
     do n = ::recv(fd_, &probe, 1, MSG_PEEK);
     while (n < 0 && errno == EINTR);
-    return n > 0;  // 0: the client closed
+    return n > 0 ? Next::Request : Next::Closed;
 }
 
 ssize_t MemoryConnection::receive(char* ptr, size_t size, Clock::time_point) {
@@ -146,18 +146,42 @@ void MemoryConnection::get_local_ip_and_port(std::string& ip, int& port) const {
     port = 2;
 }
 
-bool MemoryConnection::waitForRequest(std::chrono::milliseconds) {
-    return buffered() || !input_.empty();
+Connection::Next MemoryConnection::waitForRequest(std::chrono::milliseconds) {
+    return buffered() || !input_.empty() ? Next::Request : Next::Closed;
 }
 
-void serveConnection(Connection& connection, unsigned maxRequests, std::chrono::milliseconds idle,
+namespace {
+
+// Whether a next request comes: waits in short slices, and gives up early when other
+// connections wait for a worker.
+bool nextRequest(Connection& connection, const KeepAlive& keepAlive) {
+    constexpr std::chrono::milliseconds kSlice{20};
+    std::chrono::milliseconds waited{0};
+    do {
+        const auto wait = std::min(kSlice, keepAlive.idle - waited);
+        switch (connection.waitForRequest(wait)) {
+            case Connection::Next::Request: return true;
+            case Connection::Next::Closed: return false;
+            case Connection::Next::Silent: break;
+        }
+        waited += wait;
+        if (waited >= keepAlive.giveWayAfter && keepAlive.othersWaiting &&
+            keepAlive.othersWaiting())
+            return false;
+    } while (waited < keepAlive.idle);
+    return false;
+}
+
+}  // namespace
+
+void serveConnection(Connection& connection, const KeepAlive& keepAlive,
                      const std::function<bool(bool close)>& serveOne,
                      const std::function<std::string(ReadRefusal)>& answerRefusal) {
-    for (unsigned served = 0; served < maxRequests; ++served) {
-        if (!connection.waitForRequest(idle)) return;
+    for (unsigned served = 0; served < keepAlive.maxRequests; ++served) {
+        if (!nextRequest(connection, keepAlive)) return;
         RequestLimiter& limiter = connection.limiter();
         limiter.beginRequest(Clock::now());
-        const bool keepOpen = serveOne(served + 1 == maxRequests);
+        const bool keepOpen = serveOne(served + 1 == keepAlive.maxRequests);
         if (limiter.refusal() != ReadRefusal::None) {
             // httplib gives up on a request line it could not read without answering.
             if (limiter.inRequestLine()) {

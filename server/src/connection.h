@@ -25,9 +25,9 @@ public:
     ssize_t read(char* ptr, size_t size) final;
     ssize_t write(const char* ptr, size_t size) override = 0;
 
-    // Waits up to `idle` for the first byte of a next request (keep-alive); false when the
-    // client closed or stayed silent.
-    virtual bool waitForRequest(std::chrono::milliseconds idle) = 0;
+    enum class Next { Request, Silent, Closed };
+    // Waits up to `idle` for the first byte of a next request (keep-alive).
+    virtual Next waitForRequest(std::chrono::milliseconds idle) = 0;
 
 protected:
     // Up to `size` bytes from the client, waiting until `deadline` at most; 0 at the end of
@@ -57,7 +57,7 @@ public:
     void get_remote_ip_and_port(std::string& ip, int& port) const override;
     void get_local_ip_and_port(std::string& ip, int& port) const override;
     socket_t socket() const override { return fd_; }
-    bool waitForRequest(std::chrono::milliseconds idle) override;
+    Next waitForRequest(std::chrono::milliseconds idle) override;
 
 private:
     ssize_t receive(char* ptr, size_t size, RequestLimiter::Clock::time_point deadline) override;
@@ -77,7 +77,7 @@ public:
     void get_remote_ip_and_port(std::string& ip, int& port) const override;
     void get_local_ip_and_port(std::string& ip, int& port) const override;
     socket_t socket() const override { return INVALID_SOCKET; }
-    bool waitForRequest(std::chrono::milliseconds) override;
+    Next waitForRequest(std::chrono::milliseconds) override;
 
     const std::string& output() const { return output_; }
 
@@ -88,12 +88,24 @@ private:
     std::string output_;
 };
 
-// Serves requests on `connection` until it closes, `maxRequests` were served, it idles past
-// `idle`, or a limit was broken. `serveOne(close)` runs one request (httplib's
+struct KeepAlive {
+    unsigned maxRequests;             // per connection
+    std::chrono::milliseconds idle;   // the longest wait for a next request
+    // True while other connections wait for a worker: then a connection silent for
+    // `giveWayAfter` is closed instead of holding its worker for all of `idle` (a pooling
+    // proxy such as nginx keeps idle connections open, each of which would hold a worker,
+    // while its other connections queue). Not at once: a client that is merely slow to send
+    // its next request would have its connection closed under it. May be empty.
+    std::function<bool()> othersWaiting;
+    std::chrono::milliseconds giveWayAfter{1000};
+};
+
+// Serves requests on `connection` until it closes, `keepAlive.maxRequests` were served, it
+// idles too long, or a limit was broken. `serveOne(close)` runs one request (httplib's
 // process_request; `close`: this is the last one); returns false when the connection must
 // close. A refusal in the request line, before httplib could answer, is answered with
 // `answerRefusal`'s bytes.
-void serveConnection(Connection& connection, unsigned maxRequests, std::chrono::milliseconds idle,
+void serveConnection(Connection& connection, const KeepAlive& keepAlive,
                      const std::function<bool(bool close)>& serveOne,
                      const std::function<std::string(ReadRefusal)>& answerRefusal);
 

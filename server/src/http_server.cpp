@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <functional>
 #include <regex>
 #include <thread>
 
@@ -270,7 +271,7 @@ public:
 
     int run();
     // Serves every request on one connection, socket or memory, on the calling thread.
-    void serve(Connection& connection);
+    void serve(Connection& connection, std::function<bool()> othersWaiting = {});
     RequestLimits limits() const;
 
 private:
@@ -348,10 +349,10 @@ std::string App::refusalResponse(ReadRefusal refusal) {
            "\r\nConnection: close\r\n\r\n" + body;
 }
 
-void App::serve(Connection& connection) {
+void App::serve(Connection& connection, std::function<bool()> othersWaiting) {
     tlsConnection = &connection;
     serveConnection(
-        connection, kKeepAliveRequests, kKeepAliveIdle,
+        connection, KeepAlive{kKeepAliveRequests, kKeepAliveIdle, std::move(othersWaiting)},
         [&](bool last) {
             bool closed = false;
             const bool written = svr_.process_request(connection, last, closed, nullptr);
@@ -716,10 +717,13 @@ int App::run() {
         const RequestLimits requestLimits = limits();
         const auto readTimeout = std::chrono::seconds(options_.readTimeoutS);
         const auto writeTimeout = std::chrono::seconds(options_.writeTimeoutS);
+        std::atomic<unsigned> waiting{0};  // accepted, no worker yet
         listener.run([&](int fd) {
-            workers.enqueue([this, fd, requestLimits, readTimeout, writeTimeout] {
+            ++waiting;
+            workers.enqueue([this, fd, requestLimits, readTimeout, writeTimeout, &waiting] {
+                --waiting;
                 SocketConnection connection(fd, requestLimits, readTimeout, writeTimeout);
-                serve(connection);
+                serve(connection, [&waiting] { return waiting > 0; });
             });
         });
         workers.shutdown();  // serves what was accepted, then joins

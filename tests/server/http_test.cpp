@@ -429,6 +429,36 @@ TEST_F(Server, FullQueueAnswers429WithRetryAfter) {
     EXPECT_EQ(s.client()->Get(("/v1/probes/" + probe::sha256Hex(images[0])).c_str())->status, 404);
 }
 
+// Each open connection holds a worker thread. Idle keep-alive connections (a proxy's pool, a
+// browser's spare sockets) give way after 1 s to connections waiting for a worker, instead of
+// holding it for the whole 5 s keep-alive.
+TEST_F(Server, IdleKeepAliveConnectionsGiveWayToWaitingOnes) {
+    auto& s = start({"--threads", "2"});
+    std::vector<std::unique_ptr<httplib::Client>> idle;
+    for (int i = 0; i < 2; ++i) {
+        idle.push_back(s.client());
+        idle.back()->set_keep_alive(true);
+        auto r = idle.back()->Get("/healthz");
+        ASSERT_TRUE(r);
+        EXPECT_EQ(r->status, 200);
+    }
+    // Both workers now wait on a silent connection; a third client must still be served soon.
+    const auto start = std::chrono::steady_clock::now();
+    auto r = s.client()->Get("/healthz");
+    const double took =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 200);
+    EXPECT_GT(took, 0.5);  // it did wait for a worker: the two were held
+    EXPECT_LT(took, 3.0);  // but not for the 5 s keep-alive
+    // The idle clients reconnect on their next request.
+    for (auto& c : idle) {
+        auto again = c->Get("/healthz");
+        ASSERT_TRUE(again);
+        EXPECT_EQ(again->status, 200);
+    }
+}
+
 TEST_F(Server, RestartKeepsResultsAndCorruptFilesAreRecomputed) {
     const std::string hdr = makeHdr(64, 32, 8);
     const std::string id = probe::sha256Hex(hdr);
