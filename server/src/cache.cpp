@@ -27,6 +27,7 @@ public:
         s.evictions = d.evictions;
         s.corrupt = d.corrupt;
         s.writeFailures = d.writeFailures;
+        s.lastWriteError = d.lastWriteError;
         return s;
     }
 
@@ -98,6 +99,7 @@ CacheStats Cache::stats() const {
     s.disk.evictions = t.evictions;
     s.disk.corrupt = t.corrupt;
     s.disk.writeFailures = t.writeFailures;
+    s.disk.lastWriteError = t.lastWriteError;
     s.storeErrors = t.errors;
     return s;
 }

@@ -9,6 +9,7 @@
 #include <charconv>
 #include <chrono>
 #include <fstream>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -33,6 +34,7 @@ bool writeAll(int fd, std::string_view data) {
     while (!data.empty()) {
         ssize_t n = ::write(fd, data.data(), data.size());
         if (n < 0 && errno == EINTR) continue;
+        if (n == 0) errno = EIO;
         if (n <= 0) return false;
         data.remove_prefix(static_cast<std::size_t>(n));
     }
@@ -191,25 +193,31 @@ bool DiskStore::put(const std::string& key, std::string_view payload) {
     }
     const fs::path tmp = tmp_ / (name + "." + std::to_string(::getpid()) + "." +
                                  std::to_string(serial) + ".tmp");
+    int err = 0;  // errno of the first step that failed
+    auto step = [&](bool done) {
+        if (!done && !err) err = errno ? errno : EIO;
+        return done;
+    };
     int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-    bool ok = fd >= 0;
+    bool ok = step(fd >= 0);
     if (ok) {
         if (const unsigned delay = debugWriteDelayMs_.load()) {
             const std::string_view all(file);
-            ok = writeAll(fd, all.substr(0, all.size() / 2));
+            ok = step(writeAll(fd, all.substr(0, all.size() / 2)));
             std::this_thread::sleep_for(std::chrono::milliseconds(delay));
-            ok = ok && writeAll(fd, all.substr(all.size() / 2)) && ::fsync(fd) == 0;
+            ok = ok && step(writeAll(fd, all.substr(all.size() / 2))) && step(::fsync(fd) == 0);
         } else {
-            ok = writeAll(fd, file) && ::fsync(fd) == 0;
+            ok = step(writeAll(fd, file)) && step(::fsync(fd) == 0);
         }
-        ok = (::close(fd) == 0) && ok;
+        ok = step(::close(fd) == 0) && ok;
     }
-    if (ok) ok = ::rename(tmp.c_str(), path.c_str()) == 0;
+    if (ok) ok = step(::rename(tmp.c_str(), path.c_str()) == 0);
     if (ok) {
-        ok = fsyncPath(path.parent_path());
+        ok = step(fsyncPath(path.parent_path()));
         if (newFolder) fsyncPath(objects_);
     }
     std::lock_guard lock(mutex_);
+    noteWriteLocked(ok, err, file.size());
     if (!ok) {
         fs::remove(tmp, ec);
         ++writeFailures_;
@@ -262,25 +270,46 @@ void DiskStore::evictLocked(const std::string& keep) {
     }
 }
 
+void DiskStore::noteWriteLocked(bool ok, int err, std::uint64_t size) const {
+    if (!ok) {
+        failedErrno_ = err ? err : EIO;
+        failedSize_ = size;
+        ++failureSerial_;
+    } else if (failedErrno_ && size >= failedSize_) {
+        failedErrno_ = 0;  // as large a file as the failed one fits now
+    }
+}
+
 bool DiskStore::writable() const {
     if (capacity_ == 0) return false;
     std::string probeName;
+    std::uint64_t failedSize = 0, serial = 0;
     {
         std::lock_guard lock(mutex_);
         probeName = "healthz." + std::to_string(::getpid()) + "." + std::to_string(++tempCounter_);
+        if (failedErrno_) failedSize = failedSize_;
+        serial = failureSerial_;
     }
     const fs::path p = tmp_ / probeName;
     int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) return false;
-    bool ok = writeAll(fd, "ok");
+    // After a failed put: reserve as many bytes as it needed (ENOSPC, EFBIG, EDQUOT show up
+    // here as they did there); else a tiny write.
+    bool ok = failedSize > 0 ? ::posix_fallocate(fd, 0, static_cast<off_t>(failedSize)) == 0
+                             : writeAll(fd, "ok");
     ::close(fd);
     ::unlink(p.c_str());
+    if (ok && failedSize > 0) {
+        std::lock_guard lock(mutex_);
+        if (failureSerial_ == serial) failedErrno_ = 0;
+    }
     return ok;
 }
 
 DiskStoreStats DiskStore::stats() const {
     std::lock_guard lock(mutex_);
-    return {index_.size(), bytes_, evictions_, corrupt_, writeFailures_};
+    return {index_.size(), bytes_, evictions_, corrupt_, writeFailures_,
+            failedErrno_ ? std::generic_category().message(failedErrno_) : std::string()};
 }
 
 }  // namespace probe::server

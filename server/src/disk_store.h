@@ -24,6 +24,9 @@ struct DiskStoreStats {
     std::uint64_t evictions = 0;
     std::uint64_t corrupt = 0;     // entries found damaged and dropped
     std::uint64_t writeFailures = 0;
+    // Why the last failed write failed (strerror text, e.g. "No space left on device"), while
+    // that failure stands (see writable()); "" otherwise.
+    std::string lastWriteError;
 };
 
 class DiskStore {
@@ -36,7 +39,11 @@ public:
     bool put(const std::string& key, std::string_view payload);  // false: not stored
     void erase(const std::string& key);
 
-    // True when a file can be created in the store now (checked by doing it).
+    // True when a file can be created in the store now (checked by doing it). A failed put is
+    // remembered with its errno and size: until a write at least that large works again (a
+    // later put, or this check reserving that many bytes with posix_fallocate), the store is
+    // not writable. A tiny probe alone would pass on a full disk or under a file size limit,
+    // and so would the small writes that follow a big failed one.
     bool writable() const;
     DiskStoreStats stats() const;
     const std::filesystem::path& dir() const { return dir_; }
@@ -59,6 +66,7 @@ private:
     void touchLocked(const std::string& name, Entry& entry);
     void forgetLocked(const std::string& name);
     void evictLocked(const std::string& keep);
+    void noteWriteLocked(bool ok, int err, std::uint64_t size) const;
 
     std::filesystem::path dir_, objects_, tmp_;
     const std::uint64_t capacity_;
@@ -69,6 +77,10 @@ private:
     std::uint64_t bytes_ = 0;
     std::uint64_t evictions_ = 0, corrupt_ = 0, writeFailures_ = 0;
     mutable std::uint64_t tempCounter_ = 0;
+    // The standing write failure (0: none): its errno, the size of the file it could not
+    // write, and a serial so that a check does not clear a failure newer than itself.
+    mutable int failedErrno_ = 0;
+    mutable std::uint64_t failedSize_ = 0, failureSerial_ = 0;
     std::atomic<unsigned> debugWriteDelayMs_{0};
 };
 

@@ -550,10 +550,12 @@ void App::upload(const httplib::Request& req, httplib::Response& res) {
 }
 
 void App::healthz(httplib::Response& res) {
-    const CacheStats s = cache_.stats();
     // An enabled disk cache that cannot be written: answers still come (computed, or from
-    // memory), but new results are not durable. "degraded" until a write works again.
+    // memory), but new results are not durable. "degraded" until a write works again. For the
+    // disk store "writable" covers real writes: a failed put (ENOSPC, EFBIG, ...) counts until
+    // a write as large works (DiskStore::writable); stats after it, which may clear that.
     const bool writable = cache_.writable();
+    const CacheStats s = cache_.stats();
     const bool degraded = options_.diskCacheMb > 0 && !writable;
     nlohmann::json j = {
         {"status", degraded ? "degraded" : "ok"},
@@ -576,6 +578,10 @@ void App::healthz(httplib::Response& res) {
           {"budget_bytes", service_.pixelBudget().limit()}}},
     };
     j["cache"]["backend"] = std::string(cache_.store().backend());
+    if (!cache_.remote()) {
+        j["cache"]["last_write_error"] = s.disk.lastWriteError;  // "" when writes work
+        j["cache"]["write_failures"] = s.disk.writeFailures;
+    }
     if (cache_.remote()) {
         // A shared store (Redis) that does not answer: answers still come (from memory, or
         // computed here), but replicas no longer share them. "degraded" until it answers.
@@ -593,21 +599,24 @@ void App::healthz(httplib::Response& res) {
 void App::metrics(httplib::Response& res) {
     const CacheStats s = cache_.stats();
     auto d = [](std::uint64_t v) { return static_cast<double>(v); };
+    // The store tier is labelled by its backend: tier="disk" (output unchanged for the default
+    // disk cache) or tier="redis", whose hits are the lookups Redis answered.
+    const std::string store(cache_.store().backend());
     std::vector<Sample> samples = {
         {"probe_cache_hits_total", MetricType::Counter, "Cache lookups answered, by tier.",
          {{"tier", "memory"}}, d(s.memoryHits)},
-        {"probe_cache_hits_total", MetricType::Counter, "", {{"tier", "disk"}}, d(s.diskHits)},
+        {"probe_cache_hits_total", MetricType::Counter, "", {{"tier", store}}, d(s.diskHits)},
         {"probe_cache_misses_total", MetricType::Counter, "Cache lookups found in neither tier.",
          {}, d(s.misses)},
         {"probe_cache_bytes", MetricType::Gauge, "Bytes held by each cache tier.",
          {{"tier", "memory"}}, d(s.memoryBytes)},
-        {"probe_cache_bytes", MetricType::Gauge, "", {{"tier", "disk"}}, d(s.disk.bytes)},
+        {"probe_cache_bytes", MetricType::Gauge, "", {{"tier", store}}, d(s.disk.bytes)},
         {"probe_cache_entries", MetricType::Gauge, "Entries held by each cache tier.",
          {{"tier", "memory"}}, d(s.memoryEntries)},
-        {"probe_cache_entries", MetricType::Gauge, "", {{"tier", "disk"}}, d(s.disk.entries)},
+        {"probe_cache_entries", MetricType::Gauge, "", {{"tier", store}}, d(s.disk.entries)},
         {"probe_cache_evictions_total", MetricType::Counter, "Entries evicted to fit the bound.",
          {{"tier", "memory"}}, d(s.memoryEvictions)},
-        {"probe_cache_evictions_total", MetricType::Counter, "", {{"tier", "disk"}},
+        {"probe_cache_evictions_total", MetricType::Counter, "", {{"tier", store}},
          d(s.disk.evictions)},
         {"probe_cache_corrupt_total", MetricType::Counter,
          "Disk entries found damaged (checksum, length) and dropped.", {}, d(s.disk.corrupt)},
@@ -624,6 +633,16 @@ void App::metrics(httplib::Response& res) {
         {"probe_queue_running", MetricType::Gauge, "Computations running.", {},
          d(service_.runningComputations())},
     };
+    if (cache_.remote()) {
+        // A remote store's bytes, entries and evictions are not known here, and a false 0 is
+        // worse than no series, so those are omitted. DBSIZE and INFO's used_memory and
+        // evicted_keys cover the whole database or server (other prefixes, other tenants),
+        // counting our prefix means a SCAN of the keyspace (O(keys), and a scrape that waits
+        // on a Redis that is down), and TTL expiry is Redis's own. Only hits are ours.
+        std::erase_if(samples, [&](const Sample& x) {
+            return x.name != "probe_cache_hits_total" && x.labels == Labels{{"tier", store}};
+        });
+    }
     res.set_header("Cache-Control", "no-store");
     res.set_content(metrics_.render(samples), "text/plain; version=0.0.4; charset=utf-8");
 }

@@ -19,6 +19,7 @@ struct StoreStats {
     std::uint64_t corrupt = 0;         // values found damaged and dropped
     std::uint64_t writeFailures = 0;
     std::uint64_t errors = 0;          // failed round trips (unreachable, timeouts, error replies)
+    std::string lastWriteError;        // why the standing write failure failed ("" if none)
 };
 
 class Store {

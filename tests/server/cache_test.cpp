@@ -3,11 +3,15 @@
 // oldest access, and both surviving a restart.
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <system_error>
 #include <thread>
 
 #include "cache.h"
@@ -227,6 +231,43 @@ TEST(DiskStore, UnusableFolderFailsAsValues) {
     DiskStore off(dir.path / "off", 0);  // disabled
     EXPECT_FALSE(off.put("k", "v"));
     EXPECT_FALSE(off.get("k").has_value());
+}
+
+// A failed put stands (errno text in stats, not writable) until a file as large fits: the
+// small writes that follow it do not clear it, the writability check reserving its size does.
+TEST(DiskStore, FailedBigWriteStandsUntilAFileAsLargeFits) {
+    TempDir dir;
+    DiskStore store(dir.path / "cache", 8 << 20);
+    ASSERT_TRUE(store.writable());
+    const auto oldHandler = std::signal(SIGXFSZ, SIG_IGN);  // EFBIG instead of a kill
+    rlimit old{};
+    ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+    rlimit small = old;
+    small.rlim_cur = 64 * 1024;
+    ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+    const bool bigStored = store.put("big", std::string(256 * 1024, 'b'));
+    const bool smallStored = store.put("small", "s");
+    const bool writableUnderLimit = store.writable();
+    const DiskStoreStats failed = store.stats();
+    ::setrlimit(RLIMIT_FSIZE, &old);
+    std::signal(SIGXFSZ, oldHandler);
+    EXPECT_FALSE(bigStored);
+    EXPECT_TRUE(smallStored);
+    EXPECT_FALSE(writableUnderLimit);
+    EXPECT_EQ(failed.writeFailures, 1u);
+    EXPECT_EQ(failed.lastWriteError, std::generic_category().message(EFBIG));
+    EXPECT_TRUE(store.writable());  // the limit lifted: 256 KiB can be reserved again
+    EXPECT_EQ(store.stats().lastWriteError, "");
+    // And a real put as large clears it too.
+    ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+    std::signal(SIGXFSZ, SIG_IGN);
+    const bool again = store.put("big", std::string(256 * 1024, 'c'));
+    ::setrlimit(RLIMIT_FSIZE, &old);
+    std::signal(SIGXFSZ, oldHandler);
+    EXPECT_FALSE(again);
+    EXPECT_FALSE(store.stats().lastWriteError.empty());
+    EXPECT_TRUE(store.put("big", std::string(256 * 1024, 'd')));
+    EXPECT_EQ(store.stats().lastWriteError, "");
 }
 
 TEST(Cache, DiskHitIsPromotedToMemory) {

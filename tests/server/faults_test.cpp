@@ -6,6 +6,8 @@
 //   - a cache folder whose writes fail (its tmp/ replaced by a file: works as root, where chmod
 //     does not stop writes): answers still come from compute, /healthz says "degraded" with
 //     cache.writable false, and all is well again once the folder is writable;
+//   - a file size limit (RLIMIT_FSIZE) that fails only big writes: "degraded" with
+//     cache.last_write_error until a file as large fits again;
 //   - clients that stall mid-body or vanish mid-upload: disconnected, nothing cached, the
 //     server stays healthy;
 //   - --api-token (401 JSON for uploads without the token, GETs open) and --cors-origins;
@@ -28,9 +30,11 @@
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <system_error>
 #include <thread>
 
 #include <OpenImageIO/imageio.h>
@@ -643,6 +647,62 @@ TEST_F(Faults, FileSizeLimitFailsWritesButNotTheServer) {
     auto g = s->client()->Get(("/v1/probes/" + probe::sha256Hex(pfm)).c_str());
     ASSERT_TRUE(g);
     EXPECT_EQ(g->status, 200);
+    expectStoreIntact(cache);
+    EXPECT_EQ(s->stop(), 0);
+}
+
+// A store that refuses only large files (here RLIMIT_FSIZE: EFBIG; a full disk: ENOSPC) is
+// degraded: /healthz's tiny probe would pass, so the failed real write is what counts, until a
+// file as large fits again (then the probe reserves that size and passes).
+TEST_F(Faults, FileSizeLimitDegradesHealthUntilABigWriteFits) {
+    const fs::path cache = dir_ / "cache";
+    std::string pfm = "PF\n256 128\n-1.0\n";  // its bytes entry (~384 KiB) exceeds the limit
+    std::vector<float> v(256 * 128 * 3);
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = 0.2f + 0.001f * float(i % 997);
+    pfm.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
+
+    rlimit old{};
+    ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+    rlimit small = old;
+    small.rlim_cur = 200 * 1024;
+    ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+    auto s = std::make_unique<ServerProcess>(cache, std::vector<std::string>{"--renderer", "none"});
+    ::setrlimit(RLIMIT_FSIZE, &old);  // only the server keeps the small limit
+    ASSERT_TRUE(s->started()) << s->log();
+    json h = healthz(*s);
+    EXPECT_EQ(h["status"], "ok") << h.dump();
+    EXPECT_EQ(h["cache"]["last_write_error"], "") << h.dump();
+    EXPECT_EQ(h["cache"]["write_failures"], 0) << h.dump();
+
+    auto r = post(*s, pfm);
+    ASSERT_TRUE(r) << "the server died: " << s->log();
+    EXPECT_EQ(r->status, 201) << r->body;
+    h = healthz(*s);
+    EXPECT_EQ(h["status"], "degraded") << h.dump();
+    EXPECT_EQ(h["cache"]["writable"], false) << h.dump();
+    EXPECT_EQ(h["cache"]["last_write_error"], std::generic_category().message(EFBIG)) << h.dump();
+    EXPECT_GE(h["cache"]["write_failures"].get<int>(), 1) << h.dump();
+    EXPECT_EQ(metric(*s, "probe_cache_store_up{backend=\"disk\"}"), 0.0);
+
+    // Answers still come; small writes work but prove nothing about big ones.
+    auto g = s->client()->Get(("/v1/probes/" + probe::sha256Hex(pfm)).c_str());
+    ASSERT_TRUE(g);
+    EXPECT_EQ(g->status, 200);
+    auto small1 = post(*s, makeHdr(32, 16, 21));
+    ASSERT_TRUE(small1);
+    EXPECT_EQ(small1->status, 201) << small1->body;
+    h = healthz(*s);
+    EXPECT_EQ(h["status"], "degraded") << h.dump();
+    EXPECT_FALSE(h["cache"]["last_write_error"].get<std::string>().empty()) << h.dump();
+
+    // The limit lifted: a file as large fits again, healthy at the next check.
+    ASSERT_EQ(::prlimit(s->pid(), RLIMIT_FSIZE, &old, nullptr), 0) << std::strerror(errno);
+    h = healthz(*s);
+    EXPECT_EQ(h["status"], "ok") << h.dump();
+    EXPECT_EQ(h["cache"]["writable"], true) << h.dump();
+    EXPECT_EQ(h["cache"]["last_write_error"], "") << h.dump();
+    EXPECT_EQ(metric(*s, "probe_cache_store_up{backend=\"disk\"}"), 1.0);
+    EXPECT_TRUE(s->alive());
     expectStoreIntact(cache);
     EXPECT_EQ(s->stop(), 0);
 }

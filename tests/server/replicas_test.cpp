@@ -399,6 +399,37 @@ TEST_F(Live, RedisStoreRoundTripTtlCorruptionAndRecovery) {
     EXPECT_GE(store.stats().errors, 1u);
 }
 
+// /metrics of a Redis replica labels the store tier tier="redis" (hits from Redis counted
+// there) and prints no tier="disk" store series, nor a byte or entry count it does not know.
+TEST_F(Live, RedisReplicaMetricsLabelTheRedisTier) {
+    const int redisPort = freePort();
+    Redis redis(dir_ / "redis", redisPort);
+    ASSERT_TRUE(redis.ready()) << redis.log();
+    Replica a(dir_, "a", redisPort), b(dir_, "b", redisPort);
+    ASSERT_TRUE(a.started()) << a.log();
+    ASSERT_TRUE(b.started()) << b.log();
+    const std::string hdr = makeHdr(64, 32, 31);
+    auto up = upload(a.port(), hdr);
+    ASSERT_TRUE(up);
+    ASSERT_EQ(up->status, 201) << up->body;
+    auto got = fetch(b.port(), probe::sha256Hex(hdr));
+    ASSERT_TRUE(got);
+    ASSERT_EQ(got->status, 200) << got->body;
+    EXPECT_EQ(got->get_header_value("X-Probe-Cache"), "redis");
+
+    auto m = client(b.port())->Get("/metrics");
+    ASSERT_TRUE(m);
+    ASSERT_EQ(m->status, 200);
+    EXPECT_GE(metric(b.port(), "probe_cache_hits_total{tier=\"redis\"}"), 1.0) << m->body;
+    EXPECT_EQ(m->body.find("tier=\"disk\""), std::string::npos) << m->body;
+    for (const char* omitted : {"probe_cache_bytes{tier=\"redis\"}",
+                                "probe_cache_entries{tier=\"redis\"}",
+                                "probe_cache_evictions_total{tier=\"redis\"}"})
+        EXPECT_EQ(m->body.find(omitted), std::string::npos) << omitted << "\n" << m->body;
+    EXPECT_NE(m->body.find("probe_cache_bytes{tier=\"memory\"}"), std::string::npos);
+    EXPECT_EQ(metric(b.port(), "probe_cache_store_up{backend=\"redis\"}"), 1.0);
+}
+
 TEST_F(Live, ReplicasShareOneRedisBehindNginx) {
     if (findProgram("nginx").empty())
         GTEST_SKIP() << "nginx is not installed (script/bootstrap installs it: apt-get install "

@@ -24,6 +24,7 @@ public:
     bool started() const { return started_; }
     bool stopped() const { return stopped_; }  // stop() was called
     int port() const { return port_; }
+    pid_t pid() const { return pid_; }  // -1 once reaped
     std::unique_ptr<httplib::Client> client() const;  // a fresh client (one per thread)
     bool alive() const;
     int stop();                 // SIGTERM, then the exit status (or -1)
