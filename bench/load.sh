@@ -60,9 +60,8 @@ http {
   fastcgi_temp_path $dir/nginx/fcgi; uwsgi_temp_path $dir/nginx/uwsgi; scgi_temp_path $dir/nginx/scgi;
   client_max_body_size 64m;
   client_body_buffer_size 2m;  # bodies in memory: one write to the replica, no 40 ms stalls
-  # No upstream keep-alive: a replica gives each connection a worker thread while it lives,
-  # and nginx's pool of idle connections would hold them while new ones queue.
-  upstream probe { server 127.0.0.1:$pa; server 127.0.0.1:$pb; }
+  # Idle upstream connections closed by nginx before the replicas' own 5 s keep-alive ends.
+  upstream probe { server 127.0.0.1:$pa; server 127.0.0.1:$pb; keepalive 32; keepalive_timeout 4s; }
   server {
     listen 127.0.0.1:$pn;
     location / { proxy_pass http://probe; proxy_http_version 1.1; proxy_set_header Connection ""; }

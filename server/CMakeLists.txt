@@ -17,6 +17,7 @@ add_library(probe_server_lib STATIC
   src/service.cpp
   src/request_limits.cpp
   src/connection.cpp
+  src/idle_connections.cpp
   src/listener.cpp
   src/http_server.cpp
 )

@@ -150,48 +150,21 @@ Connection::Next MemoryConnection::waitForRequest(std::chrono::milliseconds) {
     return buffered() || !input_.empty() ? Next::Request : Next::Closed;
 }
 
-namespace {
-
-// Whether a next request comes: waits in short slices, and gives up early when other
-// connections wait for a worker.
-bool nextRequest(Connection& connection, const KeepAlive& keepAlive) {
-    constexpr std::chrono::milliseconds kSlice{20};
-    std::chrono::milliseconds waited{0};
-    do {
-        const auto wait = std::min(kSlice, keepAlive.idle - waited);
-        switch (connection.waitForRequest(wait)) {
-            case Connection::Next::Request: return true;
-            case Connection::Next::Closed: return false;
-            case Connection::Next::Silent: break;
+bool serveRequest(Connection& connection, unsigned maxRequests,
+                  const std::function<bool(bool last)>& serveOne,
+                  const std::function<std::string(ReadRefusal)>& answerRefusal) {
+    RequestLimiter& limiter = connection.limiter();
+    limiter.beginRequest(Clock::now());
+    const bool keepOpen = serveOne(++connection.served_ >= maxRequests);
+    if (limiter.refusal() != ReadRefusal::None) {
+        // httplib gives up on a request line it could not read without answering.
+        if (limiter.inRequestLine()) {
+            const std::string reply = answerRefusal(limiter.refusal());
+            connection.write(reply.data(), reply.size());
         }
-        waited += wait;
-        if (waited >= keepAlive.giveWayAfter && keepAlive.othersWaiting &&
-            keepAlive.othersWaiting())
-            return false;
-    } while (waited < keepAlive.idle);
-    return false;
-}
-
-}  // namespace
-
-void serveConnection(Connection& connection, const KeepAlive& keepAlive,
-                     const std::function<bool(bool close)>& serveOne,
-                     const std::function<std::string(ReadRefusal)>& answerRefusal) {
-    for (unsigned served = 0; served < keepAlive.maxRequests; ++served) {
-        if (!nextRequest(connection, keepAlive)) return;
-        RequestLimiter& limiter = connection.limiter();
-        limiter.beginRequest(Clock::now());
-        const bool keepOpen = serveOne(served + 1 == keepAlive.maxRequests);
-        if (limiter.refusal() != ReadRefusal::None) {
-            // httplib gives up on a request line it could not read without answering.
-            if (limiter.inRequestLine()) {
-                const std::string reply = answerRefusal(limiter.refusal());
-                connection.write(reply.data(), reply.size());
-            }
-            return;  // what follows on the connection is the rest of a refused request
-        }
-        if (!keepOpen) return;
+        return false;  // what follows on the connection is the rest of a refused request
     }
+    return keepOpen && connection.served_ < maxRequests;
 }
 
 }  // namespace probe::server

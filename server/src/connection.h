@@ -20,6 +20,7 @@ public:
     explicit Connection(const RequestLimits& limits) : limiter_(limits) {}
 
     RequestLimiter& limiter() { return limiter_; }
+    unsigned served() const { return served_; }  // requests answered so far
 
     bool is_readable() const override { return next_ < end_; }
     ssize_t read(char* ptr, size_t size) final;
@@ -36,7 +37,10 @@ protected:
     bool buffered() const { return next_ < end_; }
 
 private:
+    friend bool serveRequest(Connection&, unsigned, const std::function<bool(bool)>&,
+                             const std::function<std::string(ReadRefusal)>&);
     RequestLimiter limiter_;
+    unsigned served_ = 0;
     char buffer_[16 * 1024];
     char* next_ = buffer_;
     char* end_ = buffer_;
@@ -88,25 +92,13 @@ private:
     std::string output_;
 };
 
-struct KeepAlive {
-    unsigned maxRequests;             // per connection
-    std::chrono::milliseconds idle;   // the longest wait for a next request
-    // True while other connections wait for a worker: then a connection silent for
-    // `giveWayAfter` is closed instead of holding its worker for all of `idle` (a pooling
-    // proxy such as nginx keeps idle connections open, each of which would hold a worker,
-    // while its other connections queue). Not at once: a client that is merely slow to send
-    // its next request would have its connection closed under it. May be empty.
-    std::function<bool()> othersWaiting;
-    std::chrono::milliseconds giveWayAfter{1000};
-};
-
-// Serves requests on `connection` until it closes, `keepAlive.maxRequests` were served, it
-// idles too long, or a limit was broken. `serveOne(close)` runs one request (httplib's
-// process_request; `close`: this is the last one); returns false when the connection must
-// close. A refusal in the request line, before httplib could answer, is answered with
-// `answerRefusal`'s bytes.
-void serveConnection(Connection& connection, const KeepAlive& keepAlive,
-                     const std::function<bool(bool close)>& serveOne,
-                     const std::function<std::string(ReadRefusal)>& answerRefusal);
+// Reads and answers one request on `connection` (its first byte there, or about to be):
+// `serveOne(last)` runs httplib's process_request (`last`: the connection's final request,
+// answered with Connection: close) and returns false when the connection must close. A
+// refusal in the request line, before httplib could answer, is answered with
+// `answerRefusal`'s bytes. True when the connection may carry another request.
+bool serveRequest(Connection& connection, unsigned maxRequests,
+                  const std::function<bool(bool last)>& serveOne,
+                  const std::function<std::string(ReadRefusal)>& answerRefusal);
 
 }  // namespace probe::server

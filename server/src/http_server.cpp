@@ -22,6 +22,7 @@
 
 #include "cache.h"
 #include "connection.h"
+#include "idle_connections.h"
 #include "listener.h"
 #include "metrics.h"
 #include "probe/document.h"
@@ -58,10 +59,13 @@ thread_local Clock::time_point tlsRequestStart{};
 // The connection this worker thread serves (its limiter learns where the headers end).
 thread_local Connection* tlsConnection = nullptr;
 
-// httplib's keep-alive defaults (CPPHTTPLIB_KEEPALIVE_MAX_COUNT), kept: a connection holds a
-// worker while it lives, so a short life keeps the workers fair among many clients.
-constexpr unsigned kKeepAliveRequests = 5;
+// Keep-alive: requests per connection (nginx's keepalive_requests), how long a silent
+// connection stays open, and how long a worker waits for a next request before it parks the
+// connection with the idle ones (a client reading its answer and sending the next request
+// back to back takes well under this; parking and resuming cost an epoll round trip).
+constexpr unsigned kKeepAliveRequests = 1000;
 constexpr std::chrono::milliseconds kKeepAliveIdle{5000};
+constexpr std::chrono::milliseconds kLinger{2};
 
 // httplib's process_request, which reads and answers one request from any Stream, is
 // protected: this is the whole of what we need beyond its public API.
@@ -270,8 +274,13 @@ public:
     }
 
     int run();
-    // Serves every request on one connection, socket or memory, on the calling thread.
-    void serve(Connection& connection, std::function<bool()> othersWaiting = {});
+    // Reads and answers one request on the calling thread; false when the connection must
+    // close.
+    bool serveOne(Connection& connection);
+    // A worker's turn with a connection: its requests while they come back to back and no
+    // other connection waits for a worker, then back to the idle ones (or closed).
+    void serveSocket(std::unique_ptr<SocketConnection> connection, IdleConnections& idle,
+                     const std::atomic<unsigned>& othersWaiting);
     RequestLimits limits() const;
 
 private:
@@ -349,10 +358,10 @@ std::string App::refusalResponse(ReadRefusal refusal) {
            "\r\nConnection: close\r\n\r\n" + body;
 }
 
-void App::serve(Connection& connection, std::function<bool()> othersWaiting) {
+bool App::serveOne(Connection& connection) {
     tlsConnection = &connection;
-    serveConnection(
-        connection, KeepAlive{kKeepAliveRequests, kKeepAliveIdle, std::move(othersWaiting)},
+    const bool more = serveRequest(
+        connection, kKeepAliveRequests,
         [&](bool last) {
             bool closed = false;
             const bool written = svr_.process_request(connection, last, closed, nullptr);
@@ -360,12 +369,32 @@ void App::serve(Connection& connection, std::function<bool()> othersWaiting) {
         },
         [&](ReadRefusal refusal) { return refusalResponse(refusal); });
     tlsConnection = nullptr;
+    return more;
+}
+
+void App::serveSocket(std::unique_ptr<SocketConnection> connection, IdleConnections& idle,
+                      const std::atomic<unsigned>& othersWaiting) {
+    for (;;) {
+        switch (connection->waitForRequest(kLinger)) {
+            case Connection::Next::Closed: return;
+            case Connection::Next::Silent: idle.park(std::move(connection)); return;
+            case Connection::Next::Request: break;
+        }
+        if (!serveOne(*connection)) return;
+        // Others queue for a worker: this one goes behind them (at once, if it has sent more).
+        if (othersWaiting > 0) {
+            idle.park(std::move(connection));
+            return;
+        }
+    }
 }
 
 void App::configure() {
     // Sockets, threads, timeouts and keep-alive are ours (listener.h, connection.h); httplib
     // parses and routes.
     svr_.set_payload_max_length(options_.maxUploadMb << 20);
+    svr_.set_keep_alive_max_count(kKeepAliveRequests);  // the Keep-Alive header's numbers
+    svr_.set_keep_alive_timeout(kKeepAliveIdle.count() / 1000);
     // CORS: '*' for every origin (the default), or the request's Origin echoed when it is in
     // the --cors-origins allow-list (nothing for other origins, so browsers refuse them).
     const std::vector<std::string> origins = splitList(options_.corsOrigins);
@@ -731,21 +760,27 @@ int App::run() {
              {"compute_threads", computeThreads(options_)},
              {"queue", options_.queue}});
     {
-        // Accepted connections wait here for a worker; each worker serves one at a time.
-        httplib::ThreadPool workers(httpThreads(options_));
+        // Connections that have sent something queue for a worker; silent ones (just
+        // accepted, or between requests) wait in `idle`, holding no worker.
         const RequestLimits requestLimits = limits();
         const auto readTimeout = std::chrono::seconds(options_.readTimeoutS);
         const auto writeTimeout = std::chrono::seconds(options_.writeTimeoutS);
-        std::atomic<unsigned> waiting{0};  // accepted, no worker yet
-        listener.run([&](int fd) {
+        httplib::ThreadPool workers(httpThreads(options_));
+        std::atomic<unsigned> waiting{0};  // readable, no worker yet
+        std::function<void(std::unique_ptr<SocketConnection>)> dispatch;
+        IdleConnections idle(kKeepAliveIdle, [&](std::unique_ptr<SocketConnection> c) { dispatch(std::move(c)); });
+        dispatch = [&](std::unique_ptr<SocketConnection> c) {
             ++waiting;
-            workers.enqueue([this, fd, requestLimits, readTimeout, writeTimeout, &waiting] {
+            workers.enqueue([this, &idle, &waiting, raw = c.release()] {
                 --waiting;
-                SocketConnection connection(fd, requestLimits, readTimeout, writeTimeout);
-                serve(connection, [&waiting] { return waiting > 0; });
+                serveSocket(std::unique_ptr<SocketConnection>(raw), idle, waiting);
             });
+        };
+        listener.run([&](int fd) {
+            idle.park(std::make_unique<SocketConnection>(fd, requestLimits, readTimeout, writeTimeout));
         });
-        workers.shutdown();  // serves what was accepted, then joins
+        idle.stop();         // closes the silent connections
+        workers.shutdown();  // answers the requests already read or queued, then joins
     }
     finished = true;
     pthread_kill(stopper.native_handle(), SIGTERM);  // wakes the waiter if it still waits
@@ -762,7 +797,9 @@ InProcessServer::~InProcessServer() = default;
 
 std::string InProcessServer::exchange(std::string_view request) {
     MemoryConnection connection(request, app_->limits());
-    app_->serve(connection);
+    while (connection.waitForRequest(std::chrono::milliseconds(0)) == Connection::Next::Request &&
+           app_->serveOne(connection)) {
+    }
     return connection.output();
 }
 

@@ -4,6 +4,9 @@
 // cache files, static files without escapes, CORS, and the server healthy after all of it.
 #include <gtest/gtest.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -74,6 +77,19 @@ double metric(ServerProcess& s, const std::string& series) {
         at += series.size();
     }
     return 0;
+}
+
+int connectTo(int port) {
+    int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(static_cast<std::uint16_t>(port));
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+        ::close(fd);
+        return -1;
+    }
+    return fd;
 }
 
 httplib::Result post(ServerProcess& s, const std::string& bytes, const std::string& query = "",
@@ -429,34 +445,47 @@ TEST_F(Server, FullQueueAnswers429WithRetryAfter) {
     EXPECT_EQ(s.client()->Get(("/v1/probes/" + probe::sha256Hex(images[0])).c_str())->status, 404);
 }
 
-// Each open connection holds a worker thread. Idle keep-alive connections (a proxy's pool, a
-// browser's spare sockets) give way after 1 s to connections waiting for a worker, instead of
-// holding it for the whole 5 s keep-alive.
-TEST_F(Server, IdleKeepAliveConnectionsGiveWayToWaitingOnes) {
+// A silent connection holds no worker thread: neither keep-alive connections between requests
+// (a proxy's idle pool, a browser's spare sockets) nor connections that never send anything.
+// With 2 workers and 8 of them open, a new client is answered at once, and each kept-alive
+// connection still carries its next request.
+TEST_F(Server, SilentConnectionsHoldNoWorker) {
     auto& s = start({"--threads", "2"});
-    std::vector<std::unique_ptr<httplib::Client>> idle;
-    for (int i = 0; i < 2; ++i) {
-        idle.push_back(s.client());
-        idle.back()->set_keep_alive(true);
-        auto r = idle.back()->Get("/healthz");
-        ASSERT_TRUE(r);
-        EXPECT_EQ(r->status, 200);
+    const std::string get = "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n";
+    auto answer = [](int fd) {
+        timeval tv{10, 0};
+        ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+        std::string text;
+        char buf[4096];
+        while (text.find("\r\n\r\n") == std::string::npos || text.find("}\n") == std::string::npos) {
+            const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+            if (n <= 0) break;
+            text.append(buf, std::size_t(n));
+        }
+        return text;
+    };
+    std::vector<int> kept, mute;
+    for (int i = 0; i < 4; ++i) {
+        kept.push_back(connectTo(s.port()));
+        ASSERT_GE(kept.back(), 0);
+        ASSERT_EQ(::send(kept.back(), get.data(), get.size(), MSG_NOSIGNAL), ssize_t(get.size()));
+        EXPECT_EQ(answer(kept.back()).rfind("HTTP/1.1 200", 0), 0u);
+        mute.push_back(connectTo(s.port()));  // connects, sends nothing
+        ASSERT_GE(mute.back(), 0);
     }
-    // Both workers now wait on a silent connection; a third client must still be served soon.
     const auto start = std::chrono::steady_clock::now();
     auto r = s.client()->Get("/healthz");
     const double took =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     ASSERT_TRUE(r);
     EXPECT_EQ(r->status, 200);
-    EXPECT_GT(took, 0.5);  // it did wait for a worker: the two were held
-    EXPECT_LT(took, 3.0);  // but not for the 5 s keep-alive
-    // The idle clients reconnect on their next request.
-    for (auto& c : idle) {
-        auto again = c->Get("/healthz");
-        ASSERT_TRUE(again);
-        EXPECT_EQ(again->status, 200);
+    EXPECT_LT(took, 0.5);  // a worker held by a silent connection would make this wait 5 s
+    for (int fd : kept) {  // parked, not closed: the next request on each is answered
+        ASSERT_EQ(::send(fd, get.data(), get.size(), MSG_NOSIGNAL), ssize_t(get.size()));
+        EXPECT_EQ(answer(fd).rfind("HTTP/1.1 200", 0), 0u);
+        ::close(fd);
     }
+    for (int fd : mute) ::close(fd);
 }
 
 TEST_F(Server, RestartKeepsResultsAndCorruptFilesAreRecomputed) {
