@@ -106,14 +106,19 @@ function request()
   return wrk.format("POST", "/v1/probes", {["Content-Type"] = "application/octet-stream"}, body)
 end
 LUA
-# The stored probe for the cached GETs, in both replicas' memory.
-id=$(curl -fs -X POST -H 'Content-Type: application/octet-stream' --data-binary @"$probe" \
-  "http://127.0.0.1:$pa/v1/probes" | python3 -c 'import json,sys; print(json.load(sys.stdin)["id"])')
-curl -fs "http://127.0.0.1:$pb/v1/probes/$id" >/dev/null
+# The stored probe for the cached GETs, in both replicas' memory (again before each GET case:
+# the uncached uploads push it out of the memory LRUs and out of Redis's maxmemory).
+seed() {
+  local id; id=$(curl -fs -X POST -H 'Content-Type: application/octet-stream' --data-binary @"$probe" \
+    "http://127.0.0.1:$pa/v1/probes" | python3 -c 'import json,sys; print(json.load(sys.stdin)["id"])')
+  curl -fs "http://127.0.0.1:$pb/v1/probes/$id" >/dev/null
+}
+seed
 
 hwm() { awk '/VmHWM/ {printf "%.0f", $2 / 1024}' "/proc/$1/status"; }
 run() {  # label port connections script
   local label=$1 port=$2 c=$3 script=$4
+  [[ $script == *get.lua ]] && seed
   for pid in "$pid_a" "$pid_b"; do echo 5 >"/proc/$pid/clear_refs"; done  # resets VmHWM
   redis-cli -p "$rport" memory purge >/dev/null
   local out; out=$(wrk -t2 -c"$c" -d"${secs}s" --timeout 30s --latency -s "$script" "http://127.0.0.1:$port" 2>&1)

@@ -74,7 +74,7 @@ SocketConnection::~SocketConnection() {
 }
 
 bool SocketConnection::is_readable() const {
-    return buffered() || waitFor(fd_, POLLIN, static_cast<int>(readTimeout_.count()));
+    return hasBufferedInput() || waitFor(fd_, POLLIN, static_cast<int>(readTimeout_.count()));
 }
 
 bool SocketConnection::is_writable() const {
@@ -115,7 +115,7 @@ void SocketConnection::get_local_ip_and_port(std::string& ip, int& port) const {
 }
 
 Connection::Next SocketConnection::waitForRequest(std::chrono::milliseconds idle) {
-    if (buffered()) return Next::Request;
+    if (hasBufferedInput()) return Next::Request;
     if (!waitFor(fd_, POLLIN, static_cast<int>(idle.count()))) return Next::Silent;
     char probe;
     ssize_t n;
@@ -147,7 +147,7 @@ void MemoryConnection::get_local_ip_and_port(std::string& ip, int& port) const {
 }
 
 Connection::Next MemoryConnection::waitForRequest(std::chrono::milliseconds) {
-    return buffered() || !input_.empty() ? Next::Request : Next::Closed;
+    return hasBufferedInput() || !input_.empty() ? Next::Request : Next::Closed;
 }
 
 bool serveRequest(Connection& connection, unsigned maxRequests,

@@ -21,8 +21,10 @@ public:
 
     RequestLimiter& limiter() { return limiter_; }
     unsigned served() const { return served_; }  // requests answered so far
+    // Bytes read from the client but not yet parsed (a pipelined next request).
+    bool hasBufferedInput() const { return next_ < end_; }
 
-    bool is_readable() const override { return next_ < end_; }
+    bool is_readable() const override { return hasBufferedInput(); }
     ssize_t read(char* ptr, size_t size) final;
     ssize_t write(const char* ptr, size_t size) override = 0;
 
@@ -34,7 +36,6 @@ protected:
     // Up to `size` bytes from the client, waiting until `deadline` at most; 0 at the end of
     // the stream, -1 on an error or when the deadline passed (timedOut() then says so).
     virtual ssize_t receive(char* ptr, size_t size, RequestLimiter::Clock::time_point deadline) = 0;
-    bool buffered() const { return next_ < end_; }
 
 private:
     friend bool serveRequest(Connection&, unsigned, const std::function<bool(bool)>&,

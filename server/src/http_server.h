@@ -1,5 +1,5 @@
-// The HTTP face of the service (the only file that includes httplib.h): routes, CORS,
-// ETags, JSON errors, /healthz, /metrics, static files and the access log.
+// The HTTP face of the service (httplib.h is included only by its .cpp and connection.h):
+// routes, CORS, ETags, JSON errors, /healthz, /metrics, static files and the access log.
 #pragma once
 
 #include <memory>

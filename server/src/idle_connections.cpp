@@ -27,8 +27,14 @@ IdleConnections::~IdleConnections() {
 }
 
 void IdleConnections::park(std::unique_ptr<SocketConnection> connection) {
-    std::lock_guard lock(mutex_);
     if (stopping_) return;  // closed here, by the unique_ptr
+    // A next request already read into the connection's buffer never wakes epoll.
+    if (connection->hasBufferedInput()) {
+        resume_(std::move(connection));
+        return;
+    }
+    std::lock_guard lock(mutex_);
+    if (stopping_) return;
     const int fd = connection->socket();
     epoll_event ev{};
     ev.events = EPOLLIN | EPOLLRDHUP | EPOLLONESHOT;

@@ -25,7 +25,8 @@ public:
     IdleConnections(const IdleConnections&) = delete;
     IdleConnections& operator=(const IdleConnections&) = delete;
 
-    // From any thread. After stop() the connection is closed at once.
+    // From any thread. One with a request already buffered is resumed at once; after stop()
+    // the connection is closed at once.
     void park(std::unique_ptr<SocketConnection> connection);
     // Closes every parked connection and joins the thread; resume is not called after it.
     void stop();

@@ -50,3 +50,8 @@ target_compile_definitions(server_fault_tests PRIVATE
 add_dependencies(server_fault_tests probe-server)
 add_test(NAME server.faults COMMAND server_fault_tests)
 set_tests_properties(server.faults PROPERTIES TIMEOUT 240)
+
+# docker/ without a container engine: compose files parse and name real options, nginx -t on
+# nginx.conf, the runtime image's packages hold every library probe-server needs.
+add_test(NAME server.docker COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docker_test.py
+  --bin $<TARGET_FILE:probe-server> --root ${CMAKE_SOURCE_DIR})

@@ -488,6 +488,51 @@ TEST_F(Server, SilentConnectionsHoldNoWorker) {
     for (int fd : mute) ::close(fd);
 }
 
+// Requests sent back to back in one write (pipelined) are all answered, in order, also while
+// other connections queue for the only worker (the connection then goes behind them with its
+// next request already read: it must not wait for the socket to become readable again).
+TEST_F(Server, PipelinedRequestsAreAllAnsweredWhileOthersQueue) {
+    auto& s = start({"--threads", "1"});
+    std::string three;
+    for (const char* path : {"/healthz", "/metrics", "/healthz"})
+        three += std::string("GET ") + path + " HTTP/1.1\r\nHost: x\r\n\r\n";
+    std::atomic<bool> stop{false};
+    std::thread others([&] {  // keeps connections queued for the worker
+        while (!stop) s.client()->Get("/healthz");
+    });
+    std::string failure;  // no ASSERT while `others` runs: it must be joined
+    for (int round = 0; round < 20 && failure.empty(); ++round) {
+        int fd = connectTo(s.port());
+        if (fd < 0 || ::send(fd, three.data(), three.size(), MSG_NOSIGNAL) != ssize_t(three.size())) {
+            failure = "cannot send";
+            break;
+        }
+        timeval tv{3, 0};  // well under the 5 s after which a forgotten connection is closed
+        ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+        std::string text;
+        char buf[8192];
+        auto count = [&] {
+            std::size_t n = 0;
+            for (std::size_t at = 0; (at = text.find("HTTP/1.1 200", at)) != std::string::npos; ++at) ++n;
+            return n;
+        };
+        while (count() < 3) {
+            const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+            if (n <= 0) break;
+            text.append(buf, std::size_t(n));
+        }
+        ::close(fd);
+        if (count() != 3)
+            failure = "round " + std::to_string(round) + ": " + std::to_string(count()) +
+                      " answers: " + text.substr(0, 300);
+        else if (text.find("probe_http_requests_total") > text.rfind("HTTP/1.1 200"))
+            failure = "answers out of order";
+    }
+    stop = true;
+    others.join();
+    EXPECT_EQ(failure, "");
+}
+
 TEST_F(Server, RestartKeepsResultsAndCorruptFilesAreRecomputed) {
     const std::string hdr = makeHdr(64, 32, 8);
     const std::string id = probe::sha256Hex(hdr);
