@@ -10,8 +10,11 @@ services:
   redis:
     image: redis:7-bookworm
     # A cache, not a database: no persistence; bounded, least recently used keys go first
-    # (entries also expire PROBE_CACHE_TTL_S after their last read).
-    command: ["redis-server", "--save", "", "--appendonly", "no",
+    # (entries also expire PROBE_CACHE_TTL_S after their last read). Reachable only on the
+    # compose network (no published port), so protected mode, which refuses every client not
+    # on loopback when no password is set, is off (the official image builds it off; Debian's
+    # redis-server has it on: the replicas saw "DENIED ... protected mode").
+    command: ["redis-server", "--protected-mode", "no", "--save", "", "--appendonly", "no",
               "--maxmemory", "${REDIS_MAXMEMORY:-2gb}", "--maxmemory-policy", "allkeys-lru"]
     restart: unless-stopped
     healthcheck:

@@ -619,6 +619,7 @@ void App::healthz(httplib::Response& res) {
         j["cache"]["reachable"] = reachable;
         j["cache"]["writable"] = cache_.writable();
         j["cache"]["errors"] = s.storeErrors;
+        j["cache"]["last_error"] = s.disk.lastWriteError;  // e.g. "connect: Connection refused"
         j["status"] = reachable ? "ok" : "degraded";
     }
     res.set_header("Cache-Control", "no-store");

@@ -244,6 +244,7 @@ StoreStats RedisStore::stats() const {
     s.corrupt = corrupt_;
     s.writeFailures = writeFailures_;
     s.errors = errors_;
+    s.lastWriteError = lastError();  // here: why the last round trip failed, reads included
     return s;
 }
 

@@ -448,6 +448,7 @@ TEST_F(Live, ReplicasShareOneRedisBehindNginx) {
         EXPECT_EQ(h["status"], "ok") << h.dump();
         EXPECT_EQ(h["cache"]["backend"], "redis") << h.dump();
         EXPECT_EQ(h["cache"]["reachable"], true) << h.dump();
+        EXPECT_EQ(h["cache"]["last_error"], "") << h.dump();
     }
 
     // 1. Upload through the balancer: one replica computes, both answer from the shared cache.
@@ -521,6 +522,7 @@ TEST_F(Live, ReplicasShareOneRedisBehindNginx) {
         EXPECT_EQ(h["status"], "degraded") << h.dump();
         EXPECT_EQ(h["cache"]["backend"], "redis");
         EXPECT_EQ(h["cache"]["reachable"], false) << h.dump();
+        EXPECT_NE(h["cache"].value("last_error", ""), "") << h.dump();  // why, for the operator
         EXPECT_GE(metric(r->port(), "probe_cache_store_errors_total"), 1.0);
         EXPECT_EQ(metric(r->port(), "probe_cache_store_up{backend=\"redis\"}"), 0.0);
     }
