@@ -81,6 +81,11 @@ install = re.search(r"apt-get install[^\n]*((?:\n[^\n]*\\)*\n[^\n]*)", runtime)
 pkgs = [p for p in re.findall(r"\b([a-z0-9][a-z0-9.+-]+)\b", install.group(0).split("--no-install-recommends", 1)[1])
         if p not in ("rm", "rf", "var", "lib", "apt", "lists")]
 check(len(pkgs) >= 5, f"runtime stage installs {' '.join(pkgs)}")
+# Without package lists (apt-get update never ran, or they were deleted) apt cannot tell.
+if "Candidate: (none)" in subprocess.run(["apt-cache", "policy", "libc6"], capture_output=True, text=True).stdout:
+    print("skip runtime packages: apt has no package lists here (run apt-get update)")
+    print(f"{len(failures)} failure(s)")
+    sys.exit(1 if failures else 0)
 shown = subprocess.run(["apt-cache", "show", "--no-all-versions"] + pkgs, capture_output=True, text=True)
 check(shown.returncode == 0, "apt knows every runtime package" + ("" if shown.returncode == 0 else ": " + shown.stderr.strip()))
 deps = subprocess.run(["apt-cache", "depends", "--recurse", "--no-recommends", "--no-suggests", "--no-conflicts",
