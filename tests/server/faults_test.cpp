@@ -46,7 +46,11 @@
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using probe::test::connectTo;
+using probe::test::healthz;
 using probe::test::makeHdr;
+using probe::test::metric;
+using probe::test::sendAll;
 using probe::test::makeTempDir;
 using probe::test::ServerProcess;
 using namespace std::chrono_literals;
@@ -57,23 +61,6 @@ namespace {
 httplib::Result post(const ServerProcess& s, const std::string& bytes,
                      const httplib::Headers& headers = {}) {
     return s.client()->Post("/v1/probes", headers, bytes, "application/octet-stream");
-}
-
-json healthz(const ServerProcess& s) {
-    auto r = s.client()->Get("/healthz");
-    if (!r || r->status != 200) return json();
-    return json::parse(r->body);
-}
-
-double metric(const ServerProcess& s, const std::string& series) {
-    auto r = s.client()->Get("/metrics");
-    if (!r) return -1;
-    std::size_t at = 0;
-    while ((at = r->body.find(series + " ", at)) != std::string::npos) {
-        if (at == 0 || r->body[at - 1] == '\n') return std::stod(r->body.substr(at + series.size()));
-        at += series.size();
-    }
-    return 0;
 }
 
 void expectJsonError(const httplib::Result& r, int status, const std::string& code) {
@@ -169,30 +156,6 @@ protected:
     fs::path dir_;
     int refs_ = 0;
 };
-
-// A raw TCP connection to the server (for clients httplib::Client cannot be).
-int connectTo(int port) {
-    int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    addr.sin_port = htons(static_cast<std::uint16_t>(port));
-    if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-        ::close(fd);
-        return -1;
-    }
-    return fd;
-}
-
-bool sendAll(int fd, const std::string& data) {
-    std::size_t done = 0;
-    while (done < data.size()) {
-        ssize_t n = ::send(fd, data.data() + done, data.size() - done, MSG_NOSIGNAL);
-        if (n <= 0) return false;
-        done += static_cast<std::size_t>(n);
-    }
-    return true;
-}
 
 }  // namespace
 
@@ -566,6 +529,30 @@ double readAnswer(int fd, std::string& answer, int limitS = 20) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// What a client gets that sends `head` at once, then `slow` a byte every 200 ms, reading until
+// the server closes (or 20 s pass); and how long that took.
+struct Trickled {
+    std::string answer;
+    double seconds = 0;
+};
+Trickled trickle(int port, const std::string& head, const std::string& slow) {
+    Trickled out;
+    const int fd = connectTo(port);
+    if (fd < 0 || !sendAll(fd, head)) return out;
+    std::atomic<bool> stop{false};
+    std::thread sender([&] {
+        for (char c : slow) {
+            if (stop || !sendAll(fd, std::string(1, c))) return;
+            std::this_thread::sleep_for(200ms);
+        }
+    });
+    out.seconds = readAnswer(fd, out.answer);
+    stop = true;
+    sender.join();
+    ::close(fd);
+    return out;
+}
+
 // A client that sends a byte now and then never waits past a per-read timeout, so only a
 // deadline on the whole request cuts it off: 408 after --header-timeout-s for the headers,
 // and for a body once it falls below --min-upload-rate-kb (after that grace).
@@ -574,41 +561,21 @@ TEST_F(Faults, TricklingClientsAreCutOffWith408) {
     ServerProcess s(cache, {"--renderer", "none", "--read-timeout", "30", "--header-timeout-s",
                             "1", "--min-upload-rate-kb", "1"});
     ASSERT_TRUE(s.started()) << s.log();
-    std::atomic<bool> stop{false};
-    auto trickle = [&](int fd, const std::string& text) {
-        for (char c : text) {
-            if (stop || !sendAll(fd, std::string(1, c))) return;
-            std::this_thread::sleep_for(200ms);
-        }
-    };
     {  // Headers, a byte every 200 ms.
-        int fd = connectTo(s.port());
-        ASSERT_GE(fd, 0);
-        std::thread t(trickle, fd, "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Slow: " + std::string(200, 'z'));
-        std::string answer;
-        const double took = readAnswer(fd, answer);
-        stop = true;
-        t.join();
-        ::close(fd);
-        EXPECT_EQ(answer.rfind("HTTP/1.1 408", 0), 0u) << answer;
-        EXPECT_NE(answer.find("request_timeout"), std::string::npos) << answer;
-        EXPECT_LT(took, 6.0);
-        stop = false;
+        const Trickled t =
+            trickle(s.port(), "", "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Slow: " + std::string(200, 'z'));
+        EXPECT_EQ(t.answer.rfind("HTTP/1.1 408", 0), 0u) << t.answer;
+        EXPECT_NE(t.answer.find("request_timeout"), std::string::npos) << t.answer;
+        EXPECT_LT(t.seconds, 6.0);
     }
     {  // A 2 KiB body at 5 bytes/s: its deadline is 1 s + 2 KiB / (1 KiB/s) = 3 s.
-        int fd = connectTo(s.port());
-        ASSERT_GE(fd, 0);
-        ASSERT_TRUE(sendAll(fd, "POST /v1/probes HTTP/1.1\r\nHost: x\r\nContent-Type: "
-                                "application/octet-stream\r\nContent-Length: 2048\r\n\r\n"));
-        std::thread t(trickle, fd, std::string(2048, 'p'));
-        std::string answer;
-        const double took = readAnswer(fd, answer);
-        stop = true;
-        t.join();
-        ::close(fd);
-        EXPECT_EQ(answer.rfind("HTTP/1.1 408", 0), 0u) << answer;
-        EXPECT_GT(took, 2.0);
-        EXPECT_LT(took, 8.0);
+        const Trickled t = trickle(s.port(),
+                                   "POST /v1/probes HTTP/1.1\r\nHost: x\r\nContent-Type: "
+                                   "application/octet-stream\r\nContent-Length: 2048\r\n\r\n",
+                                   std::string(2048, 'p'));
+        EXPECT_EQ(t.answer.rfind("HTTP/1.1 408", 0), 0u) << t.answer;
+        EXPECT_GT(t.seconds, 2.0);
+        EXPECT_LT(t.seconds, 8.0);
     }
     EXPECT_EQ(metric(s, "probe_http_refused_total{reason=\"timeout\"}"), 2);
     EXPECT_EQ(objectFiles(cache), 0u);

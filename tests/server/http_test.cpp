@@ -28,7 +28,9 @@
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using probe::test::connectTo;
 using probe::test::makeHdr;
+using probe::test::metric;
 using probe::test::makeTempDir;
 using probe::test::ServerProcess;
 
@@ -66,30 +68,6 @@ void expectError(const httplib::Result& r, int status, const std::string& code =
     if (!code.empty()) {
         EXPECT_EQ(j["error"]["code"], code) << r->body;
     }
-}
-
-double metric(ServerProcess& s, const std::string& series) {
-    auto r = s.client()->Get("/metrics");
-    if (!r) return -1;
-    std::size_t at = 0;
-    while ((at = r->body.find(series + " ", at)) != std::string::npos) {
-        if (at == 0 || r->body[at - 1] == '\n') return std::stod(r->body.substr(at + series.size()));
-        at += series.size();
-    }
-    return 0;
-}
-
-int connectTo(int port) {
-    int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(static_cast<std::uint16_t>(port));
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-        ::close(fd);
-        return -1;
-    }
-    return fd;
 }
 
 httplib::Result post(ServerProcess& s, const std::string& bytes, const std::string& query = "",

@@ -39,6 +39,8 @@
 namespace fs = std::filesystem;
 using nlohmann::json;
 using probe::test::freePort;
+using probe::test::healthz;
+using probe::test::metric;
 using probe::test::makeHdr;
 using probe::test::makeTempDir;
 using namespace std::chrono_literals;
@@ -189,25 +191,6 @@ std::unique_ptr<httplib::Client> client(int port) {
     c->set_read_timeout(30, 0);
     c->set_write_timeout(30, 0);
     return c;
-}
-
-json healthz(int port) {
-    auto r = client(port)->Get("/healthz");
-    if (!r || r->status != 200) return json();
-    return json::parse(r->body, nullptr, false);
-}
-
-// A value of /metrics, e.g. probe_computations_total{outcome="ok"}; 0 when absent, -1 when
-// the replica does not answer.
-double metric(int port, const std::string& series) {
-    auto r = client(port)->Get("/metrics");
-    if (!r) return -1;
-    std::size_t at = 0;
-    while ((at = r->body.find(series + " ", at)) != std::string::npos) {
-        if (at == 0 || r->body[at - 1] == '\n') return std::stod(r->body.substr(at + series.size()));
-        at += series.size();
-    }
-    return 0;
 }
 
 double computed(int port) { return metric(port, "probe_computations_total{outcome=\"ok\"}"); }

@@ -35,6 +35,56 @@ int freePort() {
     return port;
 }
 
+namespace {
+std::unique_ptr<httplib::Client> quickClient(int port) {
+    auto c = std::make_unique<httplib::Client>("127.0.0.1", port);
+    c->set_connection_timeout(2, 0);
+    c->set_read_timeout(30, 0);
+    c->set_write_timeout(30, 0);
+    return c;
+}
+}  // namespace
+
+double metric(int port, const std::string& series) {
+    auto r = quickClient(port)->Get("/metrics");
+    if (!r) return -1;
+    std::size_t at = 0;
+    while ((at = r->body.find(series + " ", at)) != std::string::npos) {
+        if (at == 0 || r->body[at - 1] == '\n') return std::stod(r->body.substr(at + series.size()));
+        at += series.size();
+    }
+    return 0;
+}
+
+nlohmann::json healthz(int port) {
+    auto r = quickClient(port)->Get("/healthz");
+    if (!r || r->status != 200) return nlohmann::json();
+    return nlohmann::json::parse(r->body, nullptr, false);
+}
+
+int connectTo(int port) {
+    int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    addr.sin_port = htons(static_cast<std::uint16_t>(port));
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+        ::close(fd);
+        return -1;
+    }
+    return fd;
+}
+
+bool sendAll(int fd, const std::string& data) {
+    std::size_t done = 0;
+    while (done < data.size()) {
+        ssize_t n = ::send(fd, data.data() + done, data.size() - done, MSG_NOSIGNAL);
+        if (n <= 0) return false;
+        done += static_cast<std::size_t>(n);
+    }
+    return true;
+}
+
 fs::path makeTempDir(const std::string& prefix) {
     std::string tmpl = (fs::temp_directory_path() / (prefix + "-XXXXXX")).string();
     return mkdtemp(tmpl.data());

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <httplib.h>
+#include <nlohmann/json.hpp>
 
 namespace probe::test {
 
@@ -40,6 +41,21 @@ private:
 };
 
 int freePort();
+
+// The value of one /metrics series of the server on `port`, e.g.
+// probe_computations_total{outcome="ok"}; 0 when absent, -1 when it does not answer.
+double metric(int port, const std::string& series);
+inline double metric(const ServerProcess& s, const std::string& series) {
+    return metric(s.port(), series);
+}
+// Its /healthz as JSON; null when it does not answer 200 with JSON.
+nlohmann::json healthz(int port);
+inline nlohmann::json healthz(const ServerProcess& s) { return healthz(s.port()); }
+
+// A raw TCP connection to 127.0.0.1:port (for clients httplib::Client cannot be); -1 if refused.
+int connectTo(int port);
+// Sends all of `data`; false when the peer closed or reset.
+bool sendAll(int fd, const std::string& data);
 std::filesystem::path makeTempDir(const std::string& prefix);
 
 // A small float Radiance .hdr written by OpenImageIO: a sky brighter at the top, `seed` makes
