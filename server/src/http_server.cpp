@@ -253,6 +253,35 @@ std::string allowHeader(const std::vector<std::string>& methods) {
     return out + "OPTIONS";
 }
 
+struct Refusal {
+    int status;
+    const char* reason;  // the status line's phrase
+    const char* code;
+    const char* message;
+    const char* label;   // probe_http_refused_total{reason=...}
+};
+
+// The answer to a request whose reading broke a limit (RequestLimiter).
+Refusal refusalOf(ReadRefusal refusal) {
+    switch (refusal) {
+        case ReadRefusal::RequestLineTooLong:
+            return {414, "URI Too Long", "uri_too_long", "the request line is longer than 8 KiB",
+                    "request_line_too_long"};
+        case ReadRefusal::HeaderTooLarge:
+            return {431, "Request Header Fields Too Large", "request_header_fields_too_large",
+                    "a header line is longer than 8 KiB, or all of them longer than "
+                    "--max-header-kb",
+                    "header_too_large"};
+        case ReadRefusal::Timeout:
+            return {408, "Request Timeout", "request_timeout",
+                    "the request did not arrive in time (--header-timeout-s for the headers, "
+                    "--min-upload-rate-kb for the body)",
+                    "timeout"};
+        case ReadRefusal::None: break;
+    }
+    return {400, "Bad Request", "bad_request", "malformed request", "none"};
+}
+
 }  // namespace
 
 // Everything one running server owns; handlers capture it by reference.
@@ -286,6 +315,8 @@ public:
 private:
     void configure();
     void addRoutes();
+    // The answer to a refused read, counted in probe_http_refused_total.
+    Refusal countRefusal(ReadRefusal refusal);
     std::string refusalResponse(ReadRefusal refusal);
     void upload(const httplib::Request& req, httplib::Response& res);
     void healthz(httplib::Response& res);
@@ -301,45 +332,6 @@ private:
     HttpServer svr_;
 };
 
-namespace {
-
-struct Refusal {
-    int status;
-    const char* reason;  // the status line's phrase
-    const char* code;
-    const char* message;
-};
-
-// The answer to a request whose reading broke a limit (RequestLimiter).
-Refusal refusalOf(ReadRefusal refusal) {
-    switch (refusal) {
-        case ReadRefusal::RequestLineTooLong:
-            return {414, "URI Too Long", "uri_too_long", "the request line is longer than 8 KiB"};
-        case ReadRefusal::HeaderTooLarge:
-            return {431, "Request Header Fields Too Large", "request_header_fields_too_large",
-                    "a header line is longer than 8 KiB, or all of them longer than "
-                    "--max-header-kb"};
-        case ReadRefusal::Timeout:
-            return {408, "Request Timeout", "request_timeout",
-                    "the request did not arrive in time (--header-timeout-s for the headers, "
-                    "--min-upload-rate-kb for the body)"};
-        case ReadRefusal::None: break;
-    }
-    return {400, "Bad Request", "bad_request", "malformed request"};
-}
-
-const char* refusalReason(ReadRefusal refusal) {
-    switch (refusal) {
-        case ReadRefusal::RequestLineTooLong: return "request_line_too_long";
-        case ReadRefusal::HeaderTooLarge: return "header_too_large";
-        case ReadRefusal::Timeout: return "timeout";
-        case ReadRefusal::None: break;
-    }
-    return "none";
-}
-
-}  // namespace
-
 RequestLimits App::limits() const {
     RequestLimits l;
     l.maxHeaderBytes = std::uint64_t(options_.maxHeaderKb) << 10;
@@ -349,9 +341,14 @@ RequestLimits App::limits() const {
     return l;
 }
 
-std::string App::refusalResponse(ReadRefusal refusal) {
+Refusal App::countRefusal(ReadRefusal refusal) {
     const Refusal r = refusalOf(refusal);
-    metrics_.inc("probe_http_refused_total", {{"reason", refusalReason(refusal)}});
+    metrics_.inc("probe_http_refused_total", {{"reason", r.label}});
+    return r;
+}
+
+std::string App::refusalResponse(ReadRefusal refusal) {
+    const Refusal r = countRefusal(refusal);
     const std::string body = dumpJson(errorDocument(r.code, r.message)) + "\n";
     return "HTTP/1.1 " + std::to_string(r.status) + " " + r.reason +
            "\r\nContent-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
@@ -425,8 +422,7 @@ void App::configure() {
         if (const ReadRefusal refusal =
                 tlsConnection ? tlsConnection->limiter().refusal() : ReadRefusal::None;
             refusal != ReadRefusal::None) {
-            const Refusal r = refusalOf(refusal);
-            metrics_.inc("probe_http_refused_total", {{"reason", refusalReason(refusal)}});
+            const Refusal r = countRefusal(refusal);
             sendError(res, r.status, r.code, r.message);
             return httplib::Server::HandlerResponse::Handled;
         }

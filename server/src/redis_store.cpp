@@ -33,6 +33,18 @@ bool isStatusOk(const redisReply* r) {
     return r && r->type == REDIS_REPLY_STATUS && std::string_view(r->str, r->len) == "OK";
 }
 
+// One command with binary-safe arguments (their lengths passed); null on a connection error.
+redisReply* runCommand(redisContext* c, const std::vector<std::string_view>& args) {
+    std::vector<const char*> argv;
+    std::vector<std::size_t> lens;
+    for (auto a : args) {
+        argv.push_back(a.data());
+        lens.push_back(a.size());
+    }
+    return static_cast<redisReply*>(
+        redisCommandArgv(c, int(argv.size()), argv.data(), lens.data()));
+}
+
 }  // namespace
 
 std::optional<RedisUrl> parseRedisUrl(std::string_view url, std::string* error) {
@@ -118,15 +130,8 @@ RedisStore::Conn RedisStore::connect() {
     }
     redisSetTimeout(c.get(), toTimeval(config_.commandTimeout));
     redisEnableKeepAlive(c.get());
-    auto setup = [&](std::vector<std::string> args, const char* what) {
-        std::vector<const char*> argv;
-        std::vector<std::size_t> lens;
-        for (const auto& a : args) {
-            argv.push_back(a.data());
-            lens.push_back(a.size());
-        }
-        Reply r(static_cast<redisReply*>(
-            redisCommandArgv(c.get(), int(argv.size()), argv.data(), lens.data())));
+    auto setup = [&](const std::vector<std::string_view>& args, const char* what) {
+        Reply r(runCommand(c.get(), args));
         if (isStatusOk(r.get())) return true;
         ++errors_;
         markDown(std::string(what) + ": " +
@@ -143,12 +148,6 @@ RedisStore::Conn RedisStore::connect() {
 }
 
 RedisStore::Reply RedisStore::command(const std::vector<std::string_view>& args) {
-    std::vector<const char*> argv;
-    std::vector<std::size_t> lens;
-    for (auto a : args) {
-        argv.push_back(a.data());
-        lens.push_back(a.size());
-    }
     // A pooled connection may have died with a restarted server: one retry on a fresh one.
     for (int attempt = 0; attempt < 2; ++attempt) {
         Conn c;
@@ -162,8 +161,7 @@ RedisStore::Reply RedisStore::command(const std::vector<std::string_view>& args)
             }
         }
         if (!c && !(c = connect())) return nullptr;
-        Reply r(static_cast<redisReply*>(
-            redisCommandArgv(c.get(), int(argv.size()), argv.data(), lens.data())));
+        Reply r(runCommand(c.get(), args));
         if (!r || c->err) {
             if (pooled && attempt == 0) {  // the others went stale with it
                 std::lock_guard lock(mutex_);
