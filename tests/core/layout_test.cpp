@@ -11,61 +11,28 @@
 
 #include "probe/error.h"
 #include "probe/layout.h"
+#include "layout_cases.h"
 #include "reference.h"
 
 namespace {
 
 using probe::Layout;
 using probe_test::dvec3;
+using probe_test::describe;
 using probe_test::kFourPi;
+using probe_test::LayoutCase;
 using probe_test::kPi;
-
-struct LayoutCase {
-    Layout layout;
-    int width, height;
-};
-
-std::string describe(const LayoutCase& c) {
-    return std::string(probe::layoutName(c.layout)) + " " + std::to_string(c.width) + "x" +
-           std::to_string(c.height);
-}
 
 bool isDisc(Layout layout) { return layout == Layout::Angular || layout == Layout::MirrorBall; }
 
 // Every layout at tiny, odd and modest sizes.
 std::vector<LayoutCase> allShapes() {
-    std::vector<LayoutCase> cases;
-    for (int h : {1, 2, 3, 7, 64}) cases.push_back({Layout::Equirect, 2 * h, h});
-    for (int n : {1, 2, 3, 5, 7, 64, 101}) {
-        cases.push_back({Layout::Angular, n, n});
-        cases.push_back({Layout::MirrorBall, n, n});
-    }
-    for (int f : {1, 2, 3, 5, 16}) {
-        cases.push_back({Layout::Cross, 4 * f, 3 * f});
-        cases.push_back({Layout::Cross, 3 * f, 4 * f});
-        cases.push_back({Layout::Strip, 6 * f, f});
-        cases.push_back({Layout::Strip, f, 6 * f});
-        cases.push_back({Layout::Faces, 6 * f, f});
-    }
-    return cases;
+    return probe_test::layoutCases({1, 2, 3, 7, 64}, {1, 2, 3, 5, 7, 64, 101}, {1, 2, 3, 5, 16});
 }
 
 // Smaller sizes for the per-texel comparison against the (slower) reference quadrature.
 std::vector<LayoutCase> texelShapes() {
-    std::vector<LayoutCase> cases;
-    for (int h : {1, 3, 8, 31}) cases.push_back({Layout::Equirect, 2 * h, h});
-    for (int n : {1, 2, 3, 8, 15, 32}) {
-        cases.push_back({Layout::Angular, n, n});
-        cases.push_back({Layout::MirrorBall, n, n});
-    }
-    for (int f : {1, 3, 8}) {
-        cases.push_back({Layout::Cross, 4 * f, 3 * f});
-        cases.push_back({Layout::Cross, 3 * f, 4 * f});
-        cases.push_back({Layout::Strip, 6 * f, f});
-        cases.push_back({Layout::Strip, f, 6 * f});
-        cases.push_back({Layout::Faces, 6 * f, f});
-    }
-    return cases;
+    return probe_test::layoutCases({1, 3, 8, 31}, {1, 2, 3, 8, 15, 32}, {1, 3, 8});
 }
 
 // ---- Names and shapes ----

@@ -36,6 +36,7 @@
 #include "probe/irradiance.h"
 #include "probe/probe.h"
 #include "probe/projection.h"
+#include "layout_cases.h"
 #include "reference.h"
 
 namespace {
@@ -43,18 +44,10 @@ namespace {
 using probe::Layout;
 using probe_test::dvec3;
 using probe_test::Environment;
+using probe_test::describe;
 using probe_test::kFourPi;
+using probe_test::LayoutCase;
 using probe_test::kPi;
-
-struct LayoutCase {
-    Layout layout;
-    int width, height;
-};
-
-std::string describe(const LayoutCase& c) {
-    return std::string(probe::layoutName(c.layout)) + " " + std::to_string(c.width) + "x" +
-           std::to_string(c.height);
-}
 
 // The resolutions of point 1 above.
 std::vector<LayoutCase> accurateCases() {
@@ -191,20 +184,7 @@ TEST(Projection, FastPathEqualsTheDoublePerTexelPath) {
 
 // Tiny and odd shapes, where the fast path's quadrant symmetry has a centre row and column.
 std::vector<LayoutCase> oddAndTinyCases() {
-    std::vector<LayoutCase> cases;
-    for (int h : {1, 2, 3, 7}) cases.push_back({Layout::Equirect, 2 * h, h});
-    for (int n : {1, 2, 3, 5, 8, 9, 31}) {
-        cases.push_back({Layout::Angular, n, n});
-        cases.push_back({Layout::MirrorBall, n, n});
-    }
-    for (int f : {1, 2, 3, 5, 8}) {
-        cases.push_back({Layout::Cross, 4 * f, 3 * f});
-        cases.push_back({Layout::Cross, 3 * f, 4 * f});
-        cases.push_back({Layout::Strip, 6 * f, f});
-        cases.push_back({Layout::Strip, f, 6 * f});
-        cases.push_back({Layout::Faces, 6 * f, f});
-    }
-    return cases;
+    return probe_test::layoutCases({1, 2, 3, 7}, {1, 2, 3, 5, 8, 9, 31}, {1, 2, 3, 5, 8});
 }
 
 TEST(Projection, FastPathEqualsTheOracleAtTinyAndOddSizes) {

@@ -13,17 +13,14 @@
 #include "probe/error.h"
 #include "probe/projection.h"
 #include "probe/resample.h"
+#include "layout_cases.h"
 #include "reference.h"
 
 namespace {
 
 using probe::Layout;
 using probe_test::dvec3;
-
-struct LayoutCase {
-    Layout layout;
-    int width, height;
-};
+using probe_test::LayoutCase;
 
 std::vector<LayoutCase> sources() {
     return {{Layout::Equirect, 256, 128}, {Layout::Angular, 192, 192}, {Layout::MirrorBall, 192, 192},
