@@ -335,15 +335,8 @@ TEST(PreviewParams, ParsesTheLightsAndKeysThemOnlyWhenOn) {
                                                          {{"env_strength", "-1"}},
                                                          {{"env_strength", "1,1,1"}},
                                                          {{"env_strength", "lots"}}}) {
-        try {
-            parsePreviewParams(bad);
-            ADD_FAILURE() << bad[0].first << "=" << bad[0].second << " was accepted";
-        } catch (const Error& e) {
-            EXPECT_EQ(e.kind(), ErrorKind::BadParameter);
-            EXPECT_EQ(e.code(), "bad_parameter");
-            EXPECT_NE(std::string(e.what()).find(bad[0].first), std::string::npos) << e.what();
-            EXPECT_NE(std::string(e.what()).find("'" + bad[0].second + "'"), std::string::npos) << e.what();
-        }
+        const std::string message = previewParamRefusal(bad);
+        EXPECT_NE(message.find("'" + bad[0].second + "'"), std::string::npos) << message;
     }
 }
 

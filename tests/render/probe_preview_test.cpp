@@ -80,14 +80,7 @@ TEST(PreviewParams, ParsesTheContractsQueryAndRefusesBadValues) {
                                                          {{"exposure", "bright"}},
                                                          {{"tonemap", "filmic"}},
                                                          {{"background", "yes"}}}) {
-        try {
-            parsePreviewParams(bad);
-            ADD_FAILURE() << bad[0].first << "=" << bad[0].second << " was accepted";
-        } catch (const Error& e) {
-            EXPECT_EQ(e.kind(), ErrorKind::BadParameter);
-            EXPECT_EQ(e.code(), "bad_parameter");
-            EXPECT_NE(std::string(e.what()).find(bad[0].first), std::string::npos) << e.what();
-        }
+        previewParamRefusal(bad);
     }
 }
 

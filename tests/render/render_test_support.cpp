@@ -1,5 +1,7 @@
 #include "render_test_support.h"
 
+#include "probe/error.h"
+
 #include <cmath>
 
 #include <OpenImageIO/filesystem.h>
@@ -76,6 +78,19 @@ Image probeImage(Layout layout, int width, int height,
 glm::dvec3 spotRadiance(glm::dvec3 spot, glm::dvec3 d) {
     const double lobe = std::exp((glm::dot(spot, d) - 1.0) / 0.01);  // about 8 degrees wide
     return glm::dvec3(0.05) + glm::dvec3(40.0, 30.0, 20.0) * lobe;
+}
+
+std::string previewParamRefusal(const QueryPairs& bad) {
+    try {
+        parsePreviewParams(bad);
+        ADD_FAILURE() << bad[0].first << "=" << bad[0].second << " was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::BadParameter);
+        EXPECT_EQ(e.code(), "bad_parameter");
+        EXPECT_NE(std::string(e.what()).find(bad[0].first), std::string::npos) << e.what();
+        return e.what();
+    }
+    return "";
 }
 
 }  // namespace probe::render::test

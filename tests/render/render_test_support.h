@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include <glm/vec2.hpp>
@@ -12,6 +13,7 @@
 #include "probe/coefficients.h"
 #include "probe/image.h"
 #include "probe/layout.h"
+#include "probe/render/probe_preview.h"
 #include "probe/render/renderer.h"
 
 namespace probe::render::test {
@@ -55,5 +57,9 @@ Image probeImage(Layout layout, int width, int height,
 
 // A small ambient term plus a narrow bright lobe around `spot` (paper frame, unit).
 glm::dvec3 spotRadiance(glm::dvec3 spot, glm::dvec3 d);
+
+// parsePreviewParams(bad) must refuse with BadParameter (bad_parameter) and name the key of
+// bad[0]; returns its message ("" when it was accepted, which fails the test).
+std::string previewParamRefusal(const QueryPairs& bad);
 
 }  // namespace probe::render::test
