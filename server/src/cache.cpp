@@ -19,17 +19,7 @@ public:
     std::string_view backend() const override { return "disk"; }
     std::string location() const override { return disk_.dir().string(); }
     bool writable() const override { return disk_.writable(); }
-    StoreStats stats() const override {
-        const DiskStoreStats d = disk_.stats();
-        StoreStats s;
-        s.entries = d.entries;
-        s.bytes = d.bytes;
-        s.evictions = d.evictions;
-        s.corrupt = d.corrupt;
-        s.writeFailures = d.writeFailures;
-        s.lastWriteError = d.lastWriteError;
-        return s;
-    }
+    StoreStats stats() const override { return disk_.stats(); }
 
 private:
     DiskStore& disk_;
@@ -93,14 +83,7 @@ CacheStats Cache::stats() const {
     s.memoryBytes = memory_.bytes();
     s.memoryEntries = memory_.entries();
     s.memoryEvictions = memory_.evictions();
-    const StoreStats t = store_->stats();
-    s.disk.entries = t.entries;
-    s.disk.bytes = t.bytes;
-    s.disk.evictions = t.evictions;
-    s.disk.corrupt = t.corrupt;
-    s.disk.writeFailures = t.writeFailures;
-    s.disk.lastWriteError = t.lastWriteError;
-    s.storeErrors = t.errors;
+    s.disk = store_->stats();
     return s;
 }
 

@@ -32,8 +32,7 @@ enum class CacheTier { Memory, Disk, None, Remote };
 struct CacheStats {
     std::uint64_t memoryHits = 0, diskHits = 0, misses = 0;
     std::uint64_t memoryBytes = 0, memoryEntries = 0, memoryEvictions = 0;
-    DiskStoreStats disk;
-    std::uint64_t storeErrors = 0;  // failed round trips to a remote store
+    StoreStats disk;  // the store tier's, whichever it is (errors: failed remote round trips)
 };
 
 class Cache {

@@ -308,8 +308,14 @@ bool DiskStore::writable() const {
 
 DiskStoreStats DiskStore::stats() const {
     std::lock_guard lock(mutex_);
-    return {index_.size(), bytes_, evictions_, corrupt_, writeFailures_,
-            failedErrno_ ? std::generic_category().message(failedErrno_) : std::string()};
+    DiskStoreStats s;
+    s.entries = index_.size();
+    s.bytes = bytes_;
+    s.evictions = evictions_;
+    s.corrupt = corrupt_;
+    s.writeFailures = writeFailures_;
+    s.lastWriteError = failedErrno_ ? std::generic_category().message(failedErrno_) : std::string();
+    return s;
 }
 
 }  // namespace probe::server

@@ -16,18 +16,12 @@
 #include <string_view>
 #include <unordered_map>
 
+#include "store.h"
+
 namespace probe::server {
 
-struct DiskStoreStats {
-    std::uint64_t entries = 0;
-    std::uint64_t bytes = 0;       // file sizes, headers included
-    std::uint64_t evictions = 0;
-    std::uint64_t corrupt = 0;     // entries found damaged and dropped
-    std::uint64_t writeFailures = 0;
-    // Why the last failed write failed (strerror text, e.g. "No space left on device"), while
-    // that failure stands (see writable()); "" otherwise.
-    std::string lastWriteError;
-};
+// The disk store's figures are the store interface's (its `errors` stay 0: no round trips).
+using DiskStoreStats = StoreStats;
 
 class DiskStore {
 public:

@@ -614,7 +614,7 @@ void App::healthz(httplib::Response& res) {
         j["cache"]["location"] = cache_.store().location();
         j["cache"]["reachable"] = reachable;
         j["cache"]["writable"] = cache_.writable();
-        j["cache"]["errors"] = s.storeErrors;
+        j["cache"]["errors"] = s.disk.errors;
         j["cache"]["last_error"] = s.disk.lastWriteError;  // e.g. "connect: Connection refused"
         j["status"] = reachable ? "ok" : "degraded";
     }
@@ -653,7 +653,7 @@ void App::metrics(httplib::Response& res) {
          {{"backend", std::string(cache_.store().backend())}}, cache_.writable() ? 1.0 : 0.0},
         {"probe_cache_store_errors_total", MetricType::Counter,
          "Failed round trips to a remote store (unreachable, timeouts, error replies).", {},
-         d(s.storeErrors)},
+         d(s.disk.errors)},
         {"probe_queue_pending", MetricType::Gauge, "Computations running or waiting.", {},
          d(service_.pendingComputations())},
         {"probe_queue_running", MetricType::Gauge, "Computations running.", {},
