@@ -586,24 +586,36 @@ TEST_F(Faults, TricklingClientsAreCutOffWith408) {
     EXPECT_EQ(s.stop(), 0);
 }
 
+// An uncompressed 256x128 PFM (~384 KiB, over the file size limit below); `base` and
+// `period` make its bytes.
+std::string bigPfm(float base, int period) {
+    std::string pfm = "PF\n256 128\n-1.0\n";
+    std::vector<float> v(256 * 128 * 3);
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = base + 0.001f * float(i % period);
+    pfm.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
+    return pfm;
+}
+
+// A server whose files may not exceed 200 KiB (RLIMIT_FSIZE, inherited through fork; this
+// process keeps its own limit).
+std::unique_ptr<ServerProcess> serverWithFileSizeLimit(const fs::path& cache) {
+    rlimit old{};
+    if (::getrlimit(RLIMIT_FSIZE, &old) != 0) return nullptr;
+    rlimit small = old;
+    small.rlim_cur = 200 * 1024;
+    if (::setrlimit(RLIMIT_FSIZE, &small) != 0) return nullptr;
+    auto s = std::make_unique<ServerProcess>(cache, std::vector<std::string>{"--renderer", "none"});
+    ::setrlimit(RLIMIT_FSIZE, &old);
+    return s;
+}
+
 // A "full" store without root: RLIMIT_FSIZE on the server process (inherited through fork),
 // so that cache files over the limit fail with EFBIG. The server must not die of SIGXFSZ.
 TEST_F(Faults, FileSizeLimitFailsWritesButNotTheServer) {
     const fs::path cache = dir_ / "cache";
-    // An uncompressed PFM of 256x128: its bytes entry (~384 KiB) exceeds the limit.
-    std::string pfm = "PF\n256 128\n-1.0\n";
-    std::vector<float> v(256 * 128 * 3);
-    for (std::size_t i = 0; i < v.size(); ++i) v[i] = 0.1f + 0.001f * float(i % 1000);
-    pfm.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
-
-    rlimit old{};
-    ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
-    rlimit small = old;
-    small.rlim_cur = 200 * 1024;
-    ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
-    auto s = std::make_unique<ServerProcess>(cache, std::vector<std::string>{"--renderer", "none"});
-    ::setrlimit(RLIMIT_FSIZE, &old);  // only the server keeps the small limit
-    ASSERT_TRUE(s->started()) << s->log();
+    const std::string pfm = bigPfm(0.1f, 1000);
+    auto s = serverWithFileSizeLimit(cache);
+    ASSERT_TRUE(s && s->started()) << (s ? s->log() : "getrlimit/setrlimit failed");
 
     auto r = post(*s, pfm);
     ASSERT_TRUE(r) << "the server died: " << s->log();
@@ -623,19 +635,9 @@ TEST_F(Faults, FileSizeLimitFailsWritesButNotTheServer) {
 // file as large fits again (then the probe reserves that size and passes).
 TEST_F(Faults, FileSizeLimitDegradesHealthUntilABigWriteFits) {
     const fs::path cache = dir_ / "cache";
-    std::string pfm = "PF\n256 128\n-1.0\n";  // its bytes entry (~384 KiB) exceeds the limit
-    std::vector<float> v(256 * 128 * 3);
-    for (std::size_t i = 0; i < v.size(); ++i) v[i] = 0.2f + 0.001f * float(i % 997);
-    pfm.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
-
-    rlimit old{};
-    ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
-    rlimit small = old;
-    small.rlim_cur = 200 * 1024;
-    ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
-    auto s = std::make_unique<ServerProcess>(cache, std::vector<std::string>{"--renderer", "none"});
-    ::setrlimit(RLIMIT_FSIZE, &old);  // only the server keeps the small limit
-    ASSERT_TRUE(s->started()) << s->log();
+    const std::string pfm = bigPfm(0.2f, 997);
+    auto s = serverWithFileSizeLimit(cache);
+    ASSERT_TRUE(s && s->started()) << (s ? s->log() : "getrlimit/setrlimit failed");
     json h = healthz(*s);
     EXPECT_EQ(h["status"], "ok") << h.dump();
     EXPECT_EQ(h["cache"]["last_write_error"], "") << h.dump();
@@ -663,7 +665,9 @@ TEST_F(Faults, FileSizeLimitDegradesHealthUntilABigWriteFits) {
     EXPECT_FALSE(h["cache"]["last_write_error"].get<std::string>().empty()) << h.dump();
 
     // The limit lifted: a file as large fits again, healthy at the next check.
-    ASSERT_EQ(::prlimit(s->pid(), RLIMIT_FSIZE, &old, nullptr), 0) << std::strerror(errno);
+    rlimit own{};  // this process's limit, which the server's was lowered from
+    ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &own), 0);
+    ASSERT_EQ(::prlimit(s->pid(), RLIMIT_FSIZE, &own, nullptr), 0) << std::strerror(errno);
     h = healthz(*s);
     EXPECT_EQ(h["status"], "ok") << h.dump();
     EXPECT_EQ(h["cache"]["writable"], true) << h.dump();
