@@ -627,8 +627,9 @@ test('the ambient-occlusion toggle changes the scene near the contact points, no
   await nextFrames(page);
   const view1 = await readCanvas(page, 'view'), scene1 = await readCanvas(page, 'scene');
   assert.ok(view1.px.equals(view0.px), 'the toggle changes nothing in #view');
-  // The default camera of app.js (yaw 0.35, pitch 0.3, distance 4.4 around (0, 0.5, 0), 45
-  // degrees vertically), to find the contact points of the two spheres with the floor.
+  // The page's default camera (state.camera in web/page.js, cameraBasis in web/views.js: yaw
+  // 0.35, pitch 0.3, distance 4.4 around (0, 0.5, 0), 45 degrees vertically), to find the
+  // contact points of the two spheres with the floor.
   const { w, h } = scene0;
   const [yaw, pitch, dist] = [0.35, 0.3, 4.4];
   const pos = [dist * Math.cos(pitch) * Math.sin(yaw), 0.5 + dist * Math.sin(pitch), dist * Math.cos(pitch) * Math.cos(yaw)];

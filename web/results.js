@@ -1,0 +1,94 @@
+// The result panels under the canvases: the coefficients, the matrices, the timings and the
+// statistics of the document shown, and its links (JSON, preview.png).
+
+import { lightingParams } from './lighting-params.js';
+import { $, autoExposureEv, exposureParam, queryString, state } from './page.js';
+
+const fmt = (x) => (Number.isFinite(x) ? (Math.abs(x) >= 1e4 || (x !== 0 && Math.abs(x) < 1e-3) ? x.toExponential(3) : x.toFixed(4)) : String(x));
+
+function formatValue(value) {
+  if (value === null || value === undefined) return '—';
+  if (typeof value === 'number') return Number.isInteger(value) ? String(value) : fmt(value);
+  if (Array.isArray(value)) return value.map(formatValue).join(', ');
+  if (typeof value === 'object') return JSON.stringify(value);
+  return String(value);
+}
+
+// Y_lm up to a constant, in the document's frame (DESIGN.md's basis).
+const BASIS = ['1', 'y', 'z', 'x', 'xy', 'yz', '3z²−1', 'xz', 'x²−y²'];
+
+function lm(k) {
+  const l = Math.floor(Math.sqrt(k));
+  return [l, k - l * l - l];
+}
+
+function cell(row, text, cls) {
+  const td = document.createElement('td');
+  td.textContent = text;
+  if (cls) td.className = cls;
+  row.appendChild(td);
+}
+
+// The panels of state.doc: coefficients, matrices, statistics, the auto-exposure button and
+// the links.
+export function showDocument() {
+  const doc = state.doc;
+  $('results').hidden = false;
+  $('probe-summary').textContent = `${doc.layout} ${doc.width}×${doc.height}, order ${doc.order}, frame ${doc.frame}, id ${doc.id.slice(0, 12)}…`;
+  const body = $('coefficients').querySelector('tbody');
+  body.replaceChildren();
+  doc.coefficients.forEach((c, k) => {
+    const row = document.createElement('tr');
+    const [l, m] = lm(k);
+    cell(row, String(k));
+    cell(row, String(l));
+    cell(row, String(m));
+    cell(row, BASIS[k] || '', 'basis');
+    c.forEach((v, i) => cell(row, fmt(v), `num c${i}`));
+    (doc.irradiance[k] || []).forEach((v, i) => cell(row, fmt(v), `num c${i}`));
+    body.appendChild(row);
+  });
+  const m = doc.matrices;
+  $('matrices').value = ['r', 'g', 'b']
+    .map((c) => `const M${c} = new Float32Array([${m[c].map((v) => v.toPrecision(7)).join(', ')}]);`)
+    .join('\n');
+  const stats = $('stats').querySelector('tbody');
+  stats.replaceChildren();
+  for (const [key, value] of Object.entries(doc.stats || {})) {
+    const row = document.createElement('tr');
+    cell(row, key);
+    cell(row, formatValue(value), 'num');
+    stats.appendChild(row);
+  }
+  const auto = $('auto-exposure');
+  const ev = autoExposureEv(doc);
+  auto.hidden = ev === null;
+  if (ev !== null) auto.textContent = `Auto exposure (${ev >= 0 ? '+' : ''}${ev.toFixed(2)} EV)`;
+  const q = new URLSearchParams({ order: String(doc.order), frame: doc.frame });
+  $('json-link').href = `v1/probes/${doc.id}?${q}`;
+  $('preview-link').href = previewHref();
+}
+
+// The server's preview of what #view shows (with the background), for the link.
+export function previewHref() {
+  const doc = state.doc;
+  const pq = new URLSearchParams({ size: '512', exposure: exposureParam(), tonemap: state.tonemap, background: '1', order: String(doc.order), frame: doc.frame });
+  for (const [key, value] of lightingParams(state.lighting)) pq.set(key, value);
+  return `v1/probes/${doc.id}/preview.png?${queryString(pq)}`;
+}
+
+// The server's timings_ms and the page's own, in ms.
+export function showTimings() {
+  const body = $('timings').querySelector('tbody');
+  body.replaceChildren();
+  const rows = [];
+  for (const [key, value] of Object.entries((state.doc && state.doc.timings_ms) || {}))
+    rows.push([`${key} (server)`, value]);
+  for (const [key, value] of Object.entries(state.timings)) rows.push([key, value]);
+  for (const [key, value] of rows) {
+    const row = document.createElement('tr');
+    cell(row, key);
+    cell(row, typeof value === 'number' ? `${value.toFixed(value < 10 ? 2 : 1)} ms` : JSON.stringify(value), 'num');
+    body.appendChild(row);
+  }
+}
