@@ -7,3 +7,17 @@ endif()
 # projection-bench: projection throughput, error against time, decode and memory (docs/performance.md).
 add_executable(projection-bench projection_bench.cpp)
 target_link_libraries(projection-bench PRIVATE probe_core OpenImageIO::OpenImageIO)
+
+# The seed's per-pixel trigonometric loop, the baseline of projection-bench and peers-bench.
+add_library(probe_bench_seed_loop STATIC seed_loop.cpp)
+target_include_directories(probe_bench_seed_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(probe_bench_seed_loop PUBLIC probe_core)
+target_link_libraries(projection-bench PRIVATE probe_bench_seed_loop)
+
+# peers-bench: our side of bench/peers (speed against error beside three.js and Babylon.js):
+# synthetic probes with exact coefficients, the double-precision oracle of tests/core/support,
+# and our library's timings from file bytes. probe_core_test_support comes from tests/core,
+# which every build with bench/ has (the target resolves when CMake generates).
+add_executable(peers-bench peers_bench.cpp peer_probes.cpp rgbe_writer.cpp)
+target_link_libraries(peers-bench PRIVATE probe_bench_seed_loop probe_core_test_support probe_core
+                      nlohmann_json::nlohmann_json)

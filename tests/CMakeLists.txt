@@ -6,7 +6,7 @@ include(GoogleTest)
 get_filename_component(PROBE_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
 
 # One folder per area, each with its own CMakeLists.txt.
-set(PROBE_TEST_AREAS core document cli server render web speed)
+set(PROBE_TEST_AREAS core document cli server render web speed peers)
 if(PROBE_SANITIZER_SUBSET)
   set(PROBE_TEST_AREAS core document cli speed)
 endif()

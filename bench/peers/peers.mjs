@@ -1,0 +1,193 @@
+// bench/peers driver (bench/peers/README.md): every tool on every probe, medians, errors in
+// the paper frame, bench/out/peers.md and bench/out/peers_error_time.svg.
+//
+//   node bench/peers/peers.mjs [--quick | --smoke] [--build DIR] [--out DIR] [--probes DIR]
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { ThreePeer } from './three_peer.mjs';
+import { runBabylon, babylonVersion } from './babylon_peer.mjs';
+import { babylonToPaper, relativeError, threeToPaper } from './sh_frames.mjs';
+import { makeProbes, reference, runLibrary, runProbeSh } from './ours.mjs';
+import { markdown, median, svg, TOOLS } from './report.mjs';
+
+const HERE = path.dirname(fileURLToPath(import.meta.url));
+const REPO = path.resolve(HERE, '..', '..');
+
+function parseArgs(argv) {
+  const o = { quick: false, smoke: false, build: path.join(REPO, 'build'), out: path.join(REPO, 'bench', 'out'),
+    probes: path.resolve(REPO, '..', 'shared', 'probes') };
+  for (let i = 0; i < argv.length; ++i) {
+    const a = argv[i];
+    if (a === '--quick') o.quick = true;
+    else if (a === '--smoke') o.smoke = true;
+    else if (['--build', '--out', '--probes'].includes(a) && i + 1 < argv.length) o[a.slice(2)] = path.resolve(argv[++i]);
+    else throw new Error(`usage: peers.mjs [--quick | --smoke] [--build DIR] [--out DIR] [--probes DIR] (not ${a})`);
+  }
+  return o;
+}
+
+const REAL_PROBES = ['adams_place_bridge_1k.hdr', 'rooitou_park_1k.hdr', 'st_fagans_interior_1k.hdr'];
+const FACES = ['px', 'nx', 'py', 'ny', 'pz', 'nz'];
+
+function machine() {
+  const cpus = os.cpus();
+  return `${cpus[0]?.model?.trim() || 'unknown CPU'}, ${cpus.length} cores, ${(os.totalmem() / 2 ** 30).toFixed(0)} GiB, ${os.type()} ${os.release()}`;
+}
+
+function load() {
+  return os.loadavg().map((v) => v.toFixed(2)).join(' ');
+}
+
+function log(s) {
+  process.stdout.write(`${s}\n`);
+}
+
+// The probes: synthetic (generated into the build folder, exact coefficients), real (the
+// oracle), one cube-face set (re-encoded as .hdr faces, the oracle).
+function cases(o, peersBench) {
+  const sizes = o.smoke ? [256] : o.quick ? [1024, 2048] : [1024, 2048, 4096];
+  const dir = path.join(o.build, 'peers-probes');
+  const cubeSource = path.join(o.probes, 'debevec', 'grace_cube');
+  const haveShared = fs.existsSync(cubeSource) && !o.smoke;
+  const exact = makeProbes(peersBench, dir, sizes, o.smoke ? 32 : 128, haveShared ? cubeSource : null);
+  const list = [];
+  for (const w of sizes) {
+    list.push({ probe: 'band-limited', size: `${w}x${w / 2}`, paths: [path.join(dir, `band_${w}.hdr`)], exact: exact.band, layout: 'equirect' });
+    list.push({ probe: 'sky + 5e4 sun', size: `${w}x${w / 2}`, paths: [path.join(dir, `sun_${w}.hdr`)], exact: exact.sun, layout: 'equirect' });
+  }
+  if (o.smoke) {
+    list.push({ probe: 'band-limited faces', size: '6x32x32', paths: FACES.map((f) => path.join(dir, 'band_faces_32', `${f}.hdr`)), exact: exact.band, layout: 'faces' });
+  }
+  if (haveShared) {
+    for (const name of REAL_PROBES) {
+      const file = path.join(o.probes, 'polyhaven', name);
+      if (fs.existsSync(file)) list.push({ probe: name.replace('_1k.hdr', ''), size: '1024x512', paths: [file], layout: 'equirect' });
+    }
+    list.push({ probe: 'grace_cube (faces)', size: '6x256x256', paths: FACES.map((f) => path.join(dir, 'cube_faces', `${f}.hdr`)), layout: 'faces' });
+  } else if (!o.smoke) {
+    log(`NOTE: ${o.probes} is absent: the real probes and the cube-face set are left out`);
+  }
+  return list;
+}
+
+function row(tool, variant, c, timing, L, reference, extra = {}) {
+  return { tool, variant, probe: c.probe, size: c.size, e2e: median(timing.e2e), proj: median(timing.proj),
+    error: relativeError(L, reference), L, ...extra };
+}
+
+async function measure(o, c, tools, runs) {
+  const ref = c.exact ?? reference(tools.peersBench, c.paths).L;
+  const rows = [];
+  for (const variant of ['half', 'float']) {
+    const t = await tools.three.run(c.paths, variant, runs);
+    const L = threeToPaper(t.sh);
+    const unbiased = L.map((ch) => ch.map((v) => (v * 255) / 256));
+    rows.push(row('three', variant === 'half' ? 'default (HDRLoader HalfFloatType)' : 'FloatType', c, t, L, ref, {
+      errorUnbiased: relativeError(unbiased, ref), shape: variant === 'half' ? 'circle' : 'square',
+      notes: `cube ${t.cube}`,
+    }));
+  }
+  for (const [variant, clamp] of [['default (clamp 4096)', undefined], ['clamp raised', Infinity]]) {
+    const t = runBabylon(c.paths, clamp ?? 4096, runs);
+    rows.push(row('babylon', variant, c, t, babylonToPaper(t.polynomial, c.layout), ref, {
+      shape: clamp === undefined ? 'circle' : 'square', notes: `cube ${t.cube}`,
+    }));
+  }
+  const lib = runLibrary(tools.peersBench, c.paths, runs);
+  rows.push(row('seed', 'our decoder + trig loop, 1 thread', c, lib.seed, lib.seed.L, ref));
+  for (const variant of ['default', 'fastest']) {
+    const t = runProbeSh(tools.probeSh, c.paths, variant, runs);
+    rows.push(row('probeSh', variant === 'default' ? 'default' : '--tolerance 1e-3', c, t, t.L, ref, {
+      shape: variant === 'default' ? 'circle' : 'square', notes: 'new process per run',
+    }));
+  }
+  rows.push(row('library', 'default (analyzeProbe)', c, lib.lib_default, lib.lib_default.L, ref, { shape: 'circle' }));
+  rows.push(row('library', 'fastest (tolerance 1e-3, no error model)', c, lib.lib_fastest, lib.lib_fastest.L, ref, { shape: 'square' }));
+  return { rows, floor: c.exact ? relativeError(reference(tools.peersBench, c.paths).L, c.exact) : null };
+}
+
+function ratio(a, b) {
+  return a / b >= 10 ? (a / b).toFixed(0) : (a / b).toFixed(1);
+}
+
+// One line per case: ours (library default) against each peer's default, and every point
+// where a peer beats one of ours.
+function summarise(allRows) {
+  const lines = ['## Summary', ''];
+  const byCase = new Map();
+  for (const r of allRows) {
+    const key = `${r.probe} ${r.size}`;
+    if (!byCase.has(key)) byCase.set(key, []);
+    byCase.get(key).push(r);
+  }
+  const wins = [];
+  for (const [key, rows] of byCase) {
+    const ours = rows.find((r) => r.tool === 'library' && r.variant.startsWith('default'));
+    const cli = rows.find((r) => r.tool === 'probeSh' && r.variant === 'default');
+    const parts = [];
+    for (const peer of ['three', 'babylon', 'seed']) {
+      const p = rows.find((r) => r.tool === peer);
+      parts.push(`${TOOLS[peer].name} ${p.e2e.toFixed(0)} ms (${ratio(p.e2e, ours.e2e)}x ours), error ${p.error.toExponential(1)}` +
+        ` (${ratio(p.error, Math.max(ours.error, 1e-12))}x ours)`);
+    }
+    lines.push(`- **${key}**: ours ${ours.e2e.toFixed(1)} ms from bytes (probe-sh ${cli.e2e.toFixed(0)} ms with process start), ` +
+      `error ${ours.error.toExponential(1)}; ${parts.join('; ')}.`);
+    for (const p of rows.filter((r) => ['three', 'babylon', 'seed'].includes(r.tool))) {
+      for (const q of rows.filter((r) => r.tool === 'library' || r.tool === 'probeSh')) {
+        if (p.e2e < q.e2e) wins.push(`${key}: ${TOOLS[p.tool].name} (${p.variant}) is faster end-to-end (${p.e2e.toFixed(1)} ms) than ${TOOLS[q.tool].name} (${q.variant}, ${q.e2e.toFixed(1)} ms)`);
+        if (p.error < q.error) wins.push(`${key}: ${TOOLS[p.tool].name} (${p.variant}) is more accurate (${p.error.toExponential(1)}) than ${TOOLS[q.tool].name} (${q.variant}, ${q.error.toExponential(1)})`);
+      }
+    }
+  }
+  lines.push('', '### Where a peer wins a point', '');
+  if (!wins.length) lines.push('Nowhere in this run.');
+  else lines.push(...wins.map((w) => `- ${w}`));
+  return lines;
+}
+
+async function main() {
+  const o = parseArgs(process.argv.slice(2));
+  const runs = o.smoke ? 1 : o.quick ? 3 : 7;
+  const tools = { probeSh: path.join(o.build, 'bin', 'probe-sh'), peersBench: path.join(o.build, 'bin', 'peers-bench') };
+  for (const t of Object.values(tools)) if (!fs.existsSync(t)) throw new Error(`${t} is missing: build it first (script/build)`);
+  const threeVersion = JSON.parse(fs.readFileSync(path.join(HERE, 'node_modules', 'three', 'package.json'))).version;
+  const context = { quick: o.quick, runs, date: new Date().toISOString(), machine: machine(), loadStart: load(),
+    versions: { node: process.versions.node, three: threeVersion, babylon: babylonVersion() }, floors: [] };
+  log(`machine: ${context.machine}`);
+  log(`load average: ${context.loadStart}`);
+  log(`node ${context.versions.node}, three ${threeVersion}, @babylonjs/core ${context.versions.babylon}`);
+  tools.three = await ThreePeer.start();
+  context.versions.chromium = tools.three.info.chromium;
+  context.versions.webgl = tools.three.info.renderer;
+  log(`chromium ${context.versions.chromium}, WebGL ${context.versions.webgl}`);
+  const rows = [];
+  try {
+    for (const c of cases(o, tools.peersBench)) {
+      log(`${c.probe} ${c.size} ...`);
+      const m = await measure(o, c, tools, runs);
+      for (const r of m.rows) log(`  ${TOOLS[r.tool].name.padEnd(20)} ${r.variant.padEnd(42)} ${r.e2e.toFixed(2).padStart(9)} ms  proj ${r.proj.toFixed(2).padStart(9)} ms  error ${r.error.toExponential(2)}`);
+      if (m.floor !== null) context.floors.push(`${c.probe} ${c.size}: the file itself (RGBE, the oracle on our decode against the exact coefficients) is off by ${m.floor.toExponential(1)}`);
+      rows.push(...m.rows);
+    }
+  } finally {
+    await tools.three.close();
+  }
+  context.loadEnd = load();
+  context.summary = summarise(rows);
+  fs.mkdirSync(o.out, { recursive: true });
+  fs.writeFileSync(path.join(o.out, 'peers.md'), markdown(rows, context));
+  const panelOf = (probe, size) => ({ title: `${probe} ${size}`, rows: rows.filter((r) => r.probe === probe && r.size === size) });
+  const mid = o.smoke ? '256x128' : '2048x1024';
+  const panels = [panelOf('band-limited', mid), panelOf('sky + 5e4 sun', mid), panelOf('rooitou_park', '1024x512'),
+    panelOf('grace_cube (faces)', '6x256x256'), panelOf('band-limited faces', '6x32x32')].filter((p) => p.rows.length);
+  fs.writeFileSync(path.join(o.out, 'peers_error_time.svg'), svg(panels, `SH projection, error against time: ours beside three.js and Babylon.js (${runs} runs, medians)`));
+  log(`wrote ${path.join(o.out, 'peers.md')} and ${path.join(o.out, 'peers_error_time.svg')}`);
+  log(`load average at end: ${context.loadEnd}`);
+}
+
+main().catch((e) => {
+  process.stderr.write(`peers: ${e.stack || e.message}\n`);
+  process.exit(1);
+});
