@@ -11,6 +11,7 @@ add_executable(render_tests
   renderer_test.cpp
   probe_preview_test.cpp
   lighting_test.cpp
+  preview_light_params_test.cpp
   exposure_preview_test.cpp
   gallery_test.cpp)
 # render/src: the shader-compile test uses the context helpers directly.
@@ -20,6 +21,7 @@ target_link_libraries(render_tests PRIVATE probe_render probe_core OpenImageIO::
 # oracle/: the preview shader of before issue 7, drawn beside the current one (lighting_test).
 target_compile_definitions(render_tests PRIVATE PROBE_SHARED_DIR="${PROBE_SHARED_DIR}"
                            PROBE_RENDER_ORACLE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/oracle"
-                           PROBE_WEB_PROBES_DIR="${CMAKE_SOURCE_DIR}/web/probes")
+                           PROBE_WEB_PROBES_DIR="${CMAKE_SOURCE_DIR}/web/probes"
+                           PROBE_LIGHT_PARAMS_FIXTURE="${CMAKE_SOURCE_DIR}/tests/fixtures/preview_light_params.json")
 gtest_discover_tests(render_tests TEST_PREFIX "render." DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS render TIMEOUT 300)

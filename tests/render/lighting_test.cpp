@@ -312,32 +312,7 @@ TEST(PreviewParams, ParsesTheLightsAndKeysThemOnlyWhenOn) {
     EXPECT_EQ(r.lighting.light.position, p.lighting.light.position);
     EXPECT_EQ(validatePreviewRequest(r), "");
 
-    for (const QueryPairs& bad : std::vector<QueryPairs>{{{"light", "0,0,0.5"}},  // inside the sphere
-                                                         {{"light", "0,0,1"}},    // on it
-                                                         {{"light", "1,2"}},
-                                                         {{"light", "3"}},
-                                                         {{"light", "1,2,3,4"}},
-                                                         {{"light", "0,0,5000"}},
-                                                         {{"light", "0,nan,3"}},
-                                                         {{"light", "on"}},
-                                                         {{"light", ""}},
-                                                         {{"intensity", "-1"}},
-                                                         {{"intensity", "1,1"}},
-                                                         {{"intensity", "inf"}},
-                                                         {{"intensity", "1e10"}},
-                                                         {{"specular", "red"}},
-                                                         {{"specular", "0.5,,0.5"}},
-                                                         {{"hardness", "0.5"}},
-                                                         {{"hardness", "1e5"}},
-                                                         {{"hardness", "32,32,32"}},
-                                                         {{"ambient", "-0.1"}},
-                                                         {{"ambient", "0.1,0.2,0.3,"}},
-                                                         {{"env_strength", "-1"}},
-                                                         {{"env_strength", "1,1,1"}},
-                                                         {{"env_strength", "lots"}}}) {
-        const std::string message = previewParamRefusal(bad);
-        EXPECT_NE(message.find("'" + bad[0].second + "'"), std::string::npos) << message;
-    }
+    // The refused values, with their whole messages: preview_light_params_test.cpp.
 }
 
 TEST(PreviewRequest, LightingOutOfBoundsIsABadRequest) {
