@@ -2,17 +2,10 @@
 // statistics of the document shown, and its links (JSON, preview.png).
 
 import { lightingParams } from './lighting-params.js';
+import { statsRows } from './stats-rows.js';
 import { $, autoExposureEv, exposureParam, queryString, state } from './page.js';
 
 const fmt = (x) => (Number.isFinite(x) ? (Math.abs(x) >= 1e4 || (x !== 0 && Math.abs(x) < 1e-3) ? x.toExponential(3) : x.toFixed(4)) : String(x));
-
-function formatValue(value) {
-  if (value === null || value === undefined) return '—';
-  if (typeof value === 'number') return Number.isInteger(value) ? String(value) : fmt(value);
-  if (Array.isArray(value)) return value.map(formatValue).join(', ');
-  if (typeof value === 'object') return JSON.stringify(value);
-  return String(value);
-}
 
 // Y_lm up to a constant, in the document's frame (DESIGN.md's basis).
 const BASIS = ['1', 'y', 'z', 'x', 'xy', 'yz', '3z²−1', 'xz', 'x²−y²'];
@@ -52,14 +45,7 @@ export function showDocument() {
   $('matrices').value = ['r', 'g', 'b']
     .map((c) => `const M${c} = new Float32Array([${m[c].map((v) => v.toPrecision(7)).join(', ')}]);`)
     .join('\n');
-  const stats = $('stats').querySelector('tbody');
-  stats.replaceChildren();
-  for (const [key, value] of Object.entries(doc.stats || {})) {
-    const row = document.createElement('tr');
-    cell(row, key);
-    cell(row, formatValue(value), 'num');
-    stats.appendChild(row);
-  }
+  showStats(doc.stats || {});
   const auto = $('auto-exposure');
   const ev = autoExposureEv(doc);
   auto.hidden = ev === null;
@@ -67,6 +53,31 @@ export function showDocument() {
   const q = new URLSearchParams({ order: String(doc.order), frame: doc.frame });
   $('json-link').href = `v1/probes/${doc.id}?${q}`;
   $('preview-link').href = previewHref();
+}
+
+// The Statistics panel: a labelled row per figure (stats-rows.js), a heading row per block.
+function showStats(stats) {
+  const body = $('stats').querySelector('tbody');
+  body.replaceChildren();
+  let inBlock = false;
+  for (const r of statsRows(stats)) {
+    const row = document.createElement('tr');
+    if (r.heading) {
+      inBlock = true;
+      row.className = 'group';
+      const th = document.createElement('th');
+      th.colSpan = 2;
+      th.scope = 'rowgroup';
+      th.textContent = r.label;
+      if (r.title) th.title = r.title;
+      row.appendChild(th);
+    } else {
+      cell(row, r.label, inBlock ? 'label sub' : 'label');
+      cell(row, r.value, 'num');
+      if (r.title) row.title = r.title;
+    }
+    body.appendChild(row);
+  }
 }
 
 // The server's preview of what #view shows (with the background), for the link.
@@ -88,7 +99,7 @@ export function showTimings() {
   for (const [key, value] of rows) {
     const row = document.createElement('tr');
     cell(row, key);
-    cell(row, typeof value === 'number' ? `${value.toFixed(value < 10 ? 2 : 1)} ms` : JSON.stringify(value), 'num');
+    cell(row, typeof value === 'number' ? `${value.toFixed(value < 10 ? 2 : 1)} ms` : String(value), 'num');
     body.appendChild(row);
   }
 }

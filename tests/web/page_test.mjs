@@ -600,19 +600,58 @@ test('the light parameters: #view equals preview.png with the same lights; light
   await page.fill('#hardness', '8');
   assert.equal(await waitForState(page, ['rendered']), 'rendered');
   assert.equal(await page.textContent('#message'), '');
-  // The URL refuses what the server refuses, in its words.
-  for (const bad of ['light=0,0,1', 'intensity=1,2']) {
-    const r = await fetch(`${base}/v1/probes/${uploadedId}/preview.png?size=8&${bad}`);
-    assert.equal(r.status, 400, `the server refuses ${bad}`);
-    const expected = (await r.json()).error.message.replace(/^.*expected /, '');
-    await page.goto(`${base}/?probe=${uploadedId}&${bad}`);
-    assert.equal(await waitForState(page, ['rendered', 'error']), 'error', `the page refuses ${bad}`);
-    const message = await page.textContent('#message');
-    assert.ok(message.includes(bad) && message.includes(expected), `the page says '${message}' for ${bad}, the server '${expected}'`);
-  }
+  // Refused values in the URL: the next test, over the whole table of cases.
   assert.deepEqual(page.errors, []);
   await page.close();
   if (skipped) t.skip(`not compared with the C++ preview: ${skipped}`);
+});
+
+// The light parameters' table of cases (tests/fixtures/preview_light_params.json), which
+// tests/render/preview_light_params_test.cpp runs through the server's parser.
+const LIGHT_CASES = JSON.parse(fs.readFileSync(path.join(REPO, 'tests', 'fixtures', 'preview_light_params.json'), 'utf8'));
+
+test('the light parameters table: the page parses as the server does, in the same words', async () => {
+  assert.ok(uploadedId, 'needs the upload of the first test');
+  const lp = await import(pathToFileURL(path.join(REPO, 'web', 'lighting-params.js')).href);
+  assert.ok(LIGHT_CASES.accepted.length >= 10 && LIGHT_CASES.refused.length >= 20, 'the table has its cases');
+  // The page's parser (web/lighting-params.js), in Node.js.
+  for (const c of LIGHT_CASES.accepted) {
+    const l = lp.lightingFromQuery(c.query);
+    const w = c.lighting;
+    assert.deepEqual([l.pointLight, l.position, l.intensity, l.specular, l.hardness, l.ambient, l.envStrength],
+      [w.point_light, w.position, w.intensity, w.specular, w.hardness, w.ambient, w.env_strength], `${c.why}: ${JSON.stringify(c.query)}`);
+  }
+  for (const c of LIGHT_CASES.refused) {
+    assert.throws(() => lp.lightingFromQuery([[c.key, c.value]]), (e) => e instanceof lp.LightParameterError && e.message === c.message,
+      `${c.why}: ${c.key}=${c.value} must be refused with "${c.message}"`);
+  }
+  // The server (GET preview.png) and the page's URL refuse each with the table's words.
+  const page = await newPage(NARROW);
+  for (const c of LIGHT_CASES.refused) {
+    const bad = `${c.key}=${encodeURIComponent(c.value)}`;
+    const r = await fetch(`${base}/v1/probes/${uploadedId}/preview.png?size=8&${bad}`);
+    assert.equal(r.status, 400, `the server refuses ${bad}`);
+    assert.equal((await r.json()).error.message, c.message, `the server's words for ${bad}`);
+    await page.goto(`${base}/?probe=${uploadedId}&${bad}`);
+    assert.equal(await waitForState(page, ['rendered', 'error']), 'error', `the page refuses ${bad}`);
+    const message = await page.textContent('#message');
+    const expected = c.message.replace(/^.*expected /, '');
+    assert.ok(message.includes(`${c.key}=${c.value}`) && message.includes(expected), `the page says '${message}' for ${bad}, the table '${expected}'`);
+  }
+  // An accepted query in the page's URL: the page starts and its light controls show the
+  // table's lights.
+  for (const c of LIGHT_CASES.accepted.filter((a) => a.query.length > 0 && a.query.every(([k]) => lp.LIGHT_KEYS.includes(k)))) {
+    const query = c.query.map(([k, v]) => `${k}=${encodeURIComponent(v)}`).join('&');
+    await page.goto(`${base}/?${query}`);
+    assert.equal(await waitForState(page, ['idle', 'error']), 'idle', `${c.why}: the page accepts ?${query}: ${await page.textContent('#message')}`);
+    const w = c.lighting;
+    const shown = await page.evaluate(() => [document.getElementById('point-light').checked,
+      ...['light-x', 'light-y', 'light-z', 'intensity', 'specular', 'hardness', 'ambient', 'env-strength'].map((id) => document.getElementById(id).value)]);
+    assert.deepEqual(shown, [w.point_light, ...w.position.map(String), ...[w.intensity, w.specular].map(lp.formatLightVector),
+      String(w.hardness), lp.formatLightVector(w.ambient), String(w.env_strength)], `${c.why}: the controls show ?${query}`);
+  }
+  assert.deepEqual(page.errors, []);
+  await page.close();
 });
 
 test('the ambient-occlusion toggle changes the scene near the contact points, not #view', async () => {
@@ -670,6 +709,52 @@ test('the ambient-occlusion toggle changes the scene near the contact points, no
   console.log(`# occlusion: ${changed} scene pixels change, at most ${found['sphere A']}/255 and ${found['sphere B']}/255 near the contact points; #view unchanged`);
   assert.deepEqual(page.errors, []);
   await page.close();
+});
+
+// Every cell of the result panels fits its box, and no value reads as raw JSON.
+async function checkPanelsFit(page, what) {
+  const { cells, panels } = await page.evaluate(() => ({
+    cells: [...document.querySelectorAll('#results .panel td, #results .panel th')].map((c) => ({
+      table: c.closest('table').id, text: c.textContent, scroll: c.scrollWidth, client: c.clientWidth })),
+    panels: [...document.querySelectorAll('#results .panel')].map((p) => ({ title: p.querySelector('h2').textContent, scroll: p.scrollWidth, client: p.clientWidth })),
+  }));
+  assert.ok(cells.length > 40, `${what}: only ${cells.length} cells in the panels`);
+  const over = cells.filter((c) => c.scroll > c.client).map((c) => `#${c.table} '${c.text}' ${c.scroll} > ${c.client} px`);
+  assert.deepEqual(over, [], `${what}: cells overflow their box`);
+  const wide = panels.filter((p) => p.scroll > p.client).map((p) => `'${p.title}' ${p.scroll} > ${p.client} px`);
+  assert.deepEqual(wide, [], `${what}: panels scroll sideways`);
+  const raw = cells.filter((c) => c.text.includes('[object') || c.text.includes('{')).map((c) => `#${c.table} '${c.text}'`);
+  assert.deepEqual(raw, [], `${what}: values shown as raw objects or JSON`);
+}
+
+test('the result panels read well: labelled rows, tuples, errors with units, nothing overflows', async () => {
+  assert.ok(uploadedId, 'needs the upload of the first test');
+  const page = await newPage();
+  await page.goto(`${base}/?probe=${uploadedId}`);
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+  await checkPanelsFit(page, '1280 px');
+  const doc = await getDoc(uploadedId);
+  const stats = Object.fromEntries(await page.evaluate(() => [...document.querySelectorAll('#stats tr')]
+    .filter((r) => r.cells.length === 2).map((r) => [r.cells[0].textContent, r.cells[1].textContent])));
+  const tuple = (v) => `(${v.map((x) => String(Number(x.toPrecision(4)))).join(', ')})`;
+  assert.equal(stats['dominant direction'], tuple(doc.stats.dominant_direction));
+  for (const k of ['min', 'mean', 'max']) assert.equal(stats[`${k} (r, g, b)`], tuple(doc.stats[k]), k);
+  const e2 = doc.stats.irradiance_error.by_order[2];
+  assert.equal(stats['order 2'], `mean ${Number((100 * e2.mean).toPrecision(3))} %, max ${Number((100 * e2.max).toPrecision(3))} %`);
+  assert.match(stats['solid angle sum'], /^12\.57 sr$/);
+  assert.match(await page.textContent('#stats'), /SH irradiance error.*Window: none/s);
+  await shot(page, 'page-results.png');
+  await page.setViewportSize(NARROW);
+  await checkPanelsFit(page, `${NARROW.width} px`);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+  // Blocks the page's upload never asks for (tolerance=), and keys stats-rows.js does not know.
+  const { statsRows } = await import(pathToFileURL(path.join(REPO, 'web', 'stats-rows.js')).href);
+  const rows = statsRows({ ...doc.stats, tolerance: { requested: 1e-3, estimate: 4.2e-4, level: 2, width: 512, height: 256 },
+    future_block: { a: 1, b: [1, 2] }, future_list: [{ x: 1 }] });
+  const text = rows.map((r) => `${r.label} ${r.value ?? ''}`);
+  assert.ok(text.includes('requested 0.1 %') && text.includes('projected 512 × 256 texels'), text.join('; '));
+  assert.deepEqual(text.filter((s) => s.includes('{') || s.includes('[object')), []);
 });
 
 test('probe-lighting.js: fetchProbe, setIrradianceUniforms and GLSL_IRRADIANCE', async () => {
