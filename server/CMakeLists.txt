@@ -7,18 +7,18 @@ pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 
 add_library(probe_server_lib STATIC
   src/options.cpp
-  src/memory_lru.cpp
-  src/disk_store.cpp
-  src/cache.cpp
-  src/redis_store.cpp
-  src/metrics.cpp
-  src/static_files.cpp
-  src/result_bundle.cpp
-  src/service.cpp
-  src/request_limits.cpp
-  src/connection.cpp
-  src/idle_connections.cpp
-  src/listener.cpp
+  src/storage/memory_lru.cpp
+  src/storage/disk_store.cpp
+  src/storage/cache.cpp
+  src/storage/redis_store.cpp
+  src/service/metrics.cpp
+  src/http/static_files.cpp
+  src/storage/result_bundle.cpp
+  src/service/service.cpp
+  src/transport/request_limits.cpp
+  src/transport/connection.cpp
+  src/transport/idle_connections.cpp
+  src/transport/listener.cpp
   src/http_server.cpp
 )
 target_include_directories(probe_server_lib PUBLIC src)
@@ -32,7 +32,7 @@ set_source_files_properties(src/http_server.cpp PROPERTIES
 # The EGL preview renderer behind the PreviewRenderer hook (render/), and the binary; not in
 # the fuzz build, which has no render/ and fuzzes the library (tests/fuzz/fuzz_http.cpp).
 if(TARGET probe_render)
-  add_library(probe_server_preview STATIC src/egl_preview_renderer.cpp)
+  add_library(probe_server_preview STATIC src/service/egl_preview_renderer.cpp)
   target_link_libraries(probe_server_preview PUBLIC probe_server_lib PRIVATE probe_render)
 
   add_executable(probe-server main.cpp)

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "egl_preview_renderer.h"
+#include "service/egl_preview_renderer.h"
 #include "http_server.h"
 #include "options.h"
 

@@ -20,15 +20,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cache.h"
-#include "connection.h"
-#include "idle_connections.h"
-#include "listener.h"
-#include "metrics.h"
+#include "storage/cache.h"
+#include "transport/connection.h"
+#include "transport/idle_connections.h"
+#include "transport/listener.h"
+#include "service/metrics.h"
 #include "probe/document.h"
 #include "probe/error.h"
-#include "service.h"
-#include "static_files.h"
+#include "service/service.h"
+#include "http/static_files.h"
 
 #ifndef PROBE_SOURCE_DIR
 #define PROBE_SOURCE_DIR ""

@@ -6,7 +6,7 @@
 #include <sstream>
 #include <thread>
 
-#include "redis_store.h"
+#include "storage/redis_store.h"
 
 namespace probe::server {
 namespace {

@@ -14,9 +14,9 @@
 #include <system_error>
 #include <thread>
 
-#include "cache.h"
-#include "disk_store.h"
-#include "memory_lru.h"
+#include "storage/cache.h"
+#include "storage/disk_store.h"
+#include "storage/memory_lru.h"
 
 namespace fs = std::filesystem;
 using namespace probe::server;

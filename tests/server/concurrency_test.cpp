@@ -7,8 +7,8 @@
 #include <thread>
 #include <vector>
 
-#include "compute_gate.h"
-#include "inflight.h"
+#include "service/compute_gate.h"
+#include "service/inflight.h"
 
 using namespace probe::server;
 

@@ -40,7 +40,7 @@
 #include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
-#include "disk_store.h"
+#include "storage/disk_store.h"
 #include "probe/document.h"
 #include "server_process.h"
 

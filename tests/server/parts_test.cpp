@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "metrics.h"
-#include "result_bundle.h"
-#include "service.h"
-#include "static_files.h"
+#include "service/metrics.h"
+#include "storage/result_bundle.h"
+#include "service/service.h"
+#include "http/static_files.h"
 
 namespace fs = std::filesystem;
 using namespace probe::server;

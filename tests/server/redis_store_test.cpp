@@ -8,9 +8,9 @@
 #include <map>
 #include <memory>
 
-#include "cache.h"
+#include "storage/cache.h"
 #include "options.h"
-#include "redis_store.h"
+#include "storage/redis_store.h"
 
 using namespace probe::server;
 namespace fs = std::filesystem;

@@ -31,9 +31,9 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
-#include "disk_store.h"
+#include "storage/disk_store.h"
 #include "probe/document.h"
-#include "redis_store.h"
+#include "storage/redis_store.h"
 #include "server_process.h"
 
 namespace fs = std::filesystem;

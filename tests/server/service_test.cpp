@@ -16,7 +16,7 @@
 
 #include "probe/document.h"
 #include "probe/error.h"
-#include "service.h"
+#include "service/service.h"
 
 namespace fs = std::filesystem;
 using namespace probe::server;

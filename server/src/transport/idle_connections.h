@@ -12,7 +12,7 @@
 #include <thread>
 #include <unordered_map>
 
-#include "connection.h"
+#include "transport/connection.h"
 
 namespace probe::server {
 

@@ -1,8 +1,8 @@
-#include "cache.h"
+#include "storage/cache.h"
 
 #include <stdexcept>
 
-#include "redis_store.h"
+#include "storage/redis_store.h"
 
 namespace probe::server {
 namespace {

@@ -1,4 +1,4 @@
-#include "idle_connections.h"
+#include "transport/idle_connections.h"
 
 #include <sys/epoll.h>
 #include <sys/eventfd.h>

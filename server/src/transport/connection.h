@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-#include "request_limits.h"
+#include "transport/request_limits.h"
 
 namespace probe::server {
 

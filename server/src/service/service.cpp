@@ -1,6 +1,6 @@
-#include "service.h"
+#include "service/service.h"
 
-#include "result_bundle.h"
+#include "storage/result_bundle.h"
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "egl_preview_renderer.h"
+#include "service/egl_preview_renderer.h"
 
 #include <array>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include "probe/error.h"
 #include "probe/render/probe_preview.h"
 #include "probe/render/renderer.h"
-#include "service.h"
+#include "service/service.h"
 
 namespace probe::server {
 

@@ -1,4 +1,4 @@
-#include "disk_store.h"
+#include "storage/disk_store.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>

@@ -5,7 +5,7 @@
 #include <memory>
 #include <string>
 
-#include "preview.h"
+#include "service/preview.h"
 
 namespace probe::render {
 class Renderer;

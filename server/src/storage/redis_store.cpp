@@ -1,4 +1,4 @@
-#include "redis_store.h"
+#include "storage/redis_store.h"
 
 #include <hiredis.h>
 #include <sys/time.h>
@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <charconv>
 
-#include "disk_store.h"
+#include "storage/disk_store.h"
 
 namespace probe::server {
 namespace {

@@ -16,7 +16,7 @@
 #include <string_view>
 #include <unordered_map>
 
-#include "store.h"
+#include "storage/store.h"
 
 namespace probe::server {
 

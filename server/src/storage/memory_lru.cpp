@@ -1,4 +1,4 @@
-#include "memory_lru.h"
+#include "storage/memory_lru.h"
 
 namespace probe::server {
 

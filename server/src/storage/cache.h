@@ -10,9 +10,9 @@
 #include <memory>
 #include <string>
 
-#include "disk_store.h"
-#include "memory_lru.h"
-#include "store.h"
+#include "storage/disk_store.h"
+#include "storage/memory_lru.h"
+#include "storage/store.h"
 
 namespace probe::server {
 

@@ -21,7 +21,7 @@
 #include <string_view>
 #include <vector>
 
-#include "store.h"
+#include "storage/store.h"
 
 struct redisContext;
 struct redisReply;

@@ -13,11 +13,11 @@
 #include <string_view>
 #include <vector>
 
-#include "cache.h"
-#include "compute_gate.h"
-#include "inflight.h"
-#include "metrics.h"
-#include "preview.h"
+#include "storage/cache.h"
+#include "service/compute_gate.h"
+#include "service/inflight.h"
+#include "service/metrics.h"
+#include "service/preview.h"
 #include "probe/params.h"
 
 namespace probe::server {

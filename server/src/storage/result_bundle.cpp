@@ -1,4 +1,4 @@
-#include "result_bundle.h"
+#include "storage/result_bundle.h"
 
 #include <charconv>
 

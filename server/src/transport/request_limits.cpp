@@ -1,4 +1,4 @@
-#include "request_limits.h"
+#include "transport/request_limits.h"
 
 #include <algorithm>
 
