@@ -56,13 +56,14 @@ RadianceSH paperRadiance(const ProbeResult& result) { return toFrame(result.radi
 glm::dvec3 threeJsFromPaper(glm::dvec3 d) { return d * kPaperToThreeJs; }
 glm::dvec3 gltfFromPaper(glm::dvec3 d) { return threeJsFromPaper(d); }
 glm::dvec3 unityFromPaper(glm::dvec3 d) { return d * kPaperToUnity; }
+glm::dvec3 babylonFromPaper(glm::dvec3 d) { return d; }
 
 ThreeJsExport threeJsExport(const RadianceSH& paper) {
     return {reflect(firstNine(paper), kPaperToThreeJs)};
 }
 
 GltfExport gltfExport(const RadianceSH& paper) {
-    const ExportCoefficients L = reflect(firstNine(paper), kPaperToThreeJs);  // gltf = threejs
+    const ExportCoefficients L = firstNine(paper);  // babylon = paper (exports.h)
     GltfExport out;
     for (int k = 0; k < kExportCoefficients; ++k)
         out.irradianceCoefficients[k] = cosineLobe(bandOf(k)) * condonShortley(k) * L[k];

@@ -143,12 +143,16 @@ json gltfJson(const GltfExport& e, const std::string& id, int order) {
         {"extras",
          {{"probe", id},
           {"order", order},
-          {"frame", "gltf"},
+          {"frame", "babylon"},
+          {"frame_map",
+           "babylon (x, y, z) = gltf (-x, y, z) = paper (x, y, z): Babylon.js's "
+           "left-handed world, where its glTF loader puts glTF (x, y, z) at (-x, y, z)"},
           {"convention",
            "irradiance E_lm = A_l L_lm (A = pi, 2pi/3, pi/4), Condon-Shortley phase, "
-           "k = l*l + l + m, glTF frame (= threejs); E(n) = sum_k E_k Y_k(n); diffuse "
-           "radiance = albedo E(n)/pi (Babylon.js reading)"},
-          {"missing", "specularImages and specularImageSize (required by the extension) are not produced"}}},
+           "k = l*l + l + m, babylon frame; E(n) = sum_k E_k Y_k(n) at the Babylon world normal; "
+           "diffuse radiance = albedo E(n)/pi (Babylon.js reading)"},
+          {"missing",
+           "specularImages and specularImageSize (required by the extension) are not produced"}}},
     };
     return {
         {"extensionsUsed", {"EXT_lights_image_based"}},

@@ -129,8 +129,9 @@ TEST_P(ExportFormatTest, GltfFragmentDeclaresOneLightWithBabylonsReading) {
     RelativeError err;
     for (glm::dvec3 n : normals26()) {
         // Babylon.js: SphericalHarmonics.FromArray, convertIrradianceToLambertianRadiance (/ pi),
-        // then sum_k c_k SH3ylmBasisConstants[k] SH3ylmBasisTrigonometricTerms[k](n) = E(n)/pi.
-        const double x = n.x, y = n.y, z = n.z;
+        // then sum_k c_k SH3ylmBasisConstants[k] SH3ylmBasisTrigonometricTerms[k](w) = E(n)/pi
+        // at the world normal w = (-x, y, z) where its glTF loader's __root__ puts glTF n.
+        const double x = -n.x, y = n.y, z = n.z;
         const double Y[9] = {std::sqrt(1 / (4 * pi)),          -std::sqrt(3 / (4 * pi)) * y,
                              std::sqrt(3 / (4 * pi)) * z,      -std::sqrt(3 / (4 * pi)) * x,
                              std::sqrt(15 / (4 * pi)) * x * y, -std::sqrt(15 / (4 * pi)) * y * z,
@@ -141,6 +142,24 @@ TEST_P(ExportFormatTest, GltfFragmentDeclaresOneLightWithBabylonsReading) {
         err.add(radiance, ourIrradiance(result, Frame::ThreeJs, n) / pi);  // glTF frame = threejs
     }
     EXPECT_LT(err.worst(), 1e-12);
+    EXPECT_EQ(light.at("extras").at("frame"), "babylon");
+}
+
+TEST_P(ExportFormatTest, GltfCoefficientsAreThePaperFramesWithCondonShortleySigns) {
+    const json j = json::parse(renderExport(result, kId, ExportFormat::Gltf).body);
+    const json& E = j.at("extensions")
+                        .at("EXT_lights_image_based")
+                        .at("lights")[0]
+                        .at("irradianceCoefficients");
+    const RadianceSH paper = toFrame(result.radiance, result.frame);
+    const double A[3] = {pi, 2 * pi / 3, pi / 4};
+    const double cs[9] = {1, -1, 1, -1, 1, -1, 1, -1, 1};
+    for (int k = 0; k < 9; ++k) {
+        const int l = k == 0 ? 0 : (k < 4 ? 1 : 2);
+        const glm::dvec3 want = A[l] * cs[k] * paper.L[k];
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(row3(E[k])[c], want[c], 1e-12 * std::abs(want[c]) + 1e-15) << k;
+    }
 }
 
 TEST_P(ExportFormatTest, GlslLiteralsParseBackToTheMatricesOfTheRequestedFrame) {

@@ -104,12 +104,14 @@ TEST_P(ExportsTest, UnitySphericalHarmonicsL2IsCondonShortleyRadiance) {
     EXPECT_EQ(e.SHC.w, 1.0);
 }
 
-TEST_P(ExportsTest, GltfCoefficientsAreCondonShortleyIrradianceInTheThreeJsFrame) {
+// Babylon's glTF loader puts glTF (x, y, z) at world (-x, y, z) (its __root__ node) and
+// evaluates the extension's SH at the world normal; the glTF frame is our threejs frame.
+TEST_P(ExportsTest, GltfCoefficientsAreCondonShortleyIrradianceAtBabylonsWorldNormal) {
     const GltfExport e = gltfExport(paper);
     RelativeError err;
-    for (glm::dvec3 n : normals26()) {  // glTF frame = threejs frame
+    for (glm::dvec3 n : normals26()) {  // n in the glTF frame = threejs frame
         double Y[9];
-        basisCS(n, Y);
+        basisCS({-n.x, n.y, n.z}, Y);
         glm::dvec3 E(0.0);
         for (int k = 0; k < 9; ++k) E += e.irradianceCoefficients[k] * Y[k];
         err.add(E, ourIrradianceThreeJs(paper, n));
@@ -149,6 +151,7 @@ TEST(Exports, DirectionMaps) {
     const glm::dvec3 d(0.3, 0.5, 0.8);
     EXPECT_EQ(threeJsFromPaper(d), glm::dvec3(-0.3, 0.5, 0.8));
     EXPECT_EQ(gltfFromPaper(d), threeJsFromPaper(d));
+    EXPECT_EQ(babylonFromPaper(d), d);
     EXPECT_EQ(unityFromPaper(threeJsFromPaper(d)), glm::dvec3(0.3, 0.5, -0.8));
     EXPECT_EQ(unityFromPaper(unityFromPaper(d)), d);
 }

@@ -6,13 +6,17 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/page.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/page.cmake)
 endif()
 
-# The three.js export: probe-sh --format threejs read by the real `three` package
-# (threejs_export_test.mjs). Its driver fails with a message when node or npm is missing and
-# installs node_modules itself when run alone.
-add_test(NAME web.threejs_export
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_threejs_export_test.sh $<TARGET_FILE:probe-sh> ${PROBE_SHARED_DIR})
-set_tests_properties(web.threejs_export PROPERTIES
-  RESOURCE_LOCK tests_web_node_modules TIMEOUT 300 LABELS web)
-if(TEST web_npm_ci)
-  set_tests_properties(web.threejs_export PROPERTIES FIXTURES_REQUIRED web_node_modules)
-endif()
+# The exports inside their real consumers: probe-sh --format threejs read by the `three`
+# package (threejs_export_test.mjs), probe-sh --format gltf loaded by Babylon.js's glTF loader
+# (babylon_gltf_export_test.mjs). The driver fails with a message when node or npm is missing
+# and installs node_modules itself when run alone.
+foreach(_export threejs babylon_gltf)
+  add_test(NAME web.${_export}_export
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_export_test.sh ${_export}_export_test.mjs
+            $<TARGET_FILE:probe-sh> ${PROBE_SHARED_DIR})
+  set_tests_properties(web.${_export}_export PROPERTIES
+    RESOURCE_LOCK tests_web_node_modules TIMEOUT 300 LABELS web)
+  if(TEST web_npm_ci)
+    set_tests_properties(web.${_export}_export PROPERTIES FIXTURES_REQUIRED web_node_modules)
+  endif()
+endforeach()

@@ -6,6 +6,10 @@
 //   threejs  three.js world space = our `threejs` frame (right-handed, camera looks down -Z).
 //   gltf     glTF 2.0 (right-handed, +Y up, asset front = +Z): three.js's GLTFLoader loads it
 //            untransformed, so gltf = threejs:  gltf (x, y, z) = paper (-x, y, z).
+//   babylon  Babylon.js's default left-handed world, where its glTF loader evaluates the SH of
+//            EXT_lights_image_based: the loader's `__root__` node (rotation [0, 1, 0, 0], scale
+//            [1, 1, -1]) puts glTF (x, y, z) at (-x, y, z) and leaves the environment
+//            untransformed, so  babylon (x, y, z) = gltf (-x, y, z) = paper (x, y, z).
 //   unity    Unity world space (left-handed, +Y up, +Z forward, +X right). We map it so that
 //            Unity's own equirect sampling (Skybox/Panoramic and the lat-long cubemap importer:
 //            u = 0.5 - atan2(z, x)/(2 pi), v from the top = acos(y)/pi) sees the same texel as
@@ -38,6 +42,7 @@ RadianceSH paperRadiance(const ProbeResult& result);
 // Direction maps from the paper frame (each one its own inverse).
 glm::dvec3 threeJsFromPaper(glm::dvec3 paper);  // (-x, y, z)
 glm::dvec3 gltfFromPaper(glm::dvec3 paper);     // (-x, y, z)
+glm::dvec3 babylonFromPaper(glm::dvec3 paper);  // (x, y, z)
 glm::dvec3 unityFromPaper(glm::dvec3 paper);    // (-x, y, -z)
 
 // three.js: THREE.SphericalHarmonics3.coefficients, radiance L_lm in three.js's basis (the
@@ -49,8 +54,10 @@ struct ThreeJsExport {
 ThreeJsExport threeJsExport(const RadianceSH& paper);
 
 // glTF EXT_lights_image_based `irradianceCoefficients`: irradiance E_lm = A_l L_lm in the
-// Condon-Shortley basis, glTF frame, so that E(n) = sum_k E_k Y_k^CS(n). This is how Babylon.js
-// reads them (SphericalHarmonics.FromArray, then convertIrradianceToLambertianRadiance: / pi).
+// Condon-Shortley basis, in the babylon frame (= paper), so that a glTF normal n lit in Babylon
+// gets E(n) = sum_k E_k Y_k^CS(babylonFromGltf n). This is how Babylon.js, the extension's
+// reference reader, uses them (SphericalHarmonics.FromArray, then
+// convertIrradianceToLambertianRadiance: / pi, evaluated at the world normal).
 struct GltfExport {
     ExportCoefficients irradianceCoefficients{};
 };
