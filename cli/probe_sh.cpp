@@ -6,12 +6,14 @@
 #include <iostream>
 #include <iterator>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "probe/document.h"
 #include "probe/error.h"
 #include "probe/exports_format.h"
 #include "probe/params.h"
+#include "probe/probe_id.h"
 #include "probe/render/probe_preview.h"
 #include "probe/render/renderer.h"
 #include "probe/stream.h"
@@ -140,7 +142,7 @@ Analysis analyze(const Options& o, const probe::RequestParams& params, bool face
         probe::StreamOptions so;
         so.probe = params.probe;
         a.result = probe::analyzeProbeFile(o.files[0], so);
-        a.id = probe::sha256HexOfFile(o.files[0]);
+        a.id = probe::probeIdOfFile(o.files[0]);
         return a;
     }
     for (const auto& f : o.files) a.parts.push_back(readFile(f));
@@ -152,9 +154,8 @@ Analysis analyze(const Options& o, const probe::RequestParams& params, bool face
     } else {
         a.result = probe::analyzeProbe(asBytes(a.parts[0]), params.probe);
     }
-    std::string all;
-    for (const auto& b : a.parts) all += b;  // six faces: their bytes concatenated px..nz
-    a.id = probe::sha256Hex(all);
+    const std::vector<std::string_view> views(a.parts.begin(), a.parts.end());
+    a.id = probe::probeId(views);
     return a;
 }
 

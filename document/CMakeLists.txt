@@ -4,6 +4,8 @@ add_library(probe_document
   src/params.cpp
   src/document.cpp
   src/exports_format.cpp
+  src/probe_id.cpp
+  src/sha256.cpp
 )
 target_include_directories(probe_document PUBLIC include)
 target_link_libraries(probe_document PUBLIC probe_core nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto)

@@ -1,16 +1,10 @@
 #include "probe/document.h"
 
-#include <openssl/evp.h>
-
 #include <cmath>
-#include <fstream>
-#include <memory>
 #include <vector>
 #include <numbers>
 
 #include <glm/gtc/type_ptr.hpp>
-
-#include "probe/error.h"
 
 namespace probe {
 
@@ -116,47 +110,6 @@ json probeDocument(const ProbeResult& r, const std::string& id) {
 
 json errorDocument(const std::string& code, const std::string& message) {
     return {{"error", {{"code", code}, {"message", message}}}};
-}
-
-std::string sha256HexOfFile(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(ErrorKind::Undecodable, "unreadable", "cannot read " + path);
-    std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx(EVP_MD_CTX_new(), EVP_MD_CTX_free);
-    if (!ctx || EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) != 1)
-        throw Error(ErrorKind::Internal, "internal", "SHA-256 failed");
-    std::vector<char> block(std::size_t(1) << 20);
-    while (in) {
-        in.read(block.data(), std::streamsize(block.size()));
-        const std::streamsize n = in.gcount();
-        if (n > 0 && EVP_DigestUpdate(ctx.get(), block.data(), std::size_t(n)) != 1)
-            throw Error(ErrorKind::Internal, "internal", "SHA-256 failed");
-    }
-    if (in.bad()) throw Error(ErrorKind::Undecodable, "unreadable", "cannot read " + path);
-    unsigned char digest[EVP_MAX_MD_SIZE];
-    unsigned int length = 0;
-    if (EVP_DigestFinal_ex(ctx.get(), digest, &length) != 1)
-        throw Error(ErrorKind::Internal, "internal", "SHA-256 failed");
-    static const char* hex = "0123456789abcdef";
-    std::string out;
-    for (unsigned int i = 0; i < length; ++i) {
-        out += hex[digest[i] >> 4];
-        out += hex[digest[i] & 15];
-    }
-    return out;
-}
-
-std::string sha256Hex(std::string_view bytes) {
-    unsigned char digest[EVP_MAX_MD_SIZE];
-    unsigned int length = 0;
-    if (EVP_Digest(bytes.data(), bytes.size(), digest, &length, EVP_sha256(), nullptr) != 1)
-        throw Error(ErrorKind::Internal, "internal", "SHA-256 failed");
-    static const char* hex = "0123456789abcdef";
-    std::string out;
-    for (unsigned int i = 0; i < length; ++i) {
-        out += hex[digest[i] >> 4];
-        out += hex[digest[i] & 15];
-    }
-    return out;
 }
 
 }  // namespace probe

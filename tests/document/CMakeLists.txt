@@ -10,6 +10,14 @@ gtest_discover_tests(document_export_tests
   PROPERTIES LABELS sanitize
 )
 
+# SHA-256 as hex and the probe id rule (document/sha256.h, probe_id.h).
+add_executable(document_probe_id_tests probe_id_test.cpp)
+target_link_libraries(document_probe_id_tests PRIVATE probe_document probe_core GTest::gtest_main)
+gtest_discover_tests(document_probe_id_tests
+  TEST_PREFIX "document.probe_id."
+  PROPERTIES LABELS sanitize
+)
+
 # The GLSL export compiled by the Khronos reference front end, when it is installed
 # (Debian: glslang-tools); skipped (exit 77) otherwise.
 add_test(NAME document.export.glsl_compiles

@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "probe/probe.h"
+#include "probe/probe_id.h"  // probeId: the document's id
+#include "probe/sha256.h"    // sha256Hex: ids, ETags and cache checksums
 
 namespace probe {
 
@@ -15,11 +17,5 @@ nlohmann::json probeDocument(const ProbeResult& result, const std::string& id);
 
 // {"error": {"code": ..., "message": ...}}
 nlohmann::json errorDocument(const std::string& code, const std::string& message);
-
-// Lower-case hex SHA-256 (OpenSSL EVP) of the bytes: the probe id.
-std::string sha256Hex(std::string_view bytes);
-// The same of a file's bytes, read in blocks (bounded memory). Throws Error(Undecodable,
-// "unreadable") when the file cannot be read.
-std::string sha256HexOfFile(const std::string& path);
 
 }  // namespace probe

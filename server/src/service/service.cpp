@@ -12,6 +12,7 @@
 #include "probe/document.h"
 #include "probe/exports_format.h"
 #include "probe/error.h"
+#include "probe/probe_id.h"
 #include "probe/probe.h"
 #include "probe/decode.h"
 
@@ -151,14 +152,7 @@ ProbeReply ProbeService::upload(const std::vector<std::string_view>& parts,
             throw ServiceError(ServiceErrorKind::BadRequest, "empty_body",
                                "the request carries no image bytes");
     RequestParams params = parseRequest(query, RequestParams{}, parts.size() == 6);
-    std::string id;
-    if (parts.size() == 1) {
-        id = sha256Hex(parts[0]);
-    } else {
-        std::string all;
-        for (std::string_view p : parts) all.append(p);
-        id = sha256Hex(all);
-    }
+    const std::string id = probeId(parts);
     ProbeReply reply = document(id, params, &parts);
     // Only a probe whose result was computed successfully is stored.
     reply.created = remember(id, params, parts);
