@@ -8,7 +8,8 @@ target_include_directories(probe_core_test_support PUBLIC support)
 target_link_libraries(probe_core_test_support PUBLIC probe_core glm::glm)
 target_compile_definitions(probe_core_test_support PUBLIC PROBE_SHARED_DIR="${PROBE_SHARED_DIR}")
 
-set(PROBE_CORE_TESTS sh layout projection irradiance decode paper_table exposure resample)
+set(PROBE_CORE_TESTS sh layout projection projection_tables projector irradiance decode paper_table
+    exposure resample window error_model exports)
 foreach(name ${PROBE_CORE_TESTS})
   add_executable(core_${name}_test ${name}_test.cpp)
   target_link_libraries(core_${name}_test PRIVATE probe_core_test_support probe_core
@@ -18,3 +19,9 @@ foreach(name ${PROBE_CORE_TESTS})
                        DISCOVERY_TIMEOUT 120
                        PROPERTIES LABELS "sanitize" TIMEOUT 600)
 endforeach()
+
+# stream.h: a 16384 x 8192 probe streamed while it decodes (~20 s in a release build, too slow
+# under sanitizers, so without the label).
+add_executable(core_stream_test stream_test.cpp)
+target_link_libraries(core_stream_test PRIVATE probe_core OpenImageIO::OpenImageIO GTest::gtest_main)
+gtest_discover_tests(core_stream_test TEST_PREFIX "core." DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300)

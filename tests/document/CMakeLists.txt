@@ -1,10 +1,11 @@
-# Tests of the document library: the exports (core/exports.h) checked against independent
-# evaluations of each target tool's documented formula, and their serialisation.
+# Tests of the document library: the exports' serialisation (exports_format.h; the exports
+# themselves, core/exports.h, are tested in tests/core).
 add_executable(document_export_tests
-  exports_test.cpp
   exports_format_test.cpp
 )
-target_link_libraries(document_export_tests PRIVATE probe_document probe_core GTest::gtest_main)
+# probe_core_test_support: support/export_support.h, the probes the export tests share.
+target_link_libraries(document_export_tests PRIVATE probe_document probe_core probe_core_test_support
+                      GTest::gtest_main)
 gtest_discover_tests(document_export_tests
   TEST_PREFIX "document.export."
   PROPERTIES LABELS sanitize

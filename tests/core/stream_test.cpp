@@ -44,11 +44,11 @@ void writeRowsExr(const std::filesystem::path& path, int W, int H, double a, dou
 
 // L(d) = a + b y (paper frame, y up): each equirect row is constant, a + b cos(theta).
 // L00 = a sqrt(4 pi), L1-1 = b sqrt(4 pi / 3), the others 0.
-TEST(Speed, Streams16384x8192) {
+TEST(Stream, Streams16384x8192) {
     const int W = 16384, H = 8192;
     const double a = 2.0, b = 1.5;
     const auto path = std::filesystem::temp_directory_path() /
-                      ("speed-stream-" + std::to_string(::getpid()) + ".exr");
+                      ("core-stream-" + std::to_string(::getpid()) + ".exr");
     writeRowsExr(path, W, H, a, b, OIIO::TypeDesc::FLOAT);
     if (HasFatalFailure()) return;
     rusage before{};
@@ -74,11 +74,11 @@ TEST(Speed, Streams16384x8192) {
 // The server's path: analyzeProbe on the bytes of an upload streams an image of
 // kStreamingTexels or more (8192 x 4096 here; constant rows compress to a small zip EXR), with
 // the same coefficients as the file path and without holding the 400 MiB of decoded floats.
-TEST(Speed, AnalyzeProbeStreamsLargeUploadsFromMemory) {
+TEST(Stream, AnalyzeProbeStreamsLargeUploadsFromMemory) {
     const int W = 8192, H = 4096;
     const double a = 0.5, b = 2.0;
     const auto path = std::filesystem::temp_directory_path() /
-                      ("speed-bytes-" + std::to_string(::getpid()) + ".exr");
+                      ("core-bytes-" + std::to_string(::getpid()) + ".exr");
     writeRowsExr(path, W, H, a, b, OIIO::TypeDesc::HALF);
     if (HasFatalFailure()) return;
     std::ifstream in(path, std::ios::binary);
