@@ -44,12 +44,18 @@ find_package(Threads REQUIRED)
 enable_testing()
 
 # One target per top-level folder; a folder joins the build once it has a CMakeLists.txt.
+# The sanitizer subset and the fuzzers may share one build (script/test does): it then holds
+# the union of both sets of folders.
 set(PROBE_FOLDERS core document render cli server bench tests)
-if(PROBE_SANITIZER_SUBSET)
-  set(PROBE_FOLDERS core document render cli tests)
-endif()
-if(PROBE_FUZZ)
-  set(PROBE_FOLDERS core document server tests)
+if(PROBE_SANITIZER_SUBSET OR PROBE_FUZZ)
+  set(PROBE_FOLDERS core document)
+  if(PROBE_SANITIZER_SUBSET)
+    list(APPEND PROBE_FOLDERS render cli)
+  endif()
+  if(PROBE_FUZZ)
+    list(APPEND PROBE_FOLDERS server)
+  endif()
+  list(APPEND PROBE_FOLDERS tests)
 endif()
 foreach(dir ${PROBE_FOLDERS})
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
