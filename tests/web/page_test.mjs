@@ -625,13 +625,17 @@ test('the light parameters table: the page parses as the server does, in the sam
     assert.throws(() => lp.lightingFromQuery([[c.key, c.value]]), (e) => e instanceof lp.LightParameterError && e.message === c.message,
       `${c.why}: ${c.key}=${c.value} must be refused with "${c.message}"`);
   }
-  // The server (GET preview.png) and the page's URL refuse each with the table's words.
+  // The server (GET preview.png) refuses each with the table's words, and the page's URL (one
+  // case per key: the page's parser itself has run every case above).
   const page = await newPage(NARROW);
+  const keysSeen = new Set();
   for (const c of LIGHT_CASES.refused) {
     const bad = `${c.key}=${encodeURIComponent(c.value)}`;
     const r = await fetch(`${base}/v1/probes/${uploadedId}/preview.png?size=8&${bad}`);
     assert.equal(r.status, 400, `the server refuses ${bad}`);
     assert.equal((await r.json()).error.message, c.message, `the server's words for ${bad}`);
+    if (keysSeen.has(c.key)) continue;
+    keysSeen.add(c.key);
     await page.goto(`${base}/?probe=${uploadedId}&${bad}`);
     assert.equal(await waitForState(page, ['rendered', 'error']), 'error', `the page refuses ${bad}`);
     const message = await page.textContent('#message');
