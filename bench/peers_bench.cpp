@@ -10,7 +10,8 @@
 //       exact texel solid angles and textbook basis) on the image as our decoder reads it.
 //   peers-bench time RUNS FILE | --faces PX NX PY NY PZ NZ
 //       our library from file bytes in memory (analyzeProbe/analyzeFaces) at its defaults and
-//       at its fastest setting (tolerance 1e-3, no error model), and the seed's loop
+//       at its fastest setting (no error model: tolerance > 0 box-filters the whole image
+//       first, slower at these sizes), and the seed's loop
 //       (seed_loop.h) after our decoder: every run's end-to-end and projection-only times
 //       and the coefficients (paper frame), after one warm-up run.
 // Output: JSON on stdout.
@@ -245,7 +246,6 @@ int timeMain(const std::vector<std::string>& args) {
     probe::ProbeOptions defaults;
     defaults.frame = probe::Frame::Paper;
     probe::ProbeOptions fastest = defaults;
-    fastest.tolerance = 1e-3;
     fastest.errorModel = false;
     json out;
     out["lib_default"] = toJson(timeLibrary(in, defaults, runs));

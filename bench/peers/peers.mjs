@@ -7,7 +7,7 @@ import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { ThreePeer } from './three_peer.mjs';
-import { runBabylon, babylonVersion } from './babylon_peer.mjs';
+import { BABYLON_DEFAULT_CLAMP, runBabylon, babylonVersion } from './babylon_peer.mjs';
 import { babylonToPaper, relativeError, threeToPaper } from './sh_frames.mjs';
 import { makeProbes, reference, runLibrary, runProbeSh } from './ours.mjs';
 import { markdown, median, svg, TOOLS } from './report.mjs';
@@ -22,8 +22,9 @@ function parseArgs(argv) {
     const a = argv[i];
     if (a === '--quick') o.quick = true;
     else if (a === '--smoke') o.smoke = true;
+    else if (a === '--from' && i + 1 < argv.length) o.from = path.resolve(argv[++i]);
     else if (['--build', '--out', '--probes'].includes(a) && i + 1 < argv.length) o[a.slice(2)] = path.resolve(argv[++i]);
-    else throw new Error(`usage: peers.mjs [--quick | --smoke] [--build DIR] [--out DIR] [--probes DIR] (not ${a})`);
+    else throw new Error(`usage: peers.mjs [--quick | --smoke | --from peers.json] [--build DIR] [--out DIR] [--probes DIR] (not ${a})`);
   }
   return o;
 }
@@ -77,7 +78,7 @@ function row(tool, variant, c, timing, L, reference, extra = {}) {
     error: relativeError(L, reference), L, ...extra };
 }
 
-async function measure(o, c, tools, runs) {
+async function measure(c, tools, runs) {
   const ref = c.exact ?? reference(tools.peersBench, c.paths).L;
   const rows = [];
   for (const variant of ['half', 'float']) {
@@ -89,10 +90,10 @@ async function measure(o, c, tools, runs) {
       notes: `cube ${t.cube}`,
     }));
   }
-  for (const [variant, clamp] of [['default (clamp 4096)', undefined], ['clamp raised', Infinity]]) {
-    const t = runBabylon(c.paths, clamp ?? 4096, runs);
+  for (const [variant, clamp] of [[`default (clamp ${BABYLON_DEFAULT_CLAMP})`, BABYLON_DEFAULT_CLAMP], ['clamp raised', Infinity]]) {
+    const t = runBabylon(c.paths, clamp, runs);
     rows.push(row('babylon', variant, c, t, babylonToPaper(t.polynomial, c.layout), ref, {
-      shape: clamp === undefined ? 'circle' : 'square', notes: `cube ${t.cube}`,
+      shape: clamp === BABYLON_DEFAULT_CLAMP ? 'circle' : 'square', notes: `cube ${t.cube}`,
     }));
   }
   const lib = runLibrary(tools.peersBench, c.paths, runs);
@@ -104,7 +105,7 @@ async function measure(o, c, tools, runs) {
     }));
   }
   rows.push(row('library', 'default (analyzeProbe)', c, lib.lib_default, lib.lib_default.L, ref, { shape: 'circle' }));
-  rows.push(row('library', 'fastest (tolerance 1e-3, no error model)', c, lib.lib_fastest, lib.lib_fastest.L, ref, { shape: 'square' }));
+  rows.push(row('library', 'fastest (no error model)', c, lib.lib_fastest, lib.lib_fastest.L, ref, { shape: 'square' }));
   return { rows, floor: c.exact ? relativeError(reference(tools.peersBench, c.paths).L, c.exact) : null };
 }
 
@@ -112,8 +113,8 @@ function ratio(a, b) {
   return a / b >= 10 ? (a / b).toFixed(0) : (a / b).toFixed(1);
 }
 
-// One line per case: ours (library default) against each peer's default, and every point
-// where a peer beats one of ours.
+// One line per case: ours (library default) against each peer's default; then, per case, the
+// peers' points that beat ours (library default or probe-sh default) in time or in error.
 function summarise(allRows) {
   const lines = ['## Summary', ''];
   const byCase = new Map();
@@ -129,19 +130,21 @@ function summarise(allRows) {
     const parts = [];
     for (const peer of ['three', 'babylon', 'seed']) {
       const p = rows.find((r) => r.tool === peer);
-      parts.push(`${TOOLS[peer].name} ${p.e2e.toFixed(0)} ms (${ratio(p.e2e, ours.e2e)}x ours), error ${p.error.toExponential(1)}` +
-        ` (${ratio(p.error, Math.max(ours.error, 1e-12))}x ours)`);
+      parts.push(`${TOOLS[peer].name} ${p.e2e.toFixed(0)} ms (${ratio(p.e2e, ours.e2e)}x), error ${p.error.toExponential(1)}`);
     }
     lines.push(`- **${key}**: ours ${ours.e2e.toFixed(1)} ms from bytes (probe-sh ${cli.e2e.toFixed(0)} ms with process start), ` +
       `error ${ours.error.toExponential(1)}; ${parts.join('; ')}.`);
-    for (const p of rows.filter((r) => ['three', 'babylon', 'seed'].includes(r.tool))) {
-      for (const q of rows.filter((r) => r.tool === 'library' || r.tool === 'probeSh')) {
-        if (p.e2e < q.e2e) wins.push(`${key}: ${TOOLS[p.tool].name} (${p.variant}) is faster end-to-end (${p.e2e.toFixed(1)} ms) than ${TOOLS[q.tool].name} (${q.variant}, ${q.e2e.toFixed(1)} ms)`);
-        if (p.error < q.error) wins.push(`${key}: ${TOOLS[p.tool].name} (${p.variant}) is more accurate (${p.error.toExponential(1)}) than ${TOOLS[q.tool].name} (${q.variant}, ${q.error.toExponential(1)})`);
-      }
+    for (const q of [ours, cli]) {
+      const faster = rows.filter((p) => ['three', 'babylon', 'seed'].includes(p.tool) && p.e2e < q.e2e);
+      const better = rows.filter((p) => ['three', 'babylon', 'seed'].includes(p.tool) && p.error < q.error);
+      const name = (p) => `${TOOLS[p.tool].name} ${p.variant}`;
+      if (faster.length) wins.push(`${key}: faster end-to-end than ${TOOLS[q.tool].name} (${q.e2e.toFixed(1)} ms): ` +
+        faster.map((p) => `${name(p)} ${p.e2e.toFixed(1)} ms`).join(', '));
+      if (better.length) wins.push(`${key}: more accurate than ${TOOLS[q.tool].name} (${q.error.toExponential(1)}): ` +
+        better.map((p) => `${name(p)} ${p.error.toExponential(1)}`).join(', '));
     }
   }
-  lines.push('', '### Where a peer wins a point', '');
+  lines.push('', '### Where a peer wins a point (reasons in docs/performance.md)', '');
   if (!wins.length) lines.push('Nowhere in this run.');
   else lines.push(...wins.map((w) => `- ${w}`));
   return lines;
@@ -149,11 +152,16 @@ function summarise(allRows) {
 
 async function main() {
   const o = parseArgs(process.argv.slice(2));
+  if (o.from) {
+    const saved = JSON.parse(fs.readFileSync(o.from, 'utf8'));
+    o.quick = saved.context.quick;
+    return write(o, saved.context, saved.rows);
+  }
   const runs = o.smoke ? 1 : o.quick ? 3 : 7;
   const tools = { probeSh: path.join(o.build, 'bin', 'probe-sh'), peersBench: path.join(o.build, 'bin', 'peers-bench') };
   for (const t of Object.values(tools)) if (!fs.existsSync(t)) throw new Error(`${t} is missing: build it first (script/build)`);
   const threeVersion = JSON.parse(fs.readFileSync(path.join(HERE, 'node_modules', 'three', 'package.json'))).version;
-  const context = { quick: o.quick, runs, date: new Date().toISOString(), machine: machine(), loadStart: load(),
+  const context = { quick: o.quick, smoke: o.smoke, runs, date: new Date().toISOString(), machine: machine(), loadStart: load(),
     versions: { node: process.versions.node, three: threeVersion, babylon: babylonVersion() }, floors: [] };
   log(`machine: ${context.machine}`);
   log(`load average: ${context.loadStart}`);
@@ -166,7 +174,7 @@ async function main() {
   try {
     for (const c of cases(o, tools.peersBench)) {
       log(`${c.probe} ${c.size} ...`);
-      const m = await measure(o, c, tools, runs);
+      const m = await measure(c, tools, runs);
       for (const r of m.rows) log(`  ${TOOLS[r.tool].name.padEnd(20)} ${r.variant.padEnd(42)} ${r.e2e.toFixed(2).padStart(9)} ms  proj ${r.proj.toFixed(2).padStart(9)} ms  error ${r.error.toExponential(2)}`);
       if (m.floor !== null) context.floors.push(`${c.probe} ${c.size}: the file itself (RGBE, the oracle on our decode against the exact coefficients) is off by ${m.floor.toExponential(1)}`);
       rows.push(...m.rows);
@@ -175,16 +183,23 @@ async function main() {
     await tools.three.close();
   }
   context.loadEnd = load();
+  fs.mkdirSync(o.out, { recursive: true });
+  fs.writeFileSync(path.join(o.out, 'peers.json'), JSON.stringify({ context, rows }, null, 1));
+  write(o, context, rows);
+  log(`load average at end: ${context.loadEnd}`);
+}
+
+// The table and the plot from measured rows (also from a saved peers.json: --from).
+function write(o, context, rows) {
   context.summary = summarise(rows);
   fs.mkdirSync(o.out, { recursive: true });
   fs.writeFileSync(path.join(o.out, 'peers.md'), markdown(rows, context));
   const panelOf = (probe, size) => ({ title: `${probe} ${size}`, rows: rows.filter((r) => r.probe === probe && r.size === size) });
-  const mid = o.smoke ? '256x128' : '2048x1024';
+  const mid = context.smoke ? '256x128' : '2048x1024';
   const panels = [panelOf('band-limited', mid), panelOf('sky + 5e4 sun', mid), panelOf('rooitou_park', '1024x512'),
     panelOf('grace_cube (faces)', '6x256x256'), panelOf('band-limited faces', '6x32x32')].filter((p) => p.rows.length);
-  fs.writeFileSync(path.join(o.out, 'peers_error_time.svg'), svg(panels, `SH projection, error against time: ours beside three.js and Babylon.js (${runs} runs, medians)`));
+  fs.writeFileSync(path.join(o.out, 'peers_error_time.svg'), svg(panels, `SH projection, error against time: ours beside three.js and Babylon.js (${context.runs} runs, medians)`));
   log(`wrote ${path.join(o.out, 'peers.md')} and ${path.join(o.out, 'peers_error_time.svg')}`);
-  log(`load average at end: ${context.loadEnd}`);
 }
 
 main().catch((e) => {

@@ -25,6 +25,25 @@ function fmtErr(e) {
   return Number.isFinite(e) ? e.toExponential(1) : '-';
 }
 
+// One line per probe: end-to-end ms and error of each tool's default (and Babylon's raised
+// clamp, three's error without its decoder bias).
+export function glance(rows) {
+  const out = ['| probe | ours, library | ours, probe-sh | three.js | Babylon.js | Babylon.js, clamp raised | seed\'s loop |',
+    '|---|---|---|---|---|---|---|'];
+  const keys = [...new Set(rows.map((r) => `${r.probe}\t${r.size}`))];
+  const cell = (r, extra = '') => (r ? `${fmtMs(r.e2e)} ms, ${fmtErr(r.error)}${extra}` : '-');
+  for (const key of keys) {
+    const [probe, size] = key.split('\t');
+    const of = (tool, pred = () => true) => rows.find((r) => r.probe === probe && r.size === size && r.tool === tool && pred(r));
+    const three = of('three', (r) => r.variant.startsWith('default'));
+    out.push(`| ${probe} ${size} | ${cell(of('library', (r) => r.variant.startsWith('default')))} | ` +
+      `${cell(of('probeSh', (r) => r.variant === 'default'))} | ${cell(three, three ? ` (${fmtErr(three.errorUnbiased)} bias removed)` : '')} | ` +
+      `${cell(of('babylon', (r) => r.variant.startsWith('default')))} | ${cell(of('babylon', (r) => r.variant === 'clamp raised'))} | ` +
+      `${cell(of('seed'))} |`);
+  }
+  return out;
+}
+
 export function markdown(rows, context) {
   const lines = [];
   lines.push('# SH projection: speed against error beside the peers', '');
@@ -41,7 +60,9 @@ export function markdown(rows, context) {
     'read m/256, so every three.js value is 256/255 too large (0.39%); its coefficients times 255/256 show its ' +
     'error without that decoder bias.', '');
   for (const floor of context.floors) lines.push(`- ${floor}`);
-  lines.push('');
+  lines.push('', '## At a glance: end-to-end ms (file bytes to coefficients) and error, each tool at its defaults', '');
+  lines.push(...glance(rows));
+  lines.push('', '## Every point', '');
   lines.push('| tool | variant | probe | size | ms end-to-end | ms projection only | error | error, bias removed | notes |');
   lines.push('|---|---|---|---|---:|---:|---:|---:|---|');
   for (const r of rows) {
@@ -68,14 +89,14 @@ function esc(s) {
 
 // panels: [{title, rows}] drawn in a grid of two columns.
 export function svg(panels, title) {
-  const PW = 440, PH = 300, cols = 2, left = 60, top = 50, legendH = 70;
+  const PW = 440, PH = 300, cols = 2, left = 60, top = 50, legendH = 88;
   const rowsN = Math.ceil(panels.length / cols);
   const W = cols * PW + 20, H = top + rowsN * PH + legendH;
   const out = [];
   out.push(`<svg xmlns="http://www.w3.org/2000/svg" width="${W}" height="${H}" font-family="sans-serif" font-size="11">`);
   out.push(`<rect width="100%" height="100%" fill="white"/>`);
   out.push(`<text x="${left}" y="22" font-size="14">${esc(title)}</text>`);
-  const floorErr = 1e-9;
+  const floorErr = 1e-10;
   panels.forEach((panel, i) => {
     const ox = (i % cols) * PW, oy = top + Math.floor(i / cols) * PH;
     const pts = [];
@@ -91,6 +112,7 @@ export function svg(panels, title) {
     const X = (ms) => x0 + ((Math.log10(ms) - lt0) / Math.max(1, lt1 - lt0)) * (x1 - x0);
     const Y = (e) => y0 + ((le1 - Math.log10(e)) / Math.max(1, le1 - le0)) * (y1 - y0);
     out.push(`<text x="${x0}" y="${oy + 12}" font-size="12">${esc(panel.title)}</text>`);
+    if (pts.some((p) => p.error <= floorErr)) out.push(`<text x="${x1 - 150}" y="${y1 - 6}" fill="#666">errors below 1e-10 drawn at 1e-10</text>`);
     out.push(`<rect x="${x0}" y="${y0}" width="${x1 - x0}" height="${y1 - y0}" fill="none" stroke="#999"/>`);
     for (let e = lt0; e <= lt1; ++e) {
       out.push(`<line x1="${X(10 ** e)}" y1="${y0}" x2="${X(10 ** e)}" y2="${y1}" stroke="#eee"/>`);
@@ -128,6 +150,8 @@ export function svg(panels, title) {
   out.push(`<circle cx="${left + 380}" cy="${ly}" r="4.5" fill="#555"/><text x="${left + 388}" y="${ly + 4}">default</text>`);
   out.push(`<rect x="${left + 446}" y="${ly - 4}" width="8" height="8" fill="#555"/><text x="${left + 458}" y="${ly + 4}">other variant</text>`);
   out.push(`<line x1="${left + 560}" y1="${ly}" x2="${left + 590}" y2="${ly}" stroke="#333" stroke-dasharray="4 3"/><text x="${left + 596}" y="${ly + 4}">Pareto front (end-to-end)</text>`);
+  ly += 18;
+  out.push(`<text x="${left - 4}" y="${ly + 4}" fill="#444">squares: three.js FloatType, Babylon.js clamp raised, probe-sh --tolerance 1e-3, library without the error model</text>`);
   out.push('</svg>');
   return out.join('\n') + '\n';
 }
