@@ -15,7 +15,7 @@ export function defaultLighting() {
 }
 
 // On unless the light is off, ambient is 0 and env_strength 1 (PreviewLighting::on): off, the
-// shader takes the plain path, bit for bit the preview of before the lights.
+// shader takes the plain path, bit for bit the preview without lights.
 export function lightingOn(l) {
   return l.pointLight || l.envStrength !== 1 || l.ambient.some((v) => v !== 0);
 }
