@@ -21,3 +21,17 @@ target_link_libraries(projection-bench PRIVATE probe_bench_seed_loop)
 add_executable(peers-bench peers_bench.cpp peer_probes.cpp rgbe_writer.cpp)
 target_link_libraries(peers-bench PRIVATE probe_bench_seed_loop probe_core_test_support probe_core
                       nlohmann_json::nlohmann_json)
+
+# decode-bench: bytes in to document out per format, and the Radiance decode alone
+# (docs/performance.md). stb_image (Debian libstb-dev) is measured when present.
+add_executable(decode-bench decode_bench.cpp)
+target_link_libraries(decode-bench PRIVATE probe_document probe_core OpenImageIO::OpenImageIO)
+get_filename_component(PROBE_BENCH_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
+target_compile_definitions(decode-bench PRIVATE PROBE_SHARED_DIR="${PROBE_BENCH_SHARED_DIR}")
+find_path(PROBE_STB_INCLUDE stb/stb_image.h)
+find_library(PROBE_STB_LIBRARY stb)
+if(PROBE_STB_INCLUDE AND PROBE_STB_LIBRARY)
+  target_compile_definitions(decode-bench PRIVATE PROBE_HAVE_STB=1)
+  target_include_directories(decode-bench SYSTEM PRIVATE ${PROBE_STB_INCLUDE})
+  target_link_libraries(decode-bench PRIVATE ${PROBE_STB_LIBRARY})
+endif()

@@ -7,7 +7,13 @@ add_library(probe_core
   src/coefficients.cpp
   src/irradiance.cpp
   src/exports.cpp
-  src/projection.cpp
+  src/projector.cpp
+  src/projection_kernels.cpp
+  src/chunk_sums.cpp
+  src/radiance.cpp
+  src/radiance_decode.cpp
+  src/radiance_analysis.cpp
+  src/row_blocks.cpp
   src/projection_tables.cpp
   src/error_model.cpp
   src/window.cpp

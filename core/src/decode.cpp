@@ -10,6 +10,7 @@
 
 #include "image_input.h"
 #include "probe/error.h"
+#include "radiance_decode.h"
 
 namespace probe {
 
@@ -294,6 +295,8 @@ Decoded decodeOpened(OpenedImage& o, const DecodeOptions& options) {
 
 Decoded decodeImage(std::span<const std::uint8_t> bytes, const DecodeOptions& options) {
     if (options.raw == RawFloat::No) {
+        if (options.radiance == RadianceReader::Fast)
+            if (std::optional<Decoded> d = detail::decodeRadiance(bytes, options)) return std::move(*d);
         OpenedImage o = detail::openImage(bytes, options.limits);
         return detail::decodeOpened(o, options);
     }

@@ -137,6 +137,7 @@ struct BoxFilterStream::State {
     State(Layout l, int width, int height, int k)
         : layout(l), w(width), h(height), factor(k), cw(width / k), ch(height / k), omegas(l, width, height),
           sum(std::size_t(cw) * ch * 3, 0.0), weight(std::size_t(cw) * ch, 0.0), omega(width) {}
+    void sumRows(int y0, int count, const float* rgb, double* omegaRow);
 };
 
 BoxFilterStream::BoxFilterStream(Layout layout, int w, int h, int factor) {
@@ -150,12 +151,12 @@ BoxFilterStream::BoxFilterStream(Layout layout, int w, int h, int factor) {
 BoxFilterStream::~BoxFilterStream() = default;
 BoxFilterStream::BoxFilterStream(BoxFilterStream&&) noexcept = default;
 
-void BoxFilterStream::addRows(int y0, int count, const float* rgb) {
-    State& s = *state_;
-    if (y0 != s.next) throw Error(ErrorKind::Internal, "internal", "box filter rows out of order");
+// Rows y0 .. y0 + count - 1 into the sums of their coarse rows; `omegaRow`: scratch of w doubles.
+void BoxFilterStream::State::sumRows(int y0, int count, const float* rgb, double* omegaRow) {
+    State& s = *this;
     const int k = s.factor;
     for (int y = y0; y < y0 + count; ++y) {
-        s.omegas.row(y, s.omega.data());
+        s.omegas.row(y, omegaRow);
         const float* p = rgb + std::size_t(y - y0) * s.w * 3;
         const std::size_t base = std::size_t(y / k) * s.cw;
         const bool uniformRow = s.layout == Layout::Equirect;  // one solid angle per row
@@ -174,7 +175,7 @@ void BoxFilterStream::addRows(int y0, int count, const float* rgb) {
                 }
                 if (i < k) r0 += q[0], g0 += q[1], b0 += q[2];
                 r[0] = r0, r[1] = r1, g[0] = g0, g[1] = g1, b[0] = b0, b[1] = b1;
-                const double wgt = s.omega[x0];
+                const double wgt = omegaRow[x0];
                 o = wgt * k;
                 double* out = &s.sum[(base + cx) * 3];
                 out[0] += (double(r[0]) + double(r[1])) * wgt;
@@ -183,9 +184,9 @@ void BoxFilterStream::addRows(int y0, int count, const float* rgb) {
             } else {
                 for (int i = 0; i < k; ++i) {
                     const float* q = p + 3 * (x0 + i);
-                    const float wgt = float(s.omega[x0 + i]);
+                    const float wgt = float(omegaRow[x0 + i]);
                     r[i & 1] += q[0] * wgt, g[i & 1] += q[1] * wgt, b[i & 1] += q[2] * wgt;
-                    o += s.omega[x0 + i];
+                    o += omegaRow[x0 + i];
                 }
                 double* out = &s.sum[(base + cx) * 3];
                 out[0] += double(r[0]) + double(r[1]);
@@ -195,7 +196,21 @@ void BoxFilterStream::addRows(int y0, int count, const float* rgb) {
             s.weight[base + cx] += o;
         }
     }
+}
+
+void BoxFilterStream::addRows(int y0, int count, const float* rgb) {
+    State& s = *state_;
+    if (y0 != s.next) throw Error(ErrorKind::Internal, "internal", "box filter rows out of order");
+    s.sumRows(y0, count, rgb, s.omega.data());
     s.next = y0 + count;
+}
+
+void BoxFilterStream::addBlock(int y0, int count, const float* rgb) {
+    State& s = *state_;
+    if (y0 % s.factor != 0 || (count % s.factor != 0 && y0 + count != s.h) || y0 + count > s.h)
+        throw Error(ErrorKind::Internal, "internal", "box filter block not on coarse rows");
+    std::vector<double> omega(std::size_t(s.w));
+    s.sumRows(y0, count, rgb, omega.data());
 }
 
 Image BoxFilterStream::finish(std::vector<double>* weights) {

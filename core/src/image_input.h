@@ -10,7 +10,6 @@
 #include <span>
 
 #include "probe/decode.h"
-#include "probe/stream.h"
 
 namespace probe::detail {
 
@@ -30,9 +29,6 @@ OpenedImage openImage(std::span<const std::uint8_t> bytes, const DecodeLimits& l
 // The whole image of an opened file: header limits, pixels, pixel rules (decodeImage's work
 // after openImage).
 Decoded decodeOpened(OpenedImage& opened, const DecodeOptions& options);
-
-// An opened file projected while it decodes (analyzeProbeBytes' work after openImage).
-ProbeResult analyzeOpened(OpenedImage& opened, const StreamOptions& options);
 
 // 8- and 16-bit integer images are sRGB-encoded unless the file says linear.
 bool isSrgbEncoded(const OIIO::ImageSpec& spec);

@@ -10,7 +10,8 @@
 
 #include "probe/error.h"
 #include "probe/irradiance.h"
-#include "image_input.h"
+#include "radiance_analysis.h"
+#include "streamed_analysis.h"
 #include "probe/stream.h"
 
 namespace probe {
@@ -123,6 +124,10 @@ ProbeResult analyzeProbe(std::span<const std::uint8_t> bytes, const ProbeOptions
     const auto t0 = Clock::now();
     Decoded d;
     if (options.decode.raw == RawFloat::No) {
+        // Radiance files decode and project together by row blocks (radiance_analysis.h);
+        // those our reader does not take go to OpenImageIO below.
+        if (options.tolerance <= 0 && options.decode.radiance == RadianceReader::Fast)
+            if (std::optional<ProbeResult> r = detail::analyzeRadiance(bytes, options)) return *r;
         // One open of the bytes; large images are projected while they decode (stream.h):
         // bounded memory, the same result.
         detail::OpenedImage opened = detail::openImage(bytes, options.decode.limits);

@@ -1,16 +1,16 @@
 // Geometry tables of the projection, computed once per (layout, size, solid-angle rule) and
 // kept in a small LRU cache; and the fixed per-band matrices from a local basis to the paper's.
 #include "projection_tables.h"
-#include "quadrature.h"
 
 #include <algorithm>
 #include <cmath>
+#include <glm/geometric.hpp>
 #include <list>
 #include <mutex>
 #include <numbers>
 #include <thread>
 
-#include <glm/geometric.hpp>
+#include "quadrature.h"
 
 namespace probe::detail {
 
@@ -186,7 +186,8 @@ void discTexelFast(bool angular, int N, double u0, double v0, double u1, double 
     const double u = 0.5 * (u0 + u1), v = 0.5 * (v0 + v1);
     const double r = std::sqrt(u * u + v * v);
     const double h = u1 - u0;
-    const double farU = std::max(std::abs(u0), std::abs(u1)), farV = std::max(std::abs(v0), std::abs(v1));
+    const double farU = std::max(std::abs(u0), std::abs(u1)),
+                 farV = std::max(std::abs(v0), std::abs(v1));
     const bool interior = farU * farU + farV * farV < 1.0;
     double sinT = 0.0, cosT = 1.0;
     if (angular) {
@@ -275,11 +276,12 @@ std::shared_ptr<const QuadrantTables> buildQuadrant(Layout kind, int side, Solid
                     discTexelFast(angular, N, u0, v0, u1, v1, rule, dir, omega);
                 }
                 const std::size_t i = std::size_t(b) * Q + a, j = std::size_t(a) * Q + b;
-                const glm::dvec3 mirrored = cube ? glm::dvec3(dir.y, dir.x, dir.z)
-                                                 : glm::dvec3(-dir.y, -dir.x, dir.z);
+                const glm::dvec3 mirrored =
+                    cube ? glm::dvec3(dir.y, dir.x, dir.z) : glm::dvec3(-dir.y, -dir.x, dir.z);
                 omegaD[i] = omegaD[j] = omega;
                 t->x[i] = float(dir.x), t->y[i] = float(dir.y), t->z[i] = float(dir.z);
-                t->x[j] = float(mirrored.x), t->y[j] = float(mirrored.y), t->z[j] = float(mirrored.z);
+                t->x[j] = float(mirrored.x), t->y[j] = float(mirrored.y),
+                t->z[j] = float(mirrored.z);
                 if (i == j) t->x[i] = float(dir.x), t->y[i] = float(dir.y);
             }
         }
@@ -351,9 +353,44 @@ std::vector<double> basisTransform(const AxisMap& P, int order) {
     for (int a = 0; a < K; ++a)
         for (int b = 0; b < K; ++b) {
             double& v = T[std::size_t(a) * K + b];
-            if (int(std::sqrt(double(a))) != int(std::sqrt(double(b))) || std::abs(v) < 1e-13) v = 0.0;
+            if (int(std::sqrt(double(a))) != int(std::sqrt(double(b))) || std::abs(v) < 1e-13)
+                v = 0.0;
         }
     return T;
+}
+
+// Each group: the mirror sign of every set (bit 0 of its index: mirrored in x, bit 1: in y)
+// brings its sums to the group's local basis, then T of the group's map takes them to the
+// paper basis (a group without a map is in the paper basis already).
+std::vector<double> toPaperBasis(const std::vector<double>& local, int order,
+                                 const std::vector<LocalBasisGroup>& groups) {
+    const int K = coefficientCount(order);
+    std::vector<double> paper(std::size_t(K) * 3, 0.0);
+    for (const LocalBasisGroup& g : groups) {
+        std::vector<double> sum(std::size_t(K) * 3, 0.0);
+        for (int q = 0; q < g.setCount; ++q) {
+            const double* L = &local[std::size_t(g.firstSet + q) * K * 3];
+            for (int l = 0; l * l < K; ++l)
+                for (int m = -l; m <= l; ++m) {
+                    const int k = shIndex(l, m);
+                    const double sign =
+                        ((q & 1) ? mirrorSignX(m) : 1.0) * ((q & 2) ? mirrorSignY(m) : 1.0);
+                    for (int c = 0; c < 3; ++c) sum[k * 3 + c] += sign * L[k * 3 + c];
+                }
+        }
+        if (!g.P) {
+            for (std::size_t i = 0; i < sum.size(); ++i) paper[i] += sum[i];
+            continue;
+        }
+        const std::vector<double> T = basisTransform(*g.P, order);
+        for (int k = 0; k < K; ++k)
+            for (int c = 0; c < 3; ++c) {
+                double v = 0.0;
+                for (int j = 0; j < K; ++j) v += T[std::size_t(k) * K + j] * sum[j * 3 + c];
+                paper[k * 3 + c] += v;
+            }
+    }
+    return paper;
 }
 
 // ---------------------------------------------------------------- cube cells
@@ -374,8 +411,10 @@ std::vector<CubeCell> cubeCells(Layout layout, int w, int h) {
     } else {
         const bool horizontal = w > h;
         F = horizontal ? w / 4 : w / 3;
-        placed = {{CubeFace::PY, 1, 0, false}, {CubeFace::NX, 0, 1, false},
-                  {CubeFace::PZ, 1, 1, false}, {CubeFace::PX, 2, 1, false},
+        placed = {{CubeFace::PY, 1, 0, false},
+                  {CubeFace::NX, 0, 1, false},
+                  {CubeFace::PZ, 1, 1, false},
+                  {CubeFace::PX, 2, 1, false},
                   {CubeFace::NY, 1, 2, false}};
         placed.push_back(horizontal ? Placed{CubeFace::NZ, 3, 1, false}
                                     : Placed{CubeFace::NZ, 1, 3, true});
@@ -391,9 +430,12 @@ std::vector<CubeCell> cubeCells(Layout layout, int w, int h) {
         cell.y0 = p.cy * F;
         cell.size = F;
         for (int i = 0; i < 3; ++i) {
-            if (cs[i] != 0) cell.P.from[i] = 0, cell.P.sign[i] = rot * cs[i];
-            else if (ct[i] != 0) cell.P.from[i] = 1, cell.P.sign[i] = rot * ct[i];
-            else cell.P.from[i] = 2, cell.P.sign[i] = c0[i];
+            if (cs[i] != 0)
+                cell.P.from[i] = 0, cell.P.sign[i] = rot * cs[i];
+            else if (ct[i] != 0)
+                cell.P.from[i] = 1, cell.P.sign[i] = rot * ct[i];
+            else
+                cell.P.from[i] = 2, cell.P.sign[i] = c0[i];
         }
         cells.push_back(cell);
     }

@@ -4,10 +4,10 @@
 
 #include <array>
 #include <cstddef>
-#include <memory>
-#include <vector>
-
 #include <glm/vec3.hpp>
+#include <memory>
+#include <optional>
+#include <vector>
 
 #include "probe/layout.h"
 #include "probe/projection.h"
@@ -43,11 +43,11 @@ struct EquirectTables {
 // cube face: face texel (half + a, half + b), direction (s, t, 1)/|.| in the face's frame.
 // The other quadrants are its mirror images (x -> -x, y -> -y).
 struct QuadrantTables {
-    int side = 0;     // N (disc) or F (face)
-    int half = 0;     // side / 2
-    int odd = 0;      // side % 2
-    int quadrant = 0; // side - half
-    std::vector<int> extent;  // per row b: texels a < extent[b] have a solid angle > 0
+    int side = 0;                   // N (disc) or F (face)
+    int half = 0;                   // side / 2
+    int odd = 0;                    // side % 2
+    int quadrant = 0;               // side - half
+    std::vector<int> extent;        // per row b: texels a < extent[b] have a solid angle > 0
     std::vector<float> x, y, z, w;  // [b * quadrant + a]
     double solidAngleSum = 0.0;     // over the whole disc or one whole face
     std::size_t texels = 0;
@@ -70,6 +70,19 @@ struct AxisMap {
 // T[k * K + k'] = integral of Y_k(P l) Y_k'(l) over the sphere, K = coefficientCount(order):
 // Y_k(P l) = sum_k' T[k][k'] Y_k'(l). Exact (Gauss-Legendre in z, uniform in phi).
 std::vector<double> basisTransform(const AxisMap& P, int order);
+
+// Consecutive sets of local sums (each K x 3) that share one local basis: sets firstSet ..
+// firstSet + setCount - 1, mirror images of each other (bit 0 of the index within the group:
+// mirrored in x, bit 1: in y); P maps the local basis to the paper's (none: the paper basis).
+struct LocalBasisGroup {
+    int firstSet = 0;
+    int setCount = 1;
+    std::optional<AxisMap> P;
+};
+// The local sums (sets x K x 3) in the paper basis (K x 3): per group, the mirror signs, then
+// Y_k(P l) = sum_k' T[k][k'] Y_k'(l).
+std::vector<double> toPaperBasis(const std::vector<double>& local, int order,
+                                 const std::vector<LocalBasisGroup>& groups);
 
 // The cube cells of a Cross, Strip or Faces image: origin, face size, and the map from the
 // cell's local direction (s, t, 1) (s, t over the cell's own pixels) to the paper frame.

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <memory>
 
-#include "image_input.h"
+#include "streamed_analysis.h"
 #include "probe/error.h"
 #include "probe/error_model.h"
 

@@ -25,3 +25,11 @@ endforeach()
 add_executable(core_stream_test stream_test.cpp)
 target_link_libraries(core_stream_test PRIVATE probe_core OpenImageIO::OpenImageIO GTest::gtest_main)
 gtest_discover_tests(core_stream_test TEST_PREFIX "core." DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300)
+
+# Our Radiance reader against OpenImageIO: it reads the reader's private header (core/src).
+add_executable(core_radiance_test radiance_test.cpp)
+target_include_directories(core_radiance_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+target_compile_definitions(core_radiance_test PRIVATE PROBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(core_radiance_test PRIVATE probe_core_test_support probe_core GTest::gtest_main)
+gtest_discover_tests(core_radiance_test TEST_PREFIX "core." DISCOVERY_TIMEOUT 120
+                     PROPERTIES LABELS "sanitize" TIMEOUT 600)

@@ -22,11 +22,19 @@ struct DecodeLimits {
     std::uint64_t maxDecodedBytes = std::uint64_t(2) << 30;  // float RGB bytes after decoding
 };
 
+// Radiance .hdr: our own reader (radiance.h: files it cannot take unambiguously go to
+// OpenImageIO), or OpenImageIO always (the test oracle and the benchmarks' baseline).
+enum class RadianceReader { Fast, OpenImageIO };
+
 struct DecodeOptions {
     DecodeLimits limits;
     NonFinitePolicy nonfinite = NonFinitePolicy::Reject;
     NegativePolicy negative = NegativePolicy::Keep;
     RawFloat raw = RawFloat::No;
+    RadianceReader radiance = RadianceReader::Fast;
+    // Decoding threads (Radiance row blocks, OpenEXR's thread pool); 0: one per hardware
+    // thread. Results are the same bits for every count.
+    int threads = 0;
 };
 
 struct ImageHeader {

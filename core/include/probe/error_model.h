@@ -53,6 +53,10 @@ public:
     ~BoxFilterStream();
     BoxFilterStream(BoxFilterStream&&) noexcept;
     void addRows(int y0, int count, const float* rgb);
+    // Rows y0 .. y0 + count - 1 of whole coarse rows (y0 and count multiples of the factor, or
+    // the block ends the image), in any order and from several threads at once, each row once
+    // (row-block decoders): the same sums as addRows, each coarse row summed by one call.
+    void addBlock(int y0, int count, const float* rgb);
     // The coarse image, and each coarse texel's solid angle (sum of its block's).
     Image finish(std::vector<double>* weights = nullptr);
 

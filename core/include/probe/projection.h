@@ -54,7 +54,7 @@ enum class SolidAngleRule {
 };
 enum class GeometrySource {
     Tables,       // cached per-layout tables (default)
-    PerTexel,     // texelGeometry() and shEvaluate() per texel, in double: the seed's way,
+    PerTexel,     // texelGeometry() and shEvaluate() per texel, in double: the definition,
                   // kept as the slow oracle (very slow for angular and mirror ball)
 };
 
@@ -76,6 +76,9 @@ struct ProjectOptions {
 Projection project(const Image& image, Layout layout, int order, int threads = 0);
 Projection project(const Image& image, Layout layout, const ProjectOptions& options);
 
+// Rows per chunk of the sums: chunks are summed apart and combined in order.
+constexpr int kProjectorChunkRows = 8;
+
 // Streaming projection: rows arrive top to bottom in blocks (a decoder's scanlines or tile
 // rows); memory is the layout's tables plus a few hundred bytes per 8 rows. The result is
 // bit-identical to project() of the whole image with the same options.
@@ -88,6 +91,11 @@ public:
 
     // Rows y0 .. y0 + count - 1, 3 floats per texel, row-major. y0 must be the next row.
     void addRows(int y0, int count, const float* rgb);
+    // Rows y0 .. y0 + count - 1 of whole chunks (y0 and count multiples of kProjectorChunkRows,
+    // or the block ends the image), summed on the calling thread: blocks may come in any order
+    // and from several threads at once, each row once (row-block decoders). Not mixed with
+    // addRows. The result is the same bits as addRows of the same rows.
+    void addBlock(int y0, int count, const float* rgb);
     int nextRow() const;
     // After all rows. Throws Error(Internal) if rows are missing.
     Projection finish();

@@ -1,0 +1,296 @@
+// decode-bench: bytes in to document out, per format, in stages (decode, project, derive,
+// hash, store, json), our Radiance reader against OpenImageIO's in the same run; and the
+// Radiance decode alone against OpenImageIO, stb_image (when built with libstb-dev) and a
+// plain single-threaded RLE + RGBE loop. Medians of --runs runs (default 15).
+//
+// Inputs: the 1k Poly Haven HDR from the shared probes; the others made from it at run time
+// with oiiotool (2k PIZ and 1k DWAB half-float OpenEXR, 1k 16-bit PNG) and written here (PFM).
+//   decode-bench [--probe FILE.hdr] [--runs N] [--tmp DIR]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
+#include "probe/document.h"
+#include "probe/probe.h"
+
+#ifdef PROBE_HAVE_STB
+#include <stb/stb_image.h>
+#endif
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Bytes = std::vector<std::uint8_t>;
+
+double msSince(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+std::string machineName() {
+    std::ifstream in("/proc/cpuinfo");
+    std::string line;
+    while (std::getline(in, line))
+        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+    return "unknown CPU";
+}
+
+Bytes readFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return Bytes((std::istreambuf_iterator<char>(in)), {});
+}
+
+// ---------------------------------------------------------------- end to end
+
+struct Stages {
+    std::vector<double> decode, project, derive, hash, store, json, total;
+};
+
+// One upload as the server handles it: SHA-256 of the body (the id), analysis, the JSON
+// document, and the store (body and document written to files, as the disk store does).
+void endToEnd(const Bytes& body, const probe::ProbeOptions& options, const std::string& dir,
+              Stages& s) {
+    const auto t0 = Clock::now();
+    auto t = Clock::now();
+    const std::string id = probe::sha256Hex(
+        std::string_view(reinterpret_cast<const char*>(body.data()), body.size()));
+    s.hash.push_back(msSince(t));
+    const probe::ProbeResult r = probe::analyzeProbe(body, options);
+    t = Clock::now();
+    const std::string json = probe::probeDocument(r, id).dump();
+    s.json.push_back(msSince(t));
+    t = Clock::now();
+    {
+        std::ofstream b(dir + "/" + id + ".bytes", std::ios::binary);
+        b.write(reinterpret_cast<const char*>(body.data()), std::streamsize(body.size()));
+        std::ofstream j(dir + "/" + id + ".json", std::ios::binary);
+        j.write(json.data(), std::streamsize(json.size()));
+    }
+    s.store.push_back(msSince(t));
+    s.total.push_back(msSince(t0));
+    s.decode.push_back(r.timings.decodeMs);
+    s.project.push_back(r.timings.projectMs);
+    s.derive.push_back(r.timings.deriveMs);
+}
+
+void printRow(const std::string& name, std::size_t bytes, const Stages& s) {
+    std::printf("| %s | %.2f MB | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | **%.2f** |\n",
+                name.c_str(), double(bytes) / 1e6, median(s.decode), median(s.project),
+                median(s.derive), median(s.hash), median(s.store), median(s.json),
+                median(s.total));
+}
+
+// ---------------------------------------------------------------- Radiance decode alone
+
+// The plain loop of the measurement: header skipped by its blank line and resolution
+// line, then new-style RLE scanlines expanded to planes and converted, single-threaded.
+bool plainRadiance(const Bytes& b, int w, int h, std::vector<float>& out) {
+    std::size_t at = 0;
+    int newlines = 0;
+    for (; at + 1 < b.size() && newlines < 1; ++at)
+        if (b[at] == '\n' && b[at + 1] == '\n') newlines = 1;
+    at += 1;
+    while (at < b.size() && b[at] != '\n') ++at;
+    ++at;
+    out.resize(std::size_t(w) * h * 3);
+    std::vector<std::uint8_t> planes(std::size_t(4) * w);
+    for (int y = 0; y < h; ++y) {
+        if (at + 4 > b.size() || b[at] != 2 || b[at + 1] != 2) return false;
+        at += 4;
+        for (int c = 0; c < 4; ++c)
+            for (int x = 0; x < w;) {
+                int n = b[at++];
+                if (n > 128) {
+                    n -= 128;
+                    std::memset(&planes[std::size_t(c) * w + x], b[at++], std::size_t(n));
+                } else {
+                    std::memcpy(&planes[std::size_t(c) * w + x], &b[at], std::size_t(n));
+                    at += std::size_t(n);
+                }
+                x += n;
+            }
+        float* row = &out[std::size_t(y) * w * 3];
+        for (int x = 0; x < w; ++x) {
+            const int e = planes[std::size_t(3) * w + x];
+            const float f = e ? std::ldexp(1.0f, e - 136) : 0.0f;
+            for (int c = 0; c < 3; ++c) row[3 * x + c] = float(planes[std::size_t(c) * w + x]) * f;
+        }
+    }
+    return true;
+}
+
+void radianceDecodeAlone(const Bytes& hdr, int runs) {
+    probe::DecodeOptions ours1, ours, oiio;
+    ours1.threads = 1;
+    oiio.radiance = probe::RadianceReader::OpenImageIO;
+    const probe::Decoded want = probe::decodeImage(hdr, oiio);
+    const int w = want.image.width, h = want.image.height;
+    std::vector<float> plain;
+    struct Row {
+        std::string name;
+        std::function<const float*()> run;
+        std::vector<double> ms;
+        bool same = false;
+    };
+    probe::Decoded keep;
+    std::vector<Row> rows;
+    rows.push_back({"plain RLE + RGBE loop, 1 thread (reference)", [&] {
+                        plainRadiance(hdr, w, h, plain);
+                        return plain.data();
+                    }});
+    rows.push_back({"ours, decodeImage, 1 thread", [&] {
+                        keep = probe::decodeImage(hdr, ours1);
+                        return keep.image.rgb.data();
+                    }});
+    rows.push_back({"ours, decodeImage, all threads", [&] {
+                        keep = probe::decodeImage(hdr, ours);
+                        return keep.image.rgb.data();
+                    }});
+#ifdef PROBE_HAVE_STB
+    std::vector<float> stb;
+    rows.push_back({"stb_image stbi_loadf_from_memory, 1 thread", [&] {
+                        int sw = 0, sh = 0, sc = 0;
+                        float* p = stbi_loadf_from_memory(hdr.data(), int(hdr.size()), &sw, &sh,
+                                                          &sc, 3);
+                        stb.assign(p, p + std::size_t(sw) * sh * 3);
+                        stbi_image_free(p);
+                        return stb.data();
+                    }});
+#endif
+    rows.push_back({"OpenImageIO read_image (today's path)", [&] {
+                        keep = probe::decodeImage(hdr, oiio);
+                        return keep.image.rgb.data();
+                    }});
+    for (int i = 0; i < runs; ++i)
+        for (Row& r : rows) {  // interleaved, so that load on the machine hits all alike
+            const auto t0 = Clock::now();
+            const float* p = r.run();
+            r.ms.push_back(msSince(t0));
+            r.same = std::memcmp(p, want.image.rgb.data(), want.image.rgb.size() * 4) == 0;
+        }
+    const double ref = median(rows[0].ms);
+    std::printf("\n## Radiance decode alone (%dx%d, %.2f MB, warm, from memory)\n\n", w, h,
+                double(hdr.size()) / 1e6);
+    std::printf("| decoder | median ms | vs plain loop | floats = OpenImageIO's |\n|---|---|---|---|\n");
+    for (const Row& r : rows)
+        std::printf("| %s | %.2f | %.2fx | %s |\n", r.name.c_str(), median(r.ms), median(r.ms) / ref,
+                    r.same ? "bit-identical" : "DIFFERENT");
+#ifndef PROBE_HAVE_STB
+    std::printf("\n(stb_image not measured: built without libstb-dev)\n");
+#endif
+}
+
+// ---------------------------------------------------------------- inputs
+
+bool run(const std::string& command) {
+    return std::system((command + " > /dev/null 2>&1").c_str()) == 0;
+}
+
+// PFM: "PF", width height, -1 (little-endian), rows bottom to top.
+void writePfm(const std::string& path, const probe::Image& image) {
+    std::ofstream out(path, std::ios::binary);
+    out << "PF\n" << image.width << " " << image.height << "\n-1.0\n";
+    for (int y = image.height - 1; y >= 0; --y)
+        out.write(reinterpret_cast<const char*>(image.row(y)),
+                  std::streamsize(sizeof(float) * 3 * image.width));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string probe = std::string(PROBE_SHARED_DIR) + "/probes/polyhaven/venice_sunset_1k.hdr";
+    std::string tmp = (std::filesystem::temp_directory_path() / "decode-bench").string();
+    int runs = 15;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--probe" && i + 1 < argc) probe = argv[++i];
+        else if (a == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
+        else if (a == "--tmp" && i + 1 < argc) tmp = argv[++i];
+        else {
+            std::fprintf(stderr, "usage: decode-bench [--probe FILE.hdr] [--runs N] [--tmp DIR]\n");
+            return 2;
+        }
+    }
+    const Bytes hdr = readFile(probe);
+    if (hdr.empty()) {
+        std::fprintf(stderr, "decode-bench: cannot read %s (the shared probes)\n", probe.c_str());
+        return 1;
+    }
+    std::filesystem::create_directories(tmp + "/store");
+    const std::string q = "'" + probe + "'";
+    struct Input {
+        std::string name, path;
+        bool made;
+    };
+    std::vector<Input> inputs = {
+        {"1k Radiance HDR (RLE)", probe, true},
+        {"2k OpenEXR, half, PIZ", tmp + "/piz2k.exr",
+         run("oiiotool " + q + " --resize 2048x1024 -d half --compression piz -o " + tmp + "/piz2k.exr")},
+        {"1k OpenEXR, half, DWAB", tmp + "/dwab1k.exr",
+         run("oiiotool " + q + " -d half --compression dwab -o " + tmp + "/dwab1k.exr")},
+        {"1k PFM", tmp + "/probe.pfm", true},
+        {"1k PNG, 16-bit", tmp + "/png16.png",
+         run("oiiotool " + q + " --colorconvert linear sRGB -d uint16 -o " + tmp + "/png16.png")},
+    };
+    {
+        probe::DecodeOptions o;
+        writePfm(tmp + "/probe.pfm", probe::decodeImage(hdr, o).image);
+    }
+
+    std::printf("# decode-bench\n\nMachine: %s, %u hardware threads. Build: %s. Medians of %d "
+                "runs, warm (the first run of each input is not counted), in one process; the "
+                "OpenImageIO rows run interleaved with ours.\n",
+                machineName().c_str(), std::thread::hardware_concurrency(),
+#ifdef NDEBUG
+                "release",
+#else
+                "debug",
+#endif
+                runs);
+    std::printf("\n## Bytes in to document out (ms)\n\n"
+                "| input | bytes | decode | project | derive | hash | store | json | total |\n"
+                "|---|---|---|---|---|---|---|---|---|\n");
+    for (const Input& in : inputs) {
+        if (!in.made) {
+            std::printf("| %s | not made (oiiotool failed) | | | | | | | |\n", in.name.c_str());
+            continue;
+        }
+        const Bytes body = readFile(in.path);
+        probe::ProbeOptions ours, oiio;
+        oiio.decode.radiance = probe::RadianceReader::OpenImageIO;
+        const bool radiance = in.path.ends_with(".hdr");
+        Stages a, b;
+        endToEnd(body, ours, tmp + "/store", a);  // warm-up
+        if (radiance) endToEnd(body, oiio, tmp + "/store", b);
+        a = {}, b = {};
+        for (int i = 0; i < runs; ++i) {
+            endToEnd(body, ours, tmp + "/store", a);
+            if (radiance) endToEnd(body, oiio, tmp + "/store", b);
+        }
+        printRow(in.name + (radiance ? ", ours (fused)" : ""), body.size(), a);
+        if (radiance) printRow(in.name + ", OpenImageIO (baseline)", body.size(), b);
+    }
+    std::printf("\ndecode, project, derive: the document's timings_ms (for the fused Radiance "
+                "path, the fused wall time shared out by each stage's CPU time); hash: SHA-256 "
+                "of the body; store: body and document written to files; json: the document "
+                "serialised; total: wall time of all of it.\n");
+    radianceDecodeAlone(hdr, runs);
+    return 0;
+}

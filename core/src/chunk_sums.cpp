@@ -1,0 +1,221 @@
+// One image row into the sums of its chunk: the equirect row kernel, or the quadrant segments
+// of a disc or of the cube faces the row crosses, or (the slow oracle) texel by texel.
+#include "chunk_sums.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "probe/sh.h"
+
+namespace probe::detail {
+
+RowProjector::RowProjector(Layout layout_, int width, int height, const ProjectOptions& options_)
+    : layout(layout_), w(width), h(height), options(options_) {
+    K = coefficientCount(options.order);
+    kernels = rowKernels(options.order, options.lanes);
+    if (perTexel()) return;
+    if (layout == Layout::Equirect) {
+        equirect = equirectTables(width, height, options.solidAngles);
+    } else if (layout == Layout::Angular || layout == Layout::MirrorBall) {
+        quadrant = quadrantTables(layout, width, options.solidAngles);
+        sets = 4;
+    } else {
+        cells = cubeCells(layout, width, height);
+        quadrant = quadrantTables(Layout::Cross, cells[0].size, options.solidAngles);
+        sets = 4 * int(cells.size());
+    }
+}
+
+std::vector<LocalBasisGroup> RowProjector::basisGroups() const {
+    if (perTexel()) return {LocalBasisGroup{0, 1, std::nullopt}};
+    if (layout == Layout::Equirect) {
+        AxisMap P;  // paper d = (-l.x, l.z, l.y)
+        P.from = {0, 2, 1};
+        P.sign = {-1, 1, 1};
+        return {LocalBasisGroup{0, 1, P}};
+    }
+    if (!isCube()) return {LocalBasisGroup{0, 4, std::nullopt}};
+    std::vector<LocalBasisGroup> groups;
+    for (std::size_t c = 0; c < cells.size(); ++c) groups.push_back({int(c) * 4, 4, cells[c].P});
+    return groups;
+}
+
+// Min, max, and the peak: the first texel of largest float Rec. 709 luminance
+// (0.2126 r + 0.7152 g) + 0.0722 b, the kernels' expression; only a segment whose largest
+// value beats the chunk's best is searched again, for the texel.
+void RowProjector::finishRange(int y, int x0, int n, const float* px, const RowRange& r,
+                               ChunkSums& s) const {
+    for (int c = 0; c < 3; ++c) {
+        s.min[c] = std::min(s.min[c], double(r.lo[c]));
+        s.max[c] = std::max(s.max[c], double(r.hi[c]));
+    }
+    if (!(r.lumMax > s.peakFloat)) return;
+    for (int i = 0; i < n; ++i) {
+        const float* p = px + 3 * i;
+        const float v = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+        if (v > s.peakFloat) {
+            s.peakFloat = v;
+            s.peakLuminance = luminance(p);
+            s.peakX = x0 + i;
+            s.peakY = y;
+        }
+    }
+}
+
+void RowProjector::equirectRow(int y, const float* px, ChunkSums& s) const {
+    const EquirectTables& t = *equirect;
+    const int order = options.order, J = modeCount(order);
+    double S[modeCount(kMaxOrder) * 3];
+    RowRange range;
+    if (options.precision == SumPrecision::Float) {
+        kernels.eqFloat(px, w, t.modes.data(), t.modeStride, S, range);
+        if (!allFinite(S, J * 3))
+            kernels.eqDouble(px, w, t.modesDouble.data(), S, range);  // overflow
+    } else {
+        kernels.eqDouble(px, w, t.modesDouble.data(), S, range);
+    }
+    const double* rf = &t.rowFactor[std::size_t(y) * kPairs];
+    double* L = s.L.data();
+    for (int l = 0; l <= order; ++l) {
+        const double f0 = rf[pairIndex(l, 0)];
+        for (int c = 0; c < 3; ++c) L[shIndex(l, 0) * 3 + c] += f0 * S[c];
+        for (int m = 1; m <= l; ++m) {
+            const double f = rf[pairIndex(l, m)];
+            for (int c = 0; c < 3; ++c) {
+                L[shIndex(l, m) * 3 + c] += f * S[(2 * m - 1) * 3 + c];
+                L[shIndex(l, -m) * 3 + c] += f * S[(2 * m) * 3 + c];
+            }
+        }
+    }
+    finishRange(y, 0, w, px, range, s);
+}
+
+// `count` texels of quadrant row b starting at image column x0; `left`: mirrored in x (the
+// table is read backwards from column odd + count - 1).
+void RowProjector::segment(int y, int x0, int count, int b, bool left, int set, const float* px,
+                           ChunkSums& s) const {
+    if (count <= 0) return;
+    const QuadrantTables& q = *quadrant;
+    const std::size_t row = std::size_t(b) * q.quadrant;
+    const SegmentTable table{&q.x[row], &q.y[row], &q.z[row], &q.w[row], left, q.odd + count - 1};
+    const float* p = px + std::size_t(3) * x0;
+    const int K3 = K * 3;
+    double* L = &s.L[std::size_t(set) * K3];
+    RowRange range;
+    if (options.precision == SumPrecision::Float) {
+        double part[kMaxCoefficients * 3] = {};
+        kernels.soaF(p, table, count, part, range);
+        if (!allFinite(part, K3)) {  // overflow of float lanes: again in double
+            std::fill(part, part + K3, 0.0);
+            kernels.soaD(p, table, count, part, range);
+        }
+        for (int i = 0; i < K3; ++i) L[i] += part[i];
+    } else {
+        kernels.soaD(p, table, count, L, range);
+    }
+    finishRange(y, x0, count, p, range, s);
+}
+
+// One quadrant row's texels a < end on both sides of the vertical axis of a disc or face
+// whose first column is x0: left pixels [x0 + quadrant - end, x0 + half), right pixels
+// [x0 + half, x0 + half + end). Float sums fold mirrored pairs (soaFloatPair); double sums,
+// and float sums that overflow, take the two sides apart.
+void RowProjector::halves(int y, int x0, int end, int b, int set, const float* px,
+                          ChunkSums& s) const {
+    const QuadrantTables& q = *quadrant;
+    const int odd = q.odd;
+    const int leftStart = x0 + q.quadrant - end, leftCount = end - odd, right = x0 + q.half;
+    if (options.precision == SumPrecision::Double || end <= odd) {
+        segment(y, leftStart, leftCount, b, true, set + 1, px, s);
+        segment(y, right, end, b, false, set, px, s);
+        return;
+    }
+    const std::size_t row = std::size_t(b) * q.quadrant;
+    const SegmentTable table{&q.x[row], &q.y[row], &q.z[row], &q.w[row], false, 0};
+    const int K3 = K * 3;
+    double part[kMaxCoefficients * 3] = {};
+    RowRange range;
+    // Right texel a at column right + a; its mirror at x0 + quadrant - 1 - a.
+    kernels.pairF(px + std::size_t(3) * right, px + std::size_t(3) * (x0 + q.quadrant - 1), table,
+                  odd, end, part, range);
+    if (!allFinite(part, K3)) {  // overflow of float lanes: each side again, in double
+        segment(y, leftStart, leftCount, b, true, set + 1, px, s);
+        segment(y, right, end, b, false, set, px, s);
+        return;
+    }
+    double* L = &s.L[std::size_t(set) * K3];
+    for (int i = 0; i < K3; ++i) L[i] += part[i];
+    finishRange(y, leftStart, leftCount, px + std::size_t(3) * leftStart, range, s);
+    if (odd) segment(y, right, 1, b, false, set, px, s);  // the centre column, x = 0
+    finishRange(y, right + odd, end - odd, px + std::size_t(3) * (right + odd), range, s);
+}
+
+void RowProjector::perTexelRow(int y, const float* pixels, ChunkSums& s) const {
+    double Y[kMaxCoefficients];
+    const int n = K;
+    for (int x = 0; x < w; ++x) {
+        const TexelGeometry g = texelGeometry(layout, w, h, x, y);
+        double omega = g.solidAngle;
+        if (options.solidAngles == SolidAngleRule::Midpoint && omega > 0.0) {
+            // Midpoint rule: Jacobian at the centre times the texel's area.
+            if (layout == Layout::Equirect) {
+                const double st = std::sqrt(std::max(0.0, 1.0 - g.direction.y * g.direction.y));
+                omega = (2 * std::numbers::pi / w) * (std::numbers::pi / h) * st;
+            }
+        }
+        if (omega <= 0.0) continue;
+        const float* p = pixels + 3 * x;
+        shEvaluate(options.order, g.direction, Y);
+        const double r = p[0] * omega, gg = p[1] * omega, b = p[2] * omega;
+        for (int k = 0; k < n; ++k) {
+            s.L[k * 3 + 0] += r * Y[k];
+            s.L[k * 3 + 1] += gg * Y[k];
+            s.L[k * 3 + 2] += b * Y[k];
+        }
+        s.weighted[0] += r;
+        s.weighted[1] += gg;
+        s.weighted[2] += b;
+        s.solidAngle += omega;
+        for (int c = 0; c < 3; ++c) {
+            s.min[c] = std::min(s.min[c], double(p[c]));
+            s.max[c] = std::max(s.max[c], double(p[c]));
+        }
+        const double lum = luminance(p);
+        if (lum > s.peakLuminance) {
+            s.peakLuminance = lum;
+            s.peakX = x;
+            s.peakY = y;
+        }
+        ++s.texels;
+    }
+}
+
+void RowProjector::processRow(int y, const float* px, ChunkSums& s) const {
+    if (perTexel()) return perTexelRow(y, px, s);
+    if (layout == Layout::Equirect) return equirectRow(y, px, s);
+    const QuadrantTables& q = *quadrant;
+    const auto rowOf = [&](int j, int& b, bool& upper) {
+        upper = j < q.half;
+        b = upper ? q.side - 1 - j - q.half : j - q.half;
+    };
+    if (!isCube()) {
+        int b;
+        bool upper;
+        rowOf(y, b, upper);
+        const int set = upper ? 2 : 0;
+        halves(y, 0, q.extent[b], b, set, px, s);
+        return;
+    }
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+        const CubeCell& cell = cells[c];
+        if (y < cell.y0 || y >= cell.y0 + cell.size) continue;
+        int b;
+        bool upper;
+        rowOf(y - cell.y0, b, upper);
+        const int set = int(c) * 4 + (upper ? 2 : 0);
+        halves(y, cell.x0, q.quadrant, b, set, px, s);
+    }
+}
+
+}  // namespace probe::detail

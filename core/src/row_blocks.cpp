@@ -1,0 +1,83 @@
+// Row blocks over threads with pooled scratch (row_blocks.h).
+#include "row_blocks.h"
+
+#include <algorithm>
+#include <atomic>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+namespace probe::detail {
+
+namespace {
+
+// Scratch kept between requests: a few buffers of up to 32 MiB each (a 2k x 64-row block of
+// RGB floats is 1.5 MiB); larger ones are freed after use.
+constexpr std::size_t kPoolKeep = 8;
+constexpr std::size_t kPoolMaxBytes = std::size_t(32) << 20;
+
+class ScratchPool {
+  public:
+    std::unique_ptr<RowScratch> take() {
+        std::lock_guard lock(mutex_);
+        if (free_.empty()) return std::make_unique<RowScratch>();
+        auto s = std::move(free_.back());
+        free_.pop_back();
+        return s;
+    }
+    void give(std::unique_ptr<RowScratch> s) {
+        if (s->capacity() * sizeof(float) + s->bytes.capacity() > kPoolMaxBytes) return;
+        std::lock_guard lock(mutex_);
+        if (free_.size() < kPoolKeep) free_.push_back(std::move(s));
+    }
+
+  private:
+    std::mutex mutex_;
+    std::vector<std::unique_ptr<RowScratch>> free_;
+};
+
+ScratchPool& pool() {
+    static ScratchPool p;
+    return p;
+}
+
+}  // namespace
+
+float* RowScratch::rows(std::size_t floats) {
+    if (capacity_ < floats) {
+        rows_.reset(new float[floats]);  // not value-initialised: no zero-fill
+        capacity_ = floats;
+    }
+    return rows_.get();
+}
+
+int blockThreads(int requested, int blocks) {
+    int threads =
+        requested > 0 ? requested : int(std::max(1u, std::thread::hardware_concurrency()));
+    return std::max(1, std::min(threads, blocks));
+}
+
+void forEachBlock(int blocks, int threads, const std::function<void(int, RowScratch&)>& work) {
+    std::atomic<int> next{0};
+    std::atomic<bool> failed{false};
+    std::exception_ptr error;
+    std::mutex errorMutex;
+    auto worker = [&] {
+        std::unique_ptr<RowScratch> scratch = pool().take();
+        try {
+            for (int b = next++; b < blocks && !failed; b = next++) work(b, *scratch);
+        } catch (...) {
+            std::lock_guard lock(errorMutex);
+            if (!error) error = std::current_exception();
+            failed = true;
+        }
+        pool().give(std::move(scratch));
+    };
+    std::vector<std::thread> helpers;
+    for (int t = 1; t < threads; ++t) helpers.emplace_back(worker);
+    worker();
+    for (auto& t : helpers) t.join();
+    if (error) std::rethrow_exception(error);
+}
+
+}  // namespace probe::detail

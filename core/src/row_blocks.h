@@ -1,0 +1,34 @@
+// Internal to core: a decoder's row blocks spread over threads, each thread with scratch
+// buffers taken from a small process-wide pool (bounded in count and size), so that requests
+// reuse warm memory instead of faulting in and zero-filling fresh buffers.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+namespace probe::detail {
+
+// One thread's buffers. rows() is uninitialised memory: the decoder overwrites it whole.
+class RowScratch {
+  public:
+    float* rows(std::size_t floats);
+    std::vector<std::uint8_t> bytes;  // a decoder's own scratch (Radiance: channel planes)
+    std::size_t capacity() const { return capacity_; }
+
+  private:
+    std::unique_ptr<float[]> rows_;
+    std::size_t capacity_ = 0;
+};
+
+// Threads for `blocks` blocks: `requested` (0: one per hardware thread), at most `blocks`.
+int blockThreads(int requested, int blocks);
+
+// work(block, scratch) for block = 0 .. blocks - 1, on `threads` threads (the caller's among
+// them), blocks taken in increasing order. The first exception thrown is rethrown here after
+// every thread has stopped.
+void forEachBlock(int blocks, int threads, const std::function<void(int, RowScratch&)>& work);
+
+}  // namespace probe::detail

@@ -1,0 +1,363 @@
+// Our Radiance reader (core/src/radiance.h) against OpenImageIO, its oracle: every .hdr of
+// the shared probes, the web gallery and the fuzz corpus decodes to the same floats bit for
+// bit and analyses to the same document numbers, for every thread count; files made here with
+// each scanline kind (run-length encoded, flat, flat because narrow) are taken by our reader
+// and agree; files it must not guess at (a corrupted run, a truncated file, mixed scanline
+// kinds, old-style run markers, another orientation, no FORMAT line) are left to OpenImageIO,
+// which decodes or refuses them exactly as it does when asked directly.
+#include "radiance.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "probe/decode.h"
+#include "probe/error.h"
+#include "probe/probe.h"
+#include "reference.h"
+
+namespace {
+
+using Bytes = std::vector<std::uint8_t>;
+std::span<const std::uint8_t> span(const Bytes& b) { return {b.data(), b.size()}; }
+
+probe::DecodeOptions reader(probe::RadianceReader r, int threads = 0) {
+    probe::DecodeOptions o;
+    o.radiance = r;
+    o.threads = threads;
+    return o;
+}
+
+bool takenByOurReader(const Bytes& b) {
+    const auto header = probe::detail::readRadianceHeader(span(b));
+    return header && probe::detail::scanRadiance(span(b), *header).has_value();
+}
+
+// Outcome of a decode: the floats and counts, or the error's kind, code and words.
+struct Outcome {
+    bool ok = false;
+    probe::Decoded decoded;
+    probe::ErrorKind kind = probe::ErrorKind::Internal;
+    std::string code, message;
+};
+
+Outcome decodeWith(const Bytes& b, const probe::DecodeOptions& options) {
+    Outcome o;
+    try {
+        o.decoded = probe::decodeImage(span(b), options);
+        o.ok = true;
+    } catch (const probe::Error& e) {
+        o.kind = e.kind();
+        o.code = e.code();
+        o.message = e.what();
+    }
+    return o;
+}
+
+void expectSameBits(const probe::Decoded& a, const probe::Decoded& b, const std::string& what) {
+    ASSERT_EQ(a.image.width, b.image.width) << what;
+    ASSERT_EQ(a.image.height, b.image.height) << what;
+    ASSERT_EQ(a.image.rgb.size(), b.image.rgb.size()) << what;
+    EXPECT_EQ(0, std::memcmp(a.image.rgb.data(), b.image.rgb.data(), a.image.rgb.size() * 4))
+        << what;
+    EXPECT_EQ(a.header.channels, b.header.channels) << what;
+    EXPECT_EQ(a.header.format, b.header.format) << what;
+    EXPECT_EQ(a.counts.negative, b.counts.negative) << what;
+    EXPECT_EQ(a.counts.nonfinite, b.counts.nonfinite) << what;
+}
+
+// Our reader (through decodeImage) and OpenImageIO alone give the same outcome.
+void expectAgrees(const Bytes& b, const std::string& what) {
+    const Outcome oiio = decodeWith(b, reader(probe::RadianceReader::OpenImageIO));
+    for (int threads : {1, 2, 3}) {
+        const Outcome fast = decodeWith(b, reader(probe::RadianceReader::Fast, threads));
+        ASSERT_EQ(fast.ok, oiio.ok) << what << ": " << fast.message << " / " << oiio.message;
+        if (fast.ok) {
+            expectSameBits(fast.decoded, oiio.decoded,
+                           what + ", threads " + std::to_string(threads));
+        } else {
+            EXPECT_EQ(fast.kind, oiio.kind) << what;
+            EXPECT_EQ(fast.code, oiio.code) << what;
+            EXPECT_EQ(fast.message, oiio.message) << what;
+        }
+    }
+}
+
+std::vector<std::string> hdrFiles() {
+    std::vector<std::string> dirs = {std::string(PROBE_SOURCE_DIR) + "/web/probes",
+                                     std::string(PROBE_SOURCE_DIR) + "/tests/fuzz/corpus/decode"};
+    const std::string shared = probe_test::sharedProbesDir();
+    if (!shared.empty()) dirs.push_back(shared);
+    std::vector<std::string> files;
+    for (const std::string& d : dirs) {
+        if (!std::filesystem::is_directory(d)) continue;
+        for (const auto& e : std::filesystem::recursive_directory_iterator(d))
+            if (e.path().extension() == ".hdr") files.push_back(e.path().string());
+    }
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+// ---- A small RGBE encoder for files of each scanline kind ----
+
+struct Rgbe {
+    std::uint8_t r, g, b, e;
+};
+
+// Pixels with runs (constant stretches) and literals; mantissas >= 128 (normalised RGBE).
+std::vector<Rgbe> pixels(int w, int h) {
+    std::vector<Rgbe> p;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const bool run = (x / 5) % 3 == 0;
+            const int v = run ? y : x * 7 + y;
+            p.push_back({std::uint8_t(128 + v % 128), std::uint8_t(128 + (v * 3) % 128),
+                         std::uint8_t(128 + (v * 5) % 128), std::uint8_t(120 + (v % 17))});
+        }
+    return p;
+}
+
+Bytes header(int w, int h, const std::string& extra = "FORMAT=32-bit_rle_rgbe\n",
+             const std::string& resolution = "") {
+    const std::string text =
+        "#?RADIANCE\n# made by radiance_test\n" + extra + "\n" +
+        (resolution.empty() ? "-Y " + std::to_string(h) + " +X " + std::to_string(w) + "\n"
+                            : resolution);
+    return Bytes(text.begin(), text.end());
+}
+
+void appendFlat(Bytes& out, const Rgbe* row, int w) {
+    for (int x = 0; x < w; ++x) out.insert(out.end(), {row[x].r, row[x].g, row[x].b, row[x].e});
+}
+
+// New-style RLE: 2 2 hi lo, then per channel runs (128 + n, value) of 3+ equal bytes and
+// literals (n, n bytes).
+void appendRle(Bytes& out, const Rgbe* row, int w) {
+    out.insert(out.end(), {2, 2, std::uint8_t(w >> 8), std::uint8_t(w & 0xff)});
+    for (int c = 0; c < 4; ++c) {
+        auto at = [&](int x) {
+            const Rgbe& p = row[x];
+            return c == 0 ? p.r : c == 1 ? p.g : c == 2 ? p.b : p.e;
+        };
+        int x = 0;
+        while (x < w) {
+            int run = 1;
+            while (x + run < w && run < 127 && at(x + run) == at(x)) ++run;
+            if (run >= 3) {
+                out.push_back(std::uint8_t(128 + run));
+                out.push_back(at(x));
+                x += run;
+                continue;
+            }
+            int lit = 0;
+            while (x + lit < w && lit < 128) {
+                if (x + lit + 2 < w && at(x + lit) == at(x + lit + 1) &&
+                    at(x + lit) == at(x + lit + 2))
+                    break;
+                ++lit;
+            }
+            out.push_back(std::uint8_t(lit));
+            for (int i = 0; i < lit; ++i) out.push_back(at(x + i));
+            x += lit;
+        }
+    }
+}
+
+enum class Kind { Rle, Flat };
+
+Bytes radianceFile(int w, int h, Kind kind, const std::string& extra = "FORMAT=32-bit_rle_rgbe\n") {
+    Bytes out = header(w, h, extra);
+    const std::vector<Rgbe> p = pixels(w, h);
+    for (int y = 0; y < h; ++y) {
+        if (kind == Kind::Rle)
+            appendRle(out, &p[std::size_t(y) * w], w);
+        else
+            appendFlat(out, &p[std::size_t(y) * w], w);
+    }
+    return out;
+}
+
+// ---- The real files ----
+
+TEST(Radiance, EveryProbeFileDecodesToOpenImageIOsBits) {
+    const std::vector<std::string> files = hdrFiles();
+    if (probe_test::sharedProbesDir().empty())
+        std::printf("note: no shared probes folder at %s/probes; web and corpus files only\n",
+                    PROBE_SHARED_DIR);
+    ASSERT_GE(files.size(), 5u);  // the web gallery has four, the fuzz corpus one
+    for (const std::string& f : files) {
+        const Bytes b = probe_test::readFileBytes(f);
+        EXPECT_TRUE(takenByOurReader(b)) << f << " should be read by our reader, not handed on";
+        expectAgrees(b, f);
+    }
+}
+
+TEST(Radiance, EveryProbeFileAnalysesToTheSameNumbersForEveryThreadCount) {
+    for (const std::string& f : hdrFiles()) {
+        const Bytes b = probe_test::readFileBytes(f);
+        probe::ProbeOptions oiio;
+        oiio.decode = reader(probe::RadianceReader::OpenImageIO);
+        probe::ProbeResult want;
+        try {
+            want = probe::analyzeProbe(span(b), oiio);
+        } catch (const probe::Error& e) {
+            continue;  // a shape no layout takes: decodeImage agreement is tested above
+        }
+        for (int threads : {1, 2, 3, 5}) {
+            probe::ProbeOptions fast;
+            fast.decode = reader(probe::RadianceReader::Fast, threads);
+            const probe::ProbeResult got = probe::analyzeProbe(span(b), fast);
+            const std::string what = f + ", threads " + std::to_string(threads);
+            ASSERT_EQ(got.radiance.L.size(), want.radiance.L.size()) << what;
+            for (std::size_t k = 0; k < want.radiance.L.size(); ++k)
+                for (int c = 0; c < 3; ++c) {
+                    EXPECT_EQ(got.radiance.L[k][c], want.radiance.L[k][c]) << what << " L" << k;
+                    EXPECT_EQ(got.irradiance.E[k][c], want.irradiance.E[k][c]) << what;
+                }
+            for (int i = 0; i < 4; ++i)
+                for (int j = 0; j < 4; ++j) {
+                    EXPECT_EQ(got.matrices.r[i][j], want.matrices.r[i][j]) << what;
+                    EXPECT_EQ(got.matrices.g[i][j], want.matrices.g[i][j]) << what;
+                    EXPECT_EQ(got.matrices.b[i][j], want.matrices.b[i][j]) << what;
+                }
+            for (int c = 0; c < 3; ++c) {
+                EXPECT_EQ(got.stats.min[c], want.stats.min[c]) << what;
+                EXPECT_EQ(got.stats.max[c], want.stats.max[c]) << what;
+                EXPECT_EQ(got.stats.mean[c], want.stats.mean[c]) << what;
+                EXPECT_EQ(got.stats.peakDirection[c], want.stats.peakDirection[c]) << what;
+                EXPECT_EQ(got.stats.dominantDirection[c], want.stats.dominantDirection[c]) << what;
+            }
+            EXPECT_EQ(got.stats.peakLuminance, want.stats.peakLuminance) << what;
+            EXPECT_EQ(got.stats.solidAngleSum, want.stats.solidAngleSum) << what;
+            EXPECT_EQ(got.exposure.ev, want.exposure.ev) << what;
+            for (int n = 0; n <= probe::kMaxOrder; ++n) {
+                EXPECT_EQ(got.stats.irradianceError.byOrder[n].mean,
+                          want.stats.irradianceError.byOrder[n].mean)
+                    << what;
+                EXPECT_EQ(got.stats.irradianceError.byOrder[n].max,
+                          want.stats.irradianceError.byOrder[n].max)
+                    << what;
+            }
+        }
+    }
+}
+
+// ---- Each scanline kind ----
+
+TEST(Radiance, RunLengthEncodedScanlinesAreOursAndAgree) {
+    for (auto [w, h] :
+         {std::pair{64, 32}, std::pair{130, 65}, std::pair{8, 4}, std::pair{300, 150}}) {
+        const Bytes b = radianceFile(w, h, Kind::Rle);
+        const std::string what = "rle " + std::to_string(w) + "x" + std::to_string(h);
+        EXPECT_TRUE(takenByOurReader(b)) << what;
+        expectAgrees(b, what);
+    }
+}
+
+TEST(Radiance, FlatScanlinesAreOursAndAgree) {
+    // 64 wide: flat though RLE is allowed; 4 wide: always flat (RLE needs 8 .. 32767).
+    for (auto [w, h] : {std::pair{64, 32}, std::pair{4, 2}, std::pair{6, 3}}) {
+        const Bytes b = radianceFile(w, h, Kind::Flat);
+        const std::string what = "flat " + std::to_string(w) + "x" + std::to_string(h);
+        EXPECT_TRUE(takenByOurReader(b)) << what;
+        expectAgrees(b, what);
+    }
+}
+
+TEST(Radiance, HeaderLinesOpenImageIOIgnoresAreIgnored) {
+    const Bytes b = radianceFile(64, 32, Kind::Rle,
+                                 "GAMMA=1\nPRIMARIES=0 0 0 0 0 0 0 0\nFORMAT=32-bit_rle_rgbe\n"
+                                 "EXPOSURE=          1.0000000000000\nSOFTWARE=test\n");
+    EXPECT_TRUE(takenByOurReader(b));
+    expectAgrees(b, "header lines");
+}
+
+// ---- Files handed on to OpenImageIO ----
+
+// The first run-count byte of the red plane of scanline y of an RLE file from radianceFile.
+std::size_t firstRunOf(const Bytes& b, int y) {
+    const auto header = probe::detail::readRadianceHeader(span(b));
+    const auto scan = probe::detail::scanRadiance(span(b), *header);
+    return scan->offsets[y] + 4;
+}
+
+TEST(Radiance, CorruptedRunIsNeverDecodedSilentlyWrong) {
+    const int w = 64, h = 32;
+    const Bytes good = radianceFile(w, h, Kind::Rle);
+    // A literal that claims more bytes than the scanline has; a run that overruns it; a zero
+    // count; a scanline header with the wrong width.
+    for (std::uint8_t bad : {std::uint8_t(100), std::uint8_t(128 + 100), std::uint8_t(0)}) {
+        Bytes b = good;
+        b[firstRunOf(b, h / 2)] = bad;
+        const std::string what = "run count " + std::to_string(bad);
+        EXPECT_FALSE(takenByOurReader(b)) << what;
+        expectAgrees(b, what);
+        EXPECT_FALSE(decodeWith(b, reader(probe::RadianceReader::Fast)).ok)
+            << what << ": OpenImageIO refuses it, so do we";
+    }
+    Bytes b = good;
+    b[firstRunOf(b, 3) - 1] = std::uint8_t(w - 1);  // scanline width low byte
+    EXPECT_FALSE(takenByOurReader(b));
+    expectAgrees(b, "wrong scanline width");
+}
+
+TEST(Radiance, TruncatedFilesAreHandedOnAndRefused) {
+    for (Kind kind : {Kind::Rle, Kind::Flat}) {
+        const Bytes good = radianceFile(64, 32, kind);
+        for (std::size_t n : {good.size() / 2, good.size() - 1, std::size_t(60)}) {
+            const Bytes b(good.begin(), good.begin() + std::ptrdiff_t(n));
+            const std::string what = "truncated to " + std::to_string(n);
+            EXPECT_FALSE(takenByOurReader(b)) << what;
+            expectAgrees(b, what);
+        }
+    }
+}
+
+TEST(Radiance, AmbiguousFilesAreHandedOn) {
+    const int w = 64, h = 32;
+    const std::vector<Rgbe> p = pixels(w, h);
+    // Mixed kinds: RLE, then flat scanlines.
+    Bytes mixed = header(w, h);
+    for (int y = 0; y < h; ++y) {
+        if (y < h / 2)
+            appendRle(mixed, &p[std::size_t(y) * w], w);
+        else
+            appendFlat(mixed, &p[std::size_t(y) * w], w);
+    }
+    // An old-style run marker (1, 1, 1, n) in a flat file.
+    Bytes old = radianceFile(w, h, Kind::Flat);
+    const std::size_t at = header(w, h).size() + 4 * 10;
+    old[at] = old[at + 1] = old[at + 2] = 1;
+    // Another orientation, and no FORMAT line.
+    Bytes flipped = header(w, h, "FORMAT=32-bit_rle_rgbe\n",
+                           "+Y " + std::to_string(h) + " +X " + std::to_string(w) + "\n");
+    for (int y = 0; y < h; ++y) appendRle(flipped, &p[std::size_t(y) * w], w);
+    const Bytes noFormat = radianceFile(w, h, Kind::Rle, "");
+    for (const auto& [b, what] :
+         {std::pair{mixed, "mixed kinds"}, std::pair{old, "old-style run"},
+          std::pair{flipped, "+Y orientation"}, std::pair{noFormat, "no FORMAT line"}}) {
+        EXPECT_FALSE(takenByOurReader(b)) << what;
+        expectAgrees(b, what);
+    }
+}
+
+TEST(Radiance, HeaderLimitsComeBeforeAnyScanline) {
+    const Bytes b = header(100000, 100000);
+    probe::DecodeOptions o = reader(probe::RadianceReader::Fast);
+    try {
+        probe::decodeImage(span(b), o);
+        FAIL() << "a 10-gigapixel header was decoded";
+    } catch (const probe::Error& e) {
+        EXPECT_EQ(e.kind(), probe::ErrorKind::TooLarge);
+        EXPECT_EQ(e.code(), "too_many_pixels");
+    }
+    expectAgrees(b, "10-gigapixel header");
+}
+
+}  // namespace
