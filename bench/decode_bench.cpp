@@ -6,6 +6,9 @@
 // Inputs: the 1k Poly Haven HDR from the shared probes; the others made from it at run time
 // with oiiotool (2k PIZ and 1k DWAB half-float OpenEXR, 1k 16-bit PNG) and written here (PFM).
 //   decode-bench [--probe FILE.hdr] [--runs N] [--tmp DIR]
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,9 +22,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
 
 #include "probe/document.h"
 #include "probe/probe.h"
@@ -69,8 +69,8 @@ void endToEnd(const Bytes& body, const probe::ProbeOptions& options, const std::
               Stages& s) {
     const auto t0 = Clock::now();
     auto t = Clock::now();
-    const std::string id = probe::sha256Hex(
-        std::string_view(reinterpret_cast<const char*>(body.data()), body.size()));
+    const std::string id =
+        probe::sha256Hex(std::string_view(reinterpret_cast<const char*>(body.data()), body.size()));
     s.hash.push_back(msSince(t));
     const probe::ProbeResult r = probe::analyzeProbe(body, options);
     t = Clock::now();
@@ -93,8 +93,7 @@ void endToEnd(const Bytes& body, const probe::ProbeOptions& options, const std::
 void printRow(const std::string& name, std::size_t bytes, const Stages& s) {
     std::printf("| %s | %.2f MB | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | **%.2f** |\n",
                 name.c_str(), double(bytes) / 1e6, median(s.decode), median(s.project),
-                median(s.derive), median(s.hash), median(s.store), median(s.json),
-                median(s.total));
+                median(s.derive), median(s.hash), median(s.store), median(s.json), median(s.total));
 }
 
 // ---------------------------------------------------------------- Radiance decode alone
@@ -144,6 +143,8 @@ void radianceDecodeAlone(const Bytes& hdr, int runs) {
     const int w = want.image.width, h = want.image.height;
     std::vector<float> plain;
     struct Row {
+        Row(std::string n, std::function<const float*()> f)
+            : name(std::move(n)), run(std::move(f)) {}
         std::string name;
         std::function<const float*()> run;
         std::vector<double> ms;
@@ -151,33 +152,32 @@ void radianceDecodeAlone(const Bytes& hdr, int runs) {
     };
     probe::Decoded keep;
     std::vector<Row> rows;
-    rows.push_back({"plain RLE + RGBE loop, 1 thread (reference)", [&] {
-                        plainRadiance(hdr, w, h, plain);
-                        return plain.data();
-                    }});
-    rows.push_back({"ours, decodeImage, 1 thread", [&] {
-                        keep = probe::decodeImage(hdr, ours1);
-                        return keep.image.rgb.data();
-                    }});
-    rows.push_back({"ours, decodeImage, all threads", [&] {
-                        keep = probe::decodeImage(hdr, ours);
-                        return keep.image.rgb.data();
-                    }});
+    rows.emplace_back("plain RLE + RGBE loop, 1 thread (reference)", [&] {
+        plainRadiance(hdr, w, h, plain);
+        return plain.data();
+    });
+    rows.emplace_back("ours, decodeImage, 1 thread", [&] {
+        keep = probe::decodeImage(hdr, ours1);
+        return keep.image.rgb.data();
+    });
+    rows.emplace_back("ours, decodeImage, all threads", [&] {
+        keep = probe::decodeImage(hdr, ours);
+        return keep.image.rgb.data();
+    });
 #ifdef PROBE_HAVE_STB
     std::vector<float> stb;
-    rows.push_back({"stb_image stbi_loadf_from_memory, 1 thread", [&] {
-                        int sw = 0, sh = 0, sc = 0;
-                        float* p = stbi_loadf_from_memory(hdr.data(), int(hdr.size()), &sw, &sh,
-                                                          &sc, 3);
-                        stb.assign(p, p + std::size_t(sw) * sh * 3);
-                        stbi_image_free(p);
-                        return stb.data();
-                    }});
+    rows.emplace_back("stb_image stbi_loadf_from_memory, 1 thread", [&] {
+        int sw = 0, sh = 0, sc = 0;
+        float* p = stbi_loadf_from_memory(hdr.data(), int(hdr.size()), &sw, &sh, &sc, 3);
+        stb.assign(p, p + std::size_t(sw) * sh * 3);
+        stbi_image_free(p);
+        return stb.data();
+    });
 #endif
-    rows.push_back({"OpenImageIO read_image (today's path)", [&] {
-                        keep = probe::decodeImage(hdr, oiio);
-                        return keep.image.rgb.data();
-                    }});
+    rows.emplace_back("OpenImageIO read_image (today's path)", [&] {
+        keep = probe::decodeImage(hdr, oiio);
+        return keep.image.rgb.data();
+    });
     for (int i = 0; i < runs; ++i)
         for (Row& r : rows) {  // interleaved, so that load on the machine hits all alike
             const auto t0 = Clock::now();
@@ -188,10 +188,11 @@ void radianceDecodeAlone(const Bytes& hdr, int runs) {
     const double ref = median(rows[0].ms);
     std::printf("\n## Radiance decode alone (%dx%d, %.2f MB, warm, from memory)\n\n", w, h,
                 double(hdr.size()) / 1e6);
-    std::printf("| decoder | median ms | vs plain loop | floats = OpenImageIO's |\n|---|---|---|---|\n");
+    std::printf(
+        "| decoder | median ms | vs plain loop | floats = OpenImageIO's |\n|---|---|---|---|\n");
     for (const Row& r : rows)
-        std::printf("| %s | %.2f | %.2fx | %s |\n", r.name.c_str(), median(r.ms), median(r.ms) / ref,
-                    r.same ? "bit-identical" : "DIFFERENT");
+        std::printf("| %s | %.2f | %.2fx | %s |\n", r.name.c_str(), median(r.ms),
+                    median(r.ms) / ref, r.same ? "bit-identical" : "DIFFERENT");
 #ifndef PROBE_HAVE_STB
     std::printf("\n(stb_image not measured: built without libstb-dev)\n");
 #endif
@@ -220,9 +221,12 @@ int main(int argc, char** argv) {
     int runs = 15;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        if (a == "--probe" && i + 1 < argc) probe = argv[++i];
-        else if (a == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
-        else if (a == "--tmp" && i + 1 < argc) tmp = argv[++i];
+        if (a == "--probe" && i + 1 < argc)
+            probe = argv[++i];
+        else if (a == "--runs" && i + 1 < argc)
+            runs = std::max(1, std::atoi(argv[++i]));
+        else if (a == "--tmp" && i + 1 < argc)
+            tmp = argv[++i];
         else {
             std::fprintf(stderr, "usage: decode-bench [--probe FILE.hdr] [--runs N] [--tmp DIR]\n");
             return 2;
@@ -242,7 +246,8 @@ int main(int argc, char** argv) {
     std::vector<Input> inputs = {
         {"1k Radiance HDR (RLE)", probe, true},
         {"2k OpenEXR, half, PIZ", tmp + "/piz2k.exr",
-         run("oiiotool " + q + " --resize 2048x1024 -d half --compression piz -o " + tmp + "/piz2k.exr")},
+         run("oiiotool " + q + " --resize 2048x1024 -d half --compression piz -o " + tmp +
+             "/piz2k.exr")},
         {"1k OpenEXR, half, DWAB", tmp + "/dwab1k.exr",
          run("oiiotool " + q + " -d half --compression dwab -o " + tmp + "/dwab1k.exr")},
         {"1k PFM", tmp + "/probe.pfm", true},
@@ -254,19 +259,21 @@ int main(int argc, char** argv) {
         writePfm(tmp + "/probe.pfm", probe::decodeImage(hdr, o).image);
     }
 
-    std::printf("# decode-bench\n\nMachine: %s, %u hardware threads. Build: %s. Medians of %d "
-                "runs, warm (the first run of each input is not counted), in one process; the "
-                "OpenImageIO rows run interleaved with ours.\n",
-                machineName().c_str(), std::thread::hardware_concurrency(),
+    std::printf(
+        "# decode-bench\n\nMachine: %s, %u hardware threads. Build: %s. Medians of %d "
+        "runs, warm (the first run of each input is not counted), in one process; the "
+        "OpenImageIO rows run interleaved with ours.\n",
+        machineName().c_str(), std::thread::hardware_concurrency(),
 #ifdef NDEBUG
-                "release",
+        "release",
 #else
-                "debug",
+        "debug",
 #endif
-                runs);
-    std::printf("\n## Bytes in to document out (ms)\n\n"
-                "| input | bytes | decode | project | derive | hash | store | json | total |\n"
-                "|---|---|---|---|---|---|---|---|---|\n");
+        runs);
+    std::printf(
+        "\n## Bytes in to document out (ms)\n\n"
+        "| input | bytes | decode | project | derive | hash | store | json | total |\n"
+        "|---|---|---|---|---|---|---|---|---|\n");
     for (const Input& in : inputs) {
         if (!in.made) {
             std::printf("| %s | not made (oiiotool failed) | | | | | | | |\n", in.name.c_str());
@@ -287,10 +294,11 @@ int main(int argc, char** argv) {
         printRow(in.name + (radiance ? ", ours (fused)" : ""), body.size(), a);
         if (radiance) printRow(in.name + ", OpenImageIO (baseline)", body.size(), b);
     }
-    std::printf("\ndecode, project, derive: the document's timings_ms (for the fused Radiance "
-                "path, the fused wall time shared out by each stage's CPU time); hash: SHA-256 "
-                "of the body; store: body and document written to files; json: the document "
-                "serialised; total: wall time of all of it.\n");
+    std::printf(
+        "\ndecode, project, derive: the document's timings_ms (for the fused Radiance "
+        "path, the fused wall time shared out by each stage's CPU time); hash: SHA-256 "
+        "of the body; store: body and document written to files; json: the document "
+        "serialised; total: wall time of all of it.\n");
     radianceDecodeAlone(hdr, runs);
     return 0;
 }

@@ -104,7 +104,7 @@ json probeDocument(const ProbeResult& r, const std::string& id) {
           {"normalization_scale", r.normalizationScale}}},
         {"timings_ms",
          {{"decode", t.decodeMs}, {"project", t.projectMs}, {"derive", t.deriveMs},
-          {"total", t.decodeMs + t.projectMs + t.deriveMs}}},
+          {"hash", t.hashMs}, {"store", t.storeMs}, {"json", t.jsonMs}, {"total", t.totalMs()}}},
     };
 }
 

@@ -53,10 +53,17 @@ struct ProbeStats {
     double toleranceEstimate = 0.0;
 };
 
+// The stages of one request, in milliseconds (the document's timings_ms). The library fills
+// decode, project and derive; a server fills the rest: hash (SHA-256 of the body, the id),
+// store (the result store's lookup before computing), json (the JSON document rendered).
 struct Timings {
     double decodeMs = 0.0;
     double projectMs = 0.0;
     double deriveMs = 0.0;
+    double hashMs = 0.0;
+    double storeMs = 0.0;
+    double jsonMs = 0.0;
+    double totalMs() const { return decodeMs + projectMs + deriveMs + hashMs + storeMs + jsonMs; }
 };
 
 struct ProbeResult {

@@ -39,6 +39,10 @@ double seconds(std::chrono::steady_clock::duration d) {
     return std::chrono::duration<double>(d).count();
 }
 
+double millisSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
 std::string kindLabel(ErrorKind kind) {
     switch (kind) {
         case ErrorKind::BadParameter: return "bad_parameter";
@@ -152,8 +156,11 @@ ProbeReply ProbeService::upload(const std::vector<std::string_view>& parts,
             throw ServiceError(ServiceErrorKind::BadRequest, "empty_body",
                                "the request carries no image bytes");
     RequestParams params = parseRequest(query, RequestParams{}, parts.size() == 6);
+    const auto hashStart = std::chrono::steady_clock::now();
     const std::string id = probeId(parts);
-    ProbeReply reply = document(id, params, &parts);
+    Timings before;
+    before.hashMs = millisSince(hashStart);
+    ProbeReply reply = document(id, params, &parts, before);
     // Only a probe whose result was computed successfully is stored.
     reply.created = remember(id, params, parts);
     return reply;
@@ -219,23 +226,25 @@ bool ProbeService::remember(const std::string& id, const RequestParams& params,
 }
 
 ProbeReply ProbeService::document(const std::string& id, const RequestParams& params,
-                                  const std::vector<std::string_view>* parts) {
+                                  const std::vector<std::string_view>* parts, Timings before) {
     const std::string key = resultKey(id, params);
     const std::string& format = params.format;
     auto usable = [&](const Bytes& bundle) { return bundle && findInBundle(*bundle, format); };
     ProbeReply reply;
     reply.id = id;
     CacheTier tier = CacheTier::None;
+    const auto lookupStart = std::chrono::steady_clock::now();
     Bytes bundle = cache_.get(key, &tier);
+    before.storeMs = millisSince(lookupStart);
     if (usable(bundle)) {
         reply.source = sourceOf(tier);
     } else {
         // A bundle without this format predates it: compute again.
         auto outcome = inflight_.run(key, [&]() -> Bytes {
             if (Bytes again = cache_.get(key); usable(again)) return again;  // finished meanwhile
-            if (parts) return compute(id, params, *parts);
+            if (parts) return compute(id, params, *parts, before);
             StoredProbe stored = loadProbe(id, true);
-            return compute(id, params, splitParts(*stored.bytes, stored.partSizes));
+            return compute(id, params, splitParts(*stored.bytes, stored.partSizes), before);
         });
         bundle = outcome.value;
         reply.source = outcome.leader ? ResultSource::Computed : ResultSource::Coalesced;
@@ -275,7 +284,7 @@ std::uint64_t ProbeService::decodedBytes(const RequestParams& params,
 }
 
 Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
-                            const std::vector<std::string_view>& parts) {
+                            const std::vector<std::string_view>& parts, const Timings& before) {
     const Deadline deadline(config_.deadlineMs, metrics_, "computation");
     auto ticket = enterGate();
     auto lease = pixels_.acquire(decodedBytes(params, parts));
@@ -294,6 +303,12 @@ Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
         } else {
             throw Error(ErrorKind::Internal, "internal", "stored probe has no image parts");
         }
+        result.timings.hashMs = before.hashMs;
+        result.timings.storeMs = before.storeMs;
+        // The JSON document's own time, measured on a first rendering (the bundle's carries it).
+        const auto jsonStart = std::chrono::steady_clock::now();
+        (void)renderExport(result, id, "json");
+        result.timings.jsonMs = millisSince(jsonStart);
         // Every format at once: the exports are small next to the projection.
         std::vector<BundleEntry> entries;
         std::string_view names = kExportFormatNames;

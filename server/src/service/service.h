@@ -148,10 +148,11 @@ private:
     StoredProbe loadProbe(const std::string& id, bool needBytes);
     bool remember(const std::string& id, const RequestParams& params,
                   const std::vector<std::string_view>& parts);
+    // `before`: the stages already spent on this request (hash), for timings_ms.
     ProbeReply document(const std::string& id, const RequestParams& params,
-                        const std::vector<std::string_view>* parts);
+                        const std::vector<std::string_view>* parts, Timings before = {});
     Bytes compute(const std::string& id, const RequestParams& params,
-                  const std::vector<std::string_view>& parts);
+                  const std::vector<std::string_view>& parts, const Timings& before);
     // A place in the bounded work queue (ServiceError Overloaded when it is full).
     ComputeGate::Ticket enterGate();
     // The decoded float RGB bytes of `parts`, from their headers (0 without a pixel budget).
