@@ -112,7 +112,7 @@ export function svg(panels, title) {
     const X = (ms) => x0 + ((Math.log10(ms) - lt0) / Math.max(1, lt1 - lt0)) * (x1 - x0);
     const Y = (e) => y0 + ((le1 - Math.log10(e)) / Math.max(1, le1 - le0)) * (y1 - y0);
     out.push(`<text x="${x0}" y="${oy + 12}" font-size="12">${esc(panel.title)}</text>`);
-    if (pts.some((p) => p.error <= floorErr)) out.push(`<text x="${x1 - 150}" y="${y1 - 6}" fill="#666">errors below 1e-10 drawn at 1e-10</text>`);
+    if (pts.some((p) => p.error <= floorErr)) out.push(`<text x="${x1 - 190}" y="${y1 - 6}" fill="#666">errors below 1e-10 drawn at 1e-10</text>`);
     out.push(`<rect x="${x0}" y="${y0}" width="${x1 - x0}" height="${y1 - y0}" fill="none" stroke="#999"/>`);
     for (let e = lt0; e <= lt1; ++e) {
       out.push(`<line x1="${X(10 ** e)}" y1="${y0}" x2="${X(10 ** e)}" y2="${y1}" stroke="#eee"/>`);
