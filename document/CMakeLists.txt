@@ -3,6 +3,7 @@
 add_library(probe_document
   src/params.cpp
   src/document.cpp
+  src/parse_probe_document.cpp
   src/exports_format.cpp
   src/probe_id.cpp
   src/sha256.cpp

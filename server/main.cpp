@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "service/egl_preview_renderer.h"
-#include "http_server.h"
+#include "server.h"
 #include "options.h"
 
 int main(int argc, char** argv) {

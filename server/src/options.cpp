@@ -102,10 +102,12 @@ const std::vector<OptionSpec>& specs() {
          "lifetime of a Redis entry after its last read in seconds, 0 for none (default "
          "604800, 7 days)",
          number(&ServerOptions::cacheTtlS, std::uint64_t(0), std::uint64_t(10) * 365 * 86400)},
-        {"read-timeout", "PROBE_READ_TIMEOUT", "S", "socket read timeout in seconds (default 30)",
+        {"read-timeout", "PROBE_READ_TIMEOUT", "S",
+         "most seconds between two reads while a request arrives, else 408 (default 30)",
          number(&ServerOptions::readTimeoutS, 1u, 3600u)},
         {"write-timeout", "PROBE_WRITE_TIMEOUT", "S",
-         "socket write timeout in seconds (default 30)",
+         "a client that takes no byte of its response for this many seconds is closed "
+         "(default 30)",
          number(&ServerOptions::writeTimeoutS, 1u, 3600u)},
         {"max-header-kb", "PROBE_MAX_HEADER_KB", "N",
          "request line and headers together in KiB; more answer 431 (one line: 8 KiB, the "
@@ -115,9 +117,31 @@ const std::vector<OptionSpec>& specs() {
          "the whole request line and headers must arrive within this, else 408 (default 20)",
          number(&ServerOptions::headerTimeoutS, 1u, 3600u)},
         {"min-upload-rate-kb", "PROBE_MIN_UPLOAD_RATE_KB", "N",
-         "a body must arrive at this many KiB/s on average after a grace of "
-         "--header-timeout-s, else 408: cuts off clients that trickle (default 16)",
+         "a body gets a grace of --header-timeout-s from the end of the headers, extended by "
+         "the bytes that arrive at this many KiB/s; past it 408: cuts off clients that "
+         "trickle (default 16)",
          number(&ServerOptions::minUploadRateKb, 1u, 1u << 20)},
+        {"body-budget-mb", "PROBE_BODY_BUDGET_MB", "N",
+         "request bodies held in memory at once (received, not yet answered) in MiB; a body "
+         "that does not fit answers 503 with Retry-After; one body alone may pass it, up to "
+         "--max-upload-mb; 0 for no bound (default 512)",
+         number(&ServerOptions::bodyBudgetMb, std::uint64_t(0), kMb)},
+        {"max-connections", "PROBE_MAX_CONNECTIONS", "N",
+         "client connections held at once; more answer 503 and are closed (default: the "
+         "descriptor limit, raised to its hard value, less 64)",
+         number(&ServerOptions::maxConnections, std::size_t(1), std::size_t(1) << 24)},
+        {"max-connections-per-ip", "PROBE_MAX_CONNECTIONS_PER_IP", "N",
+         "connections held at once per client address; more answer 503 and are closed "
+         "(default 64)",
+         number(&ServerOptions::maxConnectionsPerIp, 1u, 1u << 24)},
+        {"trust-proxy", "PROBE_TRUST_PROXY", "on|off",
+         "behind a reverse proxy: the per-IP cap counts the address X-Forwarded-For ends with "
+         "(the one the proxy appended), not the proxy's (default off)",
+         [](ServerOptions& o, const std::string& v) -> std::string {
+             if (v != "on" && v != "off") return "expects on or off, got '" + v + "'";
+             o.trustProxy = v == "on";
+             return "";
+         }},
         {"render-threads", "PROBE_RENDER_THREADS", "N",
          "preview render threads, one EGL context each (default 2)",
          number(&ServerOptions::renderThreads, 1u, 64u)},

@@ -2,6 +2,7 @@
 // fallback (PROBE_PORT, PROBE_CACHE_DIR, ... and PORT), validated in one place.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -23,11 +24,15 @@ struct ServerOptions {
     std::uint64_t diskCacheMb = 4096;     // on-disk store under cacheDir
     std::string cache = "disk";           // store tier: disk, or redis://HOST[:PORT][/DB]
     std::uint64_t cacheTtlS = 7 * 24 * 3600;  // Redis entries: seconds after the last read
-    unsigned readTimeoutS = 30;
-    unsigned writeTimeoutS = 30;
+    unsigned readTimeoutS = 30;           // most seconds between two reads of a request, else 408
+    unsigned writeTimeoutS = 30;          // a client taking no response byte this long is closed
     unsigned maxHeaderKb = 32;            // request line and headers together, else 431
     unsigned headerTimeoutS = 20;         // all headers within this of the first byte, else 408
-    unsigned minUploadRateKb = 16;        // body KiB/s on average after that grace, else 408
+    unsigned minUploadRateKb = 16;        // the body's grace grows by what arrives at this rate
+    std::uint64_t bodyBudgetMb = 512;     // request bodies in memory at once, else 503
+    std::size_t maxConnections = 0;       // 0: the descriptor limit less a reserve; past it 503
+    unsigned maxConnectionsPerIp = 64;    // per client address; past it 503
+    bool trustProxy = false;              // the per-IP cap reads X-Forwarded-For
     unsigned debugComputeDelayMs = 0;     // testing: sleep inside every computation
     unsigned renderThreads = 2;           // preview render threads (one GLES context each)
     std::string renderer = "egl";         // egl | none (previews answer 503)

@@ -24,3 +24,8 @@ gtest_discover_tests(document_probe_id_tests
 add_test(NAME document.export.glsl_compiles
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glsl_compiles.sh $<TARGET_FILE:probe-sh> ${CMAKE_CURRENT_BINARY_DIR}/glsl)
 set_tests_properties(document.export.glsl_compiles PROPERTIES SKIP_RETURN_CODE 77)
+
+# parseProbeDocument, the inverse of probeDocument.
+add_executable(document_parse_tests parse_probe_document_test.cpp)
+target_link_libraries(document_parse_tests PRIVATE probe_document probe_core GTest::gtest_main)
+gtest_discover_tests(document_parse_tests TEST_PREFIX "document.parse." PROPERTIES LABELS sanitize)

@@ -1,8 +1,10 @@
 // HTTP requests as a client sends them, through everything the server does with them short of
-// the socket: our connection and its request limits, httplib's parser (request line, headers,
-// chunked bodies, multipart/form-data), our routes, the upload handling (the 'probe' field or
-// six faces), decoding and the cache. Any input must get well-formed answers (or none, when it
-// ends before a request line), never a 500, a crash, a leak or undefined behaviour.
+// the socket: the transport's receive path (RequestReceiver: where headers end, Content-Length
+// and chunked framing, pipelining, the request limits and the body budget), httplib's parser
+// (request line, headers, chunked bodies, multipart/form-data) over the received request, our
+// routes, the upload handling (the 'probe' field or six faces), decoding and the cache. Any
+// input must get well-formed answers (or none for a request the input cuts short), never a
+// 500, a crash, a leak or undefined behaviour.
 // httplib itself is Debian's prebuilt library, not instrumented: coverage guides through our
 // code; its faults show only as crashes or as wrong answers.
 #include <cstddef>
@@ -12,7 +14,7 @@
 #include <string>
 #include <string_view>
 
-#include "http_server.h"
+#include "server.h"
 
 namespace {
 

@@ -7,9 +7,12 @@ pkg_check_modules(HTTPLIB_TEST REQUIRED IMPORTED_TARGET cpp-httplib)
 add_executable(server_unit_tests
   cache_test.cpp
   concurrency_test.cpp
+  connection_caps_test.cpp
   options_test.cpp
   parts_test.cpp
   redis_store_test.cpp
+  request_limiter_test.cpp
+  request_receiver_test.cpp
   service_test.cpp
 )
 target_link_libraries(server_unit_tests PRIVATE probe_server_lib GTest::gtest_main)
@@ -50,6 +53,25 @@ target_compile_definitions(server_fault_tests PRIVATE
 add_dependencies(server_fault_tests probe-server)
 add_test(NAME server.faults COMMAND server_fault_tests)
 set_tests_properties(server.faults PROPERTIES TIMEOUT 240)
+
+# Slow and greedy clients: a thousand tricklers, the connection caps, the body budget and a
+# slow reader of a 2048-px preview; real processes like server.http (short timeouts by
+# options keep it to seconds).
+add_executable(server_slow_client_tests slow_clients_test.cpp server_process.cpp)
+target_link_libraries(server_slow_client_tests PRIVATE
+  probe_document OpenImageIO::OpenImageIO PkgConfig::HTTPLIB_TEST GTest::gtest_main Threads::Threads)
+target_compile_definitions(server_slow_client_tests PRIVATE
+  PROBE_SERVER_BIN="$<TARGET_FILE:probe-server>")
+add_dependencies(server_slow_client_tests probe-server)
+add_test(NAME server.slow_clients COMMAND server_slow_client_tests)
+set_tests_properties(server.slow_clients PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+
+# GET /openapi.json, and real answers of a real server validated against it by ajv (npm,
+# pinned in tests/web/package-lock.json).
+add_test(NAME server.openapi
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_openapi_test.sh $<TARGET_FILE:probe-server>)
+set_tests_properties(server.openapi PROPERTIES
+  RESOURCE_LOCK tests_web_node_modules TIMEOUT 180 LABELS web)
 
 # docker/ without a container engine: compose files parse and name real options, nginx -t on
 # nginx.conf, the runtime image's packages hold every library probe-server needs.

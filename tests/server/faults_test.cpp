@@ -553,9 +553,10 @@ Trickled trickle(int port, const std::string& head, const std::string& slow) {
     return out;
 }
 
-// A client that sends a byte now and then never waits past a per-read timeout, so only a
-// deadline on the whole request cuts it off: 408 after --header-timeout-s for the headers,
-// and for a body once it falls below --min-upload-rate-kb (after that grace).
+// A client that sends a byte now and then never waits past the limit between two reads, so
+// only the deadlines on what is received cut it off: 408 after --header-timeout-s for the
+// headers, and for a body after a grace of as long, extended by the bytes received at
+// --min-upload-rate-kb.
 TEST_F(Faults, TricklingClientsAreCutOffWith408) {
     const fs::path cache = dir_ / "cache";
     ServerProcess s(cache, {"--renderer", "none", "--read-timeout", "30", "--header-timeout-s",
@@ -568,14 +569,15 @@ TEST_F(Faults, TricklingClientsAreCutOffWith408) {
         EXPECT_NE(t.answer.find("request_timeout"), std::string::npos) << t.answer;
         EXPECT_LT(t.seconds, 6.0);
     }
-    {  // A 2 KiB body at 5 bytes/s: its deadline is 1 s + 2 KiB / (1 KiB/s) = 3 s.
+    {  // A 2 KiB body at 5 bytes/s: its deadline is the grace of 1 s, extended by what
+       // arrives at 1 KiB/s (5 bytes a second earn 5 ms a second), not by the declared length.
         const Trickled t = trickle(s.port(),
                                    "POST /v1/probes HTTP/1.1\r\nHost: x\r\nContent-Type: "
                                    "application/octet-stream\r\nContent-Length: 2048\r\n\r\n",
                                    std::string(2048, 'p'));
         EXPECT_EQ(t.answer.rfind("HTTP/1.1 408", 0), 0u) << t.answer;
-        EXPECT_GT(t.seconds, 2.0);
-        EXPECT_LT(t.seconds, 8.0);
+        EXPECT_GT(t.seconds, 0.9);
+        EXPECT_LT(t.seconds, 4.0);
     }
     EXPECT_EQ(metric(s, "probe_http_refused_total{reason=\"timeout\"}"), 2);
     EXPECT_EQ(objectFiles(cache), 0u);

@@ -93,3 +93,25 @@ TEST(Options, DependabilityOptionsFromEnvironmentAndCommandLine) {
                              "--debug-disk-write-delay-ms"})
         EXPECT_NE(usage().find(name), std::string::npos) << name;
 }
+
+TEST(Options, ConnectionCapsBodyBudgetAndProxy) {
+    auto d = parse({});
+    ASSERT_EQ(d.error, "");
+    EXPECT_EQ(d.options.maxConnections, 0u);  // from the descriptor limit
+    EXPECT_EQ(d.options.maxConnectionsPerIp, 64u);
+    EXPECT_EQ(d.options.bodyBudgetMb, 512u);
+    EXPECT_FALSE(d.options.trustProxy);
+    auto o = parse({"--max-connections", "100", "--trust-proxy", "on"},
+                   {{"PROBE_MAX_CONNECTIONS_PER_IP", "8"}, {"PROBE_BODY_BUDGET_MB", "64"}});
+    ASSERT_EQ(o.error, "");
+    EXPECT_EQ(o.options.maxConnections, 100u);
+    EXPECT_EQ(o.options.maxConnectionsPerIp, 8u);
+    EXPECT_EQ(o.options.bodyBudgetMb, 64u);
+    EXPECT_TRUE(o.options.trustProxy);
+    EXPECT_NE(parse({"--trust-proxy", "yes"}).error, "");
+    EXPECT_NE(parse({"--max-connections", "0"}).error, "");
+    EXPECT_NE(parse({"--max-connections-per-ip", "-3"}).error, "");
+    for (const char* name : {"--max-connections", "--max-connections-per-ip", "--trust-proxy",
+                             "--body-budget-mb", "PROBE_TRUST_PROXY"})
+        EXPECT_NE(usage().find(name), std::string::npos) << name;
+}

@@ -10,6 +10,7 @@
 #include "service/metrics.h"
 #include "storage/result_bundle.h"
 #include "service/service.h"
+#include "http/route_table.h"
 #include "http/static_files.h"
 
 namespace fs = std::filesystem;

@@ -60,12 +60,18 @@ struct FakeRenderer final : PreviewRenderer {
     std::atomic<std::uint64_t> maxUsedWhileRendering{0};
 
     std::string status() const override { return "ok"; }
-    std::string canonicalOptions(const probe::KeyValues& query) const override {
-        std::string options;
-        for (const auto& [k, v] : query) options += k + "=" + v + "&";
+    struct Options final : PreviewOptions {
+        std::string text;
+        std::uint64_t bytes = 0;
+        std::string canonical() const override { return text; }
+        Footprint footprint() const override { return {bytes, true}; }
+    };
+    std::unique_ptr<const PreviewOptions> parseOptions(const probe::KeyValues& query) const override {
+        auto options = std::make_unique<Options>();
+        for (const auto& [k, v] : query) options->text += k + "=" + v + "&";
+        options->bytes = bufferBytes;
         return options;
     }
-    Footprint footprint(const probe::KeyValues&) const override { return {bufferBytes, true}; }
     std::string renderPng(const PreviewRequest& request) override {
         ++renders;
         const int now = ++running;
@@ -77,7 +83,7 @@ struct FakeRenderer final : PreviewRenderer {
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(delayMs.load()));
         --running;
-        return "png of " + request.document.at("id").get<std::string>();
+        return "png of " + request.id;
     }
 };
 

@@ -15,17 +15,16 @@ class EnvironmentCache;
 namespace probe::server {
 
 class EglPreviewRenderer final : public PreviewRenderer {
-public:
+  public:
     // enabled = false: no EGL at all (previews answer 503, /healthz says why).
     EglPreviewRenderer(int threads, bool enabled);
     ~EglPreviewRenderer() override;
 
     std::string status() const override;
-    std::string canonicalOptions(const KeyValues& query) const override;
-    Footprint footprint(const KeyValues& query) const override;
+    std::unique_ptr<const PreviewOptions> parseOptions(const KeyValues& query) const override;
     std::string renderPng(const PreviewRequest& request) override;
 
-private:
+  private:
     std::unique_ptr<render::Renderer> renderer_;
     std::unique_ptr<render::EnvironmentCache> environments_;
 };

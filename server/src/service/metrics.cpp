@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <regex>
 #include <sstream>
 
 namespace probe::server {
@@ -68,8 +67,9 @@ Metrics::Metrics() {
              "Time from the request line read to the response written, by route.",
              kLatencyBuckets);
     describe("probe_http_refused_total", MetricType::Counter,
-             "Requests cut off while being read, by reason (request_line_too_long: 414, "
-             "header_too_large: 431, timeout: 408).");
+             "Requests refused while being received, by reason (request_line_too_long: 414, "
+             "header_too_large: 431, timeout: 408, body_too_large: 413, malformed: 400, "
+             "body_budget, max_connections, max_connections_per_ip: 503).");
     describe("probe_computations_total", MetricType::Counter,
              "Probe analyses run (decode, projection, derived forms), by outcome.");
     describe("probe_coalesced_requests_total", MetricType::Counter,
@@ -167,17 +167,6 @@ std::string Metrics::render(const std::vector<Sample>& sampled) const {
                     << formatValue(sampled[j].value) << "\n";
     }
     return out.str();
-}
-
-std::string routeLabel(const std::string& path) {
-    static const std::regex probe(R"(/v1/probes/[^/]+)");
-    static const std::regex preview(R"(/v1/probes/[^/]+/preview\.png)");
-    if (path == "/v1/probes") return "/v1/probes";
-    if (std::regex_match(path, probe)) return "/v1/probes/{id}";
-    if (std::regex_match(path, preview)) return "/v1/probes/{id}/preview.png";
-    if (path == "/healthz" || path == "/metrics") return path;
-    if (path.rfind("/v1/", 0) == 0) return "other";
-    return "static";
 }
 
 }  // namespace probe::server

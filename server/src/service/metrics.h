@@ -56,7 +56,5 @@ private:
     std::map<std::string, Family> families_;
 };
 
-// `route` label of a request path: a bounded set, ids never appear in labels.
-std::string routeLabel(const std::string& path);
 
 }  // namespace probe::server

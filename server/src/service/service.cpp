@@ -11,6 +11,7 @@
 
 #include "probe/document.h"
 #include "probe/exports_format.h"
+#include "probe/parse_probe_document.h"
 #include "probe/error.h"
 #include "probe/probe_id.h"
 #include "probe/probe.h"
@@ -253,7 +254,7 @@ ProbeReply ProbeService::document(const std::string& id, const RequestParams& pa
     metrics_.inc("probe_result_lookups_total", {{"source", std::string(sourceName(reply.source))}});
     auto view = findInBundle(*bundle, format);
     if (!view)
-        throw Error(ErrorKind::Internal, "internal_error", "format " + format + " was not produced");
+        throw Error(ErrorKind::Internal, "internal", "format " + format + " was not produced");
     reply.body = std::make_shared<const std::string>(view->body);
     reply.contentType = std::string(view->contentType);
     reply.etag = quotedEtag(view->body);
@@ -347,8 +348,9 @@ ProbeReply ProbeService::preview(const std::string& id, const KeyValues& query) 
                            "this server was built without the preview renderer");
     RequestParams params = parseRequest(query, stored.params, stored.partSizes.size() == 6);
     params.format = "json";
-    const std::string key =
-        "preview/" + id + "?" + canonicalParams(params) + "#" + renderer_->canonicalOptions(query);
+    // The preview parameters, parsed once for the key, the pixel budget and the render.
+    const std::unique_ptr<const PreviewOptions> options = renderer_->parseOptions(query);
+    const std::string key = "preview/" + id + "?" + canonicalParams(params) + "#" + options->canonical();
     ProbeReply reply;
     reply.id = id;
     CacheTier tier = CacheTier::None;
@@ -368,14 +370,15 @@ ProbeReply ProbeService::preview(const std::string& id, const KeyValues& query) 
             auto ticket = enterGate();
             std::uint64_t leased = 0;
             if (pixels_.limit()) {
-                const PreviewRenderer::Footprint footprint = renderer_->footprint(query);
+                const PreviewOptions::Footprint footprint = options->footprint();
                 leased = footprint.bufferBytes;
                 if (footprint.decodesImage) leased += decodedBytes(params, parts);
             }
             auto lease = pixels_.acquire(leased);
             if (deadline.passed()) throw deadline.error("waited past");
-            auto json = nlohmann::json::parse(*doc.body);
-            PreviewRequest request{json, params, parts, query};
+            // The document in the requested frame, typed again (its inverse, parseProbeDocument).
+            const ParsedProbeDocument probe = parseProbeDocument(nlohmann::json::parse(*doc.body));
+            const PreviewRequest request{id, probe.result, params, parts, *options};
             auto bytes = std::make_shared<const std::string>(renderer_->renderPng(request));
             if (deadline.passed()) throw deadline.error("ran past");  // not cached
             cache_.put(key, bytes);

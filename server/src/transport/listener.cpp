@@ -2,8 +2,6 @@
 
 #include <netdb.h>
 #include <netinet/in.h>
-#include <netinet/tcp.h>
-#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -27,7 +25,8 @@ std::string Listener::open(const std::string& host, int port) {
         return std::string("cannot resolve ") + host + ": " + gai_strerror(rc);
     std::string error = "no address for " + host;
     for (addrinfo* a = found; a && fd_ < 0; a = a->ai_next) {
-        int fd = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);
+        int fd =
+            ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC | SOCK_NONBLOCK, a->ai_protocol);
         if (fd < 0) continue;
         int on = 1;
         ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &on, sizeof on);
@@ -46,27 +45,6 @@ std::string Listener::open(const std::string& host, int port) {
     port_ = addr.ss_family == AF_INET6 ? ntohs(reinterpret_cast<sockaddr_in6*>(&addr)->sin6_port)
                                        : ntohs(reinterpret_cast<sockaddr_in*>(&addr)->sin_port);
     return "";
-}
-
-void Listener::run(const std::function<void(int fd)>& accepted) {
-    while (!stopping_) {
-        // A bounded wait, so that stop() is seen even if shutdown() did not wake accept().
-        pollfd p{fd_, POLLIN, 0};
-        if (::poll(&p, 1, 200) <= 0) continue;
-        int fd = ::accept4(fd_, nullptr, nullptr, SOCK_CLOEXEC);
-        if (fd < 0) {  // EINTR, a client that left, or out of descriptors for a moment
-            if (errno == EMFILE || errno == ENFILE) ::usleep(10'000);
-            continue;
-        }
-        int on = 1;
-        ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &on, sizeof on);
-        accepted(fd);
-    }
-}
-
-void Listener::stop() {
-    stopping_ = true;
-    if (fd_ >= 0) ::shutdown(fd_, SHUT_RDWR);
 }
 
 }  // namespace probe::server

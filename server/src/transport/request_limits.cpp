@@ -6,41 +6,59 @@ namespace probe::server {
 
 void RequestLimiter::beginRequest(Clock::time_point now) {
     inHeaders_ = true;
-    headerBytes_ = lines_ = lineBytes_ = 0;
+    headerBytes_ = lines_ = lineBytes_ = bodyReceived_ = 0;
     refusal_ = ReadRefusal::None;
-    deadline_ = now + limits_.headerTimeout;
+    phaseStart_ = lastRead_ = now;
 }
 
-void RequestLimiter::headersDone(Clock::time_point now,
-                                 std::optional<std::uint64_t> contentLength) {
-    inHeaders_ = false;
-    const std::uint64_t bytes = contentLength.value_or(limits_.maxBodyBytes);
-    const std::uint64_t rate = std::max<std::uint64_t>(1, limits_.minBodyBytesPerSecond);
-    // Whole milliseconds, capped at a year so that the sum cannot overflow the clock.
-    const std::uint64_t ms = std::min<std::uint64_t>(
-        bytes / rate * 1000 + (bytes % rate) * 1000 / rate, std::uint64_t(365) * 24 * 3600 * 1000);
-    deadline_ = now + limits_.headerTimeout + std::chrono::milliseconds(ms);
-}
-
-bool RequestLimiter::mayRead() {
-    if (!inHeaders_ || refusal_ != ReadRefusal::None) return refusal_ == ReadRefusal::None;
-    if (lineBytes_ > kMaxLineBytes)
-        refusal_ = lines_ == 0 ? ReadRefusal::RequestLineTooLong : ReadRefusal::HeaderTooLarge;
-    else if (headerBytes_ > limits_.maxHeaderBytes)
-        refusal_ = ReadRefusal::HeaderTooLarge;
-    return refusal_ == ReadRefusal::None;
-}
-
-void RequestLimiter::consumed(const char* data, std::uint64_t size) {
-    if (!inHeaders_) return;
+bool RequestLimiter::headerBytes(const char* data, std::uint64_t size, Clock::time_point now) {
+    if (refusal_ != ReadRefusal::None) return false;
+    lastRead_ = now;
     headerBytes_ += size;
     for (std::uint64_t i = 0; i < size; ++i) {
         ++lineBytes_;
         if (data[i] == '\n') {
             ++lines_;
             lineBytes_ = 0;
+        } else if (lineBytes_ > kMaxLineBytes) {
+            refusal_ = lines_ == 0 ? ReadRefusal::RequestLineTooLong : ReadRefusal::HeaderTooLarge;
+            return false;
         }
     }
+    if (headerBytes_ > limits_.maxHeaderBytes) refusal_ = ReadRefusal::HeaderTooLarge;
+    return refusal_ == ReadRefusal::None;
+}
+
+void RequestLimiter::headersDone(Clock::time_point now) {
+    inHeaders_ = false;
+    phaseStart_ = lastRead_ = now;
+    bodyReceived_ = 0;
+}
+
+void RequestLimiter::bodyBytes(std::uint64_t size, Clock::time_point now) {
+    bodyReceived_ += size;
+    lastRead_ = now;
+}
+
+RequestLimiter::Clock::time_point RequestLimiter::deadline() const {
+    Clock::time_point phaseEnd;
+    if (inHeaders_) {
+        phaseEnd = phaseStart_ + limits_.headerTimeout;
+    } else {
+        // The grace, plus whole milliseconds for what arrived at the minimum rate.
+        const std::uint64_t rate = std::max<std::uint64_t>(1, limits_.minBodyBytesPerSecond);
+        const std::uint64_t earned =
+            bodyReceived_ / rate * 1000 + (bodyReceived_ % rate) * 1000 / rate;
+        phaseEnd = phaseStart_ + limits_.bodyGrace +
+                   std::chrono::milliseconds(static_cast<std::int64_t>(earned));
+    }
+    return std::min(phaseEnd, lastRead_ + limits_.betweenReads);
+}
+
+bool RequestLimiter::expired(Clock::time_point now) {
+    if (now <= deadline()) return false;
+    refusal_ = ReadRefusal::Timeout;
+    return true;
 }
 
 }  // namespace probe::server

@@ -1,5 +1,6 @@
-// The HTTP face of the service (httplib.h is included only by its .cpp and connection.h):
-// routes, CORS, ETags, JSON errors, /healthz, /metrics, static files and the access log.
+// probe-server assembled: the transport (listener, event loop), the HTTP application and the
+// workers that run it. runServer serves sockets until a stop signal; InProcessServer gives the
+// same receive path and routes bytes in memory (the HTTP fuzz target and tests).
 #pragma once
 
 #include <memory>
@@ -22,11 +23,12 @@ void blockStopSignals();
 // 1 when it cannot listen). `renderer` may be null (previews answer 503).
 int runServer(const ServerOptions& options, PreviewRenderer* renderer = nullptr);
 
-// The server's routes, limits and cache without sockets (no preview renderer): the bytes a
-// client sends in, the bytes the server writes back out, as on one connection (keep-alive
-// requests in `request` are answered in turn). For the HTTP fuzz target and tests.
+// The server's receive path (RequestReceiver: framing, limits, body budget), routes and cache
+// without sockets (no preview renderer): the bytes a client sends in, the bytes the server
+// writes back out, as on one connection (keep-alive requests in `request` are answered in
+// turn; a request cut short by the end of the input gets no answer).
 class InProcessServer {
-public:
+  public:
     explicit InProcessServer(const ServerOptions& options);
     ~InProcessServer();
     InProcessServer(const InProcessServer&) = delete;
@@ -34,7 +36,7 @@ public:
 
     std::string exchange(std::string_view request);
 
-private:
+  private:
     std::unique_ptr<ServerOptions> options_;
     std::unique_ptr<App> app_;
 };

@@ -1,0 +1,209 @@
+#include "http/openapi.h"
+
+#include <string>
+
+#include "http/app.h"
+#include "http/errors.h"
+#include "http/route_table.h"
+
+namespace probe::server {
+namespace {
+
+using nlohmann::json;
+
+json ref(const std::string& component) { return {{"$ref", "#/components/schemas/" + component}}; }
+
+json numbers(int count) {
+    return {{"type", "array"},
+            {"items", {{"type", "number"}}},
+            {"minItems", count},
+            {"maxItems", count}};
+}
+
+json components() {
+    const json rgbRows = {
+        {"type", "array"}, {"items", numbers(3)}, {"minItems", 4}, {"maxItems", 9}};
+    const json vec3 = numbers(3);
+    return {
+        {"Error",
+         {{"type", "object"},
+          {"required", {"error"}},
+          {"additionalProperties", false},
+          {"properties",
+           {{"error",
+             {{"type", "object"},
+              {"required", {"code", "message"}},
+              {"additionalProperties", false},
+              {"properties",
+               {{"code", {{"type", "string"}, {"pattern", "^[a-z][a-z0-9_]*$"}}},
+                {"message", {{"type", "string"}, {"minLength", 1}}}}}}}}}}},
+        {"ProbeDocument",
+         {{"type", "object"},
+          {"required",
+           {"id", "layout", "layout_guessed", "width", "height", "order", "frame", "coefficients",
+            "irradiance", "matrices", "stats", "exposure", "timings_ms"}},
+          {"properties",
+           {{"id", {{"type", "string"}, {"pattern", "^[0-9a-f]{64}$"}}},
+            {"layout",
+             {{"enum", {"equirect", "angular", "mirrorball", "cross", "strip", "faces"}}}},
+            {"layout_guessed", {{"type", "boolean"}}},
+            {"width", {{"type", "integer"}, {"minimum", 1}}},
+            {"height", {{"type", "integer"}, {"minimum", 1}}},
+            {"order", {{"enum", {1, 2}}}},
+            {"frame", {{"enum", {"threejs", "paper"}}}},
+            {"basis", {{"type", "string"}}},
+            {"coefficients", rgbRows},
+            {"irradiance", rgbRows},
+            {"matrices",
+             {{"type", "object"},
+              {"required", {"r", "g", "b"}},
+              {"properties", {{"r", numbers(16)}, {"g", numbers(16)}, {"b", numbers(16)}}}}},
+            {"stats",
+             {{"type", "object"},
+              {"required", {"solid_angle_sum"}},
+              {"properties",
+               {{"min", vec3},
+                {"max", vec3},
+                {"mean", vec3},
+                {"dominant_direction", vec3},
+                {"solid_angle_sum", {{"type", "number"}}}}}}},
+            {"exposure",
+             {{"type", "object"},
+              {"required", {"statistic", "target", "ev"}},
+              {"properties",
+               {{"statistic", {{"enum", {"mean", "p95", "max"}}}},
+                {"target", {{"type", "number"}}},
+                {"ev", {{"type", "number"}}},
+                {"normalized", {{"type", "boolean"}}},
+                {"normalization_scale", {{"type", "number"}}}}}}},
+            {"timings_ms",
+             {{"type", "object"},
+              {"required", {"total"}},
+              {"additionalProperties", {{"type", "number"}}}}}}}}},
+        {"Export",
+         {{"type", "object"},
+          {"description", "an export for format=threejs, unity or gltf (docs/exports.md)"},
+          {"not", {{"required", {"coefficients", "matrices", "id"}}}}}},
+        {"Health",
+         {{"type", "object"},
+          {"required", {"status", "cache", "renderer", "queue", "connections"}},
+          {"properties",
+           {{"status", {{"enum", {"ok", "degraded"}}}},
+            {"cache", {{"type", "object"}, {"required", {"backend", "writable"}}}},
+            {"renderer", {{"type", "string"}}},
+            {"queue",
+             {{"type", "object"},
+              {"required", {"pending", "running", "limit"}},
+              {"properties",
+               {{"pending", {{"type", "integer"}}},
+                {"running", {{"type", "integer"}}},
+                {"limit", {{"type", "integer"}}}}}}},
+            {"connections",
+             {{"type", "object"},
+              {"required", {"open", "limit", "body_bytes", "body_budget_bytes"}},
+              {"additionalProperties", {{"type", "integer"}, {"minimum", 0}}}}}}}}},
+    };
+}
+
+// POST /v1/probes: the image bytes, or a multipart form with `probe` or the six faces.
+json uploadBody() {
+    const json bytes = {{"type", "string"}, {"contentMediaType", "application/octet-stream"}};
+    json fields = {{"probe", bytes}};
+    for (const char* face : {"px", "nx", "py", "ny", "pz", "nz"}) fields[face] = bytes;
+    json content = json::object();
+    content["application/octet-stream"] = {{"schema", bytes}};
+    content["image/*"] = {{"schema", bytes}};
+    content["multipart/form-data"] = {{"schema", {{"type", "object"}, {"properties", fields}}}};
+    return {{"required", true}, {"content", content}};
+}
+
+json parameter(const ParameterSpec& p) {
+    return {{"name", p.name},
+            {"in", p.in},
+            {"required", p.required},
+            {"schema", p.schema},
+            {"description", p.description}};
+}
+
+json content(const ResponseSpec& r, const std::string& operationId) {
+    json schema = r.schema.empty() ? json::object() : ref(r.schema);
+    if (r.contentType == "image/png")
+        schema = {{"type", "string"}, {"contentMediaType", "image/png"}};
+    if (r.contentType == "text/plain") schema = {{"type", "string"}};
+    json out = {{r.contentType, {{"schema", schema}}}};
+    // GET /v1/probes/{id}: the document, or an export (JSON, or GLSL text).
+    if (operationId == "getProbe" && r.status == 200) {
+        out[r.contentType]["schema"] = {{"oneOf", {ref("ProbeDocument"), ref("Export")}}};
+        out["text/plain"] = {{"schema", {{"type", "string"}}}};
+    }
+    if (operationId == "getOpenApi")
+        out[r.contentType]["schema"] = {{"type", "object"}, {"required", {"openapi", "paths"}}};
+    return out;
+}
+
+json responseHeaders(const ResponseSpec& r, const RouteSpec& route) {
+    json h = json::object();
+    const json text = {{"schema", {{"type", "string"}}}};
+    if (r.status == 429 || r.status == 503) h["Retry-After"] = text;
+    if (r.status == 201) h["Location"] = text;
+    if (r.status == 405) h["Allow"] = text;
+    if ((r.status == 200 || r.status == 201 || r.status == 304) &&
+        route.path.rfind("/v1/", 0) == 0) {
+        h["ETag"] = text;
+        h["X-Probe-Id"] = text;
+    }
+    return h;
+}
+
+}  // namespace
+
+json openApiDocument() {
+    json paths = json::object();
+    for (const RouteSpec& route : routeTable()) {
+        json parameters = json::array();
+        for (const ParameterSpec& p : route.parameters) parameters.push_back(parameter(p));
+        json responses = json::object();
+        for (const ResponseSpec& r : route.responses) {
+            json response = {{"description", r.description}};
+            if (!r.contentType.empty()) response["content"] = content(r, route.operationId);
+            if (json h = responseHeaders(r, route); !h.empty()) response["headers"] = h;
+            responses[std::to_string(r.status)] = response;
+        }
+        json operation = {{"operationId", route.operationId},
+                          {"summary", route.summary},
+                          {"responses", responses}};
+        if (!parameters.empty()) operation["parameters"] = parameters;
+        if (route.handleBody) operation["requestBody"] = uploadBody();
+        std::string method = route.method;
+        for (char& c : method) c = char(c - 'A' + 'a');
+        paths[route.path][method] = operation;
+        if (route.method == "GET") {
+            json head = operation;
+            head["operationId"] = route.operationId + "Head";
+            head["summary"] = route.summary + " (headers only)";
+            for (auto& [status, response] : head["responses"].items()) response.erase("content");
+            paths[route.path]["head"] = head;
+        }
+    }
+    // A method a path does not list answers 405 with an Error body and Allow (the path's
+    // methods and OPTIONS); OPTIONS answers the CORS preflight on every path.
+    return {
+        {"openapi", "3.1.0"},
+        {"info",
+         {{"title", "probe-server"},
+          {"version", "1"},
+          {"summary",
+           "Light probe in, Ramamoorthi-Hanrahan SH irradiance (coefficients, 4x4 matrices) out"}}},
+        {"jsonSchemaDialect", "https://spec.openapis.org/oas/3.1/dialect/base"},
+        {"paths", paths},
+        {"components", {{"schemas", components()}}},
+    };
+}
+
+void App::openapi(const httplib::Request&, httplib::Response& res) {
+    static const std::string text = dumpJson(openApiDocument()) + "\n";
+    res.set_header("Cache-Control", "no-cache");
+    res.set_content(text, "application/json");
+}
+
+}  // namespace probe::server

@@ -1,0 +1,141 @@
+#include "http/route_table.h"
+
+#include <regex>
+
+#include "http/app.h"
+
+namespace probe::server {
+namespace {
+
+std::vector<ParameterSpec> join(std::vector<ParameterSpec> a, const std::vector<ParameterSpec>& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    return a;
+}
+
+ResponseSpec error(int status, std::string description) {
+    return {status, std::move(description), "application/json", "Error"};
+}
+
+const char* kExportTypes = "application/json, or text/plain for format=glsl";
+
+}  // namespace
+
+const std::vector<RouteSpec>& routeTable() {
+    static const std::vector<RouteSpec> all = {
+        {"POST",
+         "/v1/probes",
+         "/v1/probes",
+         "uploadProbe",
+         "Upload a light probe (the image bytes, a multipart field `probe`, or six fields px nx py "
+         "ny pz nz)",
+         probeParameters(),
+         {{201, "a new probe: its document (Location names it)", "application/json",
+           "ProbeDocument"},
+          {200, "a probe already stored: its document", "application/json", "ProbeDocument"},
+          error(400, "a bad parameter, an empty body or a missing multipart field"),
+          error(401, "--api-token is set and the request does not carry it"),
+          error(408, "the request did not arrive in time"),
+          error(413, "the body is over --max-upload-mb, or the image over --max-pixels"),
+          error(415, "not an image this server decodes, or a media type it does not take"),
+          error(422, "an image it cannot use (non-finite pixels, a shape that fits no layout)"),
+          error(429, "the work queue is full (Retry-After)"),
+          error(503, "too many connections or request bodies at once (Retry-After)"),
+          error(504, "the computation took longer than --deadline-s")},
+         nullptr,
+         &App::upload},
+        {"GET",
+         "/v1/probes/{id}/preview.png",
+         R"(/v1/probes/([^/]+)/preview\.png)",
+         "getPreview",
+         "The rendered sphere (EGL) of a stored probe",
+         join({probeIdParameter()}, join(probeParameters(), previewParameters())),
+         {{200, "the preview", "image/png", ""},
+          {304, "If-None-Match matched the ETag", "", ""},
+          error(400, "a bad parameter or id"),
+          error(404, "no such probe"),
+          error(429, "the work queue is full (Retry-After)"),
+          error(503, "no renderer"),
+          error(504, "the render took longer than --deadline-s")},
+         &App::preview,
+         nullptr},
+        {"GET",
+         "/v1/probes/{id}",
+         "/v1/probes/([^/]+)",
+         "getProbe",
+         "A stored probe with any parameters, or an export (format=)",
+         join({probeIdParameter()}, probeParameters()),
+         {{200, std::string("the probe document, or the export: ") + kExportTypes,
+           "application/json", "ProbeDocument"},
+          {304, "If-None-Match matched the ETag", "", ""},
+          error(400, "a bad parameter or id"),
+          error(404, "no such probe"),
+          error(429, "the work queue is full (Retry-After)"),
+          error(504, "the computation took longer than --deadline-s")},
+         &App::getProbe,
+         nullptr},
+        {"GET",
+         "/healthz",
+         "/healthz",
+         "getHealth",
+         "Readiness: cache, renderer, queue, connections",
+         {},
+         {{200, "ok, or degraded (a cache that cannot be written or reached)", "application/json",
+           "Health"}},
+         &App::healthz,
+         nullptr},
+        {"GET",
+         "/metrics",
+         "/metrics",
+         "getMetrics",
+         "Prometheus text exposition",
+         {},
+         {{200, "the metrics", "text/plain", ""}},
+         &App::metrics,
+         nullptr},
+        {"GET",
+         "/openapi.json",
+         "/openapi.json",
+         "getOpenApi",
+         "This description (OpenAPI 3.1)",
+         {},
+         {{200, "the OpenAPI document", "application/json", ""}},
+         &App::openapi,
+         nullptr},
+    };
+    return all;
+}
+
+std::string allowedMethodsOf(const std::string& pattern) {
+    std::string out;
+    for (const RouteSpec& r : routeTable())
+        if (r.pattern == pattern)
+            out += (out.empty() ? "" : ", ") +
+                   (r.method == "GET" ? std::string("GET, HEAD") : r.method);
+    return out;
+}
+
+std::string allowedMethods(const std::string& path) {
+    static const std::vector<std::pair<std::regex, std::string>> compiled = [] {
+        std::vector<std::pair<std::regex, std::string>> out;
+        for (const RouteSpec& r : routeTable())
+            out.emplace_back(std::regex(r.pattern), allowedMethodsOf(r.pattern));
+        return out;
+    }();
+    for (const auto& [re, allow] : compiled)
+        if (std::regex_match(path, re)) return allow;
+    return "";
+}
+
+std::string routeLabel(const std::string& path) {
+    static const std::vector<std::pair<std::regex, std::string>> compiled = [] {
+        std::vector<std::pair<std::regex, std::string>> out;
+        for (const RouteSpec& r : routeTable()) out.emplace_back(std::regex(r.pattern), r.path);
+        return out;
+    }();
+    for (const auto& [re, label] : compiled)
+        if (std::regex_match(path, re)) return label;
+    if (path.rfind("/v1/", 0) == 0) return "other";
+    return "static";
+}
+
+}  // namespace probe::server
