@@ -102,7 +102,6 @@ class EventLoop {
     mutable std::mutex resumeMutex_;
     std::vector<std::unique_ptr<Connection>> resumed_;
     std::atomic<bool> stopping_{false};
-    bool running_ = false;
 };
 
 }  // namespace probe::server
