@@ -14,7 +14,7 @@ vec3 irradianceRH(mat4 Mr, mat4 Mg, mat4 Mb, vec3 normal) {
     return vec3(dot(n, Mr * n), dot(n, Mg * n), dot(n, Mb * n));
 }
 
-// The seed viewer's point light (issue 7): the radiance a white surface point p with unit
+// The point light of the preview and the scene: the radiance a white surface point p with unit
 // normal n reflects toward the unit direction viewDir (from p to the eye), lit by a point
 // light at lightPos. `intensity` is the irradiance the light gives a surface facing it at
 // distance 1: it falls off as 1/d^2, E_light = intensity max(n.l, 0)/d^2. Reflected:

@@ -2,7 +2,7 @@
 // The preview of DESIGN.md: a white Lambertian unit sphere lit by the irradiance matrices,
 // seen by the orthographic camera of common.glsl. A sphere pixel shows 2^EV E(n)/pi, tone
 // mapped and sRGB encoded for an RGBA8 target, or left linear for a float target. With
-// uLighting = 1 (issue 7; off by default, and every uniform left at 0 keeps it off) it shows
+// uLighting = 1 (off by default, and every uniform left at 0 keeps it off) it shows
 // 2^EV (uEnvStrength E(n)/pi + uAmbient + a Blinn-Phong point light) instead.
 
 uniform mat4 uMr;  // E(n) = n^T M n per channel, column-major (uniformMatrix4fv, no transpose)
@@ -14,7 +14,7 @@ uniform int uBackground;    // 0: transparent outside the sphere, 1: the environ
 uniform sampler2D uEnvironment;  // equirect radiance in the requested frame, top row first
 uniform int uLinearOutput;  // 1: write 2^EV * value unclamped, no tone map, no sRGB
 
-// Lights of the seed viewer (uLighting = 0: none of these is read, the image is the plain one).
+// The lights (uLighting = 0: none of these is read, the image is the plain one).
 uniform int uLighting;         // 1: envStrength, ambient and the point light below
 uniform float uEnvStrength;    // multiplies E(n)/pi (not the background)
 uniform vec3 uAmbient;         // radiance added to every sphere pixel

@@ -6,11 +6,11 @@
 // probe document's frame. A surface of albedo a shows a E(n)/pi, times an optional ambient
 // occlusion term (the analytic occlusion of a sphere; the box counts as its inscribed sphere),
 // an approximation the matrices alone do not give: the matrices light an unoccluded surface.
-// With uLighting = 1 the preview's lights (preview.frag, issue 7) light it too: uEnvStrength
+// With uLighting = 1 the preview's lights (preview.frag) light it too: uEnvStrength
 // scales a E(n)/pi, uAmbient adds a uAmbient (a uniform sky, occluded like the probe's light),
 // and the point light at uLightPosition (the same coordinates, in this scene's world: floor at
 // y = 0, objects around the origin) adds a blinnPhong term, diffuse times the albedo, with a
-// hard shadow. Off (0, what GL starts every uniform at) the image is that of before.
+// hard shadow. Off (0, what GL starts every uniform at) the scene has the probe's light only.
 
 uniform mat4 uMr;  // E(n) = n^T M n per channel, column-major
 uniform mat4 uMg;

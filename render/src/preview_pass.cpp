@@ -137,7 +137,7 @@ void PreviewPass::setUniforms(const PreviewRequest& request) {
     glUniform1i(uniforms_.background, request.background ? 1 : 0);
     glUniform1i(uniforms_.environment, 0);
     glUniform1i(uniforms_.linearOutput, request.output == Output::LinearFloat ? 1 : 0);
-    // The lights of issue 7: all of them are set every time (a context's program outlives a request).
+    // The lights: all of them are set every time (a context's program outlives a request).
     const PreviewLighting& lighting = request.lighting;
     glUniform1i(uniforms_.lighting, lighting.on() ? 1 : 0);
     glUniform1f(uniforms_.envStrength, float(lighting.envStrength));

@@ -33,8 +33,8 @@ private:
 class PreviewPass {
 public:
     // nullptr with `error` set on failure (shader build, missing float render targets).
-    // `fragmentSource`: an assembled fragment stage to use instead of preview.frag (tests keep
-    // the shader of before a change as an oracle; uniforms it lacks are skipped by GL).
+    // `fragmentSource`: an assembled fragment stage to use instead of preview.frag (tests draw an
+    // oracle shader beside it; uniforms the oracle lacks are skipped by GL).
     static std::unique_ptr<PreviewPass> create(std::size_t textureCapacity, int pngCompression,
                                                std::string& error, const std::string& fragmentSource = {});
     ~PreviewPass();

@@ -132,7 +132,8 @@ std::span<const std::uint8_t> bytesOf(std::string_view part) {
     return {reinterpret_cast<const std::uint8_t*>(part.data()), part.size()};
 }
 
-// Empty while the lighting is off, so that light-off cache keys stay those of before issue 7.
+// Empty while the lighting is off: a light-off key is the four plain parameters, whether the
+// light keys were omitted or neutral, so both share one cached preview.
 std::string canonicalLighting(const PreviewLighting& l) {
     if (!l.on()) return "";
     std::string out;

@@ -18,7 +18,7 @@ add_executable(render_tests
 target_include_directories(render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/render/src)
 target_link_libraries(render_tests PRIVATE probe_render probe_core OpenImageIO::OpenImageIO PkgConfig::PROBE_GLES
                       nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
-# oracle/: the preview shader of before issue 7, drawn beside the current one (lighting_test).
+# oracle/: the preview shader without lights, drawn beside the current one (lighting_test).
 target_compile_definitions(render_tests PRIVATE PROBE_SHARED_DIR="${PROBE_SHARED_DIR}"
                            PROBE_RENDER_ORACLE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/oracle"
                            PROBE_WEB_PROBES_DIR="${CMAKE_SOURCE_DIR}/web/probes"

@@ -1,4 +1,4 @@
-// exposure=auto previews of the brightest probes of ../shared/probes/polyhaven (issue 7): at
+// exposure=auto previews of the brightest probes of ../shared/probes/polyhaven: at
 // exposure 0 (tonemap none) their spheres clip; with the probe's auto exposure (exposure.h,
 // the mean of E(n)/pi to 0.18) they are neither black nor clipped. The numbers are printed and
 // recorded as test properties. Set PROBE_RENDER_DUMP to a folder to keep the PNGs

@@ -1,4 +1,4 @@
-// The page's probe gallery, web/probes/ (issue 7): every entry of index.json names a small
+// The page's probe gallery, web/probes/: every entry of index.json names a small
 // 256 x 128 Radiance .hdr and a 128 x 64 PNG thumbnail that exist, decode and stay small; the
 // downsample keeps the SH of its Poly Haven original (../shared/probes/polyhaven, when present);
 // LICENSE.md names every original.

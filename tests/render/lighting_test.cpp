@@ -1,6 +1,6 @@
-// The lights of issue 7 (preview.h, PreviewLighting; shaders/common.glsl, blinnPhong): off by
-// default and then bit for bit the preview of before (the shader of before is kept in
-// oracle/ and drawn beside the new one); on, every sphere pixel against a CPU Blinn-Phong.
+// The preview's lights (preview.h, PreviewLighting; shaders/common.glsl, blinnPhong): off by
+// default and then bit for bit the preview without lights (that shader is kept in oracle/ and
+// drawn beside the current one); on, every sphere pixel against a CPU Blinn-Phong.
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -109,7 +109,7 @@ bool sameResult(const RenderResult& a, const RenderResult& b) {
            std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)) == 0;
 }
 
-TEST(LightOff, BitIdenticalToTheShaderOfBeforeIssue7) {
+TEST(LightOff, BitIdenticalToTheShaderWithoutLights) {
     std::string error;
     auto context = detail::GlContext::createCurrent(detail::sharedDisplay(EglPlatform::Auto), error);
     ASSERT_TRUE(context) << error;
@@ -117,7 +117,7 @@ TEST(LightOff, BitIdenticalToTheShaderOfBeforeIssue7) {
     const std::string before = assembleShader(readFile(oracle / "preview_before_light.frag"),
                                               readFile(oracle / "common_before_light.glsl"));
     ASSERT_NE(before.find("uLinearOutput"), std::string::npos) << "oracle/ is missing";
-    ASSERT_EQ(before.find("uLighting"), std::string::npos) << "the oracle must be the shader of before";
+    ASSERT_EQ(before.find("uLighting"), std::string::npos) << "the oracle must be the shader without lights";
     auto old = detail::PreviewPass::create(4, 1, error, before);
     ASSERT_TRUE(old) << error;
     auto current = detail::PreviewPass::create(4, 1, error);
@@ -140,7 +140,7 @@ TEST(LightOff, OmittedAndNeutralLightParametersGiveTheSameBytes) {
     const PreviewParams omitted = parsePreviewParams(base);
     EXPECT_FALSE(omitted.lighting.on());
     const std::string key = canonicalPreviewParams(omitted);
-    EXPECT_EQ(key, "size=48&exposure=0.5&tonemap=none&background=0") << "light-off keys as before issue 7";
+    EXPECT_EQ(key, "size=48&exposure=0.5&tonemap=none&background=0") << "light-off keys are the four plain parameters";
     const PreviewRequest reference = makePreviewRequest(irradianceMatrices(syntheticRadiance()), 0.0, omitted);
     const RenderResult expected = renderOk(reference);
     for (const QueryPairs& extra : std::vector<QueryPairs>{

@@ -28,7 +28,7 @@ enum class Output {
     LinearFloat,  // RGBA32F linear 2^EV * value, no tone map, no sRGB (exact readback tests)
 };
 
-// The seed viewer's Blinn-Phong point light (issue 7), in the preview's world: the unit sphere
+// A Blinn-Phong point light in the preview's world: the unit sphere
 // at the origin, the camera on +Z looking toward -Z, +Y up, axes of the requested frame.
 struct PointLight {
     glm::dvec3 position{0.0, 0.0, 3.0};  // `light=x,y,z`: outside the sphere (|position| > 1)
@@ -38,10 +38,11 @@ struct PointLight {
     double hardness = 32.0;     // `hardness`: Blinn exponent, 1..10000
 };
 
-// Off by default (on() false): a sphere pixel shows 2^EV E(n)/pi, bit for bit the preview of
-// before issue 7. On: 2^EV (envStrength E(n)/pi + ambient + point light) with the point light
-// of shaders/common.glsl's blinnPhong (Lambertian albedo 1 plus normalised Blinn-Phong); the
-// background (background=1) is not changed. Every value is finite and within the bounds below.
+// Off by default (on() false): a sphere pixel shows 2^EV E(n)/pi, bit for bit the plain
+// preview without lights. On: 2^EV (envStrength E(n)/pi + ambient + point light) with the
+// point light of shaders/common.glsl's blinnPhong (Lambertian albedo 1 plus normalised
+// Blinn-Phong); the background (background=1) is not changed. Every value is finite and within
+// the bounds below.
 struct PreviewLighting {
     double envStrength = 1.0;     // `env_strength`: multiplies E(n)/pi, 0..1e9
     glm::dvec3 ambient{0.0};      // `ambient`: radiance added to every sphere pixel (what a
@@ -60,7 +61,7 @@ constexpr double kMinHardness = 1.0, kMaxHardness = 1e4;
 std::string validateLighting(const PreviewLighting& lighting);
 
 constexpr int kMinPreviewSize = 1;
-constexpr int kMaxPreviewSize = 2048;  // issue 4: `size` past 2048 is a 400
+constexpr int kMaxPreviewSize = 2048;  // `size` past 2048 is refused (400)
 
 struct PreviewRequest {
     IrradianceMatrices matrices;  // in the requested frame (ProbeResult::matrices)

@@ -32,7 +32,7 @@
 namespace probe::render {
 
 // The preview's query parameters (DESIGN.md): size=N&exposure=EV&tonemap=none|aces&background=0|1,
-// and the lights of issue 7 (all off by default; preview.h, PreviewLighting):
+// and the lights (all off by default; preview.h, PreviewLighting):
 //   light=x,y,z|off  intensity=I|r,g,b  specular=S|r,g,b  hardness=H  ambient=A|r,g,b  env_strength=S
 struct PreviewParams {
     int size = 256;           // 1..2048 (kMaxPreviewSize)
@@ -56,7 +56,7 @@ bool isPreviewParamKey(std::string_view key);
 // order (a cache key); exposure in shortest round-trip form, or "auto". When the lighting is
 // on (PreviewLighting::on), "&light=x,y,z&intensity=r,g,b&specular=r,g,b&hardness=H" (only with
 // the point light on) then "&ambient=r,g,b&env_strength=S" follow; light-off keys are the
-// four parameters alone, as before issue 7.
+// four parameters alone, the same whether the light keys were omitted or neutral.
 std::string canonicalPreviewParams(const PreviewParams& params);
 
 // Matrices from the probe document's `matrices` (16 numbers each, column-major).
