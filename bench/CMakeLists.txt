@@ -8,7 +8,7 @@ endif()
 add_executable(projection-bench projection_bench.cpp)
 target_link_libraries(projection-bench PRIVATE probe_core OpenImageIO::OpenImageIO)
 
-# The seed's per-pixel trigonometric loop, the baseline of projection-bench and peers-bench.
+# The per-pixel trigonometric loop, the baseline of projection-bench and peers-bench.
 add_library(probe_bench_seed_loop STATIC seed_loop.cpp)
 target_include_directories(probe_bench_seed_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(probe_bench_seed_loop PUBLIC probe_core)

@@ -98,7 +98,7 @@ void printRow(const std::string& name, std::size_t bytes, const Stages& s) {
 
 // ---------------------------------------------------------------- Radiance decode alone
 
-// The plain loop of the measurement: header skipped by its blank line and resolution
+// The plain reference loop: header skipped by its blank line and resolution
 // line, then new-style RLE scanlines expanded to planes and converted, single-threaded.
 bool plainRadiance(const Bytes& b, int w, int h, std::vector<float>& out) {
     std::size_t at = 0;

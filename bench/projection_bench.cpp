@@ -1,9 +1,10 @@
 // projection-bench: throughput of the SH projection per layout and size against the memory
 // floor (one vectorised pass over the same floats) and a per-pixel-trig double loop (the
-// seed's way); coefficient error against time for the variants (float/double sums, exact/
-// midpoint solid angles, tables/per-texel geometry, box-filtered input); decode time and peak
-// memory per format; the irradiance error model on the real probes. Medians of several runs,
-// baselines in the same run. Writes bench/out/projection_error_time.svg.
+// straightforward baseline, seed_loop.h); coefficient error against time for the variants
+// (float/double sums, exact/midpoint solid angles, tables/per-texel geometry, box-filtered
+// input); decode time and peak memory per format; the irradiance error model on the real
+// probes. Medians of several runs, baselines in the same run. Writes
+// bench/out/projection_error_time.svg.
 //
 //   projection-bench [--quick] [--anchor | --only anchor|throughput|error|decode|probes]
 //                    [--max-width N] [--stream-width N] [--probes DIR] [--out DIR]
@@ -111,7 +112,7 @@ float floorPass(const Image& image, int threads) {
     return s;
 }
 
-// The seed's way (seed_loop.h): single-threaded, trigonometry and double sums per pixel.
+// The baseline (seed_loop.h): single-threaded, trigonometry and double sums per pixel.
 std::vector<double> trigLoop(const Image& image, Layout layout) {
     return probe_bench::seedTrigLoop(image, layout);
 }
@@ -214,8 +215,9 @@ void writeSvg(const std::string& path, const std::vector<Point>& points, const s
 
 // ---------------------------------------------------------------- parts
 
-// The anchor case, interleaved so that load from other processes hits all alike:
-// rounds of (project, project 1 thread, floor, floor 1 thread); min and median of each.
+// The anchor case (2048 x 1024 float equirect, order 2), interleaved so that load from other
+// processes hits all alike: rounds of (project, project 1 thread, floor, floor 1 thread); min
+// and median of each.
 void headline(bool quick) {
     const int W = 2048, H = 1024, threads = threadCount();
     const Image im = randomImage(W, H);

@@ -1,4 +1,4 @@
-// The seed's projection, kept as a baseline for the benchmarks: per pixel its direction by
+// The straightforward projection, the baseline of the benchmarks: per pixel its direction by
 // trigonometry, its solid angle, the nine basis functions and the sums, all in double, one
 // thread. Equirect and angular compute the geometry inline; the other layouts ask
 // texelGeometry() per texel.

@@ -1,5 +1,5 @@
 // Our side: probe-sh end to end (a fresh process per run: start, file read, decode, projection,
-// document, JSON) and peers-bench (library calls from bytes in memory, the seed's loop, the
+// document, JSON) and peers-bench (library calls from bytes in memory, the per-pixel trig loop, the
 // oracle, the synthetic probes). Coefficients in the paper frame.
 import { spawnSync } from 'node:child_process';
 import { performance } from 'node:perf_hooks';
