@@ -3,7 +3,7 @@
 // scanlines that are all new-style run-length encoded, or all flat. Anything else (other
 // orientations, XYZE, old-style runs, mixed scanline kinds, a run that overruns its scanline,
 // a truncated file, a header line of odd length or bytes) is left to OpenImageIO, which
-// decodes it or refuses it as before: this reader never guesses.
+// decodes it or refuses it as it does any file: this reader never guesses.
 //
 // Pixels are Greg Ward's RGBE: (r, g, b, e) -> (r, g, b) 2^(e - 136), and black for e = 0,
 // computed exactly in float (an 8-bit mantissa times a power of two), so the floats are those

@@ -240,7 +240,7 @@ ProbeReply ProbeService::document(const std::string& id, const RequestParams& pa
     if (usable(bundle)) {
         reply.source = sourceOf(tier);
     } else {
-        // A bundle without this format predates it: compute again.
+        // A bundle that lacks this format: compute again.
         auto outcome = inflight_.run(key, [&]() -> Bytes {
             if (Bytes again = cache_.get(key); usable(again)) return again;  // finished meanwhile
             if (parts) return compute(id, params, *parts, before);
