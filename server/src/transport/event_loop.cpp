@@ -182,6 +182,7 @@ void EventLoop::close(int fd) {
     Connection& c = *it->second;
     if (c.registered) ::epoll_ctl(epoll_, EPOLL_CTL_DEL, fd, nullptr);
     if (c.counted) caps_.release(c.addressKey);
+    if (c.state == Connection::State::Draining) --draining_;
     openCount_ = caps_.open();
     connections_.erase(it);  // closes the socket
 }
@@ -341,16 +342,13 @@ void EventLoop::refuse(Connection& c, ReadRefusal why, Clock::time_point now) {
     const bool linger = why == ReadRefusal::BodyTooLarge || why == ReadRefusal::BodyBudget ||
                         why == ReadRefusal::TooManyConnections ||
                         why == ReadRefusal::TooManyFromAddress;
-    std::size_t draining = 0;
-    if (linger)
-        for (const auto& [fd, other] : connections_)
-            draining += other->state == Connection::State::Draining;
-    if (!c.write(answer.data(), answer.size()) || !linger || draining >= kMaxDraining) {
+    if (!c.write(answer.data(), answer.size()) || !linger || draining_ >= kMaxDraining) {
         // 408 and the like: written if the socket takes it now, else the client is just closed.
         close(c.fd());
         return;
     }
     c.state = Connection::State::Draining;
+    ++draining_;
     c.since = now + config_.linger;
     writeTo(c, now);
 }

@@ -96,6 +96,7 @@ class EventLoop {
     bool acceptPaused_ = false;
     Clock::time_point acceptResume_{};
     std::unordered_map<int, std::unique_ptr<Connection>> connections_;  // all but Working
+    std::size_t draining_ = 0;  // of them in State::Draining
     std::atomic<std::size_t> openCount_{0};
     std::atomic<std::size_t> sendingCount_{0};  // as of the last sweep
 
