@@ -26,7 +26,8 @@ static std::string sizeText(std::uint64_t w, std::uint64_t h) {
 
 // Limits decided from the header alone (413), before any pixel is decoded.
 void checkLimits(std::uint64_t w, std::uint64_t h, const DecodeLimits& limits) {
-    if (w == 0 || h == 0) throw Error(ErrorKind::Unusable, "empty_image", "the image has no pixels");
+    if (w == 0 || h == 0)
+        throw Error(ErrorKind::Unusable, "empty_image", "the image has no pixels");
     const std::uint64_t texels = w * h;
     if (w > (1u << 30) || h > (1u << 30) || texels > limits.maxPixels)
         throw Error(ErrorKind::TooLarge, "too_many_pixels",
@@ -77,7 +78,6 @@ Image decodeRawFloat(std::span<const std::uint8_t> bytes, RawFloat order) {
 
 // ---------------------------------------------------------------- OpenImageIO
 
-
 // The formats we accept, told by their magic bytes (our own check in front of OpenImageIO,
 // so that it never runs plugins we do not use on untrusted bytes).
 struct Format {
@@ -93,7 +93,8 @@ std::optional<Format> sniffFormat(std::span<const std::uint8_t> b) {
     if (starts({'#', '?'})) return Format{"hdr", "hdr"};
     if (starts({0x76, 0x2f, 0x31, 0x01})) return Format{"openexr", "exr"};
     if (starts({'P', 'F'}) || starts({'P', 'f'})) return Format{"pnm", "pfm"};
-    if (starts({'I', 'I', 0x2a, 0x00}) || starts({'M', 'M', 0x00, 0x2a})) return Format{"tiff", "tif"};
+    if (starts({'I', 'I', 0x2a, 0x00}) || starts({'M', 'M', 0x00, 0x2a}))
+        return Format{"tiff", "tif"};
     if (starts({0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a})) return Format{"png", "png"};
     if (starts({0xff, 0xd8, 0xff})) return Format{"jpeg", "jpg"};
     return std::nullopt;
@@ -143,8 +144,9 @@ struct ExrWalk {
 void walkExrHeader(std::span<const std::uint8_t> b, const DecodeLimits& limits) {
     ExrWalk w{b};
     if (b.size() < 8) ExrWalk::corrupt("the header is truncated");
-    const std::uint32_t flags = std::uint32_t(b[5]) | std::uint32_t(b[6]) << 8 | std::uint32_t(b[7]) << 16;
-    const bool multipart = flags & 0x10;  // bit 12 of the version field
+    const std::uint32_t flags =
+        std::uint32_t(b[5]) | std::uint32_t(b[6]) << 8 | std::uint32_t(b[7]) << 16;
+    const bool multipart = flags & 0x10;                   // bit 12 of the version field
     const std::size_t maxName = (flags & 0x4) ? 255 : 31;  // bit 10: long names
     for (int part = 0;; ++part) {
         bool any = false;
@@ -155,8 +157,8 @@ void walkExrHeader(std::span<const std::uint8_t> b, const DecodeLimits& limits) 
             const std::string type = w.cstring(maxName);
             const std::int32_t size = w.int32();
             if (size < 0 || std::size_t(size) > b.size() - w.at)
-                ExrWalk::corrupt("attribute " + name.substr(0, 32) + " claims " + std::to_string(size) +
-                                 " bytes, more than the file holds");
+                ExrWalk::corrupt("attribute " + name.substr(0, 32) + " claims " +
+                                 std::to_string(size) + " bytes, more than the file holds");
             if (name == "dataWindow" && type == "box2i" && size == 16) {
                 const std::int64_t x0 = w.int32(), y0 = w.int32(), x1 = w.int32(), y1 = w.int32();
                 if (x1 < x0 || y1 < y0) ExrWalk::corrupt("the data window is empty");
@@ -191,7 +193,9 @@ OpenedImage openImage(std::span<const std::uint8_t> bytes, const DecodeLimits& l
         std::string why = o.input ? o.input->geterror() : OIIO::geterror();
         (void)OIIO::geterror();
         notAnImage(std::string(": a ") + format->extension + " header that cannot be read" +
-                   (why.empty() ? "" : " (" + why.substr(0, std::min<std::size_t>(why.size(), 160)) + ")"));
+                   (why.empty()
+                        ? ""
+                        : " (" + why.substr(0, std::min<std::size_t>(why.size(), 160)) + ")"));
     }
     return o;
 }
@@ -225,7 +229,8 @@ void applyPixelRules(float* rgb, std::size_t texels, bool srgb, const DecodeOpti
     }
 }
 
-void rejectNonFinite(const PixelCounts& counts, std::uint64_t texels, const DecodeOptions& options) {
+void rejectNonFinite(const PixelCounts& counts, std::uint64_t texels,
+                     const DecodeOptions& options) {
     if (counts.nonfinite > 0 && options.nonfinite == NonFinitePolicy::Reject)
         throw Error(ErrorKind::Unusable, "non_finite_pixels",
                     std::to_string(counts.nonfinite) + " of " + std::to_string(texels) +
@@ -246,7 +251,8 @@ ImageHeader headerOf(const OIIO::ImageInput& input) {
 Image readPixels(OIIO::ImageInput& input) {
     const OIIO::ImageSpec spec = input.spec();
     const int channels = spec.nchannels;
-    if (channels < 1) throw Error(ErrorKind::Undecodable, "no_channels", "the image has no channels");
+    if (channels < 1)
+        throw Error(ErrorKind::Undecodable, "no_channels", "the image has no channels");
     const int colour = channels >= 3 ? 3 : 1;  // RGB, or grey (with or without alpha)
     std::vector<float> read(std::size_t(spec.width) * spec.height * colour);
     if (!input.read_image(0, 0, 0, colour, OIIO::TypeDesc::FLOAT, read.data())) {
@@ -296,14 +302,16 @@ Decoded decodeOpened(OpenedImage& o, const DecodeOptions& options) {
 Decoded decodeImage(std::span<const std::uint8_t> bytes, const DecodeOptions& options) {
     if (options.raw == RawFloat::No) {
         if (options.radiance == RadianceReader::Fast)
-            if (std::optional<Decoded> d = detail::decodeRadiance(bytes, options)) return std::move(*d);
+            if (std::optional<Decoded> d = detail::decodeRadiance(bytes, options))
+                return std::move(*d);
         OpenedImage o = detail::openImage(bytes, options.limits);
         return detail::decodeOpened(o, options);
     }
     Decoded out;
     out.header = readHeader(bytes, options);
     out.image = decodeRawFloat(bytes, options.raw);
-    detail::applyPixelRules(out.image.rgb.data(), out.image.texelCount(), false, options, out.counts);
+    detail::applyPixelRules(out.image.rgb.data(), out.image.texelCount(), false, options,
+                            out.counts);
     detail::rejectNonFinite(out.counts, out.image.texelCount(), options);
     return out;
 }

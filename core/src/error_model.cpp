@@ -1,6 +1,5 @@
 // Box-filtered levels of a probe, the brute-force irradiance error model, and projection with
 // a coefficient tolerance (error_model.h).
-#include "quadrature.h"
 #include "probe/error_model.h"
 
 #include <algorithm>
@@ -14,6 +13,7 @@
 #include "probe/error.h"
 #include "probe/irradiance.h"
 #include "projection_tables.h"
+#include "quadrature.h"
 
 namespace probe {
 
@@ -24,9 +24,12 @@ namespace {
 int faceSize(Layout layout, int w, int h) {
     switch (layout) {
         case Layout::Strip:
-        case Layout::Faces: return w >= h ? h : w;
-        case Layout::Cross: return w > h ? w / 4 : w / 3;
-        default: return 0;
+        case Layout::Faces:
+            return w >= h ? h : w;
+        case Layout::Cross:
+            return w > h ? w / 4 : w / 3;
+        default:
+            return 0;
     }
 }
 
@@ -36,12 +39,13 @@ bool isCube(Layout layout) {
 
 // Exact solid angles of row y (0 where a texel sees nothing), from the projection's tables.
 class RowSolidAngles {
-public:
+  public:
     RowSolidAngles(Layout layout, int w, int h) : layout_(layout), w_(w), h_(h) {
         if (layout == Layout::Equirect) return;
         if (isCube(layout)) {
             cells_ = detail::cubeCells(layout, w, h);
-            quadrant_ = detail::quadrantTables(Layout::Cross, cells_[0].size, SolidAngleRule::Exact);
+            quadrant_ =
+                detail::quadrantTables(Layout::Cross, cells_[0].size, SolidAngleRule::Exact);
         } else {
             quadrant_ = detail::quadrantTables(layout, w, SolidAngleRule::Exact);
         }
@@ -68,7 +72,7 @@ public:
             if (y >= cell.y0 && y < cell.y0 + cell.size) fill(cell.x0, y - cell.y0);
     }
 
-private:
+  private:
     Layout layout_;
     int w_, h_;
     std::vector<detail::CubeCell> cells_;
@@ -99,7 +103,6 @@ int referenceFactor(Layout layout, int w, int h) {
         if (g % k == 0 && across / k >= target && canDownsample(layout, w, h, k)) best = k;
     return best;
 }
-
 
 namespace {
 
@@ -135,8 +138,16 @@ struct BoxFilterStream::State {
     RowSolidAngles omegas;
     std::vector<double> sum, weight, omega;
     State(Layout l, int width, int height, int k)
-        : layout(l), w(width), h(height), factor(k), cw(width / k), ch(height / k), omegas(l, width, height),
-          sum(std::size_t(cw) * ch * 3, 0.0), weight(std::size_t(cw) * ch, 0.0), omega(width) {}
+        : layout(l),
+          w(width),
+          h(height),
+          factor(k),
+          cw(width / k),
+          ch(height / k),
+          omegas(l, width, height),
+          sum(std::size_t(cw) * ch * 3, 0.0),
+          weight(std::size_t(cw) * ch, 0.0),
+          omega(width) {}
     void sumRows(int y0, int count, const float* rgb, double* omegaRow);
 };
 
@@ -251,8 +262,8 @@ IrradianceErrorReport irradianceErrors(const Image& image, Layout layout) {
     return report;
 }
 
-IrradianceErrorReport irradianceErrorsOfCopy(const Image& coarse, const std::vector<double>& weights,
-                                             Layout layout) {
+IrradianceErrorReport irradianceErrorsOfCopy(const Image& coarse,
+                                             const std::vector<double>& weights, Layout layout) {
     const auto t0 = std::chrono::steady_clock::now();
     if (layout == Layout::Faces) layout = Layout::Strip;
     IrradianceErrorReport report;
@@ -275,7 +286,8 @@ IrradianceErrorReport irradianceErrorsOfCopy(const Image& coarse, const std::vec
             if (omega <= 0) continue;
             const float* L = coarse.texel(x, y);
             const double lum = 0.2126 * L[0] + 0.7152 * L[1] + 0.0722 * L[2];
-            texels.push_back({texelDirection(layout, coarse.width, coarse.height, x, y), lum * omega});
+            texels.push_back(
+                {texelDirection(layout, coarse.width, coarse.height, x, y), lum * omega});
         }
     const auto& normals = errorNormals();
     report.normals = int(normals.size());
@@ -301,7 +313,8 @@ IrradianceErrorReport irradianceErrorsOfCopy(const Image& coarse, const std::vec
         for (int l = 0; l <= kMaxOrder; ++l) {
             for (int m = -l; m <= l; ++m) {
                 const glm::dvec3& c = p.radiance.L[shIndex(l, m)];
-                e += cosineLobe(l) * (c.x * lumW.x + c.y * lumW.y + c.z * lumW.z) * Y[shIndex(l, m)];
+                e +=
+                    cosineLobe(l) * (c.x * lumW.x + c.y * lumW.y + c.z * lumW.z) * Y[shIndex(l, m)];
             }
             sh[i][l] = e;
         }
@@ -341,7 +354,8 @@ ToleranceResult projectWithTolerance(const Image& image, Layout layout, double t
     };
     for (std::size_t k = levels.size() - 1; k >= 1; --k) {
         // A factor of 2 (not 4/3): assumes the error at least halves per level.
-        const double estimate = 2.0 * relativeCoefficientError(get(k).radiance, get(k - 1).radiance);
+        const double estimate =
+            2.0 * relativeCoefficientError(get(k).radiance, get(k - 1).radiance);
         if (estimate <= tolerance)
             return {get(k), int(k), levels[k].width, levels[k].height, estimate};
     }

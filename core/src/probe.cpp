@@ -5,14 +5,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-
 #include <glm/geometric.hpp>
 
 #include "probe/error.h"
 #include "probe/irradiance.h"
+#include "probe/stream.h"
 #include "radiance_analysis.h"
 #include "streamed_analysis.h"
-#include "probe/stream.h"
 
 namespace probe {
 
@@ -99,7 +98,8 @@ ProbeResult deriveFromProjection(const ToleranceResult& level, LayoutChoice choi
     s.projectedHeight = level.height;
     s.toleranceEstimate = level.estimate;
     if (r.order >= 1) {
-        // The l = 1 band of luminance points toward the dominant light: (L11, L1-1, L10) ~ (x, y, z).
+        // The l = 1 band of luminance points toward the dominant light: (L11, L1-1, L10) ~ (x, y,
+        // z).
         const glm::dvec3 lum(0.2126, 0.7152, 0.0722);
         s.dominantDirection = unitOrZero({glm::dot(r.radiance.L[shIndex(1, 1)], lum),
                                           glm::dot(r.radiance.L[shIndex(1, -1)], lum),

@@ -11,10 +11,11 @@ namespace probe::detail {
 
 namespace {
 
-// Scratch kept between requests: a few buffers of up to 32 MiB each (a 2k x 64-row block of
-// RGB floats is 1.5 MiB); larger ones are freed after use.
-constexpr std::size_t kPoolKeep = 8;
-constexpr std::size_t kPoolMaxBytes = std::size_t(32) << 20;
+// Scratch kept between requests: a few buffers of up to 8 MiB each (a 32-row block of RGB
+// floats is 384 KiB at 1k wide, 6 MiB at 16k); larger ones are freed after use. At most
+// 32 MiB stay allocated.
+constexpr std::size_t kPoolKeep = 4;
+constexpr std::size_t kPoolMaxBytes = std::size_t(8) << 20;
 
 class ScratchPool {
   public:

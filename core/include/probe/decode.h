@@ -18,7 +18,7 @@ enum class NegativePolicy { Keep, Clamp };    // `negative=keep|clamp`
 enum class RawFloat { No, BigEndian, LittleEndian };
 
 struct DecodeLimits {
-    std::uint64_t maxPixels = std::uint64_t(16384) * 8192;  // texels per image
+    std::uint64_t maxPixels = std::uint64_t(16384) * 8192;   // texels per image
     std::uint64_t maxDecodedBytes = std::uint64_t(2) << 30;  // float RGB bytes after decoding
 };
 

@@ -17,8 +17,8 @@
 
 #include <array>
 #include <memory>
-#include <vector>
 #include <optional>
+#include <vector>
 
 #include "probe/coefficients.h"
 #include "probe/image.h"
@@ -48,7 +48,7 @@ IrradianceErrorReport irradianceErrors(const Image& image, Layout layout);
 
 // The same box filter fed row by row (streaming decoders): rows top to bottom.
 class BoxFilterStream {
-public:
+  public:
     BoxFilterStream(Layout layout, int width, int height, int factor);
     ~BoxFilterStream();
     BoxFilterStream(BoxFilterStream&&) noexcept;
@@ -60,7 +60,7 @@ public:
     // The coarse image, and each coarse texel's solid angle (sum of its block's).
     Image finish(std::vector<double>* weights = nullptr);
 
-private:
+  private:
     struct State;
     std::unique_ptr<State> state_;
 };
@@ -75,10 +75,10 @@ IrradianceErrorReport irradianceErrorsOfCopy(const Image& copy, const std::vecto
 double relativeCoefficientError(const RadianceSH& a, const RadianceSH& b);
 
 struct ToleranceResult {
-    Projection projection;   // of the level used
-    int level = 0;           // 0: full resolution; k: downsampled by 2^k
+    Projection projection;  // of the level used
+    int level = 0;          // 0: full resolution; k: downsampled by 2^k
     int width = 0, height = 0;
-    double estimate = 0.0;   // estimated relative coefficient error of that level
+    double estimate = 0.0;  // estimated relative coefficient error of that level
 };
 
 ToleranceResult projectWithTolerance(const Image& image, Layout layout, double tolerance,
