@@ -46,6 +46,10 @@ options:
                    with E(n) >= 0 everywhere)
   --tolerance EPS  project the coarsest box-filtered level whose estimated relative
                    coefficient error is <= EPS (default 0: full resolution)
+  --rotate DEG     turn the environment about +Y of the frame by DEG in [-360, 360]
+                   (three.js makeRotationY; exact on the coefficients; default 0)
+  --sun 0|1        1: the dominant light as a directional light (document `sun`, exports)
+                   beside the residual SH of the rest (document `residual`; default 0)
   --format F       json|threejs|unity|gltf|glsl (default json: the document; the others
                    print that export instead, see docs/exports.md)
   --max-pixels N   refuse images with more pixels (default 134217728)
@@ -138,7 +142,8 @@ struct Analysis {
 Analysis analyze(const Options& o, const probe::RequestParams& params, bool faces) {
     Analysis a;
     // Large single images: project while decoding by scanlines, memory bounded (stream.h).
-    if (!faces && probe::streamingPays(o.files[0], params.probe)) {
+    // sun=1 reads the sun's texels and the sky around them: the image stays in memory.
+    if (!faces && !params.probe.sun && probe::streamingPays(o.files[0], params.probe)) {
         probe::StreamOptions so;
         so.probe = params.probe;
         a.result = probe::analyzeProbeFile(o.files[0], so);

@@ -6,6 +6,8 @@ add_library(probe_core
   src/sh.cpp
   src/coefficients.cpp
   src/irradiance.cpp
+  src/sh_rotation.cpp
+  src/sun.cpp
   src/exports.cpp
   src/projector.cpp
   src/projection_kernels.cpp

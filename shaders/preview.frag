@@ -24,6 +24,13 @@ uniform vec3 uLightIntensity;  // irradiance facing the light at distance 1 (1/d
 uniform vec3 uSpecular;        // Blinn-Phong specular colour
 uniform float uHardness;       // Blinn exponent, >= 1
 
+// sun=1: the matrices are the residual's and the extracted sun is a directional light; a
+// white Lambertian point shows (residual E(n) + uSunIrradiance max(n.d, 0)) / pi. Off (0) by
+// default, so a renderer that never sets these draws as before.
+uniform int uSun;
+uniform vec3 uSunDirection;   // unit, toward the sun, requested frame
+uniform vec3 uSunIrradiance;  // on a surface facing it
+
 in vec2 vPosition;
 out vec4 fragColor;
 
@@ -43,6 +50,7 @@ vec4 shade(vec3 radiance) {
 vec3 sphereRadiance(vec3 n) {
     // A white Lambertian surface reflects radiance E(n)/pi.
     vec3 reflected = irradianceRH(uMr, uMg, uMb, n) / PI;
+    if (uSun == 1) reflected += uSunIrradiance * max(dot(n, uSunDirection), 0.0) / PI;
     if (uLighting != 1) return reflected;
     vec3 radiance = uEnvStrength * reflected + uAmbient;
     if (uPointLight == 1) {

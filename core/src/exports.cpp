@@ -1,6 +1,8 @@
 #include "probe/exports.h"
 
+#include <algorithm>
 #include <cmath>
+#include <glm/geometric.hpp>
 #include <numbers>
 
 #include "probe/irradiance.h"
@@ -101,7 +103,42 @@ UnityExport unityExport(const RadianceSH& paper) {
 }
 
 GlslExport glslExport(const RadianceSH& paper, Frame frame) {
-    return {frame, paper.order, irradianceMatrices(toFrame(paper, frame))};
+    return {frame, paper.order, irradianceMatrices(toFrame(paper, frame)), std::nullopt};
+}
+
+GlslExport glslExport(const RadianceSH& paper, Frame frame, const SunLight& sunPaper) {
+    GlslExport out = glslExport(paper, frame);
+    out.sun = SunLight{fromPaperFrame(sunPaper.direction, frame), sunPaper.irradiance};
+    return out;
+}
+
+ColourIntensity colourIntensity(glm::dvec3 value) {
+    const double peak = std::max({value.x, value.y, value.z});
+    if (!(peak > 0)) return {glm::dvec3(1.0), 0.0};
+    return {value / peak, peak};
+}
+
+ThreeJsSunExport threeJsSunExport(const SunLight& paper) {
+    return {threeJsFromPaper(paper.direction), colourIntensity(paper.irradiance)};
+}
+
+// The shortest rotation taking +Z to the unit vector d: axis z x d, angle acos(d.z).
+static glm::dvec4 rotationFromZ(glm::dvec3 d) {
+    const glm::dvec3 axis(-d.y, d.x, 0.0);  // (0, 0, 1) x d
+    const double w = 1.0 + d.z;
+    if (w < 1e-12) return {1.0, 0.0, 0.0, 0.0};  // d = -Z: half a turn about +X
+    const glm::dvec4 q(axis, w);
+    return q / glm::length(q);
+}
+
+GltfSunExport gltfSunExport(const SunLight& paper) {
+    const glm::dvec3 d = gltfFromPaper(paper.direction);
+    return {d, rotationFromZ(d), colourIntensity(paper.irradiance)};
+}
+
+UnitySunExport unitySunExport(const SunLight& paper) {
+    const glm::dvec3 d = unityFromPaper(paper.direction);
+    return {d, -d, colourIntensity(paper.irradiance / pi)};
 }
 
 }  // namespace probe

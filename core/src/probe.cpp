@@ -5,10 +5,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+
 #include <glm/geometric.hpp>
 
 #include "probe/error.h"
 #include "probe/irradiance.h"
+#include "probe/sh_rotation.h"
 #include "probe/stream.h"
 #include "radiance_analysis.h"
 #include "streamed_analysis.h"
@@ -33,6 +35,37 @@ void checkOrder(int order) {
         throw Error(ErrorKind::BadParameter, "bad_parameter", "order must be 1 or 2");
 }
 
+// The residual of sun=1 through the transforms the result's own coefficients went through:
+// frame, rotation, the window's band factors, the normalisation.
+RadianceSH likeTheResult(const RadianceSH& paper, const ProbeResult& r) {
+    RadianceSH L = toFrame(paper, r.frame);
+    if (r.rotateDegrees != 0.0) L = rotated(L, rotationAboutY(r.rotateDegrees));
+    for (int l = 0; l <= L.order; ++l)
+        for (int m = -l; m <= l; ++m) L.L[shIndex(l, m)] *= r.stats.windowFactors[l];
+    return scaled(L, r.normalizationScale);
+}
+
+SunReport sunReport(const Image& image, Layout layout, const RadianceSH& paper,
+                    const ProbeResult& r) {
+    const SunExtraction e = extractSun(image, layout, paper);
+    SunReport out;
+    out.reason = e.reason;
+    out.peakLuminance = e.peakLuminance;
+    out.medianLuminance = e.medianLuminance;
+    out.threshold = e.threshold;
+    out.errors = e.errors;
+    out.residual = likeTheResult(e.residual, r);
+    out.residualIrradiance = irradiance(out.residual);
+    out.residualMatrices = irradianceMatrices(out.residual);
+    if (e.sun) {
+        Sun sun = *e.sun;
+        sun.direction = rotationAboutY(r.rotateDegrees) * fromPaperFrame(sun.direction, r.frame);
+        sun.irradiance *= r.normalizationScale;
+        out.sun = sun;
+    }
+    return out;
+}
+
 // Projection and derived forms of an image whose layout is chosen.
 ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& options,
                    const PixelCounts& counts, Timings timings) {
@@ -48,8 +81,18 @@ ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& 
     else
         level.projection = project(image, projected, projectOptions);
     timings.projectMs = msSince(t0);
-    return deriveFromProjection(level, choice, image.width, image.height, options, counts, timings,
-                                [&] { return irradianceErrors(image, projected); });
+    ProbeResult r =
+        deriveFromProjection(level, choice, image.width, image.height, options, counts, timings,
+                             [&] { return irradianceErrors(image, projected); });
+    if (options.sun) {
+        const auto t1 = Clock::now();
+        RadianceSH paper = level.projection.radiance;
+        paper.order = options.order;
+        paper.L.resize(std::size_t(coefficientCount(options.order)));
+        r.sun = sunReport(image, projected, paper, r);
+        r.timings.deriveMs += msSince(t1);
+    }
+    return r;
 }
 
 }  // namespace
@@ -68,6 +111,9 @@ ProbeResult deriveFromProjection(const ToleranceResult& level, LayoutChoice choi
     r.order = options.order;
     r.frame = options.frame;
     r.radiance = toFrame(p.radiance, options.frame);
+    r.rotateDegrees = options.rotateDegrees;
+    const glm::dmat3 rotation = rotationAboutY(options.rotateDegrees);
+    if (options.rotateDegrees != 0.0) r.radiance = rotated(r.radiance, rotation);
     const WindowResult windowed = applyWindow(r.radiance, options.window);
     r.radiance = windowed.radiance;
     r.exposure = autoExposure(r.radiance, options.exposureStatistic, options.exposureTarget);
@@ -85,7 +131,7 @@ ProbeResult deriveFromProjection(const ToleranceResult& level, LayoutChoice choi
     s.counts = counts;
     s.solidAngleSum = p.stats.solidAngleSum;
     s.peakLuminance = p.stats.peakLuminance;
-    s.peakDirection = fromPaperFrame(p.stats.peakDirection, options.frame);
+    s.peakDirection = rotation * fromPaperFrame(p.stats.peakDirection, options.frame);
     if (options.errorModel && errorModel) s.irradianceError = errorModel();
     s.window = options.window;
     s.windowFactors = windowed.factors;
@@ -126,13 +172,14 @@ ProbeResult analyzeProbe(std::span<const std::uint8_t> bytes, const ProbeOptions
     if (options.decode.raw == RawFloat::No) {
         // Radiance files decode and project together by row blocks (radiance_analysis.h);
         // those our reader does not take go to OpenImageIO below.
-        if (options.tolerance <= 0 && options.decode.radiance == RadianceReader::Fast)
+        // sun=1 reads the decoded texels around the sun: it takes the decode path below.
+        if (options.tolerance <= 0 && !options.sun && options.decode.radiance == RadianceReader::Fast)
             if (std::optional<ProbeResult> r = detail::analyzeRadiance(bytes, options)) return *r;
         // One open of the bytes; large images are projected while they decode (stream.h):
         // bounded memory, the same result.
         detail::OpenedImage opened = detail::openImage(bytes, options.decode.limits);
         const OIIO::ImageSpec& spec = opened.input->spec();
-        if (options.tolerance <= 0 &&
+        if (options.tolerance <= 0 && !options.sun &&
             std::uint64_t(std::max(spec.width, 0)) * std::uint64_t(std::max(spec.height, 0)) >=
                 kStreamingTexels) {
             StreamOptions so;

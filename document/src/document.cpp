@@ -6,6 +6,8 @@
 
 #include <glm/gtc/type_ptr.hpp>
 
+#include "probe/sh_rotation.h"
+
 namespace probe {
 
 namespace {
@@ -77,9 +79,62 @@ json stats(const ProbeStats& s) {
     return out;
 }
 
-}  // namespace
+// The `rotate` applied: R as rows, and what it means for the lighting.
+json rotationBlock(double degrees) {
+    const glm::dmat3 R = rotationAboutY(degrees);
+    json rows = json::array();
+    for (int row = 0; row < 3; ++row) rows.push_back(vec3({R[0][row], R[1][row], R[2][row]}));
+    return {{"degrees", degrees},
+            {"axis", "+Y"},
+            {"matrix", rows},
+            {"convention",
+             "R = three.js Matrix4.makeRotationY(degrees * pi / 180); E_rot(n) = E(R^-1 n)"}};
+}
 
-json probeDocument(const ProbeResult& r, const std::string& id) {
+json errorStat(const ErrorStat& e) { return {{"mean", e.mean}, {"max", e.max}}; }
+
+// `sun` (or null), `residual`, and the extraction's figures for `stats.sun`.
+json sunBlock(const SunReport& s) {
+    if (!s.sun) return nullptr;
+    return {{"direction", vec3(s.sun->direction)},
+            {"irradiance", vec3(s.sun->irradiance)},
+            {"solid_angle", s.sun->solidAngle},
+            {"angular_radius_deg", s.sun->angularRadiusDeg},
+            {"texels", s.sun->texels}};
+}
+
+json residualBlock(const SunReport& s) {
+    const IrradianceMatrices& m = s.residualMatrices;
+    return {{"coefficients", coefficientArray(s.residual.L)},
+            {"irradiance", coefficientArray(s.residualIrradiance.E)},
+            {"matrices", {{"r", matrix(m.r)}, {"g", matrix(m.g)}, {"b", matrix(m.b)}}}};
+}
+
+json sunStats(const SunReport& s) {
+    json out = {
+        {"found", s.sun.has_value()},
+        {"reason", s.reason},
+        {"peak_luminance", s.peakLuminance},
+        {"median_luminance", s.medianLuminance},
+        {"threshold", s.threshold},
+        {"criteria",
+         {{"peak_over_median_min", kSunPeakOverMedian},
+          {"threshold_of_peak", kSunThresholdOfPeak},
+          {"threshold_over_median", kSunThresholdOverMedian},
+          {"max_solid_angle", kSunMaxSolidAngle},
+          {"min_share_of_irradiance_toward_it", kSunMinShare}}},
+    };
+    if (s.sun)
+        out["errors"] = {
+            {"sh_only", errorStat(s.errors.shOnly)},
+            {"sun_plus_residual", errorStat(s.errors.sunPlusResidual)},
+            {"normals", s.errors.normals},
+            {"relative_to", "mean brute-force irradiance (luminance) over the normals"}};
+    return out;
+}
+
+// The fields every document has, in the contract's order.
+json documentFields(const ProbeResult& r, const std::string& id) {
     const Timings& t = r.timings;
     return {
         {"id", id},
@@ -106,6 +161,19 @@ json probeDocument(const ProbeResult& r, const std::string& id) {
          {{"decode", t.decodeMs}, {"project", t.projectMs}, {"derive", t.deriveMs},
           {"hash", t.hashMs}, {"store", t.storeMs}, {"json", t.jsonMs}, {"total", t.totalMs()}}},
     };
+}
+
+}  // namespace
+
+json probeDocument(const ProbeResult& r, const std::string& id) {
+    json doc = documentFields(r, id);
+    if (r.rotateDegrees != 0.0) doc["rotation"] = rotationBlock(r.rotateDegrees);
+    if (r.sun) {
+        doc["sun"] = sunBlock(*r.sun);
+        doc["residual"] = residualBlock(*r.sun);
+        doc["stats"]["sun"] = sunStats(*r.sun);
+    }
+    return doc;
 }
 
 json errorDocument(const std::string& code, const std::string& message) {

@@ -1,5 +1,8 @@
 #include "probe/exports_format.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 #include "probe/document.h"
@@ -161,6 +164,117 @@ json gltfJson(const GltfExport& e, const std::string& id, int order) {
     };
 }
 
+namespace {
+
+// ---- sun=1: each export gains its tool's directional light and holds the residual SH ----
+
+// A column-major Object3D matrix placing an object at `position`.
+json translation(glm::dvec3 p) { return {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, p.x, p.y, p.z, 1}; }
+
+json threeJsSunJson(const ThreeJsExport& residual, const std::optional<ThreeJsSunExport>& sun,
+                    const std::string& id, int order, const std::string& reason) {
+    json body = threeJsJson(residual, id, order);
+    body["probe"]["residual"] =
+        "the LightProbe holds the residual SH: the probe with the sun's texels replaced by the sky";
+    if (!sun) {
+        body["sun"] = nullptr;
+        body["probe"]["sun_reason"] = reason;
+        return body;
+    }
+    const glm::dvec3 c = sun->light.colour;
+    // Object3D.toJSON writes Color.getHex(): 8-bit sRGB of the linear colour (IEC 61966-2-1).
+    const auto channel = [](double v) {
+        v = std::clamp(v, 0.0, 1.0);
+        const double srgb = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+        return std::uint32_t(std::lround(srgb * 255.0));
+    };
+    json light = {
+        {"uuid", uuidFor(id + " sun")},
+        {"type", "DirectionalLight"},
+        {"name", "sun of probe " + id},
+        {"layers", 1},
+        {"matrix", translation(sun->position)},
+        {"up", {0, 1, 0}},
+        {"color", (channel(c.x) << 16) | (channel(c.y) << 8) | channel(c.z)},
+        {"intensity", sun->light.intensity},
+        {"castShadow", true},
+    };
+    json probeObject = body["object"];
+    body["object"] = {{"uuid", uuidFor(id + " group")},
+                      {"type", "Group"},
+                      {"name", "probe " + id + " lighting"},
+                      {"layers", 1},
+                      {"matrix", translation(glm::dvec3(0.0))},
+                      {"up", {0, 1, 0}},
+                      {"children", json::array({probeObject, light})}};
+    body["sun"] = {{"position", vec3(sun->position)},
+                   {"direction", vec3(sun->position)},
+                   {"color", vec3(c)},
+                   {"intensity", sun->light.intensity},
+                   {"irradiance", vec3(c * sun->light.intensity)},
+                   {"convention",
+                    "THREE.DirectionalLight: position = direction toward the sun (target at the "
+                    "origin), color * intensity = the irradiance it gives a surface facing it; "
+                    "`color` is linear and exact here (light.color.setRGB(...color)), the "
+                    "object's hex colour is its 8-bit sRGB, as Object3D.toJSON writes it"}};
+    return body;
+}
+
+json gltfSunJson(const GltfExport& residual, const std::optional<GltfSunExport>& sun,
+                 const std::string& id, int order, const std::string& reason) {
+    json body = gltfJson(residual, id, order);
+    json& light = body["extensions"]["EXT_lights_image_based"]["lights"][0];
+    light["extras"]["residual"] =
+        "the residual SH: the probe with the sun's texels replaced by the sky";
+    if (!sun) {
+        light["extras"]["sun"] = nullptr;
+        light["extras"]["sun_reason"] = reason;
+        return body;
+    }
+    body["extensionsUsed"].push_back("KHR_lights_punctual");
+    body["extensions"]["KHR_lights_punctual"] = {
+        {"lights",
+         json::array({{{"name", "sun of probe " + id},
+                       {"type", "directional"},
+                       {"color", vec3(sun->light.colour)},
+                       {"intensity", sun->light.intensity},
+                       {"extras",
+                        {{"direction", vec3(sun->direction)},
+                         {"irradiance", vec3(sun->light.colour * sun->light.intensity)},
+                         {"convention",
+                          "directional light along the node's -Z; the node's +Z points "
+                          "toward the sun (glTF frame); color * intensity = the irradiance "
+                          "on a surface facing it, in the probe's units"}}}}})}};
+    body["nodes"] = json::array({{{"name", "sun of probe " + id},
+                                  {"rotation", vec4(sun->rotation)},
+                                  {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}}});
+    body["scenes"][0]["nodes"] = json::array({0});
+    return body;
+}
+
+json unitySunJson(const UnityExport& residual, const std::optional<UnitySunExport>& sun,
+                  const std::string& id, int order, const std::string& reason) {
+    json body = unityJson(residual, id, order);
+    body["residual"] =
+        "the SH constants are the residual: the probe with the sun's texels replaced by the sky";
+    if (!sun) {
+        body["sun"] = nullptr;
+        body["sun_reason"] = reason;
+        return body;
+    }
+    body["sun"] = {{"direction", vec3(sun->direction)},
+                   {"forward", vec3(sun->forward)},
+                   {"color", vec3(sun->light.colour)},
+                   {"intensity", sun->light.intensity},
+                   {"convention",
+                    "directional Light with transform.forward = forward (Unity frame), color * "
+                    "intensity = irradiance / pi: Unity's diffuse shading, like ShadeSH9, leaves "
+                    "out the 1/pi, so a white surface facing it shows irradiance / pi"}};
+    return body;
+}
+
+}  // namespace
+
 std::string glslSource(const GlslExport& e, const std::string& id) {
     const std::string frame(frameName(e.frame));
     std::string s;
@@ -176,10 +290,65 @@ std::string glslSource(const GlslExport& e, const std::string& id) {
     s += "    highp vec4 v = vec4(n, 1.0);\n";
     s += "    return vec3(dot(v, probeMatrixR * v), dot(v, probeMatrixG * v), dot(v, probeMatrixB * v));\n";
     s += "}\n";
+    if (e.sun) {
+        const auto v3 = [](glm::dvec3 v) {
+            return "vec3(" + glslFloat(v.x) + ", " + glslFloat(v.y) + ", " + glslFloat(v.z) + ")";
+        };
+        s += "// sun=1: probeIrradiance is the residual (the probe with the sun's texels replaced "
+             "by\n";
+        s += "// the sky); the sun is a directional light toward sunDirection (unit, " + frame +
+             " frame)\n";
+        s += "// giving sunIrradiance to a surface facing it: E(n) = probeIrradiance(n) +\n";
+        s += "// sunIrradiance * max(dot(n, sunDirection), 0.0), times a shadow term if you have "
+             "one.\n";
+        s += "const highp vec3 sunDirection = " + v3(e.sun->direction) + ";\n";
+        s += "const highp vec3 sunIrradiance = " + v3(e.sun->irradiance) + ";\n";
+    }
     return s;
 }
 
+namespace {
+
+// sun=1: the exports of the residual with the extracted light.
+ExportBody renderSunExport(const ProbeResult& result, const SunReport& report,
+                           const std::string& id, ExportFormat format) {
+    const RadianceSH residual = toFrame(report.residual, result.frame);  // to paper
+    std::optional<SunLight> sun;
+    if (report.sun)
+        sun = SunLight{fromPaperFrame(report.sun->direction, result.frame), report.sun->irradiance};
+    const int order = result.order;
+    switch (format) {
+        case ExportFormat::Json:
+            return jsonBody(probeDocument(result, id));
+        case ExportFormat::ThreeJs: {
+            std::optional<ThreeJsSunExport> light;
+            if (sun) light = threeJsSunExport(*sun);
+            return jsonBody(
+                threeJsSunJson(threeJsExport(residual), light, id, order, report.reason));
+        }
+        case ExportFormat::Unity: {
+            std::optional<UnitySunExport> light;
+            if (sun) light = unitySunExport(*sun);
+            return jsonBody(unitySunJson(unityExport(residual), light, id, order, report.reason));
+        }
+        case ExportFormat::Gltf: {
+            std::optional<GltfSunExport> light;
+            if (sun) light = gltfSunExport(*sun);
+            return jsonBody(gltfSunJson(gltfExport(residual), light, id, order, report.reason));
+        }
+        case ExportFormat::Glsl:
+            return {"text/plain; charset=utf-8",
+                    glslSource(sun ? glslExport(residual, result.frame, *sun)
+                                   : glslExport(residual, result.frame),
+                               id)};
+    }
+    throw Error(ErrorKind::Internal, "internal", "unhandled export format");
+}
+
+}  // namespace
+
 ExportBody renderExport(const ProbeResult& result, const std::string& id, ExportFormat format) {
+    if (result.sun) return renderSunExport(result, *result.sun, id, format);
     switch (format) {
         case ExportFormat::Json: return jsonBody(probeDocument(result, id));
         case ExportFormat::ThreeJs:

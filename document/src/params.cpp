@@ -1,6 +1,7 @@
 #include "probe/params.h"
 
 #include <charconv>
+#include <cmath>
 
 #include "probe/error.h"
 #include "probe/exports_format.h"
@@ -84,6 +85,18 @@ void apply(RequestParams& p, const std::string& key, const std::string& value) {
         if (ec != std::errc() || end != value.data() + value.size() || !(t >= 0 && t <= 1))
             badValue(key, value, "a relative coefficient error in [0, 1], e.g. 1e-3 (0: off)");
         o.tolerance = t;
+    } else if (key == "rotate") {
+        double degrees = 0;
+        const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), degrees);
+        if (ec != std::errc() || end != value.data() + value.size() || !std::isfinite(degrees) ||
+            degrees < -360.0 || degrees > 360.0)
+            badValue(key, value, "a finite number of degrees in [-360, 360], e.g. 90");
+        o.rotateDegrees = degrees + 0.0;  // -0 reads as 0
+    } else if (key == "sun") {
+        if (value == "0" || value == "1")
+            o.sun = value == "1";
+        else
+            badValue(key, value, "0|1");
     } else if (key == "format") {
         if (parseExportFormat(value))
             p.format = value;
@@ -126,12 +139,26 @@ KeyValues paramsToKeyValues(const RequestParams& p) {
         {"normalize", o.normalize ? "1" : "0"},
         {"window", std::string(windowName(o.window))},
         {"tolerance", formatNumber(o.tolerance)},
+        {"rotate", formatNumber(o.rotateDegrees)},
+        {"sun", o.sun ? "1" : "0"},
     };
 }
+
+namespace {
+
+// Parameters added after the cache keys were first written: at their default they stay out of
+// canonicalParams, so that the keys (and the answers cached under them) of requests that do
+// not use them are what they were.
+bool omittedAtDefault(const std::string& key, const std::string& value) {
+    return (key == "rotate" || key == "sun") && value == "0";
+}
+
+}  // namespace
 
 std::string canonicalParams(const RequestParams& p) {
     std::string s;
     for (const auto& [key, value] : paramsToKeyValues(p)) {
+        if (omittedAtDefault(key, value)) continue;
         if (!s.empty()) s += '&';
         s += key + "=" + value;
     }

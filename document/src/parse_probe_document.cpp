@@ -93,6 +93,41 @@ ProbeStats stats(const json& s) {
     return out;
 }
 
+ErrorStat errorStat(const json& e) { return {e.at("mean").get<double>(), e.at("max").get<double>()}; }
+
+// sun=1: `sun` (or null), `residual` and `stats.sun` (document.cpp's sunBlock, residualBlock,
+// sunStats).
+SunReport sunReport(const json& d, int order) {
+    SunReport out;
+    const json& s = d.at("stats").at("sun");
+    out.reason = s.at("reason").get<std::string>();
+    out.peakLuminance = s.at("peak_luminance").get<double>();
+    out.medianLuminance = s.at("median_luminance").get<double>();
+    out.threshold = s.at("threshold").get<double>();
+    if (s.contains("errors")) {
+        out.errors.shOnly = errorStat(s["errors"].at("sh_only"));
+        out.errors.sunPlusResidual = errorStat(s["errors"].at("sun_plus_residual"));
+        out.errors.normals = s["errors"].at("normals").get<int>();
+    }
+    const json& r = d.at("residual");
+    out.residual.order = out.residualIrradiance.order = order;
+    out.residual.L = coefficients(r.at("coefficients"));
+    out.residualIrradiance.E = coefficients(r.at("irradiance"));
+    const json& m = r.at("matrices");
+    out.residualMatrices = {matrix(m.at("r")), matrix(m.at("g")), matrix(m.at("b"))};
+    const json& sun = d.at("sun");
+    if (!sun.is_null()) {
+        Sun light;
+        light.direction = vec3(sun.at("direction"));
+        light.irradiance = vec3(sun.at("irradiance"));
+        light.solidAngle = sun.at("solid_angle").get<double>();
+        light.angularRadiusDeg = sun.at("angular_radius_deg").get<double>();
+        light.texels = sun.at("texels").get<int>();
+        out.sun = light;
+    }
+    return out;
+}
+
 }  // namespace
 
 ParsedProbeDocument parseProbeDocument(const json& d) {
@@ -121,6 +156,8 @@ ParsedProbeDocument parseProbeDocument(const json& d) {
         r.exposure.ev = e.at("ev").get<double>();
         r.exposure.scale = std::exp2(r.exposure.ev);
         r.normalizationScale = e.at("normalization_scale").get<double>();
+        if (d.contains("rotation")) r.rotateDegrees = d["rotation"].at("degrees").get<double>();
+        if (d.contains("residual")) r.sun = sunReport(d, r.order);
         const json& t = d.at("timings_ms");
         r.timings = {t.at("decode").get<double>(), t.at("project").get<double>(),
                      t.at("derive").get<double>()};

@@ -115,7 +115,10 @@ PreviewPass::PreviewPass(GLuint program, GLuint vao, std::size_t textureCapacity
                          glGetUniformLocation(program, "uLightPosition"),
                          glGetUniformLocation(program, "uLightIntensity"),
                          glGetUniformLocation(program, "uSpecular"),
-                         glGetUniformLocation(program, "uHardness")};
+                         glGetUniformLocation(program, "uHardness"),
+                         glGetUniformLocation(program, "uSun"),
+                         glGetUniformLocation(program, "uSunDirection"),
+                         glGetUniformLocation(program, "uSunIrradiance")};
     GLint viewport[2] = {0, 0};
     glGetIntegerv(GL_MAX_VIEWPORT_DIMS, viewport);
     GLint renderbuffer = 0;
@@ -147,6 +150,11 @@ void PreviewPass::setUniforms(const PreviewRequest& request) {
     setVector(uniforms_.lightIntensity, lighting.light.intensity);
     setVector(uniforms_.specular, lighting.light.specular);
     glUniform1f(uniforms_.hardness, float(lighting.light.hardness));
+    glUniform1i(uniforms_.sun, request.sun ? 1 : 0);
+    if (request.sun) {
+        setVector(uniforms_.sunDirection, request.sun->direction);
+        setVector(uniforms_.sunIrradiance, request.sun->irradiance);
+    }
 }
 
 std::string PreviewPass::draw(const PreviewRequest& request) {

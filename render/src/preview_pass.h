@@ -49,6 +49,7 @@ private:
     struct Uniforms {
         GLint mr, mg, mb, exposureEv, tonemap, background, environment, linearOutput;
         GLint lighting, envStrength, ambient, pointLight, lightPosition, lightIntensity, specular, hardness;
+        GLint sun, sunDirection, sunIrradiance;
     };
     PreviewPass(GLuint program, GLuint vao, std::size_t textureCapacity, int pngCompression);
     std::string draw(const PreviewRequest& request);

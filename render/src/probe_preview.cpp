@@ -213,7 +213,16 @@ PreviewRequest makePreviewRequest(const ProbeResult& probe, const PreviewParams&
                                   std::shared_ptr<const Image> environment, std::string key) {
     // The auto exposure was measured before any normalisation: take off what was applied.
     const double autoEv = probe.exposure.ev - std::log2(probe.normalizationScale);
-    return makePreviewRequest(probe.matrices, autoEv, params, std::move(environment), std::move(key));
+    if (!probe.sun)
+        return makePreviewRequest(probe.matrices, autoEv, params, std::move(environment),
+                                  std::move(key));
+    // sun=1: the residual and the sun (or the residual alone, which is the probe, without one).
+    PreviewRequest request = makePreviewRequest(probe.sun->residualMatrices, autoEv, params,
+                                                std::move(environment), std::move(key));
+    if (probe.sun->sun)
+        request.sun =
+            PreviewRequest::SunLight{probe.sun->sun->direction, probe.sun->sun->irradiance};
+    return request;
 }
 
 std::shared_ptr<const Image> EnvironmentCache::get(const std::string& key, const std::function<Image()>& make) {

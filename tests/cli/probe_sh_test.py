@@ -139,6 +139,35 @@ if code == 0:
 code, _, err = run("--preview", png, "--size", "4097", side)
 check(code == 2, f"--preview --size 4097 is a usage error ({err.strip()[:60]})")
 
+# --rotate: refusals with the usual words and exit 2; 360 is the default's coefficients; the
+# document names the rotation.
+for bad in ("nan", "inf", "400", "-360.5", "ten"):
+    code, _, err = run("--rotate", bad, side)
+    check(code == 2 and f"rotate={bad} is not allowed; use a finite number of degrees in [-360, 360]" in err,
+          f"--rotate {bad} is a usage error with the allowed range ({err.strip()[:80]})")
+code0, out0, _ = run(side)
+code360, out360, _ = run("--rotate", "360", side)
+check(code0 == 0 and code360 == 0 and json.loads(out360)["coefficients"] == json.loads(out0)["coefficients"],
+      "--rotate 360 gives the coefficients of --rotate 0")
+check("rotation" not in json.loads(out0) and json.loads(out360)["rotation"]["degrees"] == 360,
+      "the document names a rotation only when one was asked")
+code, out, _ = run("--rotate", "90", side)
+turned = json.loads(out) if code == 0 else {}
+if turned:
+    # Lit from +x (paper) = -x (threejs): turned by +90 degrees about +Y, -x goes to +z.
+    L1 = turned["coefficients"]
+    check(L1[2][0] > 0 and abs(L1[3][0]) < 1e-9 * abs(L1[2][0]) + 1e-12,
+          "--rotate 90 turns the threejs -x light to +z (L10 > 0, L11 = 0)")
+
+# --sun: 0|1 only; sun=1 adds sun (or null with a reason), residual and stats.sun.
+code, _, err = run("--sun", "2", side)
+check(code == 2 and "sun=2 is not allowed; use 0|1" in err, f"--sun 2 is a usage error ({err.strip()[:60]})")
+code, out, _ = run("--sun", "1", side)
+d = json.loads(out) if code == 0 else {}
+check(code == 0 and "sun" in d and "residual" in d and "reason" in d["stats"]["sun"],
+      "--sun 1 adds sun, residual and stats.sun.reason")
+check("sun" not in json.loads(out0) and "residual" not in json.loads(out0), "without --sun the document is as before")
+
 # Six faces from ../shared (skipped with a message when absent).
 cube = os.path.join(shared, "probes/debevec/grace_cube")
 if os.path.isdir(cube):

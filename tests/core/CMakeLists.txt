@@ -8,7 +8,7 @@ target_include_directories(probe_core_test_support PUBLIC support)
 target_link_libraries(probe_core_test_support PUBLIC probe_core glm::glm)
 target_compile_definitions(probe_core_test_support PUBLIC PROBE_SHARED_DIR="${PROBE_SHARED_DIR}")
 
-set(PROBE_CORE_TESTS sh layout projection projection_tables projector irradiance decode paper_table
+set(PROBE_CORE_TESTS sh sh_rotation sun layout projection projection_tables projector irradiance decode paper_table
     exposure resample window error_model exports)
 foreach(name ${PROBE_CORE_TESTS})
   add_executable(core_${name}_test ${name}_test.cpp)

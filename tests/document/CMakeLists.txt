@@ -2,6 +2,8 @@
 # themselves, core/exports.h, are tested in tests/core).
 add_executable(document_export_tests
   exports_format_test.cpp
+  params_test.cpp
+  sun_exports_test.cpp
 )
 # probe_core_test_support: support/export_support.h, the probes the export tests share.
 target_link_libraries(document_export_tests PRIVATE probe_document probe_core probe_core_test_support

@@ -29,7 +29,9 @@ probe::Image sky(int width, int height) {
 
 TEST(ParseProbeDocument, IsTheInverseOfProbeDocument) {
     const probe::Image image = sky(64, 32);
-    std::vector<probe::ProbeOptions> cases(6);
+    std::vector<probe::ProbeOptions> cases(8);
+    cases[6].rotateDegrees = -47.5;
+    cases[7].sun = true;  // this sky has no sun: sun null, the residual is the probe
     cases[1].frame = probe::Frame::Paper;
     cases[2].order = 1;
     cases[3].window = probe::Window::Hann;
@@ -50,6 +52,21 @@ TEST(ParseProbeDocument, IsTheInverseOfProbeDocument) {
         EXPECT_EQ(again.result.exposure.ev, r.exposure.ev);
         EXPECT_EQ(again.result.layout.layout, r.layout.layout);
     }
+}
+
+TEST(ParseProbeDocument, IsTheInverseOfProbeDocumentWithASun) {
+    probe::Image image = sky(64, 32);
+    for (int c = 0; c < 3; ++c) image.texel(40, 9)[c] = 2e5f;
+    probe::ProbeOptions o;
+    o.sun = true;
+    o.rotateDegrees = 20;
+    const probe::ProbeResult r = probe::analyzeImage(image, o);
+    ASSERT_TRUE(r.sun && r.sun->sun) << (r.sun ? r.sun->reason : "");
+    const nlohmann::json doc = probe::probeDocument(r, std::string(64, 'c'));
+    const auto again = probe::parseProbeDocument(nlohmann::json::parse(doc.dump()));
+    EXPECT_EQ(probe::probeDocument(again.result, again.id), doc);
+    EXPECT_EQ(again.result.sun->residualMatrices.r, r.sun->residualMatrices.r);
+    EXPECT_EQ(again.result.sun->sun->direction, r.sun->sun->direction);
 }
 
 TEST(ParseProbeDocument, RefusesWhatIsNotAProbeDocument) {

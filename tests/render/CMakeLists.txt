@@ -13,7 +13,8 @@ add_executable(render_tests
   lighting_test.cpp
   preview_light_params_test.cpp
   exposure_preview_test.cpp
-  gallery_test.cpp)
+  gallery_test.cpp
+  sun_preview_test.cpp)
 # render/src: the shader-compile test uses the context helpers directly.
 target_include_directories(render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/render/src)
 target_link_libraries(render_tests PRIVATE probe_render probe_core OpenImageIO::OpenImageIO PkgConfig::PROBE_GLES

@@ -114,10 +114,80 @@ function checkProbe(file) {
   }
 }
 
+// rotate=DEG: the export of the turned probe, read by three.js, lights n as the unturned one
+// lights R^-1 n, with R = three's own Matrix4.makeRotationY(DEG * pi / 180).
+function checkRotation(file, degrees) {
+  const plain = new THREE.ObjectLoader().parse(probeShJson(['--format', 'threejs', file]));
+  const turned = new THREE.ObjectLoader().parse(probeShJson(['--format', 'threejs', '--rotate', String(degrees), file]));
+  const R = new THREE.Matrix3().setFromMatrix4(new THREE.Matrix4().makeRotationY(degrees * Math.PI / 180));
+  const Rinv = R.clone().transpose();
+  let maxRef = 0, maxDiff = 0;
+  for (const n of normals26()) {
+    const got = turned.sh.getIrradianceAt(n, new THREE.Vector3());
+    const want = plain.sh.getIrradianceAt(n.clone().applyMatrix3(Rinv), new THREE.Vector3());
+    maxRef = Math.max(maxRef, want.length());
+    maxDiff = Math.max(maxDiff, got.clone().sub(want).length());
+  }
+  // 1e-6: getIrradianceAt's six-digit constants are not exactly rotation invariant (ours are,
+  // to 1e-9: tests/core/sh_rotation_test.cpp).
+  const line = `${file} rotate=${degrees}: E_rot(n) vs E(R^-1 n), R = THREE.Matrix4.makeRotationY: ${(maxDiff / maxRef).toExponential(2)}`;
+  check(maxDiff / maxRef <= 1e-6, `${line} > 1e-6`);
+  if (maxDiff / maxRef <= 1e-6) console.log('ok ' + line);
+}
+
+// sun=1: a Group of the residual LightProbe and a DirectionalLight; the light's direction
+// (position toward its target) is the document's sun, its colour * intensity the irradiance
+// (to the 8 bits of three's colour from the hex), and the LightProbe the document's residual.
+function checkSun(file) {
+  const doc = probeShJson(['--frame', 'threejs', '--sun', '1', file]);
+  const json = probeShJson(['--format', 'threejs', '--sun', '1', file]);
+  const group = new THREE.ObjectLoader().parse(json);
+  if (!doc.sun) {
+    check(json.sun === null && group.isLightProbe === true, `${file}: sun=1 without a sun must export the probe alone`);
+    console.log(`ok ${file}: no sun (${doc.stats.sun.reason})`);
+    return;
+  }
+  const light = group.children.find((c) => c.isDirectionalLight);
+  const probe = group.children.find((c) => c.isLightProbe);
+  check(light && probe, `${file}: sun=1 export is not a DirectionalLight beside a LightProbe`);
+  if (!light || !probe) return;
+  group.updateMatrixWorld(true);
+  const toward = new THREE.Vector3().setFromMatrixPosition(light.matrixWorld)
+    .sub(new THREE.Vector3().setFromMatrixPosition(light.target.matrixWorld)).normalize();
+  const d = new THREE.Vector3(...doc.sun.direction);
+  const angle = toward.angleTo(d) * 180 / Math.PI;
+  check(angle < 1e-6, `${file}: DirectionalLight points ${angle} degrees off the document's sun`);
+  check(light.castShadow === true, `${file}: the sun casts no shadow`);
+  // The object's colour is three's 8-bit sRGB hex of the exact linear `sun.color`, which
+  // light.color.setRGB takes as it is (linear working colour space).
+  const exact = new THREE.Color().setRGB(...json.sun.color);
+  check(light.color.getHex() === exact.getHex(), `${file}: DirectionalLight hex ${light.color.getHexString()} is not three's hex of sun.color ${exact.getHexString()}`);
+  check(light.intensity === json.sun.intensity, `${file}: DirectionalLight intensity ${light.intensity} vs sun.intensity`);
+  const e = new THREE.Vector3(exact.r, exact.g, exact.b).multiplyScalar(light.intensity);
+  const want = new THREE.Vector3(...doc.sun.irradiance);
+  const colourError = e.clone().sub(want).length() / want.length();
+  check(colourError < 1e-12, `${file}: setRGB(sun.color) * intensity ${e.toArray()} vs irradiance ${want.toArray()}`);
+  let maxRef = 0, maxDiff = 0;
+  for (const n of normals26()) {
+    const got = probe.sh.getIrradianceAt(n, new THREE.Vector3());
+    const ref = [0, 1, 2].map((c) => quadraticForm(doc.residual.matrices['rgb'[c]], n));
+    maxRef = Math.max(maxRef, ...ref.map(Math.abs));
+    maxDiff = Math.max(maxDiff, Math.abs(got.x - ref[0]), Math.abs(got.y - ref[1]), Math.abs(got.z - ref[2]));
+  }
+  check(maxDiff / maxRef <= TOLERANCE, `${file}: residual LightProbe vs the document's residual ${maxDiff / maxRef}`);
+  console.log(`ok ${file} sun=1: DirectionalLight ${angle.toExponential(1)} deg from the sun, colour*intensity within ${colourError.toExponential(1)}, residual LightProbe within ${(maxDiff / maxRef).toExponential(1)}`);
+}
+
 const work = mkdtempSync(join(tmpdir(), 'threejs-export-'));
 try {
   console.log(`three.js r${THREE.REVISION}`);
-  checkProbe(writeSyntheticProbe(work));
+  const synthetic = writeSyntheticProbe(work);
+  checkProbe(synthetic);
+  for (const degrees of [90, -37.5, 360]) checkRotation(synthetic, degrees);
+  checkSun(synthetic);
+  const rooitou = sharedDir && join(sharedDir, 'probes', 'polyhaven', 'rooitou_park_1k.hdr');
+  if (rooitou && existsSync(rooitou)) checkSun(rooitou);
+  else console.log(`SKIP (real probe): ${rooitou || '(no shared dir given)'} not found`);
   const real = sharedDir && join(sharedDir, 'probes', 'polyhaven', 'venice_sunset_1k.hdr');
   if (real && existsSync(real)) checkProbe(real);
   else console.log(`SKIP (real probe): ${real || '(no shared dir given)'} not found`);

@@ -23,9 +23,9 @@
 #pragma once
 
 #include <array>
-
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
+#include <optional>
 
 #include "probe/coefficients.h"
 #include "probe/probe.h"
@@ -44,6 +44,50 @@ glm::dvec3 threeJsFromPaper(glm::dvec3 paper);  // (-x, y, z)
 glm::dvec3 gltfFromPaper(glm::dvec3 paper);     // (-x, y, z)
 glm::dvec3 babylonFromPaper(glm::dvec3 paper);  // (x, y, z)
 glm::dvec3 unityFromPaper(glm::dvec3 paper);    // (-x, y, -z)
+
+// The `sun=1` light in the paper frame: the unit direction toward it and the irradiance it
+// gives a surface facing it (sun.h). Each export turns it into its tool's light.
+struct SunLight {
+    glm::dvec3 direction{0.0, 1.0, 0.0};
+    glm::dvec3 irradiance{0.0};
+};
+
+// A light's colour and intensity with colour * intensity = `value`: intensity the largest
+// channel, colour in [0, 1] (white for a zero value).
+struct ColourIntensity {
+    glm::dvec3 colour{1.0};
+    double intensity = 0.0;
+};
+ColourIntensity colourIntensity(glm::dvec3 value);
+
+// three.js DirectionalLight: position = direction (target at the origin), and colour *
+// intensity = the irradiance: three's RE_Direct adds dotNL * colour * intensity *
+// BRDF_Lambert (albedo / pi), so a white surface facing it shows irradiance / pi, the same
+// units as the LightProbe's getIrradianceAt.
+struct ThreeJsSunExport {
+    glm::dvec3 position{0.0};
+    ColourIntensity light;
+};
+ThreeJsSunExport threeJsSunExport(const SunLight& paper);
+
+// glTF KHR_lights_punctual directional light: it shines along its node's local -Z, so the
+// node's rotation takes +Z to the direction toward the sun (glTF frame); colour * intensity =
+// the irradiance. The quaternion is [x, y, z, w].
+struct GltfSunExport {
+    glm::dvec3 direction{0.0};  // toward the light, glTF frame
+    glm::dvec4 rotation{0.0, 0.0, 0.0, 1.0};
+    ColourIntensity light;
+};
+GltfSunExport gltfSunExport(const SunLight& paper);
+
+// Unity directional light: transform.forward = -direction (Unity frame); Unity's diffuse
+// shading (like ShadeSH9) leaves out the 1/pi, so colour * intensity = irradiance / pi.
+struct UnitySunExport {
+    glm::dvec3 direction{0.0};  // toward the light, Unity frame
+    glm::dvec3 forward{0.0};
+    ColourIntensity light;
+};
+UnitySunExport unitySunExport(const SunLight& paper);
 
 // three.js: THREE.SphericalHarmonics3.coefficients, radiance L_lm in three.js's basis (the
 // paper's, no Condon-Shortley phase), threejs frame. sh.getIrradianceAt(n) then returns E(n)
@@ -83,7 +127,9 @@ struct GlslExport {
     Frame frame = Frame::ThreeJs;
     int order = 2;
     IrradianceMatrices matrices;
+    std::optional<SunLight> sun;  // in `frame`: sunDirection and sunIrradiance constants
 };
 GlslExport glslExport(const RadianceSH& paper, Frame frame);
+GlslExport glslExport(const RadianceSH& paper, Frame frame, const SunLight& sunPaper);
 
 }  // namespace probe

@@ -7,6 +7,7 @@
 #include <functional>
 #include <optional>
 #include <span>
+#include <string>
 
 #include "probe/coefficients.h"
 #include "probe/decode.h"
@@ -15,6 +16,7 @@
 #include "probe/frame.h"
 #include "probe/layout.h"
 #include "probe/projection.h"
+#include "probe/sun.h"
 #include "probe/window.h"
 
 namespace probe {
@@ -31,13 +33,17 @@ struct ProbeOptions {
     double tolerance = 0.0;        // `tolerance`: > 0 projects the coarsest box-filtered level
                                    // whose estimated coefficient error is within it
     bool errorModel = true;        // compute stats.irradianceError (error_model.h)
+    double rotateDegrees = 0.0;    // `rotate`: the environment turned about +Y of `frame` by
+                                   // rotationAboutY (sh_rotation.h), applied to the coefficients
+    bool sun = false;              // `sun`: extract the dominant light beside a residual SH (sun.h)
 };
 
 struct ProbeStats {
     glm::dvec3 min{0.0}, max{0.0}, mean{0.0};  // radiance per channel (mean solid-angle weighted)
     PixelCounts counts;                        // negative and non-finite texels found on decode
     glm::dvec3 dominantDirection{0.0};  // unit, in the result's frame: from the l = 1 band of luminance
-    glm::dvec3 peakDirection{0.0};      // unit, in the result's frame: the brightest texel
+    glm::dvec3 peakDirection{0.0};      // unit, in the result's frame (rotated with `rotate`):
+                                        // the brightest texel
     double peakLuminance = 0.0;
     double solidAngleSum = 0.0;  // 4 pi up to round-off
     // The SH approximation's irradiance error, orders 0..4 (error_model.h).
@@ -51,6 +57,18 @@ struct ProbeStats {
     double tolerance = 0.0;
     int toleranceLevel = 0, projectedWidth = 0, projectedHeight = 0;
     double toleranceEstimate = 0.0;
+};
+
+// `sun=1`: the extracted light and the residual SH in the result's frame, with `rotate`,
+// the window and the normalisation applied as to the result's own coefficients.
+struct SunReport {
+    std::optional<Sun> sun;  // direction in `frame`; empty: no dominant light
+    std::string reason;      // why none, or what was found
+    double peakLuminance = 0.0, medianLuminance = 0.0, threshold = 0.0;
+    RadianceSH residual;  // the probe with the sun's texels replaced by the sky around
+    IrradianceSH residualIrradiance;
+    IrradianceMatrices residualMatrices;
+    SunModelErrors errors;  // SH only and sun + residual (only with a sun)
 };
 
 // The stages of one request, in milliseconds (the document's timings_ms). The library fills
@@ -71,12 +89,14 @@ struct ProbeResult {
     int width = 0, height = 0;  // of the input (of one face for `faces`)
     int order = 2;
     Frame frame = Frame::ThreeJs;
+    double rotateDegrees = 0.0;  // the `rotate` applied to everything below in `frame`
     RadianceSH radiance;        // in `frame`
     IrradianceSH irradiance;    // in `frame`
     IrradianceMatrices matrices;  // in `frame`
     ProbeStats stats;
     AutoExposure exposure;         // of the coefficients before any normalisation
     double normalizationScale = 1.0;  // applied to radiance, irradiance and matrices
+    std::optional<SunReport> sun;     // only when asked (`sun=1`)
     Timings timings;
 };
 

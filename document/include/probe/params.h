@@ -12,7 +12,13 @@
 //   window    none|hann|lanczos|dering  per-band scaling against ringing (window.h) (default none)
 //   tolerance EPS >= 0  project the coarsest box-filtered level whose estimated relative
 //             coefficient error is <= EPS (error_model.h); 0 = full resolution (default 0)
-//   format    json|threejs|unity|gltf|glsl  (json: the probe document; exports_format.h)  (default json)
+//   rotate    DEG in [-360, 360]  turn the environment about +Y of `frame` by three.js's
+//             makeRotationY(DEG pi/180): E_rot(n) = E(R^-1 n), exact per band (sh_rotation.h)
+//             (default 0)
+//   sun       0|1  1: the dominant light as a directional light beside a residual SH (sun.h)
+//             in the document and the exports                                   (default 0)
+//   format    json|threejs|unity|gltf|glsl  (json: the probe document; exports_format.h)  (default
+//   json)
 #pragma once
 
 #include <string>
@@ -40,7 +46,9 @@ RequestParams parseParams(const KeyValues& kv, RequestParams base = {});
 bool isParamKey(std::string_view key);
 
 // The parameters that change the computed result, in a fixed order with every default
-// spelled out, e.g. "layout=auto&order=2&frame=threejs&nonfinite=reject&negative=keep&encoding=auto".
+// spelled out, e.g.
+// "layout=auto&order=2&frame=threejs&nonfinite=reject&negative=keep&encoding=auto", except the
+// later ones (rotate, sun) at their default, which are left out so that older keys hold.
 std::string canonicalParams(const RequestParams& params);
 
 // The same parameters as key/value pairs (what a stored probe keeps).

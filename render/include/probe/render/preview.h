@@ -77,6 +77,13 @@ struct PreviewRequest {
     std::string backgroundKey;
     Output output = Output::Png;
     PreviewLighting lighting{};   // off by default
+    // sun=1: `matrices` are the residual's and this light is added: E(n) += irradiance
+    // max(n.d, 0) (direction unit, toward the light, requested frame).
+    struct SunLight {
+        glm::dvec3 direction{0.0, 1.0, 0.0};
+        glm::dvec3 irradiance{0.0};
+    };
+    std::optional<SunLight> sun;
 };
 
 enum class RenderStatus {

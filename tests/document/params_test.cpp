@@ -1,0 +1,54 @@
+// document/params.h for the parameters that turn the result: `rotate` is parsed, refused with
+// the usual words, and enters the cache key only when it is not the default.
+#include "probe/params.h"
+
+#include <gtest/gtest.h>
+
+#include "probe/error.h"
+
+namespace probe {
+namespace {
+
+std::string refusal(const KeyValues& kv) {
+    try {
+        parseParams(kv);
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::BadParameter);
+        return e.what();
+    }
+    ADD_FAILURE() << "accepted " << kv[0].first << "=" << kv[0].second;
+    return {};
+}
+
+TEST(Params, RotateTakesFiniteDegreesWithinAFullTurn) {
+    EXPECT_EQ(parseParams({}).probe.rotateDegrees, 0.0);
+    EXPECT_EQ(parseParams({{"rotate", "90"}}).probe.rotateDegrees, 90.0);
+    EXPECT_EQ(parseParams({{"rotate", "-360"}}).probe.rotateDegrees, -360.0);
+    EXPECT_EQ(parseParams({{"rotate", "360"}}).probe.rotateDegrees, 360.0);
+    EXPECT_EQ(parseParams({{"rotate", "12.25"}}).probe.rotateDegrees, 12.25);
+    for (const char* bad :
+         {"nan", "NaN", "inf", "-inf", "360.0001", "-361", "1e9", "", "ten", "9x", "0x10"}) {
+        const std::string message = refusal({{"rotate", bad}});
+        EXPECT_NE(message.find("parameter rotate=" + std::string(bad) +
+                               " is not allowed; use a finite number of degrees in [-360, 360]"),
+                  std::string::npos)
+            << message;
+    }
+    EXPECT_TRUE(isParamKey("rotate"));
+}
+
+TEST(Params, RotateEntersTheCanonicalKeyOnlyWhenNotZero) {
+    const std::string defaults = canonicalParams(parseParams({}));
+    EXPECT_EQ(defaults.find("rotate"), std::string::npos) << defaults;
+    EXPECT_EQ(canonicalParams(parseParams({{"rotate", "0"}})), defaults);
+    EXPECT_EQ(canonicalParams(parseParams({{"rotate", "-0"}})), defaults);
+    const std::string turned = canonicalParams(parseParams({{"rotate", "45.5"}}));
+    EXPECT_NE(turned, defaults);
+    EXPECT_NE(turned.find("rotate=45.5"), std::string::npos) << turned;
+    // What a stored probe keeps reads back to the same key.
+    const RequestParams p = parseParams({{"rotate", "-12.5"}});
+    EXPECT_EQ(canonicalParams(parseParams(paramsToKeyValues(p))), canonicalParams(p));
+}
+
+}  // namespace
+}  // namespace probe
