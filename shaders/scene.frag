@@ -11,6 +11,10 @@
 // and the point light at uLightPosition (the same coordinates, in this scene's world: floor at
 // y = 0, objects around the origin) adds a blinnPhong term, diffuse times the albedo, with a
 // hard shadow. Off (0, what GL starts every uniform at) the scene has the probe's light only.
+// With uSun = 1 (sun=1, the page's "sun from the probe") the matrices are the residual's and
+// the extracted sun is a directional light: a albedo uSunIrradiance max(n.d, 0)/pi, zero in
+// another object's shadow (the same traced shadow ray as the point light's), scaled by
+// uEnvStrength as in preview.frag; the ambient occlusion applies to the residual only.
 
 uniform mat4 uMr;  // E(n) = n^T M n per channel, column-major
 uniform mat4 uMg;
@@ -37,6 +41,9 @@ uniform vec3 uLightPosition;   // in the scene's world
 uniform vec3 uLightIntensity;  // irradiance facing the light at distance 1 (1/d^2 falloff)
 uniform vec3 uSpecular;        // Blinn-Phong specular colour
 uniform float uHardness;       // Blinn exponent, >= 1
+uniform int uSun;              // 1: the matrices are the residual's, the sun is a light
+uniform vec3 uSunDirection;    // unit, toward the sun, the document's frame
+uniform vec3 uSunIrradiance;   // on a surface facing the sun
 
 in vec2 vPosition;
 out vec4 fragColor;
@@ -153,6 +160,15 @@ vec3 pointLight(vec3 p, vec3 n, vec3 v, vec3 albedo) {
     return albedo * diffuse + (full - diffuse);
 }
 
+// The sun's irradiance at p (normal n): uSunIrradiance max(n.d, 0), zero where another object
+// hides the sun (a shadow ray toward it, as the point light's).
+vec3 sunIrradiance(vec3 p, vec3 n) {
+    float cosine = dot(n, uSunDirection);
+    if (cosine <= 0.0) return vec3(0.0);
+    if (trace(p + 1e-3 * n, uSunDirection).object != 0) return vec3(0.0);
+    return uSunIrradiance * cosine;
+}
+
 vec3 radiance(vec2 p) {
     vec3 rd = normalize(uCameraForward + p.x * uTanHalfFov.x * uCameraRight +
                         p.y * uTanHalfFov.y * uCameraUp);
@@ -161,12 +177,13 @@ vec3 radiance(vec2 p) {
     vec3 pos = uCameraPosition + hit.t * rd;
     vec3 e = max(irradianceRH(uMr, uMg, uMb, hit.normal), vec3(0.0));
     float ao = uOcclusion == 1 ? occlusion(pos, hit.normal, hit.object) : 1.0;
+    vec3 sun = uSun == 1 ? hit.albedo * sunIrradiance(pos, hit.normal) / PI : vec3(0.0);
     vec3 l;
     if (uLighting == 1) {
-        l = hit.albedo * (uEnvStrength * e / PI + uAmbient) * ao;
+        l = hit.albedo * (uEnvStrength * e / PI + uAmbient) * ao + uEnvStrength * sun;
         if (uPointLight == 1) l += pointLight(pos, hit.normal, -rd, hit.albedo);
     } else {
-        l = hit.albedo * e * ao / PI;
+        l = hit.albedo * e * ao / PI + sun;
     }
     if (hit.object == 1) {  // fade the floor's rim into the environment
         float r = length(pos.xz) / kFloorRadius;

@@ -48,6 +48,36 @@ function onLightControl() {
   else updateUrl();
 }
 
+// "sun from the probe": the probe's sun=1 document (sun, residual, stats.sun), fetched only
+// while the toggle is on and kept for the probe, order and frame shown; then #scene uses the
+// residual and the sun, and the Statistics panel shows the sun. Off, nothing else changes.
+async function showSun() {
+  const doc = state.doc;
+  if (!doc) return;
+  const s = state.sunDoc;
+  if (state.sun && !(s && s.id === doc.id && s.order === doc.order && s.frame === doc.frame)) {
+    const generation = state.generation;
+    setState('loading');
+    try {
+      const q = { order: doc.order, frame: doc.frame, sun: true };
+      if (state.params.layout !== 'auto') q.layout = doc.layout;
+      const sunDoc = await fetchProbe(API, doc.id, q);
+      if (generation !== state.generation) return;
+      state.sunDoc = sunDoc;
+    } catch (e) {
+      if (generation === state.generation) fail(e, 'Loading the probe\'s sun');
+      return;
+    }
+  }
+  if (!state.sun || !state.doc) return;
+  const found = state.sunDoc.sun;
+  showMessage(found ? `Sun from the probe: direction (${found.direction.map((v) => v.toFixed(3)).join(', ')}); the scene shows the residual SH and the sun with its shadows.`
+    : `The probe has no sun: ${state.sunDoc.stats.sun.reason}. The scene shows the residual, which is the whole probe.`);
+  showDocument();
+  drawScene();
+  setState('rendered');
+}
+
 function renderAll() {
   drawView();
   drawScene();
@@ -83,6 +113,7 @@ function showDoc(doc, generation) {
   renderAll();
   updateUrl();
   setState('rendered');
+  if (state.sun) showSun();
 }
 
 async function openStored(id, params) {
@@ -170,6 +201,16 @@ function wireControls() {
   });
   $('tonemap').addEventListener('change', (e) => { state.tonemap = e.target.value; redraw(); });
   $('occlusion').addEventListener('change', (e) => { state.occlusion = e.target.checked; queueScene(); });
+  $('sun').addEventListener('change', (e) => {
+    state.sun = e.target.checked;
+    if (state.sun) {
+      showSun();
+    } else if (state.doc) {
+      showMessage('');
+      showDocument();
+      queueScene();
+    }
+  });
   for (const id of LIGHT_CONTROL_IDS) $(id).addEventListener('input', onLightControl);
   for (const id of ['order', 'frame', 'layout']) $(id).addEventListener('change', reloadWithParams);
 

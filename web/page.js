@@ -15,6 +15,8 @@ export const state = {
   exposureAuto: false,  // exposure=auto: follow the document's suggestion
   tonemap: 'none',
   occlusion: true,
+  sun: false,         // #scene's "sun from the probe" (sun=1)
+  sunDoc: null,       // the sun=1 document of the probe shown, fetched when the toggle is on
   lighting: defaultLighting(),  // the preview's lights, as PreviewLighting in C++
   lightError: false,  // a light control holds a value the server would refuse
   environment: null,  // { id, image } decoded in the browser, threejs convention

@@ -108,17 +108,19 @@ export function checkDocument(doc) {
  * GET /v1/probes/{id}: the probe document of a stored probe.
  * @param {string} baseUrl  the server, e.g. 'http://127.0.0.1:8080'; '' for the page's own origin
  * @param {string} id  64 hex digits (the SHA-256 of the image file)
- * @param {{frame?: 'threejs'|'paper', order?: 1|2, layout?: string, signal?: AbortSignal}} [options]
- *        query parameters (left out: the ones the probe was uploaded with)
+ * @param {{frame?: 'threejs'|'paper', order?: 1|2, layout?: string, sun?: boolean, signal?: AbortSignal}} [options]
+ *        query parameters (left out: the ones the probe was uploaded with); sun: true asks for
+ *        sun=1 (the document's `sun`, `residual` and `stats.sun`)
  * @returns {Promise<object>} the probe document (id, layout, order, frame, coefficients,
  *          irradiance, matrices {r, g, b}, stats, timings_ms)
  * @throws {ProbeError} with the server's message (status 404 for an unknown id)
  */
-export async function fetchProbe(baseUrl, id, { frame, order, layout, signal } = {}) {
+export async function fetchProbe(baseUrl, id, { frame, order, layout, sun, signal } = {}) {
   const query = new URLSearchParams();
   if (frame !== undefined && frame !== null && frame !== '') query.set('frame', String(frame));
   if (order !== undefined && order !== null && order !== '') query.set('order', String(order));
   if (layout !== undefined && layout !== null && layout !== '') query.set('layout', String(layout));
+  if (sun) query.set('sun', '1');
   const qs = query.toString();
   const url = joinUrl(baseUrl, `v1/probes/${encodeURIComponent(id)}`) + (qs ? `?${qs}` : '');
   let response;

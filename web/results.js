@@ -45,7 +45,8 @@ export function showDocument() {
   $('matrices').value = ['r', 'g', 'b']
     .map((c) => `const M${c} = new Float32Array([${m[c].map((v) => v.toPrecision(7)).join(', ')}]);`)
     .join('\n');
-  showStats(doc.stats || {});
+  const sun = state.sun && state.sunDoc && state.sunDoc.id === doc.id ? state.sunDoc : null;
+  showStats(sun ? { ...(doc.stats || {}), sun: sun.stats.sun } : doc.stats || {}, sun ? sun.sun : null);
   const auto = $('auto-exposure');
   const ev = autoExposureEv(doc);
   auto.hidden = ev === null;
@@ -56,11 +57,11 @@ export function showDocument() {
 }
 
 // The Statistics panel: a labelled row per figure (stats-rows.js), a heading row per block.
-function showStats(stats) {
+function showStats(stats, sun) {
   const body = $('stats').querySelector('tbody');
   body.replaceChildren();
   let inBlock = false;
-  for (const r of statsRows(stats)) {
+  for (const r of statsRows(stats, sun)) {
     const row = document.createElement('tr');
     if (r.heading) {
       inBlock = true;

@@ -4,8 +4,9 @@
 // relative to. A key this table does not know is shown the same generic way, so no value ever
 // reads as raw JSON. No DOM here: Node.js imports this module too.
 //
-// statsRows(stats) -> [{ label, value, title?, heading? }]: a heading row has no value; the rows
-// after it, up to the next heading, belong to it.
+// statsRows(stats, sun?) -> [{ label, value, title?, heading? }]: a heading row has no value; the
+// rows after it, up to the next heading, belong to it. `sun` is the document's `sun` block
+// (sun=1): its direction and colour head the `stats.sun` block.
 
 // Four significant digits, no trailing zeros: 0.4286, 3.719, 12.57, 7.068e-16.
 export function short(x) {
@@ -69,6 +70,32 @@ function toleranceRows(t) {
   return rows;
 }
 
+// The sun of sun=1: the extracted light (the document's `sun`: direction, colour = irradiance
+// over its largest channel) and the extraction's figures (`stats.sun`), errors of both models.
+function sunRows(s, sun) {
+  const rows = [{ heading: true, label: `Sun: ${s.found ? 'found' : 'none'}`, title: 'sun=1: the probe\'s sun as a directional light, the rest as residual SH' }];
+  if (sun) {
+    const top = Math.max(...sun.irradiance);
+    rows.push({ label: 'direction', value: tuple(sun.direction), title: 'unit vector toward the sun, in the document\'s frame' });
+    rows.push({ label: 'colour (r, g, b)', value: tuple(sun.irradiance.map((v) => (top > 0 ? v / top : 0))), title: 'the irradiance over its largest channel' });
+    rows.push({ label: 'irradiance (r, g, b)', value: tuple(sun.irradiance), title: 'on a surface facing the sun' });
+    if (sun.angular_radius_deg !== undefined) rows.push({ label: 'angular radius', value: `${short(sun.angular_radius_deg)}°` });
+    if (sun.solid_angle !== undefined) rows.push({ label: 'solid angle', value: `${short(sun.solid_angle)} sr` });
+    if (sun.texels !== undefined) rows.push({ label: 'texels', value: String(sun.texels) });
+  }
+  if (s.reason) rows.push({ label: 'reason', value: String(s.reason) });
+  const e = s.errors || {};
+  for (const [key, label] of [['sh_only', 'error, SH only'], ['sun_plus_residual', 'error, sun + residual']]) {
+    if (e[key] && typeof e[key] === 'object') rows.push({ label, value: `mean ${percent(e[key].mean)}, max ${percent(e[key].max)}`, title: `of luminance, relative to the ${e.relative_to || 'mean brute-force irradiance'}` });
+  }
+  if (e.normals !== undefined) rows.push({ label: 'normals', value: String(e.normals) });
+  for (const k of ['peak_luminance', 'median_luminance', 'threshold']) if (s[k] !== undefined) rows.push({ label: words(k), value: short(s[k]) });
+  for (const [k, v] of Object.entries(s.criteria || {})) rows.push({ label: words(k), value: generic(v), title: 'detection criterion' });
+  const known = new Set(['found', 'reason', 'errors', 'peak_luminance', 'median_luminance', 'threshold', 'criteria']);
+  for (const [k, v] of Object.entries(s)) if (!known.has(k)) rows.push({ label: words(k), value: generic(v) });
+  return rows;
+}
+
 // The top-level figures, in this order; then the blocks; then any key not named here.
 const FLAT = [
   ['min', 'min (r, g, b)', (v) => tuple(v), 'the least radiance of each channel'],
@@ -82,9 +109,9 @@ const FLAT = [
   ['solid_angle_sum', 'solid angle sum', (v) => `${short(v)} sr`, '4π = 12.57 sr over the whole sphere'],
   ['solid_angle_error', 'solid angle error', (v) => `${short(v)} of 4π`, '|sum − 4π| / 4π'],
 ];
-const BLOCKS = { irradiance_error: irradianceErrorRows, window: windowRows, tolerance: toleranceRows };
+const BLOCKS = { irradiance_error: irradianceErrorRows, window: windowRows, tolerance: toleranceRows, sun: sunRows };
 
-export function statsRows(stats) {
+export function statsRows(stats, sun = null) {
   const rows = [];
   const done = new Set();
   for (const [key, label, format, title] of FLAT) {
@@ -98,7 +125,7 @@ export function statsRows(stats) {
   for (const key of rest) rows.push({ label: words(key), value: generic(stats[key]) });
   for (const [key, block] of Object.entries(BLOCKS)) {
     const v = stats[key];
-    if (v && typeof v === 'object' && !Array.isArray(v)) rows.push(...block(v));
+    if (v && typeof v === 'object' && !Array.isArray(v)) rows.push(...block(v, sun));
     else if (v !== undefined) rows.push({ label: words(key), value: generic(v) });
   }
   return rows;

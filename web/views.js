@@ -111,7 +111,17 @@ function cameraBasis() {
   return { pos, forward, right, up };
 }
 
-// #scene: fullscreen.vert + scene.frag, the ray-cast scene lit by the same matrices and lights.
+// The sun for #scene while "sun from the probe" is on and its sun=1 document (state.sunDoc, of
+// the same probe, order and frame) has arrived: the residual's matrices and the sun (null when
+// the probe has none: the residual is then the whole probe). Otherwise null.
+function sceneSun() {
+  const doc = state.doc, s = state.sunDoc;
+  if (!state.sun || !s || s.id !== doc.id || s.order !== doc.order || s.frame !== doc.frame || !s.residual) return null;
+  return { matrices: s.residual.matrices, sun: s.sun };
+}
+
+// #scene: fullscreen.vert + scene.frag, the ray-cast scene lit by the same matrices and lights
+// (with the sun toggle, the residual's matrices and the sun as a directional light).
 export function drawScene() {
   const sc = gfx.scene;
   const { gl, canvas, prog, vao } = sc;
@@ -119,9 +129,15 @@ export function drawScene() {
   const t0 = performance.now();
   const useImage = uploadEnvironment();
   gl.viewport(0, 0, canvas.width, canvas.height);
-  setIrradianceUniforms(gl, prog.program, state.doc);
+  const sun = sceneSun();
+  setIrradianceUniforms(gl, prog.program, sun ? { matrices: sun.matrices } : state.doc);
   const u = prog.uniforms;
   const doc = state.doc;
+  gl.uniform1i(u.uSun, sun && sun.sun ? 1 : 0);
+  if (sun && sun.sun) {
+    gl.uniform3fv(u.uSunDirection, sun.sun.direction);
+    gl.uniform3fv(u.uSunIrradiance, sun.sun.irradiance);
+  }
   gl.uniform1f(u.uExposureEv, state.exposure);
   gl.uniform1i(u.uTonemap, state.tonemap === 'aces' ? 1 : 0);
   gl.uniform1i(u.uEnvironmentSource, useImage ? 0 : 1);

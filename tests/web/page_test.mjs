@@ -715,6 +715,146 @@ test('the ambient-occlusion toggle changes the scene near the contact points, no
   await page.close();
 });
 
+// ------------------------------------------------------------------------------------------
+// "Sun from the probe" (sun=1 in #scene)
+
+// An equirect PFM (the same mapping as generatedProbe) of a dim sky over a dim ground with a
+// small bright sun disc of angular radius `radiusDeg` toward `sun` (behind the scene, high, so
+// that sphere A's shadow falls on the floor in front of it, toward the camera).
+function sunnyProbe(sun, width = 256, height = 128, radiusDeg = 2.5) {
+  const header = Buffer.from(`PF\n${width} ${height}\n-1.0\n`, 'latin1');
+  const data = Buffer.alloc(width * height * 12);
+  const sl = Math.hypot(...sun);
+  const cosRadius = Math.cos((radiusDeg * Math.PI) / 180);
+  for (let y = 0; y < height; ++y) {
+    const theta = (Math.PI * (y + 0.5)) / height;
+    for (let x = 0; x < width; ++x) {
+      const phi = (2 * Math.PI * (x + 0.5)) / width - Math.PI;
+      const d = [Math.cos(phi) * Math.sin(theta), Math.cos(theta), Math.sin(phi) * Math.sin(theta)];
+      let c = d[1] >= 0 ? [0.22, 0.27, 0.38] : [0.18, 0.15, 0.12];
+      if ((d[0] * sun[0] + d[1] * sun[1] + d[2] * sun[2]) / sl >= cosRadius) c = [400, 360, 300];
+      const row = height - 1 - y;  // PFM rows run bottom to top
+      for (let i = 0; i < 3; ++i) data.writeFloatLE(c[i], ((row * width + x) * 3 + i) * 4);
+    }
+  }
+  return Buffer.concat([header, data]);
+}
+
+// The page's default camera (state.camera in web/page.js, cameraBasis in web/views.js: yaw
+// 0.35, pitch 0.3, distance 4.4 around (0, 0.5, 0), 45 degrees vertically): scene point ->
+// drawing-buffer pixel (row 0 = bottom), and the camera's position.
+function sceneCamera(w, h) {
+  const [yaw, pitch, dist] = [0.35, 0.3, 4.4];
+  const pos = [dist * Math.cos(pitch) * Math.sin(yaw), 0.5 + dist * Math.sin(pitch), dist * Math.cos(pitch) * Math.cos(yaw)];
+  const norm = (v) => { const l = Math.hypot(...v); return v.map((x) => x / l); };
+  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+  const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  const forward = norm([-pos[0], 0.5 - pos[1], -pos[2]]);
+  const right = norm(cross(forward, [0, 1, 0]));
+  const up = cross(right, forward);
+  const tanY = Math.tan((45 * Math.PI) / 360), tanX = tanY * (w / h);
+  const project = (p) => {
+    const d = p.map((v, i) => v - pos[i]);
+    const z = dot(d, forward);
+    return [((dot(d, right) / (z * tanX) + 1) / 2) * w, ((dot(d, up) / (z * tanY) + 1) / 2) * h];
+  };
+  return { pos, project };
+}
+
+test('"sun from the probe": the floor in a sphere\'s sun shadow is darker than beside it; off, the page is as before', async () => {
+  const sunTarget = [-0.35, 0.8, -0.5];
+  const up = await fetch(`${base}/v1/probes?layout=equirect`, { method: 'POST', headers: { 'Content-Type': 'application/octet-stream' }, body: sunnyProbe(sunTarget) });
+  assert.equal(up.status, 201, `upload of the sunny probe: ${up.status} ${await up.clone().text()}`);
+  const { id } = await up.json();
+  const doc = await getDoc(id, '?sun=1');
+  assert.ok(doc.sun, `the server finds the sun of the synthetic probe (stats.sun: ${JSON.stringify(doc.stats.sun)})`);
+  const d = doc.sun.direction;
+  const angle = (Math.acos(Math.min(1, d.reduce((s, v, i) => s + v * sunTarget[i], 0) / Math.hypot(...sunTarget))) * 180) / Math.PI;
+  assert.ok(angle < 1, `the sun found is ${angle.toFixed(2)} degrees from where the probe has it`);
+
+  const page = await newPage(NARROW);
+  await page.goto(`${base}/?probe=${id}&tonemap=none&exposure=0`);
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+  assert.equal(await page.isChecked('#sun'), false, 'the sun toggle is off by default');
+  await nextFrames(page);
+  const view0 = await readCanvas(page, 'view'), scene0 = await readCanvas(page, 'scene');
+  const stats0 = await page.textContent('#stats');
+  assert.ok(!stats0.includes('Sun:'), 'no sun rows while the toggle is off');
+
+  const sunRequests = [];
+  page.on('request', (r) => { if (/[?&]sun=1/.test(r.url())) sunRequests.push(r.url()); });
+  await page.check('#sun');
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+  await nextFrames(page);
+  assert.equal(sunRequests.length, 1, 'the toggle fetches the sun=1 document once');
+  const view1 = await readCanvas(page, 'view'), scene1 = await readCanvas(page, 'scene');
+  assert.ok(view1.px.equals(view0.px), 'the sun toggle changes nothing in #view');
+
+  // Floor points near sphere A's shadow, each classed by rays against bounding spheres of the
+  // three objects (the box's circumscribed sphere): in the shadow (the ray toward the sun
+  // passes well inside sphere A), lit (it passes well clear of all three), and seen by the
+  // camera (the ray to the camera passes clear of all three), away from the floor's faded rim.
+  const { w, h } = scene1;
+  const cam = sceneCamera(w, h);
+  const objects = [[[-0.85, 0.62, 0.15], 0.62], [[0.78, 0.34, 0.72], 0.34], [[0.55, 0.42, -0.75], 0.42 * Math.sqrt(3)]];
+  const rayDistance = (o, dir, c, tMax) => {  // distance from c to the segment o + t dir, 0 <= t <= tMax (dir unit)
+    const v = c.map((x, i) => x - o[i]);
+    const t = Math.min(tMax, Math.max(0, v[0] * dir[0] + v[1] * dir[1] + v[2] * dir[2]));
+    return Math.hypot(...v.map((x, i) => x - t * dir[i]));
+  };
+  const centre = objects[0][0].map((x, i) => x - (objects[0][0][1] / d[1]) * d[i]);  // A's centre along -d onto y = 0
+  const luminance = (img, p) => {
+    const [x, y] = cam.project(p).map(Math.round);
+    const o = (y * w + x) * 4;
+    return (img.px[o] + img.px[o + 1] + img.px[o + 2]) / 3;
+  };
+  const shadow = [], lit = [];
+  for (let dx = -1.2; dx <= 1.2; dx += 0.03) {
+    for (let dz = -1.2; dz <= 1.2; dz += 0.03) {
+      const p = [centre[0] + dx, 0, centre[2] + dz];
+      if (Math.hypot(p[0], p[2]) > 0.8 * 3.2) continue;
+      const toCam = cam.pos.map((x, i) => x - p[i]);
+      const camDist = Math.hypot(...toCam);
+      if (objects.some(([c, r]) => rayDistance(p, toCam.map((x) => x / camDist), c, camDist) < 1.1 * r)) continue;
+      if (rayDistance(p, d, objects[0][0], 100) < 0.8 * objects[0][1]) shadow.push(p);
+      else if (objects.every(([c, r]) => rayDistance(p, d, c, 100) > 1.2 * r)) lit.push(p);
+    }
+  }
+  assert.ok(shadow.length >= 20 && lit.length >= 20, `visible floor points: ${shadow.length} in the shadow, ${lit.length} lit`);
+  const mean = (img, set) => set.reduce((s, p) => s + luminance(img, p), 0) / set.length;
+  const onGap = mean(scene1, lit) - mean(scene1, shadow);
+  const offGap = mean(scene0, lit) - mean(scene0, shadow);
+  console.log(`# sun: ${doc.sun.direction.map((v) => v.toFixed(3))}, ${angle.toFixed(2)} deg off; floor lit - shadow ${onGap.toFixed(1)}/255 with the sun (${lit.length} and ${shadow.length} points), ${offGap.toFixed(1)}/255 without`);
+  assert.ok(onGap >= 30, `with the sun the shadowed floor is only ${onGap.toFixed(1)}/255 darker than the lit floor beside it`);
+  assert.ok(onGap - offGap >= 25, `the sun's shadow adds only ${(onGap - offGap).toFixed(1)}/255 to the difference the SH alone gives (${offGap.toFixed(1)})`);
+  let darkerShadow = 0;
+  for (const p of shadow) if (luminance(scene1, p) < Math.min(...lit.map((q) => luminance(scene1, q)))) ++darkerShadow;
+  assert.ok(darkerShadow >= 0.9 * shadow.length, `only ${darkerShadow} of ${shadow.length} shadowed floor points are darker than every lit one`);
+
+  // The Statistics panel shows the sun: its direction, colour and the errors of both models.
+  const stats = Object.fromEntries(await page.evaluate(() => [...document.querySelectorAll('#stats tr')]
+    .filter((r) => r.cells.length === 2).map((r) => [r.cells[0].textContent, r.cells[1].textContent])));
+  const tuple = (v) => `(${v.map((x) => String(Number(x.toPrecision(4)))).join(', ')})`;
+  assert.match(await page.textContent('#stats'), /Sun: found/);
+  assert.equal(stats.direction, tuple(doc.sun.direction));
+  const top = Math.max(...doc.sun.irradiance);
+  assert.equal(stats['colour (r, g, b)'], tuple(doc.sun.irradiance.map((v) => v / top)));
+  const pc = (x) => `${Number((100 * x).toPrecision(3))} %`;
+  for (const [key, label] of [['sh_only', 'error, SH only'], ['sun_plus_residual', 'error, sun + residual']])
+    assert.equal(stats[label], `mean ${pc(doc.stats.sun.errors[key].mean)}, max ${pc(doc.stats.sun.errors[key].max)}`, label);
+  await checkPanelsFit(page, 'sun on');
+  await shot(page, 'page-sun.png');
+
+  await page.uncheck('#sun');
+  await nextFrames(page);
+  const view2 = await readCanvas(page, 'view'), scene2 = await readCanvas(page, 'scene');
+  assert.ok(view2.px.equals(view0.px) && scene2.px.equals(scene0.px), 'turned off, #view and #scene are byte for byte as before');
+  assert.equal(await page.textContent('#stats'), stats0, 'turned off, the Statistics panel is as before');
+  assert.equal(sunRequests.length, 1, 'turning it off fetches nothing');
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
 // Every cell of the result panels fits its box, and no value reads as raw JSON.
 async function checkPanelsFit(page, what) {
   const { cells, panels } = await page.evaluate(() => ({
