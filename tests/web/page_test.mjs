@@ -855,6 +855,29 @@ test('"sun from the probe": the floor in a sphere\'s sun shadow is darker than b
   await page.close();
 });
 
+test('"sun from the probe" on a probe without a sun says why and lights the scene with the residual, the whole probe', async () => {
+  assert.ok(uploadedId, 'needs the upload of the first test');
+  const doc = await getDoc(uploadedId, '?sun=1');
+  assert.equal(doc.sun, null, 'the generated probe\'s broad lobe is no sun');
+  const page = await newPage(NARROW);
+  await page.goto(`${base}/?probe=${uploadedId}&tonemap=none`);
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+  await nextFrames(page);
+  const scene0 = await readCanvas(page, 'scene');
+  await page.check('#sun');
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+  await nextFrames(page);
+  assert.ok((await page.textContent('#message')).includes(doc.stats.sun.reason), 'the message gives the server\'s reason');
+  assert.match(await page.textContent('#stats'), /Sun: none/);
+  const scene1 = await readCanvas(page, 'scene');
+  let most = 0;
+  for (let i = 0; i < scene0.px.length; ++i) most = Math.max(most, Math.abs(scene0.px[i] - scene1.px[i]));
+  assert.ok(most <= 1, `the residual of a probe without a sun is the probe: #scene differs by ${most}/255`);
+  console.log(`# no sun ("${doc.stats.sun.reason}"): #scene with the residual differs by at most ${most}/255`);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
 // Every cell of the result panels fits its box, and no value reads as raw JSON.
 async function checkPanelsFit(page, what) {
   const { cells, panels } = await page.evaluate(() => ({
