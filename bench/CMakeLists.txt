@@ -1,12 +1,16 @@
 # Benchmarks: separate executables, never part of the test run.
+# The machine each table names (CPU model).
+add_library(probe_bench_machine STATIC machine.cpp)
+target_include_directories(probe_bench_machine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 if(TARGET probe_render)
   add_executable(render-bench render_bench.cpp)
-  target_link_libraries(render-bench PRIVATE probe_render probe_core)
+  target_link_libraries(render-bench PRIVATE probe_render probe_core probe_bench_machine)
 endif()
 
 # projection-bench: projection throughput, error against time, decode and memory (docs/performance.md).
 add_executable(projection-bench projection_bench.cpp)
-target_link_libraries(projection-bench PRIVATE probe_core OpenImageIO::OpenImageIO)
+target_link_libraries(projection-bench PRIVATE probe_core OpenImageIO::OpenImageIO probe_bench_machine)
 
 # The per-pixel trigonometric loop, the baseline of projection-bench and peers-bench.
 add_library(probe_bench_seed_loop STATIC seed_loop.cpp)
@@ -25,7 +29,8 @@ target_link_libraries(peers-bench PRIVATE probe_bench_seed_loop probe_core_test_
 # decode-bench: bytes in to document out per format, and the Radiance decode alone
 # (docs/performance.md). stb_image (Debian libstb-dev) is measured when present.
 add_executable(decode-bench decode_bench.cpp)
-target_link_libraries(decode-bench PRIVATE probe_document probe_core OpenImageIO::OpenImageIO)
+target_link_libraries(decode-bench PRIVATE probe_document probe_core OpenImageIO::OpenImageIO
+                      probe_bench_machine)
 get_filename_component(PROBE_BENCH_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
 target_compile_definitions(decode-bench PRIVATE PROBE_SHARED_DIR="${PROBE_BENCH_SHARED_DIR}")
 find_path(PROBE_STB_INCLUDE stb/stb_image.h)

@@ -25,6 +25,7 @@
 
 #include "probe/document.h"
 #include "probe/probe.h"
+#include "machine.h"
 
 #ifdef PROBE_HAVE_STB
 #include <stb/stb_image.h>
@@ -42,14 +43,6 @@ double msSince(Clock::time_point t0) {
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v.empty() ? 0.0 : v[v.size() / 2];
-}
-
-std::string machineName() {
-    std::ifstream in("/proc/cpuinfo");
-    std::string line;
-    while (std::getline(in, line))
-        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-    return "unknown CPU";
 }
 
 Bytes readFile(const std::string& path) {
@@ -263,7 +256,7 @@ int main(int argc, char** argv) {
         "# decode-bench\n\nMachine: %s, %u hardware threads. Build: %s. Medians of %d "
         "runs, warm (the first run of each input is not counted), in one process; the "
         "OpenImageIO rows run interleaved with ours.\n",
-        machineName().c_str(), std::thread::hardware_concurrency(),
+        probe::bench::cpuModel().c_str(), std::thread::hardware_concurrency(),
 #ifdef NDEBUG
         "release",
 #else

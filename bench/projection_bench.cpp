@@ -36,6 +36,7 @@
 #include "probe/sh.h"
 #include "probe/stream.h"
 #include "seed_loop.h"
+#include "machine.h"
 
 namespace {
 
@@ -62,14 +63,6 @@ double timeIt(int runs, const std::function<void()>& f, bool warm = true) {
         t.push_back(msSince(t0));
     }
     return median(t);
-}
-
-std::string machineName() {
-    std::ifstream in("/proc/cpuinfo");
-    std::string line;
-    while (std::getline(in, line))
-        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-    return "unknown CPU";
 }
 
 int threadCount() { return int(std::max(1u, std::thread::hardware_concurrency())); }
@@ -532,7 +525,7 @@ int main(int argc, char** argv) {
     }
     std::printf("# projection-bench\n\nMachine: %s, %d hardware threads. Build: %s. Timings are medians; "
                 "baselines run in the same process, interleaved with the projection.\n",
-                machineName().c_str(), threadCount(),
+                probe::bench::cpuModel().c_str(), threadCount(),
 #ifdef NDEBUG
                 "release"
 #else

@@ -17,6 +17,7 @@
 #include "probe/layout.h"
 #include "probe/render/renderer.h"
 #include "probe/resample.h"
+#include "machine.h"
 
 namespace {
 
@@ -44,15 +45,7 @@ double msSince(Clock::time_point start) {
 std::string machine() {
     char host[256] = {};
     gethostname(host, sizeof host - 1);
-    std::string cpu = "unknown CPU";
-    std::ifstream info("/proc/cpuinfo");
-    for (std::string line; std::getline(info, line);) {
-        if (line.rfind("model name", 0) == 0) {
-            cpu = line.substr(line.find(':') + 2);
-            break;
-        }
-    }
-    return std::string(host) + ", " + cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " threads";
+    return std::string(host) + ", " + probe::bench::cpuModel() + ", " + std::to_string(std::thread::hardware_concurrency()) + " threads";
 }
 
 PreviewRequest request(int size, bool background) {

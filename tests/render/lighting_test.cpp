@@ -68,14 +68,6 @@ PreviewLighting sampleLighting() {
     return lighting;
 }
 
-RenderResult renderOk(PreviewRequest request) {
-    Renderer& renderer = sharedRenderer();
-    EXPECT_TRUE(renderer.available()) << renderer.unavailableReason();
-    RenderResult result = renderer.renderNow(std::move(request));
-    EXPECT_TRUE(result.ok()) << renderStatusName(result.status) << ": " << result.error;
-    return result;
-}
-
 // Requests covering every path of the light-off shader: sizes, exposures, both tone maps,
 // background on and off, PNG and float output.
 std::vector<PreviewRequest> lightOffRequests() {

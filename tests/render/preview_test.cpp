@@ -25,14 +25,6 @@ IrradianceMatrices normalMatrices() {
     return M;
 }
 
-RenderResult renderOk(PreviewRequest request) {
-    Renderer& renderer = sharedRenderer();
-    EXPECT_TRUE(renderer.available()) << renderer.unavailableReason();
-    RenderResult result = renderer.renderNow(std::move(request));
-    EXPECT_TRUE(result.ok()) << renderStatusName(result.status) << ": " << result.error;
-    return result;
-}
-
 TEST(Preview, EglIsAvailableOnThisMachine) {
     Renderer& renderer = sharedRenderer();
     ASSERT_TRUE(renderer.available()) << renderer.unavailableReason();

@@ -24,6 +24,14 @@ Renderer& sharedRenderer() {
     return *renderer;
 }
 
+RenderResult renderOk(PreviewRequest request) {
+    Renderer& renderer = sharedRenderer();
+    EXPECT_TRUE(renderer.available()) << renderer.unavailableReason();
+    RenderResult result = renderer.renderNow(std::move(request));
+    EXPECT_TRUE(result.ok()) << renderStatusName(result.status) << ": " << result.error;
+    return result;
+}
+
 glm::dvec2 pixelPosition(int column, int row, int size) {
     return {2.0 * (column + 0.5) / size - 1.0, 1.0 - 2.0 * (row + 0.5) / size};
 }

@@ -25,6 +25,9 @@ RadianceSH syntheticRadiance();
 // One renderer for the whole test binary (2 threads, the default platform). Tests that need
 // it assert it is available: a machine without EGL fails them, it does not skip them.
 Renderer& sharedRenderer();
+// Renders `request` now on the shared renderer; fails the current test unless the renderer is
+// available and the render succeeds.
+RenderResult renderOk(PreviewRequest request);
 
 // The image position p in [-1, 1]^2 (x right, y up) of the centre of pixel (column, row),
 // row 0 at the top, in a size x size preview.

@@ -16,14 +16,6 @@ namespace {
 using namespace probe::render::test;
 constexpr double kPi = 3.14159265358979323846;
 
-RenderResult renderOk(PreviewRequest request) {
-    Renderer& renderer = sharedRenderer();
-    EXPECT_TRUE(renderer.available()) << renderer.unavailableReason();
-    RenderResult result = renderer.renderNow(std::move(request));
-    EXPECT_TRUE(result.ok()) << renderStatusName(result.status) << ": " << result.error;
-    return result;
-}
-
 TEST(SunPreview, FloatReadbackIsResidualPlusTheSunToOneInTenThousand) {
     const IrradianceMatrices M = irradianceMatrices(syntheticRadiance());
     PreviewRequest request;

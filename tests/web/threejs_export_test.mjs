@@ -5,11 +5,11 @@
 // later), so the two are compared as they are.
 //
 // usage: node threejs_export_test.mjs PROBE_SH [SHARED_PROBES_DIR]
-import { execFileSync } from 'node:child_process';
-import { mkdtempSync, writeFileSync, existsSync, rmSync } from 'node:fs';
+import { mkdtempSync, existsSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import * as THREE from 'three';
+import { probeShJson as runProbeSh, writeSyntheticProbe } from './export_test_support.mjs';
 
 const [probeSh, sharedDir] = process.argv.slice(2);
 if (!probeSh) {
@@ -53,28 +53,7 @@ function seriesIrradiance(E, n, c) {
 }
 
 function probeShJson(args) {
-  return JSON.parse(execFileSync(probeSh, args, { encoding: 'utf8', maxBuffer: 1 << 24 }));
-}
-
-// A 64 x 32 equirect PFM (little-endian, rows bottom-up) with colours varying by direction and
-// one bright texel, so that every coefficient is non-zero and the probe has a direction.
-function writeSyntheticProbe(dir) {
-  const w = 64, h = 32;
-  const header = Buffer.from(`PF\n${w} ${h}\n-1.0\n`, 'ascii');
-  const data = Buffer.alloc(w * h * 12);
-  for (let row = 0; row < h; row++) {
-    const y = h - 1 - row; // image row from the top
-    for (let x = 0; x < w; x++) {
-      const u = (x + 0.5) / w, v = (y + 0.5) / h;
-      let rgb = [1 + 0.8 * u + 0.3 * v * v, 0.5 + 0.4 * Math.sin(6 * u) * v, 0.2 + 0.9 * (1 - v) * (1 - v)];
-      if (x === 40 && y === 9) rgb = [300, 200, 100];
-      const o = (row * w + x) * 12;
-      rgb.forEach((c, i) => data.writeFloatLE(c, o + 4 * i));
-    }
-  }
-  const path = join(dir, 'synthetic_equirect.pfm');
-  writeFileSync(path, Buffer.concat([header, data]));
-  return path;
+  return runProbeSh(probeSh, args);
 }
 
 function checkProbe(file) {
