@@ -36,7 +36,8 @@ target_link_libraries(server_http_tests PRIVATE
   probe_document OpenImageIO::OpenImageIO PkgConfig::HTTPLIB_TEST GTest::gtest_main Threads::Threads)
 target_compile_definitions(server_http_tests PRIVATE
   PROBE_SERVER_BIN="$<TARGET_FILE:probe-server>"
-  PROBE_SHARED_DIR="${PROBE_SHARED_DIR}")
+  PROBE_SHARED_DIR="${PROBE_SHARED_DIR}"
+  PROBE_WEB_PROBES_DIR="${CMAKE_SOURCE_DIR}/web/probes")
 add_dependencies(server_http_tests probe-server)
 # One test process: the cases share little state but each starts its own server.
 add_test(NAME server.http COMMAND server_http_tests)

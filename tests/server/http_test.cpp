@@ -614,6 +614,31 @@ TEST_F(Server, PreviewsRenderAndAreCached) {
     for (int code : codes) EXPECT_EQ(code, 200);
 }
 
+// sun=1 reaches the renderer: the gallery's rooitou_park has a sun, and its sun=1 preview
+// (residual SH plus the sun) is another image, with another ETag, than the SH-only one; the
+// pixels themselves are checked against the formula in tests/render.
+TEST_F(Server, SunPreviewIsLitByTheResidualAndTheSun) {
+    auto& s = start();
+    auto c = s.client();
+    auto up = post(s, readFile(fs::path(PROBE_WEB_PROBES_DIR) / "rooitou_park.hdr"), "?sun=1");
+    ASSERT_TRUE(up);
+    ASSERT_EQ(up->status, 201) << up->body;
+    const json doc = body(up);
+    ASSERT_TRUE(doc.contains("sun") && doc["sun"].is_object()) << doc.dump();
+    const std::string id = doc["id"];
+    const std::string base = "/v1/probes/" + id + "/preview.png?size=64&exposure=auto";
+    auto plain = c->Get((base + "&sun=0").c_str());
+    auto lit = c->Get((base + "&sun=1").c_str());
+    ASSERT_TRUE(plain && lit);
+    ASSERT_EQ(plain->status, 200) << plain->body;
+    ASSERT_EQ(lit->status, 200) << lit->body;
+    EXPECT_EQ(lit->get_header_value("Content-Type"), "image/png");
+    EXPECT_EQ(lit->body.substr(1, 3), "PNG");
+    EXPECT_NE(lit->body, plain->body);
+    EXPECT_NE(lit->get_header_value("ETag"), plain->get_header_value("ETag"));
+    expectError(c->Get((base + "&sun=2").c_str()), 400, "bad_parameter");
+}
+
 // Without EGL (--renderer none) previews answer 503 with a JSON error and everything else
 // keeps working; /healthz says why.
 TEST_F(Server, PreviewsWithoutRendererAnswer503) {
