@@ -670,24 +670,9 @@ test('the ambient-occlusion toggle changes the scene near the contact points, no
   await nextFrames(page);
   const view1 = await readCanvas(page, 'view'), scene1 = await readCanvas(page, 'scene');
   assert.ok(view1.px.equals(view0.px), 'the toggle changes nothing in #view');
-  // The page's default camera (state.camera in web/page.js, cameraBasis in web/views.js: yaw
-  // 0.35, pitch 0.3, distance 4.4 around (0, 0.5, 0), 45 degrees vertically), to find the
-  // contact points of the two spheres with the floor.
+  // The contact points of the two spheres with the floor, seen by the page's default camera.
   const { w, h } = scene0;
-  const [yaw, pitch, dist] = [0.35, 0.3, 4.4];
-  const pos = [dist * Math.cos(pitch) * Math.sin(yaw), 0.5 + dist * Math.sin(pitch), dist * Math.cos(pitch) * Math.cos(yaw)];
-  const norm = (v) => { const l = Math.hypot(...v); return v.map((x) => x / l); };
-  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
-  const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-  const forward = norm([-pos[0], 0.5 - pos[1], -pos[2]]);
-  const right = norm(cross(forward, [0, 1, 0]));
-  const up = cross(right, forward);
-  const tanY = Math.tan((45 * Math.PI) / 360), tanX = tanY * (w / h);
-  const project = (p) => {
-    const d = p.map((v, i) => v - pos[i]);
-    const z = dot(d, forward);
-    return [((dot(d, right) / (z * tanX) + 1) / 2) * w, ((dot(d, up) / (z * tanY) + 1) / 2) * h];  // row 0 = bottom
-  };
+  const { project } = sceneCamera(w, h);
   const darker = (o) => Math.max(scene1.px[o] - scene0.px[o], scene1.px[o + 1] - scene0.px[o + 1], scene1.px[o + 2] - scene0.px[o + 2]);
   const found = {};
   for (const [name, contact] of [['sphere A', [-0.85, 0, 0.15]], ['sphere B', [0.78, 0, 0.72]]]) {
