@@ -221,7 +221,9 @@ TEST_F(SlowClients, AThousandTricklersDoNotTakeTheServiceDown) {
     while (Clock::now() < attackEnd) {
         seconds.push_back(healthzSeconds(s.port()));
         if (seconds.size() % 40 == 0) {
-            auto r = postHdr(s, makeHdr(32, 16, 1000 + uploads));
+            // A size of its own for each upload: RGBE rounds makeHdr's seed-dependent colours,
+            // so two seeds may give the same bytes (and a 200 for a known probe).
+            auto r = postHdr(s, makeHdr(2 * (16 + uploads), 16 + uploads, 1000 + uploads));
             EXPECT_TRUE(r && r->status == 201) << (r ? r->body : "no answer");
             ++uploads;
         }
@@ -262,9 +264,8 @@ TEST_F(SlowClients, AThousandTricklersDoNotTakeTheServiceDown) {
     EXPECT_GE(with408, kTricklers * 9 / 10);  // the rest were closed while writes would block
     EXPECT_GE(metric(s, "probe_http_refused_total{reason=\"timeout\"}"), kTricklers);
     EXPECT_EQ(metric(s, "probe_http_body_bytes"), 0);
-    // A size no upload above had: makeHdr's pixels repeat with seed % 679, and a fast
-    // machine makes thousands of /healthz requests (one upload each 40) in the 1.5 s.
-    auto after = postHdr(s, makeHdr(64, 32, 7));
+    // A size no upload above had (they start at 32 x 16).
+    auto after = postHdr(s, makeHdr(30, 15, 7));
     ASSERT_TRUE(after);
     EXPECT_EQ(after->status, 201);
     EXPECT_EQ(s.stop(), 0);
