@@ -36,6 +36,9 @@ foreach(_p INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
     set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${_p} "${_v}")
   endif()
 endforeach()
+# OpenEXR's own library (Debian libopenexr-dev, the one OpenImageIO reads .exr with): core reads
+# common OpenEXR files with it directly (core/src/openexr.h).
+find_package(OpenEXR 3 CONFIG REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenSSL REQUIRED)

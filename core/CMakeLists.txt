@@ -16,6 +16,9 @@ add_library(probe_core
   src/radiance_decode.cpp
   src/radiance_analysis.cpp
   src/row_blocks.cpp
+  src/block_analysis.cpp
+  src/openexr.cpp
+  src/openexr_blocks.cpp
   src/projection_tables.cpp
   src/error_model.cpp
   src/window.cpp
@@ -28,4 +31,5 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/resample.cpp)
   target_sources(probe_core PRIVATE src/resample.cpp)
 endif()
 target_include_directories(probe_core PUBLIC include)
-target_link_libraries(probe_core PUBLIC glm::glm PRIVATE OpenImageIO::OpenImageIO Threads::Threads)
+target_link_libraries(probe_core PUBLIC glm::glm PRIVATE OpenImageIO::OpenImageIO OpenEXR::OpenEXR
+                      Threads::Threads)

@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "image_input.h"
+#include "openexr_blocks.h"
 #include "probe/error.h"
 #include "radiance_decode.h"
 
@@ -305,6 +306,10 @@ Decoded decodeImage(std::span<const std::uint8_t> bytes, const DecodeOptions& op
             if (std::optional<Decoded> d = detail::decodeRadiance(bytes, options))
                 return std::move(*d);
         OpenedImage o = detail::openImage(bytes, options.limits);
+        if (options.openexr == OpenExrReader::Fast &&
+            o.input->format_name() == std::string("openexr"))
+            if (std::optional<Decoded> d = detail::decodeOpenExr(bytes, o.input->spec(), options))
+                return std::move(*d);
         return detail::decodeOpened(o, options);
     }
     Decoded out;

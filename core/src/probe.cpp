@@ -5,9 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-
 #include <glm/geometric.hpp>
 
+#include "openexr_blocks.h"
 #include "probe/error.h"
 #include "probe/irradiance.h"
 #include "probe/sh_rotation.h"
@@ -170,16 +170,26 @@ ProbeResult analyzeProbe(std::span<const std::uint8_t> bytes, const ProbeOptions
     const auto t0 = Clock::now();
     Decoded d;
     if (options.decode.raw == RawFloat::No) {
-        // Radiance files decode and project together by row blocks (radiance_analysis.h);
-        // those our reader does not take go to OpenImageIO below.
-        // sun=1 reads the decoded texels around the sun: it takes the decode path below.
-        if (options.tolerance <= 0 && !options.sun && options.decode.radiance == RadianceReader::Fast)
+        // Radiance and OpenEXR files decode and project together by row blocks
+        // (radiance_analysis.h, openexr_blocks.h); those our readers do not take go to
+        // OpenImageIO below. sun=1 reads the decoded texels around the sun, tolerance=EPS
+        // projects the image at several sizes: they take the decode path below.
+        const bool fused = options.tolerance <= 0 && !options.sun;
+        if (fused && options.decode.radiance == RadianceReader::Fast)
             if (std::optional<ProbeResult> r = detail::analyzeRadiance(bytes, options)) return *r;
         // One open of the bytes; large images are projected while they decode (stream.h):
         // bounded memory, the same result.
         detail::OpenedImage opened = detail::openImage(bytes, options.decode.limits);
         const OIIO::ImageSpec& spec = opened.input->spec();
-        if (options.tolerance <= 0 && !options.sun &&
+        if (fused && options.decode.openexr == OpenExrReader::Fast &&
+            opened.input->format_name() == std::string("openexr")) {
+            Timings opening;
+            opening.decodeMs = msSince(t0);
+            if (std::optional<ProbeResult> r =
+                    detail::analyzeOpenExr(bytes, spec, options, opening))
+                return *r;
+        }
+        if (fused &&
             std::uint64_t(std::max(spec.width, 0)) * std::uint64_t(std::max(spec.height, 0)) >=
                 kStreamingTexels) {
             StreamOptions so;

@@ -1,9 +1,7 @@
 // Internal to core: a Radiance upload decoded and projected together (analyzeProbe). The
-// scanline offsets are found in one cheap pass (radiance.h); then each thread decodes a block
-// of rows into its own cache-hot buffer and adds it to the projector and to the error model's
-// copy straight away: no full float image. Blocks are whole chunks of the projector and whole
-// coarse rows of the copy, so the sums are those of the whole-image path bit for bit, for
-// every thread count.
+// scanline offsets are found in one cheap pass (radiance.h); then the row blocks are decoded
+// and projected on every core (block_analysis.h): no full float image, the same bits as the
+// whole-image path for every thread count.
 #pragma once
 
 #include <cstdint>

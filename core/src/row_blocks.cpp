@@ -58,15 +58,16 @@ int blockThreads(int requested, int blocks) {
     return std::max(1, std::min(threads, blocks));
 }
 
-void forEachBlock(int blocks, int threads, const std::function<void(int, RowScratch&)>& work) {
+void forEachBlock(int blocks, int threads,
+                  const std::function<void(int block, int worker, RowScratch&)>& work) {
     std::atomic<int> next{0};
     std::atomic<bool> failed{false};
     std::exception_ptr error;
     std::mutex errorMutex;
-    auto worker = [&] {
+    auto worker = [&](int index) {
         std::unique_ptr<RowScratch> scratch = pool().take();
         try {
-            for (int b = next++; b < blocks && !failed; b = next++) work(b, *scratch);
+            for (int b = next++; b < blocks && !failed; b = next++) work(b, index, *scratch);
         } catch (...) {
             std::lock_guard lock(errorMutex);
             if (!error) error = std::current_exception();
@@ -75,8 +76,8 @@ void forEachBlock(int blocks, int threads, const std::function<void(int, RowScra
         pool().give(std::move(scratch));
     };
     std::vector<std::thread> helpers;
-    for (int t = 1; t < threads; ++t) helpers.emplace_back(worker);
-    worker();
+    for (int t = 1; t < threads; ++t) helpers.emplace_back(worker, t);
+    worker(0);
     for (auto& t : helpers) t.join();
     if (error) std::rethrow_exception(error);
 }

@@ -26,9 +26,10 @@ class RowScratch {
 // Threads for `blocks` blocks: `requested` (0: one per hardware thread), at most `blocks`.
 int blockThreads(int requested, int blocks);
 
-// work(block, scratch) for block = 0 .. blocks - 1, on `threads` threads (the caller's among
-// them), blocks taken in increasing order. The first exception thrown is rethrown here after
-// every thread has stopped.
-void forEachBlock(int blocks, int threads, const std::function<void(int, RowScratch&)>& work);
+// work(block, worker, scratch) for block = 0 .. blocks - 1, on `threads` threads (the caller's
+// among them, worker 0; the others 1 .. threads - 1), blocks taken in increasing order. The
+// first exception thrown is rethrown here after every thread has stopped.
+void forEachBlock(int blocks, int threads,
+                  const std::function<void(int block, int worker, RowScratch&)>& work);
 
 }  // namespace probe::detail

@@ -33,3 +33,13 @@ target_compile_definitions(core_radiance_test PRIVATE PROBE_SOURCE_DIR="${PROJEC
 target_link_libraries(core_radiance_test PRIVATE probe_core_test_support probe_core GTest::gtest_main)
 gtest_discover_tests(core_radiance_test TEST_PREFIX "core." DISCOVERY_TIMEOUT 120
                      PROPERTIES LABELS "sanitize" TIMEOUT 600)
+
+# Our OpenEXR reader against OpenImageIO: it reads the reader's private headers (core/src) and
+# writes its test files with OpenEXR's own writer.
+add_executable(core_openexr_test openexr_test.cpp)
+target_include_directories(core_openexr_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+target_compile_definitions(core_openexr_test PRIVATE PROBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(core_openexr_test PRIVATE probe_core_test_support probe_core
+                      OpenImageIO::OpenImageIO OpenEXR::OpenEXR GTest::gtest_main)
+gtest_discover_tests(core_openexr_test TEST_PREFIX "core." DISCOVERY_TIMEOUT 120
+                     PROPERTIES LABELS "sanitize" TIMEOUT 600)

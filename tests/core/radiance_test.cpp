@@ -20,12 +20,15 @@
 #include "probe/decode.h"
 #include "probe/error.h"
 #include "probe/probe.h"
+#include "reader_agreement.h"
 #include "reference.h"
 
 namespace {
 
-using Bytes = std::vector<std::uint8_t>;
-std::span<const std::uint8_t> span(const Bytes& b) { return {b.data(), b.size()}; }
+using probe_test::Bytes;
+using probe_test::decodeWith;
+using probe_test::Outcome;
+using probe_test::span;
 
 probe::DecodeOptions reader(probe::RadianceReader r, int threads = 0) {
     probe::DecodeOptions o;
@@ -39,54 +42,12 @@ bool takenByOurReader(const Bytes& b) {
     return header && probe::detail::scanRadiance(span(b), *header).has_value();
 }
 
-// Outcome of a decode: the floats and counts, or the error's kind, code and words.
-struct Outcome {
-    bool ok = false;
-    probe::Decoded decoded;
-    probe::ErrorKind kind = probe::ErrorKind::Internal;
-    std::string code, message;
-};
-
-Outcome decodeWith(const Bytes& b, const probe::DecodeOptions& options) {
-    Outcome o;
-    try {
-        o.decoded = probe::decodeImage(span(b), options);
-        o.ok = true;
-    } catch (const probe::Error& e) {
-        o.kind = e.kind();
-        o.code = e.code();
-        o.message = e.what();
-    }
-    return o;
-}
-
-void expectSameBits(const probe::Decoded& a, const probe::Decoded& b, const std::string& what) {
-    ASSERT_EQ(a.image.width, b.image.width) << what;
-    ASSERT_EQ(a.image.height, b.image.height) << what;
-    ASSERT_EQ(a.image.rgb.size(), b.image.rgb.size()) << what;
-    EXPECT_EQ(0, std::memcmp(a.image.rgb.data(), b.image.rgb.data(), a.image.rgb.size() * 4))
-        << what;
-    EXPECT_EQ(a.header.channels, b.header.channels) << what;
-    EXPECT_EQ(a.header.format, b.header.format) << what;
-    EXPECT_EQ(a.counts.negative, b.counts.negative) << what;
-    EXPECT_EQ(a.counts.nonfinite, b.counts.nonfinite) << what;
-}
-
 // Our reader (through decodeImage) and OpenImageIO alone give the same outcome.
 void expectAgrees(const Bytes& b, const std::string& what) {
     const Outcome oiio = decodeWith(b, reader(probe::RadianceReader::OpenImageIO));
-    for (int threads : {1, 3}) {
-        const Outcome fast = decodeWith(b, reader(probe::RadianceReader::Fast, threads));
-        ASSERT_EQ(fast.ok, oiio.ok) << what << ": " << fast.message << " / " << oiio.message;
-        if (fast.ok) {
-            expectSameBits(fast.decoded, oiio.decoded,
-                           what + ", threads " + std::to_string(threads));
-        } else {
-            EXPECT_EQ(fast.kind, oiio.kind) << what;
-            EXPECT_EQ(fast.code, oiio.code) << what;
-            EXPECT_EQ(fast.message, oiio.message) << what;
-        }
-    }
+    for (int threads : {1, 3})
+        probe_test::expectSameOutcome(decodeWith(b, reader(probe::RadianceReader::Fast, threads)),
+                                      oiio, what + ", threads " + std::to_string(threads));
 }
 
 std::vector<std::string> hdrFiles() {
@@ -213,37 +174,7 @@ TEST(Radiance, EveryProbeFileAnalysesToTheSameNumbersForEveryThreadCount) {
             probe::ProbeOptions fast;
             fast.decode = reader(probe::RadianceReader::Fast, threads);
             const probe::ProbeResult got = probe::analyzeProbe(span(b), fast);
-            const std::string what = f + ", threads " + std::to_string(threads);
-            ASSERT_EQ(got.radiance.L.size(), want.radiance.L.size()) << what;
-            for (std::size_t k = 0; k < want.radiance.L.size(); ++k)
-                for (int c = 0; c < 3; ++c) {
-                    EXPECT_EQ(got.radiance.L[k][c], want.radiance.L[k][c]) << what << " L" << k;
-                    EXPECT_EQ(got.irradiance.E[k][c], want.irradiance.E[k][c]) << what;
-                }
-            for (int i = 0; i < 4; ++i)
-                for (int j = 0; j < 4; ++j) {
-                    EXPECT_EQ(got.matrices.r[i][j], want.matrices.r[i][j]) << what;
-                    EXPECT_EQ(got.matrices.g[i][j], want.matrices.g[i][j]) << what;
-                    EXPECT_EQ(got.matrices.b[i][j], want.matrices.b[i][j]) << what;
-                }
-            for (int c = 0; c < 3; ++c) {
-                EXPECT_EQ(got.stats.min[c], want.stats.min[c]) << what;
-                EXPECT_EQ(got.stats.max[c], want.stats.max[c]) << what;
-                EXPECT_EQ(got.stats.mean[c], want.stats.mean[c]) << what;
-                EXPECT_EQ(got.stats.peakDirection[c], want.stats.peakDirection[c]) << what;
-                EXPECT_EQ(got.stats.dominantDirection[c], want.stats.dominantDirection[c]) << what;
-            }
-            EXPECT_EQ(got.stats.peakLuminance, want.stats.peakLuminance) << what;
-            EXPECT_EQ(got.stats.solidAngleSum, want.stats.solidAngleSum) << what;
-            EXPECT_EQ(got.exposure.ev, want.exposure.ev) << what;
-            for (int n = 0; n <= probe::kMaxOrder; ++n) {
-                EXPECT_EQ(got.stats.irradianceError.byOrder[n].mean,
-                          want.stats.irradianceError.byOrder[n].mean)
-                    << what;
-                EXPECT_EQ(got.stats.irradianceError.byOrder[n].max,
-                          want.stats.irradianceError.byOrder[n].max)
-                    << what;
-            }
+            probe_test::expectSameAnalysis(got, want, f + ", threads " + std::to_string(threads));
         }
     }
 }

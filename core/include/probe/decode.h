@@ -25,6 +25,10 @@ struct DecodeLimits {
 // Radiance .hdr: our own reader (radiance.h: files it cannot take unambiguously go to
 // OpenImageIO), or OpenImageIO always (the test oracle and the benchmarks' baseline).
 enum class RadianceReader { Fast, OpenImageIO };
+// OpenEXR: OpenEXR's library read by row blocks on every core, straight into floats, for the
+// common files (one part, scanlines, R G B [A] of one float type; core/src/openexr.h); others
+// and any file it fails on go to OpenImageIO. Or OpenImageIO always (the oracle, the baseline).
+enum class OpenExrReader { Fast, OpenImageIO };
 
 struct DecodeOptions {
     DecodeLimits limits;
@@ -32,8 +36,9 @@ struct DecodeOptions {
     NegativePolicy negative = NegativePolicy::Keep;
     RawFloat raw = RawFloat::No;
     RadianceReader radiance = RadianceReader::Fast;
-    // Decoding threads (Radiance row blocks, OpenEXR's thread pool); 0: one per hardware
-    // thread. Results are the same bits for every count.
+    OpenExrReader openexr = OpenExrReader::Fast;
+    // Decoding threads (Radiance and OpenEXR row blocks); 0: one per hardware thread. Results
+    // are the same bits for every count.
     int threads = 0;
 };
 

@@ -1,0 +1,75 @@
+// OpenEXR files by row blocks (openexr_blocks.h).
+#include "openexr_blocks.h"
+
+#include <chrono>
+#include <memory>
+#include <vector>
+
+#include "block_analysis.h"
+#include "image_input.h"
+#include "openexr.h"
+
+namespace probe::detail {
+
+namespace {
+
+// The source of a scanned file: one reader per worker, opened on the worker's first block.
+struct OpenExrSource {
+    std::span<const std::uint8_t> bytes;
+    OpenExrScan scan;
+    std::vector<std::unique_ptr<OpenExrRows>> readers;
+
+    RowBlockSource rowBlocks() {
+        RowBlockSource s;
+        s.width = scan.width;
+        s.height = scan.height;
+        s.chunkRows = scan.chunkRows;
+        s.start = [this](int workers) { readers.resize(std::size_t(workers)); };
+        s.rows = [this](int worker, int y0, int count, float* rgb, RowScratch&) {
+            std::unique_ptr<OpenExrRows>& reader = readers[std::size_t(worker)];
+            if (!reader) reader = std::make_unique<OpenExrRows>(bytes);
+            reader->read(y0, count, rgb);
+        };
+        return s;
+    }
+};
+
+void checkSpecLimits(const OIIO::ImageSpec& spec, const DecodeLimits& limits) {
+    checkLimits(std::uint64_t(std::max(spec.width, 0)), std::uint64_t(std::max(spec.height, 0)),
+                limits);
+}
+
+}  // namespace
+
+std::optional<ProbeResult> analyzeOpenExr(std::span<const std::uint8_t> bytes,
+                                          const OIIO::ImageSpec& spec, const ProbeOptions& options,
+                                          Timings timings) {
+    const auto t0 = std::chrono::steady_clock::now();
+    checkSpecLimits(spec, options.decode.limits);
+    const std::optional<OpenExrScan> scan = scanOpenExr(bytes, spec);
+    if (!scan) return std::nullopt;
+    timings.decodeMs +=
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    OpenExrSource source{bytes, *scan, {}};
+    try {
+        return analyzeBlocks(source.rowBlocks(), options, timings);
+    } catch (const OpenExrFailure&) {
+        return std::nullopt;
+    }
+}
+
+std::optional<Decoded> decodeOpenExr(std::span<const std::uint8_t> bytes,
+                                     const OIIO::ImageSpec& spec, const DecodeOptions& options) {
+    checkSpecLimits(spec, options.limits);
+    const std::optional<OpenExrScan> scan = scanOpenExr(bytes, spec);
+    if (!scan) return std::nullopt;
+    OpenExrSource source{bytes, *scan, {}};
+    try {
+        return decodeBlocks(source.rowBlocks(), options,
+                            {spec.width, spec.height, spec.nchannels, "openexr"});
+    } catch (const OpenExrFailure&) {
+        return std::nullopt;
+    }
+}
+
+}  // namespace probe::detail
