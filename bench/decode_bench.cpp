@@ -1,7 +1,8 @@
 // decode-bench: bytes in to document out, per format, in stages (decode, project, derive,
-// hash, store, json), our Radiance reader against OpenImageIO's in the same run; and the
-// Radiance decode alone against OpenImageIO, stb_image (when built with libstb-dev) and a
-// plain single-threaded RLE + RGBE loop. Medians of --runs runs (default 15).
+// hash, store, json), our Radiance and OpenEXR readers against OpenImageIO's in the same run;
+// the Radiance decode alone against OpenImageIO, stb_image (when built with libstb-dev) and a
+// plain single-threaded RLE + RGBE loop; and the OpenEXR decode alone against OpenImageIO.
+// Medians of --runs runs (default 15).
 //
 // Inputs: the 1k Poly Haven HDR from the shared probes; the others made from it at run time
 // with oiiotool (2k PIZ and 1k DWAB half-float OpenEXR, 1k 16-bit PNG) and written here (PFM).
@@ -23,9 +24,9 @@
 #include <thread>
 #include <vector>
 
+#include "machine.h"
 #include "probe/document.h"
 #include "probe/probe.h"
-#include "machine.h"
 
 #ifdef PROBE_HAVE_STB
 #include <stb/stb_image.h>
@@ -38,6 +39,12 @@ using Bytes = std::vector<std::uint8_t>;
 
 double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// The 1-minute load average (other work on the machine skews every figure).
+double loadAverage() {
+    double load[1] = {0.0};
+    return getloadavg(load, 1) == 1 ? load[0] : -1.0;
 }
 
 double median(std::vector<double> v) {
@@ -191,6 +198,44 @@ void radianceDecodeAlone(const Bytes& hdr, int runs) {
 #endif
 }
 
+// ---------------------------------------------------------------- OpenEXR decode alone
+
+// decodeImage of an OpenEXR file through our reader (1 thread, all threads) and through
+// OpenImageIO's read_image (today's path), interleaved; the floats compared with OpenImageIO's.
+void openExrDecodeAlone(const std::string& name, const Bytes& exr, int runs) {
+    probe::DecodeOptions ours1, ours, oiio;
+    ours1.threads = 1;
+    oiio.openexr = probe::OpenExrReader::OpenImageIO;
+    const probe::Decoded want = probe::decodeImage(exr, oiio);
+    struct Row {
+        std::string name;
+        probe::DecodeOptions options;
+        std::vector<double> ms;
+        bool same = true;
+    };
+    std::vector<Row> rows = {{"ours (OpenEXR's library by row blocks), 1 thread", ours1, {}},
+                             {"ours, all threads", ours, {}},
+                             {"OpenImageIO read_image (baseline)", oiio, {}}};
+    for (int i = 0; i <= runs; ++i)
+        for (Row& r : rows) {  // interleaved; run 0 is a warm-up
+            const auto t0 = Clock::now();
+            const probe::Decoded d = probe::decodeImage(exr, r.options);
+            const double ms = msSince(t0);
+            if (i > 0) r.ms.push_back(ms);
+            r.same = r.same && d.image.rgb.size() == want.image.rgb.size() &&
+                     std::memcmp(d.image.rgb.data(), want.image.rgb.data(),
+                                 want.image.rgb.size() * 4) == 0;
+        }
+    const double ref = median(rows.back().ms);
+    std::printf("\n## %s decode alone (%dx%d, %.2f MB, warm, from memory, decodeImage)\n\n",
+                name.c_str(), want.image.width, want.image.height, double(exr.size()) / 1e6);
+    std::printf(
+        "| decoder | median ms | vs OpenImageIO | floats = OpenImageIO's |\n|---|---|---|---|\n");
+    for (const Row& r : rows)
+        std::printf("| %s | %.2f | %.2fx | %s |\n", r.name.c_str(), median(r.ms),
+                    median(r.ms) / ref, r.same ? "bit-identical" : "DIFFERENT");
+}
+
 // ---------------------------------------------------------------- inputs
 
 bool run(const std::string& command) {
@@ -255,14 +300,15 @@ int main(int argc, char** argv) {
     std::printf(
         "# decode-bench\n\nMachine: %s, %u hardware threads. Build: %s. Medians of %d "
         "runs, warm (the first run of each input is not counted), in one process; the "
-        "OpenImageIO rows run interleaved with ours.\n",
+        "OpenImageIO rows run interleaved with ours. Load average (1 min) at the start: "
+        "%.2f.\n",
         probe::bench::cpuModel().c_str(), std::thread::hardware_concurrency(),
 #ifdef NDEBUG
         "release",
 #else
         "debug",
 #endif
-        runs);
+        runs, loadAverage());
     std::printf(
         "\n## Bytes in to document out (ms)\n\n"
         "| input | bytes | decode | project | derive | hash | store | json | total |\n"
@@ -275,23 +321,29 @@ int main(int argc, char** argv) {
         const Bytes body = readFile(in.path);
         probe::ProbeOptions ours, oiio;
         oiio.decode.radiance = probe::RadianceReader::OpenImageIO;
-        const bool radiance = in.path.ends_with(".hdr");
+        oiio.decode.openexr = probe::OpenExrReader::OpenImageIO;
+        // Radiance and OpenEXR have readers of ours: OpenImageIO's path is the baseline.
+        const bool baseline = in.path.ends_with(".hdr") || in.path.ends_with(".exr");
         Stages a, b;
         endToEnd(body, ours, tmp + "/store", a);  // warm-up
-        if (radiance) endToEnd(body, oiio, tmp + "/store", b);
+        if (baseline) endToEnd(body, oiio, tmp + "/store", b);
         a = {}, b = {};
         for (int i = 0; i < runs; ++i) {
             endToEnd(body, ours, tmp + "/store", a);
-            if (radiance) endToEnd(body, oiio, tmp + "/store", b);
+            if (baseline) endToEnd(body, oiio, tmp + "/store", b);
         }
-        printRow(in.name + (radiance ? ", ours (fused)" : ""), body.size(), a);
-        if (radiance) printRow(in.name + ", OpenImageIO (baseline)", body.size(), b);
+        printRow(in.name + (baseline ? ", ours (fused)" : ""), body.size(), a);
+        if (baseline) printRow(in.name + ", OpenImageIO (baseline)", body.size(), b);
     }
     std::printf(
-        "\ndecode, project, derive: the document's timings_ms (for the fused Radiance "
-        "path, the fused wall time shared out by each stage's CPU time); hash: SHA-256 "
+        "\ndecode, project, derive: the document's timings_ms (for the fused Radiance and "
+        "OpenEXR paths, the fused wall time shared out by each stage's CPU time); hash: SHA-256 "
         "of the body; store: body and document written to files; json: the document "
         "serialised; total: wall time of all of it.\n");
     radianceDecodeAlone(hdr, runs);
+    for (const Input& in : inputs)
+        if (in.made && in.path.ends_with(".exr"))
+            openExrDecodeAlone(in.name, readFile(in.path), runs);
+    std::printf("\nLoad average (1 min) at the end: %.2f.\n", loadAverage());
     return 0;
 }

@@ -119,7 +119,7 @@ Decoded decodeBlocks(const RowBlockSource& source, const DecodeOptions& options,
     const int w = source.width, h = source.height;
     Decoded out;
     out.header = header;
-    out.image = Image(w, h);
+    out.image = Image::uninitialised(w, h);  // every row is decoded into
     const int rows = blockRows(source.chunkRows);
     const int blocks = (h + rows - 1) / rows;
     const int threads = blockThreads(options.threads, blocks);

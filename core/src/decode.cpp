@@ -211,8 +211,21 @@ static float srgbToLinear(float c) {
     return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
 
+// Whether every float is finite with its sign bit clear (then no rule applies), in one pass
+// the compiler vectorises: a sign bit, or an exponent of all ones (Inf, NaN), marks a float.
+static bool allFiniteAndPositive(const float* values, std::size_t n) {
+    std::uint32_t marked = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        std::uint32_t u;
+        std::memcpy(&u, values + i, sizeof u);
+        marked |= (u & 0x80000000u) | std::uint32_t((u & 0x7f800000u) == 0x7f800000u);
+    }
+    return marked == 0;
+}
+
 void applyPixelRules(float* rgb, std::size_t texels, bool srgb, const DecodeOptions& options,
                      PixelCounts& counts) {
+    if (!srgb && allFiniteAndPositive(rgb, texels * 3)) return;
     for (std::size_t i = 0; i < texels; ++i) {
         float* p = rgb + i * 3;
         if (srgb)

@@ -52,6 +52,11 @@ Bytes encodeFloat(const std::string& format, int w, int h, const std::vector<flo
 
 std::span<const std::uint8_t> span(const Bytes& b) { return {b.data(), b.size()}; }
 
+// The floats of an image as a plain vector (Image::rgb has an allocator of its own).
+std::vector<float> floats(const probe::Image& image) {
+    return {image.rgb.begin(), image.rgb.end()};
+}
+
 // A smooth positive test image, w x h RGB.
 std::vector<float> gradient(int w, int h) {
     std::vector<float> rgb;
@@ -318,7 +323,7 @@ TEST(Decode, NegativePixelsAreCountedAndClampedOnRequest) {
     const Bytes exr = encodeFloat("exr", w, h, rgb);
     const probe::Decoded kept = probe::decodeImage(span(exr), {});
     EXPECT_EQ(kept.counts.negative, 4u);
-    EXPECT_EQ(kept.image.rgb, rgb);
+    EXPECT_EQ(floats(kept.image), rgb);
     probe::DecodeOptions options;
     options.negative = probe::NegativePolicy::Clamp;
     const probe::Decoded clamped = probe::decodeImage(span(exr), options);
@@ -376,7 +381,7 @@ TEST(Decode, HalfFloatExrIsExact) {
     EXPECT_EQ(d.header.format, "openexr");
     EXPECT_EQ(d.header.width, 3);
     EXPECT_EQ(d.header.height, 1);
-    EXPECT_EQ(d.image.rgb, values);
+    EXPECT_EQ(floats(d.image), values);
 }
 
 TEST(Decode, FloatExrRowsAreTopDown) {
@@ -384,7 +389,7 @@ TEST(Decode, FloatExrRowsAreTopDown) {
     const probe::Decoded d = probe::decodeImage(span(encodeFloat("exr", 8, 4, rgb)), {});
     EXPECT_EQ(d.image.width, 8);
     EXPECT_EQ(d.image.height, 4);
-    EXPECT_EQ(d.image.rgb, rgb);
+    EXPECT_EQ(floats(d.image), rgb);
 }
 
 TEST(Decode, RadianceHdrIsWithinRgbePrecision) {
@@ -415,14 +420,14 @@ TEST(Decode, PfmRowsAreTopDown) {
     const probe::Decoded d = probe::decodeImage(span(pfm), {});
     EXPECT_EQ(d.image.width, 8);
     EXPECT_EQ(d.image.height, 4);
-    EXPECT_EQ(d.image.rgb, rgb);
+    EXPECT_EQ(floats(d.image), rgb);
 }
 
 TEST(Decode, FloatTiffIsLinearAndSixteenBitTiffIsSrgb) {
     const std::vector<float> rgb = gradient(8, 4);
     const probe::Decoded f = probe::decodeImage(span(encodeFloat("tiff", 8, 4, rgb)), {});
     EXPECT_EQ(f.header.format, "tiff");
-    EXPECT_EQ(f.image.rgb, rgb);
+    EXPECT_EQ(floats(f.image), rgb);
     const std::vector<std::uint16_t> levels = {0, 2650, 2651, 30000, 65535, 12345};
     const Bytes tiff = encode("tiff", 2, 1, 3, OIIO::TypeDesc::UINT16, levels.data());
     const probe::Decoded i = probe::decodeImage(span(tiff), {});
@@ -510,11 +515,11 @@ TEST(Decode, RawFloatInBothByteOrders) {
         EXPECT_EQ(d.header.format, "float");
         EXPECT_EQ(d.image.width, n);
         EXPECT_EQ(d.image.height, n);
-        EXPECT_EQ(d.image.rgb, rgb) << (big ? "big" : "little") << "-endian";
+        EXPECT_EQ(floats(d.image), rgb) << (big ? "big" : "little") << "-endian";
         // The other byte order is a different image.
         options.raw = big ? probe::RawFloat::LittleEndian : probe::RawFloat::BigEndian;
         try {
-            EXPECT_NE(probe::decodeImage(span(rawFloat(rgb, big)), options).image.rgb, rgb);
+            EXPECT_NE(floats(probe::decodeImage(span(rawFloat(rgb, big)), options).image), rgb);
         } catch (const probe::Error&) {
             // Byte-swapped floats may be non-finite: a rejection is fine too.
         }

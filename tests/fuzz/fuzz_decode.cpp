@@ -1,7 +1,8 @@
 // Image decoding from memory through our decode layer, with small limits so that a header
-// claiming a huge image is refused before decoding (as the server does). Our Radiance reader
-// is checked against OpenImageIO on every input: the same floats bit for bit, or the same
-// refusal (kind, code and words); it must never accept what OpenImageIO refuses.
+// claiming a huge image is refused before decoding (as the server does). Our Radiance and
+// OpenEXR readers are checked against OpenImageIO on every input of their format: the same
+// floats bit for bit, or the same refusal (kind, code and words); they must never accept what
+// OpenImageIO refuses.
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -54,9 +55,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (probe::RawFloat raw : {probe::RawFloat::No, probe::RawFloat::LittleEndian}) {
         options.raw = raw;
         const Outcome fast = decode(data, size, options);
-        if (raw == probe::RawFloat::No && size >= 2 && data[0] == '#' && data[1] == '?') {
+        const bool radiance = size >= 2 && data[0] == '#' && data[1] == '?';
+        const bool openexr =
+            size >= 4 && data[0] == 0x76 && data[1] == 0x2f && data[2] == 0x31 && data[3] == 0x01;
+        if (raw == probe::RawFloat::No && (radiance || openexr)) {
             probe::DecodeOptions oracle = options;
             oracle.radiance = probe::RadianceReader::OpenImageIO;
+            oracle.openexr = probe::OpenExrReader::OpenImageIO;
             if (!same(fast, decode(data, size, oracle))) __builtin_trap();
         }
     }
