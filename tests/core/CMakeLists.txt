@@ -14,25 +14,21 @@ foreach(name ${PROBE_CORE_TESTS})
   add_executable(core_${name}_test ${name}_test.cpp)
   target_link_libraries(core_${name}_test PRIVATE probe_core_test_support probe_core
                         OpenImageIO::OpenImageIO GTest::gtest_main)
-  gtest_discover_tests(core_${name}_test
-                       TEST_PREFIX "core."
-                       DISCOVERY_TIMEOUT 120
-                       PROPERTIES LABELS "sanitize" TIMEOUT 600)
+  probe_add_gtest(core.${name} core_${name}_test LABELS sanitize)
 endforeach()
 
 # stream.h: a 16384 x 8192 probe streamed while it decodes (~20 s in a release build, too slow
 # under sanitizers, so without the label).
 add_executable(core_stream_test stream_test.cpp)
 target_link_libraries(core_stream_test PRIVATE probe_core OpenImageIO::OpenImageIO GTest::gtest_main)
-gtest_discover_tests(core_stream_test TEST_PREFIX "core." DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300)
+probe_add_gtest(core.stream core_stream_test TIMEOUT 300 COST 25)
 
 # Our Radiance reader against OpenImageIO: it reads the reader's private header (core/src).
 add_executable(core_radiance_test radiance_test.cpp)
 target_include_directories(core_radiance_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_compile_definitions(core_radiance_test PRIVATE PROBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(core_radiance_test PRIVATE probe_core_test_support probe_core GTest::gtest_main)
-gtest_discover_tests(core_radiance_test TEST_PREFIX "core." DISCOVERY_TIMEOUT 120
-                     PROPERTIES LABELS "sanitize" TIMEOUT 600)
+probe_add_gtest(core.radiance core_radiance_test LABELS sanitize)
 
 # Our OpenEXR reader against OpenImageIO: it reads the reader's private headers (core/src) and
 # writes its test files with OpenEXR's own writer.
@@ -41,5 +37,4 @@ target_include_directories(core_openexr_test PRIVATE ${PROJECT_SOURCE_DIR}/core/
 target_compile_definitions(core_openexr_test PRIVATE PROBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(core_openexr_test PRIVATE probe_core_test_support probe_core
                       OpenImageIO::OpenImageIO OpenEXR::OpenEXR GTest::gtest_main)
-gtest_discover_tests(core_openexr_test TEST_PREFIX "core." DISCOVERY_TIMEOUT 120
-                     PROPERTIES LABELS "sanitize" TIMEOUT 600)
+probe_add_gtest(core.openexr core_openexr_test LABELS sanitize)

@@ -8,18 +8,12 @@ add_executable(document_export_tests
 # probe_core_test_support: support/export_support.h, the probes the export tests share.
 target_link_libraries(document_export_tests PRIVATE probe_document probe_core probe_core_test_support
                       GTest::gtest_main)
-gtest_discover_tests(document_export_tests
-  TEST_PREFIX "document.export."
-  PROPERTIES LABELS sanitize
-)
+probe_add_gtest(document.export document_export_tests LABELS sanitize)
 
 # SHA-256 as hex and the probe id rule (document/sha256.h, probe_id.h).
 add_executable(document_probe_id_tests probe_id_test.cpp)
 target_link_libraries(document_probe_id_tests PRIVATE probe_document probe_core GTest::gtest_main)
-gtest_discover_tests(document_probe_id_tests
-  TEST_PREFIX "document.probe_id."
-  PROPERTIES LABELS sanitize
-)
+probe_add_gtest(document.probe_id document_probe_id_tests LABELS sanitize)
 
 # The GLSL export compiled by the Khronos reference front end, when it is installed
 # (Debian: glslang-tools); skipped (exit 77) otherwise.
@@ -30,4 +24,4 @@ set_tests_properties(document.export.glsl_compiles PROPERTIES SKIP_RETURN_CODE 7
 # parseProbeDocument, the inverse of probeDocument.
 add_executable(document_parse_tests parse_probe_document_test.cpp)
 target_link_libraries(document_parse_tests PRIVATE probe_document probe_core GTest::gtest_main)
-gtest_discover_tests(document_parse_tests TEST_PREFIX "document.parse." PROPERTIES LABELS sanitize)
+probe_add_gtest(document.parse document_parse_tests LABELS sanitize)

@@ -12,3 +12,6 @@ add_test(NAME peers.smoke
   COMMAND ${_peers}/run_test.sh smoke $<TARGET_FILE:peers-bench> $<TARGET_FILE:probe-sh>)
 set_tests_properties(peers.mapping peers.smoke PROPERTIES
   RESOURCE_LOCK bench_peers_node_modules TIMEOUT 300 LABELS peers)
+# Measured seconds, so that CTest starts them early.
+set_tests_properties(peers.smoke PROPERTIES COST 25)
+set_tests_properties(peers.mapping PROPERTIES COST 13)

@@ -24,5 +24,4 @@ target_compile_definitions(render_tests PRIVATE PROBE_SHARED_DIR="${PROBE_SHARED
                            PROBE_RENDER_ORACLE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/oracle"
                            PROBE_WEB_PROBES_DIR="${CMAKE_SOURCE_DIR}/web/probes"
                            PROBE_LIGHT_PARAMS_FIXTURE="${CMAKE_SOURCE_DIR}/tests/fixtures/preview_light_params.json")
-gtest_discover_tests(render_tests TEST_PREFIX "render." DISCOVERY_TIMEOUT 60
-                     PROPERTIES LABELS render TIMEOUT 300)
+probe_add_gtest(render render_tests LABELS render TIMEOUT 300)

@@ -4,6 +4,15 @@
 #   server.http: the REAL probe-server binary started on free loopback ports, driven over HTTP.
 pkg_check_modules(HTTPLIB_TEST REQUIRED IMPORTED_TARGET cpp-httplib)
 
+# The real probe-server as a child process on a free loopback port (server_process.h), compiled
+# once for the four programs that start one.
+add_library(server_test_process STATIC server_process.cpp)
+target_include_directories(server_test_process PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(server_test_process PUBLIC
+  OpenImageIO::OpenImageIO PkgConfig::HTTPLIB_TEST nlohmann_json::nlohmann_json GTest::gtest Threads::Threads)
+target_compile_definitions(server_test_process PRIVATE PROBE_SERVER_BIN="$<TARGET_FILE:probe-server>")
+add_dependencies(server_test_process probe-server)
+
 add_executable(server_unit_tests
   cache_test.cpp
   concurrency_test.cpp
@@ -16,56 +25,57 @@ add_executable(server_unit_tests
   service_test.cpp
 )
 target_link_libraries(server_unit_tests PRIVATE probe_server_lib GTest::gtest_main)
-gtest_discover_tests(server_unit_tests TEST_PREFIX "server.unit." DISCOVERY_TIMEOUT 60)
+probe_add_gtest(server.unit server_unit_tests TIMEOUT 300)
 
 # server.replicas: a real redis-server, two probe-server replicas with --cache redis://... and
 # nginx in front of them (script/bootstrap installs both; skipped, and reported so, without).
 pkg_check_modules(HIREDIS_TEST REQUIRED IMPORTED_TARGET hiredis)
-add_executable(server_replicas_tests replicas_test.cpp server_process.cpp)
+add_executable(server_replicas_tests replicas_test.cpp)
 target_link_libraries(server_replicas_tests PRIVATE
-  probe_server_lib OpenImageIO::OpenImageIO PkgConfig::HTTPLIB_TEST PkgConfig::HIREDIS_TEST
+  server_test_process
+  probe_server_lib PkgConfig::HTTPLIB_TEST PkgConfig::HIREDIS_TEST
   GTest::gtest_main Threads::Threads)
 target_compile_definitions(server_replicas_tests PRIVATE
   PROBE_SERVER_BIN="$<TARGET_FILE:probe-server>")
 add_dependencies(server_replicas_tests probe-server)
-gtest_discover_tests(server_replicas_tests TEST_PREFIX "server.replicas." DISCOVERY_TIMEOUT 60
-  PROPERTIES TIMEOUT 120)  # gtest_discover_tests reports GTEST_SKIP as skipped
+probe_add_gtest(server.replicas server_replicas_tests TIMEOUT 120)
 
-add_executable(server_http_tests http_test.cpp server_process.cpp)
+add_executable(server_http_tests http_test.cpp)
 target_link_libraries(server_http_tests PRIVATE
-  probe_document OpenImageIO::OpenImageIO PkgConfig::HTTPLIB_TEST GTest::gtest_main Threads::Threads)
+  server_test_process
+  probe_document PkgConfig::HTTPLIB_TEST GTest::gtest_main Threads::Threads)
 target_compile_definitions(server_http_tests PRIVATE
   PROBE_SERVER_BIN="$<TARGET_FILE:probe-server>"
   PROBE_SHARED_DIR="${PROBE_SHARED_DIR}"
   PROBE_WEB_PROBES_DIR="${CMAKE_SOURCE_DIR}/web/probes")
 add_dependencies(server_http_tests probe-server)
-# One test process: the cases share little state but each starts its own server.
-add_test(NAME server.http COMMAND server_http_tests)
-set_tests_properties(server.http PROPERTIES TIMEOUT 300)
+# The cases share little state, but each starts its own server.
+probe_add_gtest(server.http server_http_tests TIMEOUT 300 COST 13)
 
 # Faults: kill -9 mid-write, an unwritable cache folder, slow and vanishing clients, tokens,
 # CORS allow-lists; real processes like server.http.
-add_executable(server_fault_tests faults_test.cpp server_process.cpp)
+add_executable(server_fault_tests faults_test.cpp)
 target_link_libraries(server_fault_tests PRIVATE
-  probe_server_lib probe_document OpenImageIO::OpenImageIO PkgConfig::HTTPLIB_TEST
+  server_test_process
+  probe_server_lib probe_document PkgConfig::HTTPLIB_TEST
   GTest::gtest_main Threads::Threads)
 target_compile_definitions(server_fault_tests PRIVATE
   PROBE_SERVER_BIN="$<TARGET_FILE:probe-server>")
 add_dependencies(server_fault_tests probe-server)
-add_test(NAME server.faults COMMAND server_fault_tests)
-set_tests_properties(server.faults PROPERTIES TIMEOUT 240)
+probe_add_gtest(server.faults server_fault_tests TIMEOUT 240 COST 22)
 
 # Slow and greedy clients: a thousand tricklers, the connection caps, the body budget and a
 # slow reader of a 2048-px preview; real processes like server.http (short timeouts by
 # options keep it to seconds).
-add_executable(server_slow_client_tests slow_clients_test.cpp server_process.cpp)
+add_executable(server_slow_client_tests slow_clients_test.cpp)
 target_link_libraries(server_slow_client_tests PRIVATE
-  probe_document OpenImageIO::OpenImageIO PkgConfig::HTTPLIB_TEST GTest::gtest_main Threads::Threads)
+  server_test_process
+  probe_document PkgConfig::HTTPLIB_TEST GTest::gtest_main Threads::Threads)
 target_compile_definitions(server_slow_client_tests PRIVATE
   PROBE_SERVER_BIN="$<TARGET_FILE:probe-server>")
 add_dependencies(server_slow_client_tests probe-server)
-add_test(NAME server.slow_clients COMMAND server_slow_client_tests)
-set_tests_properties(server.slow_clients PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+probe_add_gtest(server.slow_clients server_slow_client_tests TIMEOUT 120)
+set_tests_properties(server.slow_clients PROPERTIES RUN_SERIAL TRUE)
 
 # GET /openapi.json, and real answers of a real server validated against it by ajv (npm,
 # pinned in tests/web/package-lock.json).

@@ -22,6 +22,7 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <pwd.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
@@ -37,7 +38,6 @@
 #include <system_error>
 #include <thread>
 
-#include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
 #include "storage/disk_store.h"
@@ -299,10 +299,20 @@ TEST_F(Faults, UnwritableCacheDegradesToComputeAndRecovers) {
     EXPECT_EQ(again.stop(), 0);
 }
 
-TEST_F(Faults, UnwritableAsNonRootByChmod) {
-    if (::geteuid() == 0) GTEST_SKIP() << "root writes through chmod a-w (covered above)";
+TEST_F(Faults, UnwritableByChmod) {
+    // chmod a-w stops only an unprivileged writer: run as root, the test starts the server as
+    // `nobody`, in folders of nobody's.
     const fs::path cache = dir_ / "cache";
-    ServerProcess s(cache, {"--renderer", "none"});
+    std::optional<uid_t> runAs;
+    if (::geteuid() == 0) {
+        const passwd* nobody = ::getpwnam("nobody");
+        ASSERT_NE(nobody, nullptr) << "root, and no user nobody to run the server as";
+        runAs = nobody->pw_uid;
+        fs::create_directories(cache);
+        ASSERT_EQ(::chown(dir_.c_str(), nobody->pw_uid, nobody->pw_gid), 0);
+        ASSERT_EQ(::chown(cache.c_str(), nobody->pw_uid, nobody->pw_gid), 0);
+    }
+    ServerProcess s(cache, {"--renderer", "none"}, runAs);
     ASSERT_TRUE(s.started()) << s.log();
     fs::permissions(cache / "tmp", fs::perms::owner_write | fs::perms::group_write |
                                        fs::perms::others_write,

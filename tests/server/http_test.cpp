@@ -20,7 +20,6 @@
 #include <sstream>
 #include <thread>
 
-#include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
 #include "probe/document.h"

@@ -27,7 +27,6 @@
 #include <thread>
 #include <vector>
 
-#include <OpenImageIO/imageio.h>
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 

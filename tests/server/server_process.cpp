@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 #include <fcntl.h>
+#include <grp.h>
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
@@ -90,17 +91,25 @@ fs::path makeTempDir(const std::string& prefix) {
     return mkdtemp(tmpl.data());
 }
 
-ServerProcess::ServerProcess(const fs::path& cacheDir, std::vector<std::string> extra) {
+ServerProcess::ServerProcess(const fs::path& cacheDir, std::vector<std::string> extra,
+                             std::optional<uid_t> runAs) {
     port_ = freePort();
     logPath_ = cacheDir.parent_path() / (cacheDir.filename().string() + ".server.log");
     std::vector<std::string> args = {PROBE_SERVER_BIN, "--host",      "127.0.0.1",
                                      "--port",         std::to_string(port_), "--cache-dir",
                                      cacheDir.string()};
     args.insert(args.end(), extra.begin(), extra.end());
+    if (runAs) {
+        const fs::path copy = cacheDir.parent_path() / "probe-server";
+        fs::copy_file(PROBE_SERVER_BIN, copy, fs::copy_options::overwrite_existing);
+        args[0] = copy.string();
+    }
     pid_ = ::fork();
     if (pid_ == 0) {
         int fd = ::open(logPath_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
         if (fd >= 0) ::dup2(fd, 2);
+        if (runAs && (::setgroups(0, nullptr) != 0 || ::setgid(*runAs) != 0 || ::setuid(*runAs) != 0))
+            ::_exit(126);
         std::vector<char*> argv;
         for (auto& a : args) argv.push_back(a.data());
         argv.push_back(nullptr);

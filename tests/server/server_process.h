@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,8 +17,11 @@ namespace probe::test {
 
 class ServerProcess {
 public:
-    // Starts PROBE_SERVER_BIN --host 127.0.0.1 --port <free> --cache-dir <cacheDir> <extra...>.
-    ServerProcess(const std::filesystem::path& cacheDir, std::vector<std::string> extra = {});
+    // Starts PROBE_SERVER_BIN --host 127.0.0.1 --port <free> --cache-dir <cacheDir> <extra...>;
+    // as user `runAs` when given (the test must be root to switch, and cacheDir's parent must be
+    // that user's: the binary is copied there, since the user may not reach the build tree).
+    ServerProcess(const std::filesystem::path& cacheDir, std::vector<std::string> extra = {},
+                  std::optional<uid_t> runAs = std::nullopt);
     ~ServerProcess();
     ServerProcess(const ServerProcess&) = delete;
     ServerProcess& operator=(const ServerProcess&) = delete;

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <latch>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -191,14 +192,25 @@ TEST_F(Service, ConcurrentIdenticalRequestsComputeOnce) {
     const std::string bytes = pfm(6);
     std::vector<std::thread> threads;
     std::atomic<int> created{0};
+    std::latch start(8);
     for (int i = 0; i < 8; ++i)
         threads.emplace_back([&] {
+            start.arrive_and_wait();
             if (service.upload({bytes}, {}).created) ++created;
         });
     for (auto& t : threads) t.join();
     EXPECT_EQ(created.load(), 1);
     EXPECT_EQ(metrics.counter("probe_computations_total", {{"outcome", "ok"}}), 1.0);
-    EXPECT_EQ(metrics.counter("probe_coalesced_requests_total"), 7.0);
+    // The others joined the computation in flight or, on a machine so busy that they started
+    // after the 300 ms computation had ended, found its result: one computation for eight
+    // lookups either way, and at least one request coalesced.
+    double lookups = 0;
+    for (const char* source : {"memory", "disk", "computed", "coalesced"})
+        lookups += metrics.counter("probe_result_lookups_total", {{"source", source}});
+    EXPECT_EQ(lookups, 8.0);
+    const double coalesced = metrics.counter("probe_coalesced_requests_total");
+    EXPECT_GE(coalesced, 1.0);
+    EXPECT_EQ(metrics.counter("probe_result_lookups_total", {{"source", "coalesced"}}), coalesced);
 }
 
 TEST_F(Service, FullQueueIsOverloaded) {

@@ -3,6 +3,5 @@
 # What each core concept does is tested beside it, in tests/core.
 add_executable(speed_stability_test stability_test.cpp)
 target_link_libraries(speed_stability_test PRIVATE probe_core_test_support probe_core GTest::gtest_main)
-gtest_discover_tests(speed_stability_test TEST_PREFIX "speed." DISCOVERY_TIMEOUT 120
-                     PROPERTIES LABELS "sanitize" TIMEOUT 300)
+probe_add_gtest(speed.stability speed_stability_test LABELS sanitize TIMEOUT 300)
 
