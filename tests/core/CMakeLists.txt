@@ -16,6 +16,9 @@ foreach(name ${PROBE_CORE_TESTS})
                         OpenImageIO::OpenImageIO GTest::gtest_main)
   probe_add_gtest(core.${name} core_${name}_test LABELS sanitize)
 endforeach()
+# The longest under the sanitizers (~50, 20 and 20 s), started first there.
+set_tests_properties(core.projection PROPERTIES COST 20)
+set_tests_properties(core.sun core.error_model PROPERTIES COST 10)
 
 # stream.h: a 16384 x 8192 probe streamed while it decodes (~20 s in a release build, too slow
 # under sanitizers, so without the label).
@@ -28,7 +31,7 @@ add_executable(core_radiance_test radiance_test.cpp)
 target_include_directories(core_radiance_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_compile_definitions(core_radiance_test PRIVATE PROBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(core_radiance_test PRIVATE probe_core_test_support probe_core GTest::gtest_main)
-probe_add_gtest(core.radiance core_radiance_test LABELS sanitize)
+probe_add_gtest(core.radiance core_radiance_test LABELS sanitize COST 15)
 
 # Our OpenEXR reader against OpenImageIO: it reads the reader's private headers (core/src) and
 # writes its test files with OpenEXR's own writer.
