@@ -40,3 +40,12 @@ if(PROBE_STB_INCLUDE AND PROBE_STB_LIBRARY)
   target_include_directories(decode-bench SYSTEM PRIVATE ${PROBE_STB_INCLUDE})
   target_link_libraries(decode-bench PRIVATE ${PROBE_STB_LIBRARY})
 endif()
+
+# request-bench: uploads through real probe-server processes over loopback HTTP, per format,
+# uncached and cached, the server's stages and the client's wall time (docs/performance.md).
+find_package(ZLIB REQUIRED)
+add_executable(request-bench request_bench.cpp)
+target_link_libraries(request-bench PRIVATE probe_core nlohmann_json::nlohmann_json ZLIB::ZLIB
+                      probe_bench_machine)
+target_compile_definitions(request-bench PRIVATE PROBE_SHARED_DIR="${PROBE_BENCH_SHARED_DIR}")
+add_dependencies(request-bench probe-server)

@@ -39,7 +39,7 @@ add_library(probe_server_transport STATIC
   src/transport/listener.cpp
 )
 target_include_directories(probe_server_transport PUBLIC src)
-target_link_libraries(probe_server_transport PUBLIC Threads::Threads)
+target_link_libraries(probe_server_transport PUBLIC probe_document Threads::Threads)
 
 add_library(probe_server_options STATIC src/options.cpp)
 target_link_libraries(probe_server_options PUBLIC probe_server_storage)

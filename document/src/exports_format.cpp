@@ -1,6 +1,7 @@
 #include "probe/exports_format.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -67,11 +68,16 @@ ExportBody jsonBody(const json& j) { return {"application/json", j.dump(2) + "\n
 
 std::string_view exportFormatName(ExportFormat format) {
     switch (format) {
-        case ExportFormat::Json: return "json";
-        case ExportFormat::ThreeJs: return "threejs";
-        case ExportFormat::Unity: return "unity";
-        case ExportFormat::Gltf: return "gltf";
-        case ExportFormat::Glsl: return "glsl";
+        case ExportFormat::Json:
+            return "json";
+        case ExportFormat::ThreeJs:
+            return "threejs";
+        case ExportFormat::Unity:
+            return "unity";
+        case ExportFormat::Gltf:
+            return "gltf";
+        case ExportFormat::Glsl:
+            return "glsl";
     }
     return "json";
 }
@@ -278,17 +284,19 @@ json unitySunJson(const UnityExport& residual, const std::optional<UnitySunExpor
 std::string glslSource(const GlslExport& e, const std::string& id) {
     const std::string frame(frameName(e.frame));
     std::string s;
-    s += "// Irradiance of probe " + id + " (order " + std::to_string(e.order) + ", frame " + frame +
-         "), GLSL ES 3.00.\n";
+    s += "// Irradiance of probe " + id + " (order " + std::to_string(e.order) + ", frame " +
+         frame + "), GLSL ES 3.00.\n";
     s += "// E(n) = n^T M n with n = (x, y, z, 1) (Ramamoorthi & Hanrahan 2001, eq. 12-13): the\n";
     s += "// irradiance itself, NOT divided by pi; a white Lambertian surface shows E(n)/pi.\n";
-    s += "// `n`: unit normal in the " + frame + " frame. Matrices are column-major (GLSL order).\n";
+    s +=
+        "// `n`: unit normal in the " + frame + " frame. Matrices are column-major (GLSL order).\n";
     s += glslMatrix("probeMatrixR", e.matrices.r);
     s += glslMatrix("probeMatrixG", e.matrices.g);
     s += glslMatrix("probeMatrixB", e.matrices.b);
     s += "highp vec3 probeIrradiance(highp vec3 n) {\n";
     s += "    highp vec4 v = vec4(n, 1.0);\n";
-    s += "    return vec3(dot(v, probeMatrixR * v), dot(v, probeMatrixG * v), dot(v, probeMatrixB * v));\n";
+    s += "    return vec3(dot(v, probeMatrixR * v), dot(v, probeMatrixG * v), dot(v, probeMatrixB "
+         "* v));\n";
     s += "}\n";
     if (e.sun) {
         const auto v3 = [](glm::dvec3 v) {
@@ -350,7 +358,8 @@ ExportBody renderSunExport(const ProbeResult& result, const SunReport& report,
 ExportBody renderExport(const ProbeResult& result, const std::string& id, ExportFormat format) {
     if (result.sun) return renderSunExport(result, *result.sun, id, format);
     switch (format) {
-        case ExportFormat::Json: return jsonBody(probeDocument(result, id));
+        case ExportFormat::Json:
+            return jsonBody(probeDocument(result, id));
         case ExportFormat::ThreeJs:
             return jsonBody(threeJsJson(threeJsExport(paperRadiance(result)), id, result.order));
         case ExportFormat::Unity:
@@ -364,12 +373,23 @@ ExportBody renderExport(const ProbeResult& result, const std::string& id, Export
     throw Error(ErrorKind::Internal, "internal", "unhandled export format");
 }
 
+ExportBody renderTimedDocument(ProbeResult& result, const std::string& id) {
+    const auto start = std::chrono::steady_clock::now();
+    json doc = probeDocument(result, id);
+    result.timings.jsonMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    json& timings = doc["timings_ms"];
+    timings["json"] = result.timings.jsonMs;
+    timings["total"] = result.timings.totalMs();
+    return jsonBody(doc);
+}
+
 ExportBody renderExport(const ProbeResult& result, const std::string& id, std::string_view format) {
     const auto f = parseExportFormat(format);
     if (!f)
         throw Error(ErrorKind::BadParameter, "bad_parameter",
-                    "parameter format=" + std::string(format.substr(0, 64)) + " is not allowed; use " +
-                        kExportFormatNames);
+                    "parameter format=" + std::string(format.substr(0, 64)) +
+                        " is not allowed; use " + kExportFormatNames);
     return renderExport(result, id, *f);
 }
 

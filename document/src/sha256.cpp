@@ -21,7 +21,7 @@ DigestContext begin() {
     return ctx;
 }
 
-void update(EVP_MD_CTX* ctx, const void* data, std::size_t size) {
+void digestUpdate(EVP_MD_CTX* ctx, const void* data, std::size_t size) {
     if (size > 0 && EVP_DigestUpdate(ctx, data, size) != 1) digestFailed();
 }
 
@@ -46,13 +46,32 @@ std::string finish(EVP_MD_CTX* ctx) {
 
 }  // namespace
 
+struct Sha256::Context {
+    DigestContext digest = begin();
+};
+
+Sha256::Sha256() : context_(std::make_unique<Context>()) {}
+Sha256::~Sha256() = default;
+Sha256::Sha256(Sha256&&) noexcept = default;
+Sha256& Sha256::operator=(Sha256&&) noexcept = default;
+
+void Sha256::update(std::string_view bytes) {
+    digestUpdate(context_->digest.get(), bytes.data(), bytes.size());
+}
+
+std::string Sha256::hex() {
+    std::string out = finish(context_->digest.get());
+    if (EVP_DigestInit_ex(context_->digest.get(), EVP_sha256(), nullptr) != 1) digestFailed();
+    return out;
+}
+
 std::string sha256Hex(std::string_view bytes) {
     return sha256Hex(std::span<const std::string_view>(&bytes, 1));
 }
 
 std::string sha256Hex(std::span<const std::string_view> parts) {
     DigestContext ctx = begin();
-    for (std::string_view part : parts) update(ctx.get(), part.data(), part.size());
+    for (std::string_view part : parts) digestUpdate(ctx.get(), part.data(), part.size());
     return finish(ctx.get());
 }
 
@@ -64,7 +83,7 @@ std::string sha256HexOfFile(const std::string& path) {
     while (in) {
         in.read(block.data(), std::streamsize(block.size()));
         const std::streamsize n = in.gcount();
-        if (n > 0) update(ctx.get(), block.data(), std::size_t(n));
+        if (n > 0) digestUpdate(ctx.get(), block.data(), std::size_t(n));
     }
     if (in.bad()) throw Error(ErrorKind::Undecodable, "unreadable", "cannot read " + path);
     return finish(ctx.get());

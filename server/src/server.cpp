@@ -178,6 +178,8 @@ std::string InProcessServer::exchange(std::string_view input) {
         request.bytes = receiver.request();
         request.headerSize = receiver.headerSize();
         request.chunked = receiver.chunked();
+        request.bodySha256 = receiver.bodySha256();
+        request.bodyHashMs = receiver.bodyHashMs();
         request.remoteIp = "127.0.0.1";
         request.remotePort = 1;
         request.headersAt = receiver.headersAt();

@@ -176,8 +176,10 @@ TEST_F(Faults, KillDuringEachCacheWriteServesNothingWrongAndLosesNothingAcknowle
         s.kill9();
     }
 
-    // The three writes of an upload, in order: its result bundle, its bytes, its record.
-    // Kill during each; the record is written last, so the probe was never acknowledged.
+    // The three writes of an upload: its result bundle, and beside it (written ahead, renamed
+    // into place after the result) its bytes and its record, which is renamed last. Kill
+    // during each; the probe was never acknowledged, and the result, paused halfway like the
+    // others, was not complete either.
     const char* phases[] = {"result", "bytes", "probe"};
     int seed = 10;
     for (const char* phase : phases) {
@@ -224,7 +226,7 @@ TEST_F(Faults, KillDuringEachCacheWriteServesNothingWrongAndLosesNothingAcknowle
         ASSERT_EQ(a->status, 200) << a->body;
         EXPECT_EQ(essence(a->body), ackedFresh);
         // The interrupted one was never acknowledged: unknown, and an upload stores it anew,
-        // correct, reusing the result when that write had completed.
+        // correct (its result computed again: that write was interrupted too).
         auto g = s.client()->Get(("/v1/probes/" + id).c_str());
         ASSERT_TRUE(g);
         EXPECT_EQ(g->status, 404) << g->body;
@@ -232,8 +234,7 @@ TEST_F(Faults, KillDuringEachCacheWriteServesNothingWrongAndLosesNothingAcknowle
         ASSERT_TRUE(p);
         EXPECT_EQ(p->status, 201) << p->body;
         EXPECT_EQ(essence(p->body), fresh(bytes));
-        EXPECT_EQ(p->get_header_value("X-Probe-Cache"),
-                  std::string(phase) == "result" ? "computed" : "disk");
+        EXPECT_EQ(p->get_header_value("X-Probe-Cache"), "computed");
         EXPECT_EQ(metric(s, "probe_cache_corrupt_total"), 0);
         EXPECT_EQ(healthz(s).value("status", ""), "ok");
         EXPECT_EQ(s.stop(), 0);

@@ -132,6 +132,65 @@ TEST_F(Server, UploadThenReuploadKnowsTheProbe) {
     EXPECT_EQ(metric(s, "probe_computations_total{outcome=\"ok\"}"), 1.0);
 }
 
+// timings_ms names every stage of a request (decode, project, derive, hash, store, json) in
+// milliseconds, each a non-negative number, and total is their sum (probe.h's Timings): for
+// an upload, for a computation of a stored probe with other parameters, and unchanged in a
+// cached answer (which carries its computation's). No figure is compared with a time.
+TEST_F(Server, TimingsNameEveryStageAndTotalIsTheirSum) {
+    auto& s = start();
+    const std::string hdr = makeHdr(64, 32, 7);
+    const std::string id = probe::sha256Hex(hdr);
+    auto expectStages = [](const json& doc) {
+        ASSERT_TRUE(doc.contains("timings_ms")) << doc.dump();
+        const json& t = doc["timings_ms"];
+        double sum = 0.0;
+        for (const char* stage : {"decode", "project", "derive", "hash", "store", "json"}) {
+            SCOPED_TRACE(stage);
+            ASSERT_TRUE(t.contains(stage) && t[stage].is_number()) << t.dump();
+            EXPECT_GE(t[stage].get<double>(), 0.0) << t.dump();
+            sum += t[stage].get<double>();
+        }
+        ASSERT_TRUE(t.contains("total") && t["total"].is_number()) << t.dump();
+        const double total = t["total"].get<double>();
+        EXPECT_GE(total, sum * (1 - 1e-12)) << t.dump();
+        EXPECT_LE(total, sum * (1 + 1e-12)) << t.dump();
+        EXPECT_GT(t["decode"].get<double>() + t["project"].get<double>(), 0.0) << t.dump();
+    };
+    auto first = post(s, hdr);
+    ASSERT_TRUE(first);
+    ASSERT_EQ(first->status, 201) << first->body;
+    const json uploaded = body(first);
+    expectStages(uploaded);
+    EXPECT_GT(uploaded["timings_ms"]["hash"].get<double>(), 0.0) << "the upload was hashed";
+
+    auto again = post(s, hdr);
+    ASSERT_TRUE(again);
+    ASSERT_EQ(again->status, 200) << again->body;
+    EXPECT_EQ(body(again)["timings_ms"], uploaded["timings_ms"]) << "a cached answer is the same";
+
+    // A chunked upload of the same bytes: the id the transport hashed from the chunks' data.
+    const std::string chunkedHdr = makeHdr(64, 32, 8);
+    auto chunked = s.client()->Post(
+        "/v1/probes",
+        [&](size_t offset, httplib::DataSink& sink) {
+            const size_t n = std::min<size_t>(1000, chunkedHdr.size() - offset);
+            sink.write(chunkedHdr.data() + offset, n);
+            if (offset + n == chunkedHdr.size()) sink.done();
+            return true;
+        },
+        "application/octet-stream");
+    ASSERT_TRUE(chunked);
+    ASSERT_EQ(chunked->status, 201) << chunked->body;
+    EXPECT_EQ(body(chunked)["id"], probe::sha256Hex(chunkedHdr));
+    expectStages(body(chunked));
+
+    auto other = s.client()->Get(("/v1/probes/" + id + "?order=1").c_str());
+    ASSERT_TRUE(other);
+    ASSERT_EQ(other->status, 200) << other->body;
+    EXPECT_EQ(other->get_header_value("X-Probe-Cache"), "computed");
+    expectStages(body(other));
+}
+
 TEST_F(Server, StoredProbeKeepsItsParametersAndQueriesOverrideThem) {
     auto& s = start();
     const std::string hdr = makeHdr(64, 32, 2);

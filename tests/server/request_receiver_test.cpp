@@ -7,6 +7,8 @@
 
 #include <string>
 
+#include "probe/sha256.h"
+
 namespace {
 
 using namespace probe::server;
@@ -101,6 +103,45 @@ TEST(RequestReceiver, ChunkedBodiesEndAtTheLastChunkAndItsTrailers) {
     ASSERT_EQ(r.state(), State::Complete);
     EXPECT_TRUE(r.chunked());
     EXPECT_EQ(r.request(), head + body);
+}
+
+// The body's SHA-256, taken while it arrives, is the digest of its bytes (of a chunked body's
+// data, not its framing), whatever the pieces it came in; none without a body.
+TEST(RequestReceiver, TheBodysSha256IsTakenWhileItArrives) {
+    Fixture f;
+    const Clock::time_point t0{};
+    {
+        RequestReceiver r(limits(), f.budget, f.pool);
+        std::string body(300000, '\0');
+        for (std::size_t i = 0; i < body.size(); ++i) body[i] = char((i * 7919) >> 3);
+        const std::string req = "POST / HTTP/1.1\r\nContent-Length: 300000\r\n\r\n" + body;
+        for (std::size_t at = 0; at < req.size(); at += 4093) r.feed(req.substr(at, 4093), t0);
+        ASSERT_EQ(r.state(), State::Complete);
+        EXPECT_EQ(r.bodySha256(), probe::sha256Hex(body));
+        EXPECT_GE(r.bodyHashMs(), 0.0);
+    }
+    {
+        RequestReceiver r(limits(), f.budget, f.pool);
+        const std::string all =
+            "POST / HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\n"
+            "5\r\nhello\r\nA;ext=1\r\n0123456789\r\n0\r\nX-T: t\r\n\r\n";
+        for (std::size_t i = 0; i < all.size(); ++i) r.feed(all.substr(i, 1), t0);
+        ASSERT_EQ(r.state(), State::Complete);
+        EXPECT_EQ(r.bodySha256(), probe::sha256Hex("hello0123456789"));
+    }
+    {
+        RequestReceiver r(limits(), f.budget, f.pool);  // pipelined: each its own digest
+        const std::string a = post(3), b = "GET /b HTTP/1.1\r\n\r\n", c = post(5);
+        r.feed(a + b + c, t0);
+        ASSERT_EQ(r.state(), State::Complete);
+        EXPECT_EQ(r.bodySha256(), probe::sha256Hex("bbb"));
+        r.next(t0);
+        ASSERT_EQ(r.state(), State::Complete);
+        EXPECT_EQ(r.bodySha256(), "") << "no body, no digest";
+        r.next(t0);
+        ASSERT_EQ(r.state(), State::Complete);
+        EXPECT_EQ(r.bodySha256(), probe::sha256Hex("bbbbb"));
+    }
 }
 
 TEST(RequestReceiver, BodiesOverTheLimitAndBadFramingAreRefused) {

@@ -2,17 +2,16 @@
 //   json     the probe document (document.h), application/json
 //   threejs  a three.js Object3D JSON of a LightProbe (ObjectLoader.parse), with the flat `sh`
 //            array (sh.fromArray) and `intensity` at the top level too, application/json
-//   unity    the SphericalHarmonicsL2 coefficients and the seven ShadeSH9 constants, application/json
-//   gltf     a glTF root fragment declaring one EXT_lights_image_based light, application/json
-//   glsl     GLSL ES 3.00 source of `vec3 probeIrradiance(vec3 n)`, text/plain
+//   unity    the SphericalHarmonicsL2 coefficients and the seven ShadeSH9 constants,
+//   application/json gltf     a glTF root fragment declaring one EXT_lights_image_based light,
+//   application/json glsl     GLSL ES 3.00 source of `vec3 probeIrradiance(vec3 n)`, text/plain
 // The numbers and their conventions are those of core's exports.h; docs/exports.md explains them.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
-
-#include <nlohmann/json.hpp>
 
 #include "probe/exports.h"
 #include "probe/probe.h"
@@ -36,6 +35,11 @@ struct ExportBody {
 ExportBody renderExport(const ProbeResult& result, const std::string& id, ExportFormat format);
 // The same for a format name; throws Error(BadParameter, "bad_parameter") for an unknown name.
 ExportBody renderExport(const ProbeResult& result, const std::string& id, std::string_view format);
+
+// The json format's body, built once and carrying its own time: `result.timings.jsonMs` is set
+// to the time the document took to build as JSON (its text, which must carry that figure, is
+// written after; the rest of timings_ms as in `result`).
+ExportBody renderTimedDocument(ProbeResult& result, const std::string& id);
 
 // The JSON values inside the bodies (for tests and for embedding).
 nlohmann::json threeJsJson(const ThreeJsExport& e, const std::string& id, int order);

@@ -77,6 +77,7 @@ void App::upload(const httplib::Request& req, httplib::Response& res,
         std::vector<std::string_view> parts;
         std::vector<httplib::MultipartFormData> fields;
         std::string dechunked;
+        KnownId known;  // multipart: the id is of the fields, not of the body
         if (req.is_multipart_form_data()) {
             static const char* kFaces[] = {"px", "nx", "py", "ny", "pz", "nz"};
             fields = readMultipart(read);
@@ -117,8 +118,10 @@ void App::upload(const httplib::Request& req, httplib::Response& res,
                 });
                 parts.push_back(dechunked);
             }
+            // The image is the whole body: its id is the SHA-256 the transport took.
+            if (received) known = {received->bodySha256, received->bodyHashMs};
         }
-        ProbeReply reply = service_.upload(parts, queryOf(req));
+        ProbeReply reply = service_.upload(parts, queryOf(req), known);
         if (reply.created) res.set_header("Location", "/v1/probes/" + reply.id);
         sendReply(req, res, reply, reply.created ? 201 : 200);
     });

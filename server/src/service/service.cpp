@@ -1,25 +1,24 @@
 #include "service/service.h"
 
-#include "storage/result_bundle.h"
-
 #include <algorithm>
 #include <chrono>
+#include <future>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <span>
 #include <thread>
 
-#include <nlohmann/json.hpp>
-
+#include "probe/decode.h"
 #include "probe/document.h"
+#include "probe/error.h"
 #include "probe/exports_format.h"
 #include "probe/parse_probe_document.h"
-#include "probe/error.h"
-#include "probe/probe_id.h"
 #include "probe/probe.h"
-#include "probe/decode.h"
+#include "probe/probe_id.h"
+#include "storage/result_bundle.h"
 
 namespace probe::server {
 namespace {
-
 
 std::span<const std::uint8_t> asBytes(std::string_view s) {
     return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
@@ -46,11 +45,16 @@ double millisSince(std::chrono::steady_clock::time_point t0) {
 
 std::string kindLabel(ErrorKind kind) {
     switch (kind) {
-        case ErrorKind::BadParameter: return "bad_parameter";
-        case ErrorKind::TooLarge: return "too_large";
-        case ErrorKind::Undecodable: return "undecodable";
-        case ErrorKind::Unusable: return "unusable";
-        case ErrorKind::Internal: return "internal";
+        case ErrorKind::BadParameter:
+            return "bad_parameter";
+        case ErrorKind::TooLarge:
+            return "too_large";
+        case ErrorKind::Undecodable:
+            return "undecodable";
+        case ErrorKind::Unusable:
+            return "unusable";
+        case ErrorKind::Internal:
+            return "internal";
     }
     return "internal";
 }
@@ -58,7 +62,7 @@ std::string kindLabel(ErrorKind kind) {
 // The --deadline-s clock of one computation or preview, started when it is constructed
 // (before the queue and the pixel budget): past it the work answers 504 and caches nothing.
 class Deadline {
-public:
+  public:
     Deadline(unsigned ms, Metrics& metrics, const char* what)
         : ms_(ms), metrics_(metrics), what_(what), entered_(std::chrono::steady_clock::now()) {}
     bool passed() const {
@@ -72,7 +76,7 @@ public:
                                 std::to_string(ms_ / 1000) + " s (--deadline-s); retry later");
     }
 
-private:
+  private:
     unsigned ms_;
     Metrics& metrics_;
     const char* what_;
@@ -89,11 +93,16 @@ std::string resultKey(const std::string& id, const RequestParams& params) {
 
 std::string_view sourceName(ResultSource source) {
     switch (source) {
-        case ResultSource::Memory: return "memory";
-        case ResultSource::Disk: return "disk";
-        case ResultSource::Computed: return "computed";
-        case ResultSource::Coalesced: return "coalesced";
-        case ResultSource::Remote: return "redis";
+        case ResultSource::Memory:
+            return "memory";
+        case ResultSource::Disk:
+            return "disk";
+        case ResultSource::Computed:
+            return "computed";
+        case ResultSource::Coalesced:
+            return "coalesced";
+        case ResultSource::Remote:
+            return "redis";
     }
     return "computed";
 }
@@ -101,9 +110,12 @@ std::string_view sourceName(ResultSource source) {
 // Where a cache hit came from (tier is not None).
 static ResultSource sourceOf(CacheTier tier) {
     switch (tier) {
-        case CacheTier::Memory: return ResultSource::Memory;
-        case CacheTier::Remote: return ResultSource::Remote;
-        default: return ResultSource::Disk;
+        case CacheTier::Memory:
+            return ResultSource::Memory;
+        case CacheTier::Remote:
+            return ResultSource::Remote;
+        default:
+            return ResultSource::Disk;
     }
 }
 
@@ -119,10 +131,26 @@ std::vector<std::string_view> splitParts(std::string_view bytes,
     return parts;
 }
 
+struct ProbeService::StagedUpload {
+    std::string record;  // the stored probe's record (its parameters and part sizes)
+    std::string joined;  // six faces, one after the other
+    std::optional<Cache::Pending> bytes, meta;
+    std::future<void> bytesWritten, metaWritten;  // declared last: joined first when destroyed
+    bool started = false;
+    void wait() {
+        if (bytesWritten.valid()) bytesWritten.get();
+        if (metaWritten.valid()) metaWritten.get();
+    }
+};
+
 ProbeService::ProbeService(Cache& cache, Metrics& metrics, const ServiceConfig& config,
                            PreviewRenderer* renderer)
-    : cache_(cache), metrics_(metrics), config_(config), renderer_(renderer),
-      gate_(config.queue, config.computeThreads), pixels_(config.pixelBudgetBytes) {}
+    : cache_(cache),
+      metrics_(metrics),
+      config_(config),
+      renderer_(renderer),
+      gate_(config.queue, config.computeThreads),
+      pixels_(config.pixelBudgetBytes) {}
 
 bool ProbeService::validId(std::string_view id) {
     return id.size() == 64 && std::all_of(id.begin(), id.end(), [](char c) {
@@ -147,8 +175,8 @@ RequestParams ProbeService::parseRequest(const KeyValues& query, RequestParams b
     return params;
 }
 
-ProbeReply ProbeService::upload(const std::vector<std::string_view>& parts,
-                                const KeyValues& query) {
+ProbeReply ProbeService::upload(const std::vector<std::string_view>& parts, const KeyValues& query,
+                                const KnownId& known) {
     if (parts.size() != 1 && parts.size() != 6)
         throw ServiceError(ServiceErrorKind::BadRequest, "missing_image",
                            "send one image, or six faces px nx py ny pz nz");
@@ -157,13 +185,21 @@ ProbeReply ProbeService::upload(const std::vector<std::string_view>& parts,
             throw ServiceError(ServiceErrorKind::BadRequest, "empty_body",
                                "the request carries no image bytes");
     RequestParams params = parseRequest(query, RequestParams{}, parts.size() == 6);
-    const auto hashStart = std::chrono::steady_clock::now();
-    const std::string id = probeId(parts);
     Timings before;
-    before.hashMs = millisSince(hashStart);
-    ProbeReply reply = document(id, params, &parts, before);
-    // Only a probe whose result was computed successfully is stored.
-    reply.created = remember(id, params, parts);
+    std::string id(known.id);
+    before.hashMs = known.hashMs;
+    if (id.empty()) {
+        const auto hashStart = std::chrono::steady_clock::now();
+        id = probeId(parts);
+        before.hashMs = millisSince(hashStart);
+    }
+    // Only a probe whose result was computed successfully is stored: its image and record are
+    // written ahead once the result is good, beside the result's own write, and become entries
+    // after it.
+    StagedUpload staged;
+    ProbeReply reply =
+        document(id, params, &parts, before, [&] { stageUpload(id, params, parts, staged); });
+    reply.created = remember(id, params, parts, staged);
     return reply;
 }
 
@@ -199,35 +235,49 @@ ProbeService::StoredProbe ProbeService::loadProbe(const std::string& id, bool ne
             sha256Hex(*stored.bytes) != id) {
             if (stored.bytes) cache_.erase(bytesKey(id));
             cache_.erase(metaKey(id));
-            throw ServiceError(ServiceErrorKind::NotFound, "probe_not_found",
-                               "the image of probe " + id +
-                                   " is no longer in the cache; upload it again");
+            throw ServiceError(
+                ServiceErrorKind::NotFound, "probe_not_found",
+                "the image of probe " + id + " is no longer in the cache; upload it again");
         }
     }
     return stored;
 }
 
-bool ProbeService::remember(const std::string& id, const RequestParams& params,
-                            const std::vector<std::string_view>& parts) {
-    std::lock_guard lock(storeMutex_);
-    if (cache_.get(metaKey(id))) return false;
-    auto bytes = std::make_shared<std::string>();
+void ProbeService::stageUpload(const std::string& id, const RequestParams& params,
+                               const std::vector<std::string_view>& parts, StagedUpload& staged) {
+    staged.started = true;
     nlohmann::json sizes = nlohmann::json::array();
-    for (std::string_view p : parts) {
-        bytes->append(p);
-        sizes.push_back(p.size());
-    }
+    for (std::string_view p : parts) sizes.push_back(p.size());
     nlohmann::json kv = nlohmann::json::object();
     for (const auto& [k, v] : paramsToKeyValues(params)) kv[k] = v;
-    nlohmann::json meta = {{"params", kv}, {"parts", sizes}};
+    staged.record = nlohmann::json{{"params", kv}, {"parts", sizes}}.dump();
+    if (parts.size() != 1)
+        for (std::string_view p : parts) staged.joined.append(p);
+    const std::string_view image = parts.size() == 1 ? parts[0] : std::string_view(staged.joined);
+    staged.bytesWritten =
+        std::async(std::launch::async, [this, &staged, image, key = bytesKey(id)] {
+            staged.bytes.emplace(cache_.stage(key, image, Cache::Tiers::StoreOnly));
+        });
+    staged.metaWritten = std::async(std::launch::async, [this, &staged, key = metaKey(id)] {
+        staged.meta.emplace(cache_.stage(key, staged.record, Cache::Tiers::MemoryAndStore));
+    });
+}
+
+bool ProbeService::remember(const std::string& id, const RequestParams& params,
+                            const std::vector<std::string_view>& parts, StagedUpload& staged) {
+    std::lock_guard lock(storeMutex_);
+    if (cache_.get(metaKey(id))) return false;  // what was staged is dropped
+    if (!staged.started) stageUpload(id, params, parts, staged);
+    staged.wait();
     // Bytes first: a record on disk always has its image behind it.
-    cache_.put(bytesKey(id), std::move(bytes));
-    cache_.put(metaKey(id), std::make_shared<const std::string>(meta.dump()));
+    staged.bytes->commit();
+    staged.meta->commit();
     return true;
 }
 
 ProbeReply ProbeService::document(const std::string& id, const RequestParams& params,
-                                  const std::vector<std::string_view>* parts, Timings before) {
+                                  const std::vector<std::string_view>* parts, Timings before,
+                                  const std::function<void()>& computed) {
     const std::string key = resultKey(id, params);
     const std::string& format = params.format;
     auto usable = [&](const Bytes& bundle) { return bundle && findInBundle(*bundle, format); };
@@ -243,9 +293,10 @@ ProbeReply ProbeService::document(const std::string& id, const RequestParams& pa
         // A bundle that lacks this format: compute again.
         auto outcome = inflight_.run(key, [&]() -> Bytes {
             if (Bytes again = cache_.get(key); usable(again)) return again;  // finished meanwhile
-            if (parts) return compute(id, params, *parts, before);
+            if (parts) return compute(id, params, *parts, before, computed);
             StoredProbe stored = loadProbe(id, true);
-            return compute(id, params, splitParts(*stored.bytes, stored.partSizes), before);
+            return compute(id, params, splitParts(*stored.bytes, stored.partSizes), before,
+                           computed);
         });
         bundle = outcome.value;
         reply.source = outcome.leader ? ResultSource::Computed : ResultSource::Coalesced;
@@ -285,7 +336,8 @@ std::uint64_t ProbeService::decodedBytes(const RequestParams& params,
 }
 
 Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
-                            const std::vector<std::string_view>& parts, const Timings& before) {
+                            const std::vector<std::string_view>& parts, const Timings& before,
+                            const std::function<void()>& computed) {
     const Deadline deadline(config_.deadlineMs, metrics_, "computation");
     auto ticket = enterGate();
     auto lease = pixels_.acquire(decodedBytes(params, parts));
@@ -306,17 +358,16 @@ Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
         }
         result.timings.hashMs = before.hashMs;
         result.timings.storeMs = before.storeMs;
-        // The JSON document's own time, measured on a first rendering (the bundle's carries it).
-        const auto jsonStart = std::chrono::steady_clock::now();
-        (void)renderExport(result, id, "json");
-        result.timings.jsonMs = millisSince(jsonStart);
-        // Every format at once: the exports are small next to the projection.
+        // Every format at once: the exports are small next to the projection. The document is
+        // rendered once, carrying its own time.
         std::vector<BundleEntry> entries;
         std::string_view names = kExportFormatNames;
         while (!names.empty()) {
             const std::size_t bar = std::min(names.find('|'), names.size());
-            ExportBody out = renderExport(result, id, names.substr(0, bar));
-            entries.push_back({std::string(names.substr(0, bar)), out.contentType, out.body});
+            const std::string_view name = names.substr(0, bar);
+            ExportBody out =
+                name == "json" ? renderTimedDocument(result, id) : renderExport(result, id, name);
+            entries.push_back({std::string(name), out.contentType, std::move(out.body)});
             names.remove_prefix(std::min(bar + 1, names.size()));
         }
         auto text = std::make_shared<const std::string>(encodeBundle(entries));
@@ -327,6 +378,7 @@ Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
                          seconds(std::chrono::steady_clock::now() - start));
         // Too late: answered as a failure and not cached.
         if (deadline.passed()) throw deadline.error("ran past");
+        if (computed) computed();
         cache_.put(resultKey(id, params), text);
         return text;
     } catch (const Error& e) {
@@ -350,7 +402,8 @@ ProbeReply ProbeService::preview(const std::string& id, const KeyValues& query) 
     params.format = "json";
     // The preview parameters, parsed once for the key, the pixel budget and the render.
     const std::unique_ptr<const PreviewOptions> options = renderer_->parseOptions(query);
-    const std::string key = "preview/" + id + "?" + canonicalParams(params) + "#" + options->canonical();
+    const std::string key =
+        "preview/" + id + "?" + canonicalParams(params) + "#" + options->canonical();
     ProbeReply reply;
     reply.id = id;
     CacheTier tier = CacheTier::None;

@@ -7,18 +7,19 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include "storage/cache.h"
+#include "probe/params.h"
 #include "service/compute_gate.h"
 #include "service/inflight.h"
 #include "service/metrics.h"
 #include "service/preview.h"
-#include "probe/params.h"
+#include "storage/cache.h"
 
 namespace probe::server {
 
@@ -32,13 +33,13 @@ enum class ServiceErrorKind {
 };
 
 class ServiceError : public std::runtime_error {
-public:
+  public:
     ServiceError(ServiceErrorKind kind, std::string code, const std::string& message)
         : std::runtime_error(message), kind_(kind), code_(std::move(code)) {}
     ServiceErrorKind kind() const { return kind_; }
     const std::string& code() const { return code_; }
 
-private:
+  private:
     ServiceErrorKind kind_;
     std::string code_;
 };
@@ -48,20 +49,27 @@ std::string_view sourceName(ResultSource source);
 
 struct ProbeReply {
     std::string id;
-    Bytes body;                // the response body (the probe document as JSON, or a PNG)
+    Bytes body;  // the response body (the probe document as JSON, or a PNG)
     std::string contentType;
-    std::string etag;          // strong, quoted: "\"<sha256 of body>\""
-    bool created = false;      // upload: the probe was not stored before
+    std::string etag;      // strong, quoted: "\"<sha256 of body>\""
+    bool created = false;  // upload: the probe was not stored before
     ResultSource source = ResultSource::Computed;
+};
+
+// The probe id of an upload when it is known already: the SHA-256 of one image's bytes, taken
+// while they arrived (the transport hashes every body), and the milliseconds it took.
+struct KnownId {
+    std::string_view id;  // empty: not known, the service hashes the parts
+    double hashMs = 0.0;
 };
 
 struct ServiceConfig {
     std::uint64_t maxPixels = std::uint64_t(16384) * 8192;
-    std::size_t queue = 16;           // computations running or waiting
-    std::size_t computeThreads = 1;   // computations at once
-    unsigned computeDelayMs = 0;      // testing only
+    std::size_t queue = 16;              // computations running or waiting
+    std::size_t computeThreads = 1;      // computations at once
+    unsigned computeDelayMs = 0;         // testing only
     std::uint64_t pixelBudgetBytes = 0;  // decoded float RGB bytes at once; 0: unbounded
-    unsigned deadlineMs = 0;          // per computation or preview render, waits included; 0: none
+    unsigned deadlineMs = 0;  // per computation or preview render, waits included; 0: none
 };
 
 // Bytes of decoded pixels in flight: a computation takes its share (from the image headers)
@@ -70,10 +78,10 @@ struct ServiceConfig {
 // waits (it already holds a place in the bounded queue, so waiters are bounded). One image
 // larger than the whole budget runs alone.
 class PixelBudget {
-public:
+  public:
     explicit PixelBudget(std::uint64_t limit) : limit_(limit) {}
     class Lease {
-    public:
+      public:
         Lease(PixelBudget* budget, std::uint64_t bytes) : budget_(budget), bytes_(bytes) {}
         Lease(Lease&& o) noexcept : budget_(o.budget_), bytes_(o.bytes_) { o.budget_ = nullptr; }
         Lease(const Lease&) = delete;
@@ -83,7 +91,7 @@ public:
             if (budget_) budget_->release(bytes_);
         }
 
-    private:
+      private:
         PixelBudget* budget_;
         std::uint64_t bytes_;
     };
@@ -105,7 +113,7 @@ public:
     }
     std::uint64_t limit() const { return limit_; }
 
-private:
+  private:
     void release(std::uint64_t bytes) {
         {
             std::lock_guard lock(mutex_);
@@ -120,13 +128,14 @@ private:
 };
 
 class ProbeService {
-public:
+  public:
     ProbeService(Cache& cache, Metrics& metrics, const ServiceConfig& config,
                  PreviewRenderer* renderer = nullptr);
 
     // One image file (parts.size() == 1) or six faces px nx py ny pz nz. Throws probe::Error
-    // (400/413/415/422) or ServiceError.
-    ProbeReply upload(const std::vector<std::string_view>& parts, const KeyValues& query);
+    // (400/413/415/422) or ServiceError. `known`: the id of the parts, if already taken.
+    ProbeReply upload(const std::vector<std::string_view>& parts, const KeyValues& query,
+                      const KnownId& known = {});
     // A stored probe with its upload parameters, overridden by `query`.
     ProbeReply get(const std::string& id, const KeyValues& query);
     // The preview PNG of a stored probe (ServiceError Unavailable without a renderer).
@@ -138,21 +147,34 @@ public:
     std::size_t runningComputations() const { return gate_.running(); }
     const PixelBudget& pixelBudget() const { return pixels_; }
 
-private:
+  private:
     struct StoredProbe {
-        RequestParams params;                 // as uploaded
-        Bytes bytes;                          // all parts concatenated
-        std::vector<std::size_t> partSizes;   // 1 entry, or 6 for faces
+        RequestParams params;                // as uploaded
+        Bytes bytes;                         // all parts concatenated
+        std::vector<std::size_t> partSizes;  // 1 entry, or 6 for faces
     };
+    // An upload's image and record, written ahead (Cache::stage) while its result is being
+    // stored, committed once it is.
+    struct StagedUpload;
     RequestParams parseRequest(const KeyValues& query, RequestParams base, bool faces) const;
     StoredProbe loadProbe(const std::string& id, bool needBytes);
+    // Starts writing the image and the record ahead, both at once (the image from where it was
+    // received), on threads of their own.
+    void stageUpload(const std::string& id, const RequestParams& params,
+                     const std::vector<std::string_view>& parts, StagedUpload& staged);
+    // Stores the image, then its record (staged first if it was not), unless the probe is
+    // known already (false).
     bool remember(const std::string& id, const RequestParams& params,
-                  const std::vector<std::string_view>& parts);
-    // `before`: the stages already spent on this request (hash), for timings_ms.
+                  const std::vector<std::string_view>& parts, StagedUpload& staged);
+    // `before`: the stages already spent on this request (hash), for timings_ms. `computed`,
+    // when set, is called by a computation of this request once its result is good, before
+    // that result is stored.
     ProbeReply document(const std::string& id, const RequestParams& params,
-                        const std::vector<std::string_view>* parts, Timings before = {});
+                        const std::vector<std::string_view>* parts, Timings before = {},
+                        const std::function<void()>& computed = {});
     Bytes compute(const std::string& id, const RequestParams& params,
-                  const std::vector<std::string_view>& parts, const Timings& before);
+                  const std::vector<std::string_view>& parts, const Timings& before,
+                  const std::function<void()>& computed);
     // A place in the bounded work queue (ServiceError Overloaded when it is full).
     ComputeGate::Ticket enterGate();
     // The decoded float RGB bytes of `parts`, from their headers (0 without a pixel budget).

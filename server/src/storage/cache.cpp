@@ -7,21 +7,36 @@
 namespace probe::server {
 namespace {
 
+// The disk store's staged put as the store tier's.
+class DiskStaged final : public StagedPut {
+  public:
+    DiskStaged(DiskStore& disk, DiskStore::Staged staged)
+        : disk_(disk), staged_(std::move(staged)) {}
+    bool commit() override { return disk_.commit(staged_); }
+
+  private:
+    DiskStore& disk_;
+    DiskStore::Staged staged_;
+};
+
 // The embedded disk store as the cache's store tier.
 class DiskTier final : public Store {
-public:
+  public:
     explicit DiskTier(DiskStore& disk) : disk_(disk) {}
     std::optional<std::string> get(const std::string& key) override { return disk_.get(key); }
     bool put(const std::string& key, std::string_view payload) override {
         return disk_.put(key, payload);
     }
     void erase(const std::string& key) override { disk_.erase(key); }
+    std::unique_ptr<StagedPut> stage(const std::string& key, std::string_view payload) override {
+        return std::make_unique<DiskStaged>(disk_, disk_.stage(key, payload));
+    }
     std::string_view backend() const override { return "disk"; }
     std::string location() const override { return disk_.dir().string(); }
     bool writable() const override { return disk_.writable(); }
     StoreStats stats() const override { return disk_.stats(); }
 
-private:
+  private:
     DiskStore& disk_;
 };
 
@@ -68,6 +83,43 @@ bool Cache::put(const std::string& key, Bytes value) {
     if (!value) return false;
     memory_.put(key, value);
     return store_->put(key, *value);
+}
+
+// A store with nothing to do ahead: the put at commit().
+class DeferredPut final : public StagedPut {
+  public:
+    DeferredPut(Store& store, std::string key, std::string_view payload)
+        : store_(store), key_(std::move(key)), payload_(payload) {}
+    bool commit() override { return store_.put(key_, payload_); }
+
+  private:
+    Store& store_;
+    std::string key_;
+    std::string_view payload_;
+};
+
+std::unique_ptr<StagedPut> Store::stage(const std::string& key, std::string_view payload) {
+    return std::make_unique<DeferredPut>(*this, key, payload);
+}
+
+Cache::Pending::Pending(Cache& cache, std::string key, std::string_view value, Tiers tiers)
+    : cache_(&cache),
+      key_(std::move(key)),
+      value_(value),
+      tiers_(tiers),
+      staged_(cache.store_->stage(key_, value_)) {}
+
+bool Cache::Pending::commit() {
+    if (!cache_) return false;
+    const bool stored = staged_->commit();
+    if (!stored || tiers_ == Tiers::MemoryAndStore)
+        cache_->memory_.put(key_, std::make_shared<const std::string>(value_));
+    cache_ = nullptr;
+    return stored;
+}
+
+Cache::Pending Cache::stage(std::string key, std::string_view value, Tiers tiers) {
+    return Pending(*this, std::move(key), value, tiers);
 }
 
 void Cache::erase(const std::string& key) {

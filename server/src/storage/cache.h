@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "storage/disk_store.h"
 #include "storage/memory_lru.h"
@@ -36,7 +37,7 @@ struct CacheStats {
 };
 
 class Cache {
-public:
+  public:
     // Throws std::invalid_argument for a backend it does not know.
     explicit Cache(const CacheConfig& config);
 
@@ -44,6 +45,31 @@ public:
     Bytes get(const std::string& key, CacheTier* tier = nullptr);
     // Stores in memory and on disk; false when the disk write failed (memory still has it).
     bool put(const std::string& key, Bytes value);
+
+    // Which tiers a staged value goes to: both (as put()), or the store only (large values read
+    // rarely, such as an upload's image: no copy of them in the memory LRU), into memory as
+    // well only when the store did not take it (failing or disabled), so that this process
+    // still has it.
+    enum class Tiers { MemoryAndStore, StoreOnly };
+    // put() in two steps (Store::stage): written ahead into the store tier, stored by commit()
+    // (false: not stored in the store tier, as put()); dropped if never committed. `value`
+    // must outlive it (it is stored from where it is).
+    class Pending {
+      public:
+        Pending(Pending&&) noexcept = default;
+        Pending& operator=(Pending&&) noexcept = default;
+        bool commit();
+
+      private:
+        friend class Cache;
+        Pending(Cache& cache, std::string key, std::string_view value, Tiers tiers);
+        Cache* cache_;  // null once committed
+        std::string key_;
+        std::string_view value_;
+        Tiers tiers_;
+        std::unique_ptr<StagedPut> staged_;
+    };
+    Pending stage(std::string key, std::string_view value, Tiers tiers);
     void erase(const std::string& key);
 
     bool writable() const { return store_->writable(); }
@@ -56,7 +82,7 @@ public:
     bool remote() const { return remote_; }
     MemoryLru& memory() { return memory_; }
 
-private:
+  private:
     MemoryLru memory_;
     DiskStore disk_;
     std::unique_ptr<Store> store_;  // the disk store (through an adapter) or a remote one

@@ -9,6 +9,7 @@
 #include <charconv>
 #include <chrono>
 #include <fstream>
+#include <span>
 #include <system_error>
 #include <thread>
 #include <vector>
@@ -23,11 +24,19 @@ namespace {
 // then the key, then the payload.
 constexpr std::string_view kMagic = "probe-cache 1\n";
 
+// SHA-256 of key and payload one after the other (hashed in place, nothing copied).
 std::string checksum(const std::string& key, std::string_view payload) {
-    std::string all;
-    all.reserve(key.size() + payload.size());
-    all.append(key).append(payload);
-    return sha256Hex(all);
+    const std::string_view parts[] = {key, payload};
+    return sha256Hex(parts);
+}
+
+// The magic line, the checksum line and the key: everything of a file before its payload.
+std::string fileHead(const std::string& key, std::string_view payload) {
+    std::string out(kMagic);
+    out += checksum(key, payload) + " " + std::to_string(key.size()) + " " +
+           std::to_string(payload.size()) + "\n";
+    out += key;
+    return out;
 }
 
 bool writeAll(int fd, std::string_view data) {
@@ -37,6 +46,18 @@ bool writeAll(int fd, std::string_view data) {
         if (n == 0) errno = EIO;
         if (n <= 0) return false;
         data.remove_prefix(static_cast<std::size_t>(n));
+    }
+    return true;
+}
+
+// Bytes [from, to) of the concatenation of `parts`, written in order.
+bool writeRange(int fd, std::span<const std::string_view> parts, std::size_t from, std::size_t to) {
+    std::size_t at = 0;
+    for (std::string_view part : parts) {
+        const std::size_t begin = std::clamp(from, at, at + part.size());
+        const std::size_t end = std::clamp(to, at, at + part.size());
+        if (end > begin && !writeAll(fd, part.substr(begin - at, end - begin))) return false;
+        at += part.size();
     }
     return true;
 }
@@ -71,10 +92,7 @@ bool isHexName(const std::string& name) {
 }  // namespace
 
 std::string DiskStore::encode(const std::string& key, std::string_view payload) {
-    std::string out(kMagic);
-    out += checksum(key, payload) + " " + std::to_string(key.size()) + " " +
-           std::to_string(payload.size()) + "\n";
-    out += key;
+    std::string out = fileHead(key, payload);
     out.append(payload);
     return out;
 }
@@ -103,7 +121,9 @@ std::optional<std::string> DiskStore::decode(const std::string& key, std::string
 }
 
 DiskStore::DiskStore(fs::path dir, std::uint64_t capacityBytes)
-    : dir_(std::move(dir)), objects_(dir_ / "objects"), tmp_(dir_ / "tmp"),
+    : dir_(std::move(dir)),
+      objects_(dir_ / "objects"),
+      tmp_(dir_ / "tmp"),
       capacity_(capacityBytes) {
     if (capacity_ == 0) return;
     std::error_code ec;
@@ -179,20 +199,44 @@ std::optional<std::string> DiskStore::get(const std::string& key) {
 }
 
 bool DiskStore::put(const std::string& key, std::string_view payload) {
-    if (capacity_ == 0) return false;
-    const std::string file = encode(key, payload);
-    if (file.size() > capacity_) return false;
-    const fs::path path = pathFor(key);
-    const std::string name = path.filename().string();
+    Staged staged = stage(key, payload);
+    return commit(staged);
+}
+
+DiskStore::Staged::~Staged() {
+    if (tmp_.empty()) return;
     std::error_code ec;
-    bool newFolder = fs::create_directories(path.parent_path(), ec);
+    fs::remove(tmp_, ec);
+}
+
+DiskStore::Staged::Staged(Staged&& o) noexcept
+    : tmp_(std::move(o.tmp_)),
+      path_(std::move(o.path_)),
+      size_(o.size_),
+      err_(o.err_),
+      newFolder_(o.newFolder_) {
+    o.tmp_.clear();
+}
+
+DiskStore::Staged DiskStore::stage(const std::string& key, std::string_view payload) {
+    Staged staged;
+    if (capacity_ == 0) return staged;
+    // The file is its head and the payload, written from where they are (no encoded copy).
+    const std::string head = fileHead(key, payload);
+    const std::string_view file[] = {head, payload};
+    staged.size_ = head.size() + payload.size();
+    if (staged.size_ > capacity_) return staged;
+    staged.path_ = pathFor(key);
+    std::error_code ec;
+    staged.newFolder_ = fs::create_directories(staged.path_.parent_path(), ec);
     std::uint64_t serial;
     {
         std::lock_guard lock(mutex_);
         serial = ++tempCounter_;
     }
-    const fs::path tmp = tmp_ / (name + "." + std::to_string(::getpid()) + "." +
-                                 std::to_string(serial) + ".tmp");
+    const fs::path tmp =
+        tmp_ / (staged.path_.filename().string() + "." + std::to_string(::getpid()) + "." +
+                std::to_string(serial) + ".tmp");
     int err = 0;  // errno of the first step that failed
     auto step = [&](bool done) {
         if (!done && !err) err = errno ? errno : EIO;
@@ -201,30 +245,46 @@ bool DiskStore::put(const std::string& key, std::string_view payload) {
     int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     bool ok = step(fd >= 0);
     if (ok) {
+        staged.tmp_ = tmp;  // from here on removed unless committed
+        const std::size_t size = staged.size_;
         if (const unsigned delay = debugWriteDelayMs_.load()) {
-            const std::string_view all(file);
-            ok = step(writeAll(fd, all.substr(0, all.size() / 2)));
+            ok = step(writeRange(fd, file, 0, size / 2));
             std::this_thread::sleep_for(std::chrono::milliseconds(delay));
-            ok = ok && step(writeAll(fd, all.substr(all.size() / 2))) && step(::fsync(fd) == 0);
+            ok = ok && step(writeRange(fd, file, size / 2, size)) && step(::fsync(fd) == 0);
         } else {
-            ok = step(writeAll(fd, file)) && step(::fsync(fd) == 0);
+            ok = step(writeRange(fd, file, 0, size)) && step(::fsync(fd) == 0);
         }
         ok = step(::close(fd) == 0) && ok;
     }
-    if (ok) ok = step(::rename(tmp.c_str(), path.c_str()) == 0);
-    if (ok) {
-        ok = step(fsyncPath(path.parent_path()));
-        if (newFolder) fsyncPath(objects_);
+    staged.err_ = ok ? 0 : (err ? err : EIO);
+    return staged;
+}
+
+bool DiskStore::commit(Staged& staged) {
+    if (staged.path_.empty()) return false;  // disabled, or larger than the whole store
+    int err = staged.err_;
+    bool ok = err == 0 && !staged.tmp_.empty();
+    if (ok && ::rename(staged.tmp_.c_str(), staged.path_.c_str()) != 0) {
+        ok = false;
+        err = errno ? errno : EIO;
     }
+    if (ok) {
+        staged.tmp_.clear();  // renamed: no longer a temp file to remove
+        if (!fsyncPath(staged.path_.parent_path())) {
+            ok = false;
+            err = errno ? errno : EIO;
+        }
+        if (staged.newFolder_) fsyncPath(objects_);
+    }
+    const std::string name = staged.path_.filename().string();
     std::lock_guard lock(mutex_);
-    noteWriteLocked(ok, err, file.size());
+    noteWriteLocked(ok, err, staged.size_);
     if (!ok) {
-        fs::remove(tmp, ec);
         ++writeFailures_;
         return false;
     }
     if (auto it = index_.find(name); it != index_.end()) forgetLocked(name);
-    Entry entry{file.size(), 0};
+    Entry entry{staged.size_, 0};
     auto& stored = index_[name] = entry;
     bytes_ += entry.size;
     touchLocked(name, stored);

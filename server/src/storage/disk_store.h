@@ -24,13 +24,36 @@ namespace probe::server {
 using DiskStoreStats = StoreStats;
 
 class DiskStore {
-public:
+  public:
     // Creates the folders when missing and indexes what a previous run left. capacityBytes 0
     // disables the store (every get misses, every put is skipped).
     DiskStore(std::filesystem::path dir, std::uint64_t capacityBytes);
 
     std::optional<std::string> get(const std::string& key);
     bool put(const std::string& key, std::string_view payload);  // false: not stored
+
+    // put() in two steps, for a value that is known before it may be stored: stage() writes
+    // and fsyncs its temp file (nothing of it is visible yet), commit() renames it into
+    // objects/ and fsyncs the folder (false: not stored, as put()). A staged file that is not
+    // committed is removed with its Staged (and by the next start after a crash).
+    class Staged {
+      public:
+        Staged() = default;
+        Staged(Staged&& o) noexcept;
+        Staged(const Staged&) = delete;
+        Staged& operator=(const Staged&) = delete;
+        Staged& operator=(Staged&&) = delete;
+        ~Staged();
+
+      private:
+        friend class DiskStore;
+        std::filesystem::path tmp_, path_;  // path_ empty: nothing to store
+        std::uint64_t size_ = 0;
+        int err_ = 0;  // errno of the failed write (0: written)
+        bool newFolder_ = false;
+    };
+    Staged stage(const std::string& key, std::string_view payload);
+    bool commit(Staged& staged);
     void erase(const std::string& key);
 
     // True when a file can be created in the store now (checked by doing it). A failed put is
@@ -51,7 +74,7 @@ public:
     // The payload when `file` is a valid entry for `key`.
     static std::optional<std::string> decode(const std::string& key, std::string_view file);
 
-private:
+  private:
     struct Entry {
         std::uint64_t size = 0;
         std::uint64_t tick = 0;  // larger = accessed more recently
@@ -65,8 +88,8 @@ private:
     std::filesystem::path dir_, objects_, tmp_;
     const std::uint64_t capacity_;
     mutable std::mutex mutex_;
-    std::unordered_map<std::string, Entry> index_;      // by file name (hex)
-    std::map<std::uint64_t, std::string> byAccess_;     // tick -> file name
+    std::unordered_map<std::string, Entry> index_;   // by file name (hex)
+    std::map<std::uint64_t, std::string> byAccess_;  // tick -> file name
     std::uint64_t nextTick_ = 1;
     std::uint64_t bytes_ = 0;
     std::uint64_t evictions_ = 0, corrupt_ = 0, writeFailures_ = 0;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -13,22 +14,34 @@
 namespace probe::server {
 
 struct StoreStats {
-    std::uint64_t entries = 0;   // what the store knows of (0 where it does not count)
+    std::uint64_t entries = 0;  // what the store knows of (0 where it does not count)
     std::uint64_t bytes = 0;
     std::uint64_t evictions = 0;
-    std::uint64_t corrupt = 0;         // values found damaged and dropped
+    std::uint64_t corrupt = 0;  // values found damaged and dropped
     std::uint64_t writeFailures = 0;
-    std::uint64_t errors = 0;          // failed round trips (unreachable, timeouts, error replies)
-    std::string lastWriteError;        // why the standing write failure failed ("" if none)
+    std::uint64_t errors = 0;    // failed round trips (unreachable, timeouts, error replies)
+    std::string lastWriteError;  // why the standing write failure failed ("" if none)
+};
+
+// A put written ahead (Store::stage): commit() stores it, with put()'s result; one that is
+// destroyed uncommitted leaves nothing behind.
+class StagedPut {
+  public:
+    virtual ~StagedPut() = default;
+    virtual bool commit() = 0;
 };
 
 class Store {
-public:
+  public:
     virtual ~Store() = default;
 
     virtual std::optional<std::string> get(const std::string& key) = 0;
     virtual bool put(const std::string& key, std::string_view payload) = 0;  // false: not stored
     virtual void erase(const std::string& key) = 0;
+    // put() in two steps, for a value known before it may be stored: what can be done ahead
+    // (the disk store writes and fsyncs its temp file) is done here, the entry appears at
+    // commit(). `payload` must outlive the StagedPut. By default nothing is done ahead.
+    virtual std::unique_ptr<StagedPut> stage(const std::string& key, std::string_view payload);
 
     virtual std::string_view backend() const = 0;  // "disk", "redis"
     virtual std::string location() const = 0;      // a folder, or redis://host:port/db

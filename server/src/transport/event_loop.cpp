@@ -250,6 +250,8 @@ void EventLoop::toWorker(Connection& c) {
         request.bytes = r.request();
         request.headerSize = r.headerSize();
         request.chunked = r.chunked();
+        request.bodySha256 = r.bodySha256();
+        request.bodyHashMs = r.bodyHashMs();
         request.remoteIp = owned->peerIp();
         request.remotePort = owned->peerPort();
         request.headersAt = r.headersAt();

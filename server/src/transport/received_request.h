@@ -22,6 +22,10 @@ struct ReceivedRequest {
     std::string_view bytes;      // request line, headers and body
     std::size_t headerSize = 0;  // where the body starts
     bool chunked = false;        // the body is in chunked framing
+    // Hex SHA-256 of the body's bytes (a chunked body's data), taken while they arrived, and
+    // the milliseconds it took; empty without a body.
+    std::string_view bodySha256;
+    double bodyHashMs = 0.0;
     std::string_view remoteIp;
     int remotePort = 0;
     std::chrono::steady_clock::time_point headersAt{};  // when the headers were in

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <chrono>
 #include <cstring>
 
 namespace probe::server {
@@ -156,6 +157,8 @@ void RequestReceiver::headersEnded(Clock::time_point now) {
         grow(headerSize_ +
              static_cast<std::size_t>(std::min<std::uint64_t>(contentLength_, kReserveUpFront)));
     state_ = State::Body;
+    bodyHash_ = Sha256();
+    bodyHashMs_ = 0.0;
     chunk_ = Chunk::Size;
     chunkPos_ = headerSize_;
     chunkLeft_ = chunkData_ = chunkLine_ = trailerBytes_ = 0;
@@ -216,7 +219,11 @@ void RequestReceiver::bodyArrived(std::size_t from, Clock::time_point now) {
     charged_ += arrived;
     limiter_.bodyBytes(arrived, now);
     if (framing_ == Framing::Length) {
+        // The read that ended the headers may hold more than the body (a pipelined request).
         const std::uint64_t total = headerSize_ + contentLength_;
+        const std::size_t end =
+            static_cast<std::size_t>(std::min<std::uint64_t>(buffer_.size(), total));
+        if (end > from) hashBody(buffer_.data() + from, end - from);
         if (buffer_.size() >= total) complete(static_cast<std::size_t>(total));
         return;
     }
@@ -252,6 +259,7 @@ void RequestReceiver::scanChunks(std::size_t from) {
                 break;
             case Chunk::Data: {
                 const std::uint64_t n = std::min<std::uint64_t>(chunkLeft_, buffer_.size() - i);
+                hashBody(data + i, static_cast<std::size_t>(n));
                 i += static_cast<std::size_t>(n);
                 chunkLeft_ -= n;
                 chunkData_ += n;
@@ -282,9 +290,19 @@ void RequestReceiver::scanChunks(std::size_t from) {
     chunkPos_ = i;
 }
 
+void RequestReceiver::hashBody(const char* data, std::size_t size) {
+    if (size == 0) return;
+    const auto start = std::chrono::steady_clock::now();
+    bodyHash_.update({data, size});
+    bodyHashMs_ +=
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
 void RequestReceiver::complete(std::size_t size) {
     requestSize_ = size;
     state_ = State::Complete;
+    // A request without a body has no digest (and the hasher is still empty).
+    if (headerSize_ < size) bodyDigest_ = bodyHash_.hex();
 }
 
 void RequestReceiver::fail(ReadRefusal why) {
@@ -316,6 +334,8 @@ void RequestReceiver::next(Clock::time_point now) {
     headerSize_ = requestSize_ = 0;
     framing_ = Framing::None;
     wantsContinue_ = false;
+    bodyDigest_.clear();
+    bodyHashMs_ = 0.0;
     if (leftover == 0) {
         buffer_.clear();
         pool_.give(std::move(buffer_));

@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 
+#include "probe/sha256.h"
 #include "transport/body_budget.h"
 #include "transport/receive_buffer.h"
 #include "transport/request_limits.h"
@@ -68,6 +69,11 @@ class RequestReceiver {
     std::string_view request() const { return {buffer_.data(), requestSize_}; }
     std::size_t headerSize() const { return headerSize_; }
     bool chunked() const { return framing_ == Framing::Chunked; }
+    // Complete: the lower-case hex SHA-256 of the body's bytes (a chunked body's data, without
+    // its framing), taken while they arrived; empty for a request without a body. And the
+    // milliseconds spent hashing.
+    const std::string& bodySha256() const { return bodyDigest_; }
+    double bodyHashMs() const { return bodyHashMs_; }
     Clock::time_point headersAt() const { return headersAt_; }
 
     // The current request's body is no longer needed (its response is being written): its
@@ -90,6 +96,7 @@ class RequestReceiver {
     void bodyArrived(std::size_t from, Clock::time_point now);
     void scanChunks(std::size_t from);
     void complete(std::size_t size);
+    void hashBody(const char* data, std::size_t size);
     void fail(ReadRefusal why);
 
     RequestLimiter limiter_;
@@ -109,6 +116,9 @@ class RequestReceiver {
     bool wantsContinue_ = false;
     std::string forwardedFor_;
     Clock::time_point headersAt_{};
+    Sha256 bodyHash_;         // of the body bytes so far
+    std::string bodyDigest_;  // Complete: of the whole body
+    double bodyHashMs_ = 0.0;
 
     // Chunked framing, scanned as it arrives.
     Chunk chunk_ = Chunk::Size;
