@@ -71,9 +71,9 @@ struct SunReport {
     SunModelErrors errors;  // SH only and sun + residual (only with a sun)
 };
 
-// The stages of one request, in milliseconds (the document's timings_ms). The library fills
-// decode, project and derive; a server fills the rest: hash (SHA-256 of the body, the id),
-// store (the result store's lookup before computing), json (the JSON document rendered).
+// The stages of one request, in milliseconds (the document's timings_ms; total is their sum). The
+// library fills decode, project, derive; a server the rest: hash (SHA-256 of the body, the id: the
+// time spent hashing it as it arrived), store (lookup before computing), json (document built).
 struct Timings {
     double decodeMs = 0.0;
     double projectMs = 0.0;
