@@ -40,4 +40,4 @@ target_include_directories(core_openexr_test PRIVATE ${PROJECT_SOURCE_DIR}/core/
 target_compile_definitions(core_openexr_test PRIVATE PROBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(core_openexr_test PRIVATE probe_core_test_support probe_core
                       OpenImageIO::OpenImageIO OpenEXR::OpenEXR GTest::gtest_main)
-probe_add_gtest(core.openexr core_openexr_test LABELS sanitize)
+probe_add_gtest(core.openexr core_openexr_test LABELS sanitize COST 10)
