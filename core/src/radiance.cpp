@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <string_view>
@@ -56,11 +57,19 @@ std::optional<RadianceHeader> resolution(std::string_view line) {
     return header;
 }
 
-// 2^(e - 136) for e > 0 and 0 for e = 0: the factor of rgbe2float, exact in float.
+// The factor of rgbe2float for e > 0 (0 for e = 0): 2^(e - 136) as OpenImageIO's reader has it,
+// a table of the powers written with 8 significant digits and read back as float. That is the
+// power of two itself but for e = 40, 223 and 226, where it is one ulp below.
 const std::array<float, 256>& exponentTable() {
     static const std::array<float, 256> table = [] {
         std::array<float, 256> t{};
-        for (int e = 1; e < 256; ++e) t[e] = std::ldexp(1.0f, e - 136);
+        for (int e = 1; e < 256; ++e) {
+            char digits[32];
+            const auto printed =
+                std::to_chars(digits, digits + sizeof digits, std::ldexp(1.0f, e - 136),
+                              std::chars_format::general, 8);
+            std::from_chars(digits, printed.ptr, t[std::size_t(e)]);
+        }
         return t;
     }();
     return table;

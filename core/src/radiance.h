@@ -6,8 +6,9 @@
 // decodes it or refuses it as it does any file: this reader never guesses.
 //
 // Pixels are Greg Ward's RGBE: (r, g, b, e) -> (r, g, b) 2^(e - 136), and black for e = 0,
-// computed exactly in float (an 8-bit mantissa times a power of two), so the floats are those
-// of OpenImageIO's reader bit for bit.
+// an 8-bit mantissa times OpenImageIO's factor for e (its table of 2^(e - 136) with 8
+// significant digits: the power of two but for three exponents), so the floats are those of
+// OpenImageIO's reader bit for bit.
 #pragma once
 
 #include <cstddef>

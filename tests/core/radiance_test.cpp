@@ -201,6 +201,16 @@ TEST(Radiance, FlatScanlinesAreOursAndAgree) {
     }
 }
 
+// Every exponent, with three mantissas: OpenImageIO's factor is one ulp below 2^(e - 136) for
+// some exponents (its table has 8 significant digits), and ours must be the same.
+TEST(Radiance, EveryExponentConvertsAsOpenImageIOConvertsIt) {
+    const int w = 16, h = 16;
+    Bytes b = header(w, h);
+    for (int e = 0; e < 256; ++e) b.insert(b.end(), {200, 42, 131, std::uint8_t(e)});
+    EXPECT_TRUE(takenByOurReader(b));
+    expectAgrees(b, "every exponent");
+}
+
 TEST(Radiance, HeaderLinesOpenImageIOIgnoresAreIgnored) {
     const Bytes b = radianceFile(64, 32, Kind::Rle,
                                  "GAMMA=1\nPRIMARIES=0 0 0 0 0 0 0 0\nFORMAT=32-bit_rle_rgbe\n"
