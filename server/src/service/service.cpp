@@ -134,9 +134,10 @@ std::vector<std::string_view> splitParts(std::string_view bytes,
 struct ProbeService::StagedUpload {
     std::string record;  // the stored probe's record (its parameters and part sizes)
     std::string joined;  // six faces, one after the other
-    std::optional<Cache::Pending> bytes, meta;
-    std::future<void> bytesWritten, metaWritten;  // declared last: joined first when destroyed
     bool started = false;
+    std::optional<Cache::Pending> bytes, meta;
+    // Declared last, so joined first when destroyed (their tasks use the members above).
+    std::future<void> bytesWritten, metaWritten;
     void wait() {
         if (bytesWritten.valid()) bytesWritten.get();
         if (metaWritten.valid()) metaWritten.get();
