@@ -27,6 +27,7 @@
 #include "machine.h"
 #include "probe/document.h"
 #include "probe/probe.h"
+#include "timing.h"
 
 #ifdef PROBE_HAVE_STB
 #include <stb/stb_image.h>
@@ -34,22 +35,15 @@
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using probe::bench::Clock;
+using probe::bench::median;
+using probe::bench::msSince;
 using Bytes = std::vector<std::uint8_t>;
-
-double msSince(Clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 // The 1-minute load average (other work on the machine skews every figure).
 double loadAverage() {
     double load[1] = {0.0};
     return getloadavg(load, 1) == 1 ? load[0] : -1.0;
-}
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
 Bytes readFile(const std::string& path) {

@@ -36,13 +36,15 @@
 #include "reference.h"
 #include "rgbe_writer.h"
 #include "seed_loop.h"
+#include "timing.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
-using Clock = std::chrono::steady_clock;
 using probe::Layout;
+using probe::bench::Clock;
+using probe::bench::msSince;
 
 const std::array<const char*, 6> kFaceNames = {"px", "nx", "py", "ny", "pz", "nz"};
 
@@ -57,10 +59,6 @@ json toJson(const std::vector<double>& flat) {
     for (std::size_t k = 0; k + 2 < flat.size(); k += 3)
         out.push_back({flat[k], flat[k + 1], flat[k + 2]});
     return out;
-}
-
-double msSince(Clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
 // ---- probes

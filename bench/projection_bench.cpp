@@ -36,22 +36,16 @@
 #include "probe/sh.h"
 #include "probe/stream.h"
 #include "seed_loop.h"
+#include "timing.h"
 #include "machine.h"
 
 namespace {
 
 using namespace probe;
-using Clock = std::chrono::steady_clock;
+using probe::bench::Clock;
+using probe::bench::median;
+using probe::bench::msSince;
 using std::numbers::pi;
-
-double msSince(Clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0.0 : v[v.size() / 2];
-}
 
 // Median over `runs` runs of f (after one warm-up run when warm).
 double timeIt(int runs, const std::function<void()>& f, bool warm = true) {

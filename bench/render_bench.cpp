@@ -17,30 +17,22 @@
 #include "probe/layout.h"
 #include "probe/render/renderer.h"
 #include "probe/resample.h"
+#include "timing.h"
 #include "machine.h"
 
 namespace {
 
 using namespace probe;
 using namespace probe::render;
-using Clock = std::chrono::steady_clock;
+using probe::bench::Clock;
+using probe::bench::median;
+using probe::bench::msSince;
 
 struct Options {
     int runs = 5;   // fresh renderers (start-up and first renders), at least 2
     int warm = 15;  // warm renders per size per renderer
     EglPlatform platform = EglPlatform::Auto;
 };
-
-double median(std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double msSince(Clock::time_point start) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 std::string machine() {
     char host[256] = {};

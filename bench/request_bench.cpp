@@ -37,21 +37,15 @@
 
 #include "machine.h"
 #include "probe/decode.h"
+#include "timing.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
+using probe::bench::Clock;
+using probe::bench::median;
+using probe::bench::msSince;
 using Bytes = std::string;
-
-double msSince(Clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0.0 : v[v.size() / 2];
-}
 
 Bytes readFile(const std::string& path) {
     std::ifstream in(path, std::ios::binary);

@@ -21,10 +21,12 @@ set_tests_properties(core.projection PROPERTIES COST 20)
 set_tests_properties(core.sun core.error_model PROPERTIES COST 10)
 
 # stream.h: a 16384 x 8192 probe streamed while it decodes (~20 s in a release build, too slow
-# under sanitizers, so without the label).
-add_executable(core_stream_test stream_test.cpp)
-target_link_libraries(core_stream_test PRIVATE probe_core OpenImageIO::OpenImageIO GTest::gtest_main)
-probe_add_gtest(core.stream core_stream_test TIMEOUT 300 COST 25)
+# under sanitizers, so neither labelled nor built there).
+if(NOT PROBE_SANITIZER_SUBSET)
+  add_executable(core_stream_test stream_test.cpp)
+  target_link_libraries(core_stream_test PRIVATE probe_core OpenImageIO::OpenImageIO GTest::gtest_main)
+  probe_add_gtest(core.stream core_stream_test TIMEOUT 300 COST 25)
+endif()
 
 # Our Radiance reader against OpenImageIO: it reads the reader's private header (core/src).
 add_executable(core_radiance_test radiance_test.cpp)

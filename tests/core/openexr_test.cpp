@@ -195,7 +195,8 @@ Bytes makeExr(const ExrFile& f) {
                 const std::size_t i = std::size_t(y) * std::size_t(f.width) + std::size_t(x);
                 floats[c][i] = v;
                 halves[c][i] = half(v);
-                uints[c][i] = unsigned(std::abs(v) * 100.0f);
+                // An unsigned channel has no NaN or infinity: 0 stands for them there.
+                uints[c][i] = std::isfinite(v) ? unsigned(std::abs(v) * 100.0f) : 0u;
             }
         char* base;
         std::size_t size;

@@ -1,14 +1,18 @@
 # Tests of the document library: the exports' serialisation (exports_format.h; the exports
-# themselves, core/exports.h, are tested in tests/core).
-add_executable(document_export_tests
-  exports_format_test.cpp
-  params_test.cpp
-  sun_exports_test.cpp
-)
-# probe_core_test_support: support/export_support.h, the probes the export tests share.
-target_link_libraries(document_export_tests PRIVATE probe_document probe_core probe_core_test_support
-                      GTest::gtest_main)
-probe_add_gtest(document.export document_export_tests LABELS sanitize)
+# themselves, core/exports.h, are tested in tests/core). Not in the sanitizer build: the two
+# slowest files of that build to compile (~40 s each under clang's ASan), for output that
+# fuzz-exports serialises under the same sanitizers from arbitrary input.
+if(NOT PROBE_SANITIZER_SUBSET)
+  add_executable(document_export_tests
+    exports_format_test.cpp
+    params_test.cpp
+    sun_exports_test.cpp
+  )
+  # probe_core_test_support: support/export_support.h, the probes the export tests share.
+  target_link_libraries(document_export_tests PRIVATE probe_document probe_core
+                        probe_core_test_support GTest::gtest_main)
+  probe_add_gtest(document.export document_export_tests)
+endif()
 
 # SHA-256 as hex and the probe id rule (document/sha256.h, probe_id.h).
 add_executable(document_probe_id_tests probe_id_test.cpp)
