@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "machine.h"
+#include "pfm_writer.h"
 #include "probe/document.h"
 #include "probe/probe.h"
 #include "timing.h"
@@ -236,15 +237,6 @@ bool run(const std::string& command) {
     return std::system((command + " > /dev/null 2>&1").c_str()) == 0;
 }
 
-// PFM: "PF", width height, -1 (little-endian), rows bottom to top.
-void writePfm(const std::string& path, const probe::Image& image) {
-    std::ofstream out(path, std::ios::binary);
-    out << "PF\n" << image.width << " " << image.height << "\n-1.0\n";
-    for (int y = image.height - 1; y >= 0; --y)
-        out.write(reinterpret_cast<const char*>(image.row(y)),
-                  std::streamsize(sizeof(float) * 3 * image.width));
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -288,7 +280,7 @@ int main(int argc, char** argv) {
     };
     {
         probe::DecodeOptions o;
-        writePfm(tmp + "/probe.pfm", probe::decodeImage(hdr, o).image);
+        probe_bench::writePfm(tmp + "/probe.pfm", probe::decodeImage(hdr, o).image);
     }
 
     std::printf(

@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "machine.h"
+#include "pfm_writer.h"
 #include "probe/decode.h"
 #include "timing.h"
 
@@ -239,14 +240,6 @@ Bytes pfmVariant(const Bytes& base, int n) {
     return out;
 }
 
-void writePfm(const std::string& path, const probe::Image& image) {
-    std::ofstream out(path, std::ios::binary);
-    out << "PF\n" << image.width << " " << image.height << "\n-1.0\n";
-    for (int y = image.height - 1; y >= 0; --y)
-        out.write(reinterpret_cast<const char*>(image.row(y)),
-                  std::streamsize(sizeof(float) * 3 * image.width));
-}
-
 struct Input {
     std::string tag, name;
     Bytes bytes;
@@ -355,7 +348,7 @@ int main(int argc, char** argv) {
         probe::DecodeOptions o;
         const std::span<const std::uint8_t> bytes(reinterpret_cast<const std::uint8_t*>(hdr.data()),
                                                   hdr.size());
-        writePfm(tmp + "/probe.pfm", probe::decodeImage(bytes, o).image);
+        probe_bench::writePfm(tmp + "/probe.pfm", probe::decodeImage(bytes, o).image);
         inputs.push_back({"pfm", "1k PFM", readFile(tmp + "/probe.pfm"), pfmVariant});
     }
     if (wanted("png") &&
