@@ -11,7 +11,7 @@ get_filename_component(PROBE_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
 
 # One CTest test per GoogleTest program, not one per case: every process start loads
 # OpenImageIO's ~260 shared libraries (about 0.25 s of symbol lookup in a release build, 0.45 s
-# under sanitizers), which was most of the suite's time when each case ran in its own process.
+# under sanitizers): with a process per case that was ~80 s of the 256 s the Release cases took.
 # run_gtest.sh reports a program with skipped cases as skipped, never as passed; the program's
 # output names every case.
 #   probe_add_gtest(<test name> <target> [TIMEOUT s] [COST s] [LABELS l...])
