@@ -14,6 +14,12 @@ option(PROBE_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 # The sanitizer pass of script/test builds only the library, the CLI and their tests.
 option(PROBE_SANITIZER_SUBSET "Build only core, document, render (for probe-sh), cli and their tests" OFF)
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+# Unity builds (script/build turns them on: a fresh build in about half the CPU time, the
+# headers parsed once per batch of files rather than once per file). GCC's subobject-linkage
+# warning is about headers; in a unity file every .cpp after the first counts as one.
+if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-subobject-linkage)
+endif()
 # libFuzzer targets (clang): the library instrumented for coverage, fuzzers in tests/fuzz.
 option(PROBE_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 if(PROBE_FUZZ)

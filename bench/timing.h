@@ -5,14 +5,14 @@
 #include <chrono>
 #include <vector>
 
+#include "probe/elapsed.h"
+
 namespace probe::bench {
 
 using Clock = std::chrono::steady_clock;
 
-// Milliseconds since t0.
-inline double msSince(Clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+// msSince: probe/elapsed.h, as the library's own stage timings.
+using probe::msSince;
 
 // The median of the values (the mean of the two middle ones for an even count); 0 for none.
 inline double median(std::vector<double> v) {

@@ -8,16 +8,13 @@
 
 #include "image_input.h"
 #include "probe/error_model.h"
+#include "probe/elapsed.h"
 
 namespace probe::detail {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 // Rows per block: whole units (`unit` rows), about 32 rows (a 1k-wide block of RGB floats is
 // then 384 KiB, within a core's L2), more when one unit is longer.

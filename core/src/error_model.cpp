@@ -14,6 +14,7 @@
 #include "probe/irradiance.h"
 #include "projection_tables.h"
 #include "quadrature.h"
+#include "probe/elapsed.h"
 
 namespace probe {
 
@@ -257,8 +258,7 @@ IrradianceErrorReport irradianceErrors(const Image& image, Layout layout) {
     std::vector<double> weights;
     const Image coarse = downsample(image, layout, k, &weights);
     IrradianceErrorReport report = irradianceErrorsOfCopy(coarse, weights, layout);
-    report.millis =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    report.millis = msSince(t0);
     return report;
 }
 
@@ -329,8 +329,7 @@ IrradianceErrorReport irradianceErrorsOfCopy(const Image& coarse,
         s.mean /= double(normals.size());
         report.byOrder[o] = s;
     }
-    report.millis =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    report.millis = msSince(t0);
     return report;
 }
 

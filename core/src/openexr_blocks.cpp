@@ -8,6 +8,7 @@
 #include "block_analysis.h"
 #include "image_input.h"
 #include "openexr.h"
+#include "probe/elapsed.h"
 
 namespace probe::detail {
 
@@ -48,8 +49,7 @@ std::optional<ProbeResult> analyzeOpenExr(std::span<const std::uint8_t> bytes,
     checkSpecLimits(spec, options.decode.limits);
     const std::optional<OpenExrScan> scan = scanOpenExr(bytes, spec);
     if (!scan) return std::nullopt;
-    timings.decodeMs +=
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    timings.decodeMs += msSince(t0);
     OpenExrSource source{bytes, *scan, {}};
     try {
         return analyzeBlocks(source.rowBlocks(), options, timings);

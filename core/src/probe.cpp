@@ -14,16 +14,13 @@
 #include "probe/stream.h"
 #include "radiance_analysis.h"
 #include "streamed_analysis.h"
+#include "probe/elapsed.h"
 
 namespace probe {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 glm::dvec3 unitOrZero(glm::dvec3 v) {
     const double len = glm::length(v);

@@ -6,6 +6,7 @@
 #include "block_analysis.h"
 #include "image_input.h"
 #include "radiance.h"
+#include "probe/elapsed.h"
 
 namespace probe::detail {
 
@@ -18,8 +19,7 @@ std::optional<ProbeResult> analyzeRadiance(std::span<const std::uint8_t> bytes,
     const std::optional<RadianceScan> scan = scanRadiance(bytes, *header);
     if (!scan) return std::nullopt;
     Timings timings;
-    timings.decodeMs =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    timings.decodeMs = msSince(t0);
     RowBlockSource source;
     source.width = header->width;
     source.height = header->height;

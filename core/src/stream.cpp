@@ -13,16 +13,13 @@
 #include "streamed_analysis.h"
 #include "probe/error.h"
 #include "probe/error_model.h"
+#include "probe/elapsed.h"
 
 namespace probe {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 std::unique_ptr<OIIO::ImageInput> openFile(const std::string& path) {
     // As decode.cpp: colour is radiance, alpha no coverage to premultiply by.

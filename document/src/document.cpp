@@ -7,6 +7,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "probe/sh_rotation.h"
+#include "json_vector.h"
 
 namespace probe {
 
@@ -14,7 +15,7 @@ namespace {
 
 using nlohmann::json;
 
-json vec3(glm::dvec3 v) { return json::array({v.x, v.y, v.z}); }
+using detail::vec3;
 
 json coefficientArray(const std::vector<glm::dvec3>& c) {
     json a = json::array();

@@ -8,6 +8,8 @@
 
 #include "probe/document.h"
 #include "probe/error.h"
+#include "probe/elapsed.h"
+#include "json_vector.h"
 
 namespace probe {
 
@@ -15,7 +17,7 @@ namespace {
 
 using nlohmann::json;
 
-json vec3(glm::dvec3 v) { return json::array({v.x, v.y, v.z}); }
+using detail::vec3;
 json vec4(glm::dvec4 v) { return json::array({v.x, v.y, v.z, v.w}); }
 
 json coefficientRows(const ExportCoefficients& c) {
@@ -376,8 +378,7 @@ ExportBody renderExport(const ProbeResult& result, const std::string& id, Export
 ExportBody renderTimedDocument(ProbeResult& result, const std::string& id) {
     const auto start = std::chrono::steady_clock::now();
     json doc = probeDocument(result, id);
-    result.timings.jsonMs =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    result.timings.jsonMs = msSince(start);
     json& timings = doc["timings_ms"];
     timings["json"] = result.timings.jsonMs;
     timings["total"] = result.timings.totalMs();

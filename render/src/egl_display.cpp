@@ -1,4 +1,5 @@
 #include "egl_display.h"
+#include "probe/elapsed.h"
 
 #include <algorithm>
 #include <chrono>
@@ -126,7 +127,7 @@ EglDisplay open(EglPlatform platform) {
         out = EglDisplay{};
         out.error = "no EGL display: " + why.substr(0, why.size() - 2);
     }
-    out.openMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    out.openMs = msSince(start);
     return out;
 }
 

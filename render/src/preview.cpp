@@ -4,6 +4,8 @@
 
 #include <glm/geometric.hpp>
 
+#include "range_check.h"
+
 namespace probe::render {
 namespace {
 
@@ -16,13 +18,7 @@ bool finite(const glm::dmat4& m) {
     return true;
 }
 
-bool finite(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
-
-bool within(const glm::dvec3& v, double low, double high) {
-    return finite(v) && v.x >= low && v.y >= low && v.z >= low && v.x <= high && v.y <= high && v.z <= high;
-}
-
-bool within(double v, double low, double high) { return std::isfinite(v) && v >= low && v <= high; }
+using detail::within;
 
 }  // namespace
 

@@ -8,13 +8,11 @@
 #include "gl_program.h"
 #include "png_encode.h"
 #include "probe/render/shader_sources.h"
+#include "probe/elapsed.h"
 
 namespace probe::render::detail {
 namespace {
 
-double msSince(std::chrono::steady_clock::time_point start) {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
 
 void setMatrix(GLint location, const glm::dmat4& m) {
     glm::mat4 single(m);

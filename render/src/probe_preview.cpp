@@ -9,6 +9,7 @@
 
 #include "probe/error.h"
 #include "probe/resample.h"
+#include "range_check.h"
 
 namespace probe::render {
 namespace {
@@ -26,11 +27,7 @@ bool parseNumber(std::string_view text, T& out) {
     return error == std::errc() && end == text.data() + text.size();
 }
 
-bool within(double v, double low, double high) { return std::isfinite(v) && v >= low && v <= high; }
-
-bool within(const glm::dvec3& v, double low, double high) {
-    return within(v.x, low, high) && within(v.y, low, high) && within(v.z, low, high);
-}
+using detail::within;
 
 // "x,y,z", or with `grey` also one number g for (g, g, g).
 bool parseVector(std::string_view text, bool grey, glm::dvec3& out) {

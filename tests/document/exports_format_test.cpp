@@ -8,6 +8,7 @@
 #include <numbers>
 #include <regex>
 
+#include "export_json.h"
 #include "export_support.h"
 #include "probe/document.h"
 #include "probe/error.h"
@@ -24,16 +25,14 @@ using testing::colourfulEquirect;
 using testing::normals26;
 using testing::RelativeError;
 
-const std::string kId = "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef";
+using testing::row3;
+using testing::row4;
+using testing::kExportId;
 
 glm::dvec3 ourIrradiance(const ProbeResult& r, Frame frame, glm::dvec3 n) {
     return evaluateIrradiance(toFrame(paperRadiance(r), frame), n);  // eq. 11
 }
 
-glm::dvec3 row3(const json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
-glm::dvec4 row4(const json& j) {
-    return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>(), j[3].get<double>()};
-}
 
 TEST(ExportFormat, NamesRoundTripAndParamsAcceptThem) {
     for (ExportFormat f : {ExportFormat::Json, ExportFormat::ThreeJs, ExportFormat::Unity,
@@ -50,14 +49,14 @@ TEST(ExportFormat, NamesRoundTripAndParamsAcceptThem) {
         EXPECT_EQ(e.kind(), ErrorKind::BadParameter);
         EXPECT_NE(std::string(e.what()).find("json|threejs|unity|gltf|glsl"), std::string::npos) << e.what();
     }
-    EXPECT_THROW(renderExport(analyze(colourfulEquirect(), Frame::ThreeJs), kId, std::string_view("xml")), Error);
+    EXPECT_THROW(renderExport(analyze(colourfulEquirect(), Frame::ThreeJs), kExportId, std::string_view("xml")), Error);
 }
 
 TEST(ExportFormat, JsonIsTheProbeDocument) {
     const ProbeResult r = analyze(colourfulEquirect(), Frame::Paper);
-    const ExportBody b = renderExport(r, kId, ExportFormat::Json);
+    const ExportBody b = renderExport(r, kExportId, ExportFormat::Json);
     EXPECT_EQ(b.contentType, "application/json");
-    EXPECT_EQ(json::parse(b.body), probeDocument(r, kId));
+    EXPECT_EQ(json::parse(b.body), probeDocument(r, kExportId));
 }
 
 class ExportFormatTest : public ::testing::TestWithParam<Frame> {
@@ -66,7 +65,7 @@ protected:
 };
 
 TEST_P(ExportFormatTest, ThreeJsIsALightProbeObjectWhoseIrradianceIsOurs) {
-    const ExportBody b = renderExport(result, kId, ExportFormat::ThreeJs);
+    const ExportBody b = renderExport(result, kExportId, ExportFormat::ThreeJs);
     EXPECT_EQ(b.contentType, "application/json");
     const json j = json::parse(b.body);
     const json& object = j.at("object");
@@ -91,11 +90,11 @@ TEST_P(ExportFormatTest, ThreeJsIsALightProbeObjectWhoseIrradianceIsOurs) {
     }
     EXPECT_LT(err.worst(), 1e-5);
     // Same probe, same bytes.
-    EXPECT_EQ(renderExport(result, kId, ExportFormat::ThreeJs).body, b.body);
+    EXPECT_EQ(renderExport(result, kExportId, ExportFormat::ThreeJs).body, b.body);
 }
 
 TEST_P(ExportFormatTest, UnityConstantsRunThroughShadeSH9GiveIrradianceOverPi) {
-    const ExportBody b = renderExport(result, kId, ExportFormat::Unity);
+    const ExportBody b = renderExport(result, kExportId, ExportFormat::Unity);
     EXPECT_EQ(b.contentType, "application/json");
     const json j = json::parse(b.body);
     EXPECT_EQ(j.at("frame"), "unity");
@@ -117,7 +116,7 @@ TEST_P(ExportFormatTest, UnityConstantsRunThroughShadeSH9GiveIrradianceOverPi) {
 }
 
 TEST_P(ExportFormatTest, GltfFragmentDeclaresOneLightWithBabylonsReading) {
-    const ExportBody b = renderExport(result, kId, ExportFormat::Gltf);
+    const ExportBody b = renderExport(result, kExportId, ExportFormat::Gltf);
     const json j = json::parse(b.body);
     EXPECT_EQ(j.at("extensionsUsed"), json::array({"EXT_lights_image_based"}));
     EXPECT_EQ(j.at("scenes")[0].at("extensions").at("EXT_lights_image_based").at("light"), 0);
@@ -146,7 +145,7 @@ TEST_P(ExportFormatTest, GltfFragmentDeclaresOneLightWithBabylonsReading) {
 }
 
 TEST_P(ExportFormatTest, GltfCoefficientsAreThePaperFramesWithCondonShortleySigns) {
-    const json j = json::parse(renderExport(result, kId, ExportFormat::Gltf).body);
+    const json j = json::parse(renderExport(result, kExportId, ExportFormat::Gltf).body);
     const json& E = j.at("extensions")
                         .at("EXT_lights_image_based")
                         .at("lights")[0]
@@ -163,7 +162,7 @@ TEST_P(ExportFormatTest, GltfCoefficientsAreThePaperFramesWithCondonShortleySign
 }
 
 TEST_P(ExportFormatTest, GlslLiteralsParseBackToTheMatricesOfTheRequestedFrame) {
-    const ExportBody b = renderExport(result, kId, ExportFormat::Glsl);
+    const ExportBody b = renderExport(result, kExportId, ExportFormat::Glsl);
     EXPECT_EQ(b.contentType, "text/plain; charset=utf-8");
     EXPECT_NE(b.body.find("highp vec3 probeIrradiance(highp vec3 n) {"), std::string::npos);
     EXPECT_NE(b.body.find("frame " + std::string(frameName(result.frame))), std::string::npos);

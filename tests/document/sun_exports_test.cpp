@@ -7,6 +7,7 @@
 #include <numbers>
 #include <regex>
 
+#include "export_json.h"
 #include "export_support.h"
 #include "probe/document.h"
 #include "probe/exports.h"
@@ -19,11 +20,8 @@ namespace {
 using nlohmann::json;
 using std::numbers::pi;
 
-const std::string kId = "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef";
-
-glm::dvec3 row3(const json& j) {
-    return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
-}
+using testing::row3;
+using testing::kExportId;
 
 // A colourful probe with one very bright texel: a sun for sun=1.
 ProbeResult sunny(Frame frame, double rotate = 0.0) {
@@ -51,7 +49,7 @@ TEST_P(SunExports, FindTheSunOfTheTestProbe) {
 
 TEST_P(SunExports, ThreeJsHoldsADirectionalLightAndTheResidualProbe) {
     const ProbeResult r = sunny(GetParam());
-    const json j = json::parse(renderExport(r, kId, ExportFormat::ThreeJs).body);
+    const json j = json::parse(renderExport(r, kExportId, ExportFormat::ThreeJs).body);
     const Sun& sun = *r.sun->sun;
     const glm::dvec3 d = fromPaperFrame(fromPaperFrame(sun.direction, r.frame), Frame::ThreeJs);
     EXPECT_EQ(j.at("object").at("type"), "Group");
@@ -75,7 +73,7 @@ TEST_P(SunExports, ThreeJsHoldsADirectionalLightAndTheResidualProbe) {
 
 TEST_P(SunExports, GltfHasAPunctualLightWhoseNodeLooksAwayFromTheSun) {
     const ProbeResult r = sunny(GetParam());
-    const json j = json::parse(renderExport(r, kId, ExportFormat::Gltf).body);
+    const json j = json::parse(renderExport(r, kExportId, ExportFormat::Gltf).body);
     EXPECT_EQ(j.at("extensionsUsed"),
               json::array({"EXT_lights_image_based", "KHR_lights_punctual"}));
     const json& light = j.at("extensions").at("KHR_lights_punctual").at("lights")[0];
@@ -94,7 +92,7 @@ TEST_P(SunExports, GltfHasAPunctualLightWhoseNodeLooksAwayFromTheSun) {
 
 TEST_P(SunExports, UnityLightIsIrradianceOverPiAlongMinusTheDirection) {
     const ProbeResult r = sunny(GetParam());
-    const json j = json::parse(renderExport(r, kId, ExportFormat::Unity).body);
+    const json j = json::parse(renderExport(r, kExportId, ExportFormat::Unity).body);
     const glm::dvec3 t =
         fromPaperFrame(fromPaperFrame(r.sun->sun->direction, r.frame), Frame::ThreeJs);
     const glm::dvec3 u(t.x, t.y, -t.z);  // unity = threejs (x, y, -z)
@@ -107,7 +105,7 @@ TEST_P(SunExports, UnityLightIsIrradianceOverPiAlongMinusTheDirection) {
 
 TEST_P(SunExports, GlslHasTheResidualAndTheSunConstantsInTheRequestedFrame) {
     const ProbeResult r = sunny(GetParam());
-    const std::string glsl = renderExport(r, kId, ExportFormat::Glsl).body;
+    const std::string glsl = renderExport(r, kExportId, ExportFormat::Glsl).body;
     const std::regex constant(
         R"(const highp vec3 (sunDirection|sunIrradiance) = vec3\(([^,]+), ([^,]+), ([^)]+)\);)");
     int found = 0;
@@ -121,12 +119,12 @@ TEST_P(SunExports, GlslHasTheResidualAndTheSunConstantsInTheRequestedFrame) {
     EXPECT_EQ(found, 2);
     // probeIrradiance's matrices are the residual's.
     const GlslExport e = glslExport(toFrame(r.sun->residual, r.frame), r.frame);
-    EXPECT_NE(glsl.find(glslSource(e, kId).substr(0, 200)), std::string::npos);
+    EXPECT_NE(glsl.find(glslSource(e, kExportId).substr(0, 200)), std::string::npos);
 }
 
 TEST_P(SunExports, DocumentHasSunResidualAndBothErrors) {
     const ProbeResult r = sunny(GetParam(), 30.0);
-    const json doc = probeDocument(r, kId);
+    const json doc = probeDocument(r, kExportId);
     EXPECT_LT(glm::length(row3(doc.at("sun").at("direction")) - r.sun->sun->direction), 1e-15);
     for (const char* key : {"irradiance", "solid_angle", "angular_radius_deg", "texels"})
         EXPECT_TRUE(doc.at("sun").contains(key)) << key;
@@ -148,14 +146,14 @@ TEST(SunExportsNone, SayWhyAndHoldTheFullProbe) {
     o.sun = true;
     const ProbeResult r = analyzeImage(testing::colourfulEquirect(), o);
     ASSERT_TRUE(r.sun && !r.sun->sun);
-    const json doc = probeDocument(r, kId);
+    const json doc = probeDocument(r, kExportId);
     EXPECT_TRUE(doc.at("sun").is_null());
     EXPECT_NE(doc.at("stats").at("sun").at("reason").get<std::string>().find("no_dominant_light"),
               std::string::npos);
-    const json three = json::parse(renderExport(r, kId, ExportFormat::ThreeJs).body);
+    const json three = json::parse(renderExport(r, kExportId, ExportFormat::ThreeJs).body);
     EXPECT_TRUE(three.at("sun").is_null());
     EXPECT_EQ(three.at("object").at("type"), "LightProbe");
-    const json gltf = json::parse(renderExport(r, kId, ExportFormat::Gltf).body);
+    const json gltf = json::parse(renderExport(r, kExportId, ExportFormat::Gltf).body);
     EXPECT_FALSE(gltf.at("extensions").contains("KHR_lights_punctual"));
 }
 
@@ -163,12 +161,12 @@ TEST(SunExportsNone, WithoutSunTheExportsAreUnchanged) {
     ProbeOptions o;
     o.layout = Layout::Equirect;
     const ProbeResult r = analyzeImage(testing::colourfulEquirect(40, 9, 2e5f), o);
-    const json doc = probeDocument(r, kId);
+    const json doc = probeDocument(r, kExportId);
     EXPECT_FALSE(doc.contains("sun"));
     EXPECT_FALSE(doc.contains("residual"));
     EXPECT_FALSE(doc.contains("rotation"));
     EXPECT_FALSE(doc.at("stats").contains("sun"));
-    EXPECT_EQ(json::parse(renderExport(r, kId, ExportFormat::ThreeJs).body).at("object").at("type"),
+    EXPECT_EQ(json::parse(renderExport(r, kExportId, ExportFormat::ThreeJs).body).at("object").at("type"),
               "LightProbe");
 }
 

@@ -53,11 +53,6 @@ SphereStats measure(const Rgba8& image) {
     return s;
 }
 
-std::vector<std::uint8_t> readBytes(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 void dump(const std::string& name, const std::vector<std::uint8_t>& png) {
     if (const char* folder = std::getenv("PROBE_RENDER_DUMP")) {
         std::ofstream(std::filesystem::path(folder) / name, std::ios::binary)

@@ -23,11 +23,6 @@ using namespace probe::render::test;
 const std::filesystem::path kGallery(PROBE_WEB_PROBES_DIR);
 constexpr std::uintmax_t kMaxHdrBytes = 150 * 1024;
 
-std::vector<std::uint8_t> readBytes(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 std::string readText(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
     std::ostringstream text;

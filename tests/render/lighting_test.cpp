@@ -2,6 +2,7 @@
 // default and then bit for bit the preview without lights (that shader is kept in oracle/ and
 // drawn beside the current one); on, every sphere pixel against a CPU Blinn-Phong.
 #include <cmath>
+#include <numbers>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -25,7 +26,6 @@ namespace {
 
 using namespace probe::render::test;
 
-const double kPi = std::acos(-1.0);
 
 std::string readFile(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
@@ -42,8 +42,8 @@ glm::dvec3 blinnPhong(glm::dvec3 n, glm::dvec3 p, glm::dvec3 viewDir, const Poin
     const double cosTheta = glm::dot(n, l);
     if (cosTheta <= 0.0) return glm::dvec3(0.0);
     const glm::dvec3 h = glm::normalize(l + viewDir);
-    const double lobe = (light.hardness + 8.0) / (8.0 * kPi) * std::pow(std::max(glm::dot(n, h), 0.0), light.hardness);
-    return light.intensity * (cosTheta / distance2) * (1.0 / kPi + light.specular * lobe);
+    const double lobe = (light.hardness + 8.0) / (8.0 * std::numbers::pi) * std::pow(std::max(glm::dot(n, h), 0.0), light.hardness);
+    return light.intensity * (cosTheta / distance2) * (1.0 / std::numbers::pi + light.specular * lobe);
 }
 
 // The light term of one sphere pixel, before exposure.
@@ -53,7 +53,7 @@ glm::dvec3 lightTerm(const PreviewLighting& lighting, glm::dvec3 n) {
 
 // What the contract puts at a sphere pixel with the lighting on: 2^EV (s E/pi + ambient + light).
 glm::dvec3 expectedRadiance(const IrradianceMatrices& M, const PreviewLighting& lighting, double ev, glm::dvec3 n) {
-    return std::exp2(ev) * (lighting.envStrength * evaluateIrradiance(M, n) / kPi + lighting.ambient + lightTerm(lighting, n));
+    return std::exp2(ev) * (lighting.envStrength * evaluateIrradiance(M, n) / std::numbers::pi + lighting.ambient + lightTerm(lighting, n));
 }
 
 PreviewLighting sampleLighting() {

@@ -1,6 +1,7 @@
 // Sphere pixels against the CPU oracle probe::evaluateIrradiance, and the camera of the
 // contract (centre normal (0,0,1), top-centre normal (0,1,0)).
 #include <cmath>
+#include <numbers>
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
@@ -13,7 +14,6 @@ namespace {
 
 using namespace probe::render::test;
 
-const double kPi = std::acos(-1.0);
 
 
 // Matrices with E(n) = (x, y, z): M[3][c] = M[c][3] = 1/2 for channel c's coordinate.
@@ -59,7 +59,7 @@ TEST(Preview, EverySpherePixelIsSrgbOfExposedIrradianceOverPi) {
             ++sphere;
             EXPECT_EQ(px[3], 255);
             const glm::dvec3 E = evaluateIrradiance(M, sphereNormal(p));
-            const glm::dvec3 value = std::exp2(ev) * E / kPi;
+            const glm::dvec3 value = std::exp2(ev) * E / std::numbers::pi;
             for (int k = 0; k < 3; ++k) {
                 if (value[k] > 1.0) ++clipped;
                 const int expected = int(std::lround(255.0 * srgbEncode(value[k])));
@@ -89,7 +89,7 @@ TEST(Preview, FloatReadbackMatchesTheCpuToOneInTenThousand) {
         for (int column = 0; column < size; ++column) {
             const glm::dvec2 p = pixelPosition(column, row, size);
             if (glm::dot(p, p) > 1.0 - 1e-3) continue;  // at the rim dz/dp blows float error up
-            const glm::dvec3 expected = std::exp2(ev) * evaluateIrradiance(M, sphereNormal(p)) / kPi;
+            const glm::dvec3 expected = std::exp2(ev) * evaluateIrradiance(M, sphereNormal(p)) / std::numbers::pi;
             const float* px = floatPixel(result, column, row);
             for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(px[k] - expected[k]) / expected[k]);
             EXPECT_EQ(px[3], 1.0f);
@@ -103,7 +103,7 @@ RenderResult renderNormals(int size) {
     PreviewRequest request;
     request.matrices = normalMatrices();
     request.size = size;
-    request.exposureEv = std::log2(kPi);
+    request.exposureEv = std::log2(std::numbers::pi);
     request.output = Output::LinearFloat;
     return renderOk(request);
 }
@@ -182,7 +182,7 @@ TEST(Preview, AcesIsThreeJsFilmicThenSrgb) {
         for (int column = 0; column < size; ++column) {
             const glm::dvec2 p = pixelPosition(column, row, size);
             if (glm::dot(p, p) > 1.0 - 1e-5) continue;
-            const glm::dvec3 value = 2.0 * evaluateIrradiance(M, sphereNormal(p)) / kPi;
+            const glm::dvec3 value = 2.0 * evaluateIrradiance(M, sphereNormal(p)) / std::numbers::pi;
             for (int k = 0; k < 3; ++k) {
                 const int expected = int(std::lround(255.0 * srgbEncode(acesChannel(value, k))));
                 worst = std::max(worst, std::abs(int(image.at(column, row)[k]) - expected));

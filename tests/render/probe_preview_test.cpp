@@ -107,11 +107,6 @@ TEST(PreviewParams, MatricesFromTheDocumentsColumnMajorNumbers) {
     EXPECT_EQ(M.b[3][3], 0.0);
 }
 
-std::vector<std::uint8_t> readBytes(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 struct RealProbe {
     const char* file;
     Layout layout;

@@ -3,6 +3,8 @@
 #include "probe/error.h"
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
@@ -45,6 +47,11 @@ glm::dvec3 backgroundDirection(glm::dvec2 p) { return glm::normalize(glm::dvec3(
 double srgbEncode(double linear) {
     const double c = std::clamp(linear, 0.0, 1.0);
     return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+}
+
+std::vector<std::uint8_t> readBytes(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 Rgba8 decodePng(const std::vector<std::uint8_t>& png) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <glm/geometric.hpp>
 
 #include "probe/irradiance.h"
@@ -14,7 +15,6 @@ namespace probe::render {
 namespace {
 
 using namespace probe::render::test;
-constexpr double kPi = 3.14159265358979323846;
 
 TEST(SunPreview, FloatReadbackIsResidualPlusTheSunToOneInTenThousand) {
     const IrradianceMatrices M = irradianceMatrices(syntheticRadiance());
@@ -38,7 +38,7 @@ TEST(SunPreview, FloatReadbackIsResidualPlusTheSunToOneInTenThousand) {
             const double cosine = std::max(glm::dot(n, d), 0.0);
             sunlit += cosine > 0.5;
             const glm::dvec3 want = std::exp2(request.exposureEv) *
-                                    (evaluateIrradiance(M, n) + irradiance * cosine) / kPi;
+                                    (evaluateIrradiance(M, n) + irradiance * cosine) / std::numbers::pi;
             const float* px = floatPixel(lit, column, row);
             for (int k = 0; k < 3; ++k)
                 worst = std::max(worst, std::abs(px[k] - want[k]) / want[k]);

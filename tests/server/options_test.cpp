@@ -4,16 +4,12 @@
 #include <map>
 
 #include "options.h"
+#include "options_support.h"
 
 using namespace probe::server;
 
 namespace {
-OptionsOutcome parse(std::vector<std::string> args, std::map<std::string, std::string> env = {}) {
-    return parseOptions(args, [env](const char* name) -> const char* {
-        auto it = env.find(name);
-        return it == env.end() ? nullptr : it->second.c_str();
-    });
-}
+using probe::server::test_support::parse;
 }  // namespace
 
 TEST(Options, Defaults) {

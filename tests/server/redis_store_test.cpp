@@ -10,6 +10,7 @@
 
 #include "storage/cache.h"
 #include "options.h"
+#include "options_support.h"
 #include "storage/redis_store.h"
 
 using namespace probe::server;
@@ -17,12 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-OptionsOutcome parse(std::vector<std::string> args, std::map<std::string, std::string> env = {}) {
-    return parseOptions(args, [env](const char* name) -> const char* {
-        auto it = env.find(name);
-        return it == env.end() ? nullptr : it->second.c_str();
-    });
-}
+using probe::server::test_support::parse;
 
 // A loopback port nothing listens on (port 1 needs root to bind, and nothing does here).
 constexpr int kClosedPort = 1;

@@ -12,7 +12,7 @@ using namespace probe::server;
 using namespace std::chrono_literals;
 using Clock = RequestLimiter::Clock;
 
-RequestLimits limits() {
+RequestLimits limiterLimits() {
     RequestLimits l;
     l.maxHeaderBytes = 1024;
     l.headerTimeout = 2s;
@@ -23,7 +23,7 @@ RequestLimits limits() {
 }
 
 TEST(RequestLimiter, HeadersMustArriveWithinTheHeaderTimeoutOfTheFirstByte) {
-    RequestLimiter l(limits());
+    RequestLimiter l(limiterLimits());
     const Clock::time_point t0{};
     l.beginRequest(t0);
     EXPECT_EQ(l.deadline(), t0 + 2s);
@@ -36,7 +36,7 @@ TEST(RequestLimiter, HeadersMustArriveWithinTheHeaderTimeoutOfTheFirstByte) {
 }
 
 TEST(RequestLimiter, TheBodyGraceGrowsOnlyWithTheBytesReceived) {
-    RequestLimiter l(limits());
+    RequestLimiter l(limiterLimits());
     const Clock::time_point t0{};
     l.beginRequest(t0);
     l.headersDone(t0 + 1s);
@@ -51,7 +51,7 @@ TEST(RequestLimiter, TheBodyGraceGrowsOnlyWithTheBytesReceived) {
 
 TEST(RequestLimiter, ATricklingBodyIsCutOffSoonAfterTheGrace) {
     // One byte a second against 1000 B/s earns a millisecond per second.
-    RequestLimiter l(limits());
+    RequestLimiter l(limiterLimits());
     const Clock::time_point t0{};
     l.beginRequest(t0);
     l.headersDone(t0);
@@ -65,7 +65,7 @@ TEST(RequestLimiter, ATricklingBodyIsCutOffSoonAfterTheGrace) {
 }
 
 TEST(RequestLimiter, BetweenTwoReadsAtMostTheReadTimeout) {
-    RequestLimits lim = limits();
+    RequestLimits lim = limiterLimits();
     lim.bodyGrace = 3600s;
     lim.betweenReads = 1s;
     RequestLimiter l(lim);
@@ -81,14 +81,14 @@ TEST(RequestLimiter, BetweenTwoReadsAtMostTheReadTimeout) {
 TEST(RequestLimiter, LongLinesAndLargeHeaderBlocksAreRefused) {
     const Clock::time_point t0{};
     {
-        RequestLimiter l(limits());
+        RequestLimiter l(limiterLimits());
         l.beginRequest(t0);
         const std::string line(kMaxLineBytes + 1, 'a');
         EXPECT_FALSE(l.headerBytes(line.data(), line.size(), t0));
         EXPECT_EQ(l.refusal(), ReadRefusal::RequestLineTooLong);
     }
     {
-        RequestLimits big = limits();
+        RequestLimits big = limiterLimits();
         big.maxHeaderBytes = 64 * 1024;
         RequestLimiter l(big);
         l.beginRequest(t0);
@@ -99,7 +99,7 @@ TEST(RequestLimiter, LongLinesAndLargeHeaderBlocksAreRefused) {
         EXPECT_EQ(l.refusal(), ReadRefusal::HeaderTooLarge);
     }
     {
-        RequestLimiter l(limits());
+        RequestLimiter l(limiterLimits());
         l.beginRequest(t0);
         std::string many;
         for (int i = 0; i < 40; ++i) many += "X-A: 0123456789012345678901234567890\r\n";

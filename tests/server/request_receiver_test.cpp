@@ -16,7 +16,7 @@ using namespace std::chrono_literals;
 using Clock = RequestReceiver::Clock;
 using State = RequestReceiver::State;
 
-RequestLimits limits() {
+RequestLimits receiverLimits() {
     RequestLimits l;
     l.maxHeaderBytes = 4096;
     l.headerTimeout = 2s;
@@ -39,7 +39,7 @@ std::string post(std::size_t bodySize, const std::string& extra = "") {
 
 TEST(RequestReceiver, ARequestInPiecesIsCompleteOnlyAtItsEnd) {
     Fixture f;
-    RequestReceiver r(limits(), f.budget, f.pool);
+    RequestReceiver r(receiverLimits(), f.budget, f.pool);
     const std::string get = "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n";
     const Clock::time_point t0{};
     EXPECT_EQ(r.state(), State::Waiting);
@@ -57,7 +57,7 @@ TEST(RequestReceiver, ARequestInPiecesIsCompleteOnlyAtItsEnd) {
 
 TEST(RequestReceiver, AContentLengthBodyIsReadIntoOneBlockUpToItsEndOnly) {
     Fixture f;
-    RequestReceiver r(limits(), f.budget, f.pool);
+    RequestReceiver r(receiverLimits(), f.budget, f.pool);
     const std::string req = post(100000);
     const std::size_t head = req.size() - 100000;
     r.feed(req.substr(0, head + 10), Clock::time_point{});
@@ -75,7 +75,7 @@ TEST(RequestReceiver, AContentLengthBodyIsReadIntoOneBlockUpToItsEndOnly) {
 
 TEST(RequestReceiver, PipelinedRequestsComeOneAtATime) {
     Fixture f;
-    RequestReceiver r(limits(), f.budget, f.pool);
+    RequestReceiver r(receiverLimits(), f.budget, f.pool);
     const std::string a = "GET /a HTTP/1.1\r\n\r\n", b = post(3), c = "GET /c HTTP/1.1\r\n\r\n";
     EXPECT_EQ(r.feed(a + b + c, Clock::time_point{}), (a + b + c).size());
     ASSERT_EQ(r.state(), State::Complete);
@@ -93,7 +93,7 @@ TEST(RequestReceiver, PipelinedRequestsComeOneAtATime) {
 
 TEST(RequestReceiver, ChunkedBodiesEndAtTheLastChunkAndItsTrailers) {
     Fixture f;
-    RequestReceiver r(limits(), f.budget, f.pool);
+    RequestReceiver r(receiverLimits(), f.budget, f.pool);
     const std::string head = "POST /v1/probes HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\n";
     const std::string body = "5\r\nhello\r\nA;ext=1\r\n0123456789\r\n0\r\nX-Trailer: t\r\n\r\n";
     const std::string next = "GET / HTTP/1.1\r\n\r\n";
@@ -111,7 +111,7 @@ TEST(RequestReceiver, TheBodysSha256IsTakenWhileItArrives) {
     Fixture f;
     const Clock::time_point t0{};
     {
-        RequestReceiver r(limits(), f.budget, f.pool);
+        RequestReceiver r(receiverLimits(), f.budget, f.pool);
         std::string body(300000, '\0');
         for (std::size_t i = 0; i < body.size(); ++i) body[i] = char((i * 7919) >> 3);
         const std::string req = "POST / HTTP/1.1\r\nContent-Length: 300000\r\n\r\n" + body;
@@ -121,7 +121,7 @@ TEST(RequestReceiver, TheBodysSha256IsTakenWhileItArrives) {
         EXPECT_GE(r.bodyHashMs(), 0.0);
     }
     {
-        RequestReceiver r(limits(), f.budget, f.pool);
+        RequestReceiver r(receiverLimits(), f.budget, f.pool);
         const std::string all =
             "POST / HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\n"
             "5\r\nhello\r\nA;ext=1\r\n0123456789\r\n0\r\nX-T: t\r\n\r\n";
@@ -130,7 +130,7 @@ TEST(RequestReceiver, TheBodysSha256IsTakenWhileItArrives) {
         EXPECT_EQ(r.bodySha256(), probe::sha256Hex("hello0123456789"));
     }
     {
-        RequestReceiver r(limits(), f.budget, f.pool);  // pipelined: each its own digest
+        RequestReceiver r(receiverLimits(), f.budget, f.pool);  // pipelined: each its own digest
         const std::string a = post(3), b = "GET /b HTTP/1.1\r\n\r\n", c = post(5);
         r.feed(a + b + c, t0);
         ASSERT_EQ(r.state(), State::Complete);
@@ -148,37 +148,37 @@ TEST(RequestReceiver, BodiesOverTheLimitAndBadFramingAreRefused) {
     Fixture f;
     const Clock::time_point t0{};
     {
-        RequestReceiver r(limits(), f.budget, f.pool);  // declared too large: refused at once
+        RequestReceiver r(receiverLimits(), f.budget, f.pool);  // declared too large: refused at once
         r.feed("POST / HTTP/1.1\r\nContent-Length: 1048577\r\n\r\n", t0);
         EXPECT_EQ(r.state(), State::Refused);
         EXPECT_EQ(r.refusal(), ReadRefusal::BodyTooLarge);
     }
     {
-        RequestReceiver r(limits(), f.budget, f.pool);  // chunks adding up past the limit
+        RequestReceiver r(receiverLimits(), f.budget, f.pool);  // chunks adding up past the limit
         r.feed("POST / HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\n80000\r\n", t0);
         r.feed(std::string(0x80000, 'x') + "\r\n80001\r\n", t0);
         EXPECT_EQ(r.refusal(), ReadRefusal::BodyTooLarge);
     }
     for (const char* bad : {"Content-Length: 12x\r\n", "Content-Length: 1\r\nContent-Length: 2\r\n",
                             "Transfer-Encoding: gzip\r\n"}) {
-        RequestReceiver r(limits(), f.budget, f.pool);
+        RequestReceiver r(receiverLimits(), f.budget, f.pool);
         r.feed(std::string("POST / HTTP/1.1\r\n") + bad + "\r\n", t0);
         EXPECT_EQ(r.refusal(), ReadRefusal::Malformed) << bad;
     }
     {
-        RequestReceiver r(limits(), f.budget, f.pool);
+        RequestReceiver r(receiverLimits(), f.budget, f.pool);
         r.feed("POST / HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\nzz\r\n", t0);
         EXPECT_EQ(r.refusal(), ReadRefusal::Malformed);
     }
     {
-        RequestLimits wide = limits();  // 414 and 431 from the limiter
+        RequestLimits wide = receiverLimits();  // 414 and 431 from the limiter
         wide.maxHeaderBytes = 64 * 1024;
         RequestReceiver r(wide, f.budget, f.pool);
         r.feed("GET /" + std::string(9000, 'a'), t0);
         EXPECT_EQ(r.refusal(), ReadRefusal::RequestLineTooLong);
     }
     {
-        RequestReceiver r(limits(), f.budget, f.pool);
+        RequestReceiver r(receiverLimits(), f.budget, f.pool);
         std::string flood = "GET / HTTP/1.1\r\n";
         for (int i = 0; i < 2000; ++i) flood += "X-Flood: 0123456789abcdef\r\n";
         EXPECT_LT(r.feed(flood, t0), flood.size());  // stops taking bytes at the refusal
@@ -190,7 +190,7 @@ TEST(RequestReceiver, DeadlinesOnAFakeClock) {
     Fixture f;
     const Clock::time_point t0{};
     {
-        RequestReceiver r(limits(), f.budget, f.pool);
+        RequestReceiver r(receiverLimits(), f.budget, f.pool);
         r.feed("GET / HTTP/1.1\r\n", t0);
         EXPECT_FALSE(r.expire(t0 + 1999ms));
         EXPECT_TRUE(r.expire(t0 + 2001ms));
@@ -198,7 +198,7 @@ TEST(RequestReceiver, DeadlinesOnAFakeClock) {
     }
     {
         // 256 MB declared, a byte a second: out after the grace, not after hours.
-        RequestLimits l = limits();
+        RequestLimits l = receiverLimits();
         l.maxBodyBytes = std::uint64_t(1) << 30;
         RequestReceiver r(l, f.budget, f.pool);
         r.feed("POST / HTTP/1.1\r\nContent-Length: 268435455\r\n\r\n", t0);
@@ -212,7 +212,7 @@ TEST(RequestReceiver, DeadlinesOnAFakeClock) {
         EXPECT_LE(now - t0, 3s);
     }
     {
-        RequestReceiver r(limits(), f.budget, f.pool);  // Waiting: the idle timeout is the loop's
+        RequestReceiver r(receiverLimits(), f.budget, f.pool);  // Waiting: the idle timeout is the loop's
         EXPECT_FALSE(r.expire(t0 + 3600s));
     }
 }
@@ -221,7 +221,7 @@ TEST(RequestReceiver, TheBodyBudgetRefusesWhatDoesNotFitAndIsGivenBack) {
     BodyBudget budget(1000);
     BufferPool pool(64 * 1024, 16 << 20);
     const Clock::time_point t0{};
-    RequestReceiver a(limits(), budget, pool), b(limits(), budget, pool), c(limits(), budget, pool);
+    RequestReceiver a(receiverLimits(), budget, pool), b(receiverLimits(), budget, pool), c(receiverLimits(), budget, pool);
     a.feed(post(800).substr(0, post(800).size() - 100), t0);  // 700 body bytes held
     ASSERT_EQ(a.state(), State::Body);
     EXPECT_EQ(budget.used(), 700u);
@@ -233,13 +233,13 @@ TEST(RequestReceiver, TheBodyBudgetRefusesWhatDoesNotFitAndIsGivenBack) {
     a.feed(std::string(100, 'b'), t0);
     ASSERT_EQ(a.state(), State::Complete);
     EXPECT_EQ(budget.used(), 800u);  // held until answered
-    RequestReceiver d(limits(), budget, pool);
+    RequestReceiver d(receiverLimits(), budget, pool);
     a.feed("", t0);
     a.next(t0);
     EXPECT_EQ(budget.used(), 0u);
     // A budget that is full refuses a new body at its headers.
     BodyBudget small(10);
-    RequestReceiver e(limits(), small, pool), g(limits(), small, pool);
+    RequestReceiver e(receiverLimits(), small, pool), g(receiverLimits(), small, pool);
     e.feed(post(10).substr(0, post(10).size() - 1), t0);  // 9 body bytes
     e.feed("b", t0);
     ASSERT_EQ(e.state(), State::Complete);
@@ -247,7 +247,7 @@ TEST(RequestReceiver, TheBodyBudgetRefusesWhatDoesNotFitAndIsGivenBack) {
     EXPECT_EQ(g.refusal(), ReadRefusal::BodyBudget);
     // One body alone may pass a budget below --max-upload-mb.
     BodyBudget tiny(10);
-    RequestReceiver h(limits(), tiny, pool);
+    RequestReceiver h(receiverLimits(), tiny, pool);
     h.feed(post(5000), t0);
     EXPECT_EQ(h.state(), State::Complete);
     (void)c;
@@ -262,7 +262,7 @@ TEST(RequestReceiver, ContinueForwardedForAndReusedBlocks) {
         "X-Forwarded-For: 203.0.113.9, 198.51.100.4\r\nContent-Length: 200000\r\n\r\n";
     const char* block = nullptr;
     {
-        RequestReceiver r(limits(), f.budget, f.pool);
+        RequestReceiver r(receiverLimits(), f.budget, f.pool);
         r.feed(head, t0);
         ASSERT_EQ(r.state(), State::Body);
         EXPECT_TRUE(r.wantsContinue());
@@ -276,7 +276,7 @@ TEST(RequestReceiver, ContinueForwardedForAndReusedBlocks) {
         EXPECT_GE(f.pool.pooledBytes(), head.size() + 200000);
     }
     // The next large body, on another connection, lands in the same block.
-    RequestReceiver other(limits(), f.budget, f.pool);
+    RequestReceiver other(receiverLimits(), f.budget, f.pool);
     other.feed(head + std::string(200000, 'c'), t0);
     ASSERT_EQ(other.state(), State::Complete);
     EXPECT_EQ(other.request().data(), block);

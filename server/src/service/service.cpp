@@ -16,6 +16,7 @@
 #include "probe/probe.h"
 #include "probe/probe_id.h"
 #include "storage/result_bundle.h"
+#include "probe/elapsed.h"
 
 namespace probe::server {
 namespace {
@@ -37,10 +38,6 @@ namespace {
 
 double seconds(std::chrono::steady_clock::duration d) {
     return std::chrono::duration<double>(d).count();
-}
-
-double millisSince(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 std::string kindLabel(ErrorKind kind) {
@@ -192,7 +189,7 @@ ProbeReply ProbeService::upload(const std::vector<std::string_view>& parts, cons
     if (id.empty()) {
         const auto hashStart = std::chrono::steady_clock::now();
         id = probeId(parts);
-        before.hashMs = millisSince(hashStart);
+        before.hashMs = msSince(hashStart);
     }
     // Only a probe whose result was computed successfully is stored: its image and record are
     // written ahead once the result is good, beside the result's own write, and become entries
@@ -287,7 +284,7 @@ ProbeReply ProbeService::document(const std::string& id, const RequestParams& pa
     CacheTier tier = CacheTier::None;
     const auto lookupStart = std::chrono::steady_clock::now();
     Bytes bundle = cache_.get(key, &tier);
-    before.storeMs = millisSince(lookupStart);
+    before.storeMs = msSince(lookupStart);
     if (usable(bundle)) {
         reply.source = sourceOf(tier);
     } else {

@@ -22,7 +22,7 @@ namespace {
 
 // Header: magic line, then "<sha256 of key+payload> <key bytes> <payload bytes>\n",
 // then the key, then the payload.
-constexpr std::string_view kMagic = "probe-cache 1\n";
+constexpr std::string_view kRecordMagic = "probe-cache 1\n";
 
 // SHA-256 of key and payload one after the other (hashed in place, nothing copied).
 std::string checksum(const std::string& key, std::string_view payload) {
@@ -32,7 +32,7 @@ std::string checksum(const std::string& key, std::string_view payload) {
 
 // The magic line, the checksum line and the key: everything of a file before its payload.
 std::string fileHead(const std::string& key, std::string_view payload) {
-    std::string out(kMagic);
+    std::string out(kRecordMagic);
     out += checksum(key, payload) + " " + std::to_string(key.size()) + " " +
            std::to_string(payload.size()) + "\n";
     out += key;
@@ -98,8 +98,8 @@ std::string DiskStore::encode(const std::string& key, std::string_view payload) 
 }
 
 std::optional<std::string> DiskStore::decode(const std::string& key, std::string_view file) {
-    if (file.substr(0, kMagic.size()) != kMagic) return std::nullopt;
-    file.remove_prefix(kMagic.size());
+    if (file.substr(0, kRecordMagic.size()) != kRecordMagic) return std::nullopt;
+    file.remove_prefix(kRecordMagic.size());
     auto eol = file.find('\n');
     if (eol == std::string_view::npos || eol > 200) return std::nullopt;
     std::string_view line = file.substr(0, eol);

@@ -4,11 +4,11 @@
 
 namespace probe::server {
 namespace {
-constexpr std::string_view kMagic = "probe-results 1\n";
+constexpr std::string_view kBundleMagic = "probe-results 1\n";
 }
 
 std::string encodeBundle(const std::vector<BundleEntry>& entries) {
-    std::string out(kMagic);
+    std::string out(kBundleMagic);
     for (const auto& e : entries)
         out += e.name + " " + e.contentType + " " + std::to_string(e.body.size()) + "\n";
     out += "\n";
@@ -17,8 +17,8 @@ std::string encodeBundle(const std::vector<BundleEntry>& entries) {
 }
 
 std::optional<BundleView> findInBundle(std::string_view bundle, std::string_view name) {
-    if (bundle.substr(0, kMagic.size()) != kMagic) return std::nullopt;
-    std::string_view rest = bundle.substr(kMagic.size());
+    if (bundle.substr(0, kBundleMagic.size()) != kBundleMagic) return std::nullopt;
+    std::string_view rest = bundle.substr(kBundleMagic.size());
     const std::size_t headerEnd = rest.find("\n\n");
     if (headerEnd == std::string_view::npos) return std::nullopt;
     std::string_view header = rest.substr(0, headerEnd + 1);

@@ -1,4 +1,5 @@
 #include "transport/request_receiver.h"
+#include "probe/elapsed.h"
 
 #include <algorithm>
 #include <charconv>
@@ -294,8 +295,7 @@ void RequestReceiver::hashBody(const char* data, std::size_t size) {
     if (size == 0) return;
     const auto start = std::chrono::steady_clock::now();
     bodyHash_.update({data, size});
-    bodyHashMs_ +=
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    bodyHashMs_ += msSince(start);
 }
 
 void RequestReceiver::complete(std::size_t size) {
