@@ -1,9 +1,10 @@
 find_package(GTest REQUIRED)
 
-# The test programs' own code is compiled at -O1 in a Release build: the libraries under test
-# keep their -O3, and the tests' sources, front-end heavy (GoogleTest, nlohmann-json, httplib),
-# compile in about 30% less time than at -O3.
-add_compile_options($<$<CONFIG:Release>:-O1>)
+# The test programs' own code is compiled without optimisation, in the Release and the
+# sanitizer builds (tests/core excepted: its tests compute): the libraries under test keep their
+# -O3 (-O1 under the sanitizers). The tests' sources are front-end heavy (GoogleTest,
+# nlohmann-json, httplib) and do little work themselves.
+add_compile_options(-O0)
 
 # Where the real probes live (beside the project); tests that need them skip with a message
 # when the folder is absent.

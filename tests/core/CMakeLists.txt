@@ -1,6 +1,15 @@
 # Tests of probe_core: one file per concept of the core. Every test carries the label
 # `sanitize`, so script/test runs them again under AddressSanitizer + UBSan.
 
+# The core's tests and their oracles do real work (images of up to 16384 x 8192, integrals over
+# many directions): not at the other test folders' -O0 (they would run two to four times
+# longer), at -O1 in a Release build (-O3 compiles slower for no gain here), at the sanitizer
+# build's own -O1 there.
+get_directory_property(_options COMPILE_OPTIONS)
+list(REMOVE_ITEM _options -O0)
+set_directory_properties(PROPERTIES COMPILE_OPTIONS "${_options}")
+add_compile_options($<$<CONFIG:Release>:-O1>)
+
 # Independent oracles (SH from its textbook construction, layout geometry written again from
 # layout.h, quadrature, analytic environments): compiled once, shared by the test programs.
 add_library(probe_core_test_support STATIC support/reference.cpp)
@@ -8,17 +17,29 @@ target_include_directories(probe_core_test_support PUBLIC support)
 target_link_libraries(probe_core_test_support PUBLIC probe_core glm::glm)
 target_compile_definitions(probe_core_test_support PUBLIC PROBE_SHARED_DIR="${PROBE_SHARED_DIR}")
 
-set(PROBE_CORE_TESTS sh sh_rotation sun layout projection projection_tables projector irradiance decode paper_table
-    exposure resample window error_model exports)
-foreach(name ${PROBE_CORE_TESTS})
-  add_executable(core_${name}_test ${name}_test.cpp)
-  target_link_libraries(core_${name}_test PRIVATE probe_core_test_support probe_core
-                        OpenImageIO::OpenImageIO GTest::gtest_main)
-  probe_add_gtest(core.${name} core_${name}_test LABELS sanitize)
+# One program for the core's test files (one file per concept), run as three CTest shards
+# (GoogleTest's GTEST_TOTAL_SHARDS: every case runs in exactly one shard) so that CTest still
+# runs them on every core. One program instead of seventeen: each of its files would otherwise
+# compile GoogleTest and the core's headers again and link once more (about 90 s of CPU in the
+# two builds of script/test).
+set(PROBE_CORE_TESTS sh sh_rotation sun layout projection projection_tables projector irradiance
+    decode paper_table exposure resample window error_model exports radiance openexr)
+list(TRANSFORM PROBE_CORE_TESTS APPEND _test.cpp OUTPUT_VARIABLE _core_test_sources)
+add_executable(core_tests ${_core_test_sources})
+# The Radiance and OpenEXR readers' tests read their private headers (core/src) and write test
+# files with OpenEXR's own writer; OpenImageIO is the readers' oracle.
+target_include_directories(core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+target_compile_definitions(core_tests PRIVATE PROBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(core_tests PRIVATE probe_core_test_support probe_core
+                      OpenImageIO::OpenImageIO OpenEXR::OpenEXR GTest::gtest_main)
+set(_core_shards 3)
+math(EXPR _last_shard "${_core_shards} - 1")
+foreach(shard RANGE ${_last_shard})
+  math(EXPR _n "${shard} + 1")
+  probe_add_gtest(core.${_n}of${_core_shards} core_tests LABELS sanitize COST 20)
+  set_tests_properties(core.${_n}of${_core_shards} PROPERTIES
+    ENVIRONMENT "GTEST_TOTAL_SHARDS=${_core_shards};GTEST_SHARD_INDEX=${shard}")
 endforeach()
-# The longest under the sanitizers (~50, 20 and 20 s), started first there.
-set_tests_properties(core.projection PROPERTIES COST 20)
-set_tests_properties(core.sun core.error_model PROPERTIES COST 10)
 
 # stream.h: a 16384 x 8192 probe streamed while it decodes (~20 s in a release build, too slow
 # under sanitizers, so neither labelled nor built there).
@@ -27,19 +48,3 @@ if(NOT PROBE_SANITIZER_SUBSET)
   target_link_libraries(core_stream_test PRIVATE probe_core OpenImageIO::OpenImageIO GTest::gtest_main)
   probe_add_gtest(core.stream core_stream_test TIMEOUT 300 COST 25)
 endif()
-
-# Our Radiance reader against OpenImageIO: it reads the reader's private header (core/src).
-add_executable(core_radiance_test radiance_test.cpp)
-target_include_directories(core_radiance_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
-target_compile_definitions(core_radiance_test PRIVATE PROBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(core_radiance_test PRIVATE probe_core_test_support probe_core GTest::gtest_main)
-probe_add_gtest(core.radiance core_radiance_test LABELS sanitize COST 15)
-
-# Our OpenEXR reader against OpenImageIO: it reads the reader's private headers (core/src) and
-# writes its test files with OpenEXR's own writer.
-add_executable(core_openexr_test openexr_test.cpp)
-target_include_directories(core_openexr_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
-target_compile_definitions(core_openexr_test PRIVATE PROBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(core_openexr_test PRIVATE probe_core_test_support probe_core
-                      OpenImageIO::OpenImageIO OpenEXR::OpenEXR GTest::gtest_main)
-probe_add_gtest(core.openexr core_openexr_test LABELS sanitize COST 10)

@@ -17,6 +17,7 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include "bytes.h"
 #include "probe/decode.h"
 #include "probe/error.h"
 #include "probe/probe.h"
@@ -25,7 +26,8 @@
 namespace {
 
 namespace OIIO = OIIO_NAMESPACE;
-using Bytes = std::vector<std::uint8_t>;
+using probe_test::Bytes;
+using probe_test::span;
 using probe_test::dvec3;
 
 // Encodes `pixels` (w x h x channels of `type`, rows top-down) as `format` in memory, stored
@@ -50,7 +52,6 @@ Bytes encodeFloat(const std::string& format, int w, int h, const std::vector<flo
     return encode(format, w, h, 3, OIIO::TypeDesc::FLOAT, rgb.data());
 }
 
-std::span<const std::uint8_t> span(const Bytes& b) { return {b.data(), b.size()}; }
 
 // The floats of an image as a plain vector (Image::rgb has an allocator of its own).
 std::vector<float> floats(const probe::Image& image) {

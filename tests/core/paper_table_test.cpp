@@ -16,13 +16,14 @@
 
 #include <gtest/gtest.h>
 
+#include "bytes.h"
 #include "probe/probe.h"
 #include "reference.h"
 
 namespace {
 
 using probe_test::dvec3;
-using Bytes = std::vector<std::uint8_t>;
+using probe_test::Bytes;
 
 struct TableProbe {
     const char* name;  // folder prefix under probes/debevec

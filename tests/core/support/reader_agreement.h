@@ -11,15 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "bytes.h"
 #include "probe/decode.h"
 #include "probe/error.h"
 #include "probe/probe.h"
 
 namespace probe_test {
-
-using Bytes = std::vector<std::uint8_t>;
-
-inline std::span<const std::uint8_t> span(const Bytes& b) { return {b.data(), b.size()}; }
 
 // Outcome of a decode: the floats and counts, or the error's kind, code and words.
 struct Outcome {
