@@ -17,6 +17,8 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-con
 # Unity builds (script/build turns them on: a fresh build in about half the CPU time, the
 # headers parsed once per batch of files rather than once per file). GCC's subobject-linkage
 # warning is about headers; in a unity file every .cpp after the first counts as one.
+# Batches of 16 files: every target here but core holds fewer, so each is compiled as one file.
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 16)
 if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-subobject-linkage)
 endif()

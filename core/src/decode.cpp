@@ -268,17 +268,21 @@ Image readPixels(OIIO::ImageInput& input) {
     if (channels < 1)
         throw Error(ErrorKind::Undecodable, "no_channels", "the image has no channels");
     const int colour = channels >= 3 ? 3 : 1;  // RGB, or grey (with or without alpha)
-    std::vector<float> read(std::size_t(spec.width) * spec.height * colour);
-    if (!input.read_image(0, 0, 0, colour, OIIO::TypeDesc::FLOAT, read.data())) {
+    // OpenImageIO writes every texel: no buffer is zero-filled first. RGB is read straight into
+    // the image; grey into its own buffer, then copied to the three channels.
+    Image image = Image::uninitialised(spec.width, spec.height);
+    std::vector<float, DefaultInitAllocator<float>> grey;
+    if (colour == 1) grey.resize(image.texelCount());
+    float* target = colour == 3 ? image.rgb.data() : grey.data();
+    if (!input.read_image(0, 0, 0, colour, OIIO::TypeDesc::FLOAT, target)) {
         const std::string why = input.geterror();
         throw Error(ErrorKind::Undecodable, "corrupt_image",
                     "the image could not be decoded (truncated or corrupt): " +
                         why.substr(0, std::min<std::size_t>(why.size(), 200)));
     }
-    Image image(spec.width, spec.height);
-    const std::size_t n = image.texelCount();
-    for (std::size_t i = 0; i < n; ++i)
-        for (int c = 0; c < 3; ++c) image.rgb[i * 3 + c] = read[i * colour + (colour == 3 ? c : 0)];
+    if (colour == 1)
+        for (std::size_t i = 0; i < grey.size(); ++i)
+            image.rgb[i * 3] = image.rgb[i * 3 + 1] = image.rgb[i * 3 + 2] = grey[i];
     return image;
 }
 

@@ -23,13 +23,6 @@ using namespace probe::render::test;
 const std::filesystem::path kGallery(PROBE_WEB_PROBES_DIR);
 constexpr std::uintmax_t kMaxHdrBytes = 150 * 1024;
 
-std::string readText(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
-
 TEST(Gallery, IndexListsSmallDecodableProbesAndThumbnails) {
     const nlohmann::json index = nlohmann::json::parse(readText(kGallery / "index.json"));
     ASSERT_TRUE(index.is_array());

@@ -27,13 +27,6 @@ namespace {
 using namespace probe::render::test;
 
 
-std::string readFile(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
-
 // The CPU copy of blinnPhong (shaders/common.glsl).
 glm::dvec3 blinnPhong(glm::dvec3 n, glm::dvec3 p, glm::dvec3 viewDir, const PointLight& light) {
     const glm::dvec3 toLight = light.position - p;
@@ -106,8 +99,8 @@ TEST(LightOff, BitIdenticalToTheShaderWithoutLights) {
     auto context = detail::GlContext::createCurrent(detail::sharedDisplay(EglPlatform::Auto), error);
     ASSERT_TRUE(context) << error;
     const std::filesystem::path oracle(PROBE_RENDER_ORACLE_DIR);
-    const std::string before = assembleShader(readFile(oracle / "preview_before_light.frag"),
-                                              readFile(oracle / "common_before_light.glsl"));
+    const std::string before = assembleShader(readText(oracle / "preview_before_light.frag"),
+                                              readText(oracle / "common_before_light.glsl"));
     ASSERT_NE(before.find("uLinearOutput"), std::string::npos) << "oracle/ is missing";
     ASSERT_EQ(before.find("uLighting"), std::string::npos) << "the oracle must be the shader without lights";
     auto old = detail::PreviewPass::create(4, 1, error, before);

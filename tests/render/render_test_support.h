@@ -50,8 +50,9 @@ struct Rgba8 {
 };
 // Decodes PNG bytes with OpenImageIO; fails the current test on error.
 Rgba8 decodePng(const std::vector<std::uint8_t>& png);
-// The whole file at `path` (empty when it cannot be read).
+// The whole file at `path`, as bytes or as text (empty when it cannot be read).
 std::vector<std::uint8_t> readBytes(const std::filesystem::path& path);
+std::string readText(const std::filesystem::path& path);
 
 inline const float* floatPixel(const RenderResult& r, int column, int row) {
     return &r.rgba[(std::size_t(row) * std::size_t(r.width) + std::size_t(column)) * 4];

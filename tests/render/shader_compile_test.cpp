@@ -10,29 +10,25 @@
 #include "gl_context.h"
 #include "gl_program.h"
 #include "probe/render/shader_sources.h"
+#include "render_test_support.h"
 
 namespace probe::render {
 namespace {
 
-std::string readFile(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
+using test::readText;
 
 TEST(ShaderCompile, EveryFragmentStageOfTheFolderLinksWithFullscreenVert) {
     std::string error;
     auto context = detail::GlContext::createCurrent(detail::sharedDisplay(EglPlatform::Auto), error);
     ASSERT_TRUE(context) << error;
     const std::filesystem::path folder(PROBE_SHADER_DIR);
-    const std::string common = readFile(folder / "common.glsl");
-    const std::string vertex = assembleShader(readFile(folder / "fullscreen.vert"), common);
+    const std::string common = readText(folder / "common.glsl");
+    const std::string vertex = assembleShader(readText(folder / "fullscreen.vert"), common);
     int stages = 0;
     for (const auto& entry : std::filesystem::directory_iterator(folder)) {
         if (entry.path().extension() != ".frag") continue;
         ++stages;
-        const std::string fragment = assembleShader(readFile(entry.path()), common);
+        const std::string fragment = assembleShader(readText(entry.path()), common);
         GLuint program = detail::buildProgram(vertex, fragment, error);
         EXPECT_NE(program, 0u) << entry.path().filename() << ": " << error;
         if (program != 0) glDeleteProgram(program);

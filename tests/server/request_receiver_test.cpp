@@ -27,7 +27,7 @@ RequestLimits receiverLimits() {
     return l;
 }
 
-struct Fixture {
+struct Receiving {
     BodyBudget budget{0};
     BufferPool pool{64 * 1024, 16 << 20};
 };
@@ -38,7 +38,7 @@ std::string post(std::size_t bodySize, const std::string& extra = "") {
 }
 
 TEST(RequestReceiver, ARequestInPiecesIsCompleteOnlyAtItsEnd) {
-    Fixture f;
+    Receiving f;
     RequestReceiver r(receiverLimits(), f.budget, f.pool);
     const std::string get = "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n";
     const Clock::time_point t0{};
@@ -56,7 +56,7 @@ TEST(RequestReceiver, ARequestInPiecesIsCompleteOnlyAtItsEnd) {
 }
 
 TEST(RequestReceiver, AContentLengthBodyIsReadIntoOneBlockUpToItsEndOnly) {
-    Fixture f;
+    Receiving f;
     RequestReceiver r(receiverLimits(), f.budget, f.pool);
     const std::string req = post(100000);
     const std::size_t head = req.size() - 100000;
@@ -74,7 +74,7 @@ TEST(RequestReceiver, AContentLengthBodyIsReadIntoOneBlockUpToItsEndOnly) {
 }
 
 TEST(RequestReceiver, PipelinedRequestsComeOneAtATime) {
-    Fixture f;
+    Receiving f;
     RequestReceiver r(receiverLimits(), f.budget, f.pool);
     const std::string a = "GET /a HTTP/1.1\r\n\r\n", b = post(3), c = "GET /c HTTP/1.1\r\n\r\n";
     EXPECT_EQ(r.feed(a + b + c, Clock::time_point{}), (a + b + c).size());
@@ -92,7 +92,7 @@ TEST(RequestReceiver, PipelinedRequestsComeOneAtATime) {
 }
 
 TEST(RequestReceiver, ChunkedBodiesEndAtTheLastChunkAndItsTrailers) {
-    Fixture f;
+    Receiving f;
     RequestReceiver r(receiverLimits(), f.budget, f.pool);
     const std::string head = "POST /v1/probes HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\n";
     const std::string body = "5\r\nhello\r\nA;ext=1\r\n0123456789\r\n0\r\nX-Trailer: t\r\n\r\n";
@@ -108,7 +108,7 @@ TEST(RequestReceiver, ChunkedBodiesEndAtTheLastChunkAndItsTrailers) {
 // The body's SHA-256, taken while it arrives, is the digest of its bytes (of a chunked body's
 // data, not its framing), whatever the pieces it came in; none without a body.
 TEST(RequestReceiver, TheBodysSha256IsTakenWhileItArrives) {
-    Fixture f;
+    Receiving f;
     const Clock::time_point t0{};
     {
         RequestReceiver r(receiverLimits(), f.budget, f.pool);
@@ -145,7 +145,7 @@ TEST(RequestReceiver, TheBodysSha256IsTakenWhileItArrives) {
 }
 
 TEST(RequestReceiver, BodiesOverTheLimitAndBadFramingAreRefused) {
-    Fixture f;
+    Receiving f;
     const Clock::time_point t0{};
     {
         RequestReceiver r(receiverLimits(), f.budget, f.pool);  // declared too large: refused at once
@@ -187,7 +187,7 @@ TEST(RequestReceiver, BodiesOverTheLimitAndBadFramingAreRefused) {
 }
 
 TEST(RequestReceiver, DeadlinesOnAFakeClock) {
-    Fixture f;
+    Receiving f;
     const Clock::time_point t0{};
     {
         RequestReceiver r(receiverLimits(), f.budget, f.pool);
@@ -255,7 +255,7 @@ TEST(RequestReceiver, TheBodyBudgetRefusesWhatDoesNotFitAndIsGivenBack) {
 }
 
 TEST(RequestReceiver, ContinueForwardedForAndReusedBlocks) {
-    Fixture f;
+    Receiving f;
     const Clock::time_point t0{};
     const std::string head =
         "POST / HTTP/1.1\r\nExpect: 100-continue\r\n"
