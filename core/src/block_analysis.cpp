@@ -63,7 +63,8 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
         auto t = Clock::now();
         float* rgb = s.rows(std::size_t(w) * std::size_t(n) * 3);
         source.rows(worker, y0, n, rgb, s);
-        applyPixelRules(rgb, std::size_t(w) * std::size_t(n), false, options.decode, bw.counts);
+        if (!source.finiteNonNegative)
+            applyPixelRules(rgb, std::size_t(w) * std::size_t(n), false, options.decode, bw.counts);
         bw.decodeMs = msSince(t);
         t = Clock::now();
         projector.addBlock(y0, n, rgb);
@@ -126,8 +127,9 @@ Decoded decodeBlocks(const RowBlockSource& source, const DecodeOptions& options,
         const int y0 = b * rows, n = std::min(rows, h - y0);
         float* rgb = out.image.texel(0, y0);
         source.rows(worker, y0, n, rgb, scratch);
-        applyPixelRules(rgb, std::size_t(w) * std::size_t(n), false, options,
-                        counts[std::size_t(b)]);
+        if (!source.finiteNonNegative)
+            applyPixelRules(rgb, std::size_t(w) * std::size_t(n), false, options,
+                            counts[std::size_t(b)]);
     });
     for (const PixelCounts& c : counts) add(out.counts, c);
     rejectNonFinite(out.counts, out.image.texelCount(), options);

@@ -23,6 +23,10 @@ struct RowBlockSource {
     // Rows y0 .. y0 + count - 1 as linear RGB floats (3 per texel, row-major) into `rgb`,
     // on worker `worker` (0 .. workers - 1; one thread each).
     std::function<void(int worker, int y0, int count, float* rgb, RowScratch& scratch)> rows;
+    // Whether every float the source writes is finite and non-negative, never -0 (Radiance's
+    // RGBE: a byte times a positive power of two): the pixel rules then change and count
+    // nothing, and are not run.
+    bool finiteNonNegative = false;
 };
 
 // analyzeProbe of the source (not for tolerance > 0, sun=1 or layout=faces: they need the

@@ -26,6 +26,7 @@ std::optional<ProbeResult> analyzeRadiance(std::span<const std::uint8_t> bytes,
     source.rows = [&](int, int y0, int count, float* rgb, RowScratch& s) {
         decodeRadianceRows(bytes, *scan, y0, count, rgb, s.bytes);
     };
+    source.finiteNonNegative = true;  // rgbeToFloat: a byte times a factor of 0 or 2^(e - 136)
     return analyzeBlocks(source, options, timings);
 }
 
