@@ -26,6 +26,13 @@ struct BlockWork {
     double decodeMs = 0.0, projectMs = 0.0, copyMs = 0.0;
 };
 
+// decode.cpp's pixel rules on a block of the source's linear floats, unless the source never
+// writes a float they would change or count.
+void applySourceRules(const RowBlockSource& source, float* rgb, std::size_t texels,
+                      const DecodeOptions& options, PixelCounts& counts) {
+    if (!source.finiteNonNegative) applyPixelRules(rgb, texels, false, options, counts);
+}
+
 void add(PixelCounts& sum, const PixelCounts& c) {
     sum.negative += c.negative;
     sum.nonfinite += c.nonfinite;
@@ -63,8 +70,7 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
         auto t = Clock::now();
         float* rgb = s.rows(std::size_t(w) * std::size_t(n) * 3);
         source.rows(worker, y0, n, rgb, s);
-        if (!source.finiteNonNegative)
-            applyPixelRules(rgb, std::size_t(w) * std::size_t(n), false, options.decode, bw.counts);
+        applySourceRules(source, rgb, std::size_t(w) * std::size_t(n), options.decode, bw.counts);
         bw.decodeMs = msSince(t);
         t = Clock::now();
         projector.addBlock(y0, n, rgb);
@@ -127,9 +133,8 @@ Decoded decodeBlocks(const RowBlockSource& source, const DecodeOptions& options,
         const int y0 = b * rows, n = std::min(rows, h - y0);
         float* rgb = out.image.texel(0, y0);
         source.rows(worker, y0, n, rgb, scratch);
-        if (!source.finiteNonNegative)
-            applyPixelRules(rgb, std::size_t(w) * std::size_t(n), false, options,
-                            counts[std::size_t(b)]);
+        applySourceRules(source, rgb, std::size_t(w) * std::size_t(n), options,
+                         counts[std::size_t(b)]);
     });
     for (const PixelCounts& c : counts) add(out.counts, c);
     rejectNonFinite(out.counts, out.image.texelCount(), options);

@@ -291,23 +291,14 @@ IrradianceErrorReport irradianceErrorsOfCopy(const Image& coarse,
         }
     const auto& normals = errorNormals();
     report.normals = int(normals.size());
-    // E(n) of each normal by brute force, four normals at a time. Each lane sums its texels in
-    // the order one normal alone would; a texel behind the normal adds +0, which leaves a sum
-    // unchanged to the bit (a sum that starts at +0 never becomes -0). No branch to mispredict,
-    // and four independent sums for the compiler to vectorise.
-    constexpr std::size_t kLanes = 4;
     std::vector<double> bf(normals.size(), 0.0);
-    for (std::size_t i0 = 0; i0 < normals.size(); i0 += kLanes) {
-        const std::size_t lanes = std::min(kLanes, normals.size() - i0);
-        double nx[kLanes] = {}, ny[kLanes] = {}, nz[kLanes] = {}, e[kLanes] = {};
-        for (std::size_t j = 0; j < lanes; ++j)
-            nx[j] = normals[i0 + j].x, ny[j] = normals[i0 + j].y, nz[j] = normals[i0 + j].z;
-        for (const Texel& t : texels)
-            for (std::size_t j = 0; j < kLanes; ++j) {
-                const double c = nx[j] * t.d.x + ny[j] * t.d.y + nz[j] * t.d.z;
-                e[j] += c > 0 ? t.lumOmega * c : 0.0;
-            }
-        for (std::size_t j = 0; j < lanes; ++j) bf[i0 + j] = e[j];
+    for (std::size_t i = 0; i < normals.size(); ++i) {
+        double e = 0.0;
+        for (const Texel& t : texels) {
+            const double c = normals[i].x * t.d.x + normals[i].y * t.d.y + normals[i].z * t.d.z;
+            if (c > 0) e += t.lumOmega * c;
+        }
+        bf[i] = e;
     }
     double meanE = 0.0;
     for (double e : bf) meanE += e;

@@ -1,28 +1,35 @@
 // Whole Radiance images by row blocks (radiance_decode.h).
 #include "radiance_decode.h"
 
-#include "block_analysis.h"
 #include "image_input.h"
-#include "radiance.h"
 
 namespace probe::detail {
 
-std::optional<Decoded> decodeRadiance(std::span<const std::uint8_t> bytes,
-                                      const DecodeOptions& options) {
+std::optional<RadianceScan> scanRadianceFile(std::span<const std::uint8_t> bytes,
+                                             const DecodeLimits& limits) {
     const std::optional<RadianceHeader> header = readRadianceHeader(bytes);
     if (!header) return std::nullopt;
-    const int w = header->width, h = header->height;
-    checkLimits(std::uint64_t(w), std::uint64_t(h), options.limits);
-    const std::optional<RadianceScan> scan = scanRadiance(bytes, *header);
-    if (!scan) return std::nullopt;
+    checkLimits(std::uint64_t(header->width), std::uint64_t(header->height), limits);
+    return scanRadiance(bytes, *header);
+}
+
+RowBlockSource radianceRowBlocks(std::span<const std::uint8_t> bytes, const RadianceScan& scan) {
     RowBlockSource source;
-    source.width = w;
-    source.height = h;
-    source.rows = [&](int, int y0, int count, float* rgb, RowScratch& s) {
-        decodeRadianceRows(bytes, *scan, y0, count, rgb, s.bytes);
+    source.width = scan.header.width;
+    source.height = scan.header.height;
+    source.rows = [bytes, &scan](int, int y0, int count, float* rgb, RowScratch& s) {
+        decodeRadianceRows(bytes, scan, y0, count, rgb, s.bytes);
     };
     source.finiteNonNegative = true;  // rgbeToFloat: a byte times a factor of 0 or 2^(e - 136)
-    return decodeBlocks(source, options, {w, h, 3, "hdr"});
+    return source;
+}
+
+std::optional<Decoded> decodeRadiance(std::span<const std::uint8_t> bytes,
+                                      const DecodeOptions& options) {
+    const std::optional<RadianceScan> scan = scanRadianceFile(bytes, options.limits);
+    if (!scan) return std::nullopt;
+    const int w = scan->header.width, h = scan->header.height;
+    return decodeBlocks(radianceRowBlocks(bytes, *scan), options, {w, h, 3, "hdr"});
 }
 
 }  // namespace probe::detail

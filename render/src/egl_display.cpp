@@ -1,5 +1,4 @@
 #include "egl_display.h"
-#include "probe/elapsed.h"
 
 #include <algorithm>
 #include <chrono>
@@ -10,6 +9,8 @@
 #include <vector>
 
 #include <EGL/eglext.h>
+
+#include "probe/elapsed.h"
 
 namespace probe::render::detail {
 namespace {

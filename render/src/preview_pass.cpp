@@ -13,7 +13,6 @@
 namespace probe::render::detail {
 namespace {
 
-
 void setMatrix(GLint location, const glm::dmat4& m) {
     glm::mat4 single(m);
     glUniformMatrix4fv(location, 1, GL_FALSE, glm::value_ptr(single));  // column-major, like glm
