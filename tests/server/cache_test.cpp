@@ -1,8 +1,9 @@
 // The cache tiers without sockets: the memory LRU's byte bound, the disk store's atomic
 // checksummed files (corruption and truncation are misses, never values), its eviction by
 // oldest access, and both surviving a restart.
-#include <gtest/gtest.h>
+#include "storage/cache.h"
 
+#include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -14,7 +15,7 @@
 #include <system_error>
 #include <thread>
 
-#include "storage/cache.h"
+#include "probe/sha256.h"
 #include "storage/disk_store.h"
 #include "storage/memory_lru.h"
 
@@ -162,6 +163,62 @@ TEST(DiskStore, DecodeRejectsEveryDamagedForm) {
         damaged[i] ^= 0x20;
         EXPECT_FALSE(DiskStore::decode("key", damaged)) << "byte " << i;
     }
+}
+
+// Files written before the checksum became the payload's SHA-256 alone are still read.
+TEST(DiskStore, VersionOneFilesAreStillRead) {
+    const std::string key = "result/k", payload = "payload of version one";
+    const std::string_view joined[] = {key, payload};
+    auto file = [&](std::string_view magic, const std::string& sum) {
+        return std::string(magic) + sum + " " + std::to_string(key.size()) + " " +
+               std::to_string(payload.size()) + "\n" + key + payload;
+    };
+    EXPECT_EQ(DiskStore::decode(key, file("probe-cache 1\n", probe::sha256Hex(joined))).value(),
+              payload);
+    // Each version's checksum belongs to its own magic line only.
+    EXPECT_FALSE(DiskStore::decode(key, file("probe-cache 1\n", probe::sha256Hex(payload))));
+    EXPECT_FALSE(DiskStore::decode(key, file("probe-cache 2\n", probe::sha256Hex(joined))));
+    EXPECT_EQ(DiskStore::decode(key, file("probe-cache 2\n", probe::sha256Hex(payload))).value(),
+              payload);
+    EXPECT_EQ(DiskStore::encode(key, payload), file("probe-cache 2\n", probe::sha256Hex(payload)));
+}
+
+// A caller's digest is the checksum as written: a wrong one makes an unreadable entry, never a
+// wrong value.
+TEST(DiskStore, StagedWithTheCallersDigest) {
+    TempDir dir;
+    DiskStore store(dir.path, 1 << 20);
+    const std::string payload = "an upload's image";
+    DiskStore::Staged right = store.stage("bytes/a", payload, probe::sha256Hex(payload));
+    ASSERT_TRUE(store.commit(right));
+    EXPECT_EQ(store.get("bytes/a").value(), payload);
+    DiskStore::Staged wrong = store.stage("bytes/b", payload, probe::sha256Hex("other"));
+    ASSERT_TRUE(store.commit(wrong));
+    EXPECT_FALSE(store.get("bytes/b"));
+    EXPECT_EQ(store.stats().corrupt, 1u);
+}
+
+// commitAll stores every file of a batch that could be written and says which; a staged file
+// never committed leaves nothing behind.
+TEST(DiskStore, CommitAllStoresTheBatchAndDropsWhatIsNotCommitted) {
+    TempDir dir;
+    DiskStore store(dir.path, 4096);
+    const std::string big(8192, 'x');  // larger than the whole store: never stored
+    DiskStore::Staged a = store.stage("a", "value of a"), tooBig = store.stage("big", big),
+                      c = store.stage("c", "value of c");
+    DiskStore::Staged* const batch[] = {&a, &tooBig, &c};
+    EXPECT_EQ(store.commitAll(batch), (std::vector<bool>{true, false, true}));
+    EXPECT_EQ(store.get("a").value(), "value of a");
+    EXPECT_FALSE(store.get("big"));
+    EXPECT_EQ(store.get("c").value(), "value of c");
+    EXPECT_FALSE(store.commit(a)) << "a committed file is not committed twice";
+    {
+        DiskStore::Staged dropped = store.stage("d", "value of d");
+        EXPECT_FALSE(fs::is_empty(dir.path / "tmp"));
+    }
+    EXPECT_TRUE(fs::is_empty(dir.path / "tmp"));
+    EXPECT_FALSE(store.get("d"));
+    EXPECT_EQ(store.stats().entries, 2u);
 }
 
 TEST(DiskStore, EvictsOldestAccessFirstAndKeepsTheOrderAcrossRestarts) {

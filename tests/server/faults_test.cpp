@@ -18,9 +18,8 @@
 // cannot lose such a probe (tested below); power loss is what the fsyncs are for (not testable
 // here). When the disk write fails (the degraded state) the 201 is served from memory only:
 // /healthz says so, and such a probe does not survive a restart.
-#include <gtest/gtest.h>
-
 #include <arpa/inet.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <pwd.h>
 #include <signal.h>
@@ -34,29 +33,27 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <system_error>
 #include <thread>
 
-#include <nlohmann/json.hpp>
-
-#include "storage/disk_store.h"
 #include "probe/document.h"
 #include "server_process.h"
+#include "storage/disk_store.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 using probe::test::connectTo;
 using probe::test::healthz;
 using probe::test::makeHdr;
+using probe::test::makeTempDir;
 using probe::test::metric;
 using probe::test::sendAll;
-using probe::test::makeTempDir;
 using probe::test::ServerProcess;
 using namespace std::chrono_literals;
 
 namespace {
-
 
 httplib::Result post(const ServerProcess& s, const std::string& bytes,
                      const httplib::Headers& headers = {}) {
@@ -95,7 +92,7 @@ void expectStoreIntact(const fs::path& cache) {
         if (!it->is_regular_file()) continue;
         std::ifstream in(it->path(), std::ios::binary);
         std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-        // Header: "probe-cache 1\n<sum> <key bytes> <payload bytes>\n<key><payload>".
+        // Header: "probe-cache 2\n<sum> <key bytes> <payload bytes>\n<key><payload>".
         const auto l1 = file.find('\n'), l2 = file.find('\n', l1 + 1);
         ASSERT_NE(l2, std::string::npos) << it->path();
         const std::string line = file.substr(l1 + 1, l2 - l1 - 1);
@@ -137,7 +134,7 @@ bool waitFor(F pred, std::chrono::milliseconds limit = 20s) {
 }
 
 class Faults : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override { dir_ = makeTempDir("probe-faults-test"); }
     void TearDown() override {
         std::error_code ec;
@@ -315,8 +312,8 @@ TEST_F(Faults, UnwritableByChmod) {
     }
     ServerProcess s(cache, {"--renderer", "none"}, runAs);
     ASSERT_TRUE(s.started()) << s.log();
-    fs::permissions(cache / "tmp", fs::perms::owner_write | fs::perms::group_write |
-                                       fs::perms::others_write,
+    fs::permissions(cache / "tmp",
+                    fs::perms::owner_write | fs::perms::group_write | fs::perms::others_write,
                     fs::perm_options::remove);
     json h = healthz(s);
     EXPECT_EQ(h["status"], "degraded") << h.dump();
@@ -333,9 +330,10 @@ TEST_F(Faults, StalledAndVanishingUploadsAreDroppedAndNothingIsCached) {
     ServerProcess s(cache, {"--renderer", "none", "--read-timeout", "1"});
     ASSERT_TRUE(s.started()) << s.log();
     const std::string bytes = makeHdr(64, 32, 6);
-    const std::string head = "POST /v1/probes HTTP/1.1\r\nHost: x\r\n"
-                             "Content-Type: application/octet-stream\r\nContent-Length: " +
-                             std::to_string(bytes.size()) + "\r\n\r\n";
+    const std::string head =
+        "POST /v1/probes HTTP/1.1\r\nHost: x\r\n"
+        "Content-Type: application/octet-stream\r\nContent-Length: " +
+        std::to_string(bytes.size()) + "\r\n\r\n";
 
     // Stalls after half the body: the server closes the connection after the read timeout.
     int fd = connectTo(s.port());
@@ -409,8 +407,8 @@ TEST_F(Faults, ApiTokenGuardsUploadsOnly) {
 
 TEST_F(Faults, CorsAllowListEchoesOnlyListedOrigins) {
     const fs::path cache = dir_ / "cache";
-    ServerProcess s(cache, {"--renderer", "none", "--cors-origins",
-                            "https://a.example, https://b.example"});
+    ServerProcess s(
+        cache, {"--renderer", "none", "--cors-origins", "https://a.example, https://b.example"});
     ASSERT_TRUE(s.started()) << s.log();
     auto get = [&](const std::string& origin) {
         return s.client()->Get("/healthz", httplib::Headers{{"Origin", origin}});
@@ -426,9 +424,9 @@ TEST_F(Faults, CorsAllowListEchoesOnlyListedOrigins) {
     ASSERT_TRUE(evil);
     EXPECT_EQ(evil->status, 200);
     EXPECT_FALSE(evil->has_header("Access-Control-Allow-Origin"));
-    auto pre = s.client()->Options(
-        "/v1/probes", httplib::Headers{{"Origin", "https://b.example"},
-                                       {"Access-Control-Request-Method", "POST"}});
+    auto pre = s.client()->Options("/v1/probes",
+                                   httplib::Headers{{"Origin", "https://b.example"},
+                                                    {"Access-Control-Request-Method", "POST"}});
     ASSERT_TRUE(pre);
     EXPECT_EQ(pre->status, 204);
     EXPECT_EQ(pre->get_header_value("Access-Control-Allow-Origin"), "https://b.example");
@@ -447,8 +445,8 @@ TEST_F(Faults, CorsAllowListEchoesOnlyListedOrigins) {
 
 TEST_F(Faults, DeadlineAnswers504AndCachesNothing) {
     const fs::path cache = dir_ / "cache";
-    ServerProcess s(cache, {"--renderer", "none", "--deadline-s", "1",
-                            "--debug-compute-delay-ms", "2000"});
+    ServerProcess s(
+        cache, {"--renderer", "none", "--deadline-s", "1", "--debug-compute-delay-ms", "2000"});
     ASSERT_TRUE(s.started()) << s.log();
     const std::string bytes = makeHdr(32, 16, 8);
     expectJsonError(post(s, bytes), 504, "deadline_exceeded");
@@ -465,8 +463,8 @@ TEST_F(Faults, DeadlineAnswers504AndCachesNothing) {
 TEST_F(Faults, PixelBudgetBoundsDecodedPixelsInFlight) {
     const fs::path cache = dir_ / "cache";
     // 256x128 float RGB = 384 KiB each: two fit in 1 MiB, a third waits.
-    ServerProcess s(cache, {"--renderer", "none", "--pixel-budget-mb", "1",
-                            "--compute-threads", "4", "--debug-compute-delay-ms", "700"});
+    ServerProcess s(cache, {"--renderer", "none", "--pixel-budget-mb", "1", "--compute-threads",
+                            "4", "--debug-compute-delay-ms", "700"});
     ASSERT_TRUE(s.started()) << s.log();
     std::vector<std::string> images;
     for (int i = 0; i < 4; ++i) images.push_back(makeHdr(256, 128, 20 + i));
@@ -570,12 +568,12 @@ Trickled trickle(int port, const std::string& head, const std::string& slow) {
 // --min-upload-rate-kb.
 TEST_F(Faults, TricklingClientsAreCutOffWith408) {
     const fs::path cache = dir_ / "cache";
-    ServerProcess s(cache, {"--renderer", "none", "--read-timeout", "30", "--header-timeout-s",
-                            "1", "--min-upload-rate-kb", "1"});
+    ServerProcess s(cache, {"--renderer", "none", "--read-timeout", "30", "--header-timeout-s", "1",
+                            "--min-upload-rate-kb", "1"});
     ASSERT_TRUE(s.started()) << s.log();
     {  // Headers, a byte every 200 ms.
-        const Trickled t =
-            trickle(s.port(), "", "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Slow: " + std::string(200, 'z'));
+        const Trickled t = trickle(
+            s.port(), "", "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Slow: " + std::string(200, 'z'));
         EXPECT_EQ(t.answer.rfind("HTTP/1.1 408", 0), 0u) << t.answer;
         EXPECT_NE(t.answer.find("request_timeout"), std::string::npos) << t.answer;
         EXPECT_LT(t.seconds, 6.0);

@@ -10,13 +10,13 @@
 
 #include "probe/decode.h"
 #include "probe/document.h"
+#include "probe/elapsed.h"
 #include "probe/error.h"
 #include "probe/exports_format.h"
 #include "probe/parse_probe_document.h"
 #include "probe/probe.h"
 #include "probe/probe_id.h"
 #include "storage/result_bundle.h"
-#include "probe/elapsed.h"
 
 namespace probe::server {
 namespace {
@@ -132,12 +132,12 @@ struct ProbeService::StagedUpload {
     std::string record;  // the stored probe's record (its parameters and part sizes)
     std::string joined;  // six faces, one after the other
     bool started = false;
+    std::optional<bool> created;  // set once stored with the result: whether the record was new
     std::optional<Cache::Pending> bytes, meta;
-    // Declared last, so joined first when destroyed (their tasks use the members above).
-    std::future<void> bytesWritten, metaWritten;
+    // Declared last, so joined first when destroyed (its task uses the members above).
+    std::future<void> written;
     void wait() {
-        if (bytesWritten.valid()) bytesWritten.get();
-        if (metaWritten.valid()) metaWritten.get();
+        if (written.valid()) written.get();
     }
 };
 
@@ -191,13 +191,16 @@ ProbeReply ProbeService::upload(const std::vector<std::string_view>& parts, cons
         id = probeId(parts);
         before.hashMs = msSince(hashStart);
     }
-    // Only a probe whose result was computed successfully is stored: its image and record are
-    // written ahead once the result is good, beside the result's own write, and become entries
-    // after it.
+    // Only a probe whose result was computed successfully is stored. A new probe's image and
+    // record are written ahead while it is computed (a failure removes them), and stored with
+    // the result in one commit.
     StagedUpload staged;
+    if (!cache_.get(metaKey(id))) stageUpload(id, params, parts, staged);
     ProbeReply reply =
-        document(id, params, &parts, before, [&] { stageUpload(id, params, parts, staged); });
-    reply.created = remember(id, params, parts, staged);
+        document(id, params, &parts, before, [&](const std::string& key, Bytes result) {
+            storeWithUpload(id, params, parts, key, std::move(result), staged);
+        });
+    reply.created = staged.created ? *staged.created : remember(id, params, parts, staged);
     return reply;
 }
 
@@ -252,13 +255,28 @@ void ProbeService::stageUpload(const std::string& id, const RequestParams& param
     if (parts.size() != 1)
         for (std::string_view p : parts) staged.joined.append(p);
     const std::string_view image = parts.size() == 1 ? parts[0] : std::string_view(staged.joined);
-    staged.bytesWritten =
-        std::async(std::launch::async, [this, &staged, image, key = bytesKey(id)] {
-            staged.bytes.emplace(cache_.stage(key, image, Cache::Tiers::StoreOnly));
+    staged.written = std::async(
+        std::launch::async, [this, &staged, image, id, bytes = bytesKey(id), meta = metaKey(id)] {
+            staged.bytes.emplace(cache_.stage(bytes, image, Cache::Tiers::StoreOnly, id));
+            staged.meta.emplace(cache_.stage(meta, staged.record, Cache::Tiers::MemoryAndStore));
         });
-    staged.metaWritten = std::async(std::launch::async, [this, &staged, key = metaKey(id)] {
-        staged.meta.emplace(cache_.stage(key, staged.record, Cache::Tiers::MemoryAndStore));
-    });
+}
+
+void ProbeService::storeWithUpload(const std::string& id, const RequestParams& params,
+                                   const std::vector<std::string_view>& parts,
+                                   const std::string& key, Bytes result, StagedUpload& staged) {
+    Cache::Pending entry = cache_.stage(key, std::move(result), Cache::Tiers::MemoryAndStore);
+    std::lock_guard lock(storeMutex_);
+    staged.created = !cache_.get(metaKey(id));  // else stored meanwhile: what was staged is dropped
+    if (!*staged.created) {
+        entry.commit();
+        return;
+    }
+    if (!staged.started) stageUpload(id, params, parts, staged);
+    staged.wait();
+    // Bytes first, the record last: a record on disk has its image behind it.
+    Cache::Pending* const batch[] = {&*staged.bytes, &entry, &*staged.meta};
+    cache_.commitAll(batch);
 }
 
 bool ProbeService::remember(const std::string& id, const RequestParams& params,
@@ -267,15 +285,14 @@ bool ProbeService::remember(const std::string& id, const RequestParams& params,
     if (cache_.get(metaKey(id))) return false;  // what was staged is dropped
     if (!staged.started) stageUpload(id, params, parts, staged);
     staged.wait();
-    // Bytes first: a record on disk always has its image behind it.
-    staged.bytes->commit();
-    staged.meta->commit();
+    Cache::Pending* const batch[] = {&*staged.bytes, &*staged.meta};
+    cache_.commitAll(batch);
     return true;
 }
 
 ProbeReply ProbeService::document(const std::string& id, const RequestParams& params,
                                   const std::vector<std::string_view>* parts, Timings before,
-                                  const std::function<void()>& computed) {
+                                  const StoreResult& store) {
     const std::string key = resultKey(id, params);
     const std::string& format = params.format;
     auto usable = [&](const Bytes& bundle) { return bundle && findInBundle(*bundle, format); };
@@ -291,10 +308,9 @@ ProbeReply ProbeService::document(const std::string& id, const RequestParams& pa
         // A bundle that lacks this format: compute again.
         auto outcome = inflight_.run(key, [&]() -> Bytes {
             if (Bytes again = cache_.get(key); usable(again)) return again;  // finished meanwhile
-            if (parts) return compute(id, params, *parts, before, computed);
+            if (parts) return compute(id, params, *parts, before, store);
             StoredProbe stored = loadProbe(id, true);
-            return compute(id, params, splitParts(*stored.bytes, stored.partSizes), before,
-                           computed);
+            return compute(id, params, splitParts(*stored.bytes, stored.partSizes), before, store);
         });
         bundle = outcome.value;
         reply.source = outcome.leader ? ResultSource::Computed : ResultSource::Coalesced;
@@ -335,7 +351,7 @@ std::uint64_t ProbeService::decodedBytes(const RequestParams& params,
 
 Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
                             const std::vector<std::string_view>& parts, const Timings& before,
-                            const std::function<void()>& computed) {
+                            const StoreResult& store) {
     const Deadline deadline(config_.deadlineMs, metrics_, "computation");
     auto ticket = enterGate();
     auto lease = pixels_.acquire(decodedBytes(params, parts));
@@ -376,8 +392,10 @@ Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
                          seconds(std::chrono::steady_clock::now() - start));
         // Too late: answered as a failure and not cached.
         if (deadline.passed()) throw deadline.error("ran past");
-        if (computed) computed();
-        cache_.put(resultKey(id, params), text);
+        if (store)
+            store(resultKey(id, params), text);
+        else
+            cache_.put(resultKey(id, params), text);
         return text;
     } catch (const Error& e) {
         metrics_.inc("probe_computations_total", {{"outcome", kindLabel(e.kind())}});

@@ -153,28 +153,34 @@ class ProbeService {
         Bytes bytes;                         // all parts concatenated
         std::vector<std::size_t> partSizes;  // 1 entry, or 6 for faces
     };
-    // An upload's image and record, written ahead (Cache::stage) while its result is being
-    // stored, committed once it is.
+    // An upload's image and record, written ahead (Cache::stage) while its result is
+    // computed, stored with the result in one commit.
     struct StagedUpload;
+    // Stores a computed result (in place of Cache::put) under its key.
+    using StoreResult = std::function<void(const std::string& key, Bytes result)>;
     RequestParams parseRequest(const KeyValues& query, RequestParams base, bool faces) const;
     StoredProbe loadProbe(const std::string& id, bool needBytes);
-    // Starts writing the image and the record ahead, both at once (the image from where it was
-    // received), on threads of their own.
+    // Starts writing the image and the record ahead (the image from where it was received),
+    // on a thread of its own.
     void stageUpload(const std::string& id, const RequestParams& params,
                      const std::vector<std::string_view>& parts, StagedUpload& staged);
+    // Stores `result` with the image and the record, in one commit (Cache::commitAll), the
+    // image first and the record last; only the result when the probe is known already.
+    void storeWithUpload(const std::string& id, const RequestParams& params,
+                         const std::vector<std::string_view>& parts, const std::string& key,
+                         Bytes result, StagedUpload& staged);
     // Stores the image, then its record (staged first if it was not), unless the probe is
-    // known already (false).
+    // known already (false): for an upload whose result was not computed by it.
     bool remember(const std::string& id, const RequestParams& params,
                   const std::vector<std::string_view>& parts, StagedUpload& staged);
-    // `before`: the stages already spent on this request (hash), for timings_ms. `computed`,
-    // when set, is called by a computation of this request once its result is good, before
-    // that result is stored.
+    // `before`: the stages already spent on this request (hash), for timings_ms. `store`,
+    // when set, stores the result of a computation of this request once it is good.
     ProbeReply document(const std::string& id, const RequestParams& params,
                         const std::vector<std::string_view>* parts, Timings before = {},
-                        const std::function<void()>& computed = {});
+                        const StoreResult& store = {});
     Bytes compute(const std::string& id, const RequestParams& params,
                   const std::vector<std::string_view>& parts, const Timings& before,
-                  const std::function<void()>& computed);
+                  const StoreResult& store);
     // A place in the bounded work queue (ServiceError Overloaded when it is full).
     ComputeGate::Ticket enterGate();
     // The decoded float RGB bytes of `parts`, from their headers (0 without a pixel budget).

@@ -1,5 +1,6 @@
 #include "storage/cache.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "storage/redis_store.h"
@@ -13,6 +14,7 @@ class DiskStaged final : public StagedPut {
     DiskStaged(DiskStore& disk, DiskStore::Staged staged)
         : disk_(disk), staged_(std::move(staged)) {}
     bool commit() override { return disk_.commit(staged_); }
+    DiskStore::Staged& staged() { return staged_; }
 
   private:
     DiskStore& disk_;
@@ -28,8 +30,14 @@ class DiskTier final : public Store {
         return disk_.put(key, payload);
     }
     void erase(const std::string& key) override { disk_.erase(key); }
-    std::unique_ptr<StagedPut> stage(const std::string& key, std::string_view payload) override {
-        return std::make_unique<DiskStaged>(disk_, disk_.stage(key, payload));
+    std::unique_ptr<StagedPut> stage(const std::string& key, std::string_view payload,
+                                     std::string_view payloadSha256) override {
+        return std::make_unique<DiskStaged>(disk_, disk_.stage(key, payload, payloadSha256));
+    }
+    std::vector<bool> commitAll(std::span<StagedPut* const> batch) override {
+        std::vector<DiskStore::Staged*> files;
+        for (StagedPut* put : batch) files.push_back(&static_cast<DiskStaged*>(put)->staged());
+        return disk_.commitAll(files);
     }
     std::string_view backend() const override { return "disk"; }
     std::string location() const override { return disk_.dir().string(); }
@@ -98,28 +106,62 @@ class DeferredPut final : public StagedPut {
     std::string_view payload_;
 };
 
-std::unique_ptr<StagedPut> Store::stage(const std::string& key, std::string_view payload) {
+std::unique_ptr<StagedPut> Store::stage(const std::string& key, std::string_view payload,
+                                        std::string_view) {
     return std::make_unique<DeferredPut>(*this, key, payload);
 }
 
-Cache::Pending::Pending(Cache& cache, std::string key, std::string_view value, Tiers tiers)
-    : cache_(&cache),
-      key_(std::move(key)),
-      value_(value),
-      tiers_(tiers),
-      staged_(cache.store_->stage(key_, value_)) {}
-
-bool Cache::Pending::commit() {
-    if (!cache_) return false;
-    const bool stored = staged_->commit();
-    if (!stored || tiers_ == Tiers::MemoryAndStore)
-        cache_->memory_.put(key_, std::make_shared<const std::string>(value_));
-    cache_ = nullptr;
+std::vector<bool> Store::commitAll(std::span<StagedPut* const> batch) {
+    std::vector<bool> stored;
+    for (StagedPut* put : batch) stored.push_back(put->commit());
     return stored;
 }
 
-Cache::Pending Cache::stage(std::string key, std::string_view value, Tiers tiers) {
-    return Pending(*this, std::move(key), value, tiers);
+Cache::Pending::Pending(Cache& cache, std::string key, std::string_view value, Tiers tiers,
+                        Bytes shared, std::string_view valueSha256)
+    : cache_(&cache),
+      key_(std::move(key)),
+      value_(value),
+      shared_(std::move(shared)),
+      tiers_(tiers),
+      staged_(cache.store_->stage(key_, value_, valueSha256)) {}
+
+void Cache::Pending::stored(bool inStore) {
+    if (!inStore || tiers_ == Tiers::MemoryAndStore)
+        cache_->memory_.put(key_, shared_ ? shared_ : std::make_shared<const std::string>(value_));
+    cache_ = nullptr;
+}
+
+bool Cache::Pending::commit() {
+    if (!cache_) return false;
+    const bool inStore = staged_->commit();
+    stored(inStore);
+    return inStore;
+}
+
+Cache::Pending Cache::stage(std::string key, std::string_view value, Tiers tiers,
+                            std::string_view valueSha256) {
+    return Pending(*this, std::move(key), value, tiers, nullptr, valueSha256);
+}
+
+Cache::Pending Cache::stage(std::string key, Bytes value, Tiers tiers) {
+    const std::string_view view = *value;
+    return Pending(*this, std::move(key), view, tiers, std::move(value), {});
+}
+
+std::vector<bool> Cache::commitAll(std::span<Pending* const> batch) {
+    std::vector<Pending*> open;
+    std::vector<StagedPut*> puts;
+    for (Pending* p : batch)
+        if (p->cache_ == this) open.push_back(p), puts.push_back(p->staged_.get());
+    const std::vector<bool> inStore = store_->commitAll(puts);
+    for (std::size_t i = 0; i < open.size(); ++i) open[i]->stored(inStore[i]);
+    std::vector<bool> stored;
+    for (Pending* p : batch) {
+        const auto at = std::find(open.begin(), open.end(), p);
+        stored.push_back(at != open.end() && inStore[std::size_t(at - open.begin())]);
+    }
+    return stored;
 }
 
 void Cache::erase(const std::string& key) {

@@ -8,8 +8,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "storage/disk_store.h"
 #include "storage/memory_lru.h"
@@ -53,7 +55,8 @@ class Cache {
     enum class Tiers { MemoryAndStore, StoreOnly };
     // put() in two steps (Store::stage): written ahead into the store tier, stored by commit()
     // (false: not stored in the store tier, as put()); dropped if never committed. `value`
-    // must outlive it (it is stored from where it is).
+    // must outlive it (it is stored from where it is), or be given as Bytes (kept with it,
+    // and what the memory LRU then holds).
     class Pending {
       public:
         Pending(Pending&&) noexcept = default;
@@ -62,14 +65,24 @@ class Cache {
 
       private:
         friend class Cache;
-        Pending(Cache& cache, std::string key, std::string_view value, Tiers tiers);
-        Cache* cache_;  // null once committed
+        Pending(Cache& cache, std::string key, std::string_view value, Tiers tiers, Bytes shared,
+                std::string_view valueSha256);
+        void stored(bool inStore);  // into memory as `tiers` says; committed from then on
+        Cache* cache_;              // null once committed
         std::string key_;
         std::string_view value_;
+        Bytes shared_;  // null: value_ is the caller's
         Tiers tiers_;
         std::unique_ptr<StagedPut> staged_;
     };
-    Pending stage(std::string key, std::string_view value, Tiers tiers);
+    // `valueSha256`: the value's SHA-256 in hex where the caller has it (Store::stage).
+    Pending stage(std::string key, std::string_view value, Tiers tiers,
+                  std::string_view valueSha256 = {});
+    Pending stage(std::string key, Bytes value, Tiers tiers);
+    // Pending puts of this cache stored as one step, in their order (Store::commitAll: the disk
+    // store makes their files durable together); whether each was stored, as commit(). One
+    // committed before is skipped (false).
+    std::vector<bool> commitAll(std::span<Pending* const> batch);
     void erase(const std::string& key);
 
     bool writable() const { return store_->writable(); }

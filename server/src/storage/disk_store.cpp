@@ -20,23 +20,25 @@ namespace probe::server {
 namespace fs = std::filesystem;
 namespace {
 
-// Header: magic line, then "<sha256 of key+payload> <key bytes> <payload bytes>\n",
-// then the key, then the payload.
-constexpr std::string_view kRecordMagic = "probe-cache 1\n";
+// Header: magic line, then "<checksum> <key bytes> <payload bytes>\n", then the key, then the
+// payload. The checksum is the SHA-256 of the payload (version 2; the key is compared whole),
+// so that an upload's id is its image's checksum; version 1, still read, summed key and
+// payload.
+constexpr std::string_view kRecordMagic = "probe-cache 2\n";
+constexpr std::string_view kRecordMagicV1 = "probe-cache 1\n";
 
-// SHA-256 of key and payload one after the other (hashed in place, nothing copied).
-std::string checksum(const std::string& key, std::string_view payload) {
+// Version 1's checksum: SHA-256 of key and payload one after the other (hashed in place).
+std::string checksumV1(const std::string& key, std::string_view payload) {
     const std::string_view parts[] = {key, payload};
     return sha256Hex(parts);
 }
 
 // The magic line, the checksum line and the key: everything of a file before its payload.
-std::string fileHead(const std::string& key, std::string_view payload) {
-    std::string out(kRecordMagic);
-    out += checksum(key, payload) + " " + std::to_string(key.size()) + " " +
-           std::to_string(payload.size()) + "\n";
-    out += key;
-    return out;
+std::string fileHead(const std::string& key, std::string_view payload,
+                     std::string_view payloadSha256) {
+    const std::string sum = payloadSha256.empty() ? sha256Hex(payload) : std::string(payloadSha256);
+    return std::string(kRecordMagic) + sum + " " + std::to_string(key.size()) + " " +
+           std::to_string(payload.size()) + "\n" + key;
 }
 
 bool writeAll(int fd, std::string_view data) {
@@ -92,13 +94,14 @@ bool isHexName(const std::string& name) {
 }  // namespace
 
 std::string DiskStore::encode(const std::string& key, std::string_view payload) {
-    std::string out = fileHead(key, payload);
+    std::string out = fileHead(key, payload, {});
     out.append(payload);
     return out;
 }
 
 std::optional<std::string> DiskStore::decode(const std::string& key, std::string_view file) {
-    if (file.substr(0, kRecordMagic.size()) != kRecordMagic) return std::nullopt;
+    const bool v1 = file.substr(0, kRecordMagicV1.size()) == kRecordMagicV1;
+    if (!v1 && file.substr(0, kRecordMagic.size()) != kRecordMagic) return std::nullopt;
     file.remove_prefix(kRecordMagic.size());
     auto eol = file.find('\n');
     if (eol == std::string_view::npos || eol > 200) return std::nullopt;
@@ -116,7 +119,7 @@ std::optional<std::string> DiskStore::decode(const std::string& key, std::string
     if (keySize != key.size() || file.size() != keySize + payloadSize) return std::nullopt;
     if (file.substr(0, keySize) != key) return std::nullopt;
     std::string_view payload = file.substr(keySize);
-    if (checksum(key, payload) != sum) return std::nullopt;
+    if ((v1 ? checksumV1(key, payload) : sha256Hex(payload)) != sum) return std::nullopt;
     return std::string(payload);
 }
 
@@ -204,6 +207,7 @@ bool DiskStore::put(const std::string& key, std::string_view payload) {
 }
 
 DiskStore::Staged::~Staged() {
+    if (fd_ >= 0) ::close(fd_);
     if (tmp_.empty()) return;
     std::error_code ec;
     fs::remove(tmp_, ec);
@@ -212,17 +216,20 @@ DiskStore::Staged::~Staged() {
 DiskStore::Staged::Staged(Staged&& o) noexcept
     : tmp_(std::move(o.tmp_)),
       path_(std::move(o.path_)),
+      fd_(o.fd_),
       size_(o.size_),
       err_(o.err_),
       newFolder_(o.newFolder_) {
     o.tmp_.clear();
+    o.fd_ = -1;
 }
 
-DiskStore::Staged DiskStore::stage(const std::string& key, std::string_view payload) {
+DiskStore::Staged DiskStore::stage(const std::string& key, std::string_view payload,
+                                   std::string_view payloadSha256) {
     Staged staged;
     if (capacity_ == 0) return staged;
     // The file is its head and the payload, written from where they are (no encoded copy).
-    const std::string head = fileHead(key, payload);
+    const std::string head = fileHead(key, payload, payloadSha256);
     const std::string_view file[] = {head, payload};
     staged.size_ = head.size() + payload.size();
     if (staged.size_ > capacity_) return staged;
@@ -242,54 +249,83 @@ DiskStore::Staged DiskStore::stage(const std::string& key, std::string_view payl
         if (!done && !err) err = errno ? errno : EIO;
         return done;
     };
-    int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-    bool ok = step(fd >= 0);
+    staged.fd_ = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    bool ok = step(staged.fd_ >= 0);
     if (ok) {
         staged.tmp_ = tmp;  // from here on removed unless committed
         const std::size_t size = staged.size_;
         if (const unsigned delay = debugWriteDelayMs_.load()) {
-            ok = step(writeRange(fd, file, 0, size / 2));
+            ok = step(writeRange(staged.fd_, file, 0, size / 2));
             std::this_thread::sleep_for(std::chrono::milliseconds(delay));
-            ok = ok && step(writeRange(fd, file, size / 2, size)) && step(::fsync(fd) == 0);
+            ok = ok && step(writeRange(staged.fd_, file, size / 2, size));
         } else {
-            ok = step(writeRange(fd, file, 0, size)) && step(::fsync(fd) == 0);
+            ok = step(writeRange(staged.fd_, file, 0, size));
         }
-        ok = step(::close(fd) == 0) && ok;
+        // The data goes to the disk from now on, so that commit()'s fsync mostly waits for
+        // the journal (a hint: its failure changes nothing).
+        if (ok) ::sync_file_range(staged.fd_, 0, 0, SYNC_FILE_RANGE_WRITE);
     }
     staged.err_ = ok ? 0 : (err ? err : EIO);
     return staged;
 }
 
 bool DiskStore::commit(Staged& staged) {
-    if (staged.path_.empty()) return false;  // disabled, or larger than the whole store
-    int err = staged.err_;
-    bool ok = err == 0 && !staged.tmp_.empty();
-    if (ok && ::rename(staged.tmp_.c_str(), staged.path_.c_str()) != 0) {
-        ok = false;
-        err = errno ? errno : EIO;
+    Staged* const one[] = {&staged};
+    return commitAll(one).front();
+}
+
+std::vector<bool> DiskStore::commitAll(std::span<Staged* const> batch) {
+    std::vector<bool> ok(batch.size(), false);
+    std::vector<int> errs(batch.size(), 0);
+    auto fail = [&](std::size_t i) {
+        ok[i] = false;
+        if (!errs[i]) errs[i] = errno ? errno : EIO;
+    };
+    // Durable data first: a file is renamed into objects/ only once all of it is on disk.
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+        Staged& s = *batch[i];
+        if (s.path_.empty()) continue;  // disabled, or larger than the whole store
+        errs[i] = s.err_;
+        ok[i] = errs[i] == 0 && s.fd_ >= 0;
+        if (ok[i] && ::fsync(s.fd_) != 0) fail(i);
+        if (s.fd_ >= 0 && ::close(s.fd_) != 0 && ok[i]) fail(i);
+        s.fd_ = -1;
+        if (ok[i] && !s.tmp_.empty() && ::rename(s.tmp_.c_str(), s.path_.c_str()) != 0) fail(i);
+        if (ok[i]) s.tmp_.clear();  // renamed: no longer a temp file to remove
     }
-    if (ok) {
-        staged.tmp_.clear();  // renamed: no longer a temp file to remove
-        if (!fsyncPath(staged.path_.parent_path())) {
-            ok = false;
-            err = errno ? errno : EIO;
+    // Each folder once, in the batch's order; objects/ after any folder new in it.
+    std::vector<fs::path> synced;
+    bool newFolder = false;
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+        if (!ok[i]) continue;
+        const fs::path folder = batch[i]->path_.parent_path();
+        newFolder = newFolder || batch[i]->newFolder_;
+        if (std::find(synced.begin(), synced.end(), folder) != synced.end()) continue;
+        if (fsyncPath(folder)) {
+            synced.push_back(folder);
+            continue;
         }
-        if (staged.newFolder_) fsyncPath(objects_);
+        fail(i);
+        for (std::size_t j = i + 1; j < batch.size(); ++j)  // the same folder: not durable
+            if (ok[j] && batch[j]->path_.parent_path() == folder) {
+                ok[j] = false;
+                errs[j] = errs[i];
+            }
     }
-    const std::string name = staged.path_.filename().string();
+    if (newFolder) fsyncPath(objects_);
+
     std::lock_guard lock(mutex_);
-    noteWriteLocked(ok, err, staged.size_);
-    if (!ok) {
-        ++writeFailures_;
-        return false;
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+        Staged& s = *batch[i];
+        if (s.path_.empty()) continue;
+        noteWriteLocked(ok[i], errs[i], s.size_);
+        if (ok[i])
+            indexLocked(s.path_.filename().string(), s.size_);
+        else
+            ++writeFailures_;
+        s.path_.clear();  // committed: nothing more to store
     }
-    if (auto it = index_.find(name); it != index_.end()) forgetLocked(name);
-    Entry entry{staged.size_, 0};
-    auto& stored = index_[name] = entry;
-    bytes_ += entry.size;
-    touchLocked(name, stored);
-    evictLocked(name);
-    return true;
+    return ok;
 }
 
 void DiskStore::erase(const std::string& key) {
@@ -299,6 +335,15 @@ void DiskStore::erase(const std::string& key) {
     std::lock_guard lock(mutex_);
     fs::remove(path, ec);
     forgetLocked(path.filename().string());
+}
+
+void DiskStore::indexLocked(const std::string& name, std::uint64_t size) {
+    if (auto it = index_.find(name); it != index_.end()) forgetLocked(name);
+    Entry entry{size, 0};
+    auto& stored = index_[name] = entry;
+    bytes_ += entry.size;
+    touchLocked(name, stored);
+    evictLocked(name);
 }
 
 void DiskStore::touchLocked(const std::string& name, Entry& entry) {

@@ -12,9 +12,11 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <unordered_map>
+#include <vector>
 
 #include "storage/store.h"
 
@@ -33,9 +35,10 @@ class DiskStore {
     bool put(const std::string& key, std::string_view payload);  // false: not stored
 
     // put() in two steps, for a value that is known before it may be stored: stage() writes
-    // and fsyncs its temp file (nothing of it is visible yet), commit() renames it into
-    // objects/ and fsyncs the folder (false: not stored, as put()). A staged file that is not
-    // committed is removed with its Staged (and by the next start after a crash).
+    // its temp file and starts its writeback (nothing of it is visible yet); commit() fsyncs
+    // it, renames it into objects/ and fsyncs the folder (false: not stored, as put()). A
+    // staged file that is not committed is removed with its Staged (and by the next start
+    // after a crash).
     class Staged {
       public:
         Staged() = default;
@@ -48,12 +51,21 @@ class DiskStore {
       private:
         friend class DiskStore;
         std::filesystem::path tmp_, path_;  // path_ empty: nothing to store
+        int fd_ = -1;                       // the temp file, open until committed
         std::uint64_t size_ = 0;
         int err_ = 0;  // errno of the failed write (0: written)
         bool newFolder_ = false;
     };
-    Staged stage(const std::string& key, std::string_view payload);
+    // `payloadSha256`: the payload's SHA-256 in hex where the caller has it (the checksum), else
+    // empty (computed here).
+    Staged stage(const std::string& key, std::string_view payload,
+                 std::string_view payloadSha256 = {});
     bool commit(Staged& staged);
+    // Several staged files stored as one step, in their order: every file fsynced, then every
+    // rename, then each folder fsynced once. The folders' fsyncs then carry all the renames
+    // (on ext4 the first one commits them all), where a commit per file would make one journal
+    // commit each. Whether each was stored, as commit().
+    std::vector<bool> commitAll(std::span<Staged* const> batch);
     void erase(const std::string& key);
 
     // True when a file can be created in the store now (checked by doing it). A failed put is
@@ -80,6 +92,7 @@ class DiskStore {
         std::uint64_t tick = 0;  // larger = accessed more recently
     };
     void scan();
+    void indexLocked(const std::string& name, std::uint64_t size);  // a file just stored
     void touchLocked(const std::string& name, Entry& entry);
     void forgetLocked(const std::string& name);
     void evictLocked(const std::string& keep);

@@ -8,8 +8,10 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace probe::server {
 
@@ -39,9 +41,15 @@ class Store {
     virtual bool put(const std::string& key, std::string_view payload) = 0;  // false: not stored
     virtual void erase(const std::string& key) = 0;
     // put() in two steps, for a value known before it may be stored: what can be done ahead
-    // (the disk store writes and fsyncs its temp file) is done here, the entry appears at
-    // commit(). `payload` must outlive the StagedPut. By default nothing is done ahead.
-    virtual std::unique_ptr<StagedPut> stage(const std::string& key, std::string_view payload);
+    // (the disk store writes its temp file) is done here, the entry appears at commit().
+    // `payload` must outlive the StagedPut. `payloadSha256`: its SHA-256 in hex where the
+    // caller has it (an upload's id; the disk store's checksum), else empty. By default
+    // nothing is done ahead.
+    virtual std::unique_ptr<StagedPut> stage(const std::string& key, std::string_view payload,
+                                             std::string_view payloadSha256);
+    // Puts staged by this store, stored as one step in their order (the disk store makes them
+    // durable together); whether each was stored. By default each commit() in turn.
+    virtual std::vector<bool> commitAll(std::span<StagedPut* const> batch);
 
     virtual std::string_view backend() const = 0;  // "disk", "redis"
     virtual std::string location() const = 0;      // a folder, or redis://host:port/db
