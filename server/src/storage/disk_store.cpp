@@ -207,7 +207,6 @@ bool DiskStore::put(const std::string& key, std::string_view payload) {
 }
 
 DiskStore::Staged::~Staged() {
-    if (fd_ >= 0) ::close(fd_);
     if (tmp_.empty()) return;
     std::error_code ec;
     fs::remove(tmp_, ec);
@@ -216,12 +215,10 @@ DiskStore::Staged::~Staged() {
 DiskStore::Staged::Staged(Staged&& o) noexcept
     : tmp_(std::move(o.tmp_)),
       path_(std::move(o.path_)),
-      fd_(o.fd_),
       size_(o.size_),
       err_(o.err_),
       newFolder_(o.newFolder_) {
     o.tmp_.clear();
-    o.fd_ = -1;
 }
 
 DiskStore::Staged DiskStore::stage(const std::string& key, std::string_view payload,
@@ -249,21 +246,19 @@ DiskStore::Staged DiskStore::stage(const std::string& key, std::string_view payl
         if (!done && !err) err = errno ? errno : EIO;
         return done;
     };
-    staged.fd_ = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-    bool ok = step(staged.fd_ >= 0);
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    bool ok = step(fd >= 0);
     if (ok) {
         staged.tmp_ = tmp;  // from here on removed unless committed
         const std::size_t size = staged.size_;
         if (const unsigned delay = debugWriteDelayMs_.load()) {
-            ok = step(writeRange(staged.fd_, file, 0, size / 2));
+            ok = step(writeRange(fd, file, 0, size / 2));
             std::this_thread::sleep_for(std::chrono::milliseconds(delay));
-            ok = ok && step(writeRange(staged.fd_, file, size / 2, size));
+            ok = ok && step(writeRange(fd, file, size / 2, size)) && step(::fsync(fd) == 0);
         } else {
-            ok = step(writeRange(staged.fd_, file, 0, size));
+            ok = step(writeRange(fd, file, 0, size)) && step(::fsync(fd) == 0);
         }
-        // The data goes to the disk from now on, so that commit()'s fsync mostly waits for
-        // the journal (a hint: its failure changes nothing).
-        if (ok) ::sync_file_range(staged.fd_, 0, 0, SYNC_FILE_RANGE_WRITE);
+        ok = step(::close(fd) == 0) && ok;
     }
     staged.err_ = ok ? 0 : (err ? err : EIO);
     return staged;
@@ -281,16 +276,13 @@ std::vector<bool> DiskStore::commitAll(std::span<Staged* const> batch) {
         ok[i] = false;
         if (!errs[i]) errs[i] = errno ? errno : EIO;
     };
-    // Durable data first: a file is renamed into objects/ only once all of it is on disk.
+    // The files are on disk whole (stage() fsynced them): renamed into objects/ in order.
     for (std::size_t i = 0; i < batch.size(); ++i) {
         Staged& s = *batch[i];
         if (s.path_.empty()) continue;  // disabled, or larger than the whole store
         errs[i] = s.err_;
-        ok[i] = errs[i] == 0 && s.fd_ >= 0;
-        if (ok[i] && ::fsync(s.fd_) != 0) fail(i);
-        if (s.fd_ >= 0 && ::close(s.fd_) != 0 && ok[i]) fail(i);
-        s.fd_ = -1;
-        if (ok[i] && !s.tmp_.empty() && ::rename(s.tmp_.c_str(), s.path_.c_str()) != 0) fail(i);
+        ok[i] = errs[i] == 0 && !s.tmp_.empty();
+        if (ok[i] && ::rename(s.tmp_.c_str(), s.path_.c_str()) != 0) fail(i);
         if (ok[i]) s.tmp_.clear();  // renamed: no longer a temp file to remove
     }
     // Each folder once, in the batch's order; objects/ after any folder new in it.

@@ -35,9 +35,9 @@ class DiskStore {
     bool put(const std::string& key, std::string_view payload);  // false: not stored
 
     // put() in two steps, for a value that is known before it may be stored: stage() writes
-    // its temp file and starts its writeback (nothing of it is visible yet); commit() fsyncs
-    // it, renames it into objects/ and fsyncs the folder (false: not stored, as put()). A
-    // staged file that is not committed is removed with its Staged (and by the next start
+    // and fsyncs its temp file (nothing of it is visible yet; the slow part, done ahead),
+    // commit() renames it into objects/ and fsyncs the folder (false: not stored, as put()).
+    // A staged file that is not committed is removed with its Staged (and by the next start
     // after a crash).
     class Staged {
       public:
@@ -51,7 +51,6 @@ class DiskStore {
       private:
         friend class DiskStore;
         std::filesystem::path tmp_, path_;  // path_ empty: nothing to store
-        int fd_ = -1;                       // the temp file, open until committed
         std::uint64_t size_ = 0;
         int err_ = 0;  // errno of the failed write (0: written)
         bool newFolder_ = false;
@@ -61,10 +60,10 @@ class DiskStore {
     Staged stage(const std::string& key, std::string_view payload,
                  std::string_view payloadSha256 = {});
     bool commit(Staged& staged);
-    // Several staged files stored as one step, in their order: every file fsynced, then every
-    // rename, then each folder fsynced once. The folders' fsyncs then carry all the renames
-    // (on ext4 the first one commits them all), where a commit per file would make one journal
-    // commit each. Whether each was stored, as commit().
+    // Several staged files stored as one step: every rename, in their order, then each folder
+    // fsynced once. The folders' fsyncs then carry all the renames (on ext4 the first one
+    // commits them all), where a commit per file would make one journal commit each. Whether
+    // each was stored, as commit().
     std::vector<bool> commitAll(std::span<Staged* const> batch);
     void erase(const std::string& key);
 

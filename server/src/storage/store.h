@@ -41,7 +41,8 @@ class Store {
     virtual bool put(const std::string& key, std::string_view payload) = 0;  // false: not stored
     virtual void erase(const std::string& key) = 0;
     // put() in two steps, for a value known before it may be stored: what can be done ahead
-    // (the disk store writes its temp file) is done here, the entry appears at commit().
+    // (the disk store writes and fsyncs its temp file) is done here, the entry appears at
+    // commit().
     // `payload` must outlive the StagedPut. `payloadSha256`: its SHA-256 in hex where the
     // caller has it (an upload's id; the disk store's checksum), else empty. By default
     // nothing is done ahead.
