@@ -93,8 +93,9 @@ bool isHexName(const std::string& name) {
 
 }  // namespace
 
-std::string DiskStore::encode(const std::string& key, std::string_view payload) {
-    std::string out = fileHead(key, payload, {});
+std::string DiskStore::encode(const std::string& key, std::string_view payload,
+                              std::string_view payloadSha256) {
+    std::string out = fileHead(key, payload, payloadSha256);
     out.append(payload);
     return out;
 }

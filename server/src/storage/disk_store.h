@@ -81,7 +81,9 @@ class DiskStore {
     void setDebugWriteDelayMs(unsigned ms) { debugWriteDelayMs_ = ms; }
 
     // The file format, exposed for tests.
-    static std::string encode(const std::string& key, std::string_view payload);
+    // `payloadSha256`: the payload's SHA-256 in hex where the caller has it (as stage()).
+    static std::string encode(const std::string& key, std::string_view payload,
+                              std::string_view payloadSha256 = {});
     // The payload when `file` is a valid entry for `key`.
     static std::optional<std::string> decode(const std::string& key, std::string_view file);
 

@@ -209,9 +209,28 @@ std::optional<std::string> RedisStore::get(const std::string& key) {
     return payload;
 }
 
+class RedisStore::Staged final : public StagedPut {
+  public:
+    Staged(RedisStore& store, std::string key, std::string record)
+        : store_(store), key_(std::move(key)), record_(std::move(record)) {}
+    bool commit() override { return store_.set(key_, record_); }
+
+  private:
+    RedisStore& store_;
+    std::string key_, record_;
+};
+
 bool RedisStore::put(const std::string& key, std::string_view payload) {
+    return set(key, DiskStore::encode(key, payload));
+}
+
+std::unique_ptr<StagedPut> RedisStore::stage(const std::string& key, std::string_view payload,
+                                             std::string_view payloadSha256) {
+    return std::make_unique<Staged>(*this, key, DiskStore::encode(key, payload, payloadSha256));
+}
+
+bool RedisStore::set(const std::string& key, const std::string& record) {
     const std::string k = config_.prefix + key;
-    const std::string record = DiskStore::encode(key, payload);
     const std::string ttl = std::to_string(config_.ttlSeconds);
     Reply r = config_.ttlSeconds > 0 ? command({"SET", k, record, "EX", ttl})
                                      : command({"SET", k, record});

@@ -52,7 +52,7 @@ struct RedisConfig {
 };
 
 class RedisStore final : public Store {
-public:
+  public:
     // Tries one connection at once (so that health is known from the start); never throws
     // when Redis is down.
     explicit RedisStore(RedisConfig config);
@@ -62,16 +62,20 @@ public:
 
     std::optional<std::string> get(const std::string& key) override;
     bool put(const std::string& key, std::string_view payload) override;
+    // The entry's record encoded here (a copy of the payload, checksummed with the caller's
+    // digest where given), SET at commit().
+    std::unique_ptr<StagedPut> stage(const std::string& key, std::string_view payload,
+                                     std::string_view payloadSha256) override;
     void erase(const std::string& key) override;
 
     std::string_view backend() const override { return "redis"; }
     std::string location() const override { return toString(config_.url); }
-    bool reachable() override;  // PING, unless waiting out a backoff
+    bool reachable() override;       // PING, unless waiting out a backoff
     bool writable() const override;  // the last round trip worked
     StoreStats stats() const override;
     std::string lastError() const;  // why it is unreachable ("" when reachable)
 
-private:
+  private:
     struct ContextDeleter {
         void operator()(redisContext* c) const;
     };
@@ -81,6 +85,8 @@ private:
     using Conn = std::unique_ptr<redisContext, ContextDeleter>;
     using Reply = std::unique_ptr<redisReply, ReplyDeleter>;
 
+    class Staged;
+    bool set(const std::string& key, const std::string& record);  // SET of an encoded record
     // One command; nullptr when Redis could not be reached (an error reply is a reply).
     Reply command(const std::vector<std::string_view>& argv);
     Conn connect();  // nullptr while backing off or on failure (which starts a backoff)
