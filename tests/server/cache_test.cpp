@@ -189,31 +189,38 @@ TEST(DiskStore, StagedWithTheCallersDigest) {
     TempDir dir;
     DiskStore store(dir.path, 1 << 20);
     const std::string payload = "an upload's image";
-    DiskStore::Staged right = store.stage("bytes/a", payload, probe::sha256Hex(payload));
+    DiskStore::Staged right =
+        store.stage("bytes/a", payload, {.sha256 = probe::sha256Hex(payload)});
     ASSERT_TRUE(store.commit(right));
     EXPECT_EQ(store.get("bytes/a").value(), payload);
-    DiskStore::Staged wrong = store.stage("bytes/b", payload, probe::sha256Hex("other"));
+    DiskStore::Staged wrong =
+        store.stage("bytes/b", payload, {.sha256 = probe::sha256Hex("other")});
     ASSERT_TRUE(store.commit(wrong));
     EXPECT_FALSE(store.get("bytes/b"));
     EXPECT_EQ(store.stats().corrupt, 1u);
 }
 
-// commitAll stores every file of a batch that could be written and says which; a staged file
-// never committed leaves nothing behind.
+// commitAll stores every file of a batch that could be written and says which, the
+// recomputable ones (fsynced after their rename) as the others; a staged file never committed
+// leaves nothing behind.
 TEST(DiskStore, CommitAllStoresTheBatchAndDropsWhatIsNotCommitted) {
     TempDir dir;
     DiskStore store(dir.path, 4096);
     const std::string big(8192, 'x');  // larger than the whole store: never stored
+    StageOptions recomputable;
+    recomputable.recomputable = true;
     DiskStore::Staged a = store.stage("a", "value of a"), tooBig = store.stage("big", big),
-                      c = store.stage("c", "value of c");
+                      c = store.stage("c", "value of c", recomputable);
     DiskStore::Staged* const batch[] = {&a, &tooBig, &c};
     EXPECT_EQ(store.commitAll(batch), (std::vector<bool>{true, false, true}));
     EXPECT_EQ(store.get("a").value(), "value of a");
     EXPECT_FALSE(store.get("big"));
     EXPECT_EQ(store.get("c").value(), "value of c");
     EXPECT_FALSE(store.commit(a)) << "a committed file is not committed twice";
-    {
-        DiskStore::Staged dropped = store.stage("d", "value of d");
+    for (bool again : {false, true}) {
+        StageOptions options;
+        options.recomputable = again;
+        DiskStore::Staged dropped = store.stage("d", "value of d", options);
         EXPECT_FALSE(fs::is_empty(dir.path / "tmp"));
     }
     EXPECT_TRUE(fs::is_empty(dir.path / "tmp"));

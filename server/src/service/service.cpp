@@ -134,10 +134,11 @@ struct ProbeService::StagedUpload {
     bool started = false;
     std::optional<bool> created;  // set once stored with the result: whether the record was new
     std::optional<Cache::Pending> bytes, meta;
-    // Declared last, so joined first when destroyed (its task uses the members above).
-    std::future<void> written;
+    // Declared last, so joined first when destroyed (their tasks use the members above).
+    std::future<void> bytesWritten, metaWritten;
     void wait() {
-        if (written.valid()) written.get();
+        if (bytesWritten.valid()) bytesWritten.get();
+        if (metaWritten.valid()) metaWritten.get();
     }
 };
 
@@ -255,17 +256,24 @@ void ProbeService::stageUpload(const std::string& id, const RequestParams& param
     if (parts.size() != 1)
         for (std::string_view p : parts) staged.joined.append(p);
     const std::string_view image = parts.size() == 1 ? parts[0] : std::string_view(staged.joined);
-    staged.written = std::async(
-        std::launch::async, [this, &staged, image, id, bytes = bytesKey(id), meta = metaKey(id)] {
-            staged.bytes.emplace(cache_.stage(bytes, image, Cache::Tiers::StoreOnly, id));
-            staged.meta.emplace(cache_.stage(meta, staged.record, Cache::Tiers::MemoryAndStore));
-        });
+    // Two threads: their fsyncs wait for the disk at the same time.
+    staged.bytesWritten = std::async(std::launch::async, [this, &staged, image, id] {
+        staged.bytes.emplace(
+            cache_.stage(bytesKey(id), image, Cache::Tiers::StoreOnly, {.sha256 = id}));
+    });
+    staged.metaWritten = std::async(std::launch::async, [this, &staged, key = metaKey(id)] {
+        staged.meta.emplace(cache_.stage(key, staged.record, Cache::Tiers::MemoryAndStore));
+    });
 }
 
 void ProbeService::storeWithUpload(const std::string& id, const RequestParams& params,
                                    const std::vector<std::string_view>& parts,
                                    const std::string& key, Bytes result, StagedUpload& staged) {
-    Cache::Pending entry = cache_.stage(key, std::move(result), Cache::Tiers::MemoryAndStore);
+    // A result can be computed again from its image: renamed with the batch before its fsync.
+    StageOptions recomputable;
+    recomputable.recomputable = true;
+    Cache::Pending entry =
+        cache_.stage(key, std::move(result), Cache::Tiers::MemoryAndStore, recomputable);
     std::lock_guard lock(storeMutex_);
     staged.created = !cache_.get(metaKey(id));  // else stored meanwhile: what was staged is dropped
     if (!*staged.created) {

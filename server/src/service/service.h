@@ -161,7 +161,7 @@ class ProbeService {
     RequestParams parseRequest(const KeyValues& query, RequestParams base, bool faces) const;
     StoredProbe loadProbe(const std::string& id, bool needBytes);
     // Starts writing the image and the record ahead (the image from where it was received),
-    // on a thread of its own.
+    // each on a thread of its own.
     void stageUpload(const std::string& id, const RequestParams& params,
                      const std::vector<std::string_view>& parts, StagedUpload& staged);
     // Stores `result` with the image and the record, in one commit (Cache::commitAll), the

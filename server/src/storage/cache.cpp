@@ -31,8 +31,8 @@ class DiskTier final : public Store {
     }
     void erase(const std::string& key) override { disk_.erase(key); }
     std::unique_ptr<StagedPut> stage(const std::string& key, std::string_view payload,
-                                     std::string_view payloadSha256) override {
-        return std::make_unique<DiskStaged>(disk_, disk_.stage(key, payload, payloadSha256));
+                                     const StageOptions& options) override {
+        return std::make_unique<DiskStaged>(disk_, disk_.stage(key, payload, options));
     }
     std::vector<bool> commitAll(std::span<StagedPut* const> batch) override {
         std::vector<DiskStore::Staged*> files;
@@ -107,7 +107,7 @@ class DeferredPut final : public StagedPut {
 };
 
 std::unique_ptr<StagedPut> Store::stage(const std::string& key, std::string_view payload,
-                                        std::string_view) {
+                                        const StageOptions&) {
     return std::make_unique<DeferredPut>(*this, key, payload);
 }
 
@@ -118,13 +118,13 @@ std::vector<bool> Store::commitAll(std::span<StagedPut* const> batch) {
 }
 
 Cache::Pending::Pending(Cache& cache, std::string key, std::string_view value, Tiers tiers,
-                        Bytes shared, std::string_view valueSha256)
+                        Bytes shared, const StageOptions& options)
     : cache_(&cache),
       key_(std::move(key)),
       value_(value),
       shared_(std::move(shared)),
       tiers_(tiers),
-      staged_(cache.store_->stage(key_, value_, valueSha256)) {}
+      staged_(cache.store_->stage(key_, value_, options)) {}
 
 void Cache::Pending::stored(bool inStore) {
     if (!inStore || tiers_ == Tiers::MemoryAndStore)
@@ -140,13 +140,14 @@ bool Cache::Pending::commit() {
 }
 
 Cache::Pending Cache::stage(std::string key, std::string_view value, Tiers tiers,
-                            std::string_view valueSha256) {
-    return Pending(*this, std::move(key), value, tiers, nullptr, valueSha256);
+                            const StageOptions& options) {
+    return Pending(*this, std::move(key), value, tiers, nullptr, options);
 }
 
-Cache::Pending Cache::stage(std::string key, Bytes value, Tiers tiers) {
+Cache::Pending Cache::stage(std::string key, Bytes value, Tiers tiers,
+                            const StageOptions& options) {
     const std::string_view view = *value;
-    return Pending(*this, std::move(key), view, tiers, std::move(value), {});
+    return Pending(*this, std::move(key), view, tiers, std::move(value), options);
 }
 
 std::vector<bool> Cache::commitAll(std::span<Pending* const> batch) {

@@ -66,7 +66,7 @@ class Cache {
       private:
         friend class Cache;
         Pending(Cache& cache, std::string key, std::string_view value, Tiers tiers, Bytes shared,
-                std::string_view valueSha256);
+                const StageOptions& options);
         void stored(bool inStore);  // into memory as `tiers` says; committed from then on
         Cache* cache_;              // null once committed
         std::string key_;
@@ -75,10 +75,10 @@ class Cache {
         Tiers tiers_;
         std::unique_ptr<StagedPut> staged_;
     };
-    // `valueSha256`: the value's SHA-256 in hex where the caller has it (Store::stage).
+    // `options`: what the caller knows of the value (Store::stage).
     Pending stage(std::string key, std::string_view value, Tiers tiers,
-                  std::string_view valueSha256 = {});
-    Pending stage(std::string key, Bytes value, Tiers tiers);
+                  const StageOptions& options = {});
+    Pending stage(std::string key, Bytes value, Tiers tiers, const StageOptions& options = {});
     // Pending puts of this cache stored as one step, in their order (Store::commitAll: the disk
     // store makes their files durable together); whether each was stored, as commit(). One
     // committed before is skipped (false).

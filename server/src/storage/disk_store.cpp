@@ -203,11 +203,12 @@ std::optional<std::string> DiskStore::get(const std::string& key) {
 }
 
 bool DiskStore::put(const std::string& key, std::string_view payload) {
-    Staged staged = stage(key, payload);
+    Staged staged = stage(key, payload, {});
     return commit(staged);
 }
 
 DiskStore::Staged::~Staged() {
+    if (fd_ >= 0) ::close(fd_);
     if (tmp_.empty()) return;
     std::error_code ec;
     fs::remove(tmp_, ec);
@@ -216,18 +217,20 @@ DiskStore::Staged::~Staged() {
 DiskStore::Staged::Staged(Staged&& o) noexcept
     : tmp_(std::move(o.tmp_)),
       path_(std::move(o.path_)),
+      fd_(o.fd_),
       size_(o.size_),
       err_(o.err_),
       newFolder_(o.newFolder_) {
     o.tmp_.clear();
+    o.fd_ = -1;
 }
 
 DiskStore::Staged DiskStore::stage(const std::string& key, std::string_view payload,
-                                   std::string_view payloadSha256) {
+                                   const StageOptions& options) {
     Staged staged;
     if (capacity_ == 0) return staged;
     // The file is its head and the payload, written from where they are (no encoded copy).
-    const std::string head = fileHead(key, payload, payloadSha256);
+    const std::string head = fileHead(key, payload, options.sha256);
     const std::string_view file[] = {head, payload};
     staged.size_ = head.size() + payload.size();
     if (staged.size_ > capacity_) return staged;
@@ -255,11 +258,18 @@ DiskStore::Staged DiskStore::stage(const std::string& key, std::string_view payl
         if (const unsigned delay = debugWriteDelayMs_.load()) {
             ok = step(writeRange(fd, file, 0, size / 2));
             std::this_thread::sleep_for(std::chrono::milliseconds(delay));
-            ok = ok && step(writeRange(fd, file, size / 2, size)) && step(::fsync(fd) == 0);
+            ok = ok && step(writeRange(fd, file, size / 2, size));
         } else {
-            ok = step(writeRange(fd, file, 0, size)) && step(::fsync(fd) == 0);
+            ok = step(writeRange(fd, file, 0, size));
         }
-        ok = step(::close(fd) == 0) && ok;
+        if (options.recomputable) {
+            // Its writeback starts now (a hint); commit() fsyncs it after the rename.
+            if (ok) ::sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE);
+            staged.fd_ = fd;
+        } else {
+            ok = ok && step(::fsync(fd) == 0);
+            ok = step(::close(fd) == 0) && ok;
+        }
     }
     staged.err_ = ok ? 0 : (err ? err : EIO);
     return staged;
@@ -277,7 +287,8 @@ std::vector<bool> DiskStore::commitAll(std::span<Staged* const> batch) {
         ok[i] = false;
         if (!errs[i]) errs[i] = errno ? errno : EIO;
     };
-    // The files are on disk whole (stage() fsynced them): renamed into objects/ in order.
+    // Renamed into objects/ in order: whole and durable files (stage() fsynced them), and the
+    // recomputable ones, whole in the page cache.
     for (std::size_t i = 0; i < batch.size(); ++i) {
         Staged& s = *batch[i];
         if (s.path_.empty()) continue;  // disabled, or larger than the whole store
@@ -285,6 +296,16 @@ std::vector<bool> DiskStore::commitAll(std::span<Staged* const> batch) {
         ok[i] = errs[i] == 0 && !s.tmp_.empty();
         if (ok[i] && ::rename(s.tmp_.c_str(), s.path_.c_str()) != 0) fail(i);
         if (ok[i]) s.tmp_.clear();  // renamed: no longer a temp file to remove
+    }
+    // The recomputable ones made durable; one that is not leaves objects/ again.
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+        Staged& s = *batch[i];
+        if (s.fd_ < 0) continue;
+        const bool synced = ::fsync(s.fd_) == 0;
+        if (!synced && ok[i]) fail(i);
+        ::close(s.fd_);
+        s.fd_ = -1;
+        if (!synced && s.tmp_.empty()) ::unlink(s.path_.c_str());
     }
     // Each folder once, in the batch's order; objects/ after any folder new in it.
     std::vector<fs::path> synced;

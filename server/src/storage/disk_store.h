@@ -37,8 +37,9 @@ class DiskStore {
     // put() in two steps, for a value that is known before it may be stored: stage() writes
     // and fsyncs its temp file (nothing of it is visible yet; the slow part, done ahead),
     // commit() renames it into objects/ and fsyncs the folder (false: not stored, as put()).
-    // A staged file that is not committed is removed with its Staged (and by the next start
-    // after a crash).
+    // A recomputable value (StageOptions) is written and its writeback started, and fsynced
+    // by commit() after its rename. A staged file that is not committed is removed with its
+    // Staged (and by the next start after a crash).
     class Staged {
       public:
         Staged() = default;
@@ -51,19 +52,19 @@ class DiskStore {
       private:
         friend class DiskStore;
         std::filesystem::path tmp_, path_;  // path_ empty: nothing to store
+        int fd_ = -1;  // a recomputable value's temp file, open until its fsync
         std::uint64_t size_ = 0;
         int err_ = 0;  // errno of the failed write (0: written)
         bool newFolder_ = false;
     };
-    // `payloadSha256`: the payload's SHA-256 in hex where the caller has it (the checksum), else
-    // empty (computed here).
+    // `options.sha256`: the checksum where the caller has it, else computed here.
     Staged stage(const std::string& key, std::string_view payload,
-                 std::string_view payloadSha256 = {});
+                 const StageOptions& options = {});
     bool commit(Staged& staged);
-    // Several staged files stored as one step: every rename, in their order, then each folder
-    // fsynced once. The folders' fsyncs then carry all the renames (on ext4 the first one
-    // commits them all), where a commit per file would make one journal commit each. Whether
-    // each was stored, as commit().
+    // Several staged files stored as one step: every rename in their order, then the fsyncs
+    // of the recomputable ones, then each folder fsynced once. One journal commit then carries
+    // the batch (on ext4 the first fsync commits every rename before it), where a commit per
+    // file would make one journal commit each. Whether each was stored, as commit().
     std::vector<bool> commitAll(std::span<Staged* const> batch);
     void erase(const std::string& key);
 

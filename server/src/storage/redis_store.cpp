@@ -225,8 +225,8 @@ bool RedisStore::put(const std::string& key, std::string_view payload) {
 }
 
 std::unique_ptr<StagedPut> RedisStore::stage(const std::string& key, std::string_view payload,
-                                             std::string_view payloadSha256) {
-    return std::make_unique<Staged>(*this, key, DiskStore::encode(key, payload, payloadSha256));
+                                             const StageOptions& options) {
+    return std::make_unique<Staged>(*this, key, DiskStore::encode(key, payload, options.sha256));
 }
 
 bool RedisStore::set(const std::string& key, const std::string& record) {

@@ -65,7 +65,7 @@ class RedisStore final : public Store {
     // The entry's record encoded here (a copy of the payload, checksummed with the caller's
     // digest where given), SET at commit().
     std::unique_ptr<StagedPut> stage(const std::string& key, std::string_view payload,
-                                     std::string_view payloadSha256) override;
+                                     const StageOptions& options) override;
     void erase(const std::string& key) override;
 
     std::string_view backend() const override { return "redis"; }

@@ -25,6 +25,18 @@ struct StoreStats {
     std::string lastWriteError;  // why the standing write failure failed ("" if none)
 };
 
+// What the caller of Store::stage knows of a value.
+struct StageOptions {
+    // Its SHA-256 in hex where the caller has it (an upload's id; the disk store's checksum),
+    // else empty.
+    std::string_view sha256;
+    // It can be computed again (a result, a preview): the disk store then renames it before
+    // it is durable and fsyncs it after, so that one journal commit carries it with its batch's
+    // renames. A crash between the two can leave it in place incomplete, which its checksum
+    // drops as a miss. Otherwise a value is durable before it is visible.
+    bool recomputable = false;
+};
+
 // A put written ahead (Store::stage): commit() stores it, with put()'s result; one that is
 // destroyed uncommitted leaves nothing behind.
 class StagedPut {
@@ -42,12 +54,9 @@ class Store {
     virtual void erase(const std::string& key) = 0;
     // put() in two steps, for a value known before it may be stored: what can be done ahead
     // (the disk store writes and fsyncs its temp file) is done here, the entry appears at
-    // commit().
-    // `payload` must outlive the StagedPut. `payloadSha256`: its SHA-256 in hex where the
-    // caller has it (an upload's id; the disk store's checksum), else empty. By default
-    // nothing is done ahead.
+    // commit(). `payload` must outlive the StagedPut. By default nothing is done ahead.
     virtual std::unique_ptr<StagedPut> stage(const std::string& key, std::string_view payload,
-                                             std::string_view payloadSha256);
+                                             const StageOptions& options);
     // Puts staged by this store, stored as one step in their order (the disk store makes them
     // durable together); whether each was stored. By default each commit() in turn.
     virtual std::vector<bool> commitAll(std::span<StagedPut* const> batch);
