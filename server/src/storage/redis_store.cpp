@@ -209,15 +209,19 @@ std::optional<std::string> RedisStore::get(const std::string& key) {
     return payload;
 }
 
+// Nothing is sent ahead; the record is encoded at commit (held no longer than the SET), with
+// the caller's digest as its checksum where given.
 class RedisStore::Staged final : public StagedPut {
   public:
-    Staged(RedisStore& store, std::string key, std::string record)
-        : store_(store), key_(std::move(key)), record_(std::move(record)) {}
-    bool commit() override { return store_.set(key_, record_); }
+    Staged(RedisStore& store, std::string key, std::string_view payload, std::string sha256)
+        : store_(store), key_(std::move(key)), payload_(payload), sha256_(std::move(sha256)) {}
+    bool commit() override { return store_.set(key_, DiskStore::encode(key_, payload_, sha256_)); }
 
   private:
     RedisStore& store_;
-    std::string key_, record_;
+    std::string key_;
+    std::string_view payload_;
+    std::string sha256_;
 };
 
 bool RedisStore::put(const std::string& key, std::string_view payload) {
@@ -226,7 +230,7 @@ bool RedisStore::put(const std::string& key, std::string_view payload) {
 
 std::unique_ptr<StagedPut> RedisStore::stage(const std::string& key, std::string_view payload,
                                              const StageOptions& options) {
-    return std::make_unique<Staged>(*this, key, DiskStore::encode(key, payload, options.sha256));
+    return std::make_unique<Staged>(*this, key, payload, std::string(options.sha256));
 }
 
 bool RedisStore::set(const std::string& key, const std::string& record) {

@@ -62,8 +62,7 @@ class RedisStore final : public Store {
 
     std::optional<std::string> get(const std::string& key) override;
     bool put(const std::string& key, std::string_view payload) override;
-    // The entry's record encoded here (a copy of the payload, checksummed with the caller's
-    // digest where given), SET at commit().
+    // SET at commit(), as put(), the record checksummed with the caller's digest where given.
     std::unique_ptr<StagedPut> stage(const std::string& key, std::string_view payload,
                                      const StageOptions& options) override;
     void erase(const std::string& key) override;
