@@ -173,10 +173,10 @@ TEST_F(Faults, KillDuringEachCacheWriteServesNothingWrongAndLosesNothingAcknowle
         s.kill9();
     }
 
-    // The three writes of an upload: its result bundle, and beside it (written ahead, renamed
-    // into place after the result) its bytes and its record, which is renamed last. Kill
-    // during each; the probe was never acknowledged, and the result, paused halfway like the
-    // others, was not complete either.
+    // The three writes of an upload: its bytes and its record (written ahead while the result
+    // is computed) and its result bundle, then renamed together, the record last. Kill during
+    // each; the probe was never acknowledged, and the result, paused halfway like the others,
+    // was not complete either.
     const char* phases[] = {"result", "bytes", "probe"};
     int seed = 10;
     for (const char* phase : phases) {
