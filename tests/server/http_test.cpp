@@ -2,9 +2,8 @@
 // httplib::Client. Uploads and ids, stored parameters, multipart and six faces, ETags, every
 // error status with its JSON body, coalescing of 16 parallel uploads, restart and corrupted
 // cache files, static files without escapes, CORS, and the server healthy after all of it.
-#include <gtest/gtest.h>
-
 #include <arpa/inet.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -16,11 +15,10 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "probe/document.h"
 #include "server_process.h"
@@ -29,14 +27,13 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using probe::test::connectTo;
 using probe::test::makeHdr;
-using probe::test::metric;
 using probe::test::makeTempDir;
+using probe::test::metric;
 using probe::test::ServerProcess;
 
 namespace {
 
 const fs::path kShared = PROBE_SHARED_DIR;
-
 
 // A PFM with one NaN texel: decodable but unusable (422).
 std::string nanPfm() {
@@ -75,7 +72,7 @@ httplib::Result post(ServerProcess& s, const std::string& bytes, const std::stri
 }
 
 class Server : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override { dir_ = makeTempDir("probe-server-test"); }
     void TearDown() override {
         // After everything a test did, the server still answers /healthz.
@@ -248,7 +245,8 @@ TEST_F(Server, MultipartProbeFieldAndSixFaces) {
     for (int i = 0; i < 6; ++i) {
         faces.push_back(makeHdr(16, 16, 10 + i));
         all += faces.back();
-        six.push_back({names[i], faces.back(), std::string(names[i]) + ".hdr", "image/vnd.radiance"});
+        six.push_back(
+            {names[i], faces.back(), std::string(names[i]) + ".hdr", "image/vnd.radiance"});
     }
     auto f = s.client()->Post("/v1/probes?order=1", six);
     ASSERT_TRUE(f);
@@ -337,7 +335,8 @@ TEST_F(Server, EveryErrorHasItsStatusAndJsonBody) {
     // A body over --max-upload-mb (1 MiB), raw and multipart.
     const std::string big(3 << 20, 'x');
     expectError(post(s, big), 413);
-    httplib::MultipartFormDataItems bigPart = {{"probe", big, "big.hdr", "application/octet-stream"}};
+    httplib::MultipartFormDataItems bigPart = {
+        {"probe", big, "big.hdr", "application/octet-stream"}};
     expectError(c->Post("/v1/probes", bigPart), 413);
     expectError(post(s, nanPfm()), 422);
     expectError(post(s, makeHdr(60, 32, 5), "?layout=equirect"), 422);  // wrong shape
@@ -394,7 +393,8 @@ TEST_F(Server, PathTraversalNeverEscapes) {
          {"/../secret.txt", "/..%2fsecret.txt", "/%2e%2e/secret.txt", "/shaders/../../secret.txt",
           "/leak.txt", "/v1/probes/..%2f..%2f..%2fetc%2fpasswd", "/v1/probes/..",
           "/v1/probes/%2e%2e%2f%2e%2e%2fsecret.txt", "/..%5c..%5csecret.txt", "/%00",
-          "/v1/probes/" "../../../../etc/passwd"}) {
+          "/v1/probes/"
+          "../../../../etc/passwd"}) {
         auto r = c->Get(path);
         ASSERT_TRUE(r) << path;
         EXPECT_TRUE(r->status == 404 || r->status == 400) << path << " -> " << r->status;
@@ -412,12 +412,14 @@ TEST_F(Server, CorsPreflightAndHeaders) {
     ASSERT_TRUE(pre);
     EXPECT_EQ(pre->status, 204);
     EXPECT_EQ(pre->get_header_value("Access-Control-Allow-Origin"), "*");
-    EXPECT_NE(pre->get_header_value("Access-Control-Allow-Methods").find("POST"), std::string::npos);
+    EXPECT_NE(pre->get_header_value("Access-Control-Allow-Methods").find("POST"),
+              std::string::npos);
     EXPECT_NE(pre->get_header_value("Access-Control-Allow-Headers").find("Content-Type"),
               std::string::npos);
     auto err = c->Get("/v1/probes/nope");
     EXPECT_EQ(err->get_header_value("Access-Control-Allow-Origin"), "*");
-    EXPECT_NE(err->get_header_value("Access-Control-Expose-Headers").find("ETag"), std::string::npos);
+    EXPECT_NE(err->get_header_value("Access-Control-Expose-Headers").find("ETag"),
+              std::string::npos);
 }
 
 TEST_F(Server, SixteenParallelUploadsComputeOnce) {
@@ -465,11 +467,24 @@ TEST_F(Server, FullQueueAnswers429WithRetryAfter) {
     std::vector<std::string> images;
     for (int i = 0; i < 3; ++i) images.push_back(makeHdr(64, 32, 101 + i));
     std::vector<std::thread> threads;
-    for (int i = 0; i < 3; ++i) threads.emplace_back([&, i] { results[i].emplace(post(s, images[i])); });
+    for (int i = 0; i < 3; ++i)
+        threads.emplace_back([&, i] { results[i].emplace(post(s, images[i])); });
     for (auto& t : threads) t.join();
+    // While the admitted upload computes, its image is written ahead; the refused ones left
+    // nothing behind.
+    auto staged = [&](const std::string& image) {
+        const std::string name = probe::sha256Hex("bytes/" + probe::sha256Hex(image));
+        std::error_code ec;
+        for (const auto& e : fs::directory_iterator(dir_ / "cache" / "tmp", ec))
+            if (e.path().filename().string().rfind(name, 0) == 0) return true;
+        return false;
+    };
+    EXPECT_TRUE(staged(first));
+    for (const std::string& image : images) EXPECT_FALSE(staged(image));
     busy.join();
     ASSERT_TRUE(running && *running);
     EXPECT_EQ((*running)->status, 201);
+    EXPECT_FALSE(staged(first)) << "stored: no longer a temp file";
     for (auto& slot : results) {
         ASSERT_TRUE(slot && *slot);
         const httplib::Result& r = *slot;
@@ -493,7 +508,8 @@ TEST_F(Server, SilentConnectionsHoldNoWorker) {
         ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
         std::string text;
         char buf[4096];
-        while (text.find("\r\n\r\n") == std::string::npos || text.find("}\n") == std::string::npos) {
+        while (text.find("\r\n\r\n") == std::string::npos ||
+               text.find("}\n") == std::string::npos) {
             const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
             if (n <= 0) break;
             text.append(buf, std::size_t(n));
@@ -539,7 +555,8 @@ TEST_F(Server, PipelinedRequestsAreAllAnsweredWhileOthersQueue) {
     std::string failure;  // no ASSERT while `others` runs: it must be joined
     for (int round = 0; round < 20 && failure.empty(); ++round) {
         int fd = connectTo(s.port());
-        if (fd < 0 || ::send(fd, three.data(), three.size(), MSG_NOSIGNAL) != ssize_t(three.size())) {
+        if (fd < 0 ||
+            ::send(fd, three.data(), three.size(), MSG_NOSIGNAL) != ssize_t(three.size())) {
             failure = "cannot send";
             break;
         }
@@ -549,7 +566,9 @@ TEST_F(Server, PipelinedRequestsAreAllAnsweredWhileOthersQueue) {
         char buf[8192];
         auto count = [&] {
             std::size_t n = 0;
-            for (std::size_t at = 0; (at = text.find("HTTP/1.1 200", at)) != std::string::npos; ++at) ++n;
+            for (std::size_t at = 0; (at = text.find("HTTP/1.1 200", at)) != std::string::npos;
+                 ++at)
+                ++n;
             return n;
         };
         while (count() < 3) {
@@ -625,7 +644,8 @@ TEST_F(Server, RestartKeepsResultsAndCorruptFilesAreRecomputed) {
         EXPECT_EQ(metric(s, "probe_cache_corrupt_total"), 2.0);
         EXPECT_EQ(metric(s, "probe_computations_total{outcome=\"ok\"}"), 2.0);
         // Rewritten whole: the next lookups are hits again.
-        EXPECT_EQ(c->Get(("/v1/probes/" + id).c_str())->get_header_value("X-Probe-Cache"), "memory");
+        EXPECT_EQ(c->Get(("/v1/probes/" + id).c_str())->get_header_value("X-Probe-Cache"),
+                  "memory");
     }
 }
 
@@ -664,8 +684,8 @@ TEST_F(Server, PreviewsRenderAndAreCached) {
     std::vector<int> codes(8, 0);
     for (int i = 0; i < 8; ++i)
         burst.emplace_back([&, i] {
-            auto r = s.client()->Get(("/v1/probes/" + id + "/preview.png?size=" +
-                                      std::to_string(40 + i)).c_str());
+            auto r = s.client()->Get(
+                ("/v1/probes/" + id + "/preview.png?size=" + std::to_string(40 + i)).c_str());
             codes[i] = r ? r->status : -1;
         });
     for (auto& t : burst) t.join();

@@ -193,14 +193,17 @@ ProbeReply ProbeService::upload(const std::vector<std::string_view>& parts, cons
         before.hashMs = msSince(hashStart);
     }
     // Only a probe whose result was computed successfully is stored. A new probe's image and
-    // record are written ahead while it is computed (a failure removes them), and stored with
-    // the result in one commit.
+    // record are written ahead once its computation is admitted, while it runs (a failure
+    // removes them), and stored with the result in one commit.
     StagedUpload staged;
-    if (!cache_.get(metaKey(id))) stageUpload(id, params, parts, staged);
-    ProbeReply reply =
-        document(id, params, &parts, before, [&](const std::string& key, Bytes result) {
-            storeWithUpload(id, params, parts, key, std::move(result), staged);
-        });
+    const UploadHooks hooks{[&] {
+                                if (!cache_.get(metaKey(id)))
+                                    stageUpload(id, params, parts, staged);
+                            },
+                            [&](const std::string& key, Bytes result) {
+                                storeWithUpload(id, params, parts, key, std::move(result), staged);
+                            }};
+    ProbeReply reply = document(id, params, &parts, before, &hooks);
     reply.created = staged.created ? *staged.created : remember(id, params, parts, staged);
     return reply;
 }
@@ -300,7 +303,7 @@ bool ProbeService::remember(const std::string& id, const RequestParams& params,
 
 ProbeReply ProbeService::document(const std::string& id, const RequestParams& params,
                                   const std::vector<std::string_view>* parts, Timings before,
-                                  const StoreResult& store) {
+                                  const UploadHooks* upload) {
     const std::string key = resultKey(id, params);
     const std::string& format = params.format;
     auto usable = [&](const Bytes& bundle) { return bundle && findInBundle(*bundle, format); };
@@ -316,9 +319,9 @@ ProbeReply ProbeService::document(const std::string& id, const RequestParams& pa
         // A bundle that lacks this format: compute again.
         auto outcome = inflight_.run(key, [&]() -> Bytes {
             if (Bytes again = cache_.get(key); usable(again)) return again;  // finished meanwhile
-            if (parts) return compute(id, params, *parts, before, store);
+            if (parts) return compute(id, params, *parts, before, upload);
             StoredProbe stored = loadProbe(id, true);
-            return compute(id, params, splitParts(*stored.bytes, stored.partSizes), before, store);
+            return compute(id, params, splitParts(*stored.bytes, stored.partSizes), before, upload);
         });
         bundle = outcome.value;
         reply.source = outcome.leader ? ResultSource::Computed : ResultSource::Coalesced;
@@ -359,11 +362,12 @@ std::uint64_t ProbeService::decodedBytes(const RequestParams& params,
 
 Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
                             const std::vector<std::string_view>& parts, const Timings& before,
-                            const StoreResult& store) {
+                            const UploadHooks* upload) {
     const Deadline deadline(config_.deadlineMs, metrics_, "computation");
     auto ticket = enterGate();
     auto lease = pixels_.acquire(decodedBytes(params, parts));
     if (deadline.passed()) throw deadline.error("waited past");
+    if (upload) upload->admitted();
     if (config_.computeDelayMs)
         std::this_thread::sleep_for(std::chrono::milliseconds(config_.computeDelayMs));
     const auto start = std::chrono::steady_clock::now();
@@ -400,8 +404,8 @@ Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
                          seconds(std::chrono::steady_clock::now() - start));
         // Too late: answered as a failure and not cached.
         if (deadline.passed()) throw deadline.error("ran past");
-        if (store)
-            store(resultKey(id, params), text);
+        if (upload)
+            upload->store(resultKey(id, params), text);
         else
             cache_.put(resultKey(id, params), text);
         return text;

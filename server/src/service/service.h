@@ -156,8 +156,14 @@ class ProbeService {
     // An upload's image and record, written ahead (Cache::stage) while its result is
     // computed, stored with the result in one commit.
     struct StagedUpload;
-    // Stores a computed result (in place of Cache::put) under its key.
-    using StoreResult = std::function<void(const std::string& key, Bytes result)>;
+    // What an upload adds to a computation of its own: `admitted`, called once the computation
+    // holds its place in the queue and in the pixel budget, before it decodes (an upload
+    // answered 429 writes nothing); `store`, which stores the result (in place of Cache::put)
+    // under its key.
+    struct UploadHooks {
+        std::function<void()> admitted;
+        std::function<void(const std::string& key, Bytes result)> store;
+    };
     RequestParams parseRequest(const KeyValues& query, RequestParams base, bool faces) const;
     StoredProbe loadProbe(const std::string& id, bool needBytes);
     // Starts writing the image and the record ahead (the image from where it was received),
@@ -173,14 +179,14 @@ class ProbeService {
     // known already (false): for an upload whose result was not computed by it.
     bool remember(const std::string& id, const RequestParams& params,
                   const std::vector<std::string_view>& parts, StagedUpload& staged);
-    // `before`: the stages already spent on this request (hash), for timings_ms. `store`,
-    // when set, stores the result of a computation of this request once it is good.
+    // `before`: the stages already spent on this request (hash), for timings_ms. `upload`:
+    // the hooks of the upload whose computation this is (null for a stored probe).
     ProbeReply document(const std::string& id, const RequestParams& params,
                         const std::vector<std::string_view>* parts, Timings before = {},
-                        const StoreResult& store = {});
+                        const UploadHooks* upload = nullptr);
     Bytes compute(const std::string& id, const RequestParams& params,
                   const std::vector<std::string_view>& parts, const Timings& before,
-                  const StoreResult& store);
+                  const UploadHooks* upload);
     // A place in the bounded work queue (ServiceError Overloaded when it is full).
     ComputeGate::Ticket enterGate();
     // The decoded float RGB bytes of `parts`, from their headers (0 without a pixel budget).
