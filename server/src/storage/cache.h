@@ -46,6 +46,7 @@ class Cache {
     // nullptr on a miss. `tier` (optional) tells where it was found.
     Bytes get(const std::string& key, CacheTier* tier = nullptr);
     // Stores in memory and on disk; false when the disk write failed (memory still has it).
+    // For values that can be computed again (results, previews: DiskStore::put).
     bool put(const std::string& key, Bytes value);
 
     // Which tiers a staged value goes to: both (as put()), or the store only (large values read

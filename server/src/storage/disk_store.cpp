@@ -203,7 +203,9 @@ std::optional<std::string> DiskStore::get(const std::string& key) {
 }
 
 bool DiskStore::put(const std::string& key, std::string_view payload) {
-    Staged staged = stage(key, payload, {});
+    StageOptions recomputable;
+    recomputable.recomputable = true;
+    Staged staged = stage(key, payload, recomputable);
     return commit(staged);
 }
 

@@ -1,6 +1,7 @@
 // Content store on disk: one file per key under DIR/objects/xx/<sha256(key)>, each written
-// atomically (temp file in DIR/tmp, fsync, rename, fsync of the folder) with a header that
-// carries the SHA-256 of key and payload and their lengths. A read verifies all of it; a
+// atomically (temp file in DIR/tmp, fsync, rename, fsync of the folder; a value that can be
+// computed again renamed before its fsync) with a header that carries the SHA-256 of the
+// payload and the lengths of key and payload. A read verifies all of it; a
 // corrupted or truncated file is deleted and reported as a miss, never returned. The total
 // size is bounded: the entries accessed longest ago go first (access times are kept in the
 // files' mtimes, so the order survives a restart). Thread-safe; IO errors are values.
@@ -32,7 +33,9 @@ class DiskStore {
     DiskStore(std::filesystem::path dir, std::uint64_t capacityBytes);
 
     std::optional<std::string> get(const std::string& key);
-    bool put(const std::string& key, std::string_view payload);  // false: not stored
+    // false: not stored. For values that can be computed again (results, previews): written
+    // as a recomputable staged value (below), so one journal commit stores it.
+    bool put(const std::string& key, std::string_view payload);
 
     // put() in two steps, for a value that is known before it may be stored: stage() writes
     // and fsyncs its temp file (nothing of it is visible yet; the slow part, done ahead),
