@@ -692,6 +692,26 @@ TEST_F(Server, PreviewsRenderAndAreCached) {
     for (int code : codes) EXPECT_EQ(code, 200);
 }
 
+// A preview without the background is drawn from the probe's result alone: it renders with
+// the stored image gone from the cache, while background=1, which decodes that image, answers
+// 404 and asks for the upload again.
+TEST_F(Server, PreviewWithoutTheBackgroundNeedsNoImage) {
+    auto& s = start();
+    auto c = s.client();
+    auto up = post(s, makeHdr(64, 32, 19));
+    ASSERT_EQ(up->status, 201);
+    const std::string id = body(up)["id"];
+    const std::string name = probe::sha256Hex("bytes/" + id);
+    const fs::path image = dir_ / "cache" / "objects" / name.substr(0, 2) / name;
+    ASSERT_TRUE(fs::remove(image)) << image;
+    auto sphere = c->Get(("/v1/probes/" + id + "/preview.png?size=32").c_str());
+    ASSERT_TRUE(sphere);
+    EXPECT_EQ(sphere->status, 200) << sphere->body;
+    EXPECT_EQ(sphere->body.substr(1, 3), "PNG");
+    expectError(c->Get(("/v1/probes/" + id + "/preview.png?size=32&background=1").c_str()), 404,
+                "probe_not_found");
+}
+
 // sun=1 reaches the renderer: the gallery's rooitou_park has a sun, and its sun=1 preview
 // (residual SH plus the sun) is another image, with another ETag, than the SH-only one; the
 // pixels themselves are checked against the formula in tests/render.

@@ -34,11 +34,13 @@ class PreviewOptions {
 };
 
 struct PreviewRequest {
-    const std::string& id;                     // the probe's id
-    const ProbeResult& probe;                  // its result in the requested frame
-    const RequestParams& params;               // the probe's parameters (decode policies, ...)
-    std::vector<std::string_view> imageParts;  // the stored image: one file or six faces
-    const PreviewOptions& options;             // parsed by parseOptions
+    const std::string& id;        // the probe's id
+    const ProbeResult& probe;     // its result in the requested frame
+    const RequestParams& params;  // the probe's parameters (decode policies, ...)
+    // The stored image, one file or six faces, where the options decode it (Footprint), else
+    // empty.
+    std::vector<std::string_view> imageParts;
+    const PreviewOptions& options;  // parsed by parseOptions
 };
 
 class PreviewRenderer {

@@ -445,13 +445,17 @@ ProbeReply ProbeService::preview(const std::string& id, const KeyValues& query) 
             // Like a computation: its deadline counts the queue and the pixel budget, and
             // it holds the bytes of what it decodes and renders until it is done.
             const Deadline deadline(config_.deadlineMs, metrics_, "preview");
-            StoredProbe withBytes = loadProbe(id, true);
-            const std::vector<std::string_view> parts =
-                splitParts(*withBytes.bytes, withBytes.partSizes);
+            // The stored image is read only for a render that decodes it (background=1).
+            const PreviewOptions::Footprint footprint = options->footprint();
+            StoredProbe withBytes;
+            std::vector<std::string_view> parts;
+            if (footprint.decodesImage) {
+                withBytes = loadProbe(id, true);
+                parts = splitParts(*withBytes.bytes, withBytes.partSizes);
+            }
             auto ticket = enterGate();
             std::uint64_t leased = 0;
             if (pixels_.limit()) {
-                const PreviewOptions::Footprint footprint = options->footprint();
                 leased = footprint.bufferBytes;
                 if (footprint.decodesImage) leased += decodedBytes(params, parts);
             }
