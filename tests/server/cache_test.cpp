@@ -358,6 +358,29 @@ TEST(Cache, DiskHitIsPromotedToMemory) {
     EXPECT_EQ(s.disk.entries, 1u);
 }
 
+// A checked read: a store value the check refuses is erased and is a miss, never promoted; one it
+// accepts is promoted, and the memory tier then answers without checking again.
+TEST(Cache, CheckedReadRefusesBeforeThePromotion) {
+    TempDir dir;
+    {
+        Cache cache({dir.path, 1 << 20, 1 << 20});
+        ASSERT_TRUE(cache.put("good", bytes("value")));
+        ASSERT_TRUE(cache.put("bad", bytes("other")));
+    }
+    Cache cache({dir.path, 1 << 20, 1 << 20});  // restart: memory is empty
+    int checks = 0;
+    auto isValue = [&](std::string_view v) { return ++checks, v == "value"; };
+    CacheTier tier = CacheTier::None;
+    EXPECT_EQ(cache.getChecked("bad", isValue, &tier), nullptr);
+    EXPECT_EQ(tier, CacheTier::None);
+    EXPECT_FALSE(cache.disk().get("bad")) << "refused: erased from the store";
+    EXPECT_EQ(*cache.getChecked("good", isValue, &tier), "value");
+    EXPECT_EQ(tier, CacheTier::Disk);
+    EXPECT_EQ(*cache.getChecked("good", isValue, &tier), "value");
+    EXPECT_EQ(tier, CacheTier::Memory);
+    EXPECT_EQ(checks, 2) << "the memory hit is not checked again";
+}
+
 TEST(Cache, CorruptDiskEntryIsAMissEvenWithoutMemory) {
     TempDir dir;
     {

@@ -235,9 +235,10 @@ ProbeService::StoredProbe ProbeService::loadProbe(const std::string& id, bool ne
                            "the stored record of probe " + id + " was unreadable; upload it again");
     }
     if (needBytes) {
-        stored.bytes = cache_.get(bytesKey(id));
-        if (!stored.bytes || splitParts(*stored.bytes, stored.partSizes).empty() ||
-            sha256Hex(*stored.bytes) != id) {
+        // Checked against its id when read from the store (once: the memory tier then keeps it).
+        stored.bytes = cache_.getChecked(
+            bytesKey(id), [&](std::string_view bytes) { return sha256Hex(bytes) == id; });
+        if (!stored.bytes || splitParts(*stored.bytes, stored.partSizes).empty()) {
             if (stored.bytes) cache_.erase(bytesKey(id));
             cache_.erase(metaKey(id));
             throw ServiceError(

@@ -69,18 +69,24 @@ Cache::Cache(const CacheConfig& config)
     remote_ = true;
 }
 
-Bytes Cache::get(const std::string& key, CacheTier* tier) {
+Bytes Cache::get(const std::string& key, CacheTier* tier) { return getChecked(key, {}, tier); }
+
+Bytes Cache::getChecked(const std::string& key, const Check& valid, CacheTier* tier) {
     if (Bytes hit = memory_.get(key)) {
         ++memoryHits_;
         if (tier) *tier = CacheTier::Memory;
         return hit;
     }
     if (auto payload = store_->get(key)) {
-        ++diskHits_;
-        if (tier) *tier = remote_ ? CacheTier::Remote : CacheTier::Disk;
-        auto value = std::make_shared<const std::string>(std::move(*payload));
-        memory_.put(key, value);
-        return value;
+        if (valid && !valid(*payload)) {
+            store_->erase(key);
+        } else {
+            ++diskHits_;
+            if (tier) *tier = remote_ ? CacheTier::Remote : CacheTier::Disk;
+            auto value = std::make_shared<const std::string>(std::move(*payload));
+            memory_.put(key, value);
+            return value;
+        }
     }
     ++misses_;
     if (tier) *tier = CacheTier::None;

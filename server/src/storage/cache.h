@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -45,6 +46,12 @@ class Cache {
 
     // nullptr on a miss. `tier` (optional) tells where it was found.
     Bytes get(const std::string& key, CacheTier* tier = nullptr);
+    // The same, a value of the store tier checked by `valid` before it is promoted into memory
+    // (one it refuses is erased from the store and is a miss). A memory hit is not checked
+    // again: for a key always read this way (an image against its id) the memory tier holds
+    // only values that passed, or that this process stored itself.
+    using Check = std::function<bool(std::string_view value)>;
+    Bytes getChecked(const std::string& key, const Check& valid, CacheTier* tier = nullptr);
     // Stores in memory and on disk; false when the disk write failed (memory still has it).
     // For values that can be computed again (results, previews: DiskStore::put).
     bool put(const std::string& key, Bytes value);
