@@ -142,6 +142,21 @@ struct ExrWalk {
     }
 };
 
+// The most texels of one tile: the image's own, or this many for a small image. OpenEXR
+// allocates a buffer of a whole tile, so a tiny file declaring huge tiles (15632 x 4096 on a
+// 64 x 32 image: 768 MB and seconds of page faults for 1.3 kB) is refused from its header.
+constexpr std::uint64_t kMinTileTexelLimit = std::uint64_t(1) << 22;
+
+void checkTile(std::uint64_t tw, std::uint64_t th, std::uint64_t imageTexels) {
+    const std::uint64_t limit = std::max(imageTexels, kMinTileTexelLimit);
+    if (tw * th > limit)
+        throw Error(ErrorKind::TooLarge, "too_many_pixels",
+                    "a tile of the image is " + detail::sizeText(tw, th) + " (" +
+                        std::to_string(tw * th) +
+                        " pixels); a tile may hold the image's pixels or " +
+                        std::to_string(kMinTileTexelLimit) + ", whichever is more");
+}
+
 void walkExrHeader(std::span<const std::uint8_t> b, const DecodeLimits& limits) {
     ExrWalk w{b};
     if (b.size() < 8) ExrWalk::corrupt("the header is truncated");
@@ -151,6 +166,7 @@ void walkExrHeader(std::span<const std::uint8_t> b, const DecodeLimits& limits) 
     const std::size_t maxName = (flags & 0x4) ? 255 : 31;  // bit 10: long names
     for (int part = 0;; ++part) {
         bool any = false;
+        std::uint64_t imageTexels = 0, tileW = 0, tileH = 0;
         for (;;) {
             const std::string name = w.cstring(maxName);
             if (name.empty()) break;
@@ -164,10 +180,16 @@ void walkExrHeader(std::span<const std::uint8_t> b, const DecodeLimits& limits) 
                 const std::int64_t x0 = w.int32(), y0 = w.int32(), x1 = w.int32(), y1 = w.int32();
                 if (x1 < x0 || y1 < y0) ExrWalk::corrupt("the data window is empty");
                 checkLimits(std::uint64_t(x1 - x0 + 1), std::uint64_t(y1 - y0 + 1), limits);
+                imageTexels = std::uint64_t(x1 - x0 + 1) * std::uint64_t(y1 - y0 + 1);
+            } else if (name == "tiles" && type == "tiledesc" && size == 9) {
+                tileW = std::uint32_t(w.int32());
+                tileH = std::uint32_t(w.int32());
+                w.at += 1;  // the level and rounding modes
             } else {
                 w.at += std::size_t(size);
             }
         }
+        if (tileW && tileH) checkTile(tileW, tileH, imageTexels);
         if (!multipart || !any || part > 64) break;
     }
 }

@@ -475,6 +475,24 @@ TEST(OpenExr, CorruptedFilesAreNeverDecodedOtherwiseThanByOpenImageIO) {
     }
 }
 
+// A tiled file whose tiles are far larger than its image is refused from its header, before
+// OpenEXR allocates a tile: the fuzz corpus's 64 x 32 file declaring 15632 x 4096 tiles (it
+// took 768 MB and 4 s of page faults for 1.3 kB).
+TEST(OpenExr, HugeTilesAreRefusedFromTheHeader) {
+    const std::string path =
+        std::string(PROBE_SOURCE_DIR) + "/tests/fuzz/corpus/decode/tiled_huge_tiles.exr";
+    std::ifstream in(path, std::ios::binary);
+    const Bytes b((std::istreambuf_iterator<char>(in)), {});
+    ASSERT_FALSE(b.empty()) << path;
+    for (probe::OpenExrReader r : {probe::OpenExrReader::Fast, probe::OpenExrReader::OpenImageIO}) {
+        const Outcome got = decodeWith(b, reader(r));
+        EXPECT_FALSE(got.ok);
+        EXPECT_EQ(got.code, "too_many_pixels");
+        EXPECT_NE(got.message.find("a tile of the image is 15632x4096"), std::string::npos)
+            << got.message;
+    }
+}
+
 // An RLE scanline whose data expands to fewer bytes than the scanline holds is refused with its
 // numbers, in decoding and in analysis, at every thread count: the fuzz corpus's 16x4 half RLE
 // file with one repeat count lowered from 7 to 1 (scanline 1 then expands to 90 of its 96
