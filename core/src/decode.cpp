@@ -142,19 +142,93 @@ struct ExrWalk {
     }
 };
 
+// What the walk keeps of one header.
+struct ExrPart {
+    std::int64_t x0 = 0, y0 = 0, x1 = -1, y1 = -1;  // the data window (empty: none met)
+    std::uint64_t tileW = 0, tileH = 0;
+    int compression = -1;
+    std::uint64_t lineBytes = 0;  // one scanline of every channel; 0: subsampled or unknown
+    std::uint64_t texels() const {
+        return x1 < x0 ? 0 : std::uint64_t(x1 - x0 + 1) * (y1 - y0 + 1);
+    }
+};
+
+// A chlist value (name\0, int32 type, pLinear and 3 reserved bytes, int32 x and y sampling,
+// ..., an empty name): the bytes of one scanline of all channels, 0 unless all are sampled 1:1
+// and of a known type (uint 4, half 2, float 4 bytes).
+std::uint64_t chlistLineBytes(ExrWalk w, std::uint64_t width) {
+    std::uint64_t bytes = 0;
+    for (;;) {
+        if (w.cstring(255).empty()) return bytes;
+        const std::int32_t type = w.int32();
+        w.at += 4;
+        const std::int32_t xs = w.int32(), ys = w.int32();
+        if (type < 0 || type > 2 || xs != 1 || ys != 1) return 0;
+        bytes += width * (type == 1 ? 2 : 4);
+    }
+}
+
 // The most texels of one tile: the image's own, or this many for a small image. OpenEXR
 // allocates a buffer of a whole tile, so a tiny file declaring huge tiles (15632 x 4096 on a
 // 64 x 32 image: 768 MB and seconds of page faults for 1.3 kB) is refused from its header.
 constexpr std::uint64_t kMinTileTexelLimit = std::uint64_t(1) << 22;
 
-void checkTile(std::uint64_t tw, std::uint64_t th, std::uint64_t imageTexels) {
-    const std::uint64_t limit = std::max(imageTexels, kMinTileTexelLimit);
-    if (tw * th > limit)
+void checkTile(const ExrPart& part) {
+    const std::uint64_t limit = std::max(part.texels(), kMinTileTexelLimit);
+    const std::uint64_t tile = part.tileW * part.tileH;
+    if (tile > limit)
         throw Error(ErrorKind::TooLarge, "too_many_pixels",
-                    "a tile of the image is " + detail::sizeText(tw, th) + " (" +
-                        std::to_string(tw * th) +
-                        " pixels); a tile may hold the image's pixels or " +
+                    "a tile of the image is " + detail::sizeText(part.tileW, part.tileH) + " (" +
+                        std::to_string(tile) + " pixels); a tile may hold the image's pixels or " +
                         std::to_string(kMinTileTexelLimit) + ", whichever is more");
+}
+
+// The bytes OpenEXR's RLE decoder (rleUncompress) makes of `data`: a negative count byte -n
+// copies the n bytes after it, a count n >= 0 repeats the next byte n + 1 times. nullopt: a run
+// reaches past the data.
+std::optional<std::uint64_t> rleExpandedSize(std::span<const std::uint8_t> data) {
+    std::uint64_t out = 0;
+    std::size_t i = 0;
+    while (i < data.size()) {
+        const int count = static_cast<std::int8_t>(data[i++]);
+        const std::size_t taken = count < 0 ? std::size_t(-count) : 1;
+        if (taken > data.size() - i) return std::nullopt;
+        out += count < 0 ? taken : std::uint64_t(count) + 1;
+        i += taken;
+    }
+    return out;
+}
+
+// Every RLE chunk (one scanline) of a single-part scanline file expands to exactly its
+// scanline's bytes. OpenEXR decodes a scanline whose data expands to fewer bytes without an
+// error, its tail from whatever its buffer held before (so two readers differ, and neither is
+// the image): such a file is refused, whichever reader would decode it. `table`: where the
+// chunk offset table starts. A damaged table is left to OpenEXR's own checks.
+void checkRleScanlines(std::span<const std::uint8_t> b, std::size_t table, const ExrPart& part) {
+    const std::uint64_t height = std::uint64_t(part.y1 - part.y0 + 1);
+    const std::uint64_t chunks = table + 8 * height;
+    if (part.lineBytes == 0 || chunks > b.size()) return;
+    for (std::uint64_t y = 0; y < height; ++y) {
+        ExrWalk entry{b, std::size_t(table + 8 * y)};
+        const std::uint64_t low = std::uint32_t(entry.int32());
+        const std::uint64_t at = low | std::uint64_t(std::uint32_t(entry.int32())) << 32;
+        if (at < chunks || at > b.size() - 8) continue;
+        ExrWalk chunk{b, std::size_t(at)};
+        const std::int32_t chunkY = chunk.int32(), size = chunk.int32();
+        if (chunkY != part.y0 + std::int64_t(y) || size < 0 ||
+            std::uint64_t(size) > b.size() - chunk.at)
+            continue;
+        if (std::uint64_t(size) >= part.lineBytes) continue;  // stored as it is
+        const std::optional<std::uint64_t> expanded =
+            rleExpandedSize(b.subspan(chunk.at, std::size_t(size)));
+        if (expanded == part.lineBytes) continue;
+        throw Error(ErrorKind::Undecodable, "corrupt_image",
+                    "the image could not be decoded (truncated or corrupt): OpenEXR RLE data of "
+                    "scanline " +
+                        std::to_string(chunkY) + " expands to " +
+                        (expanded ? std::to_string(*expanded) + " bytes" : "past its end") +
+                        ", not " + std::to_string(part.lineBytes));
+    }
 }
 
 void walkExrHeader(std::span<const std::uint8_t> b, const DecodeLimits& limits) {
@@ -162,11 +236,14 @@ void walkExrHeader(std::span<const std::uint8_t> b, const DecodeLimits& limits) 
     if (b.size() < 8) ExrWalk::corrupt("the header is truncated");
     const std::uint32_t flags =
         std::uint32_t(b[5]) | std::uint32_t(b[6]) << 8 | std::uint32_t(b[7]) << 16;
-    const bool multipart = flags & 0x10;                   // bit 12 of the version field
+    const bool tiled = flags & 0x2;                        // bit 9 of the version field
+    const bool deep = flags & 0x8;                         // bit 11
+    const bool multipart = flags & 0x10;                   // bit 12
     const std::size_t maxName = (flags & 0x4) ? 255 : 31;  // bit 10: long names
     for (int part = 0;; ++part) {
         bool any = false;
-        std::uint64_t imageTexels = 0, tileW = 0, tileH = 0;
+        ExrPart p;
+        std::optional<ExrWalk> channels;
         for (;;) {
             const std::string name = w.cstring(maxName);
             if (name.empty()) break;
@@ -176,20 +253,26 @@ void walkExrHeader(std::span<const std::uint8_t> b, const DecodeLimits& limits) 
             if (size < 0 || std::size_t(size) > b.size() - w.at)
                 ExrWalk::corrupt("attribute " + name.substr(0, 32) + " claims " +
                                  std::to_string(size) + " bytes, more than the file holds");
+            const std::size_t end = w.at + std::size_t(size);
             if (name == "dataWindow" && type == "box2i" && size == 16) {
-                const std::int64_t x0 = w.int32(), y0 = w.int32(), x1 = w.int32(), y1 = w.int32();
-                if (x1 < x0 || y1 < y0) ExrWalk::corrupt("the data window is empty");
-                checkLimits(std::uint64_t(x1 - x0 + 1), std::uint64_t(y1 - y0 + 1), limits);
-                imageTexels = std::uint64_t(x1 - x0 + 1) * std::uint64_t(y1 - y0 + 1);
+                p.x0 = w.int32(), p.y0 = w.int32(), p.x1 = w.int32(), p.y1 = w.int32();
+                if (p.x1 < p.x0 || p.y1 < p.y0) ExrWalk::corrupt("the data window is empty");
+                checkLimits(std::uint64_t(p.x1 - p.x0 + 1), std::uint64_t(p.y1 - p.y0 + 1), limits);
             } else if (name == "tiles" && type == "tiledesc" && size == 9) {
-                tileW = std::uint32_t(w.int32());
-                tileH = std::uint32_t(w.int32());
-                w.at += 1;  // the level and rounding modes
-            } else {
-                w.at += std::size_t(size);
+                p.tileW = std::uint32_t(w.int32());
+                p.tileH = std::uint32_t(w.int32());
+            } else if (name == "compression" && type == "compression" && size == 1) {
+                p.compression = b[w.at];
+            } else if (name == "channels" && type == "chlist") {
+                channels = ExrWalk{b.first(end), w.at};
             }
+            w.at = end;
         }
-        if (tileW && tileH) checkTile(tileW, tileH, imageTexels);
+        if (p.tileW && p.tileH) checkTile(p);
+        if (!multipart && !tiled && !deep && p.compression == 1 && channels && p.texels()) {
+            p.lineBytes = chlistLineBytes(*channels, std::uint64_t(p.x1 - p.x0 + 1));
+            checkRleScanlines(b, w.at, p);
+        }
         if (!multipart || !any || part > 64) break;
     }
 }

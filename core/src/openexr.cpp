@@ -14,8 +14,6 @@
 #include <string>
 #include <vector>
 
-#include "probe/error.h"
-
 namespace probe::detail {
 
 namespace {
@@ -103,91 +101,26 @@ bool headerTaken(const Imf::Header& header, int version, const OIIO::ImageSpec& 
     return names == (spec.nchannels == 4 ? rgba : rgb);
 }
 
-// A little-endian integer of the file at `at` (the caller checked the bounds).
-template <class T>
-T littleEndian(std::span<const std::uint8_t> bytes, std::uint64_t at) {
-    std::uint64_t v = 0;
-    for (std::size_t i = 0; i < sizeof(T); ++i) v |= std::uint64_t(bytes[at + i]) << (8 * i);
-    return static_cast<T>(v);
-}
-
-// The bytes OpenEXR's RLE decoder (rleUncompress) makes of `data`: a negative count byte -n
-// copies the n bytes after it, a count n >= 0 repeats the next byte n + 1 times. nullopt: a run
-// reaches past the data.
-std::optional<std::uint64_t> rleExpandedSize(std::span<const std::uint8_t> data) {
-    std::uint64_t out = 0;
-    std::size_t i = 0;
-    while (i < data.size()) {
-        const int count = static_cast<std::int8_t>(data[i++]);
-        const std::size_t taken = count < 0 ? std::size_t(-count) : 1;
-        if (taken > data.size() - i) return std::nullopt;
-        out += count < 0 ? taken : std::uint64_t(count) + 1;
-        i += taken;
-    }
-    return out;
-}
-
-// Every RLE chunk (one scanline) of a scanline file expands to exactly its scanline's bytes.
-// OpenEXR decodes a scanline whose data expands to fewer bytes without an error, its tail from
-// whatever its buffer held before (so two readers differ, and neither is the image): such a
-// file is refused. `table`: where the chunk offset table starts. A damaged table is left to
-// OpenEXR's own checks and reconstruction.
-void checkRleChunks(std::span<const std::uint8_t> bytes, std::uint64_t table,
-                    const Imf::Header& header) {
-    const Imath::Box2i& dw = header.dataWindow();
-    const std::uint64_t width = std::uint64_t(dw.max.x) - dw.min.x + 1;
-    const std::uint64_t height = std::uint64_t(dw.max.y) - dw.min.y + 1;
-    std::uint64_t line = 0;
-    for (auto c = header.channels().begin(); c != header.channels().end(); ++c)
-        line += width * (c.channel().type == Imf::HALF ? 2 : 4);
-    const std::uint64_t chunks = table + 8 * height;
-    if (chunks > bytes.size()) return;
-    for (std::uint64_t y = 0; y < height; ++y) {
-        const auto at = littleEndian<std::uint64_t>(bytes, table + 8 * y);
-        if (at < chunks || at > bytes.size() - 8) continue;
-        const auto chunkY = littleEndian<std::int32_t>(bytes, at);
-        const auto size = littleEndian<std::int32_t>(bytes, at + 4);
-        if (std::int64_t(chunkY) != dw.min.y + std::int64_t(y) || size < 0 ||
-            std::uint64_t(size) > bytes.size() - at - 8)
-            continue;
-        if (std::uint64_t(size) >= line) continue;  // stored as it is
-        const std::optional<std::uint64_t> expanded =
-            rleExpandedSize(bytes.subspan(at + 8, std::size_t(size)));
-        if (expanded == line) continue;
-        throw Error(ErrorKind::Undecodable, "corrupt_image",
-                    "the image could not be decoded (truncated or corrupt): OpenEXR RLE data of "
-                    "scanline " +
-                        std::to_string(chunkY) + " expands to " +
-                        (expanded ? std::to_string(*expanded) + " bytes" : "past its end") +
-                        ", not " + std::to_string(line));
-    }
-}
-
 }  // namespace
 
 std::optional<OpenExrScan> scanOpenExr(std::span<const std::uint8_t> bytes,
                                        const OIIO::ImageSpec& spec) {
     if (!specTaken(spec) || bytes.size() < 8) return std::nullopt;
-    Imf::Header header;
-    std::uint64_t table = 0;
-    int rows = 0;
     try {
         MemoryStream stream(bytes);
         int magic = 0, version = 0;
         stream.read(reinterpret_cast<char*>(&magic), 4);
         stream.read(reinterpret_cast<char*>(&version), 4);
         if (!Imf::isImfMagic(reinterpret_cast<const char*>(bytes.data()))) return std::nullopt;
+        Imf::Header header;
         header.readFrom(stream, version);
         if (!headerTaken(header, version, spec)) return std::nullopt;
-        const std::optional<int> chunk = chunkRows(header.compression());
-        if (!chunk) return std::nullopt;
-        rows = *chunk;
-        table = stream.tellg();
+        const std::optional<int> rows = chunkRows(header.compression());
+        if (!rows) return std::nullopt;
+        return OpenExrScan{spec.width, spec.height, *rows};
     } catch (const std::exception&) {
         return std::nullopt;
     }
-    if (header.compression() == Imf::RLE_COMPRESSION) checkRleChunks(bytes, table, header);
-    return OpenExrScan{spec.width, spec.height, rows};
 }
 
 // The file opened as OpenImageIO opens it (a multi-part input file and its part 0, with the

@@ -28,9 +28,7 @@ struct OpenExrScan {
 };
 
 // Whether this reader takes the file, from OpenImageIO's spec of it (what read_image would
-// return) and the file's own header; nullopt: leave it to OpenImageIO. Throws Error
-// (corrupt_image) for an RLE file with a scanline whose data does not expand to its size,
-// which OpenEXR would decode from stale bytes without an error.
+// return) and the file's own header; nullopt: leave it to OpenImageIO.
 std::optional<OpenExrScan> scanOpenExr(std::span<const std::uint8_t> bytes,
                                        const OIIO::ImageSpec& spec);
 

@@ -74,13 +74,6 @@ void expectDecodedByUs(const Bytes& b, const std::string& what) {
     }
 }
 
-// Our reader's refusal of an RLE scanline that does not expand to its size (scanOpenExr): there
-// OpenEXR, and OpenImageIO through it, decode the scanline from stale buffer bytes without an
-// error, so OpenImageIO's outcome is no oracle.
-bool damagedRleRefusal(const std::string& message) {
-    return message.find("OpenEXR RLE data of scanline") != std::string::npos;
-}
-
 // decodeImage through our reader and through OpenImageIO alone give the same outcome.
 void expectAgrees(const Bytes& b, const std::string& what, const probe::DecodeOptions& base = {}) {
     probe::DecodeOptions oiio = base;
@@ -90,9 +83,7 @@ void expectAgrees(const Bytes& b, const std::string& what, const probe::DecodeOp
         probe::DecodeOptions fast = base;
         fast.openexr = probe::OpenExrReader::Fast;
         fast.threads = threads;
-        const Outcome got = decodeWith(b, fast);
-        if (!got.ok && damagedRleRefusal(got.message)) continue;
-        expectSameOutcome(got, want, what + ", threads " + std::to_string(threads));
+        expectSameOutcome(decodeWith(b, fast), want, what + ", threads " + std::to_string(threads));
     }
 }
 
@@ -119,7 +110,6 @@ void expectSameAnalyses(const Bytes& b, const std::string& what, probe::ProbeOpt
                 << at << ": accepted what OpenImageIO refuses: " << refusal;
             expectSameAnalysis(got, *want, at);
         } catch (const probe::Error& e) {
-            if (damagedRleRefusal(e.what())) continue;
             EXPECT_EQ(std::string(e.code()) + ": " + e.what(), refusal) << at;
         }
     }
@@ -494,7 +484,8 @@ TEST(OpenExr, HugeTilesAreRefusedFromTheHeader) {
 }
 
 // An RLE scanline whose data expands to fewer bytes than the scanline holds is refused with its
-// numbers, in decoding and in analysis, at every thread count: the fuzz corpus's 16x4 half RLE
+// numbers from the header walk, by both readers, in decoding and in analysis, at every thread
+// count: the fuzz corpus's 16x4 half RLE
 // file with one repeat count lowered from 7 to 1 (scanline 1 then expands to 90 of its 96
 // bytes; OpenEXR gave its last three red values from whatever its buffer held). The file as
 // written decodes to OpenImageIO's bits.
@@ -512,10 +503,13 @@ TEST(OpenExr, RleScanlinesThatExpandToTheWrongSizeAreRefused) {
         "the image could not be decoded (truncated or corrupt): OpenEXR RLE data of scanline 1 "
         "expands to 90 bytes, not 96";
     for (int threads : {1, 2, 3}) {
-        const Outcome got = decodeWith(damaged, reader(probe::OpenExrReader::Fast, threads));
-        EXPECT_FALSE(got.ok);
-        EXPECT_EQ(got.code, "corrupt_image");
-        EXPECT_EQ(got.message, words);
+        for (probe::OpenExrReader r :
+             {probe::OpenExrReader::Fast, probe::OpenExrReader::OpenImageIO}) {
+            const Outcome got = decodeWith(damaged, reader(r, threads));
+            EXPECT_FALSE(got.ok);
+            EXPECT_EQ(got.code, "corrupt_image");
+            EXPECT_EQ(got.message, words);
+        }
         probe::ProbeOptions options;
         options.decode.threads = threads;
         try {

@@ -2,9 +2,7 @@
 // claiming a huge image is refused before decoding (as the server does). Our Radiance and
 // OpenEXR readers are checked against OpenImageIO on every input of their format: the same
 // floats bit for bit, or the same refusal (kind, code and words); they must never accept what
-// OpenImageIO refuses. One refusal of ours stands whatever OpenImageIO does: an RLE scanline
-// whose data does not expand to its size, which OpenEXR (and OpenImageIO through it) decodes
-// from stale buffer bytes without an error.
+// OpenImageIO refuses.
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -60,9 +58,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const bool radiance = size >= 2 && data[0] == '#' && data[1] == '?';
         const bool openexr =
             size >= 4 && data[0] == 0x76 && data[1] == 0x2f && data[2] == 0x31 && data[3] == 0x01;
-        const bool damagedRle =
-            !fast.decoded && fast.message.find("OpenEXR RLE data of scanline") != std::string::npos;
-        if (raw == probe::RawFloat::No && (radiance || openexr) && !damagedRle) {
+        if (raw == probe::RawFloat::No && (radiance || openexr)) {
             probe::DecodeOptions oracle = options;
             oracle.radiance = probe::RadianceReader::OpenImageIO;
             oracle.openexr = probe::OpenExrReader::OpenImageIO;

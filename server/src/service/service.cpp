@@ -278,26 +278,23 @@ void ProbeService::storeWithUpload(const std::string& id, const RequestParams& p
     recomputable.recomputable = true;
     Cache::Pending entry =
         cache_.stage(key, std::move(result), Cache::Tiers::MemoryAndStore, recomputable);
+    staged.created = remember(id, params, parts, staged, &entry);
+}
+
+bool ProbeService::remember(const std::string& id, const RequestParams& params,
+                            const std::vector<std::string_view>& parts, StagedUpload& staged,
+                            Cache::Pending* result) {
     std::lock_guard lock(storeMutex_);
-    staged.created = !cache_.get(metaKey(id));  // else stored meanwhile: what was staged is dropped
-    if (!*staged.created) {
-        entry.commit();
-        return;
+    if (cache_.get(metaKey(id))) {  // stored meanwhile: what was staged is dropped
+        if (result) result->commit();
+        return false;
     }
     if (!staged.started) stageUpload(id, params, parts, staged);
     staged.wait();
     // Bytes first, the record last: a record on disk has its image behind it.
-    Cache::Pending* const batch[] = {&*staged.bytes, &entry, &*staged.meta};
-    cache_.commitAll(batch);
-}
-
-bool ProbeService::remember(const std::string& id, const RequestParams& params,
-                            const std::vector<std::string_view>& parts, StagedUpload& staged) {
-    std::lock_guard lock(storeMutex_);
-    if (cache_.get(metaKey(id))) return false;  // what was staged is dropped
-    if (!staged.started) stageUpload(id, params, parts, staged);
-    staged.wait();
-    Cache::Pending* const batch[] = {&*staged.bytes, &*staged.meta};
+    std::vector<Cache::Pending*> batch{&*staged.bytes};
+    if (result) batch.push_back(result);
+    batch.push_back(&*staged.meta);
     cache_.commitAll(batch);
     return true;
 }

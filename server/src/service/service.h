@@ -170,15 +170,16 @@ class ProbeService {
     // each on a thread of its own.
     void stageUpload(const std::string& id, const RequestParams& params,
                      const std::vector<std::string_view>& parts, StagedUpload& staged);
-    // Stores `result` with the image and the record, in one commit (Cache::commitAll), the
-    // image first and the record last; only the result when the probe is known already.
+    // Stages `result` and stores it with the image and the record (remember).
     void storeWithUpload(const std::string& id, const RequestParams& params,
                          const std::vector<std::string_view>& parts, const std::string& key,
                          Bytes result, StagedUpload& staged);
-    // Stores the image, then its record (staged first if it was not), unless the probe is
-    // known already (false): for an upload whose result was not computed by it.
+    // Stores the image, `result` when given, and the record, in one commit (Cache::commitAll),
+    // in that order; the image and the record staged first if they were not. When the probe is
+    // known already (false), only `result`.
     bool remember(const std::string& id, const RequestParams& params,
-                  const std::vector<std::string_view>& parts, StagedUpload& staged);
+                  const std::vector<std::string_view>& parts, StagedUpload& staged,
+                  Cache::Pending* result = nullptr);
     // `before`: the stages already spent on this request (hash), for timings_ms. `upload`:
     // the hooks of the upload whose computation this is (null for a stored probe).
     ProbeReply document(const std::string& id, const RequestParams& params,

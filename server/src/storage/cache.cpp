@@ -157,16 +157,15 @@ Cache::Pending Cache::stage(std::string key, Bytes value, Tiers tiers,
 }
 
 std::vector<bool> Cache::commitAll(std::span<Pending* const> batch) {
-    std::vector<Pending*> open;
+    std::vector<std::size_t> open;  // the places in `batch` of those not committed yet
     std::vector<StagedPut*> puts;
-    for (Pending* p : batch)
-        if (p->cache_ == this) open.push_back(p), puts.push_back(p->staged_.get());
+    for (std::size_t i = 0; i < batch.size(); ++i)
+        if (batch[i]->cache_ == this) open.push_back(i), puts.push_back(batch[i]->staged_.get());
     const std::vector<bool> inStore = store_->commitAll(puts);
-    for (std::size_t i = 0; i < open.size(); ++i) open[i]->stored(inStore[i]);
-    std::vector<bool> stored;
-    for (Pending* p : batch) {
-        const auto at = std::find(open.begin(), open.end(), p);
-        stored.push_back(at != open.end() && inStore[std::size_t(at - open.begin())]);
+    std::vector<bool> stored(batch.size(), false);
+    for (std::size_t k = 0; k < open.size(); ++k) {
+        batch[open[k]]->stored(inStore[k]);
+        stored[open[k]] = inStore[k];
     }
     return stored;
 }

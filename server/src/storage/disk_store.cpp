@@ -309,24 +309,23 @@ std::vector<bool> DiskStore::commitAll(std::span<Staged* const> batch) {
         s.fd_ = -1;
         if (!synced && s.tmp_.empty()) ::unlink(s.path_.c_str());
     }
-    // Each folder once, in the batch's order; objects/ after any folder new in it.
-    std::vector<fs::path> synced;
+    // Each folder once, in the batch's order (its errno, 0 when fsynced); objects/ after any
+    // folder new in it.
+    std::vector<std::pair<fs::path, int>> folders;
     bool newFolder = false;
     for (std::size_t i = 0; i < batch.size(); ++i) {
         if (!ok[i]) continue;
         const fs::path folder = batch[i]->path_.parent_path();
         newFolder = newFolder || batch[i]->newFolder_;
-        if (std::find(synced.begin(), synced.end(), folder) != synced.end()) continue;
-        if (fsyncPath(folder)) {
-            synced.push_back(folder);
-            continue;
+        auto f = std::find_if(folders.begin(), folders.end(),
+                              [&](const auto& seen) { return seen.first == folder; });
+        if (f == folders.end())
+            f = folders.insert(folders.end(),
+                               {folder, fsyncPath(folder) ? 0 : (errno ? errno : EIO)});
+        if (f->second) {
+            ok[i] = false;
+            errs[i] = f->second;
         }
-        fail(i);
-        for (std::size_t j = i + 1; j < batch.size(); ++j)  // the same folder: not durable
-            if (ok[j] && batch[j]->path_.parent_path() == folder) {
-                ok[j] = false;
-                errs[j] = errs[i];
-            }
     }
     if (newFolder) fsyncPath(objects_);
 
