@@ -1,12 +1,15 @@
 // probe-sh: prints the probe document of one probe file (or six cube faces) as JSON.
 // Exit codes: 0 success, 2 usage error, 3 input unreadable or rejected; reasons on stderr.
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
 #include <string>
 #include <string_view>
+#include <system_error>
 #include <vector>
 
 #include "probe/document.h"
@@ -117,11 +120,26 @@ Options parseArguments(int argc, char** argv) {
     return o;
 }
 
+[[noreturn]] void unreadable(const std::string& path, int err) {
+    throw probe::Error(probe::ErrorKind::Undecodable, "unreadable",
+                       "cannot read " + path + ": " + std::generic_category().message(err));
+}
+
+// The whole file, or one line with the system's reason (a missing file, no permission, a
+// directory) instead of a C++ library's words.
 std::string readFile(const std::string& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) unreadable(path, EISDIR);
+    errno = 0;
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw probe::Error(probe::ErrorKind::Undecodable, "unreadable", "cannot read " + path);
-    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (in.bad()) throw probe::Error(probe::ErrorKind::Undecodable, "unreadable", "cannot read " + path);
+    if (!in) unreadable(path, errno ? errno : EIO);
+    std::string bytes;
+    try {
+        bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    } catch (const std::ios_base::failure&) {
+        unreadable(path, errno ? errno : EIO);
+    }
+    if (in.bad()) unreadable(path, errno ? errno : EIO);
     return bytes;
 }
 
@@ -205,6 +223,24 @@ void writePreview(const Options& o, const probe::render::PreviewParams& preview,
     writeFileAtomically(o.previewPath, r.png);
 }
 
+// The preview's options, parsed as the server parses its query; a refusal names the option as
+// typed ("for --size:"), not the query key.
+probe::render::PreviewParams parsePreviewOptions(const probe::KeyValues& options) {
+    for (const auto& [key, value] : options) {
+        try {
+            probe::render::parsePreviewParams({{key, value}});
+        } catch (const probe::Error& e) {
+            std::string message = e.what(), flag = "--" + key;
+            std::replace(flag.begin(), flag.end(), '_', '-');
+            const std::string named = " for " + key + ":";
+            if (const auto at = message.find(named); at != std::string::npos)
+                message.replace(at, named.size(), " for " + flag + ":");
+            throw Usage{message};
+        }
+    }
+    return probe::render::parsePreviewParams(options);
+}
+
 int run(const Options& o) {
     probe::RequestParams base;
     if (o.files.size() == 1 && endsWith(o.files[0], ".float"))
@@ -212,8 +248,8 @@ int run(const Options& o) {
     probe::RequestParams params;
     probe::render::PreviewParams preview;
     try {
-        params = probe::parseParams(o.params, base);
-        preview = probe::render::parsePreviewParams(o.previewParams);
+        params = probe::parseParams(o.params, base, probe::ParamSpelling::Flag);
+        preview = parsePreviewOptions(o.previewParams);
     } catch (const probe::Error& e) {
         throw Usage{e.what()};
     }

@@ -54,7 +54,7 @@ int rawFloatSide(std::size_t bytes) {
     const std::size_t texels = bytes / kHeaderBytesPerTexel;
     const auto side = std::size_t(std::llround(std::sqrt(double(texels))));
     if (bytes == 0 || bytes % kHeaderBytesPerTexel != 0 || side * side != texels)
-        throw Error(ErrorKind::Undecodable, "not_raw_float",
+        throw Error(ErrorKind::Unusable, "not_raw_float",
                     "a raw .float probe is N x N RGB float32 (12 N^2 bytes); " +
                         std::to_string(bytes) + " bytes is not of that size");
     return int(side);
@@ -138,7 +138,7 @@ struct ExrWalk {
         return std::int32_t(v);
     }
     [[noreturn]] static void corrupt(const std::string& why) {
-        throw Error(ErrorKind::Undecodable, "corrupt_image", "corrupt OpenEXR header: " + why);
+        throw Error(ErrorKind::Unusable, "corrupt_image", "corrupt OpenEXR header: " + why);
     }
 };
 
@@ -222,7 +222,7 @@ void checkRleScanlines(std::span<const std::uint8_t> b, std::size_t table, const
         const std::optional<std::uint64_t> expanded =
             rleExpandedSize(b.subspan(chunk.at, std::size_t(size)));
         if (expanded == part.lineBytes) continue;
-        throw Error(ErrorKind::Undecodable, "corrupt_image",
+        throw Error(ErrorKind::Unusable, "corrupt_image",
                     "the image could not be decoded (truncated or corrupt): OpenEXR RLE data of "
                     "scanline " +
                         std::to_string(chunkY) + " expands to " +
@@ -371,7 +371,7 @@ Image readPixels(OIIO::ImageInput& input) {
     const OIIO::ImageSpec spec = input.spec();
     const int channels = spec.nchannels;
     if (channels < 1)
-        throw Error(ErrorKind::Undecodable, "no_channels", "the image has no channels");
+        throw Error(ErrorKind::Unusable, "no_channels", "the image has no channels");
     const int colour = channels >= 3 ? 3 : 1;  // RGB, or grey (with or without alpha)
     // OpenImageIO writes every texel: no buffer is zero-filled first. RGB is read straight into
     // the image; grey into its own buffer, then copied to the three channels.
@@ -381,7 +381,7 @@ Image readPixels(OIIO::ImageInput& input) {
     float* target = colour == 3 ? image.rgb.data() : grey.data();
     if (!input.read_image(0, 0, 0, colour, OIIO::TypeDesc::FLOAT, target)) {
         const std::string why = input.geterror();
-        throw Error(ErrorKind::Undecodable, "corrupt_image",
+        throw Error(ErrorKind::Unusable, "corrupt_image",
                     "the image could not be decoded (truncated or corrupt): " +
                         why.substr(0, std::min<std::size_t>(why.size(), 200)));
     }

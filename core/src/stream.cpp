@@ -55,7 +55,7 @@ Streamed stream(OIIO::ImageInput* in, Clock::time_point t0, const StreamOptions&
     out.height = spec.height;
     out.choice = chooseLayout(po.layout, spec.width, spec.height);
     const Layout layout = out.choice.layout;
-    if (spec.nchannels < 1) throw Error(ErrorKind::Undecodable, "no_channels", "the image has no channels");
+    if (spec.nchannels < 1) throw Error(ErrorKind::Unusable, "no_channels", "the image has no channels");
     const int colour = spec.nchannels >= 3 ? 3 : 1;
     const bool srgb = detail::isSrgbEncoded(spec);
     ProjectOptions projectOptions;
@@ -79,7 +79,7 @@ Streamed stream(OIIO::ImageInput* in, Clock::time_point t0, const StreamOptions&
                                                  read.data());
         if (!ok) {
             const std::string why = in->geterror();
-            throw Error(ErrorKind::Undecodable, "corrupt_image",
+            throw Error(ErrorKind::Unusable, "corrupt_image",
                         "the image could not be decoded (truncated or corrupt): " +
                             why.substr(0, std::min<std::size_t>(why.size(), 200)));
         }

@@ -1,20 +1,17 @@
 #include "probe/params.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <optional>
 
 #include "probe/error.h"
 #include "probe/exports_format.h"
+#include "probe/param_table.h"
 
 namespace probe {
 
 namespace {
-
-[[noreturn]] void badValue(const std::string& key, const std::string& value,
-                           const std::string& allowed) {
-    throw Error(ErrorKind::BadParameter, "bad_parameter",
-                "parameter " + key + "=" + value.substr(0, 64) + " is not allowed; use " + allowed);
-}
 
 std::string_view encodingName(RawFloat raw) {
     switch (raw) {
@@ -25,85 +22,138 @@ std::string_view encodingName(RawFloat raw) {
     return "auto";
 }
 
-void apply(RequestParams& p, const std::string& key, const std::string& value) {
-    ProbeOptions& o = p.probe;
-    if (key == "layout") {
-        if (value == "auto") {
-            o.layout.reset();
-        } else if (auto l = parseLayout(value)) {
-            o.layout = *l;
-        } else {
-            badValue(key, value, "auto|equirect|angular|mirrorball|cross|strip|faces");
-        }
-    } else if (key == "order") {
-        if (value == "1" || value == "2")
-            o.order = value[0] - '0';
-        else
-            badValue(key, value, "1|2");
-    } else if (key == "frame") {
-        if (auto f = parseFrame(value))
-            o.frame = *f;
-        else
-            badValue(key, value, "threejs|paper");
-    } else if (key == "nonfinite") {
-        if (value == "reject") o.decode.nonfinite = NonFinitePolicy::Reject;
-        else if (value == "zero") o.decode.nonfinite = NonFinitePolicy::Zero;
-        else badValue(key, value, "reject|zero");
-    } else if (key == "negative") {
-        if (value == "keep") o.decode.negative = NegativePolicy::Keep;
-        else if (value == "clamp") o.decode.negative = NegativePolicy::Clamp;
-        else badValue(key, value, "keep|clamp");
-    } else if (key == "encoding") {
-        if (value == "auto") o.decode.raw = RawFloat::No;
-        else if (value == "float-be") o.decode.raw = RawFloat::BigEndian;
-        else if (value == "float-le") o.decode.raw = RawFloat::LittleEndian;
-        else badValue(key, value, "auto|float-be|float-le");
-    } else if (key == "auto_exposure") {
-        if (auto st = parseExposureStatistic(value))
-            o.exposureStatistic = *st;
-        else
-            badValue(key, value, "mean|p95|max");
-    } else if (key == "exposure_target") {
-        double t = 0;
-        const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), t);
-        if (ec != std::errc() || end != value.data() + value.size() || !(t > 0 && t <= 1e6))
-            badValue(key, value, "a number in (0, 1e6], e.g. 0.18");
-        o.exposureTarget = t;
-    } else if (key == "normalize") {
-        if (value == "0" || value == "1")
-            o.normalize = value == "1";
-        else
-            badValue(key, value, "0|1");
-    } else if (key == "window") {
-        if (auto w = parseWindow(value))
-            o.window = *w;
-        else
-            badValue(key, value, "none|hann|lanczos|dering");
-    } else if (key == "tolerance") {
-        double t = 0;
-        const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), t);
-        if (ec != std::errc() || end != value.data() + value.size() || !(t >= 0 && t <= 1))
-            badValue(key, value, "a relative coefficient error in [0, 1], e.g. 1e-3 (0: off)");
-        o.tolerance = t;
-    } else if (key == "rotate") {
-        double degrees = 0;
-        const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), degrees);
-        if (ec != std::errc() || end != value.data() + value.size() || !std::isfinite(degrees) ||
-            degrees < -360.0 || degrees > 360.0)
-            badValue(key, value, "a finite number of degrees in [-360, 360], e.g. 90");
-        o.rotateDegrees = degrees + 0.0;  // -0 reads as 0
-    } else if (key == "sun") {
-        if (value == "0" || value == "1")
-            o.sun = value == "1";
-        else
-            badValue(key, value, "0|1");
-    } else if (key == "format") {
-        if (parseExportFormat(value))
-            p.format = value;
-        else
-            badValue(key, value, kExportFormatNames);
+std::vector<std::string_view> exportFormatNames() {
+    std::vector<std::string_view> names;
+    std::string_view all = kExportFormatNames;
+    while (!all.empty()) {
+        const std::size_t bar = std::min(all.find('|'), all.size());
+        names.push_back(all.substr(0, bar));
+        all.remove_prefix(std::min(bar + 1, all.size()));
     }
+    return names;
 }
+
+std::vector<ParamSpec> makeTable() {
+    using V = std::string_view;
+    return {
+        {"layout", {"auto", "equirect", "angular", "mirrorball", "cross", "strip", "faces"}, 0, 0,
+         false, "auto", "",
+         "how the image maps to directions; auto picks by aspect ratio (faces: six multipart "
+         "fields, or six files)",
+         [](RequestParams& p, V v, double) {
+             if (v == "auto") p.probe.layout.reset();
+             else p.probe.layout = *parseLayout(v);
+         }},
+        {"order", {"1", "2"}, 0, 0, false, "2", "",
+         "spherical-harmonic order (4 or 9 coefficients per channel)",
+         [](RequestParams& p, V v, double) { p.probe.order = v[0] - '0'; }},
+        {"frame", {"threejs", "paper"}, 0, 0, false, "threejs", "",
+         "the frame of the coefficients: three.js's, or the paper's (x negated)",
+         [](RequestParams& p, V v, double) { p.probe.frame = *parseFrame(v); }},
+        {"nonfinite", {"reject", "zero"}, 0, 0, false, "reject", "",
+         "NaN and infinite pixels: refused (422) or zeroed",
+         [](RequestParams& p, V v, double) {
+             p.probe.decode.nonfinite = v == "zero" ? NonFinitePolicy::Zero : NonFinitePolicy::Reject;
+         }},
+        {"negative", {"keep", "clamp"}, 0, 0, false, "keep", "",
+         "negative pixels: kept (and counted) or clamped to 0",
+         [](RequestParams& p, V v, double) {
+             p.probe.decode.negative = v == "clamp" ? NegativePolicy::Clamp : NegativePolicy::Keep;
+         }},
+        {"encoding", {"auto", "float-be", "float-le"}, 0, 0, false, "auto", "",
+         "Debevec's raw .float byte order; auto sniffs an image format",
+         [](RequestParams& p, V v, double) {
+             p.probe.decode.raw = v == "float-be"   ? RawFloat::BigEndian
+                                  : v == "float-le" ? RawFloat::LittleEndian
+                                                    : RawFloat::No;
+         }},
+        {"auto_exposure", {"mean", "p95", "max"}, 0, 0, false, "mean", "",
+         "the statistic of E(n)/pi that the auto exposure maps to exposure_target",
+         [](RequestParams& p, V v, double) {
+             p.probe.exposureStatistic = *parseExposureStatistic(v);
+         }},
+        {"exposure_target", {}, 0, 1e6, true, "0.18", "a number in (0, 1e6], e.g. 0.18",
+         "the value (> 0) that the auto exposure's statistic maps to",
+         [](RequestParams& p, V, double t) { p.probe.exposureTarget = t; }},
+        {"normalize", {"0", "1"}, 0, 0, false, "0", "",
+         "1: coefficients scaled by 2^ev of the auto exposure",
+         [](RequestParams& p, V v, double) { p.probe.normalize = v == "1"; }},
+        {"window", {"none", "hann", "lanczos", "dering"}, 0, 0, false, "none", "",
+         "per-band scaling against ringing (dering: the mildest window with E(n) >= 0)",
+         [](RequestParams& p, V v, double) { p.probe.window = *parseWindow(v); }},
+        {"tolerance", {}, 0, 1, false, "0",
+         "a relative coefficient error in [0, 1], e.g. 1e-3 (0: off)",
+         "project the coarsest level whose estimated relative coefficient error is <= this; "
+         "0: full resolution",
+         [](RequestParams& p, V, double t) { p.probe.tolerance = t; }},
+        {"rotate", {}, -360, 360, false, "0",
+         "a finite number of degrees in [-360, 360], e.g. 90",
+         "turn the environment by this many degrees about +Y of the frame (three.js "
+         "makeRotationY): E_rot(n) = E(R^-1 n), exact on the coefficients",
+         [](RequestParams& p, V, double degrees) {
+             p.probe.rotateDegrees = degrees + 0.0;  // -0 reads as 0
+         }},
+        {"sun", {"0", "1"}, 0, 0, false, "0", "",
+         "1: the dominant light as a directional light (`sun`) beside a residual SH of the rest "
+         "(`residual`), in the document and the exports",
+         [](RequestParams& p, V v, double) { p.probe.sun = v == "1"; }},
+        {"format", exportFormatNames(), 0, 0, false, "json", "",
+         "json: the probe document; otherwise that export (docs/exports.md)",
+         [](RequestParams& p, V v, double) { p.format = std::string(v); }},
+    };
+}
+
+std::string spelled(std::string_view key, const std::string& value, ParamSpelling spelling) {
+    const std::string shown = value.substr(0, 64);
+    if (spelling == ParamSpelling::Query) return "parameter " + std::string(key) + "=" + shown;
+    std::string flag(key);
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    return "option --" + flag + " " + shown;
+}
+
+std::string joined(const std::vector<std::string_view>& words) {
+    std::string out;
+    for (std::string_view w : words) out += (out.empty() ? "" : "|") + std::string(w);
+    return out;
+}
+
+// The number `value` spells, when it is one in the row's range.
+std::optional<double> numberIn(const ParamSpec& spec, const std::string& value) {
+    double x = 0;
+    const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), x);
+    if (ec != std::errc() || end != value.data() + value.size() || !std::isfinite(x))
+        return std::nullopt;
+    const bool aboveMin = spec.exclusiveMinimum ? x > spec.minimum : x >= spec.minimum;
+    if (!aboveMin || x > spec.maximum) return std::nullopt;
+    return x;
+}
+
+void apply(RequestParams& p, const ParamSpec& spec, const std::string& value,
+           ParamSpelling spelling) {
+    if (spec.isNumber()) {
+        if (const std::optional<double> x = numberIn(spec, value)) return spec.set(p, value, *x);
+    } else if (std::find(spec.values.begin(), spec.values.end(), value) != spec.values.end()) {
+        return spec.set(p, value, 0);
+    }
+    const std::string allowed = spec.isNumber() ? std::string(spec.allowed) : joined(spec.values);
+    throw Error(ErrorKind::BadParameter, "bad_parameter",
+                spelled(spec.key, value, spelling) + " is not allowed; use " + allowed);
+}
+
+}  // namespace
+
+const std::vector<ParamSpec>& paramTable() {
+    static const std::vector<ParamSpec> table = makeTable();
+    return table;
+}
+
+const ParamSpec* findParam(std::string_view key) {
+    for (const ParamSpec& spec : paramTable())
+        if (spec.key == key) return &spec;
+    return nullptr;
+}
+
+namespace {
 
 // Shortest text that reads back as the same double.
 std::string formatNumber(double v) {
@@ -114,14 +164,11 @@ std::string formatNumber(double v) {
 
 }  // namespace
 
-bool isParamKey(std::string_view key) {
-    for (const auto& [k, v] : paramsToKeyValues({}))
-        if (k == key) return true;
-    return key == "format";
-}
+bool isParamKey(std::string_view key) { return findParam(key) != nullptr; }
 
-RequestParams parseParams(const KeyValues& kv, RequestParams base) {
-    for (const auto& [key, value] : kv) apply(base, key, value);
+RequestParams parseParams(const KeyValues& kv, RequestParams base, ParamSpelling spelling) {
+    for (const auto& [key, value] : kv)
+        if (const ParamSpec* spec = findParam(key)) apply(base, *spec, value, spelling);
     return base;
 }
 

@@ -159,6 +159,16 @@ const std::vector<OptionSpec>& specs() {
         {"debug-disk-write-delay-ms", "PROBE_DEBUG_DISK_WRITE_DELAY_MS", "MS",
          "testing only: pause this long halfway through every cache file write (default 0)",
          number(&ServerOptions::debugDiskWriteDelayMs, 0u, 600000u)},
+        {"debug-disk-fail", "PROBE_DEBUG_DISK_FAIL", "WHAT",
+         "testing only: fail every cache write of an upload's image (bytes: ENOSPC), result "
+         "(result), record (record), or every folder fsync (folder: EIO), and the health check's "
+         "write (default none)",
+         [](ServerOptions& o, const std::string& v) -> std::string {
+             if (v != "none" && v != "bytes" && v != "result" && v != "record" && v != "folder")
+                 return "expects none, bytes, result, record or folder, got '" + v + "'";
+             o.debugDiskFail = v;
+             return "";
+         }},
         {"api-token", "PROBE_API_TOKEN", "T",
          "POST /v1/probes needs 'Authorization: Bearer T' (else 401); GETs stay open "
          "(default: none, uploads open)",

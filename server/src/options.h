@@ -37,6 +37,7 @@ struct ServerOptions {
     unsigned renderThreads = 2;           // preview render threads (one GLES context each)
     std::string renderer = "egl";         // egl | none (previews answer 503)
     unsigned debugDiskWriteDelayMs = 0;   // testing: pause halfway through every disk write
+    std::string debugDiskFail = "none";   // testing: none|bytes|result|record|folder
     std::string apiToken;                 // non-empty: POST needs Authorization: Bearer <token>
     bool accessLog = true;                // one JSON line per request on stderr
     std::string corsOrigins = "*";        // "*" or a comma-separated allow-list of origins

@@ -107,6 +107,30 @@ for want, args, what in [
     code, _, err = run(*args)
     check(code == want and err.strip() != "" and len(err.strip().splitlines()) == 1,
           f"{what}: exit {code} (want {want}), reason: {err.strip()[:90]}")
+# An input that cannot be read: one line with the system's reason, never a C++ library's words.
+missing = os.path.join(work, "missing.hdr")
+locked = os.path.join(work, "locked.hdr"); open(locked, "wb").write(open(const, "rb").read())
+os.chmod(locked, 0)
+folder = os.path.join(work, "a-folder"); os.mkdir(folder)
+reasons = [(missing, "No such file or directory"), (folder, "Is a directory")]
+as_user = []  # root reads a file of mode 000: the permission case runs as nobody then
+if os.geteuid() == 0 and os.path.exists("/usr/bin/setpriv"):
+    os.chmod(work, 0o755)
+    as_user = ["/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
+if os.geteuid() != 0 or as_user:
+    reasons.append((locked, "Permission denied"))
+else:
+    print("skip the permission case: running as root without setpriv to drop to another user")
+for path, reason in reasons:
+    p = subprocess.run([*(as_user if path == locked else []), exe, path], capture_output=True, text=True)
+    code, err = p.returncode, p.stderr
+    line = err.strip()
+    check(code == 3 and line == f"probe-sh: cannot read {path}: {reason}",
+          f"unreadable {os.path.basename(path)}: exit {code}, '{line[:100]}'")
+    check("basic_filebuf" not in err and "std::" not in err, f"no library words for {os.path.basename(path)}")
+code, _, err = run("--preview", os.path.join(work, "p.png"), "--size", "99999", const)
+check(code == 2 and "for --size:" in err, f"a preview option's range error names --size ({err.strip()[:80]})")
+
 code, out, _ = run("--nonfinite", "zero", nan)
 check(code == 0 and json.loads(out)["stats"]["nonfinite_pixels"] == 4, "nonfinite=zero counts and accepts")
 code, out, _ = run("--help")
@@ -143,7 +167,7 @@ check(code == 2, f"--preview --size 4097 is a usage error ({err.strip()[:60]})")
 # document names the rotation.
 for bad in ("nan", "inf", "400", "-360.5", "ten"):
     code, _, err = run("--rotate", bad, side)
-    check(code == 2 and f"rotate={bad} is not allowed; use a finite number of degrees in [-360, 360]" in err,
+    check(code == 2 and f"option --rotate {bad} is not allowed; use a finite number of degrees in [-360, 360]" in err,
           f"--rotate {bad} is a usage error with the allowed range ({err.strip()[:80]})")
 code0, out0, _ = run(side)
 code360, out360, _ = run("--rotate", "360", side)
@@ -161,7 +185,7 @@ if turned:
 
 # --sun: 0|1 only; sun=1 adds sun (or null with a reason), residual and stats.sun.
 code, _, err = run("--sun", "2", side)
-check(code == 2 and "sun=2 is not allowed; use 0|1" in err, f"--sun 2 is a usage error ({err.strip()[:60]})")
+check(code == 2 and "option --sun 2 is not allowed; use 0|1" in err, f"--sun 2 is a usage error ({err.strip()[:60]})")
 code, out, _ = run("--sun", "1", side)
 d = json.loads(out) if code == 0 else {}
 check(code == 0 and "sun" in d and "residual" in d and "reason" in d["stats"]["sun"],

@@ -53,8 +53,9 @@ add_dependencies(server_http_tests probe-server)
 probe_add_gtest(server.http server_http_tests TIMEOUT 300 COST 13)
 
 # Faults: kill -9 mid-write, an unwritable cache folder, slow and vanishing clients, tokens,
-# CORS allow-lists; real processes like server.http.
-add_executable(server_fault_tests faults_test.cpp)
+# CORS allow-lists; and what a 201 promises when each write of an upload fails (an injected
+# failure at each, a real full tmpfs); real processes like server.http.
+add_executable(server_fault_tests faults_test.cpp storage_truth_test.cpp)
 target_link_libraries(server_fault_tests PRIVATE
   server_test_process
   probe_server_lib probe_document PkgConfig::HTTPLIB_TEST

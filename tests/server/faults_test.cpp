@@ -16,8 +16,10 @@
 // "Acknowledged" here: the server answers 201 only after the disk store's put returned, which
 // wrote a temp file, fsync'ed it, renamed it into objects/ and fsync'ed the folder. A kill -9
 // cannot lose such a probe (tested below); power loss is what the fsyncs are for (not testable
-// here). When the disk write fails (the degraded state) the 201 is served from memory only:
-// /healthz says so, and such a probe does not survive a restart.
+// here). When the disk write fails (the degraded state) the upload is answered 200 without
+// Location, `stored: false` and `X-Probe-Stored: false`: its document comes from memory only,
+// /healthz says so, and such a probe does not survive a restart
+// (tests/server/storage_truth_test.cpp goes through each write of the batch).
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
@@ -68,6 +70,15 @@ void expectJsonError(const httplib::Result& r, int status, const std::string& co
     ASSERT_TRUE(j.is_object() && j.contains("error")) << r->body;
     EXPECT_EQ(j["error"].value("code", ""), code) << r->body;
     EXPECT_FALSE(j["error"].value("message", "").empty());
+}
+
+// An upload answered without being stored: 200, no Location, said in the header and the body.
+void expectUnstored(const httplib::Result& r) {
+    ASSERT_TRUE(r) << "no response";
+    EXPECT_EQ(r->status, 200) << r->body;
+    EXPECT_FALSE(r->has_header("Location"));
+    EXPECT_EQ(r->get_header_value("X-Probe-Stored"), "false");
+    EXPECT_EQ(json::parse(r->body).value("stored", true), false) << r->body;
 }
 
 // The parts of a probe document that a computation decides (timings differ run to run).
@@ -261,7 +272,7 @@ TEST_F(Faults, UnwritableCacheDegradesToComputeAndRecovers) {
     const std::size_t objectsBefore = objectFiles(cache);
     auto r = post(s, bytes);
     ASSERT_TRUE(r);
-    EXPECT_EQ(r->status, 201) << r->body;
+    expectUnstored(r);
     const json expected = fresh(bytes);
     EXPECT_EQ(essence(r->body), expected);
     auto g = s.client()->Get(("/v1/probes/" + id).c_str());
@@ -281,6 +292,12 @@ TEST_F(Faults, UnwritableCacheDegradesToComputeAndRecovers) {
     auto r2 = post(s, later);
     ASSERT_TRUE(r2);
     EXPECT_EQ(r2->status, 201);
+    EXPECT_EQ(r2->get_header_value("X-Probe-Stored"), "true");
+    // The probe answered unstored is tried again by its next upload, now durably.
+    auto again1 = post(s, bytes);
+    ASSERT_TRUE(again1);
+    EXPECT_EQ(again1->status, 201) << again1->body;
+    EXPECT_EQ(again1->get_header_value("Location"), "/v1/probes/" + id);
     EXPECT_EQ(s.stop(), 0);
 
     ServerProcess again(cache, {"--renderer", "none"});
@@ -289,10 +306,10 @@ TEST_F(Faults, UnwritableCacheDegradesToComputeAndRecovers) {
     ASSERT_TRUE(g2);
     EXPECT_EQ(g2->status, 200) << "written after recovery: on disk";
     EXPECT_EQ(g2->get_header_value("X-Probe-Cache"), "disk");
-    // The probe acknowledged while degraded lived in memory only (as /healthz had said).
+    // The probe answered unstored while degraded, stored by its upload after recovery.
     auto g3 = again.client()->Get(("/v1/probes/" + id).c_str());
     ASSERT_TRUE(g3);
-    EXPECT_EQ(g3->status, 404);
+    EXPECT_EQ(g3->status, 200);
     expectStoreIntact(cache);
     EXPECT_EQ(again.stop(), 0);
 }
@@ -319,7 +336,7 @@ TEST_F(Faults, UnwritableByChmod) {
     EXPECT_EQ(h["status"], "degraded") << h.dump();
     auto r = post(s, makeHdr(32, 16, 5));
     ASSERT_TRUE(r);
-    EXPECT_EQ(r->status, 201);
+    expectUnstored(r);
     fs::permissions(cache / "tmp", fs::perms::owner_all, fs::perm_options::add);
     EXPECT_EQ(healthz(s)["status"], "ok");
     EXPECT_EQ(s.stop(), 0);
@@ -630,7 +647,7 @@ TEST_F(Faults, FileSizeLimitFailsWritesButNotTheServer) {
 
     auto r = post(*s, pfm);
     ASSERT_TRUE(r) << "the server died: " << s->log();
-    EXPECT_EQ(r->status, 201) << r->body;
+    expectUnstored(r);
     EXPECT_EQ(essence(r->body), fresh(pfm));
     EXPECT_TRUE(s->alive());
     EXPECT_GE(metric(*s, "probe_cache_write_failures_total"), 1);
@@ -656,7 +673,7 @@ TEST_F(Faults, FileSizeLimitDegradesHealthUntilABigWriteFits) {
 
     auto r = post(*s, pfm);
     ASSERT_TRUE(r) << "the server died: " << s->log();
-    EXPECT_EQ(r->status, 201) << r->body;
+    expectUnstored(r);
     h = healthz(*s);
     EXPECT_EQ(h["status"], "degraded") << h.dump();
     EXPECT_EQ(h["cache"]["writable"], false) << h.dump();

@@ -10,8 +10,9 @@ namespace probe {
 enum class ErrorKind {
     BadParameter,  // a parameter value the caller chose is not allowed (HTTP 400, CLI exit 2)
     TooLarge,      // too many bytes or pixels, decided before decoding (HTTP 413)
-    Undecodable,   // not an image we can decode (HTTP 415)
-    Unusable,      // decodable, but cannot be used: non-finite pixels, wrong shape (HTTP 422)
+    Undecodable,   // not an image of a type we read (HTTP 415)
+    Unusable,      // of a type we read, but truncated, corrupt or unusable: non-finite pixels,
+                   // wrong shape (HTTP 422)
     Internal,      // a bug or an environment failure (HTTP 500)
 };
 

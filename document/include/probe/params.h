@@ -37,10 +37,16 @@ struct RequestParams {
 
 using KeyValues = std::vector<std::pair<std::string, std::string>>;
 
-// Applies each known key of `kv` over `base`; unknown keys are ignored (they may belong to
-// another layer, e.g. preview `size`). Throws Error(BadParameter, "bad_parameter") with a
-// message naming the key, the value and the allowed values.
-RequestParams parseParams(const KeyValues& kv, RequestParams base = {});
+// How a refusal names what the user typed: a query parameter ("parameter rotate=400") or a
+// probe-sh option ("option --rotate 400").
+enum class ParamSpelling { Query, Flag };
+
+// Applies each known key of `kv` over `base` (the table of param_table.h); unknown keys are
+// ignored here (they may belong to another layer, e.g. preview `size`: the server refuses the
+// keys a route does not take). Throws Error(BadParameter, "bad_parameter") with a message
+// naming the key, the value and the allowed values.
+RequestParams parseParams(const KeyValues& kv, RequestParams base = {},
+                          ParamSpelling spelling = ParamSpelling::Query);
 
 // Whether `key` is one of the parameters above (probe-sh turns them into options).
 bool isParamKey(std::string_view key);

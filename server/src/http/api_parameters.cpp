@@ -1,5 +1,7 @@
 #include "http/api_parameters.h"
 
+#include "probe/param_table.h"
+
 namespace probe::server {
 namespace {
 
@@ -22,41 +24,29 @@ json colour() {
             {"pattern", R"(^[+]?[0-9.eE+-]+(,[+]?[0-9.eE+-]+,[+]?[0-9.eE+-]+)?$)"}};
 }
 
+// The OpenAPI form of a row of the parameter table that parses the query.
+ParameterSpec fromTable(const ParamSpec& spec) {
+    json schema;
+    if (spec.isNumber()) {
+        schema = {{"type", "number"}, {"maximum", spec.maximum},
+                  {"default", std::stod(std::string(spec.defaultValue))}};
+        schema[spec.exclusiveMinimum ? "exclusiveMinimum" : "minimum"] = spec.minimum;
+    } else {
+        json e = json::array();
+        for (std::string_view v : spec.values) e.push_back(v);
+        schema = {{"type", "string"}, {"enum", e}, {"default", spec.defaultValue}};
+    }
+    return query(std::string(spec.key), std::move(schema), std::string(spec.description));
+}
+
 }  // namespace
 
 const std::vector<ParameterSpec>& probeParameters() {
-    static const std::vector<ParameterSpec> all = {
-        query(
-            "layout",
-            oneOf({"auto", "equirect", "angular", "mirrorball", "cross", "strip", "faces"}, "auto"),
-            "how the image maps to directions; auto picks by aspect ratio (faces: six multipart "
-            "fields)"),
-        query("order", oneOf({"1", "2"}, "2"),
-              "spherical-harmonic order (4 or 9 coefficients per channel)"),
-        query("frame", oneOf({"threejs", "paper"}, "threejs"),
-              "the frame of the coefficients: three.js's, or the paper's (x negated)"),
-        query("nonfinite", oneOf({"reject", "zero"}, "reject"),
-              "NaN and infinite pixels: refused (422) or zeroed"),
-        query("negative", oneOf({"keep", "clamp"}, "keep"),
-              "negative pixels: kept (and counted) or clamped to 0"),
-        query("encoding", oneOf({"auto", "float-be", "float-le"}, "auto"),
-              "Debevec's raw .float byte order; auto sniffs an image format"),
-        query("auto_exposure", oneOf({"mean", "p95", "max"}, "mean"),
-              "the statistic of E(n)/pi that the auto exposure maps to exposure_target"),
-        query("exposure_target",
-              {{"type", "string"}, {"pattern", R"(^[+]?[0-9.eE+-]+$)"}, {"default", "0.18"}},
-              "the value (> 0) that the auto exposure's statistic maps to"),
-        query("normalize", oneOf({"0", "1"}, "0"),
-              "1: coefficients scaled by 2^ev of the auto exposure"),
-        query("window", oneOf({"none", "hann", "lanczos", "dering"}, "none"),
-              "per-band scaling against ringing"),
-        query("tolerance",
-              {{"type", "string"}, {"pattern", R"(^[+]?[0-9.eE+-]+$)"}, {"default", "0"}},
-              "project the coarsest level whose estimated relative coefficient error is <= this; "
-              "0: full resolution"),
-        query("format", oneOf({"json", "threejs", "unity", "gltf", "glsl"}, "json"),
-              "json: the probe document; otherwise an export"),
-    };
+    static const std::vector<ParameterSpec> all = [] {
+        std::vector<ParameterSpec> out;
+        for (const ParamSpec& spec : paramTable()) out.push_back(fromTable(spec));
+        return out;
+    }();
     return all;
 }
 

@@ -1,7 +1,8 @@
 // The query parameters of the API as the OpenAPI description states them: name, JSON Schema
-// and meaning. The parsers stay the referee (document/params.h for the probe parameters,
-// render/probe_preview.h for the preview's); tests/server checks that every key listed here is
-// one they read and that every value listed is one they accept.
+// and meaning. The probe parameters are the rows of the table that parses them
+// (document/param_table.h); the preview's are listed here beside their parser
+// (render/probe_preview.h), and tests/server checks that every key listed is one it reads.
+// A route refuses a query key it does not list (400 unknown_parameter).
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -75,6 +75,27 @@ App::App(const ServerOptions& options, PreviewRenderer* renderer)
                renderer),
       statics_(resolveWebRoot(options)) {
     cache_.disk().setDebugWriteDelayMs(options.debugDiskWriteDelayMs);
+    if (const std::string& fail = options.debugDiskFail; fail != "none")
+        cache_.disk().setDebugFailure(fail == "bytes"    ? "bytes/"
+                                      : fail == "result" ? "result/"
+                                      : fail == "record" ? "probe/"
+                                                         : "",
+                                      fail == "folder");
+    // One log line per change of the store's health, not one per request.
+    const std::string backend(cache_.store().backend());
+    cache_.store().setStateListener([backend](bool ok, const std::string& why) {
+        if (ok) {
+            logLine({{"level", "info"},
+                     {"msg", backend == "disk" ? "cache writes work again"
+                                               : "cache store reachable again"},
+                     {"backend", backend}});
+        } else {
+            logLine({{"level", "warning"},
+                     {"msg", backend == "disk" ? "cache writes failing" : "cache store unreachable"},
+                     {"backend", backend},
+                     {"error", why}});
+        }
+    });
     configure();
     addRoutes();
 }
@@ -104,7 +125,7 @@ void App::configure() {
     const std::vector<std::string> origins = splitList(options_.corsOrigins);
     const bool anyOrigin = std::find(origins.begin(), origins.end(), "*") != origins.end();
     httplib::Headers defaults = {
-        {"Access-Control-Expose-Headers", "ETag, Location, Retry-After, X-Probe-Id, X-Probe-Cache"},
+        {"Access-Control-Expose-Headers", "ETag, Location, Retry-After, X-Probe-Id, X-Probe-Cache, X-Probe-Stored"},
     };
     if (anyOrigin) defaults.emplace("Access-Control-Allow-Origin", "*");
     server_.set_default_headers(defaults);
@@ -166,21 +187,23 @@ void App::addRoutes() {
     using httplib::Request;
     using httplib::Response;
     // The table's routes, then for each of its paths 405 (with Allow) for the other methods.
+    // A query key the route does not take is refused before its handler runs: a typo such as
+    // `fram=paper` would otherwise be an answer in another frame.
     for (const RouteSpec& route : routeTable()) {
+        const RouteSpec* spec = &route;
         if (route.handleBody) {
             server_.Post(route.pattern,
-                         [this, h = route.handleBody](const Request& req, Response& res,
-                                                      const httplib::ContentReader& read) {
-                             (this->*h)(req, res, read);
+                         [this, spec](const Request& req, Response& res,
+                                      const httplib::ContentReader& read) {
+                             if (knownQuery(*spec, req, res)) (this->*spec->handleBody)(req, res, read);
                          });
         } else if (route.method == "POST") {
-            server_.Post(route.pattern,
-                         [this, h = route.handle](const Request& req, Response& res) {
-                             (this->*h)(req, res);
-                         });
+            server_.Post(route.pattern, [this, spec](const Request& req, Response& res) {
+                if (knownQuery(*spec, req, res)) (this->*spec->handle)(req, res);
+            });
         } else {
-            server_.Get(route.pattern, [this, h = route.handle](const Request& req, Response& res) {
-                (this->*h)(req, res);
+            server_.Get(route.pattern, [this, spec](const Request& req, Response& res) {
+                if (knownQuery(*spec, req, res)) (this->*spec->handle)(req, res);
             });
         }
     }
@@ -223,6 +246,13 @@ void App::addRoutes() {
     server_.Put("/.*", otherMethods);
     server_.Patch("/.*", otherMethods);
     server_.Delete("/.*", otherMethods);
+}
+
+bool App::knownQuery(const RouteSpec& route, const httplib::Request& req, httplib::Response& res) {
+    const std::vector<std::string> unknown = unknownQueryKeys(route, req.params);
+    if (unknown.empty()) return true;
+    sendError(res, 400, "unknown_parameter", unknownParameterMessage(route, unknown));
+    return false;
 }
 
 void App::serveStatic(const httplib::Request& req, httplib::Response& res) {

@@ -18,6 +18,7 @@
 namespace probe::server {
 
 class PreviewRenderer;
+struct RouteSpec;
 
 class App {
   public:
@@ -50,6 +51,10 @@ class App {
     void configure();
     void addRoutes();
     void serveStatic(const httplib::Request& req, httplib::Response& res);
+    // False, with the 400 unknown_parameter answer, when the query has a key `route` does not
+    // take.
+    static bool knownQuery(const RouteSpec& route, const httplib::Request& req,
+                           httplib::Response& res);
     void logRequest(const httplib::Request& req, const httplib::Response& res);
     bool authorized(const httplib::Request& req, httplib::Response& res) const;
     TransportStats transportStats() const;

@@ -15,15 +15,16 @@ void App::healthz(const httplib::Request&, httplib::Response& res) {
     const TransportStats t = transportStats();
     nlohmann::json j = {
         {"status", degraded ? "degraded" : "ok"},
+        // No file system path: an anonymous client learns nothing of the host's layout (the
+        // start-up log names the cache directory and the web root for operators).
         {"cache",
-         {{"dir", cache_.dir().string()},
-          {"writable", writable},
+         {{"writable", writable},
           {"memory_bytes", s.memoryBytes},
           {"memory_entries", s.memoryEntries},
           {"disk_bytes", s.disk.bytes},
           {"disk_entries", s.disk.entries}}},
         {"renderer", service_.rendererStatus()},
-        {"web", {{"root", statics_.root().string()}, {"page", statics_.hasPage()}}},
+        {"web", {{"page", statics_.hasPage()}}},
         {"queue",
          {{"pending", service_.pendingComputations()},
           {"running", service_.runningComputations()},

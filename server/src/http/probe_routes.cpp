@@ -122,6 +122,9 @@ void App::upload(const httplib::Request& req, httplib::Response& res,
             if (received) known = {received->bodySha256, received->bodyHashMs};
         }
         ProbeReply reply = service_.upload(parts, queryOf(req), known);
+        // 201 + Location only for a probe this upload stored durably. One the store refused
+        // is still answered (200, the document), said in `stored` and this header.
+        res.set_header("X-Probe-Stored", reply.stored ? "true" : "false");
         if (reply.created) res.set_header("Location", "/v1/probes/" + reply.id);
         sendReply(req, res, reply, reply.created ? 201 : 200);
     });

@@ -1,5 +1,6 @@
 #include "http/route_table.h"
 
+#include <algorithm>
 #include <regex>
 
 #include "http/app.h"
@@ -103,6 +104,31 @@ const std::vector<RouteSpec>& routeTable() {
          nullptr},
     };
     return all;
+}
+
+std::vector<std::string> unknownQueryKeys(const RouteSpec& route, const httplib::Params& params) {
+    std::vector<std::string> unknown;
+    for (const auto& [key, value] : params) {
+        const bool known = std::any_of(route.parameters.begin(), route.parameters.end(),
+                                       [&](const ParameterSpec& p) {
+                                           return p.in == "query" && p.name == key;
+                                       });
+        if (!known && std::find(unknown.begin(), unknown.end(), key) == unknown.end())
+            unknown.push_back(key);
+    }
+    return unknown;
+}
+
+std::string unknownParameterMessage(const RouteSpec& route, const std::vector<std::string>& keys) {
+    std::string named, accepted;
+    for (const std::string& k : keys) named += (named.empty() ? "" : ", ") + k.substr(0, 64);
+    for (const ParameterSpec& p : route.parameters)
+        if (p.in == "query") accepted += (accepted.empty() ? "" : " ") + p.name;
+    std::string message = std::string(keys.size() == 1 ? "unknown query parameter " :
+                                                         "unknown query parameters ") +
+                          named + " for " + route.method + " " + route.path;
+    message += accepted.empty() ? "; it takes none" : "; it takes " + accepted;
+    return message;
 }
 
 std::string allowedMethodsOf(const std::string& pattern) {

@@ -38,6 +38,11 @@ struct RouteSpec {
 
 const std::vector<RouteSpec>& routeTable();
 
+// The query keys of `params` that `route` does not take, e.g. {"fram"}, in their order.
+std::vector<std::string> unknownQueryKeys(const RouteSpec& route, const httplib::Params& params);
+// The message of the 400 unknown_parameter answer for them, naming the keys the route takes.
+std::string unknownParameterMessage(const RouteSpec& route, const std::vector<std::string>& keys);
+
 // The methods the table has for a route pattern (besides OPTIONS), e.g. "GET, HEAD".
 std::string allowedMethodsOf(const std::string& pattern);
 // The methods a path of the table allows (besides OPTIONS), e.g. "GET, HEAD"; empty for a

@@ -76,6 +76,9 @@ Metrics::Metrics() {
              "Requests that waited for an identical computation already running.");
     describe("probe_rejected_total", MetricType::Counter,
              "Computations refused because the work queue was full (HTTP 429).");
+    describe("probe_uploads_unstored_total", MetricType::Counter,
+             "Uploads answered without being stored (200, stored: false): the store refused "
+             "their image or record.");
     describe("probe_deadline_exceeded_total", MetricType::Counter,
              "Computations past --deadline-s (HTTP 504, nothing cached).");
     describe("probe_decode_seconds", MetricType::Histogram, "Image decode time per computation.",

@@ -82,6 +82,20 @@ class Deadline {
 
 }  // namespace
 
+// The answer to an upload the store refused: the probe document with `"stored": false` as its
+// last member. A stored probe's answer is the document as GET serves it (same bytes, same
+// ETag); `stored` is a fact of this upload, not of the probe's result, so the cached document
+// never carries it.
+static std::string withUnstored(const std::string& document) {
+    const std::size_t close = document.rfind('}');
+    if (close == std::string::npos) return document;
+    std::string out = document.substr(0, close);
+    while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+    out += ",\n  \"stored\": false\n";
+    out += document.substr(close);
+    return out;
+}
+
 std::string metaKey(const std::string& id) { return "probe/" + id; }
 std::string bytesKey(const std::string& id) { return "bytes/" + id; }
 std::string resultKey(const std::string& id, const RequestParams& params) {
@@ -133,6 +147,7 @@ struct ProbeService::StagedUpload {
     std::string joined;  // six faces, one after the other
     bool started = false;
     std::optional<bool> created;  // set once stored with the result: whether the record was new
+    bool stored = true;           // with `created`: whether the image and record are durable
     std::optional<Cache::Pending> bytes, meta;
     // Declared last, so joined first when destroyed (their tasks use the members above).
     std::future<void> bytesWritten, metaWritten;
@@ -197,14 +212,25 @@ ProbeReply ProbeService::upload(const std::vector<std::string_view>& parts, cons
     // removes them), and stored with the result in one commit.
     StagedUpload staged;
     const UploadHooks hooks{[&] {
-                                if (!cache_.get(metaKey(id)))
-                                    stageUpload(id, params, parts, staged);
+                                if (!isStored(id)) stageUpload(id, params, parts, staged);
                             },
                             [&](const std::string& key, Bytes result) {
                                 storeWithUpload(id, params, parts, key, std::move(result), staged);
                             }};
     ProbeReply reply = document(id, params, &parts, before, &hooks);
-    reply.created = staged.created ? *staged.created : remember(id, params, parts, staged);
+    Remembered remembered;
+    if (staged.created) {
+        remembered = {*staged.created, staged.stored};
+    } else {
+        remembered = remember(id, params, parts, staged);
+    }
+    reply.created = remembered.created && remembered.stored;
+    reply.stored = remembered.stored;
+    if (!reply.stored) metrics_.inc("probe_uploads_unstored_total");
+    if (!reply.stored && params.format == "json") {
+        reply.body = std::make_shared<const std::string>(withUnstored(*reply.body));
+        reply.etag = quotedEtag(*reply.body);
+    }
     return reply;
 }
 
@@ -278,16 +304,36 @@ void ProbeService::storeWithUpload(const std::string& id, const RequestParams& p
     recomputable.recomputable = true;
     Cache::Pending entry =
         cache_.stage(key, std::move(result), Cache::Tiers::MemoryAndStore, recomputable);
-    staged.created = remember(id, params, parts, staged, &entry);
+    const Remembered remembered = remember(id, params, parts, staged, &entry);
+    staged.created = remembered.created;
+    staged.stored = remembered.stored;
 }
 
-bool ProbeService::remember(const std::string& id, const RequestParams& params,
-                            const std::vector<std::string_view>& parts, StagedUpload& staged,
-                            Cache::Pending* result) {
+namespace {
+
+// The mark of a record that the store refused, kept in memory only (a stored record never has
+// it: it is added to the copy in memory after the store failed).
+constexpr std::string_view kUnstoredMark = R"("unstored":true)";
+
+std::string markedUnstored(const std::string& record) {
+    return "{" + std::string(kUnstoredMark) + "," + record.substr(1);
+}
+
+}  // namespace
+
+bool ProbeService::isStored(const std::string& id) {
+    const Bytes record = cache_.get(metaKey(id));
+    return record && record->find(kUnstoredMark) == std::string::npos;
+}
+
+ProbeService::Remembered ProbeService::remember(const std::string& id,
+                                                const RequestParams& params,
+                                                const std::vector<std::string_view>& parts,
+                                                StagedUpload& staged, Cache::Pending* result) {
     std::lock_guard lock(storeMutex_);
-    if (cache_.get(metaKey(id))) {  // stored meanwhile: what was staged is dropped
+    if (isStored(id)) {  // stored meanwhile: what was staged is dropped
         if (result) result->commit();
-        return false;
+        return {false, true};
     }
     if (!staged.started) stageUpload(id, params, parts, staged);
     staged.wait();
@@ -295,8 +341,15 @@ bool ProbeService::remember(const std::string& id, const RequestParams& params,
     std::vector<Cache::Pending*> batch{&*staged.bytes};
     if (result) batch.push_back(result);
     batch.push_back(&*staged.meta);
-    cache_.commitAll(batch);
-    return true;
+    const std::vector<bool> stored = cache_.commitAll(batch);
+    if (stored.front() && stored.back()) return {true, true};
+    // Not durable: nothing of it may be found in the store after a restart (a record without
+    // its image, or an image nobody names), and this process keeps the record in memory,
+    // marked, so that it serves the probe until then and a new upload tries the store again.
+    cache_.store().erase(metaKey(id));
+    cache_.store().erase(bytesKey(id));
+    cache_.memory().put(metaKey(id), std::make_shared<const std::string>(markedUnstored(staged.record)));
+    return {true, false};
 }
 
 ProbeReply ProbeService::document(const std::string& id, const RequestParams& params,

@@ -53,6 +53,9 @@ struct ProbeReply {
     std::string contentType;
     std::string etag;      // strong, quoted: "\"<sha256 of body>\""
     bool created = false;  // upload: the probe was not stored before
+    // Upload: its image and record are durable in the store tier (a 201 promises this). False
+    // when the store refused them: the answer still carries the document, held in memory only.
+    bool stored = true;
     ResultSource source = ResultSource::Computed;
 };
 
@@ -174,12 +177,21 @@ class ProbeService {
     void storeWithUpload(const std::string& id, const RequestParams& params,
                          const std::vector<std::string_view>& parts, const std::string& key,
                          Bytes result, StagedUpload& staged);
+    // What storing an upload came to.
+    struct Remembered {
+        bool created = false;  // this upload stored the probe (it was not stored before)
+        bool stored = true;    // the probe's image and record are durable in the store tier
+    };
     // Stores the image, `result` when given, and the record, in one commit (Cache::commitAll),
     // in that order; the image and the record staged first if they were not. When the probe is
-    // known already (false), only `result`.
-    bool remember(const std::string& id, const RequestParams& params,
-                  const std::vector<std::string_view>& parts, StagedUpload& staged,
-                  Cache::Pending* result = nullptr);
+    // stored already, only `result`. When the store refuses the image or the record, neither
+    // is left in it: the record is kept in memory marked unstored, so that this process still
+    // serves the probe and a later upload of it tries the store again.
+    Remembered remember(const std::string& id, const RequestParams& params,
+                        const std::vector<std::string_view>& parts, StagedUpload& staged,
+                        Cache::Pending* result = nullptr);
+    // Whether the probe `id` is stored (its record found, and not one kept in memory only).
+    bool isStored(const std::string& id);
     // `before`: the stages already spent on this request (hash), for timings_ms. `upload`:
     // the hooks of the upload whose computation this is (null for a stored probe).
     ProbeReply document(const std::string& id, const RequestParams& params,

@@ -43,6 +43,9 @@ class DiskTier final : public Store {
     std::string location() const override { return disk_.dir().string(); }
     bool writable() const override { return disk_.writable(); }
     StoreStats stats() const override { return disk_.stats(); }
+    void setStateListener(StateChanges::Listener listener) override {
+        disk_.setStateListener(std::move(listener));
+    }
 
   private:
     DiskStore& disk_;

@@ -222,7 +222,8 @@ DiskStore::Staged::Staged(Staged&& o) noexcept
       fd_(o.fd_),
       size_(o.size_),
       err_(o.err_),
-      newFolder_(o.newFolder_) {
+      newFolder_(o.newFolder_),
+      recomputable_(o.recomputable_) {
     o.tmp_.clear();
     o.fd_ = -1;
 }
@@ -230,6 +231,7 @@ DiskStore::Staged::Staged(Staged&& o) noexcept
 DiskStore::Staged DiskStore::stage(const std::string& key, std::string_view payload,
                                    const StageOptions& options) {
     Staged staged;
+    staged.recomputable_ = options.recomputable;
     if (capacity_ == 0) return staged;
     // The file is its head and the payload, written from where they are (no encoded copy).
     const std::string head = fileHead(key, payload, options.sha256);
@@ -254,6 +256,10 @@ DiskStore::Staged DiskStore::stage(const std::string& key, std::string_view payl
     };
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     bool ok = step(fd >= 0);
+    if (ok && !debugFailPrefix_.empty() && key.rfind(debugFailPrefix_, 0) == 0) {
+        errno = ENOSPC;
+        ok = step(false);
+    }
     if (ok) {
         staged.tmp_ = tmp;  // from here on removed unless committed
         const std::size_t size = staged.size_;
@@ -290,14 +296,21 @@ std::vector<bool> DiskStore::commitAll(std::span<Staged* const> batch) {
         if (!errs[i]) errs[i] = errno ? errno : EIO;
     };
     // Renamed into objects/ in order: whole and durable files (stage() fsynced them), and the
-    // recomputable ones, whole in the page cache.
+    // recomputable ones, whole in the page cache. A durable value after one that failed is
+    // not renamed: it depends on it.
+    bool dependencyFailed = false;
     for (std::size_t i = 0; i < batch.size(); ++i) {
         Staged& s = *batch[i];
-        if (s.path_.empty()) continue;  // disabled, or larger than the whole store
+        if (s.path_.empty()) {  // disabled, or larger than the whole store
+            if (!s.recomputable_) dependencyFailed = true;
+            continue;
+        }
         errs[i] = s.err_;
+        if (!s.recomputable_ && dependencyFailed && !errs[i]) errs[i] = ECANCELED;
         ok[i] = errs[i] == 0 && !s.tmp_.empty();
         if (ok[i] && ::rename(s.tmp_.c_str(), s.path_.c_str()) != 0) fail(i);
         if (ok[i]) s.tmp_.clear();  // renamed: no longer a temp file to remove
+        if (!ok[i] && !s.recomputable_) dependencyFailed = true;
     }
     // The recomputable ones made durable; one that is not leaves objects/ again.
     for (std::size_t i = 0; i < batch.size(); ++i) {
@@ -321,22 +334,40 @@ std::vector<bool> DiskStore::commitAll(std::span<Staged* const> batch) {
                               [&](const auto& seen) { return seen.first == folder; });
         if (f == folders.end())
             f = folders.insert(folders.end(),
-                               {folder, fsyncPath(folder) ? 0 : (errno ? errno : EIO)});
+                               {folder, debugFailFolders_ ? EIO
+                                        : fsyncPath(folder) ? 0
+                                                            : (errno ? errno : EIO)});
         if (f->second) {
             ok[i] = false;
             errs[i] = f->second;
         }
     }
     if (newFolder) fsyncPath(objects_);
+    // A durable value whose folder fsync failed takes those after it out of objects/ again.
+    dependencyFailed = false;
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+        Staged& s = *batch[i];
+        if (s.recomputable_ || s.path_.empty()) continue;
+        if (dependencyFailed && ok[i]) {
+            ::unlink(s.path_.c_str());
+            ok[i] = false;
+            errs[i] = ECANCELED;
+        }
+        if (!ok[i]) dependencyFailed = true;
+    }
 
+    // A write that works in a batch where another failed proves nothing about the failure
+    // (the other file may be the one that does not fit): only the failures are noted.
+    const bool batchFailed = std::find(ok.begin(), ok.end(), false) != ok.end();
     std::lock_guard lock(mutex_);
     for (std::size_t i = 0; i < batch.size(); ++i) {
         Staged& s = *batch[i];
         if (s.path_.empty()) continue;
-        noteWriteLocked(ok[i], errs[i], s.size_);
+        // One left out for a failed dependency is no write failure of its own.
+        if (errs[i] != ECANCELED && !(ok[i] && batchFailed)) noteWriteLocked(ok[i], errs[i], s.size_);
         if (ok[i])
             indexLocked(s.path_.filename().string(), s.size_);
-        else
+        else if (errs[i] != ECANCELED)
             ++writeFailures_;
         s.path_.clear();  // committed: nothing more to store
     }
@@ -392,11 +423,19 @@ void DiskStore::evictLocked(const std::string& keep) {
 
 void DiskStore::noteWriteLocked(bool ok, int err, std::uint64_t size) const {
     if (!ok) {
-        failedErrno_ = err ? err : EIO;
-        failedSize_ = size;
+        // The first failure's error stands; the size is the largest file refused since, so a
+        // small write that fails after a large one does not make the store look healthier.
+        if (!failedErrno_) {
+            failedErrno_ = err ? err : EIO;
+            failedSize_ = size;
+        } else {
+            failedSize_ = std::max(failedSize_, size);
+        }
         ++failureSerial_;
+        changes_.report(false, std::generic_category().message(failedErrno_));
     } else if (failedErrno_ && size >= failedSize_) {
-        failedErrno_ = 0;  // as large a file as the failed one fits now
+        failedErrno_ = 0;  // as large a file as the failed ones fits now
+        changes_.report(true);
     }
 }
 
@@ -417,11 +456,15 @@ bool DiskStore::writable() const {
     // here as they did there); else a tiny write.
     bool ok = failedSize > 0 ? ::posix_fallocate(fd, 0, static_cast<off_t>(failedSize)) == 0
                              : writeAll(fd, "ok");
+    if (!debugFailPrefix_.empty() || debugFailFolders_) ok = false;
     ::close(fd);
     ::unlink(p.c_str());
     if (ok && failedSize > 0) {
         std::lock_guard lock(mutex_);
-        if (failureSerial_ == serial) failedErrno_ = 0;
+        if (failureSerial_ == serial) {
+            failedErrno_ = 0;
+            changes_.report(true);
+        }
     }
     return ok;
 }

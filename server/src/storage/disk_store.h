@@ -19,6 +19,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "storage/state_changes.h"
 #include "storage/store.h"
 
 namespace probe::server {
@@ -59,6 +60,7 @@ class DiskStore {
         std::uint64_t size_ = 0;
         int err_ = 0;  // errno of the failed write (0: written)
         bool newFolder_ = false;
+        bool recomputable_ = false;
     };
     // `options.sha256`: the checksum where the caller has it, else computed here.
     Staged stage(const std::string& key, std::string_view payload,
@@ -67,7 +69,10 @@ class DiskStore {
     // Several staged files stored as one step: every rename in their order, then the fsyncs
     // of the recomputable ones, then each folder fsynced once. One journal commit then carries
     // the batch (on ext4 the first fsync commits every rename before it), where a commit per
-    // file would make one journal commit each. Whether each was stored, as commit().
+    // file would make one journal commit each. Whether each was stored, as commit(). A value
+    // that is not recomputable depends on those before it: it is stored only if each of them
+    // was (an upload's record is never on disk without its image), and taken out of objects/
+    // again when one of them fails at its folder's fsync.
     std::vector<bool> commitAll(std::span<Staged* const> batch);
     void erase(const std::string& key);
 
@@ -77,12 +82,22 @@ class DiskStore {
     // not writable. A tiny probe alone would pass on a full disk or under a file size limit,
     // and so would the small writes that follow a big failed one.
     bool writable() const;
+    // Told once when writes start failing (with the first failure's error) and once when they
+    // work again.
+    void setStateListener(StateChanges::Listener listener) { changes_.setListener(std::move(listener)); }
     DiskStoreStats stats() const;
     const std::filesystem::path& dir() const { return dir_; }
     std::filesystem::path pathFor(const std::string& key) const;  // where `key` lives
     // Testing only (--debug-disk-write-delay-ms): every put writes half of its temp file,
     // sleeps this long, then writes the rest, so that a kill lands mid-write.
     void setDebugWriteDelayMs(unsigned ms) { debugWriteDelayMs_ = ms; }
+    // Testing only (--debug-disk-fail): writes of keys starting with `keyPrefix` fail with
+    // ENOSPC (empty: none), or with `folders` every folder fsync fails with EIO; either way
+    // the health check's write fails too, as on a real full or failing disk.
+    void setDebugFailure(std::string keyPrefix, bool folders) {
+        debugFailPrefix_ = std::move(keyPrefix);
+        debugFailFolders_ = folders;
+    }
 
     // The file format, exposed for tests.
     // `payloadSha256`: the payload's SHA-256 in hex where the caller has it (as stage()).
@@ -112,11 +127,15 @@ class DiskStore {
     std::uint64_t bytes_ = 0;
     std::uint64_t evictions_ = 0, corrupt_ = 0, writeFailures_ = 0;
     mutable std::uint64_t tempCounter_ = 0;
-    // The standing write failure (0: none): its errno, the size of the file it could not
-    // write, and a serial so that a check does not clear a failure newer than itself.
+    // The standing write failure (0: none): the errno of the first write that failed, the
+    // size of the largest file that could not be written since, and a serial so that a check
+    // does not clear a failure newer than itself.
     mutable int failedErrno_ = 0;
     mutable std::uint64_t failedSize_ = 0, failureSerial_ = 0;
     std::atomic<unsigned> debugWriteDelayMs_{0};
+    mutable StateChanges changes_;
+    std::string debugFailPrefix_;  // set before serving, read only after
+    bool debugFailFolders_ = false;
 };
 
 }  // namespace probe::server

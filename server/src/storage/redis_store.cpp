@@ -105,6 +105,7 @@ void RedisStore::markDown(const std::string& why) {
     retryAt_ = Clock::now() + backoff_;
     lastError_ = why;
     idle_.clear();  // they point at the same server: none is trusted any more
+    changes_.report(false, why);
 }
 
 void RedisStore::markUp() {
@@ -112,6 +113,7 @@ void RedisStore::markUp() {
     if (!up_) backoff_ = config_.backoffMin;
     up_ = true;
     lastError_.clear();
+    changes_.report(true);
 }
 
 RedisStore::Conn RedisStore::connect() {

@@ -73,6 +73,9 @@ class RedisStore final : public Store {
     bool writable() const override;  // the last round trip worked
     StoreStats stats() const override;
     std::string lastError() const;  // why it is unreachable ("" when reachable)
+    void setStateListener(StateChanges::Listener listener) override {
+        changes_.setListener(std::move(listener));
+    }
 
   private:
     struct ContextDeleter {
@@ -101,6 +104,7 @@ class RedisStore final : public Store {
     std::string lastError_;
     std::atomic<bool> getex_{true};  // GETEX exists (Redis >= 6.2); else GET
     std::atomic<std::uint64_t> corrupt_{0}, writeFailures_{0}, errors_{0};
+    StateChanges changes_;  // unreachable, reachable again
 };
 
 }  // namespace probe::server

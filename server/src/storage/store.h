@@ -13,6 +13,8 @@
 #include <string_view>
 #include <vector>
 
+#include "storage/state_changes.h"
+
 namespace probe::server {
 
 struct StoreStats {
@@ -68,6 +70,9 @@ class Store {
     virtual bool reachable() { return true; }
     virtual bool writable() const = 0;
     virtual StoreStats stats() const = 0;
+    // Told once per change of the store's health: writes failing or working again (disk), the
+    // server unreachable or reachable again (remote).
+    virtual void setStateListener(StateChanges::Listener listener) = 0;
 };
 
 }  // namespace probe::server
