@@ -165,9 +165,12 @@ json gltfJson(const GltfExport& e, const std::string& id, int order) {
           {"missing",
            "specularImages and specularImageSize (required by the extension) are not produced"}}},
     };
+    // A glTF 2.0 file (`asset` is required) whose one scene, the default, holds the light.
     return {
+        {"asset", {{"version", "2.0"}, {"generator", "probe-lighting (" + id + ")"}}},
         {"extensionsUsed", {"EXT_lights_image_based"}},
         {"extensions", {{"EXT_lights_image_based", {{"lights", json::array({light})}}}}},
+        {"scene", 0},
         {"scenes", json::array({{{"extensions", {{"EXT_lights_image_based", {{"light", 0}}}}}}})},
     };
 }

@@ -4,7 +4,8 @@
 // every operation of the description must be exercised.
 // usage: node openapi_test.mjs PROBE_SERVER
 import { spawn } from 'node:child_process';
-import { mkdtempSync, rmSync } from 'node:fs';
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { spawnSync } from 'node:child_process';
 import { createRequire } from 'node:module';
 import { createServer } from 'node:net';
 import { tmpdir } from 'node:os';
@@ -132,6 +133,35 @@ async function main() {
     await check(base, 'POST', '/v1/probes', '/v1/probes', { body: Buffer.from('not an image at all, really'), headers: oct, expect: 415 });
     await check(base, 'POST', '/v1/probes', '/v1/probes', { body: pfm(3), headers: { 'Content-Type': 'text/plain' }, expect: 415 });
     await check(base, 'POST', '/v1/probes', '/v1/probes', { body: pfm(4, { nan: true }), headers: oct, expect: 422 });
+    // A truncated image of a type it reads: 422 corrupt_image (415 is for types it does not read).
+    const truncated = await check(base, 'POST', '/v1/probes', '/v1/probes', { body: pfm(8).subarray(0, 200), headers: oct, expect: 422 });
+    if (truncated.value?.error?.code !== 'corrupt_image') fail(`a truncated PFM answered ${JSON.stringify(truncated.value)}`);
+    // sun=1 and rotate: the document with its sun, residual, stats.sun and rotation.
+    const sunny = readFileSync(join(here, '..', '..', 'web', 'probes', 'rooitou_park.hdr'));
+    const lit = await check(base, 'POST', '/v1/probes', '/v1/probes?sun=1&rotate=30', { body: sunny, headers: oct, expect: 201 });
+    if (!lit.value?.sun?.direction || !lit.value?.residual?.matrices || lit.value?.stats?.sun?.found !== true || lit.value?.rotation?.degrees !== 30)
+      fail('POST ?sun=1&rotate=30 of rooitou_park.hdr lacks sun, residual, stats.sun or rotation');
+    await check(base, 'POST', '/v1/probes', '/v1/probes?sun=1', { body: pfm(9), headers: oct, expect: 201 });
+    // A query key a route does not take: 400 unknown_parameter naming it, on every route.
+    for (const [method, template, url] of [['POST', '/v1/probes', '/v1/probes?fram=paper'],
+                                           ['GET', '/v1/probes/{id}', `/v1/probes/${id}?fram=paper`],
+                                           ['GET', '/v1/probes/{id}/preview.png', `/v1/probes/${id}/preview.png?sizes=32`],
+                                           ['GET', '/healthz', '/healthz?verbose=1'],
+                                           ['GET', '/metrics', '/metrics?name=x'],
+                                           ['GET', '/openapi.json', '/openapi.json?v=2']]) {
+      const r = await check(base, method, template, url, { body: method === 'POST' ? pfm(10) : undefined, headers: method === 'POST' ? oct : {}, expect: 400 });
+      const key = url.split('?')[1].split('=')[0];
+      if (r.value?.error?.code !== 'unknown_parameter' || !r.value.error.message.includes(key))
+        fail(`${method} ${url}: expected unknown_parameter naming ${key}, got ${JSON.stringify(r.value)}`);
+    }
+    // Every probe parameter the parser takes is described, with its values or its range.
+    const params = Object.fromEntries(doc.value.paths['/v1/probes'].post.parameters.map((p) => [p.name, p.schema]));
+    for (const name of ['layout', 'order', 'frame', 'rotate', 'sun', 'format', 'window', 'tolerance', 'exposure_target'])
+      if (!params[name]) fail(`POST /v1/probes does not describe ${name}`);
+    if (params.rotate?.minimum !== -360 || params.rotate?.maximum !== 360) fail(`rotate's range: ${JSON.stringify(params.rotate)}`);
+    if (JSON.stringify(params.sun?.enum) !== '["0","1"]') fail(`sun's values: ${JSON.stringify(params.sun)}`);
+    if (!doc.value.components.securitySchemes?.bearerToken || doc.value.components.securitySchemes.bearerToken.scheme !== 'bearer')
+      fail('no bearer security scheme for --api-token');
     await check(base, 'POST', '/v1/probes', '/v1/probes', { body: Buffer.alloc(2 << 20, 7), headers: oct, expect: 413 });
     const form = new FormData();
     form.append('probe', new Blob([pfm(5)]), 'p.pfm');
@@ -165,6 +195,16 @@ async function main() {
     await check(base, 'HEAD', '/metrics', '/metrics', { expect: 200 });
     await check(base, 'HEAD', '/openapi.json', '/openapi.json', { expect: 200 });
     await check(base, 'GET', '/v1/probes', '/v1/probes', { expect: 405 });
+
+    // Redocly's linter (recommended rules, pinned in tests/web) finds no error in it.
+    const file = join(server.cache, 'openapi.json');
+    writeFileSync(file, JSON.stringify(doc.value));
+    const lint = spawnSync(process.execPath, [join(here, '..', 'web', 'node_modules', '@redocly', 'cli', 'bin', 'cli.js'),
+                                              'lint', file, '--format=stylish'], { encoding: 'utf8' });
+    const lintOut = `${lint.stdout}${lint.stderr}`;
+    const errors = lintOut.split('\n').filter((l) => /\serror\s/.test(l));
+    if (lint.status !== 0 || errors.length) fail(`redocly lint: exit ${lint.status}, ${errors.length} error(s):\n${lintOut}`);
+    else console.log(`redocly lint: 0 errors (${lintOut.split('\n').filter((l) => /\swarning\s/.test(l)).length} warnings)`);
 
     for (const [path, item] of Object.entries(doc.value.paths))
       for (const method of Object.keys(item))

@@ -49,12 +49,11 @@ const TOLERANCE = 1e-9; // relative to the largest |E/pi| of the channel over th
 Logger.LogLevels = Logger.ErrorLogLevel;
 const t = makeChecker();
 
-// The export's root fragment completed into an asset Babylon loads: one glTF node (for the
+// The export completed into an asset Babylon loads: one glTF node (for the
 // world matrix a glTF mesh there would get) and the specular fields the extension requires.
 function gltfAsset(fragment, rotation) {
   const asset = structuredClone(fragment);
-  asset.asset = { version: '2.0' };
-  asset.scene = 0;
+  t.check(asset.asset?.version === '2.0' && asset.scene === 0, 'the export is a glTF 2.0 asset with a default scene');
   asset.scenes[0].nodes = [0];
   asset.nodes = [{ name: 'probe_node' }];
   const light = asset.extensions.EXT_lights_image_based.lights[0];

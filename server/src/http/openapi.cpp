@@ -20,11 +20,53 @@ json numbers(int count) {
             {"maxItems", count}};
 }
 
+// The light that sun=1 takes out of the probe, and what is left of it (core/sun.h).
+json sunSchemas(const json& rgbRows, const json& vec3) {
+    const json matrices = {
+        {"type", "object"},
+        {"required", {"r", "g", "b"}},
+        {"properties", {{"r", numbers(16)}, {"g", numbers(16)}, {"b", numbers(16)}}}};
+    const json errors = {{"type", "object"},
+                         {"required", {"max", "mean"}},
+                         {"properties", {{"max", {{"type", "number"}}}, {"mean", {{"type", "number"}}}}}};
+    return {
+        {"Sun",
+         {{"type", "object"},
+          {"description", "the dominant light as a directional light, in the document's frame"},
+          {"required", {"direction", "irradiance", "solid_angle", "angular_radius_deg", "texels"}},
+          {"properties",
+           {{"direction", vec3},
+            {"irradiance", vec3},
+            {"solid_angle", {{"type", "number"}, {"minimum", 0}}},
+            {"angular_radius_deg", {{"type", "number"}, {"minimum", 0}}},
+            {"texels", {{"type", "integer"}, {"minimum", 1}}}}}}},
+        {"Residual",
+         {{"type", "object"},
+          {"description", "the SH of the probe without its sun"},
+          {"required", {"coefficients", "irradiance", "matrices"}},
+          {"properties", {{"coefficients", rgbRows}, {"irradiance", rgbRows}, {"matrices", matrices}}}}},
+        {"SunStats",
+         {{"type", "object"},
+          {"description", "how the sun was looked for, why none was taken, the error of both models"},
+          {"required", {"found"}},
+          {"properties",
+           {{"found", {{"type", "boolean"}}},
+            {"reason", {{"type", "string"}}},
+            {"peak_luminance", {{"type", "number"}}},
+            {"median_luminance", {{"type", "number"}}},
+            {"threshold", {{"type", "number"}}},
+            {"criteria", {{"type", "object"}, {"additionalProperties", {{"type", "number"}}}}},
+            {"errors",
+             {{"type", "object"},
+              {"properties", {{"sh_only", errors}, {"sun_plus_residual", errors}}}}}}}}},
+    };
+}
+
 json components() {
     const json rgbRows = {
         {"type", "array"}, {"items", numbers(3)}, {"minItems", 4}, {"maxItems", 9}};
     const json vec3 = numbers(3);
-    return {
+    json all = {
         {"Error",
          {{"type", "object"},
           {"required", {"error"}},
@@ -66,7 +108,28 @@ json components() {
                 {"max", vec3},
                 {"mean", vec3},
                 {"dominant_direction", vec3},
-                {"solid_angle_sum", {{"type", "number"}}}}}}},
+                {"solid_angle_sum", {{"type", "number"}}},
+                {"sun", ref("SunStats")}}}}},
+            {"sun",
+             {{"description", "with sun=1: the light taken out, or null (why: stats.sun.reason)"},
+              {"oneOf", {ref("Sun"), {{"type", "null"}}}}}},
+            {"residual",
+             {{"description", "with sun=1 and a sun found: the SH of the rest"},
+              {"oneOf", {ref("Residual"), {{"type", "null"}}}}}},
+            {"rotation",
+             {{"type", "object"},
+              {"description", "with rotate=DEG: the turn applied to the environment"},
+              {"required", {"axis", "degrees", "matrix"}},
+              {"properties",
+               {{"axis", {{"const", "+Y"}}},
+                {"degrees", {{"type", "number"}, {"minimum", -360}, {"maximum", 360}}},
+                {"convention", {{"type", "string"}}},
+                {"matrix", {{"type", "array"}, {"items", numbers(3)}, {"minItems", 3}, {"maxItems", 3}}}}}}},
+            {"stored",
+             {{"const", false},
+              {"description",
+               "only in the answer to an upload that the server could not store (200, "
+               "X-Probe-Stored: false): the document was computed but the probe is not kept"}}},
             {"exposure",
              {{"type", "object"},
               {"required", {"statistic", "target", "ev"}},
@@ -103,6 +166,8 @@ json components() {
               {"required", {"open", "limit", "body_bytes", "body_budget_bytes"}},
               {"additionalProperties", {{"type", "integer"}, {"minimum", 0}}}}}}}}},
     };
+    all.update(sunSchemas(rgbRows, vec3));
+    return all;
 }
 
 // POST /v1/probes: the image bytes, or a multipart form with `probe` or the six faces.
@@ -136,7 +201,7 @@ json content(const ResponseSpec& r, const std::string& operationId) {
         out[r.contentType]["schema"] = {{"oneOf", {ref("ProbeDocument"), ref("Export")}}};
         out["text/plain"] = {{"schema", {{"type", "string"}}}};
     }
-    if (operationId == "getOpenApi")
+    if (operationId == "getOpenApi" && r.status == 200)
         out[r.contentType]["schema"] = {{"type", "object"}, {"required", {"openapi", "paths"}}};
     return out;
 }
@@ -152,6 +217,13 @@ json responseHeaders(const ResponseSpec& r, const RouteSpec& route) {
         h["ETag"] = text;
         h["X-Probe-Id"] = text;
     }
+    if (route.operationId == "uploadProbe" && (r.status == 200 || r.status == 201))
+        h["X-Probe-Stored"] = {
+            {"description",
+             "true when the probe's image and record are durable (a 201 always); false when the "
+             "store refused them: the document is answered (200, `stored: false`) but the probe "
+             "is not kept"},
+            {"schema", {{"enum", {"true", "false"}}}}};
     return h;
 }
 
@@ -174,6 +246,11 @@ json openApiDocument() {
                           {"responses", responses}};
         if (!parameters.empty()) operation["parameters"] = parameters;
         if (route.handleBody) operation["requestBody"] = uploadBody();
+        // Uploads need the bearer token of --api-token when the server has one (else
+        // nothing); every other route is open.
+        operation["security"] = route.method == "POST"
+                                    ? json::array({json::object(), {{"bearerToken", json::array()}}})
+                                    : json::array();
         std::string method = route.method;
         for (char& c : method) c = char(c - 'A' + 'a');
         paths[route.path][method] = operation;
@@ -195,8 +272,15 @@ json openApiDocument() {
           {"summary",
            "Light probe in, Ramamoorthi-Hanrahan SH irradiance (coefficients, 4x4 matrices) out"}}},
         {"jsonSchemaDialect", "https://spec.openapis.org/oas/3.1/dialect/base"},
+        {"servers", {{{"url", "/"}, {"description", "the server this description came from"}}}},
         {"paths", paths},
-        {"components", {{"schemas", components()}}},
+        {"components",
+         {{"schemas", components()},
+          {"securitySchemes",
+           {{"bearerToken",
+             {{"type", "http"},
+              {"scheme", "bearer"},
+              {"description", "the token of probe-server --api-token (uploads only)"}}}}}}},
     };
 }
 
