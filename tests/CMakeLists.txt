@@ -33,7 +33,7 @@ function(probe_add_gtest name target)
 endfunction()
 
 # One folder per area, each with its own CMakeLists.txt.
-set(PROBE_TEST_AREAS core document cli server render web speed peers)
+set(PROBE_TEST_AREAS core document cli server render web speed peers docs)
 if(PROBE_SANITIZER_SUBSET OR PROBE_FUZZ)
   set(PROBE_TEST_AREAS)
   if(PROBE_SANITIZER_SUBSET)
