@@ -5,10 +5,10 @@ Usage: readme_commands_test.py SOURCE_DIR BIN_DIR
 
 Every ```sh block of README.md, web/README.md and server/README.md is run (the convention is in
 tests/docs/README.md): a real probe-server is started on a free loopback port with its cache in
-a temporary folder, the blocks' 127.0.0.1:8080 is rewritten to that port, and each block runs
-in bash (set -euo pipefail) from a temporary copy of the checkout's layout (the source tree's
-entries linked in, build/bin linked to BIN_DIR), so that what the commands write lands there
-and not in the tree. A block passes when it exits 0 and its output (stdout and stderr) contains
+a temporary folder, the blocks' 127.0.0.1:8080 (in the commands and in what they are expected
+to print) is rewritten to that port, and each block runs in bash (set -euo pipefail) from a
+temporary copy of the checkout's layout (the source tree's entries linked in, build/bin linked
+to BIN_DIR), so that what the commands write lands there and not in the tree. A block passes when it exits 0 and its output (stdout and stderr) contains
 the text of each of its `# => TEXT` comments; a block without one fails. Shell variables a
 block assigns (NAME=...) are kept for the blocks after it in the same file, as in a reader's
 shell. Fences without a language, and shell commands in indented code blocks, fail: they
@@ -118,12 +118,17 @@ def tree_status():
     return set(p.stdout.splitlines()) if p.returncode == 0 else None
 
 
+def on_port(text, port):
+    """The text with the server's documented address replaced by the test server's."""
+    return text.replace("127.0.0.1:8080", f"127.0.0.1:{port}").replace(
+        "localhost:8080", f"localhost:{port}")
+
+
 def run_block(work, state, text, port):
     """Runs one block after the variables of the blocks before it; saves those it assigns."""
     script = os.path.join(work, ".block.sh")
     names = sorted({m.group(1) for line in text.split("\n") if (m := ASSIGNMENT.match(line))})
-    body = text.replace("127.0.0.1:8080", f"127.0.0.1:{port}").replace(
-        "localhost:8080", f"localhost:{port}")
+    body = on_port(text, port)
     save = f"declare -p {' '.join(names)} >> {shlex.quote(state)} 2>/dev/null || true" if names else ":"
     with open(script, "w") as f:
         f.write(f"set -euo pipefail\n. {shlex.quote(state)}\ntrap {shlex.quote(save)} EXIT\n{body}\n")
@@ -156,7 +161,8 @@ def run_readme(readme, work, port):
             continue
         ran += 1
         name = f"{readme}:{start}"
-        expected = [m.group(1) for line in text.split("\n") if (m := EXPECT.search(line))]
+        expected = [on_port(m.group(1), port) for line in text.split("\n")
+                    if (m := EXPECT.search(line))]
         check(bool(expected), f"{name}: the block says what it prints (# => TEXT)")
         status, out = run_block(work, state, text, port)
         shown = f"$ {text.strip()}\n--- output ---\n{out.strip()[-3000:]}"
