@@ -85,6 +85,11 @@ add_test(NAME server.openapi
 set_tests_properties(server.openapi PROPERTIES
   RESOURCE_LOCK tests_web_node_modules TIMEOUT 180 LABELS web)
 
+# server/README.md's table of statuses and codes, each row provoked once against real servers.
+add_test(NAME server.error_table COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/error_table_test.py
+  $<TARGET_FILE:probe-server> ${CMAKE_SOURCE_DIR}/server/README.md)
+set_tests_properties(server.error_table PROPERTIES TIMEOUT 120)
+
 # docker/ without a container engine: compose files parse and name real options, nginx -t on
 # nginx.conf, the runtime image's packages hold every library probe-server needs.
 add_test(NAME server.docker COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docker_test.py
