@@ -6,7 +6,8 @@
 //     /healthz degraded with that error, one log line for the change, and after a restart
 //     every 201 served and nothing else;
 //   - a real full disk: a small tmpfs as the cache folder (root only: skipped with a message
-//     otherwise), filled by uploads until they fail, then grown again.
+//     otherwise), filled by uploads until they fail, then grown again;
+//   - a Redis store that does not answer, with no memory tier.
 #include <gtest/gtest.h>
 #include <sys/mount.h>
 #include <unistd.h>
@@ -194,4 +195,22 @@ TEST_F(StorageTruth, AFullDiskAnswersTruthfullyAndRecovers) {
     for (std::size_t i = 0; i < ids.size(); ++i)
         EXPECT_EQ(getStatus(again, ids[i]), stored[i] ? 200 : 404) << "upload " << i;
     EXPECT_EQ(again.stop(), 0);
+}
+
+// A shared store that does not answer and no memory tier: the upload is answered, unstored,
+// and the same server does not pretend to have it afterwards.
+TEST_F(StorageTruth, AnUnreachableRedisWithoutMemoryStoresNothingAndSaysSo) {
+    const int nobody = probe::test::freePort();  // nothing listens there
+    ServerProcess s(dir_ / "redis", {"--renderer", "none", "--cache-mb", "0", "--cache",
+                                     "redis://127.0.0.1:" + std::to_string(nobody)});
+    ASSERT_TRUE(s.started()) << s.log();
+    const std::string bytes = makeHdr(64, 32, 7);
+    EXPECT_FALSE(answeredStored(post(s, bytes), probe::sha256Hex(bytes)));
+    EXPECT_EQ(getStatus(s, probe::sha256Hex(bytes)), 404);
+    const json h = healthz(s);
+    EXPECT_EQ(h["status"], "degraded") << h.dump();
+    EXPECT_EQ(h["cache"]["reachable"], false) << h.dump();
+    EXPECT_EQ(logLines(s, "\"cache store unreachable\""), 1) << s.log();
+    EXPECT_EQ(metric(s, "probe_uploads_unstored_total"), 1);
+    EXPECT_EQ(s.stop(), 0);
 }
