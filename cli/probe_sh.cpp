@@ -21,6 +21,10 @@
 #include "probe/render/renderer.h"
 #include "probe/stream.h"
 
+#include "analysis.h"
+#include "batch.h"
+#include "inputs.h"
+
 namespace {
 
 constexpr int kExitUsage = 2;
@@ -28,9 +32,14 @@ constexpr int kExitRejected = 3;
 
 constexpr const char* kHelp = R"(usage: probe-sh [options] FILE
        probe-sh --layout faces [options] PX NX PY NY PZ NZ
+       probe-sh [options] FILE|DIR|- ...
 
 Projects a light probe onto the Ramamoorthi-Hanrahan SH basis and prints the probe
 document (coefficients, irradiance, the matrices M with E(n) = n^T M n, stats, timings).
+One FILE (or - for the bytes on standard input): its document. Several, or a directory
+(its images, sorted; a directory of six faces px nx py ny pz nz is one probe): one JSON
+line per probe on stdout in input order, with its `input`, or {"input", "error": {code,
+message}} for one that failed (the others go on); a summary line on stderr.
 
 options:
   --layout L       auto|equirect|angular|mirrorball|cross|strip|faces   (default auto:
@@ -61,9 +70,13 @@ options:
     --size N (256, up to 2048)  --exposure EV|auto (0)  --tonemap none|aces (none)
     --background 0|1 (0)  --light x,y,z|off  --intensity I|r,g,b  --specular S|r,g,b
     --hardness H  --ambient A|r,g,b  --env-strength S   (the point light is off by default)
+  --output DIR     many probes: write each one's output to DIR/<name>.json (.threejs.json,
+                   .unity.json, .gltf, .glsl) instead of stdout, which keeps the error lines
+  --jobs N         probes analysed at once (default: the number of cores)
+  --quiet          no progress bar (shown on a terminal) and no summary line
   --help           this text
 
-exit status: 0 success, 2 usage error, 3 input unreadable or rejected.
+exit status: 0 success, 2 usage error, 3 an input unreadable or rejected (any of them).
 )";
 
 struct Usage {
@@ -77,7 +90,18 @@ struct Options {
     std::vector<std::string> files;
     unsigned long long maxPixels = 0;
     bool help = false;
+    probe::cli::BatchOptions batch;
 };
+
+unsigned long long positive(const std::string& flag, const std::string& value) {
+    try {
+        std::size_t used = 0;
+        const unsigned long long n = std::stoull(value, &used);
+        if (used == value.size() && n > 0 && value[0] != '-') return n;
+    } catch (...) {
+    }
+    throw Usage{"--" + flag + " needs a positive integer, not " + value};
+}
 
 Options parseArguments(int argc, char** argv) {
     Options o;
@@ -85,6 +109,10 @@ Options parseArguments(int argc, char** argv) {
         std::string arg = argv[i];
         if (arg == "--help" || arg == "-h") {
             o.help = true;
+            continue;
+        }
+        if (arg == "--quiet" || arg == "-q") {
+            o.batch.quiet = true;
             continue;
         }
         if (arg.rfind("--", 0) != 0 || arg == "--") {
@@ -108,11 +136,11 @@ Options parseArguments(int argc, char** argv) {
         } else if (name == "preview") {
             o.previewPath = value;
         } else if (name == "max-pixels") {
-            try {
-                o.maxPixels = std::stoull(value);
-            } catch (...) {
-                throw Usage{"--max-pixels needs a positive integer, not " + value};
-            }
+            o.maxPixels = positive(name, value);
+        } else if (name == "output") {
+            o.batch.outputDir = value;
+        } else if (name == "jobs") {
+            o.batch.threads = unsigned(std::min<unsigned long long>(positive(name, value), 256));
         } else {
             throw Usage{"unknown option --" + name + " (see --help)"};
         }
@@ -120,66 +148,9 @@ Options parseArguments(int argc, char** argv) {
     return o;
 }
 
-[[noreturn]] void unreadable(const std::string& path, int err) {
-    throw probe::Error(probe::ErrorKind::Undecodable, "unreadable",
-                       "cannot read " + path + ": " + std::generic_category().message(err));
-}
-
-// The whole file, or one line with the system's reason (a missing file, no permission, a
-// directory) instead of a C++ library's words.
-std::string readFile(const std::string& path) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec)) unreadable(path, EISDIR);
-    errno = 0;
-    std::ifstream in(path, std::ios::binary);
-    if (!in) unreadable(path, errno ? errno : EIO);
-    std::string bytes;
-    try {
-        bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    } catch (const std::ios_base::failure&) {
-        unreadable(path, errno ? errno : EIO);
-    }
-    if (in.bad()) unreadable(path, errno ? errno : EIO);
-    return bytes;
-}
-
-std::span<const std::uint8_t> asBytes(const std::string& s) {
-    return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
-}
-
-bool endsWith(const std::string& s, const std::string& suffix) {
-    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-struct Analysis {
-    probe::ProbeResult result;
-    std::string id;
-    std::vector<std::string> parts;  // the file bytes, when read (not for a streamed file)
-};
-
-Analysis analyze(const Options& o, const probe::RequestParams& params, bool faces) {
-    Analysis a;
-    // Large single images: project while decoding by scanlines, memory bounded (stream.h).
-    // sun=1 reads the sun's texels and the sky around them: the image stays in memory.
-    if (!faces && !params.probe.sun && probe::streamingPays(o.files[0], params.probe)) {
-        probe::StreamOptions so;
-        so.probe = params.probe;
-        a.result = probe::analyzeProbeFile(o.files[0], so);
-        a.id = probe::probeIdOfFile(o.files[0]);
-        return a;
-    }
-    for (const auto& f : o.files) a.parts.push_back(readFile(f));
-    if (faces) {
-        const auto& b = a.parts;
-        a.result = probe::analyzeFaces({asBytes(b[0]), asBytes(b[1]), asBytes(b[2]), asBytes(b[3]),
-                                        asBytes(b[4]), asBytes(b[5])},
-                                       params.probe);
-    } else {
-        a.result = probe::analyzeProbe(asBytes(a.parts[0]), params.probe);
-    }
-    const std::vector<std::string_view> views(a.parts.begin(), a.parts.end());
-    a.id = probe::probeId(views);
-    return a;
+bool encodingGiven(const Options& o) {
+    return std::any_of(o.params.begin(), o.params.end(),
+                       [](const auto& kv) { return kv.first == "encoding"; });
 }
 
 // Writes to a temporary file beside `path`, then renames: never a half-written image.
@@ -201,7 +172,7 @@ void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t
 
 // The same image as GET /v1/probes/{id}/preview.png with the same parameters.
 void writePreview(const Options& o, const probe::render::PreviewParams& preview,
-                  const probe::RequestParams& params, Analysis& a) {
+                  const probe::RequestParams& params, probe::cli::Analysis& a) {
     namespace render = probe::render;
     const auto renderer = render::Renderer::create(1);
     if (!renderer->available())
@@ -210,7 +181,7 @@ void writePreview(const Options& o, const probe::render::PreviewParams& preview,
     std::shared_ptr<const probe::Image> environment;
     const probe::Layout layout = a.result.layout.layout;
     if (preview.background) {
-        if (a.parts.empty()) a.parts.push_back(readFile(o.files[0]));
+        if (a.parts.empty()) a.parts.push_back(probe::cli::readFile(o.files[0]));
         const std::vector<std::string_view> views(a.parts.begin(), a.parts.end());
         environment = std::make_shared<const probe::Image>(
             render::probeEnvironment(views, layout, a.result.frame, params.probe.decode));
@@ -242,13 +213,10 @@ probe::render::PreviewParams parsePreviewOptions(const probe::KeyValues& options
 }
 
 int run(const Options& o) {
-    probe::RequestParams base;
-    if (o.files.size() == 1 && endsWith(o.files[0], ".float"))
-        base.probe.decode.raw = probe::RawFloat::BigEndian;
     probe::RequestParams params;
     probe::render::PreviewParams preview;
     try {
-        params = probe::parseParams(o.params, base, probe::ParamSpelling::Flag);
+        params = probe::parseParams(o.params, {}, probe::ParamSpelling::Flag);
         preview = parsePreviewOptions(o.previewParams);
     } catch (const probe::Error& e) {
         throw Usage{e.what()};
@@ -257,19 +225,24 @@ int run(const Options& o) {
         throw Usage{"--" + o.previewParams[0].first + " is a --preview option; pass --preview OUT.png"};
     if (o.maxPixels) params.probe.decode.limits.maxPixels = o.maxPixels;
     const bool faces = params.probe.layout == probe::Layout::Faces;
-    if (faces && o.files.size() != 6)
-        throw Usage{"--layout faces needs six files px nx py ny pz nz, got " +
-                    std::to_string(o.files.size())};
-    if (!faces && o.files.size() != 1)
-        throw Usage{"expected one probe file, got " + std::to_string(o.files.size()) +
-                    " (six cube faces need --layout faces)"};
-
-    Analysis a = analyze(o, params, faces);
+    probe::cli::ExpandedInputs inputs;
+    try {
+        inputs = probe::cli::expandInputs(o.files, faces);
+    } catch (const probe::cli::InputError& e) {
+        throw Usage{e.message};
+    }
+    if (inputs.batch) {
+        if (!o.previewPath.empty())
+            throw Usage{"--preview renders one probe; got " + std::to_string(inputs.probes.size())};
+        return probe::cli::runBatch(inputs.probes, params, o.batch, encodingGiven(o));
+    }
+    if (!o.batch.outputDir.empty())
+        throw Usage{"--output DIR is for many probes (several files or a directory); one "
+                    "probe's output goes to stdout"};
+    probe::cli::Analysis a =
+        probe::cli::analyze(inputs.probes.front(), probe::cli::paramsFor(inputs.probes.front(), params, encodingGiven(o)));
     if (!o.previewPath.empty()) writePreview(o, preview, params, a);
-    if (params.format == "json")
-        std::cout << probe::probeDocument(a.result, a.id).dump(2) << "\n";
-    else
-        std::cout << probe::renderExport(a.result, a.id, params.format).body;
+    std::cout << probe::cli::output(a, params, false);
     return 0;
 }
 

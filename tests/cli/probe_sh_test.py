@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """probe-sh end to end: builds its own inputs (PFM, raw .float), checks the document, the
 frames, the exit codes and the reasons. Usage: probe_sh_test.py PROBE_SH SHARED_DIR"""
-import json, math, os, struct, subprocess, sys, tempfile
+import json, math, os, re, struct, subprocess, sys, tempfile
 
 exe, shared = sys.argv[1], sys.argv[2]
 work = tempfile.mkdtemp(prefix="probe-sh-test-")
@@ -103,7 +103,9 @@ for want, args, what in [
         (2, ["--order", "3", const], "order 3"), (2, ["--layout", "bogus", const], "unknown layout"),
         (2, ["--frame", "opengl", const], "unknown frame"), (2, ["--bogus", const], "unknown option"),
         (2, ["--layout", "faces", const], "faces with one file"), (2, [], "no file"),
-        (2, [const, const], "two files without faces")]:
+        (2, ["--layout", "faces", const, const], "faces with two files"),
+        (2, ["--preview", os.path.join(work, "x.png"), const, const], "--preview with two probes"),
+        (2, ["--output", os.path.join(work, "o"), const], "--output with one probe")]:
     code, _, err = run(*args)
     check(code == want and err.strip() != "" and len(err.strip().splitlines()) == 1,
           f"{what}: exit {code} (want {want}), reason: {err.strip()[:90]}")
@@ -112,7 +114,7 @@ missing = os.path.join(work, "missing.hdr")
 locked = os.path.join(work, "locked.hdr"); open(locked, "wb").write(open(const, "rb").read())
 os.chmod(locked, 0)
 folder = os.path.join(work, "a-folder"); os.mkdir(folder)
-reasons = [(missing, "No such file or directory"), (folder, "Is a directory")]
+reasons = [(missing, "No such file or directory")]
 as_user = []  # root reads a file of mode 000: the permission case runs as nobody then
 if os.geteuid() == 0 and os.path.exists("/usr/bin/setpriv"):
     os.chmod(work, 0o755)
@@ -128,6 +130,9 @@ for path, reason in reasons:
     check(code == 3 and line == f"probe-sh: cannot read {path}: {reason}",
           f"unreadable {os.path.basename(path)}: exit {code}, '{line[:100]}'")
     check("basic_filebuf" not in err and "std::" not in err, f"no library words for {os.path.basename(path)}")
+code, _, err = run(folder)  # a directory is an input of its own: its images
+check(code == 2 and err.strip() == f"probe-sh: no images in the directory {folder}",
+      f"an empty directory: exit {code}, '{err.strip()[:100]}'")
 code, _, err = run("--preview", os.path.join(work, "p.png"), "--size", "99999", const)
 check(code == 2 and "for --size:" in err, f"a preview option's range error names --size ({err.strip()[:80]})")
 
@@ -204,6 +209,68 @@ if os.path.isdir(cube):
           "faces id = SHA-256 of the six files concatenated")
 else:
     print("SKIP six faces: " + cube + " is absent")
+
+# Many probes in one run: files, a directory, standard input; one JSON line each in input order.
+import pty, shutil
+batch = os.path.join(work, "batch"); os.mkdir(batch)
+for i in range(5):
+    pfm(os.path.join(batch, f"p{i}.pfm"), 16, 8, lambda x, y, i=i: (1.0 + i, 0.5, 0.25 + 0.01 * x))
+open(os.path.join(batch, "broken.hdr"), "wb").write(b"#?RADIANCE\nnot really")
+open(os.path.join(batch, "notes.txt"), "w").write("not an image: skipped")
+single = {f"p{i}.pfm": json.loads(run(os.path.join(batch, f"p{i}.pfm"))[1]) for i in range(5)}
+code, out, err = run(batch)
+lines = [json.loads(line) for line in out.splitlines()]
+names = [os.path.basename(l["input"]) for l in lines]
+check(code == 3, f"a directory with one bad image exits 3 (got {code})")
+check(names == ["broken.hdr"] + [f"p{i}.pfm" for i in range(5)], f"one line per image, sorted: {names}")
+check(list(lines[0].keys()) == ["input", "error"] and lines[0]["error"]["code"] == "unsupported_media",
+      f"the bad one's line: {out.splitlines()[0][:100]}")
+check(all(l["coefficients"] == single[os.path.basename(l["input"])]["coefficients"] for l in lines[1:]),
+      "each line has the coefficients of that file run alone")
+check(re.fullmatch(r"6 probes, 1 failed, [0-9.]+ s\n", err) is not None, f"summary on stderr: {err!r}")
+code, out, err = run("--quiet", "--jobs", "1", *[os.path.join(batch, f"p{i}.pfm") for i in (3, 1)])
+check(code == 0 and err == "" and [os.path.basename(json.loads(l)["input"]) for l in out.splitlines()] == ["p3.pfm", "p1.pfm"],
+      "files in the order given, --quiet prints nothing on stderr")
+p = subprocess.run([exe, "-"], input=open(const, "rb").read(), capture_output=True)
+check(p.returncode == 0 and json.loads(p.stdout)["coefficients"] == json.loads(run(const)[1])["coefficients"],
+      "- reads the probe's bytes from standard input")
+outdir = os.path.join(work, "out")
+code, out, err = run("--output", outdir, "--format", "threejs", batch)
+check(code == 3 and sorted(os.listdir(outdir)) == [f"p{i}.threejs.json" for i in range(5)],
+      f"--output DIR writes one file per probe: {sorted(os.listdir(outdir)) if os.path.isdir(outdir) else None}")
+check([json.loads(l)["input"] for l in out.splitlines()] == [os.path.join(batch, "broken.hdr")],
+      "--output: stdout keeps the error lines only")
+check(json.loads(open(os.path.join(outdir, "p2.threejs.json")).read())["object"]["type"] == "LightProbe",
+      "--output files hold the chosen format")
+# A directory of six faces is one probe, the same as the six files with --layout faces.
+facedir = os.path.join(work, "faces"); os.mkdir(facedir)
+for k, f in enumerate(("px", "nx", "py", "ny", "pz", "nz")):
+    pfm(os.path.join(facedir, f"room_{f}.pfm"), 8, 8, lambda x, y, k=k: (0.1 * (k + 1), 0.2, 0.3))
+facefiles = [os.path.join(facedir, f"room_{f}.pfm") for f in ("px", "nx", "py", "ny", "pz", "nz")]
+code6, out6, _ = run("--layout", "faces", *facefiles)
+code, out, err = run(facedir, batch + "/p0.pfm")
+lines = [json.loads(line) for line in out.splitlines()]
+check(code == 0 and len(lines) == 2 and lines[0]["layout"] == "faces" and code6 == 0 and
+      lines[0]["coefficients"] == json.loads(out6)["coefficients"],
+      "a directory of px..nz is one probe, as --layout faces with its six files")
+# A progress bar on a terminal (count, rate, time left), nothing of it when stderr is a file.
+master, slave = pty.openpty()
+p = subprocess.Popen([exe, batch], stdout=subprocess.DEVNULL, stderr=slave)
+os.close(slave)
+tty = b""
+while True:
+    try:
+        chunk = os.read(master, 4096)
+    except OSError:
+        break
+    if not chunk:
+        break
+    tty += chunk
+p.wait()
+os.close(master)
+text = tty.decode(errors="replace")
+check("6/6 probes" in text and "/s" in text and "left" in text and "6 probes, 1 failed" in text,
+      f"progress bar on a terminal: {text[-120:]!r}")
 
 print(f"{len(failures)} failure(s)")
 sys.exit(1 if failures else 0)

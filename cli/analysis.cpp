@@ -1,0 +1,126 @@
+#include "analysis.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <span>
+#include <system_error>
+
+#include "probe/document.h"
+#include "probe/error.h"
+#include "probe/exports_format.h"
+#include "probe/probe_id.h"
+#include "probe/stream.h"
+
+namespace probe::cli {
+namespace {
+
+[[noreturn]] void unreadable(const std::string& path, int err) {
+    throw Error(ErrorKind::Undecodable, "unreadable",
+                "cannot read " + path + ": " + std::generic_category().message(err));
+}
+
+std::span<const std::uint8_t> asBytes(const std::string& s) {
+    return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
+}
+
+std::string readStdin() {
+    std::string bytes((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
+    if (std::cin.bad()) unreadable("standard input", errno ? errno : EIO);
+    return bytes;
+}
+
+}  // namespace
+
+std::string readFile(const std::string& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) unreadable(path, EISDIR);
+    errno = 0;
+    std::ifstream in(path, std::ios::binary);
+    if (!in) unreadable(path, errno ? errno : EIO);
+    std::string bytes;
+    try {
+        bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    } catch (const std::ios_base::failure&) {
+        unreadable(path, errno ? errno : EIO);
+    }
+    if (in.bad()) unreadable(path, errno ? errno : EIO);
+    return bytes;
+}
+
+RequestParams paramsFor(const ProbeInput& input, RequestParams params, bool encodingGiven) {
+    const std::string& f = input.files.empty() ? input.name : input.files[0];
+    if (!encodingGiven && input.files.size() == 1 && f.size() > 6 &&
+        f.compare(f.size() - 6, 6, ".float") == 0)
+        params.probe.decode.raw = RawFloat::BigEndian;
+    return params;
+}
+
+Analysis analyze(const ProbeInput& input, const RequestParams& params) {
+    Analysis a;
+    const bool faces = input.files.size() == 6;
+    // Large single images: project while decoding by scanlines, memory bounded (stream.h).
+    // sun=1 reads the sun's texels and the sky around them: the image stays in memory.
+    if (!faces && !input.fromStdin && !params.probe.sun &&
+        streamingPays(input.files[0], params.probe)) {
+        StreamOptions so;
+        so.probe = params.probe;
+        a.result = analyzeProbeFile(input.files[0], so);
+        a.id = probeIdOfFile(input.files[0]);
+        return a;
+    }
+    if (input.fromStdin) {
+        a.parts.push_back(readStdin());
+    } else {
+        for (const auto& f : input.files) a.parts.push_back(readFile(f));
+    }
+    if (faces) {
+        const auto& b = a.parts;
+        a.result = analyzeFaces({asBytes(b[0]), asBytes(b[1]), asBytes(b[2]), asBytes(b[3]),
+                                 asBytes(b[4]), asBytes(b[5])},
+                                params.probe);
+    } else {
+        a.result = analyzeProbe(asBytes(a.parts[0]), params.probe);
+    }
+    const std::vector<std::string_view> views(a.parts.begin(), a.parts.end());
+    a.id = probeId(views);
+    return a;
+}
+
+std::string output(const Analysis& a, const RequestParams& params, bool compact,
+                   const std::string& inputName) {
+    // One line: the input's name first, then the object's members.
+    const auto withInput = [&](const nlohmann::json& object) {
+        const std::string rest = object.dump();
+        return "{\"input\":" + nlohmann::json(inputName).dump() + (rest.size() > 2 ? "," : "") +
+               rest.substr(1) + "\n";
+    };
+    if (params.format == "json") {
+        const nlohmann::json doc = probeDocument(a.result, a.id);
+        return compact ? withInput(doc) : doc.dump(2) + "\n";
+    }
+    const ExportBody body = renderExport(a.result, a.id, params.format);
+    if (!compact) return body.body;
+    if (body.contentType.find("json") != std::string::npos)
+        return withInput(nlohmann::json::parse(body.body));
+    return withInput({{"format", params.format}, {"body", body.body}});
+}
+
+std::uint64_t memoryEstimate(const ProbeInput& input) {
+    if (input.fromStdin) return std::uint64_t(1) << 28;
+    std::uint64_t bytes = 0;
+    for (const std::string& f : input.files) {
+        std::error_code ec;
+        const auto size = std::filesystem::file_size(f, ec);
+        if (!ec) bytes += size;
+    }
+    // The file, and its pixels decoded to float RGB (RLE and half-float files expand about
+    // 3-6 times; a streamed large file holds one band instead).
+    return bytes * 8 + (std::uint64_t(1) << 20);
+}
+
+}  // namespace probe::cli
