@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "probe/sh.h"
+#include "quadrature.h"
 
 namespace probe::detail {
 
@@ -151,9 +152,53 @@ void RowProjector::halves(int y, int x0, int end, int b, int set, const float* p
     finishRange(y, right + odd, end - odd, px + std::size_t(3) * (right + odd), range, s);
 }
 
+namespace {
+
+// Gauss-Legendre nodes enough to integrate e^(i k t), k <= order + 1, over an interval of
+// length `length` to rounding: the rule's error is about (k length / 2)^(2n) / (2n)!.
+int nodesFor(int order, double length) {
+    const double a = 0.5 * (order + 1) * length;
+    double bound = 1.0;
+    for (int n = 1; n <= 32; ++n) {
+        bound *= a * a / ((2.0 * n - 1.0) * (2.0 * n));
+        if (n >= 3 && bound < 1e-18) return n;
+    }
+    return 32;
+}
+
+// The integral of Y_k over equirect texel (x, y) in the paper frame, by Gauss-Legendre in
+// theta and phi (the oracle: independent of the tables' closed forms), into Yint[k].
+void equirectTexelIntegral(int order, int w, int h, int x, int y, double* Yint) {
+    using std::numbers::pi;
+    const double theta0 = pi * y / h, theta1 = pi * (y + 1) / h;
+    const double phi0 = 2 * pi * x / w - pi, phi1 = 2 * pi * (x + 1) / w - pi;
+    const int nt = nodesFor(order, theta1 - theta0), np = nodesFor(order, phi1 - phi0);
+    double xt[32], wt[32], xp[32], wp[32], Y[kMaxCoefficients];
+    gaussLegendre(nt, xt, wt);
+    gaussLegendre(np, xp, wp);
+    const int K = coefficientCount(order);
+    std::fill(Yint, Yint + K, 0.0);
+    for (int i = 0; i < nt; ++i) {
+        const double t = 0.5 * (theta0 + theta1) + 0.5 * (theta1 - theta0) * xt[i];
+        const double wi = 0.5 * (theta1 - theta0) * wt[i] * std::sin(t);
+        for (int j = 0; j < np; ++j) {
+            const double f = 0.5 * (phi0 + phi1) + 0.5 * (phi1 - phi0) * xp[j];
+            const double weight = wi * 0.5 * (phi1 - phi0) * wp[j];
+            // paper d = (-l.x, l.z, l.y), l = (sin t cos f, sin t sin f, cos t)
+            shEvaluate(order, {-std::sin(t) * std::cos(f), std::cos(t), std::sin(t) * std::sin(f)}, Y);
+            for (int k = 0; k < K; ++k) Yint[k] += weight * Y[k];
+        }
+    }
+}
+
+}  // namespace
+
 void RowProjector::perTexelRow(int y, const float* pixels, ChunkSums& s) const {
     double Y[kMaxCoefficients];
     const int n = K;
+    // Equirect with exact solid angles: each texel's integral of the basis (the image as
+    // pixels); the other layouts, and the midpoint rule: the basis at the texel's centre.
+    const bool integrate = layout == Layout::Equirect && options.solidAngles == SolidAngleRule::Exact;
     for (int x = 0; x < w; ++x) {
         const TexelGeometry g = texelGeometry(layout, w, h, x, y);
         double omega = g.solidAngle;
@@ -166,7 +211,12 @@ void RowProjector::perTexelRow(int y, const float* pixels, ChunkSums& s) const {
         }
         if (omega <= 0.0) continue;
         const float* p = pixels + 3 * x;
-        shEvaluate(options.order, g.direction, Y);
+        if (integrate) {
+            equirectTexelIntegral(options.order, w, h, x, y, Y);
+            for (int k = 0; k < n; ++k) Y[k] /= omega;
+        } else {
+            shEvaluate(options.order, g.direction, Y);
+        }
         const double r = p[0] * omega, gg = p[1] * omega, b = p[2] * omega;
         for (int k = 0; k < n; ++k) {
             s.L[k * 3 + 0] += r * Y[k];

@@ -3,6 +3,7 @@
 #include "projection_tables.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <list>
@@ -120,6 +121,35 @@ void parallelFor(int n, F f) {
     for (auto& th : pool) th.join();
 }
 
+// The integral of Q_l^m(cos theta) sin^m theta over one row's band of the sphere,
+// int_{theta0}^{theta1} Q_l^m(cos t) sin^m t sin t dt, into out[pairIndex(l, m)]: the polar
+// half of the integral of Y_lm over a texel (the other half, in phi, has a closed form). The
+// integrand is a trigonometric polynomial of degree at most kMaxOrder + 1 in t, which 16
+// Gauss-Legendre nodes integrate to rounding on any interval of length <= pi.
+void polarIntegrals(double theta0, double theta1, double* out) {
+    constexpr int kNodes = 16;
+    static const auto rule = [] {
+        std::pair<std::array<double, kNodes>, std::array<double, kNodes>> r;
+        gaussLegendre(kNodes, r.first.data(), r.second.data());
+        return r;
+    }();
+    std::fill(out, out + kPairs, 0.0);
+    const double half = 0.5 * (theta1 - theta0), mid = 0.5 * (theta1 + theta0);
+    for (int i = 0; i < kNodes; ++i) {
+        const double t = mid + half * rule.first[i];
+        const double sinT = std::sin(t), weight = half * rule.second[i] * sinT;
+        double q[kPairs];
+        legendreQ(kMaxOrder, std::cos(t), q);
+        for (int l = 0; l <= kMaxOrder; ++l) {
+            double sinPow = 1.0;
+            for (int m = 0; m <= l; ++m) {
+                out[pairIndex(l, m)] += weight * q[pairIndex(l, m)] * sinPow;
+                sinPow *= sinT;
+            }
+        }
+    }
+}
+
 std::shared_ptr<const EquirectTables> buildEquirect(int w, int h, SolidAngleRule rule) {
     auto t = std::make_shared<EquirectTables>();
     t->width = w;
@@ -138,13 +168,30 @@ std::shared_ptr<const EquirectTables> buildEquirect(int w, int h, SolidAngleRule
                                  ? (2 * pi / w) * 2 * sinTheta * std::sin(0.5 * (theta1 - theta0))
                                  : (2 * pi / w) * (pi / h) * sinTheta;
         rowSum += omega;
+        double* factor = &t->rowFactor[std::size_t(y) * kPairs];
+        if (rule == SolidAngleRule::Exact) {
+            // Exact for the image as pixels (each texel the mean radiance over it): the integral
+            // of Y_lm over the texel, K_lm (the polar integral) (the azimuthal one). Over a
+            // column [phi - pi/W, phi + pi/W], cos(m phi') and sin(m phi') integrate to
+            // (2 pi/W) sinc(m pi/W) times their value at the centre, so the kernel's modes at the
+            // centre stay and the sinc joins the row factor.
+            double polar[kPairs];
+            polarIntegrals(theta0, theta1, polar);
+            for (int l = 0; l <= kMaxOrder; ++l)
+                for (int m = 0; m <= l; ++m) {
+                    const double u = m * pi / w;
+                    const double sinc = m == 0 ? 1.0 : std::sin(u) / u;
+                    factor[pairIndex(l, m)] =
+                        (2 * pi / w) * K[pairIndex(l, m)] * polar[pairIndex(l, m)] * sinc;
+                }
+            continue;
+        }
         double q[kPairs];
         legendreQ(kMaxOrder, cosTheta, q);
         for (int l = 0; l <= kMaxOrder; ++l) {
             double sinPow = 1.0;
             for (int m = 0; m <= l; ++m) {
-                t->rowFactor[std::size_t(y) * kPairs + pairIndex(l, m)] =
-                    omega * K[pairIndex(l, m)] * q[pairIndex(l, m)] * sinPow;
+                factor[pairIndex(l, m)] = omega * K[pairIndex(l, m)] * q[pairIndex(l, m)] * sinPow;
                 sinPow *= sinTheta;
             }
         }

@@ -25,7 +25,10 @@ constexpr int modeCount(int order) { return 2 * order + 1; }
 // image's top, phi as in layout.h); paper d = (-l.x, l.z, l.y).
 struct EquirectTables {
     int width = 0, height = 0;
-    // rowFactor[y * kPairs + pairIndex(l, m)] = dOmega_y K_lm Q_l^m(cos theta_y) sin^m theta_y.
+    // rowFactor[y * kPairs + pairIndex(l, m)]: exact solid angles (the default): K_lm times the
+    // integral of Q_l^m(cos theta) sin^m theta over the row times (2 pi/W) sinc(m pi/W), the
+    // integral of the basis over a texel divided by its mode at the texel centre; midpoint:
+    // dOmega_y K_lm Q_l^m(cos theta_y) sin^m theta_y.
     std::vector<double> rowFactor;
     // modes[(j - 1) * modeStride + x] = mode j (>= 1) at column x < W/2 (float kernel);
     // modesDouble[(j - 1) * 3W + 3x + c] = the same at every column, repeated for c = 0, 1, 2.

@@ -94,6 +94,26 @@ void expectUndecodable(const Bytes& bytes, const std::string& what) {
     expectError([&] { probe::decodeImage(span(bytes), options); }, probe::ErrorKind::Undecodable, what);
 }
 
+// Refused, as one of the two: not an image of a type we read (Undecodable, 415
+// unsupported_media), or one of a type we read that is truncated or corrupt (Unusable, 422
+// corrupt_image and its kin); `corrupt`: it must be the second (its header is whole).
+void expectRefused(const Bytes& bytes, const std::string& what, bool corrupt = false) {
+    try {
+        probe::decodeImage(span(bytes), {});
+        ADD_FAILURE() << what << ": accepted";
+    } catch (const probe::Error& e) {
+        const bool notAnImage = e.kind() == probe::ErrorKind::Undecodable && e.code() == "unsupported_media";
+        const bool damaged = e.kind() == probe::ErrorKind::Unusable &&
+                             (e.code() == "corrupt_image" || e.code() == "no_channels" ||
+                              e.code() == "wrong_shape" || e.code() == "empty_image");
+        EXPECT_TRUE(notAnImage || damaged) << what << ": kind " << int(e.kind()) << " code " << e.code()
+                                           << ": " << e.what();
+        if (corrupt) EXPECT_TRUE(damaged) << what << ": " << e.code() << ": " << e.what();
+    } catch (const std::exception& e) {
+        ADD_FAILURE() << what << ": threw a non-probe exception: " << e.what();
+    }
+}
+
 // ---- Bad input ----
 
 TEST(Decode, EmptyInputIsUndecodable) {
@@ -112,7 +132,7 @@ TEST(Decode, RandomBytesAreUndecodable) {
 }
 
 // Magic bytes of real formats followed by garbage: each decoder must fail cleanly.
-TEST(Decode, MagicFollowedByGarbageIsUndecodable) {
+TEST(Decode, MagicFollowedByGarbageIsRefused) {
     using namespace std::string_literals;
     const std::vector<std::string> magics = {"#?RADIANCE\n"s, "\x76\x2f\x31\x01"s, "\x89PNG\r\n\x1a\n"s,
                                              "\xff\xd8\xff\xe0"s, "PF\n"s, "II*\0"s, "MM\0*"s};
@@ -120,7 +140,7 @@ TEST(Decode, MagicFollowedByGarbageIsUndecodable) {
     for (const std::string& magic : magics) {
         Bytes bytes(magic.begin(), magic.end());
         for (int i = 0; i < 300; ++i) bytes.push_back(std::uint8_t(rng() & 0xff));
-        expectUndecodable(bytes, "magic " + std::to_string(std::uint8_t(magic[0])) + " + garbage");
+        expectRefused(bytes, "magic " + std::to_string(std::uint8_t(magic[0])) + " + garbage");
     }
 }
 
@@ -128,31 +148,33 @@ std::vector<std::size_t> truncationPoints(std::size_t size) {
     return {1, 10, 40, size / 4, size / 2, size - 16, size - 1};
 }
 
-TEST(Decode, TruncatedRadianceHdrIsUndecodable) {
+TEST(Decode, TruncatedRadianceHdrIsCorrupt) {
     const Bytes hdr = encodeFloat("hdr", 64, 32, gradient(64, 32));
     ASSERT_NO_THROW(probe::decodeImage(span(hdr), {}));
     for (std::size_t n : truncationPoints(hdr.size()))
-        expectUndecodable(Bytes(hdr.begin(), hdr.begin() + std::ptrdiff_t(n)),
-                          "hdr truncated to " + std::to_string(n) + " of " + std::to_string(hdr.size()));
+        expectRefused(Bytes(hdr.begin(), hdr.begin() + std::ptrdiff_t(n)),
+                      "hdr truncated to " + std::to_string(n) + " of " + std::to_string(hdr.size()),
+                      n >= hdr.size() / 4);
 }
 
-TEST(Decode, TruncatedOpenExrIsUndecodable) {
+TEST(Decode, TruncatedOpenExrIsCorrupt) {
     const Bytes exr = encodeFloat("exr", 64, 32, gradient(64, 32));
     ASSERT_NO_THROW(probe::decodeImage(span(exr), {}));
     for (std::size_t n : truncationPoints(exr.size()))
-        expectUndecodable(Bytes(exr.begin(), exr.begin() + std::ptrdiff_t(n)),
-                          "exr truncated to " + std::to_string(n) + " of " + std::to_string(exr.size()));
+        expectRefused(Bytes(exr.begin(), exr.begin() + std::ptrdiff_t(n)),
+                      "exr truncated to " + std::to_string(n) + " of " + std::to_string(exr.size()),
+                      n >= exr.size() / 4);
 }
 
-TEST(Decode, TruncatedSharedProbesAreUndecodable) {
+TEST(Decode, TruncatedSharedProbesAreCorrupt) {
     const std::string dir = probe_test::sharedProbesDir();
     if (dir.empty()) GTEST_SKIP() << "no shared probes folder at " << PROBE_SHARED_DIR << "/probes";
     for (const std::string file : {"/probulator/grace.hdr", "/debevec/grace_probe_250.exr"}) {
         const Bytes bytes = probe_test::readFileBytes(dir + file);
         ASSERT_NO_THROW(probe::decodeImage(span(bytes), {})) << file;
         for (std::size_t n : {bytes.size() / 3, bytes.size() - 100})
-            expectUndecodable(Bytes(bytes.begin(), bytes.begin() + std::ptrdiff_t(n)),
-                              file + " truncated to " + std::to_string(n));
+            expectRefused(Bytes(bytes.begin(), bytes.begin() + std::ptrdiff_t(n)),
+                          file + " truncated to " + std::to_string(n), true);
     }
 }
 
@@ -248,7 +270,7 @@ TEST(Decode, ReadHeaderReadsOnlyTheHeader) {
     const probe::ImageHeader hc = probe::readHeader(span(cut), {});
     EXPECT_EQ(hc.width, 64);
     EXPECT_EQ(hc.height, 32);
-    expectUndecodable(cut, "hdr without half its pixels");
+    expectRefused(cut, "hdr without half its pixels", true);
 }
 
 // ---- Shape ----

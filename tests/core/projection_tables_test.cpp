@@ -46,7 +46,8 @@ TEST(ProjectionTables, AgreesWithTheOracleOnEveryShape) {
     }
 }
 
-// A single bright texel anywhere: L_lm = L omega Y_lm(d) of that texel.
+// A single bright texel anywhere: L_lm = L omega Y_lm(d) of that texel (equirect: L times the
+// integral of Y_lm over it).
 void expectSingleTexel(Layout layout, int w, int h, int x, int y, const std::string& where) {
     const TexelGeometry g = texelGeometry(layout, w, h, x, y);
     Image im(w, h);
@@ -57,6 +58,9 @@ void expectSingleTexel(Layout layout, int w, int h, int x, int y, const std::str
     shEvaluate(2, g.direction, Y);
     RadianceSH expected(2);
     for (int k = 0; k < 9; ++k) expected.L[k] = glm::dvec3(1000, 2000, 3000) * g.solidAngle * Y[k];
+    // Equirect is exact for the image as pixels: the texel's integral of the basis, which the
+    // oracle takes by its own quadrature, not the basis at the centre.
+    if (layout == Layout::Equirect) expected = perTexelOracle(im, layout, 2);
     if (g.solidAngle <= 0) {
         for (const auto& v : proj.radiance.L) EXPECT_EQ(v, glm::dvec3(0.0)) << where;
         return;

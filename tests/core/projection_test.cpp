@@ -3,7 +3,8 @@
 // smooth environment in all layouts; frames; faces assembled into a strip.
 //
 // What is honest here. The contract's estimator is L_lm = sum_i L_i Y_lm(d_i) dOmega_i with the
-// exact texel solid angles: it is exact for a constant environment at any size, and for
+// exact texel solid angles (equirect: sum_i L_i times the integral of Y_lm over texel i, exact
+// for the image as pixels): it is exact for a constant environment at any size, and for
 // anything else it is a midpoint rule whose error falls as the texel size squared. The test
 // images hold what a perfect camera records, the texel average of L (2x2 sub-samples weighted by
 // the exact Jacobian). So each case checks two things:
@@ -146,15 +147,23 @@ void expectCoefficients(const LayoutCase& c, const std::vector<dvec3>& got,
     }
 }
 
-// The estimator of the contract, from the library's geometry and the exact basis.
+// The estimator of the contract: equirect, each texel's integral of the basis (the image as
+// pixels), from the independent geometry; the other layouts, the library's geometry and the
+// exact basis at the texel centre.
 std::vector<dvec3> discreteProjection(const probe::Image& image, Layout layout) {
     std::vector<dvec3> sum(9, dvec3(0.0));
     for (int y = 0; y < image.height; ++y)
         for (int x = 0; x < image.width; ++x) {
-            const probe::TexelGeometry g = probe::texelGeometry(layout, image.width, image.height, x, y);
-            if (g.solidAngle == 0.0) continue;
             const float* t = image.texel(x, y);
             const dvec3 radiance(t[0], t[1], t[2]);
+            if (layout == Layout::Equirect) {
+                const std::vector<double> basis =
+                    probe_test::referenceTexelBasis(layout, image.width, image.height, x, y, 2);
+                for (std::size_t k = 0; k < 9; ++k) sum[k] += radiance * basis[k];
+                continue;
+            }
+            const probe::TexelGeometry g = probe::texelGeometry(layout, image.width, image.height, x, y);
+            if (g.solidAngle == 0.0) continue;
             const auto basis = probe_test::exactOrder2Basis(g.direction);
             for (std::size_t k = 0; k < 9; ++k) sum[k] += radiance * basis[k] * g.solidAngle;
         }
@@ -197,12 +206,10 @@ TEST(Projection, FastPathEqualsTheOracleAtTinyAndOddSizes) {
         std::vector<dvec3> expected(25, dvec3(0.0));
         for (int y = 0; y < c.height; ++y)
             for (int x = 0; x < c.width; ++x) {
-                const double omega = probe_test::referenceTexelSolidAngle(c.layout, c.width, c.height, x, y);
-                if (omega == 0.0) continue;
-                const probe::TexelGeometry g = probe::texelGeometry(c.layout, c.width, c.height, x, y);
-                const std::vector<double> basis = probe_test::referenceBasis(4, g.direction);
+                const std::vector<double> basis =
+                    probe_test::referenceTexelBasis(c.layout, c.width, c.height, x, y, 4);
                 const float* t = image.texel(x, y);
-                for (std::size_t k = 0; k < 25; ++k) expected[k] += dvec3(t[0], t[1], t[2]) * basis[k] * omega;
+                for (std::size_t k = 0; k < basis.size(); ++k) expected[k] += dvec3(t[0], t[1], t[2]) * basis[k];
             }
         expectCoefficients(c, oracle.radiance.L, expected, 1e-12, "oracle vs contract sum, tiny/odd");
         const probe::Image flat(c.width, c.height);
@@ -283,21 +290,22 @@ TEST(Projection, BandLimitedEnvironmentInEveryLayout) {
 
 // ---- One bright texel ----
 
-// Its coefficients are L Y_k(d) dOmega with d and dOmega from the independent geometry.
+// Its coefficients are L times the texel's basis weights (referenceTexelBasis: equirect, the
+// integral of Y_k over the texel; the others, Y_k(d) dOmega), from the independent geometry.
 TEST(Projection, SingleBrightTexelGivesItsBasisTimesItsSolidAngle) {
     for (const LayoutCase& c : smallCases())
         for (const auto& [fx, fy] : {std::pair{0.5, 0.5}, std::pair{0.3, 0.7}, std::pair{0.55, 0.9}}) {
             const int x = int(fx * c.width), y = int(fy * c.height);
             const auto d = probe_test::referenceTexelDirection(c.layout, c.width, c.height, x, y);
             if (!d) continue;  // an empty cross cell
-            const double omega = probe_test::referenceTexelSolidAngle(c.layout, c.width, c.height, x, y);
             const dvec3 radiance(3.0, 7.0, 11.0);
             probe::Image image(c.width, c.height);
             for (int ch = 0; ch < 3; ++ch) image.texel(x, y)[ch] = float(radiance[ch]);
             const probe::Projection p = probe::project(image, c.layout, 4);
-            const std::vector<double> basis = probe_test::referenceBasis(4, *d);
+            const std::vector<double> basis =
+                probe_test::referenceTexelBasis(c.layout, c.width, c.height, x, y, 4);
             std::vector<dvec3> expected;
-            for (double yk : basis) expected.push_back(radiance * yk * omega);
+            for (double yk : basis) expected.push_back(radiance * yk);
             expectCoefficients(c, p.radiance.L, expected, 1e-6, "bright texel");
             const probe::Projection oracle = probe::project(image, c.layout, oracleOptions(4));
             expectCoefficients(c, oracle.radiance.L, expected, 1e-12, "bright texel (oracle path)");

@@ -246,6 +246,31 @@ std::optional<PixelSample> referenceSample(probe::Layout layout, int width, int 
     }
 }
 
+std::vector<double> referenceTexelBasis(probe::Layout layout, int width, int height, int x, int y,
+                                        int order) {
+    const std::size_t count = std::size_t((order + 1) * (order + 1));
+    if (layout != probe::Layout::Equirect) {
+        // The direction the library gives the texel (a rim texel's centre may fall outside the
+        // disc: layout_test checks these directions against the independent geometry).
+        const double omega = referenceTexelSolidAngle(layout, width, height, x, y);
+        if (omega == 0.0) return {};
+        std::vector<double> basis =
+            referenceBasis(order, probe::texelGeometry(layout, width, height, x, y).direction);
+        for (double& v : basis) v *= omega;
+        return basis;
+    }
+    std::vector<double> out(count, 0.0);
+    const int n = width <= 8 || height <= 4 ? 24 : 10;
+    for (const QuadratureNode& a : gaussLegendre(n, y, y + 1))
+        for (const QuadratureNode& b : gaussLegendre(n, x, x + 1)) {
+            const auto s = referenceSample(layout, width, height, b.x, a.x);
+            if (!s) continue;
+            const std::vector<double> basis = referenceBasis(order, s->direction);
+            for (std::size_t k = 0; k < count; ++k) out[k] += a.w * b.w * s->jacobian * basis[k];
+        }
+    return out;
+}
+
 std::optional<dvec3> referenceTexelDirection(probe::Layout layout, int width, int height, int x,
                                              int y) {
     const auto s = referenceSample(layout, width, height, x + 0.5, y + 0.5);
