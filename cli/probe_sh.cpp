@@ -55,7 +55,7 @@ options:
   --max-pixels N   refuse images with more pixels (default 134217728)
   --preview OUT.png  also render the preview image of GET /v1/probes/{id}/preview.png
                    (headless EGL), with its options:
-    --size N (256, up to 2048)  --exposure EV|auto (0)  --tonemap none|aces (none)
+    --size N (256, up to 2048)  --exposure EV|auto (auto)  --tonemap none|aces (none)
     --background 0|1 (0)  --light x,y,z|off  --intensity I|r,g,b  --specular S|r,g,b
     --hardness H  --ambient A|r,g,b  --env-strength S   (the point light is off by default)
   --help           this text

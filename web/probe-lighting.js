@@ -1,27 +1,26 @@
-// probe-lighting.js: light your own WebGL2 scene with a probe from probe-server.
+// probe-lighting.js: light your own WebGL2 or three.js scene with a probe from probe-server.
 //
 // The server answers a probe document whose `matrices` hold, per colour channel, the 4x4
 // matrix M of Ramamoorthi and Hanrahan (2001) with E(n) = n^T M n, n = (x, y, z, 1): the
 // irradiance arriving at a surface with unit normal n. A white Lambertian surface reflects
 // radiance E(n)/pi; one of albedo a reflects a E(n)/pi. The matrices are column-major, ready for
-// gl.uniformMatrix4fv(location, false, m). Normals are in the document's `frame`: `threejs`
-// (the default: right-handed, +Y up, as three.js's world and its equirect backgrounds) or
-// `paper` (the paper's frame: threejs with x negated).
+// gl.uniformMatrix4fv(location, false, m) or three.js's Matrix4.fromArray(m). Normals are in the
+// document's `frame`: `threejs` (the default: right-handed, +Y up, as three.js's world and its
+// equirect backgrounds) or `paper` (the paper's frame: threejs with x negated).
 //
-// Usage (a plain ES module, no build step):
+// GLSL_IRRADIANCE declares the three `uniform mat4` and `vec3 probeIrradiance(vec3 n)`; it has
+// no #version line, so it goes after your own (plain WebGL2) or into a three.js ShaderMaterial,
+// which writes the #version and its defines itself. Its uniforms are set either way:
 //
-//   import { fetchProbe, setIrradianceUniforms, GLSL_IRRADIANCE } from '/probe-lighting.js';
-//   const doc = await fetchProbe('http://127.0.0.1:8080', id, { frame: 'threejs' });
-//   const fs = `#version 300 es
-//   precision highp float;
-//   ${GLSL_IRRADIANCE}
-//   in vec3 vNormal; out vec4 color;
-//   void main() { color = vec4(probeIrradiance(normalize(vNormal)) / 3.14159265, 1.0); }`;
-//   // ... compile and link `program` ...
-//   setIrradianceUniforms(gl, program, doc);   // binds `program`, sets uMr, uMg, uMb
+//   plain WebGL2:  setIrradianceUniforms(gl, program, doc);   // binds `program`, sets uMr, uMg, uMb
+//   three.js:      new THREE.ShaderMaterial({ glslVersion: THREE.GLSL3,
+//                    uniforms: irradianceUniforms(doc, { Matrix4: THREE.Matrix4 }), ... });
 //
-// The colour written above is linear radiance: apply your exposure, tone map and sRGB encoding
-// (or render into an sRGB target) as for any other light.
+// The colour written is linear radiance: apply your exposure, tone map and sRGB encoding (or
+// render into an sRGB target) as for any other light. web/README.md shows both in full.
+
+// The uniforms' names of GLSL_IRRADIANCE.
+const DEFAULT_NAMES = Object.freeze({ r: 'uMr', g: 'uMg', b: 'uMb' });
 
 /** An error of the probe service, or of the network on the way to it. */
 export class ProbeError extends Error {
@@ -42,10 +41,11 @@ export class ProbeError extends Error {
  * @param {{r: string, g: string, b: string}} [names]
  * @returns {string} three `uniform mat4` declarations and `vec3 probeIrradiance(vec3 n)`
  */
-export function glslIrradiance(names = { r: 'uMr', g: 'uMg', b: 'uMb' }) {
+export function glslIrradiance(names = DEFAULT_NAMES) {
   return `// Irradiance of a probe (Ramamoorthi and Hanrahan 2001): E(n) = n^T M n, n = (x, y, z, 1),
 // per channel; n is a unit normal in the probe document's frame. Set the matrices with
-// setIrradianceUniforms(gl, program, doc). A Lambertian surface of albedo a reflects a E(n)/pi.
+// setIrradianceUniforms(gl, program, doc) (WebGL2) or irradianceUniforms(doc) (three.js).
+// A Lambertian surface of albedo a reflects a E(n)/pi.
 uniform mat4 ${names.r};
 uniform mat4 ${names.g};
 uniform mat4 ${names.b};
@@ -56,7 +56,10 @@ vec3 probeIrradiance(vec3 n) {
 `;
 }
 
-/** The snippet to paste into a GLSL ES 3.00 shader: uniforms uMr, uMg, uMb and probeIrradiance(n). */
+/**
+ * The snippet to paste into a GLSL ES 3.00 shader, after its #version line (a three.js
+ * ShaderMaterial writes that line itself): uniforms uMr, uMg, uMb and probeIrradiance(n).
+ */
 export const GLSL_IRRADIANCE = glslIrradiance();
 
 function joinUrl(baseUrl, path) {
@@ -149,7 +152,7 @@ export async function fetchProbe(baseUrl, id, { frame, order, layout, sun, signa
  * @param {{r: string, g: string, b: string}} [names]  the uniforms' names
  * @throws {Error} when the program has no active uniform of one of the names
  */
-export function setIrradianceUniforms(gl, program, doc, names = { r: 'uMr', g: 'uMg', b: 'uMb' }) {
+export function setIrradianceUniforms(gl, program, doc, names = DEFAULT_NAMES) {
   checkDocument(doc);
   gl.useProgram(program);
   for (const c of ['r', 'g', 'b']) {
@@ -157,6 +160,46 @@ export function setIrradianceUniforms(gl, program, doc, names = { r: 'uMr', g: '
     if (location === null)
       throw new Error(`the program has no active uniform mat4 ${names[c]} (is it used by the shader?)`);
     gl.uniformMatrix4fv(location, false, new Float32Array(doc.matrices[c]));
+  }
+}
+
+/**
+ * The three irradiance matrices of `doc` as three.js uniform objects, for a ShaderMaterial's
+ * `uniforms`: { uMr: { value }, uMg: { value }, uMb: { value } }.
+ * @param {object} doc  a probe document (or anything with matrices {r, g, b}; for sun=1 the
+ *        residual: { matrices: doc.residual.matrices })
+ * @param {{names?: {r: string, g: string, b: string}, Matrix4?: Function}} [options]
+ *        names: the uniforms' names (as glslIrradiance(names)); Matrix4: three.js's THREE.Matrix4,
+ *        so that each value is `new Matrix4().fromArray(m)`; without it each value is a
+ *        column-major Float32Array(16), which three.js's uniforms accept too
+ * @returns {Object<string, {value: object}>}
+ */
+export function irradianceUniforms(doc, { names = DEFAULT_NAMES, Matrix4 } = {}) {
+  checkDocument(doc);
+  const uniforms = {};
+  for (const c of ['r', 'g', 'b']) {
+    const m = doc.matrices[c];
+    uniforms[names[c]] = { value: Matrix4 ? new Matrix4().fromArray(m) : new Float32Array(m) };
+  }
+  return uniforms;
+}
+
+/**
+ * Puts the matrices of another document into uniform objects made by irradianceUniforms (in
+ * place: a material that holds them draws the new probe at its next render).
+ * @param {Object<string, {value: object}>} uniforms  e.g. material.uniforms
+ * @param {object} doc  a probe document
+ * @param {{r: string, g: string, b: string}} [names]
+ * @throws {Error} when `uniforms` lacks one of the names
+ */
+export function updateIrradianceUniforms(uniforms, doc, names = DEFAULT_NAMES) {
+  checkDocument(doc);
+  for (const c of ['r', 'g', 'b']) {
+    const u = uniforms && uniforms[names[c]];
+    if (!u || !u.value) throw new Error(`the uniforms have no ${names[c]} (made by irradianceUniforms?)`);
+    const m = doc.matrices[c];
+    if (typeof u.value.fromArray === 'function') u.value.fromArray(m);
+    else u.value.set(m);
   }
 }
 

@@ -286,13 +286,13 @@ TEST(PreviewParams, ParsesTheLightsAndKeysThemOnlyWhenOn) {
               "&specular=0.25,0.25,0.25&hardness=40&ambient=0.01,0.02,0.03&env_strength=0.5");
     // Defaults of the light's own parameters, spelled out once the light is on.
     EXPECT_EQ(canonicalPreviewParams(parsePreviewParams({{"light", "0,0,-3"}})),
-              "size=256&exposure=0&tonemap=none&background=0&light=0,0,-3&intensity=1,1,1"
+              "size=256&exposure=auto&tonemap=none&background=0&light=0,0,-3&intensity=1,1,1"
               "&specular=0.5,0.5,0.5&hardness=32&ambient=0,0,0&env_strength=1");
     // Ambient or env_strength alone turn the lighting on without a light.
     EXPECT_EQ(canonicalPreviewParams(parsePreviewParams({{"env_strength", "0"}})),
-              "size=256&exposure=0&tonemap=none&background=0&ambient=0,0,0&env_strength=0");
+              "size=256&exposure=auto&tonemap=none&background=0&ambient=0,0,0&env_strength=0");
     EXPECT_EQ(canonicalPreviewParams(parsePreviewParams({{"ambient", "0.5"}, {"hardness", "3"}})),
-              "size=256&exposure=0&tonemap=none&background=0&ambient=0.5,0.5,0.5&env_strength=1");
+              "size=256&exposure=auto&tonemap=none&background=0&ambient=0.5,0.5,0.5&env_strength=1");
     const PreviewRequest r = makePreviewRequest(IrradianceMatrices{}, 0.0, p);
     EXPECT_EQ(r.lighting.light.position, p.lighting.light.position);
     EXPECT_EQ(validatePreviewRequest(r), "");

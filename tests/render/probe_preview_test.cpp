@@ -48,7 +48,7 @@ TEST(EnvironmentCache, MakesOncePerKeyAndDropsTheLeastRecentlyUsed) {
 TEST(ProbePreview, RequestCarriesTheProbesMatricesAndParams) {
     ProbeResult probe;
     probe.matrices.g[1][2] = 0.25;
-    PreviewParams params{.size = 77, .exposureEv = -2.0, .tonemap = Tonemap::Aces, .background = false};
+    PreviewParams params{.size = 77, .exposureEv = -2.0, .tonemap = Tonemap::Aces, .background = false, .autoExposure = false};
     PreviewRequest r = makePreviewRequest(probe, params, std::make_shared<Image>(2, 1), "k");
     EXPECT_EQ(r.matrices.g[1][2], 0.25);
     EXPECT_EQ(r.size, 77);
@@ -68,9 +68,12 @@ TEST(PreviewParams, ParsesTheContractsQueryAndRefusesBadValues) {
     EXPECT_EQ(p.tonemap, Tonemap::Aces);
     EXPECT_TRUE(p.background);
     EXPECT_EQ(canonicalPreviewParams(p), "size=65&exposure=-1.5&tonemap=aces&background=1");
-    EXPECT_EQ(canonicalPreviewParams(parsePreviewParams({})), "size=256&exposure=0&tonemap=none&background=0");
+    EXPECT_EQ(canonicalPreviewParams(parsePreviewParams({})), "size=256&exposure=auto&tonemap=none&background=0");
     EXPECT_EQ(parsePreviewParams({{"exposure", "+2"}}).exposureEv, 2.0);
     EXPECT_TRUE(parsePreviewParams({{"exposure", "auto"}}).autoExposure);
+    EXPECT_TRUE(parsePreviewParams({}).autoExposure) << "exposure=auto is the default";
+    EXPECT_FALSE(parsePreviewParams({{"exposure", "0"}}).autoExposure) << "an explicit EV wins";
+    EXPECT_FALSE(parsePreviewParams({{"exposure", "auto"}, {"exposure", "1"}}).autoExposure) << "the last one wins";
     for (const QueryPairs& bad : std::vector<QueryPairs>{{{"size", "0"}},
                                                          {{"size", "4097"}},
                                                          {{"size", "12px"}},
@@ -131,7 +134,7 @@ TEST_P(RealProbes, PreviewWithBackgroundMatchesTheCpu) {
         });
         // Expose so that the mean radiance (E/pi of a uniform sky) lands at 0.18, as a user would.
         const double ev = std::round(std::log2(0.18 / std::max(probe.stats.mean.y, 1e-9)));
-        PreviewParams params{.size = 128, .exposureEv = ev, .tonemap = Tonemap::None, .background = true};
+        PreviewParams params{.size = 128, .exposureEv = ev, .tonemap = Tonemap::None, .background = true, .autoExposure = false};
         PreviewRequest request = makePreviewRequest(probe, params, environment, backgroundKey(GetParam().file, GetParam().layout, frame));
         const RenderResult png = sharedRenderer().renderNow(request);
         ASSERT_TRUE(png.ok()) << png.error;

@@ -65,7 +65,7 @@ const std::vector<ParameterSpec>& previewParameters() {
         query("size", {{"type", "string"}, {"pattern", "^[+]?[0-9]+$"}, {"default", "256"}},
               "width and height in pixels, 1..2048"),
         query("exposure",
-              {{"type", "string"}, {"pattern", R"(^(auto|[+-]?[0-9.eE+-]+)$)"}, {"default", "0"}},
+              {{"type", "string"}, {"pattern", R"(^(auto|[+-]?[0-9.eE+-]+)$)"}, {"default", "auto"}},
               "EV in -64..64, or auto (the probe's auto exposure)"),
         query("tonemap", oneOf({"none", "aces"}, "none"), "tone curve before sRGB"),
         query("background", oneOf({"0", "1"}, "0"), "1: the environment behind the sphere"),

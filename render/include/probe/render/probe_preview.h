@@ -31,15 +31,15 @@
 
 namespace probe::render {
 
-// The preview's query parameters (DESIGN.md): size=N&exposure=EV&tonemap=none|aces&background=0|1,
+// The preview's query parameters (DESIGN.md): size=N&exposure=EV|auto (default auto)&tonemap=none|aces&background=0|1,
 // and the lights (all off by default; preview.h, PreviewLighting):
 //   light=x,y,z|off  intensity=I|r,g,b  specular=S|r,g,b  hardness=H  ambient=A|r,g,b  env_strength=S
 struct PreviewParams {
     int size = 256;           // 1..2048 (kMaxPreviewSize)
-    double exposureEv = 0.0;  // `exposure`: a finite number in -64..64
+    double exposureEv = 0.0;  // `exposure`: a finite number in -64..64, read when autoExposure is off
     Tonemap tonemap = Tonemap::None;
     bool background = false;
-    bool autoExposure = false;  // `exposure=auto`: the probe's auto exposure EV instead
+    bool autoExposure = true;  // `exposure=auto` (the default): the probe's auto exposure EV; an EV turns it off
     PreviewLighting lighting{}; // off unless light, ambient or env_strength say otherwise
 };
 
