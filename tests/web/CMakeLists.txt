@@ -20,3 +20,18 @@ foreach(_export threejs babylon_gltf)
     set_tests_properties(web.${_export}_export PROPERTIES FIXTURES_REQUIRED web_node_modules)
   endif()
 endforeach()
+
+# web/README.md's three.js embedding blocks, run as written in the pinned `three` in headless
+# Chromium against the real probe-server (threejs_embedding_test.mjs). Fails, never skips, when
+# node, npm, chromium or probe-server is missing.
+if(PROBE_NODE AND TARGET probe-server)
+  add_test(NAME web.threejs_embedding
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_export_test.sh threejs_embedding_test.mjs $<TARGET_FILE:probe-server>)
+else()
+  add_test(NAME web.threejs_embedding COMMAND sh -c "echo 'FAIL: the three.js embedding test needs node and probe-server'; exit 1")
+endif()
+set_tests_properties(web.threejs_embedding PROPERTIES
+  RESOURCE_LOCK tests_web_node_modules TIMEOUT 300 LABELS web)
+if(TEST web_npm_ci)
+  set_tests_properties(web.threejs_embedding PROPERTIES FIXTURES_REQUIRED web_node_modules)
+endif()

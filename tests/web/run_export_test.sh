@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# CTest driver of the Node.js export tests (threejs_export_test.mjs, babylon_gltf_export_test.mjs):
-# needs node and npm; installs the pinned packages of package-lock.json when node_modules lacks
-# one of them (npm ci --offline from the cache first).
-# usage: run_export_test.sh TEST.mjs PROBE_SH SHARED_DIR
+# CTest driver of the Node.js tests that need the npm packages (threejs_export_test.mjs,
+# babylon_gltf_export_test.mjs, threejs_embedding_test.mjs): needs node and npm; installs the
+# pinned packages of package-lock.json when node_modules lacks one of them (npm ci --offline
+# from the cache first), then runs the test with the remaining arguments.
+# usage: run_export_test.sh TEST.mjs ARGS...   (the export tests: PROBE_SH SHARED_DIR;
+#        the embedding test: PROBE_SERVER)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 script=$1; shift
