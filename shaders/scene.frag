@@ -3,7 +3,8 @@
 // of Lambertian surfaces lit by the irradiance matrices, the environment behind it, seen by an
 // orbiting perspective camera. Drawn with fullscreen.vert; common.glsl is inserted after the
 // first line as for the preview. Everything (scene, camera, matrices, environment) is in the
-// probe document's frame. A surface of albedo a shows a E(n)/pi, times an optional ambient
+// frame threejs: the page converts a document of another frame (web/frames.js), so the picture
+// does not depend on the frame its numbers are given in. A surface of albedo a shows a E(n)/pi, times an optional ambient
 // occlusion term (the analytic occlusion of a sphere; the box counts as its inscribed sphere),
 // an approximation the matrices alone do not give: the matrices light an unoccluded surface.
 // With uLighting = 1 the preview's lights (preview.frag) light it too: uEnvStrength
@@ -23,8 +24,7 @@ uniform float uExposureEv;  // pixel = 2^EV * value
 uniform int uTonemap;       // 0: none (clamp), 1: aces
 uniform int uEnvironmentSource;  // 0: uEnvironment (equirect), 1: the SH radiance uSh
 uniform sampler2D uEnvironment;  // equirect radiance in the three.js convention, top row first
-uniform float uEnvironmentMirrorX;  // -1 when the frame is `paper` (the image is in threejs)
-uniform vec3 uSh[9];        // radiance coefficients L_lm, index l*l + l + m (frame of the doc)
+uniform vec3 uSh[9];        // radiance coefficients L_lm, index l*l + l + m, frame threejs
 uniform int uShCount;       // 4 (order 1) or 9 (order 2)
 uniform int uOcclusion;     // 1: ambient occlusion between the objects and the floor
 uniform vec3 uCameraPosition;
@@ -42,7 +42,7 @@ uniform vec3 uLightIntensity;  // irradiance facing the light at distance 1 (1/d
 uniform vec3 uSpecular;        // Blinn-Phong specular colour
 uniform float uHardness;       // Blinn exponent, >= 1
 uniform int uSun;              // 1: the matrices are the residual's, the sun is a light
-uniform vec3 uSunDirection;    // unit, toward the sun, the document's frame
+uniform vec3 uSunDirection;    // unit, toward the sun, frame threejs
 uniform vec3 uSunIrradiance;   // on a surface facing the sun
 
 in vec2 vPosition;
@@ -144,7 +144,7 @@ vec3 shRadiance(vec3 d) {
 
 vec3 environment(vec3 d) {
     if (uEnvironmentSource == 1) return shRadiance(d);
-    return texture(uEnvironment, equirectUv(vec3(uEnvironmentMirrorX * d.x, d.y, d.z))).rgb;
+    return texture(uEnvironment, equirectUv(d)).rgb;
 }
 
 // The point light's contribution at p (normal n, toward the eye v): blinnPhong's Lambertian

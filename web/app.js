@@ -3,8 +3,9 @@
 // after the #version line as the C++ renderer does), and a small ray-cast scene
 // (shaders/scene.frag) lit by the same matrices in #scene.
 //
-// URL parameters: probe (id), tonemap (none|aces), exposure (EV, or `auto`: the document's
-// exposure.ev less the normalisation already applied, as preview.png), and optionally order, frame,
+// URL parameters: probe (id), tonemap (none|aces), exposure (EV, or `auto`, the default: the
+// document's exposure.ev less the normalisation already applied, as preview.png), sun (1: "sun
+// from the probe", as preview.png?sun=1), and optionally order, frame,
 // layout (override what the probe was uploaded with), and the preview's lights (light, intensity,
 // specular, hardness, ambient, env_strength: parsed, checked and meant exactly as
 // render/src/probe_preview.cpp does for preview.png). document.body.dataset.state is
@@ -71,10 +72,11 @@ async function showSun() {
   }
   if (!state.sun || !state.doc) return;
   const found = state.sunDoc.sun;
-  showMessage(found ? `Sun from the probe: direction (${found.direction.map((v) => v.toFixed(3)).join(', ')}); the scene shows the residual SH and the sun with its shadows.`
-    : `The probe has no sun: ${state.sunDoc.stats.sun.reason}. The scene shows the residual, which is the whole probe.`);
+  showMessage(found ? `Sun from the probe: direction (${found.direction.map((v) => v.toFixed(3)).join(', ')}); both views show the residual SH and the sun, the scene with its shadows.`
+    : `The probe has no sun: ${state.sunDoc.stats.sun.reason}. The views show the residual, which is the whole probe.`);
   showDocument();
-  drawScene();
+  renderAll();
+  updateUrl();
   setState('rendered');
 }
 
@@ -84,8 +86,8 @@ function renderAll() {
   showTimings();
 }
 
-// The page's URL follows what it shows: ?probe=ID&order&frame[&layout]&tonemap&exposure and the
-// lights that differ from their defaults, a link that reopens the same view.
+// The page's URL follows what it shows: ?probe=ID&order&frame[&layout]&tonemap&exposure[&sun=1]
+// and the lights that differ from their defaults, a link that reopens the same view.
 function updateUrl() {
   const q = new URLSearchParams(location.search);
   if (state.doc) {
@@ -97,6 +99,8 @@ function updateUrl() {
   }
   q.set('tonemap', state.tonemap);
   q.set('exposure', exposureParam());
+  if (state.sun) q.set('sun', '1');
+  else q.delete('sun');
   for (const key of LIGHT_KEYS) q.delete(key);
   for (const [key, value] of lightingParams(state.lighting)) q.append(key, value);
   history.replaceState(null, '', `${location.pathname}?${queryString(q)}`);
@@ -142,7 +146,8 @@ function setExposure(ev, fromSlider) {
     if (ev > Number(slider.max)) slider.max = String(Math.ceil(ev));
     slider.value = String(ev);
   }
-  $('exposure-value').textContent = `${ev >= 0 ? '+' : ''}${ev.toFixed(ev === Math.round(ev * 10) / 10 ? 1 : 2)} EV`;
+  const text = `${ev >= 0 ? '+' : ''}${ev.toFixed(ev === Math.round(ev * 10) / 10 ? 1 : 2)} EV`;
+  $('exposure-value').textContent = !state.exposureAuto ? text : state.doc ? `${text} (auto)` : 'auto';
 }
 
 function redraw() {
@@ -208,7 +213,9 @@ function wireControls() {
     } else if (state.doc) {
       showMessage('');
       showDocument();
-      queueScene();
+      redraw();
+    } else {
+      updateUrl();
     }
   });
   for (const id of LIGHT_CONTROL_IDS) $(id).addEventListener('input', onLightControl);
@@ -246,6 +253,12 @@ function readUrl() {
     state.exposure = ev;
   }
   setExposure(state.exposure, false);
+  const sun = q.get('sun');
+  if (sun !== null) {
+    if (sun !== '0' && sun !== '1') throw new Error(`the URL parameter sun=${sun} is not allowed; use 0 or 1`);
+    state.sun = sun === '1';
+  }
+  $('sun').checked = state.sun;
   try {
     state.lighting = lightingFromQuery(q);
   } catch (e) {

@@ -12,7 +12,7 @@ export const state = {
   doc: null,
   params: { layout: 'auto', order: '2', frame: 'threejs' },
   exposure: 0,
-  exposureAuto: false,  // exposure=auto: follow the document's suggestion
+  exposureAuto: true,   // exposure=auto (the default, as preview.png's): follow the document's suggestion
   tonemap: 'none',
   occlusion: true,
   sun: false,         // #scene's "sun from the probe" (sun=1)
@@ -35,20 +35,31 @@ export function showMessage(text, kind = 'info') {
   box.className = text ? kind : '';
 }
 
-// A message a person can act on: the server's own words, what the status means, what to try.
-export function describeError(error, what) {
-  if (!(error instanceof ProbeError)) return `${what} failed: ${error && error.message ? error.message : error}`;
-  const hints = {
+// What to try after an error answer, by its code first, then its status; a hint never repeats
+// what the server's message already says (a 415 whose message lists the formats it expected
+// only says to pick one of them).
+function hintFor(error) {
+  const byCode = {
+    corrupt_image: 'The file is damaged or cut short: export or download it again.',
+  };
+  const byStatus = {
     400: 'Check the layout, order and frame choices.',
     404: 'The server does not know this probe (its cache may have been cleared): upload the file again.',
     413: 'The file is too large for this server: use a smaller image (for example a 1k or 2k version).',
-    415: 'The server cannot decode this file: upload an HDR image (Radiance .hdr, OpenEXR, PFM, PNG, ...).',
+    415: /expected/.test(error.message) ? 'Choose a file in one of those formats.'
+      : 'The server cannot decode this file: upload an HDR image (Radiance .hdr, OpenEXR, PFM, PNG, ...).',
     422: 'The image decoded but cannot be used: check its layout (2:1 equirect, 1:1 angular or mirror ball, 4:3 cross, 6:1 strip) and that it has no NaN or infinite pixels.',
     429: 'The server is busy: try again in a moment.',
     503: 'The server cannot do this now: try again later.',
   };
+  return byCode[error.code] || byStatus[error.status] || '';
+}
+
+// A message a person can act on: the server's own words, what the status means, what to try.
+export function describeError(error, what) {
+  if (!(error instanceof ProbeError)) return `${what} failed: ${error && error.message ? error.message : error}`;
   const status = error.status ? ` (HTTP ${error.status}${error.code ? `, ${error.code}` : ''})` : '';
-  const hint = hints[error.status] ? ` ${hints[error.status]}` : '';
+  const hint = hintFor(error) ? ` ${hintFor(error)}` : '';
   const text = error.message.replace(/[.\s]+$/, '');
   return `${what} failed${status}: ${text}.${hint}`;
 }
@@ -76,6 +87,14 @@ export function autoExposureEv(doc) {
 
 export function exposureParam() {
   return state.exposureAuto ? 'auto' : String(Math.round(state.exposure * 1000) / 1000);
+}
+
+// The sun=1 document while "sun from the probe" is on and it belongs to the probe, order and
+// frame shown (its `residual` and `sun` light the views); null otherwise.
+export function sunDocument() {
+  const doc = state.doc, s = state.sunDoc;
+  if (!state.sun || !doc || !s || s.id !== doc.id || s.order !== doc.order || s.frame !== doc.frame || !s.residual) return null;
+  return s;
 }
 
 export function pick(obj, ...keys) {

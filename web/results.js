@@ -3,7 +3,7 @@
 
 import { lightingParams } from './lighting-params.js';
 import { statsRows } from './stats-rows.js';
-import { $, autoExposureEv, exposureParam, queryString, state } from './page.js';
+import { $, autoExposureEv, exposureParam, queryString, state, sunDocument } from './page.js';
 
 const fmt = (x) => (Number.isFinite(x) ? (Math.abs(x) >= 1e4 || (x !== 0 && Math.abs(x) < 1e-3) ? x.toExponential(3) : x.toFixed(4)) : String(x));
 
@@ -41,19 +41,36 @@ export function showDocument() {
     (doc.irradiance[k] || []).forEach((v, i) => cell(row, fmt(v), `num c${i}`));
     body.appendChild(row);
   });
-  const m = doc.matrices;
-  $('matrices').value = ['r', 'g', 'b']
-    .map((c) => `const M${c} = new Float32Array([${m[c].map((v) => v.toPrecision(7)).join(', ')}]);`)
-    .join('\n');
-  const sun = state.sun && state.sunDoc && state.sunDoc.id === doc.id ? state.sunDoc : null;
+  const sun = sunDocument();
+  $('matrices').value = matricesText(doc, sun);
+  $('matrices-what').textContent = sun ? `: what lights the scene, the residual SH and ${sun.sun ? 'the sun' : 'no sun (the probe has none)'}, frame ${doc.frame}`
+    : `: the probe's irradiance, frame ${doc.frame}`;
   showStats(sun ? { ...(doc.stats || {}), sun: sun.stats.sun } : doc.stats || {}, sun ? sun.sun : null);
   const auto = $('auto-exposure');
   const ev = autoExposureEv(doc);
   auto.hidden = ev === null;
   if (ev !== null) auto.textContent = `Auto exposure (${ev >= 0 ? '+' : ''}${ev.toFixed(2)} EV)`;
   const q = new URLSearchParams({ order: String(doc.order), frame: doc.frame });
+  if (state.sun) q.set('sun', '1');
   $('json-link').href = `v1/probes/${doc.id}?${q}`;
   $('preview-link').href = previewHref();
+}
+
+const literal = (v) => v.map((x) => x.toPrecision(7)).join(', ');
+
+// The Matrices panel's text (what Copy copies): the matrices that light the scene, as
+// Float32Array literals in the document's frame; with "sun from the probe" (its sun=1 document
+// `sun`) the residual's matrices and the sun as a directional light.
+export function matricesText(doc, sun) {
+  const m = sun ? sun.residual.matrices : doc.matrices;
+  const lines = ['r', 'g', 'b'].map((c) => `const M${c} = new Float32Array([${literal(m[c])}]);`);
+  if (!sun) return lines.join('\n');
+  const header = sun.sun
+    ? `// sun=1, frame ${doc.frame}: E(n) = n^T M n (the residual SH) + sunIrradiance max(dot(n, sunDirection), 0)`
+    : `// sun=1, frame ${doc.frame}: the probe has no sun (${sun.stats.sun.reason}); the residual SH is the whole probe`;
+  const sunLines = sun.sun ? [`const sunDirection = [${literal(sun.sun.direction)}];  // unit, toward the sun`,
+    `const sunIrradiance = [${literal(sun.sun.irradiance)}];  // on a surface facing the sun`] : [];
+  return [header, ...lines, ...sunLines].join('\n');
 }
 
 // The Statistics panel: a labelled row per figure (stats-rows.js), a heading row per block.
@@ -81,10 +98,12 @@ function showStats(stats, sun) {
   }
 }
 
-// The server's preview of what #view shows (with the background), for the link.
+// The server's preview of what #view shows (with the background), for the link: frame threejs,
+// the views' own (frames.js), and sun=1 while "sun from the probe" is on.
 export function previewHref() {
   const doc = state.doc;
-  const pq = new URLSearchParams({ size: '512', exposure: exposureParam(), tonemap: state.tonemap, background: '1', order: String(doc.order), frame: doc.frame });
+  const pq = new URLSearchParams({ size: '512', exposure: exposureParam(), tonemap: state.tonemap, background: '1', order: String(doc.order), frame: 'threejs' });
+  if (state.sun) pq.set('sun', '1');
   for (const [key, value] of lightingParams(state.lighting)) pq.set(key, value);
   return `v1/probes/${doc.id}/preview.png?${queryString(pq)}`;
 }

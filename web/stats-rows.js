@@ -35,11 +35,21 @@ function generic(value) {
   return String(value);
 }
 
+// The document carries orders 1 and 2 (order=1|2); the error model also gives order 0 (the
+// constant alone) and orders 3 and 4, an estimate of what more coefficients would give.
+function orderLabel(order) {
+  const count = (order + 1) ** 2;
+  if (order === 1 || order === 2) return { label: `order ${order}` };
+  if (order === 0) return { label: 'order 0 (the constant alone)', title: 'the error of L00 alone: 1 coefficient' };
+  return { label: `order ${order} (estimate, ${count} coefficients)`,
+    title: `an estimate of what ${count} coefficients would give; the server answers order 1 or 2 (9 coefficients at most)` };
+}
+
 function irradianceErrorRows(e) {
   const rows = [{ heading: true, label: 'SH irradiance error (% of the mean E)', title: `of luminance, relative to the ${e.relative_to || 'mean brute-force irradiance'}` }];
   const byOrder = Array.isArray(e.by_order) ? e.by_order
     : [1, 2].filter((o) => e[`order_${o}`]).map((o) => ({ order: o, ...e[`order_${o}`] }));
-  for (const o of byOrder) rows.push({ label: `order ${o.order}`, value: `mean ${percent(o.mean)}, max ${percent(o.max)}` });
+  for (const o of byOrder) rows.push({ ...orderLabel(o.order), value: `mean ${percent(o.mean)}, max ${percent(o.max)}` });
   if (e.normals !== undefined) rows.push({ label: 'normals', value: String(e.normals) });
   if (e.reference !== undefined) rows.push({ label: 'reference', value: `${String(e.reference).replace('x', ' × ')} texels`, title: 'the brute-force sum runs over a copy of this size' });
   if (Number.isFinite(e.ms)) rows.push({ label: 'computed in', value: `${short(e.ms)} ms` });

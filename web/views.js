@@ -4,7 +4,8 @@
 import { setIrradianceUniforms } from './probe-lighting.js';
 import { assembleShader, context, emptyTexture, fetchText, fitCanvas, link } from './gl.js';
 import { lightingOn } from './lighting-params.js';
-import { $, fail, state } from './page.js';
+import { toViewFrame } from './frames.js';
+import { $, fail, state, sunDocument } from './page.js';
 
 // The uniforms of preview.frag (and scene.frag), all of them every time, as preview_pass.cpp.
 function setLightingUniforms(gl, u, l) {
@@ -47,8 +48,31 @@ export async function setUpGraphics() {
   state.timings['shader fetch + compile (page)'] = performance.now() - t0;
 }
 
+// What lights both views, in their own frame (threejs, frames.js): the document's matrices, or
+// while "sun from the probe" has its sun=1 document the residual's matrices and the sun (none
+// when the probe has no sun: the residual is then the whole probe); and the document's
+// coefficients, for the scene's SH background.
+function viewLighting() {
+  const doc = state.doc, s = sunDocument();
+  return toViewFrame(doc.frame, {
+    matrices: s ? s.residual.matrices : doc.matrices,
+    coefficients: doc.coefficients,
+    sunDirection: s && s.sun ? s.sun.direction : null,
+  });
+}
+
+function setSunUniforms(gl, u, lighting) {
+  const sun = sunDocument();
+  gl.uniform1i(u.uSun, lighting.sunDirection ? 1 : 0);
+  if (lighting.sunDirection) {
+    gl.uniform3fv(u.uSunDirection, lighting.sunDirection);
+    gl.uniform3fv(u.uSunIrradiance, sun.sun.irradiance);
+  }
+}
+
 // #view: fullscreen.vert + preview.frag without background, so every sphere pixel is
-// sRGB(tonemap(2^EV E(n)/pi)) (with the lights on, their sum) and outside is transparent.
+// sRGB(tonemap(2^EV E(n)/pi)) (with the lights on, their sum; with the sun, the residual's
+// E(n) plus the sun's) and outside is transparent: preview.png with the same parameters.
 export function drawView() {
   const { gl, canvas, prog, vao, environment } = gfx.view;
   fitCanvas(canvas, true);
@@ -56,8 +80,10 @@ export function drawView() {
   gl.viewport(0, 0, canvas.width, canvas.height);
   gl.clearColor(0, 0, 0, 0);
   gl.clear(gl.COLOR_BUFFER_BIT);
-  setIrradianceUniforms(gl, prog.program, state.doc);
+  const lighting = viewLighting();
+  setIrradianceUniforms(gl, prog.program, lighting);
   const u = prog.uniforms;
+  setSunUniforms(gl, u, lighting);
   gl.uniform1f(u.uExposureEv, state.exposure);
   gl.uniform1i(u.uTonemap, state.tonemap === 'aces' ? 1 : 0);
   if (u.uBackground) gl.uniform1i(u.uBackground, 0);
@@ -111,17 +137,9 @@ function cameraBasis() {
   return { pos, forward, right, up };
 }
 
-// The sun for #scene while "sun from the probe" is on and its sun=1 document (state.sunDoc, of
-// the same probe, order and frame) has arrived: the residual's matrices and the sun (null when
-// the probe has none: the residual is then the whole probe). Otherwise null.
-function sceneSun() {
-  const doc = state.doc, s = state.sunDoc;
-  if (!state.sun || !s || s.id !== doc.id || s.order !== doc.order || s.frame !== doc.frame || !s.residual) return null;
-  return { matrices: s.residual.matrices, sun: s.sun };
-}
-
 // #scene: fullscreen.vert + scene.frag, the ray-cast scene lit by the same matrices and lights
-// (with the sun toggle, the residual's matrices and the sun as a directional light).
+// (with the sun toggle, the residual's matrices and the sun as a directional light), in the
+// views' frame.
 export function drawScene() {
   const sc = gfx.scene;
   const { gl, canvas, prog, vao } = sc;
@@ -129,23 +147,17 @@ export function drawScene() {
   const t0 = performance.now();
   const useImage = uploadEnvironment();
   gl.viewport(0, 0, canvas.width, canvas.height);
-  const sun = sceneSun();
-  setIrradianceUniforms(gl, prog.program, sun ? { matrices: sun.matrices } : state.doc);
+  const lighting = viewLighting();
+  setIrradianceUniforms(gl, prog.program, lighting);
   const u = prog.uniforms;
-  const doc = state.doc;
-  gl.uniform1i(u.uSun, sun && sun.sun ? 1 : 0);
-  if (sun && sun.sun) {
-    gl.uniform3fv(u.uSunDirection, sun.sun.direction);
-    gl.uniform3fv(u.uSunIrradiance, sun.sun.irradiance);
-  }
+  setSunUniforms(gl, u, lighting);
   gl.uniform1f(u.uExposureEv, state.exposure);
   gl.uniform1i(u.uTonemap, state.tonemap === 'aces' ? 1 : 0);
   gl.uniform1i(u.uEnvironmentSource, useImage ? 0 : 1);
-  if (u.uEnvironmentMirrorX) gl.uniform1f(u.uEnvironmentMirrorX, doc.frame === 'paper' ? -1 : 1);
   const sh = new Float32Array(27);
-  doc.coefficients.slice(0, 9).forEach((c, k) => sh.set(c.slice(0, 3), k * 3));
+  lighting.coefficients.slice(0, 9).forEach((c, k) => sh.set(c.slice(0, 3), k * 3));
   if (u.uSh) gl.uniform3fv(u.uSh, sh);
-  if (u.uShCount) gl.uniform1i(u.uShCount, doc.coefficients.length >= 9 ? 9 : 4);
+  if (u.uShCount) gl.uniform1i(u.uShCount, lighting.coefficients.length >= 9 ? 9 : 4);
   gl.uniform1i(u.uOcclusion, state.occlusion ? 1 : 0);
   setLightingUniforms(gl, u, state.lighting);  // the same lights, in the scene's world
   const cam = cameraBasis();

@@ -348,8 +348,9 @@ SunExtraction extractSun(const Image& image, Layout layout, const RadianceSH& fu
     }
     out.sun = sun;
     out.residual = residualOf(full, replaced);
-    out.reason = "found: " + std::to_string(core.size()) + " texels above the threshold " +
-                 number(out.threshold) + ", " + std::to_string(sun.texels) + " replaced";
+    const auto texels = [](std::size_t n) { return std::to_string(n) + (n == 1 ? " texel" : " texels"); };
+    out.reason = "found: " + texels(core.size()) + " above the threshold " + number(out.threshold) + ", " +
+                 std::to_string(sun.texels) + " replaced";
     out.errors = modelErrors(image, layout, full, out.residual, sun, replaced);
     return out;
 }
