@@ -137,6 +137,18 @@ TEST(Sun, NoneInAProbeWithoutADominantLight) {
     EXPECT_NE(w.sun->reason.find("not compact"), std::string::npos) << w.sun->reason;
 }
 
+TEST(Sun, TheReasonCountsItsTexelsInWords) {
+    // One bright texel: "1 texel above the threshold", not "1 texels".
+    Image image = probe_test::renderSky(Layout::Equirect, 128, 64);
+    for (int c = 0; c < 3; ++c) image.texel(40, 12)[c] = 5e4f;
+    ProbeOptions o;
+    o.layout = Layout::Equirect;
+    o.sun = true;
+    const ProbeResult r = analyzeImage(image, o);
+    ASSERT_TRUE(r.sun && r.sun->sun) << (r.sun ? r.sun->reason : "");
+    EXPECT_EQ(r.sun->reason.rfind("found: 1 texel above the threshold ", 0), 0u) << r.sun->reason;
+}
+
 TEST(Sun, WithoutSunTheResultHasNoReport) {
     const Image sky = probe_test::renderSky(Layout::Equirect, 64, 32);
     ProbeOptions o;
