@@ -251,6 +251,7 @@ function readUrl() {
     const ev = Number(exposure);
     if (exposure.trim() === '' || !Number.isFinite(ev)) throw new Error(`the URL parameter exposure=${exposure} is not allowed; use a number of EV (e.g. -1 or 0.5) or auto`);
     state.exposure = ev;
+    state.exposureAuto = false;  // an explicit EV wins over the default, auto
   }
   setExposure(state.exposure, false);
   const sun = q.get('sun');

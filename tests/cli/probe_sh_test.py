@@ -136,6 +136,14 @@ if code == 0:
                 E = sum(M[ch][b * 4 + a] * v[a] * v[b] for a in range(4) for b in range(4))
                 worst = max(worst, abs(raw[(i * 33 + j) * 3 + c] - srgb8(0.5 * E / math.pi)))
     check(worst <= 1, f"--preview pixels = sRGB(2^EV E(n)/pi) (worst {worst}/255)")
+# The default exposure is auto, as for preview.png; an explicit EV wins.
+shots = {}
+for name, args in (("default", []), ("auto", ["--exposure", "auto"]), ("zero", ["--exposure", "0"])):
+    out_png = os.path.join(work, f"exposure_{name}.png")
+    c, _, e = run("--preview", out_png, "--size", "33", *args, side)
+    shots[name] = open(out_png, "rb").read() if c == 0 else None
+check(shots["default"] is not None and shots["default"] == shots["auto"], "--preview without --exposure is --exposure auto")
+check(shots["zero"] is not None and shots["zero"] != shots["default"], "--exposure 0 wins over the default")
 code, _, err = run("--preview", png, "--size", "4097", side)
 check(code == 2, f"--preview --size 4097 is a usage error ({err.strip()[:60]})")
 

@@ -15,68 +15,27 @@
 
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn, spawnSync } from 'node:child_process';
+import { spawnSync } from 'node:child_process';
 import crypto from 'node:crypto';
 import fs from 'node:fs';
-import net from 'node:net';
 import os from 'node:os';
 import path from 'node:path';
-import { fileURLToPath, pathToFileURL } from 'node:url';
+import { pathToFileURL } from 'node:url';
+import { REPO, launchChromium, startProbeServer } from './browser_support.mjs';
+import { floorShadowPoints, generatedProbe, irradiance, sceneCamera, srgb8, sunnyProbe } from './test_probes.mjs';
 
-const HERE = path.dirname(fileURLToPath(import.meta.url));
-const REPO = path.resolve(HERE, '..', '..');
 const SERVER = process.env.PROBE_SERVER || process.argv[2] || path.join(REPO, 'build', 'bin', 'probe-server');
-const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
 const ARTIFACTS = process.env.PAGE_TEST_ARTIFACTS || path.join(REPO, 'artifacts', 'page');
 const SHARED = process.env.PROBE_SHARED_DIR || path.resolve(REPO, '..', 'shared');
-const CHROMIUM_ARGS = ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--disable-quic',
-  '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
 const TOLERANCE = 2;  // of 255
 
 let browser;
 let server;
-let serverLog = '';
 let base;
-let cacheDir;
 let uploadedId;
 
 // ------------------------------------------------------------------------------------------
-// The probe: an equirect PFM (three.js convention) with a sky gradient, a warm sun lobe and a
-// brown ground, so that every SH band matters and the sphere has colour everywhere.
-
-function generatedProbe(width = 128, height = 64) {
-  const header = Buffer.from(`PF\n${width} ${height}\n-1.0\n`, 'latin1');
-  const data = Buffer.alloc(width * height * 12);
-  const sun = [0.45, 0.62, 0.64];
-  const sl = Math.hypot(...sun);
-  for (let y = 0; y < height; ++y) {
-    const theta = (Math.PI * (y + 0.5)) / height;
-    for (let x = 0; x < width; ++x) {
-      const phi = (2 * Math.PI * (x + 0.5)) / width - Math.PI;
-      const d = [Math.cos(phi) * Math.sin(theta), Math.cos(theta), Math.sin(phi) * Math.sin(theta)];
-      const s = Math.max(0, (d[0] * sun[0] + d[1] * sun[1] + d[2] * sun[2]) / sl) ** 12;
-      let c;
-      if (d[1] >= 0) c = [0.25 + 0.2 * d[1], 0.35 + 0.15 * d[1], 0.6 + 0.2 * d[1]];
-      else c = [0.32, 0.22, 0.14];
-      c = c.map((v, i) => v + 5 * s * [1.0, 0.75, 0.45][i]);
-      const row = height - 1 - y;  // PFM rows run bottom to top
-      for (let i = 0; i < 3; ++i) data.writeFloatLE(c[i], ((row * width + x) * 3 + i) * 4);
-    }
-  }
-  return Buffer.concat([header, data]);
-}
-
-// ------------------------------------------------------------------------------------------
 // Expected pixels
-
-function irradiance(m, n) {
-  const v = [n[0], n[1], n[2], 1];
-  return ['r', 'g', 'b'].map((c) => {
-    let e = 0;
-    for (let col = 0; col < 4; ++col) for (let row = 0; row < 4; ++row) e += v[row] * m[c][col * 4 + row] * v[col];
-    return e;
-  });
-}
 
 function aces(color) {  // common.glsl's tonemapAces
   const inM = [[0.59719, 0.35458, 0.04823], [0.07600, 0.90834, 0.01566], [0.02840, 0.13383, 0.83777]];
@@ -86,14 +45,13 @@ function aces(color) {  // common.glsl's tonemapAces
   return mul(outM, mul(inM, color.map((c) => c / 0.6)).map(fit)).map((c) => Math.min(Math.max(c, 0), 1));
 }
 
-function srgb8(x) {
-  x = Math.min(Math.max(x, 0), 1);
-  return Math.round(255 * (x <= 0.0031308 ? 12.92 * x : 1.055 * x ** (1 / 2.4) - 0.055));
-}
-
-function expectedPixel(doc, ev, tonemap, x, y) {
+// `lighting`: a document (its matrices), or { matrices, sun } with sun=1's residual matrices and
+// sun (direction, irradiance): E(n) = n^T M n + irradiance max(n.d, 0).
+function expectedPixel(lighting, ev, tonemap, x, y) {
   const n = [x, y, Math.sqrt(Math.max(0, 1 - x * x - y * y))];
-  let c = irradiance(doc.matrices, n).map((e) => Math.max(0, (2 ** ev * e) / Math.PI));
+  const sun = lighting.sun;
+  const cos = sun ? Math.max(0, n[0] * sun.direction[0] + n[1] * sun.direction[1] + n[2] * sun.direction[2]) : 0;
+  let c = irradiance(lighting.matrices, n).map((e, i) => Math.max(0, (2 ** ev * (e + (sun ? sun.irradiance[i] * cos : 0))) / Math.PI));
   c = tonemap === 'aces' ? aces(c) : c.map((v) => Math.min(v, 1));
   return c.map(srgb8);
 }
@@ -195,62 +153,15 @@ async function shot(page, name) {
 
 // ------------------------------------------------------------------------------------------
 
-// playwright-core from tests/web/node_modules, installed from package-lock.json when missing
-// (npm ci --offline from npm's cache first, then from the registry).
-async function loadPlaywright() {
-  const entry = path.join(HERE, 'node_modules', 'playwright-core', 'index.mjs');
-  if (!fs.existsSync(entry)) {
-    console.log(`# installing the npm packages of package-lock.json into ${HERE}/node_modules`);
-    const npm = (args) => spawnSync('npm', args, { cwd: HERE, stdio: ['ignore', 'inherit', 'inherit'] });
-    let r = npm(['ci', '--offline', '--no-audit', '--no-fund']);
-    if (r.error || r.status !== 0) r = npm(['ci', '--no-audit', '--no-fund']);
-    if (r.error) throw new Error(`npm is missing (${r.error.message}): the page test needs Node.js and npm (Debian: apt-get install nodejs npm)`);
-    if (!fs.existsSync(entry)) throw new Error(`playwright-core is missing and 'npm ci' in ${HERE} did not install it (exit ${r.status})`);
-  }
-  return import(pathToFileURL(entry).href);
-}
-
-function freePort() {
-  return new Promise((resolve, reject) => {
-    const s = net.createServer();
-    s.once('error', reject);
-    s.listen(0, '127.0.0.1', () => {
-      const { port } = s.address();
-      s.close(() => resolve(port));
-    });
-  });
-}
-
 before(async () => {
-  if (!fs.existsSync(CHROMIUM))
-    throw new Error(`Chromium is missing (${CHROMIUM}): install Debian's chromium (script/bootstrap does), or set CHROMIUM`);
-  const { chromium } = await loadPlaywright();
-  if (!fs.existsSync(SERVER)) throw new Error(`probe-server is missing (${SERVER}): build it first (script/build)`);
-  cacheDir = fs.mkdtempSync(path.join(os.tmpdir(), 'page-test-cache-'));
-  const port = await freePort();
-  base = `http://127.0.0.1:${port}`;
-  server = spawn(SERVER, ['--host', '127.0.0.1', '--port', String(port), '--cache-dir', cacheDir, '--web-root', REPO],
-    { stdio: ['ignore', 'pipe', 'pipe'] });
-  server.stdout.on('data', (d) => { serverLog += d; });
-  server.stderr.on('data', (d) => { serverLog += d; });
-  const exited = new Promise((resolve) => server.once('exit', (code) => resolve(code)));
-  let up = false;
-  for (let i = 0; i < 150 && !up; ++i) {
-    const code = await Promise.race([exited, new Promise((r) => setTimeout(() => r(undefined), 100))]);
-    if (code !== undefined) throw new Error(`probe-server exited with ${code}: ${serverLog.slice(-500)}`);
-    up = await fetch(`${base}/healthz`).then((r) => r.ok, () => false);
-  }
-  if (!up) throw new Error(`probe-server did not answer /healthz within 15 s: ${serverLog.slice(-500)}`);
-  browser = await chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
+  server = await startProbeServer(SERVER);
+  base = server.base;
+  browser = await launchChromium();
 });
 
 after(async () => {
   if (browser) await browser.close();
-  if (server && server.exitCode === null) {
-    server.kill('SIGTERM');
-    await new Promise((r) => { server.once('exit', r); setTimeout(r, 3000); });
-  }
-  if (cacheDir) fs.rmSync(cacheDir, { recursive: true, force: true });
+  if (server) await server.stop();
 });
 
 test('an upload through the file input draws #view = sRGB(2^EV E(n)/pi)', async () => {
@@ -341,8 +252,9 @@ test('?probe=ID with tonemap, exposure and frame parameters', async () => {
   assert.equal(await page.inputValue('#tonemap'), 'aces');
   assert.equal(await page.inputValue('#frame'), 'paper');
   assert.equal(Number(await page.inputValue('#exposure')), 0.5);
-  const doc = await getDoc(uploadedId, '?frame=paper');
-  assert.equal(doc.frame, 'paper');
+  assert.equal((await getDoc(uploadedId, '?frame=paper')).frame, 'paper');
+  // The picture is in the views' own frame whatever the document's: the threejs document's.
+  const doc = await getDoc(uploadedId, '?frame=threejs');
   await checkView(page, doc, 0.5, 'aces');
   await checkSceneDrawn(page);
   // Orbiting the scene with the mouse changes the scene, not #view.
@@ -367,20 +279,30 @@ test('?probe=ID with tonemap, exposure and frame parameters', async () => {
   await page.selectOption('#tonemap', 'none');
   await page.selectOption('#order', '1');
   await page.waitForFunction(() => document.querySelectorAll('#coefficients tbody tr').length === 4 && document.body.dataset.state === 'rendered');
-  await checkView(page, await getDoc(uploadedId, '?frame=paper&order=1'), 0.5, 'none');
+  await checkView(page, await getDoc(uploadedId, '?frame=threejs&order=1'), 0.5, 'none');
   assert.match(page.url(), /tonemap=none/);
   // The server's suggested exposure (doc.exposure.ev), one click away.
-  const order1 = await getDoc(uploadedId, '?frame=paper&order=1');
+  const order1 = await getDoc(uploadedId, '?frame=threejs&order=1');
   if (order1.exposure && Number.isFinite(order1.exposure.ev)) {
     const ev = order1.exposure.ev - Math.log2(order1.exposure.normalization_scale || 1);
     await page.click('#auto-exposure');
     await page.waitForFunction(() => new URL(location.href).searchParams.get('exposure') === 'auto');
     await checkView(page, order1, ev, 'none');
-    // exposure=auto in the URL, as for preview.png.
-    await page.goto(`${base}/?probe=${uploadedId}&exposure=auto&tonemap=aces`);
-    assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+    // exposure=auto in the URL, as for preview.png, and by default: the URL then says auto.
     const doc2 = await getDoc(uploadedId);
-    await checkView(page, doc2, doc2.exposure.ev - Math.log2(doc2.exposure.normalization_scale || 1), 'aces');
+    const auto = doc2.exposure.ev - Math.log2(doc2.exposure.normalization_scale || 1);
+    assert.ok(Math.abs(auto) > 0.5, `the generated probe's auto exposure (${auto} EV) must differ from 0 for this check`);
+    for (const query of ['&exposure=auto', '']) {
+      await page.goto(`${base}/?probe=${uploadedId}${query}&tonemap=aces`);
+      assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+      await checkView(page, doc2, auto, 'aces');
+      assert.equal(new URL(await page.evaluate(() => location.href)).searchParams.get('exposure'), 'auto', `?probe=ID${query}: the URL says exposure=auto`);
+      assert.match(await page.textContent('#exposure-value'), /\(auto\)/);
+    }
+    // An explicit EV wins.
+    await page.goto(`${base}/?probe=${uploadedId}&exposure=0&tonemap=aces`);
+    assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+    await checkView(page, doc2, 0, 'aces');
   }
   assert.deepEqual(page.errors, []);
   await shot(page, 'page-stored.png');
@@ -389,10 +311,13 @@ test('?probe=ID with tonemap, exposure and frame parameters', async () => {
 
 // The C++ EGL renderer's preview of the generated probe: from the server, or (when the server
 // was built without its renderer) from probe-sh --preview beside it; null with the reason.
-// `lights`: the preview's light parameters ({ light: '2,2,2', intensity: '5', ... }).
-async function cppPreview(size, exposure, tonemap, lights = {}) {
+// `lights`: the preview's light parameters ({ light: '2,2,2', intensity: '5', ... }); exposure
+// undefined: left out (the default, auto); `probe`: another probe than the generated one, with
+// its id and file, and sun=1.
+async function cppPreview(size, exposure, tonemap, lights = {}, probe = { id: uploadedId, file: generatedProbe(), sun: false }) {
   const lightQuery = Object.entries(lights).map(([k, v]) => `&${k}=${encodeURIComponent(v).replace(/%2C/g, ',')}`).join('');
-  const url = `${base}/v1/probes/${uploadedId}/preview.png?size=${size}&exposure=${exposure}&tonemap=${tonemap}&background=0${lightQuery}`;
+  const exposureQuery = exposure === undefined ? '' : `&exposure=${exposure}`;
+  const url = `${base}/v1/probes/${probe.id}/preview.png?size=${size}${exposureQuery}&tonemap=${tonemap}&background=0${lightQuery}${probe.sun ? '&sun=1' : ''}`;
   const r = await fetch(url);
   if (r.status === 200) return { png: Buffer.from(await r.arrayBuffer()), source: 'GET preview.png' };
   const why = await r.text();
@@ -401,11 +326,12 @@ async function cppPreview(size, exposure, tonemap, lights = {}) {
   if (!fs.existsSync(probeSh)) return { skip: `the server has no preview renderer (${why.trim()}) and there is no ${probeSh}` };
   const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'page-test-preview-'));
   try {
-    fs.writeFileSync(path.join(dir, 'generated.pfm'), generatedProbe());
+    fs.writeFileSync(path.join(dir, 'probe.pfm'), probe.file);
     const out = path.join(dir, 'preview.png');
     const lightArgs = Object.entries(lights).flatMap(([k, v]) => [`--${k.replace('_', '-')}`, v]);
-    const p = spawnSync(probeSh, ['--preview', out, '--size', String(size), '--exposure', String(exposure), '--tonemap', tonemap,
-      ...lightArgs, path.join(dir, 'generated.pfm')], { encoding: 'utf8' });
+    const exposureArgs = exposure === undefined ? [] : ['--exposure', String(exposure)];
+    const p = spawnSync(probeSh, ['--preview', out, '--size', String(size), ...exposureArgs, '--tonemap', tonemap,
+      ...lightArgs, ...(probe.sun ? ['--sun', '1'] : []), path.join(dir, 'probe.pfm')], { encoding: 'utf8' });
     if (p.status !== 0 || !fs.existsSync(out)) return { skip: `the server has no preview renderer and probe-sh --preview failed: ${(p.stderr || '').trim()}` };
     return { png: fs.readFileSync(out), source: 'probe-sh --preview' };
   } finally {
@@ -560,8 +486,10 @@ test('the light parameters: #view equals preview.png with the same lights; light
   for (let i = 0; i < litScene.px.length; i += 4) if (litScene.px[i] !== plainScene.px[i] || litScene.px[i + 1] !== plainScene.px[i + 1]) ++sceneChanged;
   assert.ok(sceneChanged > 0.02 * litScene.w * litScene.h, `the point light changes only ${sceneChanged} scene pixels`);
   // The server's preview with the same parameters.
+  // The page opened without exposure, the preview asked without it: both exposure=auto.
+  assert.equal(new URL(await page.evaluate(() => location.href)).searchParams.get('exposure'), 'auto');
   const compare = async (lights, what) => {
-    const preview = await cppPreview(w, 0, 'none', lights);
+    const preview = await cppPreview(w, undefined, 'none', lights);
     if (preview.skip) return preview.skip;
     const r = await compareViewWithPng(page, preview.png);
     assert.ok(!r.error, r.error);
@@ -701,52 +629,9 @@ test('the ambient-occlusion toggle changes the scene near the contact points, no
 });
 
 // ------------------------------------------------------------------------------------------
-// "Sun from the probe" (sun=1 in #scene)
+// "Sun from the probe" (sun=1 in #view and #scene)
 
-// An equirect PFM (the same mapping as generatedProbe) of a dim sky over a dim ground with a
-// small bright sun disc of angular radius `radiusDeg` toward `sun` (behind the scene, high, so
-// that sphere A's shadow falls on the floor in front of it, toward the camera).
-function sunnyProbe(sun, width = 256, height = 128, radiusDeg = 2.5) {
-  const header = Buffer.from(`PF\n${width} ${height}\n-1.0\n`, 'latin1');
-  const data = Buffer.alloc(width * height * 12);
-  const sl = Math.hypot(...sun);
-  const cosRadius = Math.cos((radiusDeg * Math.PI) / 180);
-  for (let y = 0; y < height; ++y) {
-    const theta = (Math.PI * (y + 0.5)) / height;
-    for (let x = 0; x < width; ++x) {
-      const phi = (2 * Math.PI * (x + 0.5)) / width - Math.PI;
-      const d = [Math.cos(phi) * Math.sin(theta), Math.cos(theta), Math.sin(phi) * Math.sin(theta)];
-      let c = d[1] >= 0 ? [0.22, 0.27, 0.38] : [0.18, 0.15, 0.12];
-      if ((d[0] * sun[0] + d[1] * sun[1] + d[2] * sun[2]) / sl >= cosRadius) c = [400, 360, 300];
-      const row = height - 1 - y;  // PFM rows run bottom to top
-      for (let i = 0; i < 3; ++i) data.writeFloatLE(c[i], ((row * width + x) * 3 + i) * 4);
-    }
-  }
-  return Buffer.concat([header, data]);
-}
-
-// The page's default camera (state.camera in web/page.js, cameraBasis in web/views.js: yaw
-// 0.35, pitch 0.3, distance 4.4 around (0, 0.5, 0), 45 degrees vertically): scene point ->
-// drawing-buffer pixel (row 0 = bottom), and the camera's position.
-function sceneCamera(w, h) {
-  const [yaw, pitch, dist] = [0.35, 0.3, 4.4];
-  const pos = [dist * Math.cos(pitch) * Math.sin(yaw), 0.5 + dist * Math.sin(pitch), dist * Math.cos(pitch) * Math.cos(yaw)];
-  const norm = (v) => { const l = Math.hypot(...v); return v.map((x) => x / l); };
-  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
-  const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-  const forward = norm([-pos[0], 0.5 - pos[1], -pos[2]]);
-  const right = norm(cross(forward, [0, 1, 0]));
-  const up = cross(right, forward);
-  const tanY = Math.tan((45 * Math.PI) / 360), tanX = tanY * (w / h);
-  const project = (p) => {
-    const d = p.map((v, i) => v - pos[i]);
-    const z = dot(d, forward);
-    return [((dot(d, right) / (z * tanX) + 1) / 2) * w, ((dot(d, up) / (z * tanY) + 1) / 2) * h];
-  };
-  return { pos, project };
-}
-
-test('"sun from the probe": the floor in a sphere\'s sun shadow is darker than beside it; off, the page is as before', async () => {
+test('"sun from the probe": #view as preview.png?sun=1, the floor in a sphere\'s sun shadow darker than beside it, the URL, links and matrices follow; off, the page is as before', async () => {
   const sunTarget = [-0.35, 0.8, -0.5];
   const up = await fetch(`${base}/v1/probes?layout=equirect`, { method: 'POST', headers: { 'Content-Type': 'application/octet-stream' }, body: sunnyProbe(sunTarget) });
   assert.equal(up.status, 201, `upload of the sunny probe: ${up.status} ${await up.clone().text()}`);
@@ -773,38 +658,40 @@ test('"sun from the probe": the floor in a sphere\'s sun shadow is darker than b
   await nextFrames(page);
   assert.equal(sunRequests.length, 1, 'the toggle fetches the sun=1 document once');
   const view1 = await readCanvas(page, 'view'), scene1 = await readCanvas(page, 'scene');
-  assert.ok(view1.px.equals(view0.px), 'the sun toggle changes nothing in #view');
+  // #view shows what lights the scene: the residual plus the sun, as preview.png?sun=1.
+  await checkView(page, { matrices: doc.residual.matrices, sun: doc.sun }, 0, 'none');
+  assert.ok(!view1.px.equals(view0.px), 'the sun toggle changes #view');
+  const preview = await cppPreview(view1.w, 0, 'none', {}, { id, file: sunnyProbe(sunTarget), sun: true });
+  if (!preview.skip) {
+    const r = await compareViewWithPng(page, preview.png);
+    assert.ok(!r.error, r.error);
+    assert.equal(r.alphaMismatch, 0, 'the sphere covers the same pixels');
+    assert.equal(r.over, 0, `${r.over} channel values differ from ${preview.source} with sun=1 by more than ${TOLERANCE}/255 (max ${r.maxDiff})`);
+    console.log(`# sun on: #view vs ${preview.source} sun=1: ${r.compared} pixels, max difference ${r.maxDiff}/255`);
+  } else {
+    console.log(`# sun on: #view not compared with the C++ preview: ${preview.skip}`);
+  }
+  // The URL, the links and the Matrices panel follow: sun=1, the residual's matrices and the sun.
+  const url = new URL(await page.evaluate(() => location.href));
+  assert.equal(url.searchParams.get('sun'), '1', 'the URL keeps sun=1');
+  const previewLink = new URL(await page.getAttribute('#preview-link', 'href'), base);
+  assert.equal(previewLink.searchParams.get('sun'), '1', 'the server preview link carries sun=1');
+  assert.equal(new URL(await page.getAttribute('#json-link', 'href'), base).searchParams.get('sun'), '1', 'the JSON link carries sun=1');
+  const matrices = await page.inputValue('#matrices');
+  const literal = (v) => v.map((x) => x.toPrecision(7)).join(', ');
+  for (const c of ['r', 'g', 'b']) assert.ok(matrices.includes(`const M${c} = new Float32Array([${literal(doc.residual.matrices[c])}]);`), `the Matrices panel gives the residual's M${c}: ${matrices}`);
+  assert.ok(matrices.includes(`const sunDirection = [${literal(doc.sun.direction)}];`) && matrices.includes(`const sunIrradiance = [${literal(doc.sun.irradiance)}];`), `the Matrices panel gives the sun: ${matrices}`);
+  assert.ok(!matrices.includes(literal(doc.matrices.r)), 'not the whole probe\'s matrices');
 
-  // Floor points near sphere A's shadow, each classed by rays against bounding spheres of the
-  // three objects (the box's circumscribed sphere): in the shadow (the ray toward the sun
-  // passes well inside sphere A), lit (it passes well clear of all three), and seen by the
-  // camera (the ray to the camera passes clear of all three), away from the floor's faded rim.
+  // Sphere A's shadow on the floor (test_probes.mjs: floor points classed by rays).
   const { w, h } = scene1;
   const cam = sceneCamera(w, h);
-  const objects = [[[-0.85, 0.62, 0.15], 0.62], [[0.78, 0.34, 0.72], 0.34], [[0.55, 0.42, -0.75], 0.42 * Math.sqrt(3)]];
-  const rayDistance = (o, dir, c, tMax) => {  // distance from c to the segment o + t dir, 0 <= t <= tMax (dir unit)
-    const v = c.map((x, i) => x - o[i]);
-    const t = Math.min(tMax, Math.max(0, v[0] * dir[0] + v[1] * dir[1] + v[2] * dir[2]));
-    return Math.hypot(...v.map((x, i) => x - t * dir[i]));
-  };
-  const centre = objects[0][0].map((x, i) => x - (objects[0][0][1] / d[1]) * d[i]);  // A's centre along -d onto y = 0
+  const { shadow, lit } = floorShadowPoints(d, cam.pos);
   const luminance = (img, p) => {
     const [x, y] = cam.project(p).map(Math.round);
     const o = (y * w + x) * 4;
     return (img.px[o] + img.px[o + 1] + img.px[o + 2]) / 3;
   };
-  const shadow = [], lit = [];
-  for (let dx = -1.2; dx <= 1.2; dx += 0.03) {
-    for (let dz = -1.2; dz <= 1.2; dz += 0.03) {
-      const p = [centre[0] + dx, 0, centre[2] + dz];
-      if (Math.hypot(p[0], p[2]) > 0.8 * 3.2) continue;
-      const toCam = cam.pos.map((x, i) => x - p[i]);
-      const camDist = Math.hypot(...toCam);
-      if (objects.some(([c, r]) => rayDistance(p, toCam.map((x) => x / camDist), c, camDist) < 1.1 * r)) continue;
-      if (rayDistance(p, d, objects[0][0], 100) < 0.8 * objects[0][1]) shadow.push(p);
-      else if (objects.every(([c, r]) => rayDistance(p, d, c, 100) > 1.2 * r)) lit.push(p);
-    }
-  }
   assert.ok(shadow.length >= 20 && lit.length >= 20, `visible floor points: ${shadow.length} in the shadow, ${lit.length} lit`);
   const mean = (img, set) => set.reduce((s, p) => s + luminance(img, p), 0) / set.length;
   const onGap = mean(scene1, lit) - mean(scene1, shadow);
@@ -815,6 +702,33 @@ test('"sun from the probe": the floor in a sphere\'s sun shadow is darker than b
   let darkerShadow = 0;
   for (const p of shadow) if (luminance(scene1, p) < Math.min(...lit.map((q) => luminance(scene1, q)))) ++darkerShadow;
   assert.ok(darkerShadow >= 0.9 * shadow.length, `only ${darkerShadow} of ${shadow.length} shadowed floor points are darker than every lit one`);
+
+  // Frame paper: other numbers, the same picture (the shadow is not mirrored).
+  await page.selectOption('#frame', 'paper');
+  await page.waitForFunction(() => document.body.dataset.state === 'rendered' && new URL(location.href).searchParams.get('frame') === 'paper'
+    && document.getElementById('matrices').value.includes('frame paper'));
+  await nextFrames(page);
+  const paper = await getDoc(id, '?sun=1&frame=paper');
+  assert.ok((await page.inputValue('#matrices')).includes(`const sunDirection = [${literal(paper.sun.direction)}];`), 'frame paper: the sun in the paper frame');
+  for (const [name, before] of [['view', view1], ['scene', scene1]]) {
+    const now = await readCanvas(page, name);
+    let most = 0;
+    for (let i = 0; i < now.px.length; ++i) most = Math.max(most, Math.abs(now.px[i] - before.px[i]));
+    assert.ok(most <= 1, `frame paper changes #${name} by ${most}/255 (the picture must not depend on the frame)`);
+  }
+  await page.selectOption('#frame', 'threejs');
+  await page.waitForFunction(() => document.body.dataset.state === 'rendered' && document.getElementById('matrices').value.includes('frame threejs'));
+  await nextFrames(page);
+
+  // A shared link reopens with the sun.
+  const again = await newPage(NARROW);
+  await again.goto(url.href);
+  await again.waitForFunction(() => document.body.dataset.state === 'rendered' && document.getElementById('matrices').value.includes('sunDirection'), null, { timeout: 60000 });
+  await nextFrames(again);
+  assert.equal(await again.isChecked('#sun'), true, 'the link with sun=1 opens with the toggle on');
+  assert.ok((await readCanvas(again, 'view')).px.equals(view1.px) && (await readCanvas(again, 'scene')).px.equals(scene1.px), 'the shared link shows the same #view and #scene');
+  assert.deepEqual(again.errors, []);
+  await again.close();
 
   // The Statistics panel shows the sun: its direction, colour and the errors of both models.
   const stats = Object.fromEntries(await page.evaluate(() => [...document.querySelectorAll('#stats tr')]
@@ -830,12 +744,15 @@ test('"sun from the probe": the floor in a sphere\'s sun shadow is darker than b
   await checkPanelsFit(page, 'sun on');
   await shot(page, 'page-sun.png');
 
+  const requestsBeforeOff = sunRequests.length;
   await page.uncheck('#sun');
   await nextFrames(page);
   const view2 = await readCanvas(page, 'view'), scene2 = await readCanvas(page, 'scene');
   assert.ok(view2.px.equals(view0.px) && scene2.px.equals(scene0.px), 'turned off, #view and #scene are byte for byte as before');
   assert.equal(await page.textContent('#stats'), stats0, 'turned off, the Statistics panel is as before');
-  assert.equal(sunRequests.length, 1, 'turning it off fetches nothing');
+  assert.equal(new URL(await page.evaluate(() => location.href)).searchParams.get('sun'), null, 'turned off, the URL drops sun');
+  assert.ok(!(await page.inputValue('#matrices')).includes('sun'), 'turned off, the Matrices panel gives the whole probe\'s matrices');
+  assert.equal(sunRequests.length, requestsBeforeOff, 'turning it off fetches nothing');
   assert.deepEqual(page.errors, []);
   await page.close();
 });
@@ -894,6 +811,11 @@ test('the result panels read well: labelled rows, tuples, errors with units, not
   const e2 = doc.stats.irradiance_error.by_order[2];
   assert.equal(stats['order 2'], `mean ${Number((100 * e2.mean).toPrecision(3))} %, max ${Number((100 * e2.max).toPrecision(3))} %`);
   assert.match(stats['solid angle sum'], /^12\.57 sr$/);
+  // The error model's orders beyond what `order` accepts say they are an estimate.
+  for (const o of [3, 4]) {
+    const e = doc.stats.irradiance_error.by_order[o];
+    assert.equal(stats[`order ${o} (estimate, ${(o + 1) ** 2} coefficients)`], `mean ${Number((100 * e.mean).toPrecision(3))} %, max ${Number((100 * e.max).toPrecision(3))} %`, `the order ${o} row`);
+  }
   assert.match(await page.textContent('#stats'), /SH irradiance error.*Window: none/s);
   await shot(page, 'page-results.png');
   await page.setViewportSize(NARROW);
@@ -907,6 +829,64 @@ test('the result panels read well: labelled rows, tuples, errors with units, not
   const text = rows.map((r) => `${r.label} ${r.value ?? ''}`);
   assert.ok(text.includes('requested 0.1 %') && text.includes('projected 512 × 256 texels'), text.join('; '));
   assert.deepEqual(text.filter((s) => s.includes('{') || s.includes('[object')), []);
+});
+
+// What a phone (390 px) and a desktop (1280 px) show: nothing wider than the viewport (a table
+// wider than its panel scrolls inside its .table-scroll box, which fits), the coefficient table
+// readable (every cell whole, 12 px type or more, each column reachable by scrolling its box),
+// and the results within the first screen or one tap away (the Go to link).
+async function checkViewportFit(page, width) {
+  const r = await page.evaluate(() => {
+    const vw = document.documentElement.clientWidth;
+    const outside = [...document.querySelectorAll('body *')]
+      .filter((e) => !e.closest('.table-scroll table') && e.getClientRects().length > 0)
+      .map((e) => ({ e, box: e.getBoundingClientRect() }))
+      .filter(({ box }) => box.right > vw + 0.5 || box.left < -0.5)
+      .map(({ e, box }) => `${e.tagName.toLowerCase()}${e.id ? '#' + e.id : ''}.${e.className} ${Math.round(box.left)}..${Math.round(box.right)}`);
+    const box = document.querySelector('#coefficients').closest('.table-scroll');
+    const cells = [...document.querySelectorAll('#coefficients td, #coefficients th')];
+    const clipped = cells.filter((c) => c.scrollWidth > c.clientWidth).map((c) => c.textContent);
+    const small = cells.filter((c) => parseFloat(getComputedStyle(c).fontSize) < 12).length;
+    const last = document.querySelector('#coefficients tbody tr td:last-child');
+    box.scrollLeft = box.scrollWidth;
+    const lastBox = last.getBoundingClientRect(), boxRect = box.getBoundingClientRect();
+    const lastReachable = lastBox.right <= boxRect.right + 0.5 && lastBox.left >= boxRect.left - 0.5;
+    box.scrollLeft = 0;
+    return { vw, scrollWidth: document.documentElement.scrollWidth, outside, clipped, small, lastReachable,
+      overflowX: getComputedStyle(box).overflowX, boxScrolls: box.scrollWidth > box.clientWidth };
+  });
+  assert.equal(r.vw, width);
+  assert.ok(r.scrollWidth <= width, `${width} px: the page is ${r.scrollWidth} px wide`);
+  assert.deepEqual(r.outside, [], `${width} px: elements reach outside the viewport`);
+  assert.deepEqual(r.clipped, [], `${width} px: coefficient cells cut off`);
+  assert.equal(r.small, 0, `${width} px: coefficient cells in type under 12 px`);
+  assert.equal(r.overflowX, 'auto', 'the coefficient table scrolls inside its box');
+  assert.ok(r.lastReachable, `${width} px: the last column of the coefficient table cannot be scrolled into view`);
+  return r;
+}
+
+test('at 390 and 1280 px nothing is wider than the viewport, tables scroll inside their panels, the results are one tap away', async () => {
+  assert.ok(uploadedId, 'needs the upload of the first test');
+  for (const viewport of [{ width: 390, height: 844 }, { width: 1280, height: 900 }]) {
+    const page = await newPage(viewport);
+    await page.goto(`${base}/?probe=${uploadedId}`);
+    assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+    const r = await checkViewportFit(page, viewport.width);
+    await checkPanelsFit(page, `${viewport.width} px`);
+    // The results: in the first screen, or one tap on the Go to link away.
+    const top = async () => page.evaluate(() => document.getElementById('results').getBoundingClientRect().top);
+    const jump = page.locator('#jump a[href="#results"]');
+    const jumpBox = await jump.boundingBox();
+    assert.ok(jumpBox && jumpBox.y + jumpBox.height <= viewport.height, `${viewport.width} px: the link to the results is not in the first screen`);
+    const firstScreen = (await top()) < viewport.height;
+    await jump.click();
+    await page.waitForFunction(() => Math.abs(document.getElementById('results').getBoundingClientRect().top) < 2);
+    assert.ok((await top()) < viewport.height, 'one tap brings the results into view');
+    await shot(page, `page-${viewport.width}px.png`);
+    console.log(`# ${viewport.width} px: page ${r.scrollWidth} px wide, coefficient table ${r.boxScrolls ? 'scrolls inside its panel' : 'fits its panel'}; results ${firstScreen ? 'in the first screen' : 'one tap away'}`);
+    assert.deepEqual(page.errors, []);
+    await page.close();
+  }
 });
 
 test('probe-lighting.js: fetchProbe, setIrradianceUniforms and GLSL_IRRADIANCE', async () => {
@@ -989,6 +969,9 @@ test('a file the server cannot decode shows its error message', async () => {
   const message = await page.textContent('#message');
   assert.ok(message.includes(body.error.message), `the page shows '${message}', not the server's '${body.error.message}'`);
   assert.ok(message.includes(String(direct.status)), `the message names the HTTP status: ${message}`);
+  const once = (text, part) => text.split(part).length - 1;
+  assert.equal(once(message, body.error.message), 1, `the server's message once: ${message}`);
+  for (const format of ['OpenEXR', 'PFM']) assert.ok(once(message, format) <= 1, `'${format}' more than once in: ${message}`);
   assert.ok(await page.isVisible('#message'));
   assert.deepEqual(page.errors, []);
   await shot(page, 'page-error.png');
