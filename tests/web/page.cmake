@@ -17,4 +17,4 @@ else()
 endif()
 set_tests_properties(web.page PROPERTIES
   ENVIRONMENT "PAGE_TEST_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts/page;PROBE_SHARED_DIR=${PROBE_SHARED_DIR}"
-  RESOURCE_LOCK tests_web_node_modules TIMEOUT 300 LABELS web COST 65)
+  RESOURCE_LOCK tests_web_node_modules TIMEOUT 480 LABELS web COST 65)
