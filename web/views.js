@@ -54,19 +54,23 @@ export async function setUpGraphics() {
 // coefficients, for the scene's SH background.
 function viewLighting() {
   const doc = state.doc, s = sunDocument();
-  return toViewFrame(doc.frame, {
-    matrices: s ? s.residual.matrices : doc.matrices,
-    coefficients: doc.coefficients,
-    sunDirection: s && s.sun ? s.sun.direction : null,
-  });
+  const sun = s && s.sun;
+  return {
+    ...toViewFrame(doc.frame, {
+      matrices: s ? s.residual.matrices : doc.matrices,
+      coefficients: doc.coefficients,
+      sunDirection: sun ? sun.direction : null,
+    }),
+    sunIrradiance: sun ? sun.irradiance : null,
+  };
 }
 
+// uSun and the sun's direction and irradiance of preview.frag and scene.frag.
 function setSunUniforms(gl, u, lighting) {
-  const sun = sunDocument();
   gl.uniform1i(u.uSun, lighting.sunDirection ? 1 : 0);
   if (lighting.sunDirection) {
     gl.uniform3fv(u.uSunDirection, lighting.sunDirection);
-    gl.uniform3fv(u.uSunIrradiance, sun.sun.irradiance);
+    gl.uniform3fv(u.uSunIrradiance, lighting.sunIrradiance);
   }
 }
 

@@ -709,6 +709,13 @@ test('"sun from the probe": #view as preview.png?sun=1, the floor in a sphere\'s
     && document.getElementById('matrices').value.includes('frame paper'));
   await nextFrames(page);
   const paper = await getDoc(id, '?sun=1&frame=paper');
+  // frames.js turns the paper document into the threejs one (the views' frame).
+  const { toViewFrame } = await import(pathToFileURL(path.join(REPO, 'web', 'frames.js')).href);
+  const converted = toViewFrame('paper', { matrices: paper.residual.matrices, coefficients: paper.coefficients, sunDirection: paper.sun.direction });
+  const close = (a, b) => a.length === b.length && a.every((v, i) => Math.abs(v - b[i]) <= 1e-12 * Math.max(1, Math.abs(b[i])));
+  assert.ok(['r', 'g', 'b'].every((c) => close(converted.matrices[c], doc.residual.matrices[c])), 'frames.js: the paper residual matrices become the threejs ones');
+  assert.ok(converted.coefficients.every((c, k) => close(c, doc.coefficients[k])), 'frames.js: the paper coefficients become the threejs ones');
+  assert.ok(close(converted.sunDirection, doc.sun.direction), 'frames.js: the paper sun direction becomes the threejs one');
   assert.ok((await page.inputValue('#matrices')).includes(`const sunDirection = [${literal(paper.sun.direction)}];`), 'frame paper: the sun in the paper frame');
   for (const [name, before] of [['view', view1], ['scene', scene1]]) {
     const now = await readCanvas(page, name);
@@ -1029,7 +1036,7 @@ test('a sample probe (web/probes) is one click away', async (t) => {
   }
   const samples = JSON.parse(fs.readFileSync(index, 'utf8'));
   const page = await newPage();
-  await page.goto(`${base}/?tonemap=aces&exposure=auto`);
+  await page.goto(`${base}/?tonemap=aces`);  // exposure: auto by default (a bright sample must not clip)
   await waitForState(page, ['idle']);
   await page.locator('#samples button.sample').first().waitFor();
   assert.equal(await page.locator('#samples button.sample').count(), samples.length);
