@@ -32,6 +32,7 @@ target_link_libraries(probe_server_service PUBLIC probe_server_storage)
 add_library(probe_server_transport STATIC
   src/transport/request_limits.cpp
   src/transport/receive_buffer.cpp
+  src/transport/message_syntax.cpp
   src/transport/request_receiver.cpp
   src/transport/connection_caps.cpp
   src/transport/connection.cpp
@@ -48,6 +49,7 @@ target_link_libraries(probe_server_options PUBLIC probe_server_storage)
 add_library(probe_server_http STATIC
   src/http/errors.cpp
   src/http/access_log.cpp
+  src/http/bearer_auth.cpp
   src/http/api_parameters.cpp
   src/http/route_table.cpp
   src/http/openapi.cpp

@@ -109,6 +109,10 @@ const std::vector<OptionSpec>& specs() {
          "a client that takes no byte of its response for this many seconds is closed "
          "(default 30)",
          number(&ServerOptions::writeTimeoutS, 1u, 3600u)},
+        {"drain-timeout-s", "PROBE_DRAIN_TIMEOUT_S", "S",
+         "on SIGTERM or SIGINT: the listener closes at once and requests under way get this "
+         "many seconds to finish, then 503; a second signal exits at once (default 30)",
+         number(&ServerOptions::drainTimeoutS, 0u, 3600u)},
         {"max-header-kb", "PROBE_MAX_HEADER_KB", "N",
          "request line and headers together in KiB; more answer 431 (one line: 8 KiB, the "
          "request line 414) (default 32)",

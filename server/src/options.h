@@ -26,6 +26,7 @@ struct ServerOptions {
     std::uint64_t cacheTtlS = 7 * 24 * 3600;  // Redis entries: seconds after the last read
     unsigned readTimeoutS = 30;           // most seconds between two reads of a request, else 408
     unsigned writeTimeoutS = 30;          // a client taking no response byte this long is closed
+    unsigned drainTimeoutS = 30;          // SIGTERM: requests under way finish within this, else 503
     unsigned maxHeaderKb = 32;            // request line and headers together, else 431
     unsigned headerTimeoutS = 20;         // all headers within this of the first byte, else 408
     unsigned minUploadRateKb = 16;        // the body's grace grows by what arrives at this rate

@@ -5,6 +5,7 @@
 #include <sys/resource.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <thread>
 
 #include "http/access_log.h"
@@ -104,13 +105,22 @@ static int serve(App& app, const ServerOptions& options) {
         [&](ReadRefusal refusal) { return app.refusalAnswer(refusal); });
     app.setTransportStats([&] { return loop.stats(); });
 
+    // The first stop signal drains (the listener closes at once; requests under way get
+    // --drain-timeout-s), a second one exits at once.
     std::atomic<bool> finished{false};
     std::thread stopper([&] {
         int sig = 0;
         sigwait(&stopSignals, &sig);
         if (finished) return;
-        logLine({{"level", "info"}, {"msg", "stopping"}, {"signal", sig}});
-        loop.stop();
+        logLine({{"level", "info"},
+                 {"msg", "stopping"},
+                 {"signal", sig},
+                 {"drain_timeout_s", options.drainTimeoutS}});
+        loop.shutdown(std::chrono::seconds(options.drainTimeoutS));
+        sigwait(&stopSignals, &sig);
+        if (finished) return;
+        logLine({{"level", "warning"}, {"msg", "stopped at once"}, {"signal", sig}});
+        std::_Exit(128 + sig);
     });
     const int port = listener.port();
     logLine({{"level", "info"},
@@ -126,8 +136,16 @@ static int serve(App& app, const ServerOptions& options) {
              {"max_connections", config.maxConnections},
              {"max_connections_per_ip", config.maxConnectionsPerAddress},
              {"body_budget_bytes", config.bodyBudgetBytes}});
-    loop.run(listener.fd());  // until the stop signal
-    workers.shutdown();       // answers the requests already received, then joins
+    loop.run(listener);  // until the stop signal and the drain
+    if (!loop.drainedCleanly()) {
+        // Requests still computing were answered 503; their computations are not waited for.
+        logLine({{"level", "warning"},
+                 {"msg", "stopped"},
+                 {"drain", "timed out"},
+                 {"drain_timeout_s", options.drainTimeoutS}});
+        std::_Exit(1);
+    }
+    workers.shutdown();  // answers the requests already received, then joins
     app.setTransportStats(nullptr);
     finished = true;
     pthread_kill(stopper.native_handle(), SIGTERM);  // wakes the waiter if it still waits
@@ -183,7 +201,7 @@ std::string InProcessServer::exchange(std::string_view input) {
         request.remoteIp = "127.0.0.1";
         request.remotePort = 1;
         request.headersAt = receiver.headersAt();
-        request.last = served >= kKeepAliveRequests;
+        request.last = served >= kKeepAliveRequests || receiver.lastOfConnection();
         if (!app_->serve(request, sink) || request.last) break;
         receiver.next(now);
     }

@@ -19,8 +19,10 @@ class App;
 // (the preview renderer's, say); runServer calls it too.
 void blockStopSignals();
 
-// Listens until SIGINT or SIGTERM. Returns the process exit status (0 after a clean stop,
-// 1 when it cannot listen). `renderer` may be null (previews answer 503).
+// Listens until SIGINT or SIGTERM, then drains (EventLoop::shutdown, --drain-timeout-s).
+// Returns the process exit status: 0 after a clean drain, 1 when it cannot listen. A drain
+// that times out exits the process with status 1 (what was left answered 503), a second
+// stop signal with 128 + its number. `renderer` may be null (previews answer 503).
 int runServer(const ServerOptions& options, PreviewRenderer* renderer = nullptr);
 
 // The server's receive path (RequestReceiver: framing, limits, body budget), routes and cache

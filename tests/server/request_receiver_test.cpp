@@ -65,7 +65,7 @@ TEST(RequestReceiver, AContentLengthBodyIsReadIntoOneBlockUpToItsEndOnly) {
     // The whole rest is one read's room: reserved at the end of the headers, no growth after.
     EXPECT_EQ(r.space().size(), 100000u - 10);
     const char* block = r.space().data() - head - 10;
-    const std::string next = "GET /healthz HTTP/1.1\r\n\r\n";
+    const std::string next = "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n";
     EXPECT_EQ(r.feed(req.substr(head + 10) + next, Clock::time_point{}), req.size() - head - 10);
     ASSERT_EQ(r.state(), State::Complete);
     EXPECT_EQ(r.request().data(), block);
@@ -76,7 +76,7 @@ TEST(RequestReceiver, AContentLengthBodyIsReadIntoOneBlockUpToItsEndOnly) {
 TEST(RequestReceiver, PipelinedRequestsComeOneAtATime) {
     Receiving f;
     RequestReceiver r(receiverLimits(), f.budget, f.pool);
-    const std::string a = "GET /a HTTP/1.1\r\n\r\n", b = post(3), c = "GET /c HTTP/1.1\r\n\r\n";
+    const std::string a = "GET /a HTTP/1.1\r\nHost: x\r\n\r\n", b = post(3), c = "GET /c HTTP/1.1\r\nHost: x\r\n\r\n";
     EXPECT_EQ(r.feed(a + b + c, Clock::time_point{}), (a + b + c).size());
     ASSERT_EQ(r.state(), State::Complete);
     EXPECT_EQ(r.request(), a);
@@ -94,9 +94,9 @@ TEST(RequestReceiver, PipelinedRequestsComeOneAtATime) {
 TEST(RequestReceiver, ChunkedBodiesEndAtTheLastChunkAndItsTrailers) {
     Receiving f;
     RequestReceiver r(receiverLimits(), f.budget, f.pool);
-    const std::string head = "POST /v1/probes HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\n";
+    const std::string head = "POST /v1/probes HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\n";
     const std::string body = "5\r\nhello\r\nA;ext=1\r\n0123456789\r\n0\r\nX-Trailer: t\r\n\r\n";
-    const std::string next = "GET / HTTP/1.1\r\n\r\n";
+    const std::string next = "GET / HTTP/1.1\r\nHost: x\r\n\r\n";
     const std::string all = head + body + next;
     for (std::size_t i = 0; i < all.size() && r.state() != State::Complete; ++i)
         r.feed(all.substr(i, 1), Clock::time_point{});  // a byte at a time
@@ -114,7 +114,7 @@ TEST(RequestReceiver, TheBodysSha256IsTakenWhileItArrives) {
         RequestReceiver r(receiverLimits(), f.budget, f.pool);
         std::string body(300000, '\0');
         for (std::size_t i = 0; i < body.size(); ++i) body[i] = char((i * 7919) >> 3);
-        const std::string req = "POST / HTTP/1.1\r\nContent-Length: 300000\r\n\r\n" + body;
+        const std::string req = "POST / HTTP/1.1\r\nHost: x\r\nContent-Length: 300000\r\n\r\n" + body;
         for (std::size_t at = 0; at < req.size(); at += 4093) r.feed(req.substr(at, 4093), t0);
         ASSERT_EQ(r.state(), State::Complete);
         EXPECT_EQ(r.bodySha256(), probe::sha256Hex(body));
@@ -123,7 +123,7 @@ TEST(RequestReceiver, TheBodysSha256IsTakenWhileItArrives) {
     {
         RequestReceiver r(receiverLimits(), f.budget, f.pool);
         const std::string all =
-            "POST / HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\n"
+            "POST / HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\n"
             "5\r\nhello\r\nA;ext=1\r\n0123456789\r\n0\r\nX-T: t\r\n\r\n";
         for (std::size_t i = 0; i < all.size(); ++i) r.feed(all.substr(i, 1), t0);
         ASSERT_EQ(r.state(), State::Complete);
@@ -131,7 +131,7 @@ TEST(RequestReceiver, TheBodysSha256IsTakenWhileItArrives) {
     }
     {
         RequestReceiver r(receiverLimits(), f.budget, f.pool);  // pipelined: each its own digest
-        const std::string a = post(3), b = "GET /b HTTP/1.1\r\n\r\n", c = post(5);
+        const std::string a = post(3), b = "GET /b HTTP/1.1\r\nHost: x\r\n\r\n", c = post(5);
         r.feed(a + b + c, t0);
         ASSERT_EQ(r.state(), State::Complete);
         EXPECT_EQ(r.bodySha256(), probe::sha256Hex("bbb"));
@@ -149,25 +149,25 @@ TEST(RequestReceiver, BodiesOverTheLimitAndBadFramingAreRefused) {
     const Clock::time_point t0{};
     {
         RequestReceiver r(receiverLimits(), f.budget, f.pool);  // declared too large: refused at once
-        r.feed("POST / HTTP/1.1\r\nContent-Length: 1048577\r\n\r\n", t0);
+        r.feed("POST / HTTP/1.1\r\nHost: x\r\nContent-Length: 1048577\r\n\r\n", t0);
         EXPECT_EQ(r.state(), State::Refused);
         EXPECT_EQ(r.refusal(), ReadRefusal::BodyTooLarge);
     }
     {
         RequestReceiver r(receiverLimits(), f.budget, f.pool);  // chunks adding up past the limit
-        r.feed("POST / HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\n80000\r\n", t0);
+        r.feed("POST / HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\n80000\r\n", t0);
         r.feed(std::string(0x80000, 'x') + "\r\n80001\r\n", t0);
         EXPECT_EQ(r.refusal(), ReadRefusal::BodyTooLarge);
     }
     for (const char* bad : {"Content-Length: 12x\r\n", "Content-Length: 1\r\nContent-Length: 2\r\n",
                             "Transfer-Encoding: gzip\r\n"}) {
         RequestReceiver r(receiverLimits(), f.budget, f.pool);
-        r.feed(std::string("POST / HTTP/1.1\r\n") + bad + "\r\n", t0);
+        r.feed(std::string("POST / HTTP/1.1\r\nHost: x\r\n") + bad + "\r\n", t0);
         EXPECT_EQ(r.refusal(), ReadRefusal::Malformed) << bad;
     }
     {
         RequestReceiver r(receiverLimits(), f.budget, f.pool);
-        r.feed("POST / HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\nzz\r\n", t0);
+        r.feed("POST / HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\nzz\r\n", t0);
         EXPECT_EQ(r.refusal(), ReadRefusal::Malformed);
     }
     {
@@ -179,7 +179,7 @@ TEST(RequestReceiver, BodiesOverTheLimitAndBadFramingAreRefused) {
     }
     {
         RequestReceiver r(receiverLimits(), f.budget, f.pool);
-        std::string flood = "GET / HTTP/1.1\r\n";
+        std::string flood = "GET / HTTP/1.1\r\nHost: x\r\n";
         for (int i = 0; i < 2000; ++i) flood += "X-Flood: 0123456789abcdef\r\n";
         EXPECT_LT(r.feed(flood, t0), flood.size());  // stops taking bytes at the refusal
         EXPECT_EQ(r.refusal(), ReadRefusal::HeaderTooLarge);
@@ -191,7 +191,7 @@ TEST(RequestReceiver, DeadlinesOnAFakeClock) {
     const Clock::time_point t0{};
     {
         RequestReceiver r(receiverLimits(), f.budget, f.pool);
-        r.feed("GET / HTTP/1.1\r\n", t0);
+        r.feed("GET / HTTP/1.1\r\nHost: x\r\n", t0);
         EXPECT_FALSE(r.expire(t0 + 1999ms));
         EXPECT_TRUE(r.expire(t0 + 2001ms));
         EXPECT_EQ(r.refusal(), ReadRefusal::Timeout);
@@ -201,7 +201,7 @@ TEST(RequestReceiver, DeadlinesOnAFakeClock) {
         RequestLimits l = receiverLimits();
         l.maxBodyBytes = std::uint64_t(1) << 30;
         RequestReceiver r(l, f.budget, f.pool);
-        r.feed("POST / HTTP/1.1\r\nContent-Length: 268435455\r\n\r\n", t0);
+        r.feed("POST / HTTP/1.1\r\nHost: x\r\nContent-Length: 268435455\r\n\r\n", t0);
         ASSERT_EQ(r.state(), State::Body);
         Clock::time_point now = t0;
         for (int i = 0; i < 10 && !r.expire(now); ++i) {
@@ -258,7 +258,7 @@ TEST(RequestReceiver, ContinueForwardedForAndReusedBlocks) {
     Receiving f;
     const Clock::time_point t0{};
     const std::string head =
-        "POST / HTTP/1.1\r\nExpect: 100-continue\r\n"
+        "POST / HTTP/1.1\r\nHost: x\r\nExpect: 100-continue\r\n"
         "X-Forwarded-For: 203.0.113.9, 198.51.100.4\r\nContent-Length: 200000\r\n\r\n";
     const char* block = nullptr;
     {

@@ -271,7 +271,7 @@ void App::logRequest(const httplib::Request& req, const httplib::Response& res) 
                            {"ms", std::round(secs * 1e5) / 100.0},
                            {"remote", req.remote_addr}};
     if (auto q = req.target.find('?'); q != std::string::npos)
-        line["query"] = req.target.substr(q + 1);
+        line["query"] = redactQuery(std::string_view(req.target).substr(q + 1));
     if (res.has_header("X-Probe-Cache")) line["cache"] = res.get_header_value("X-Probe-Cache");
     if (res.has_header("X-Probe-Id")) line["id"] = res.get_header_value("X-Probe-Id");
     logLine(std::move(line));

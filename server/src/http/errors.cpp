@@ -80,6 +80,20 @@ Refusal refusalOf(ReadRefusal refusal) {
                     false};
         case ReadRefusal::Malformed:
             return {400, "Bad Request", "bad_request", "malformed request", "malformed", false};
+        case ReadRefusal::UnsupportedCoding:
+            return {501,
+                    "Not Implemented",
+                    "not_implemented",
+                    "the only transfer coding this server reads is chunked",
+                    "unsupported_coding",
+                    false};
+        case ReadRefusal::VersionNotSupported:
+            return {505,
+                    "HTTP Version Not Supported",
+                    "http_version_not_supported",
+                    "this server speaks HTTP/1.0 and HTTP/1.1",
+                    "http_version",
+                    false};
         case ReadRefusal::BodyBudget:
             return {503,
                     "Service Unavailable",
@@ -102,6 +116,13 @@ Refusal refusalOf(ReadRefusal refusal) {
                     "this client address holds as many connections as it may "
                     "(--max-connections-per-ip)",
                     "max_connections_per_ip",
+                    true};
+        case ReadRefusal::ShuttingDown:
+            return {503,
+                    "Service Unavailable",
+                    "shutting_down",
+                    "the server is stopping; send the request again (to another replica)",
+                    "shutting_down",
                     true};
         case ReadRefusal::None:
             break;

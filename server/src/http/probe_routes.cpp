@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "http/app.h"
+#include "http/bearer_auth.h"
 #include "http/errors.h"
 #include "http/replies.h"
 #include "probe/document.h"
@@ -58,10 +59,8 @@ const httplib::MultipartFormData* field(const std::vector<httplib::MultipartForm
 bool App::authorized(const httplib::Request& req, httplib::Response& res) const {
     if (options_.apiToken.empty()) return true;
     const std::string auth = req.get_header_value("Authorization");
-    const std::string_view prefix = "Bearer ";
-    const bool ok =
-        auth.size() > prefix.size() && auth.compare(0, prefix.size(), prefix) == 0 &&
-        constantTimeEquals(std::string_view(auth).substr(prefix.size()), options_.apiToken);
+    const std::optional<std::string_view> token = bearerCredentials(auth);
+    const bool ok = token && constantTimeEquals(*token, options_.apiToken);
     if (ok) return true;
     res.set_header("WWW-Authenticate", "Bearer");
     sendError(res, 401, "unauthorized",

@@ -29,8 +29,24 @@ Connection::~Connection() {
 }
 
 bool Connection::write(const char* data, std::size_t size) {
+    int expected = kNobody;
+    if (!responder_.compare_exchange_strong(expected, kWorker) && expected != kWorker)
+        return false;  // the event loop answered instead
     receiver_.releaseBody();  // the handler is done with the body: a response is being written
     return queue(data, size);
+}
+
+bool Connection::answerInstead(const char* data, std::size_t size) {
+    int expected = kNobody;
+    if (!responder_.compare_exchange_strong(expected, kEventLoop)) return false;
+    while (size > 0) {  // what the socket takes now; the client is closed soon after
+        const ssize_t n = sendSome(fd_, data, size);
+        if (n <= 0) break;
+        data += n;
+        size -= static_cast<std::size_t>(n);
+    }
+    ::shutdown(fd_, SHUT_WR);
+    return true;
 }
 
 bool Connection::writeInterim(const char* data, std::size_t size) { return queue(data, size); }

@@ -4,6 +4,7 @@
 // worker that answers its complete request.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <string>
@@ -17,7 +18,9 @@ namespace probe::server {
 class Connection final : public ResponseSink {
   public:
     using Clock = RequestLimiter::Clock;
-    enum class State { Receiving, Working, Sending, Draining };
+    // Parked: accepted over the per-address cap while a connection of the same address is
+    // with a worker and may be closing; admitted or refused once it is back.
+    enum class State { Receiving, Working, Sending, Draining, Parked };
 
     Connection(int fd, std::string peerIp, int peerPort, const RequestLimits& limits,
                BodyBudget& budget, BufferPool& pool);
@@ -31,8 +34,15 @@ class Connection final : public ResponseSink {
     RequestReceiver& receiver() { return receiver_; }
 
     // Response bytes: sent at once as far as the socket takes them without waiting, the rest
-    // kept for the event loop (flush()). False once the client is gone.
+    // kept for the event loop (flush()). False once the client is gone, or once the event loop
+    // answered the request itself (answerInstead).
     bool write(const char* data, std::size_t size) override;
+    // The event loop, while a worker holds the connection: sends `data` (an answer of its
+    // own, e.g. 503 when the server stops) and ends the output, unless the worker already
+    // began its response; true if it did. The worker's later writes fail.
+    bool answerInstead(const char* data, std::size_t size);
+    // A new request goes to a worker: its response is not begun yet.
+    void newResponse() { responder_ = kNobody; }
     // The same for an interim answer ("100 Continue") while the request is still arriving.
     bool writeInterim(const char* data, std::size_t size);
     bool hasPendingOutput() const { return sent_ < pending_.size(); }
@@ -56,7 +66,9 @@ class Connection final : public ResponseSink {
 
   private:
     bool queue(const char* data, std::size_t size);
+    static constexpr int kNobody = 0, kWorker = 1, kEventLoop = 2;
 
+    std::atomic<int> responder_{kNobody};  // who writes the current request's response
     int fd_;
     std::string peerIp_;
     int peerPort_;

@@ -17,6 +17,8 @@ constexpr std::chrono::milliseconds kSweep{50};  // how often deadlines are chec
 constexpr int kReadsPerWakeup = 16;              // then other connections get their turn
 constexpr std::size_t kMaxDraining = 1024;       // refused connections read out at once
 constexpr std::string_view kContinue = "HTTP/1.1 100 Continue\r\n\r\n";
+// After the drain timeout: how long the 503s may take to go out before run() returns.
+constexpr std::chrono::milliseconds kExitGrace{1000};
 
 void addressOf(const sockaddr_storage& addr, std::string& ip, int& port) {
     char text[INET6_ADDRSTRLEN] = "";
@@ -67,13 +69,24 @@ void EventLoop::stop() {
     [[maybe_unused]] ssize_t n = ::write(wake_, &one, sizeof one);
 }
 
+void EventLoop::shutdown(std::chrono::milliseconds timeout) {
+    {
+        std::lock_guard lock(resumeMutex_);
+        drainTimeout_ = timeout;
+        shutdownRequested_ = true;
+    }
+    const std::uint64_t one = 1;
+    [[maybe_unused]] ssize_t n = ::write(wake_, &one, sizeof one);
+}
+
 TransportStats EventLoop::stats() const {
     return {openCount_.load(), sendingCount_.load(), budget_.used(), budget_.limit(),
             config_.maxConnections};
 }
 
-void EventLoop::run(int listenFd) {
-    listen_ = listenFd;
+void EventLoop::run(Listener& listener) {
+    listener_ = &listener;
+    listen_ = listener.fd();
     epoll_event ev{};
     ev.events = EPOLLIN;
     ev.data.fd = listen_;
@@ -110,19 +123,94 @@ void EventLoop::run(int listenFd) {
                     drain(c, now);
                     break;
                 case Connection::State::Working:
+                case Connection::State::Parked:
                     break;
             }
         }
         takeResumed(now);
         // New connections after the closes of this round, which make room under the caps.
-        if (acceptable && !stopping_) acceptAll(now);
+        if (acceptable && !stopping_ && !shuttingDown_) acceptAll(now);
+        if (shutdownRequested_ && !shuttingDown_) beginShutdown(now);
+        if (shuttingDown_ && !drainExpired_ && now >= drainDeadline_) expireShutdown(now);
         if (now - lastSweep >= kSweep) {
             sweep(now);
             lastSweep = now;
         }
+        if (shuttingDown_ && drained(now)) break;
     }
-    ::epoll_ctl(epoll_, EPOLL_CTL_DEL, listen_, nullptr);
+    {
+        // Workers that finish from now on close their connections themselves.
+        std::lock_guard lock(resumeMutex_);
+        stopping_ = true;
+    }
+    if (listen_ >= 0) ::epoll_ctl(epoll_, EPOLL_CTL_DEL, listen_, nullptr);
     connections_.clear();
+}
+
+bool EventLoop::drained(Clock::time_point now) const {
+    if (drainExpired_) return now >= exitDeadline_ || connections_.empty();
+    return connections_.empty() && working_.empty();
+}
+
+void EventLoop::beginShutdown(Clock::time_point now) {
+    shuttingDown_ = true;
+    {
+        std::lock_guard lock(resumeMutex_);
+        drainDeadline_ = now + drainTimeout_;
+    }
+    // New connections are refused from now on (a load balancer moves on at once).
+    ::epoll_ctl(epoll_, EPOLL_CTL_DEL, listen_, nullptr);
+    listener_->close();
+    listen_ = -1;
+    std::vector<int> fds;
+    for (const auto& [fd, c] : connections_) fds.push_back(fd);
+    for (int fd : fds) {
+        auto it = connections_.find(fd);
+        if (it == connections_.end()) continue;
+        Connection& c = *it->second;
+        switch (c.state) {
+            case Connection::State::Receiving:
+                // A request whose bytes are here but not read yet is under way too.
+                if (!c.receiver().hasBytes()) readFrom(c, now);
+                it = connections_.find(fd);
+                if (it != connections_.end() && it->second->state == Connection::State::Receiving &&
+                    !it->second->receiver().hasBytes())
+                    close(fd);  // idle between requests
+                break;
+            case Connection::State::Sending:
+                c.closeAfter = true;
+                break;
+            case Connection::State::Parked:
+                refuse(c, ReadRefusal::ShuttingDown, now);
+                break;
+            case Connection::State::Draining:
+            case Connection::State::Working:
+                break;
+        }
+    }
+    parked_.clear();
+}
+
+void EventLoop::expireShutdown(Clock::time_point now) {
+    drainExpired_ = true;
+    exitDeadline_ = now + std::min(config_.linger, kExitGrace);
+    const std::string answer = answer_(ReadRefusal::ShuttingDown);
+    {
+        // Answered while no worker can give its connection back (and so free it).
+        std::lock_guard lock(resumeMutex_);
+        for (auto& [fd, c] : working_) c->answerInstead(answer.data(), answer.size());
+    }
+    std::vector<int> receiving;
+    for (const auto& [fd, c] : connections_)
+        if (c->state == Connection::State::Receiving) receiving.push_back(fd);
+    for (int fd : receiving) {
+        auto it = connections_.find(fd);
+        if (it == connections_.end()) continue;
+        if (it->second->receiver().hasBytes())
+            refuse(*it->second, ReadRefusal::ShuttingDown, now);  // still arriving: 503
+        else
+            close(fd);
+    }
 }
 
 void EventLoop::acceptAll(Clock::time_point now) {
@@ -153,7 +241,9 @@ void EventLoop::acceptAll(Clock::time_point now) {
         Connection& ref = *c;
         connections_[fd] = std::move(c);
         // Behind a trusted proxy the peer is the proxy: the address cap waits for a request.
-        const ReadRefusal capped = caps_.admit(config_.trustProxy ? std::string() : ip);
+        const std::string key = config_.trustProxy ? std::string() : ip;
+        const ReadRefusal capped = caps_.admit(key);
+        if (capped == ReadRefusal::TooManyFromAddress && park(ref, key, now)) continue;
         if (capped != ReadRefusal::None) {
             refuse(ref, capped, now);
             continue;
@@ -162,6 +252,46 @@ void EventLoop::acceptAll(Clock::time_point now) {
         ref.addressKey = config_.trustProxy ? std::string() : ip;
         openCount_ = caps_.open();
         watch(ref, EPOLLIN | EPOLLRDHUP);
+    }
+}
+
+bool EventLoop::park(Connection& c, const std::string& key, Clock::time_point now) {
+    if (!workingFrom(key)) return false;
+    c.state = Connection::State::Parked;
+    c.addressKey = key;
+    c.since = now + config_.linger;  // refused then at the latest
+    parked_.push_back(c.fd());
+    return true;
+}
+
+bool EventLoop::workingFrom(const std::string& key) const {
+    for (const auto& [fd, c] : working_)
+        if (c->addressKey == key) return true;
+    return false;
+}
+
+void EventLoop::reviewParked(const std::string& key, Clock::time_point now) {
+    if (parked_.empty() || key.empty()) return;
+    const std::vector<int> fds = parked_;
+    for (int fd : fds) {
+        auto it = connections_.find(fd);
+        if (it == connections_.end() || it->second->state != Connection::State::Parked ||
+            it->second->addressKey != key)
+            continue;
+        Connection& c = *it->second;
+        const ReadRefusal capped = caps_.admit(key);
+        if (capped == ReadRefusal::TooManyFromAddress && workingFrom(key)) return;  // wait on
+        std::erase(parked_, fd);
+        c.state = Connection::State::Receiving;
+        c.since = now;
+        if (capped != ReadRefusal::None) {
+            refuse(c, capped, now);
+            continue;
+        }
+        c.counted = true;
+        openCount_ = caps_.open();
+        watch(c, EPOLLIN | EPOLLRDHUP);
+        readFrom(c, now);  // what it sent while it waited
     }
 }
 
@@ -183,8 +313,11 @@ void EventLoop::close(int fd) {
     if (c.registered) ::epoll_ctl(epoll_, EPOLL_CTL_DEL, fd, nullptr);
     if (c.counted) caps_.release(c.addressKey);
     if (c.state == Connection::State::Draining) --draining_;
+    if (c.state == Connection::State::Parked) std::erase(parked_, fd);
+    const std::string key = c.counted ? c.addressKey : std::string();
     openCount_ = caps_.open();
     connections_.erase(it);  // closes the socket
+    reviewParked(key, Clock::now());  // room under the cap
 }
 
 void EventLoop::readFrom(Connection& c, Clock::time_point now) {
@@ -242,6 +375,8 @@ void EventLoop::toWorker(Connection& c) {
     auto it = connections_.find(fd);
     Connection* raw = it->second.release();
     connections_.erase(it);
+    working_[fd] = raw;
+    raw->newResponse();
     ++raw->served;
     dispatch_([this, raw] {
         std::unique_ptr<Connection> owned(raw);
@@ -255,7 +390,8 @@ void EventLoop::toWorker(Connection& c) {
         request.remoteIp = owned->peerIp();
         request.remotePort = owned->peerPort();
         request.headersAt = r.headersAt();
-        request.last = owned->served >= config_.keepAliveRequests;
+        request.last = owned->served >= config_.keepAliveRequests || r.lastOfConnection() ||
+                       shutdownRequested_;
         const bool more = handle_(request, *owned);
         owned->closeAfter = !more || request.last;
         std::unique_lock lock(resumeMutex_);
@@ -279,12 +415,16 @@ void EventLoop::takeResumed(Clock::time_point now) {
 void EventLoop::resumed(std::unique_ptr<Connection> owned, Clock::time_point now) {
     const int fd = owned->fd();
     Connection& c = *owned;
+    working_.erase(fd);
     connections_[fd] = std::move(owned);
+    if (shuttingDown_) c.closeAfter = true;
     // The body is answered: its budget and buffer go back now, not when the output is sent.
     if (!c.closeAfter) c.receiver().next(now);
     c.state = Connection::State::Sending;
     c.since = now;
-    writeTo(c, now);
+    const std::string key = c.addressKey;
+    writeTo(c, now);  // may close it (and so review the parked connections)
+    if (connections_.count(fd)) reviewParked(key, now);  // kept open: a parked one may wait in vain
 }
 
 void EventLoop::writeTo(Connection& c, Clock::time_point now) {
@@ -341,9 +481,14 @@ void EventLoop::refuse(Connection& c, ReadRefusal why, Clock::time_point now) {
     // request on a connection past a cap): it is read and dropped for a moment (nginx's
     // lingering close), so that the client reads the answer instead of a reset. A client that
     // is still sending its headers (414, 431, 408) is closed at once: its bytes are the attack.
+    // A request refused for its framing (400, 501, 505) is read out too: what follows it is
+    // never served, and the client reads the answer rather than a reset.
     const bool linger = why == ReadRefusal::BodyTooLarge || why == ReadRefusal::BodyBudget ||
                         why == ReadRefusal::TooManyConnections ||
-                        why == ReadRefusal::TooManyFromAddress;
+                        why == ReadRefusal::TooManyFromAddress ||
+                        why == ReadRefusal::ShuttingDown || why == ReadRefusal::Malformed ||
+                        why == ReadRefusal::UnsupportedCoding ||
+                        why == ReadRefusal::VersionNotSupported;
     if (!c.write(answer.data(), answer.size()) || !linger || draining_ >= kMaxDraining) {
         // 408 and the like: written if the socket takes it now, else the client is just closed.
         close(c.fd());
@@ -357,8 +502,9 @@ void EventLoop::refuse(Connection& c, ReadRefusal why, Clock::time_point now) {
 
 void EventLoop::drain(Connection& c, Clock::time_point now) {
     if (c.hasPendingOutput()) {
+        const int fd = c.fd();
         writeTo(c, now);
-        if (connections_.find(c.fd()) == connections_.end()) return;
+        if (connections_.find(fd) == connections_.end()) return;
     }
     char scratch[16 * 1024];
     for (int i = 0; i < kReadsPerWakeup; ++i) {
@@ -371,7 +517,7 @@ void EventLoop::drain(Connection& c, Clock::time_point now) {
 }
 
 void EventLoop::sweep(Clock::time_point now) {
-    if (acceptPaused_ && now >= acceptResume_) {
+    if (acceptPaused_ && now >= acceptResume_ && listen_ >= 0) {
         epoll_event ev{};
         ev.events = EPOLLIN;
         ev.data.fd = listen_;
@@ -380,6 +526,7 @@ void EventLoop::sweep(Clock::time_point now) {
     }
     std::vector<int> expired;
     std::vector<int> late;
+    std::vector<int> parkedTooLong;
     std::size_t sending = 0;
     for (auto& [fd, c] : connections_) {
         switch (c->state) {
@@ -400,12 +547,22 @@ void EventLoop::sweep(Clock::time_point now) {
             case Connection::State::Draining:
                 if (now >= c->since) expired.push_back(fd);
                 break;
+            case Connection::State::Parked:
+                if (now >= c->since) parkedTooLong.push_back(fd);
+                break;
             case Connection::State::Working:
                 break;
         }
     }
     sendingCount_ = sending;
     for (int fd : expired) close(fd);
+    for (int fd : parkedTooLong) {
+        auto it = connections_.find(fd);
+        if (it == connections_.end() || it->second->state != Connection::State::Parked) continue;
+        std::erase(parked_, fd);
+        it->second->state = Connection::State::Receiving;
+        refuse(*it->second, ReadRefusal::TooManyFromAddress, now);
+    }
     for (int fd : late) {
         auto it = connections_.find(fd);
         if (it != connections_.end()) refuse(*it->second, ReadRefusal::Timeout, now);

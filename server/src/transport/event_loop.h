@@ -4,7 +4,13 @@
 // slow: the receive deadlines (408), a keep-alive connection silent for too long, a reader
 // that takes nothing for --write-timeout. A worker therefore never waits on a client, and a
 // thousand clients that trickle hold a thousand descriptors and small buffers, no threads.
-// It enforces the connection caps (503) and the body budget (503).
+// It enforces the connection caps (503) and the body budget (503). A connection counts under
+// its address's cap until it is closed; a new one over the cap waits (parked, unread) while a
+// connection of its address is with a worker and may be closing, so that a client that
+// reconnects when the server closes never holds more than the cap in its own view.
+// shutdown() drains: the listener closes at once, idle connections close, requests under way
+// finish (answered with close) within the drain timeout; then what is still being received
+// or computed is answered 503 with close.
 #pragma once
 
 #include <atomic>
@@ -20,6 +26,7 @@
 #include "transport/body_budget.h"
 #include "transport/connection.h"
 #include "transport/connection_caps.h"
+#include "transport/listener.h"
 #include "transport/receive_buffer.h"
 
 namespace probe::server {
@@ -60,11 +67,16 @@ class EventLoop {
     EventLoop(const EventLoop&) = delete;
     EventLoop& operator=(const EventLoop&) = delete;
 
-    // Serves `listenFd` (a listening socket) until stop().
-    void run(int listenFd);
+    // Serves `listener` until stop(), or until a shutdown() drained.
+    void run(Listener& listener);
     // From any thread: run() returns soon after; connections still with a worker are closed
     // when it gives them back.
     void stop();
+    // From any thread: stops accepting (the listener is closed) and drains: run() returns once
+    // no connection is left, or soon after `timeout` (what is left is answered 503).
+    void shutdown(std::chrono::milliseconds timeout);
+    // After run(): whether every request under way at shutdown() was answered by its handler.
+    bool drainedCleanly() const { return !drainExpired_; }
     TransportStats stats() const;
 
   private:
@@ -82,6 +94,16 @@ class EventLoop {
     void watch(Connection& c, std::uint32_t events);
     void close(int fd);
     void takeResumed(Clock::time_point now);
+    // A connection over its address's cap, while one of that address is with a worker.
+    bool park(Connection& c, const std::string& key, Clock::time_point now);
+    // Parked connections of `key`: admitted where the cap has room, refused where no
+    // connection of `key` is with a worker any more.
+    void reviewParked(const std::string& key, Clock::time_point now);
+    bool workingFrom(const std::string& key) const;
+    void beginShutdown(Clock::time_point now);
+    void expireShutdown(Clock::time_point now);
+    // Whether run() is done draining.
+    bool drained(Clock::time_point now) const;
 
     const EventLoopConfig config_;
     const Dispatch dispatch_;
@@ -93,9 +115,12 @@ class EventLoop {
     int epoll_ = -1;
     int wake_ = -1;
     int listen_ = -1;
+    Listener* listener_ = nullptr;
     bool acceptPaused_ = false;
     Clock::time_point acceptResume_{};
     std::unordered_map<int, std::unique_ptr<Connection>> connections_;  // all but Working
+    std::unordered_map<int, Connection*> working_;  // with a worker (owned by it)
+    std::vector<int> parked_;                       // State::Parked, oldest first
     std::size_t draining_ = 0;  // of them in State::Draining
     std::atomic<std::size_t> openCount_{0};
     std::atomic<std::size_t> sendingCount_{0};  // as of the last sweep
@@ -103,6 +128,15 @@ class EventLoop {
     mutable std::mutex resumeMutex_;
     std::vector<std::unique_ptr<Connection>> resumed_;
     std::atomic<bool> stopping_{false};
+
+    // shutdown(): requested (any thread; the requests received from then on are the last of
+    // their connections), begun and expired (the event loop's thread).
+    std::atomic<bool> shutdownRequested_{false};
+    std::chrono::milliseconds drainTimeout_{0};  // under resumeMutex_
+    bool shuttingDown_ = false;
+    bool drainExpired_ = false;
+    Clock::time_point drainDeadline_{};
+    Clock::time_point exitDeadline_{};  // after expiry: the 503s' last moment to go out
 };
 
 }  // namespace probe::server

@@ -10,8 +10,11 @@
 
 namespace probe::server {
 
-Listener::~Listener() {
+Listener::~Listener() { close(); }
+
+void Listener::close() {
     if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
 }
 
 std::string Listener::open(const std::string& host, int port) {

@@ -15,6 +15,8 @@ class Listener {
 
     // Binds and listens on host:port (port 0: any free one). Empty on success, else why not.
     std::string open(const std::string& host, int port);
+    // Stops listening: connections not yet accepted are reset, new ones refused.
+    void close();
     int port() const { return port_; }
     int fd() const { return fd_; }
 

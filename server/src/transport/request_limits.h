@@ -35,10 +35,13 @@ enum class ReadRefusal {
     HeaderTooLarge,      // 431
     Timeout,             // 408
     BodyTooLarge,        // 413
-    Malformed,           // 400: a framing the server cannot follow (Content-Length, chunks)
+    Malformed,           // 400: a request line, field or framing RFC 9112 forbids (then closed)
+    UnsupportedCoding,   // 501: a transfer coding other than chunked
+    VersionNotSupported, // 505: HTTP-version other than 1.x
     BodyBudget,          // 503: the bodies being received fill --body-budget-mb
     TooManyConnections,  // 503: --max-connections
     TooManyFromAddress,  // 503: --max-connections-per-ip
+    ShuttingDown,        // 503: the server stops (SIGTERM) before this request could be served
 };
 
 class RequestLimiter {

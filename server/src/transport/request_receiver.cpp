@@ -1,5 +1,6 @@
 #include "transport/request_receiver.h"
 #include "probe/elapsed.h"
+#include "transport/message_syntax.h"
 
 #include <algorithm>
 #include <charconv>
@@ -121,25 +122,63 @@ void RequestReceiver::advance(std::size_t from, Clock::time_point now) {
         limiter_.beginRequest(now);
         state_ = State::Headers;
         lineStart_ = 0;
+        headLines_ = 0;
+        minorVersion_ = 1;
+        frontChecked_ = false;
     }
     if (state_ == State::Headers) scanHeaders(from, now);
     if (state_ == State::Body) bodyArrived(std::max(from, headerSize_), now);
 }
 
 void RequestReceiver::scanHeaders(std::size_t from, Clock::time_point now) {
+    if (!frontChecked_) {
+        std::size_t dropped = 0;
+        if (!skipLeadingEmptyLine(dropped)) return;
+        from = from >= dropped ? from - dropped : 0;  // the new bytes moved to the front
+    }
     const char* data = buffer_.data();
+    std::size_t counted = from;  // bytes handed to the limiter so far
     for (std::size_t i = from; i < buffer_.size(); ++i) {
         if (data[i] != '\n') continue;
-        const std::size_t lineLength = i - lineStart_;  // without the '\n'
-        const bool blank = lineLength == 0 || (lineLength == 1 && data[lineStart_] == '\r');
+        if (!limiter_.headerBytes(data + counted, i + 1 - counted, now))
+            return fail(limiter_.refusal());
+        counted = i + 1;
+        std::string_view line(data + lineStart_, i - lineStart_);  // without the '\n'
+        // Lines end in CRLF: a bare LF is refused, as httplib (which parses the head after
+        // us) would read it otherwise.
+        if (line.empty() || line.back() != '\r') return fail(ReadRefusal::Malformed);
+        line.remove_suffix(1);
         lineStart_ = i + 1;
-        if (!blank) continue;
-        // The blank line: the header block ends here.
-        if (!limiter_.headerBytes(data + from, i + 1 - from, now)) return fail(limiter_.refusal());
-        headerSize_ = i + 1;
-        return headersEnded(now);
+        if (line.empty() && headLines_ > 0) {  // the blank line: the header block ends here
+            headerSize_ = i + 1;
+            return headersEnded(now);
+        }
+        if (const ReadRefusal bad = checkHeadLine(line); bad != ReadRefusal::None)
+            return fail(bad);
     }
-    if (!limiter_.headerBytes(data + from, buffer_.size() - from, now)) fail(limiter_.refusal());
+    if (!limiter_.headerBytes(data + counted, buffer_.size() - counted, now))
+        fail(limiter_.refusal());
+}
+
+bool RequestReceiver::skipLeadingEmptyLine(std::size_t& dropped) {
+    // RFC 9112 2.2: one empty line before the request line is ignored (a client that ended
+    // the previous body with an extra CRLF). A lone CR waits for what follows it.
+    const std::string_view front(buffer_.data(), buffer_.size());
+    if (front == "\r") return false;
+    frontChecked_ = true;
+    dropped = front.starts_with("\r\n") ? 2 : 0;
+    if (dropped > 0) buffer_.dropFront(dropped);
+    return true;
+}
+
+ReadRefusal RequestReceiver::checkHeadLine(std::string_view line) {
+    if (headLines_++ == 0) {
+        const RequestLine requestLine = parseRequestLine(line);
+        minorVersion_ = requestLine.minorVersion;
+        return requestLine.refusal;
+    }
+    std::string_view name, value;
+    return parseFieldLine(line, name, value) ? ReadRefusal::None : ReadRefusal::Malformed;
 }
 
 void RequestReceiver::headersEnded(Clock::time_point now) {
@@ -163,7 +202,8 @@ void RequestReceiver::headersEnded(Clock::time_point now) {
     chunk_ = Chunk::Size;
     chunkPos_ = headerSize_;
     chunkLeft_ = chunkData_ = chunkLine_ = trailerBytes_ = 0;
-    chunkDigits_ = chunkExtension_ = false;
+    chunkDigits_ = chunkExtension_ = chunkSpace_ = chunkCR_ = false;
+    trailerLineStart_ = headerSize_;
 }
 
 bool RequestReceiver::parseFraming() {
@@ -171,46 +211,67 @@ bool RequestReceiver::parseFraming() {
     contentLength_ = 0;
     wantsContinue_ = false;
     forwardedFor_.clear();
-    bool haveLength = false, chunked = false, otherCoding = false;
+    closeOption_ = false;
+    bool haveLength = false;
+    int hosts = 0;
+    TransferCodings codings;
     const std::string_view block(buffer_.data(), headerSize_);
     std::size_t pos = block.find('\n');  // past the request line
     while (pos != std::string_view::npos && pos + 1 < block.size()) {
         const std::size_t start = pos + 1;
         pos = block.find('\n', start);
-        const std::string_view line =
+        std::string_view line =
             block.substr(start, (pos == std::string_view::npos ? block.size() : pos) - start);
-        const std::size_t colon = line.find(':');
-        if (colon == std::string_view::npos) continue;  // httplib decides what that means
-        const std::string_view name = trim(line.substr(0, colon));
-        const std::string_view value = trim(line.substr(colon + 1));
+        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+        std::string_view name, value;
+        if (!parseFieldLine(line, name, value)) continue;  // the blank line (checked as it came)
         if (equalsIgnoreCase(name, "Content-Length")) {
+            // 1*DIGIT; a second line with another value is an error (RFC 9112 6.3).
             std::uint64_t n = 0;
             auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), n);
             if (ec != std::errc() || end != value.data() + value.size() || value.empty() ||
-                (haveLength && n != contentLength_)) {
-                fail(ReadRefusal::Malformed);
-                return false;
-            }
+                (haveLength && n != contentLength_))
+                return refuseFraming(ReadRefusal::Malformed);
             haveLength = true;
             contentLength_ = n;
         } else if (equalsIgnoreCase(name, "Transfer-Encoding")) {
-            if (equalsIgnoreCase(lastElement(value), "chunked"))
-                chunked = true;
-            else
-                otherCoding = true;
+            codings.add(value);
+        } else if (equalsIgnoreCase(name, "Host")) {
+            if (++hosts > 1 || !validHost(value)) return refuseFraming(ReadRefusal::Malformed);
+        } else if (equalsIgnoreCase(name, "Connection")) {
+            noteConnectionOptions(value);
         } else if (equalsIgnoreCase(name, "Expect")) {
             wantsContinue_ = equalsIgnoreCase(value, "100-continue");
         } else if (equalsIgnoreCase(name, "X-Forwarded-For")) {
             forwardedFor_ = std::string(lastElement(value));
         }
     }
-    if (otherCoding) {  // a coding httplib cannot undo: the body's end is unknown
-        fail(ReadRefusal::Malformed);
-        return false;
+    // An HTTP/1.1 request names its Host (RFC 9112 3.2).
+    if (minorVersion_ >= 1 && hosts == 0) return refuseFraming(ReadRefusal::Malformed);
+    if (codings.present()) {
+        // Both framings (a proxy may read the other one), or Transfer-Encoding in HTTP/1.0:
+        // the request's end is in doubt (RFC 9112 6.1, 6.3).
+        if (haveLength || minorVersion_ == 0) return refuseFraming(ReadRefusal::Malformed);
+        if (const ReadRefusal bad = codings.verdict(); bad != ReadRefusal::None)
+            return refuseFraming(bad);
     }
-    // Chunked wins over a Content-Length (RFC 9112, 6.3), as it does in httplib.
-    framing_ = chunked ? Framing::Chunked : haveLength ? Framing::Length : Framing::None;
+    framing_ = codings.present() ? Framing::Chunked : haveLength ? Framing::Length : Framing::None;
     return true;
+}
+
+void RequestReceiver::noteConnectionOptions(std::string_view value) {
+    std::size_t pos = 0;
+    while (pos <= value.size()) {
+        const std::size_t comma = std::min(value.find(',', pos), value.size());
+        const std::string_view option = trim(value.substr(pos, comma - pos));
+        pos = comma + 1;
+        if (equalsIgnoreCase(option, "close")) closeOption_ = true;
+    }
+}
+
+bool RequestReceiver::refuseFraming(ReadRefusal why) {
+    fail(why);
+    return false;
 }
 
 void RequestReceiver::bodyArrived(std::size_t from, Clock::time_point now) {
@@ -237,25 +298,38 @@ void RequestReceiver::scanChunks(std::size_t from) {
     while (i < buffer_.size()) {
         const char c = data[i];
         switch (chunk_) {
-            case Chunk::Size:
+            case Chunk::Size:  // chunk-size [BWS ";" chunk-ext] CRLF (RFC 9112 7.1)
                 ++i;
                 if (++chunkLine_ > kMaxChunkLine) return fail(ReadRefusal::Malformed);
+                if (chunkCR_ && c != '\n') return fail(ReadRefusal::Malformed);  // a bare CR
                 if (c == '\n') {
-                    if (!chunkDigits_) return fail(ReadRefusal::Malformed);
+                    if (!chunkDigits_ || !chunkCR_) return fail(ReadRefusal::Malformed);
                     if (chunkData_ + chunkLeft_ > limits_.maxBodyBytes)
                         return fail(ReadRefusal::BodyTooLarge);
                     chunk_ = chunkLeft_ == 0 ? Chunk::Trailer : Chunk::Data;
                     chunkLine_ = 0;
-                    chunkDigits_ = chunkExtension_ = false;
-                } else if (c == ';') {
-                    chunkExtension_ = true;
-                } else if (!chunkExtension_ && c != '\r' && c != ' ' && c != '\t') {
+                    chunkDigits_ = chunkExtension_ = chunkSpace_ = chunkCR_ = false;
+                    trailerLineStart_ = i;
+                } else if (c == '\r') {
+                    chunkCR_ = true;
+                } else if (chunkExtension_) {
+                    if (c != '\t' && (static_cast<unsigned char>(c) < 0x20 || c == 0x7f))
+                        return fail(ReadRefusal::Malformed);
+                } else if (!chunkDigits_) {  // the size comes first: no space, sign or "0x"
                     const int d = hexDigit(c);
                     if (d < 0) return fail(ReadRefusal::Malformed);
+                    chunkLeft_ = std::uint64_t(d);
+                    chunkDigits_ = true;
+                } else if (c == ';') {
+                    chunkExtension_ = true;
+                } else if (c == ' ' || c == '\t') {
+                    chunkSpace_ = true;  // BWS before a ';'
+                } else {
+                    const int d = hexDigit(c);
+                    if (d < 0 || chunkSpace_) return fail(ReadRefusal::Malformed);
                     if (chunkLeft_ > (limits_.maxBodyBytes >> 4))
                         return fail(ReadRefusal::BodyTooLarge);
                     chunkLeft_ = chunkLeft_ * 16 + std::uint64_t(d);
-                    chunkDigits_ = true;
                 }
                 break;
             case Chunk::Data: {
@@ -268,24 +342,31 @@ void RequestReceiver::scanChunks(std::size_t from) {
                 if (chunkLeft_ == 0) chunk_ = Chunk::DataEnd;
                 break;
             }
-            case Chunk::DataEnd:  // the CRLF after a chunk's data
+            case Chunk::DataEnd:  // the CRLF after a chunk's data, nothing else
                 ++i;
-                if (c == '\n')
+                if (c == '\n' && chunkCR_) {
                     chunk_ = Chunk::Size;
-                else if (c != '\r')
+                    chunkCR_ = false;
+                } else if (c == '\r' && !chunkCR_) {
+                    chunkCR_ = true;
+                } else {
                     return fail(ReadRefusal::Malformed);
+                }
                 break;
-            case Chunk::Trailer:  // trailer fields, then a blank line
+            case Chunk::Trailer: {  // field lines, then a blank line
                 ++i;
                 if (++trailerBytes_ > limits_.maxHeaderBytes)
                     return fail(ReadRefusal::HeaderTooLarge);
-                if (c != '\n') {
-                    if (c != '\r') ++chunkLine_;
-                    break;
-                }
-                if (chunkLine_ == 0) return complete(i);
-                chunkLine_ = 0;
+                if (c != '\n') break;
+                std::string_view line(data + trailerLineStart_, i - 1 - trailerLineStart_);
+                if (line.empty() || line.back() != '\r') return fail(ReadRefusal::Malformed);
+                line.remove_suffix(1);
+                trailerLineStart_ = i;
+                if (line.empty()) return complete(i);
+                std::string_view name, value;
+                if (!parseFieldLine(line, name, value)) return fail(ReadRefusal::Malformed);
                 break;
+            }
         }
     }
     chunkPos_ = i;

@@ -1,7 +1,9 @@
 // Receives one HTTP/1.1 request at a time into one ReceiveBuffer: the request line, the
-// headers and the whole body, up to --max-upload-mb, before any worker sees it. It follows
-// only the framing (where the headers end; Content-Length or chunked), leaves the parsing of
-// the request to httplib, and applies every limit while the bytes arrive: RequestLimiter's
+// headers and the whole body, up to --max-upload-mb, before any worker sees it. It checks the
+// syntax RFC 9112 puts on the request's head and framing (message_syntax.h: each line as it
+// ends, so that "GET /" or a bad field is refused at once; Host; Content-Length against
+// Transfer-Encoding; chunk lines), leaves the rest of the parsing to httplib, and applies
+// every limit while the bytes arrive: RequestLimiter's
 // sizes and deadlines, the body limit (413) and the BodyBudget (503). Bytes that follow a
 // request (a pipelined next one) are kept for it. No sockets and an explicit clock, so that
 // the same code serves the event loop, the in-memory connection and the unit tests.
@@ -69,6 +71,9 @@ class RequestReceiver {
     std::string_view request() const { return {buffer_.data(), requestSize_}; }
     std::size_t headerSize() const { return headerSize_; }
     bool chunked() const { return framing_ == Framing::Chunked; }
+    // Complete: the connection ends after this request: Connection: close, or HTTP/1.0
+    // (whose keep-alive httplib does not keep reliably: closed, and said so).
+    bool lastOfConnection() const { return closeOption_ || minorVersion_ == 0; }
     // Complete: the lower-case hex SHA-256 of the body's bytes (a chunked body's data, without
     // its framing), taken while they arrived; empty for a request without a body. And the
     // milliseconds spent hashing.
@@ -91,8 +96,15 @@ class RequestReceiver {
     void grow(std::size_t capacity);
     void advance(std::size_t from, Clock::time_point now);
     void scanHeaders(std::size_t from, Clock::time_point now);
+    // False while a lone CR leaves it open; `dropped`: the bytes taken off the front.
+    bool skipLeadingEmptyLine(std::size_t& dropped);
+    // The request line (the head's first line) or a field line, as it ends.
+    ReadRefusal checkHeadLine(std::string_view line);
     void headersEnded(Clock::time_point now);
     bool parseFraming();
+    bool refuseFraming(ReadRefusal why);
+    // The options of a Connection header line (close).
+    void noteConnectionOptions(std::string_view value);
     void bodyArrived(std::size_t from, Clock::time_point now);
     void scanChunks(std::size_t from);
     void complete(std::size_t size);
@@ -108,6 +120,10 @@ class RequestReceiver {
     ReadRefusal refusal_ = ReadRefusal::None;
 
     std::size_t lineStart_ = 0;    // headers: where the current line starts
+    std::size_t headLines_ = 0;    // headers: lines so far, the request line included
+    int minorVersion_ = 1;         // HTTP/1.x of the request line
+    bool frontChecked_ = false;    // a leading empty line was looked for
+    bool closeOption_ = false;     // Connection: close
     std::size_t headerSize_ = 0;   // request line and headers, blank line included
     std::size_t requestSize_ = 0;  // Complete: the whole request
     Framing framing_ = Framing::None;
@@ -128,6 +144,9 @@ class RequestReceiver {
     std::uint64_t chunkLine_ = 0;  // bytes of the current size or trailer line
     bool chunkDigits_ = false;     // the size line has a digit
     bool chunkExtension_ = false;  // past the ';' of a chunk extension
+    bool chunkSpace_ = false;      // whitespace after the size's digits
+    bool chunkCR_ = false;         // a CR that must be followed by LF
+    std::size_t trailerLineStart_ = 0;
     std::uint64_t trailerBytes_ = 0;
 };
 
