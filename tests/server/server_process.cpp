@@ -163,6 +163,25 @@ int ServerProcess::stop() {
     return -1;
 }
 
+void ServerProcess::signal(int sig) const {
+    if (pid_ > 0) ::kill(pid_, sig);
+}
+
+int ServerProcess::waitExit(std::chrono::milliseconds limit) {
+    if (pid_ <= 0) return -1;
+    const auto end = std::chrono::steady_clock::now() + limit;
+    int status = 0;
+    while (std::chrono::steady_clock::now() < end) {
+        if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+            pid_ = -1;
+            stopped_ = true;
+            return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return -1;
+}
+
 void ServerProcess::kill9() {
     stopped_ = true;
     if (pid_ <= 0) return;

@@ -4,6 +4,7 @@
 
 #include <sys/types.h>
 
+#include <chrono>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -33,6 +34,10 @@ public:
     std::unique_ptr<httplib::Client> client() const;  // a fresh client (one per thread)
     bool alive() const;
     int stop();                 // SIGTERM, then the exit status (or -1)
+    void signal(int sig) const;  // sends `sig`, waits for nothing
+    // The exit status once it exits within `limit`; -1 if it is still running then (it is
+    // left running) or was killed by a signal.
+    int waitExit(std::chrono::milliseconds limit);
     void kill9();               // SIGKILL (a crash: no cleanup at all), then reaped
     std::string log() const;    // its stderr so far
 

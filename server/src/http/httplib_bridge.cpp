@@ -44,6 +44,14 @@ class ReceivedStream final : public httplib::Stream {
 
 }  // namespace
 
+HttplibBridge::HttplibBridge() {
+    set_post_routing_handler([](const httplib::Request&, httplib::Response& res) {
+        const ReceivedRequest* request = currentRequest();
+        if (request && request->draining && request->draining->load())
+            res.set_header("Connection", "close");
+    });
+}
+
 bool HttplibBridge::serve(const ReceivedRequest& request, ResponseSink& sink) {
     ReceivedStream stream(request, sink);
     tlsRequest = &request;
@@ -51,7 +59,7 @@ bool HttplibBridge::serve(const ReceivedRequest& request, ResponseSink& sink) {
     const bool written = process_request(
         stream, request.last, closed, [](httplib::Request& req) { req.headers.erase("Expect"); });
     tlsRequest = nullptr;
-    return written && !closed;
+    return written && !closed && !(request.draining && request.draining->load());
 }
 
 const ReceivedRequest* currentRequest() { return tlsRequest; }

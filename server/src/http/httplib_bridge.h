@@ -24,6 +24,9 @@ namespace probe::server {
 
 class HttplibBridge : public httplib::Server {
   public:
+    // A response written while the server drains says Connection: close (set after routing,
+    // so that a request received before the drain and answered during it says so too).
+    HttplibBridge();
     // Parses, routes and answers `request` into `sink` on the calling thread; true when the
     // connection may carry another request.
     bool serve(const ReceivedRequest& request, ResponseSink& sink);

@@ -390,6 +390,7 @@ void EventLoop::toWorker(Connection& c) {
         request.remoteIp = owned->peerIp();
         request.remotePort = owned->peerPort();
         request.headersAt = r.headersAt();
+        request.draining = &shutdownRequested_;
         request.last = owned->served >= config_.keepAliveRequests || r.lastOfConnection() ||
                        shutdownRequested_;
         const bool more = handle_(request, *owned);

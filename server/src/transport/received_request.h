@@ -3,6 +3,7 @@
 // transport never waits on the client for it.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstddef>
 #include <string>
@@ -30,6 +31,8 @@ struct ReceivedRequest {
     int remotePort = 0;
     std::chrono::steady_clock::time_point headersAt{};  // when the headers were in
     bool last = false;  // the connection's final request (answered with close)
+    // Set once the server drains (SIGTERM): a response not yet begun says Connection: close.
+    const std::atomic<bool>* draining = nullptr;
     std::string_view body() const { return bytes.substr(headerSize); }
 };
 
