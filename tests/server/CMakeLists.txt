@@ -92,7 +92,8 @@ add_test(NAME server.docker COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docker_t
 # The transport against the real probe-server over raw sockets: RFC 9112 framing (a table,
 # also through the in-process path fuzz-http drives), the SIGTERM drain, the per-address cap
 # under reconnects, bearer tokens and what the access log leaves out.
-add_executable(server_transport_tests framing_test.cpp drain_test.cpp raw_http.cpp)
+add_executable(server_transport_tests framing_test.cpp drain_test.cpp reconnect_cap_test.cpp
+  raw_http.cpp)
 target_link_libraries(server_transport_tests PRIVATE
   server_test_process probe_server_lib GTest::gtest_main Threads::Threads)
 add_dependencies(server_transport_tests probe-server)
