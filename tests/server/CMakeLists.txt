@@ -14,6 +14,7 @@ target_compile_definitions(server_test_process PRIVATE PROBE_SERVER_BIN="$<TARGE
 add_dependencies(server_test_process probe-server)
 
 add_executable(server_unit_tests
+  access_log_test.cpp
   cache_test.cpp
   concurrency_test.cpp
   connection_caps_test.cpp
@@ -92,8 +93,13 @@ add_test(NAME server.docker COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docker_t
 # The transport against the real probe-server over raw sockets: RFC 9112 framing (a table,
 # also through the in-process path fuzz-http drives), the SIGTERM drain, the per-address cap
 # under reconnects, bearer tokens and what the access log leaves out.
-add_executable(server_transport_tests framing_test.cpp drain_test.cpp reconnect_cap_test.cpp
-  raw_http.cpp)
+add_executable(server_transport_tests
+  auth_log_test.cpp
+  drain_test.cpp
+  framing_test.cpp
+  raw_http.cpp
+  reconnect_cap_test.cpp
+)
 target_link_libraries(server_transport_tests PRIVATE
   server_test_process probe_server_lib GTest::gtest_main Threads::Threads)
 add_dependencies(server_transport_tests probe-server)
