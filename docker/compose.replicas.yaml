@@ -37,6 +37,7 @@ services:
       PROBE_CACHE_DIR: /tmp/probe-cache  # unused with Redis (the disk store is off)
       PROBE_MAX_UPLOAD_MB: "256"
       PROBE_QUEUE: "16"
+      PROBE_DRAIN_TIMEOUT_S: "10"  # SIGTERM: requests under way get this long (then 503)
     read_only: true
     tmpfs:
       - /tmp
@@ -44,7 +45,7 @@ services:
       redis:
         condition: service_healthy
     restart: unless-stopped
-    stop_grace_period: 15s
+    stop_grace_period: 15s         # past PROBE_DRAIN_TIMEOUT_S: the drain ends first
     healthcheck:
       test: ["CMD", "curl", "-fsS", "http://127.0.0.1:8080/healthz"]
       interval: 30s

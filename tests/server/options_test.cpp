@@ -61,8 +61,19 @@ TEST(Options, HelpListsEveryOptionAndItsVariable) {
     for (const char* name : {"--host", "--port", "--cache-dir", "--web-root", "--max-upload-mb",
                              "--max-pixels", "--threads", "--compute-threads", "--queue",
                              "--cache-mb", "--disk-cache-mb", "--read-timeout", "--write-timeout",
+                             "--drain-timeout-s", "PROBE_DRAIN_TIMEOUT_S",
                              "--help", "PROBE_PORT", "PORT"})
         EXPECT_NE(text.find(name), std::string::npos) << name;
+}
+
+TEST(Options, DrainTimeoutFromEnvironmentAndCommandLine) {
+    EXPECT_EQ(parse({}).options.drainTimeoutS, 30u);
+    EXPECT_EQ(parse({}, {{"PROBE_DRAIN_TIMEOUT_S", "5"}}).options.drainTimeoutS, 5u);
+    EXPECT_EQ(parse({"--drain-timeout-s", "0"}, {{"PROBE_DRAIN_TIMEOUT_S", "5"}})
+                  .options.drainTimeoutS,
+              0u);
+    EXPECT_NE(parse({"--drain-timeout-s", "-1"}).error, "");
+    EXPECT_NE(parse({"--drain-timeout-s", "3601"}).error, "");
 }
 
 TEST(Options, DependabilityOptionsFromEnvironmentAndCommandLine) {
