@@ -3,8 +3,10 @@
 // reaches the log.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <string>
+#include <thread>
 
 #include "server_process.h"
 
@@ -42,7 +44,12 @@ TEST(AuthAndLog, TheBearerSchemeIsCaseInsensitiveAndSecretsStayOutOfTheLog) {
                                    headers);
         ASSERT_TRUE(res);
         EXPECT_EQ(res->status, 200);
-        const std::string log = s.log();
+        // The line is written once the answer is: wait for it.
+        std::string log = s.log();
+        for (int i = 0; i < 200 && log.find("access_token=") == std::string::npos; ++i) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+            log = s.log();
+        }
         EXPECT_NE(log.find("access_token=REDACTED&frame=paper&api_key=REDACTED"), std::string::npos)
             << log;
         EXPECT_EQ(log.find("qs-secret-1"), std::string::npos);
