@@ -2,9 +2,11 @@
 # By hand (not in CI: it needs a running dockerd and builds images for minutes): builds the
 # probe-server image and runs both compose files with real containers, asserting
 #   compose.yaml:          upload 201, restart, the probe served from the disk volume;
-#   compose.replicas.yaml: upload through nginx 201, the probe on every replica (one from
-#                          Redis), one replica killed and still served, Redis stopped (uploads
-#                          201, /healthz degraded), Redis back (/healthz ok).
+#   compose.replicas.yaml: upload through nginx 201, the probe on every replica (the one that
+#                          did not take the upload answers X-Probe-Cache: redis), one replica
+#                          killed and still served with no request over 0.5 s (nginx's 100 ms
+#                          connect timeout, then the retry), Redis stopped (uploads 201,
+#                          /healthz degraded), Redis back (/healthz ok).
 # Where no registry is reachable (this project's machines), SMOKE_LOCAL_BASE=1 makes the base
 # images locally: debian:12 from debootstrap (Debian's mirror), and redis:7-bookworm and
 # nginx:1.22 as Debian's redis-server and nginx on it (stand-ins, not the official images).
@@ -30,11 +32,14 @@ if [[ -n ${SMOKE_LOCAL_BASE:-} ]]; then
 fi
 docker build --network host -q -f Dockerfile -t probe-lighting/probe-server:latest .. >/dev/null
 probe=../web/probes/forest_slope.hdr
-upload() {  # url file -> the status; the answer in /tmp/smoke-up.json
-  curl -s -o /tmp/smoke-up.json -w '%{http_code}' -X POST \
+upload() {  # url file -> the status; the answer in /tmp/smoke-up.json, its head in .headers
+  curl -s -o /tmp/smoke-up.json -D /tmp/smoke-up.headers -w '%{http_code}' -X POST \
     -H 'Content-Type: application/octet-stream' --data-binary @"$2" "$1/v1/probes"
 }
 uploaded_id() { json 'j["id"]' </tmp/smoke-up.json; }
+header() {  # name -> its value in /dev/stdin (an HTTP head)
+  tr -d '\r' | awk -F': ' -v n="$1" 'tolower($1)==tolower(n) {print $2}'
+}
 
 # One server with its disk cache in a volume.
 export PORT=18481
@@ -57,15 +62,33 @@ url=http://127.0.0.1:$PORT; wait_ok "$url"
 id=$(uploaded_id)
 replicas=$(docker ps --filter name=smoke2 --format '{{.Names}}' | grep probe-server | sort)
 [[ $(wc -l <<<"$replicas") -ge 2 ]] || fail "replicas: fewer than 2 replicas running"
+# The replica that took the upload ($upstream_addr: the last one after a retry) answers from
+# its memory; every other one from Redis.
+took=$(header X-Upstream </tmp/smoke-up.headers | awk -F', ' '{print $NF}' | cut -d: -f1)
+others=0
 for r in $replicas; do
-  code=$(docker exec "$r" curl -s -o /dev/null -w '%{http_code}' "http://127.0.0.1:8080/v1/probes/$id")
+  ip=$(docker inspect -f '{{range .NetworkSettings.Networks}}{{.IPAddress}}{{end}}' "$r")
+  answer=$(docker exec "$r" curl -s -D - -o /dev/null "http://127.0.0.1:8080/v1/probes/$id")
+  code=$(head -1 <<<"$answer" | awk '{print $2}')
   [[ $code == 200 ]] || fail "replicas: $r answers $code for the probe uploaded through nginx"
+  if [[ $ip != "$took" ]]; then
+    src=$(header X-Probe-Cache <<<"$answer")
+    [[ $src == redis ]] || fail "replicas: $r (not the one that took the upload, $took) served it from '$src', not Redis"
+    others=$((others + 1))
+  fi
 done
+[[ $others -ge 1 ]] || fail "replicas: no replica other than $took ($replicas)"
 docker kill "$(head -1 <<<"$replicas")" >/dev/null
-for _ in 1 2 3 4; do
-  code=$(curl -s -o /dev/null -w '%{http_code}' "$url/v1/probes/$id")
+# Every request still answered, none waiting on the dead replica for more than a moment.
+worst=0
+for _ in $(seq 40); do
+  read -r code secs < <(curl -s -o /dev/null -w '%{http_code} %{time_total}\n' "$url/v1/probes/$id")
   [[ $code == 200 ]] || fail "replicas: $code through nginx with one replica killed"
+  worst=$(python3 -c "print(max($worst, $secs))")
 done
+python3 -c "import sys; sys.exit(0 if $worst < 0.5 else 1)" ||
+  fail "replicas: a request took ${worst}s with one replica killed"
+echo "smoke: with a replica killed the worst of 40 requests took ${worst}s"
 compose -p smoke2 -f compose.replicas.yaml stop redis >/dev/null 2>&1
 { printf '#?RADIANCE\n# smoke\n'; tail -c +12 "$probe"; } >/tmp/smoke-2.hdr
 [[ $(upload "$url" /tmp/smoke-2.hdr) == 201 ]] || fail "replicas: upload with Redis stopped"

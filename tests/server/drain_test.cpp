@@ -13,6 +13,7 @@
 #include <chrono>
 #include <filesystem>
 #include <future>
+#include <iostream>
 #include <string>
 #include <thread>
 
@@ -81,7 +82,10 @@ TEST_F(Drain, RequestsUnderWayFinishNewConnectionsAreRefusedAndTheExitIsClean) {
 
     const auto sigterm = Clock::now();
     s.signal(SIGTERM);
-    EXPECT_LT(secondsUntilRefused(s.port(), 2s), 0.5) << "the listener stays open";
+    const double refusedAfter = secondsUntilRefused(s.port(), 2s);
+    EXPECT_LT(refusedAfter, 0.5) << "the listener stays open";
+    std::cout << "[ drain ] new connections refused " << refusedAfter * 1000
+              << " ms after SIGTERM\n";
     const RawReply idleEnd = readUntilClosed(idle, 2s);
     ::close(idle);
     EXPECT_TRUE(idleEnd.closed) << "an idle connection stays open through the drain";

@@ -7,7 +7,9 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <iostream>
 #include <filesystem>
 #include <string>
 
@@ -66,6 +68,8 @@ class Framing : public ::testing::Test {
 TEST_F(Framing, EachCaseThroughTheRealServer) {
     probe::test::ServerProcess s(dir_ / "cache", {"--renderer", "none"});
     ASSERT_TRUE(s.started()) << s.log();
+    double slowestRefusal = 0;
+    int refusals = 0;
     for (const FramingCase& c : framingCases()) {
         const int fd = probe::test::connectTo(s.port());
         ASSERT_GE(fd, 0);
@@ -80,9 +84,14 @@ TEST_F(Framing, EachCaseThroughTheRealServer) {
         if (c.status != 200) {
             EXPECT_FALSE(reply.reset) << c.name;
             EXPECT_LT(reply.seconds, 2.0) << c.name;
+            slowestRefusal = std::max(slowestRefusal, reply.seconds);
+            ++refusals;
         }
     }
     EXPECT_TRUE(s.alive());
+    std::cout << "[ framing ] " << framingCases().size() << " cases, " << refusals
+              << " refused; the slowest refusal closed " << slowestRefusal * 1000
+              << " ms after it was sent\n";
 }
 
 TEST_F(Framing, EachCaseThroughTheInProcessPath) {
