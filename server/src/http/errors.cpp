@@ -79,7 +79,13 @@ Refusal refusalOf(ReadRefusal refusal) {
                     "body_too_large",
                     false};
         case ReadRefusal::Malformed:
-            return {400, "Bad Request", "bad_request", "malformed request", "malformed", false};
+            return {400,
+                    "Bad Request",
+                    "bad_request",
+                    "malformed request: its request line, a header field or its framing "
+                    "(Content-Length, Transfer-Encoding, chunks) breaks HTTP/1.1 (RFC 9112)",
+                    "malformed",
+                    false};
         case ReadRefusal::UnsupportedCoding:
             return {501,
                     "Not Implemented",

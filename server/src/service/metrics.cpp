@@ -69,7 +69,8 @@ Metrics::Metrics() {
     describe("probe_http_refused_total", MetricType::Counter,
              "Requests refused while being received, by reason (request_line_too_long: 414, "
              "header_too_large: 431, timeout: 408, body_too_large: 413, malformed: 400, "
-             "body_budget, max_connections, max_connections_per_ip: 503).");
+             "unsupported_coding: 501, http_version: 505, body_budget, max_connections, "
+             "max_connections_per_ip, shutting_down: 503).");
     describe("probe_computations_total", MetricType::Counter,
              "Probe analyses run (decode, projection, derived forms), by outcome.");
     describe("probe_coalesced_requests_total", MetricType::Counter,
