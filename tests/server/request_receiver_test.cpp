@@ -1,11 +1,13 @@
 // RequestReceiver on a fake clock and in-memory bytes: framing (Content-Length, chunked,
-// pipelining), the limits it applies while bytes arrive (413, 400, 431, 408), the body budget
+// pipelining; the RFC 9112 table itself runs in framing_test.cpp), the limits it applies while bytes arrive (413, 400, 431, 408), the body budget
 // (503) and the buffer reserved once and reused.
 #include "transport/request_receiver.h"
 
 #include <gtest/gtest.h>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "probe/sha256.h"
 
@@ -141,6 +143,60 @@ TEST(RequestReceiver, TheBodysSha256IsTakenWhileItArrives) {
         r.next(t0);
         ASSERT_EQ(r.state(), State::Complete);
         EXPECT_EQ(r.bodySha256(), probe::sha256Hex("bbbbb"));
+    }
+}
+
+TEST(RequestReceiver, AHeadLineIsRefusedAsItEnds) {
+    Receiving f;
+    const Clock::time_point t0{};
+    {
+        RequestReceiver r(receiverLimits(), f.budget, f.pool);  // HTTP/0.9: no version
+        r.feed("GET /\r\n", t0);
+        EXPECT_EQ(r.state(), State::Refused);
+        EXPECT_EQ(r.refusal(), ReadRefusal::Malformed);
+    }
+    {
+        RequestReceiver r(receiverLimits(), f.budget, f.pool);  // a field line without a colon
+        r.feed("GET / HTTP/1.1\r\nNoColon\r\n", t0);
+        EXPECT_EQ(r.state(), State::Refused);
+    }
+    {
+        RequestReceiver r(receiverLimits(), f.budget, f.pool);  // not yet: the line goes on
+        r.feed("GET / HTTP/1.1\r\nNoColon", t0);
+        EXPECT_EQ(r.state(), State::Headers);
+    }
+    {
+        RequestReceiver r(receiverLimits(), f.budget, f.pool);
+        r.feed("GET / HTTP/3.0\r\n", t0);
+        EXPECT_EQ(r.refusal(), ReadRefusal::VersionNotSupported);
+    }
+}
+
+TEST(RequestReceiver, OneEmptyLineBeforeTheRequestLineIsSkippedAcrossReads) {
+    Receiving f;
+    const Clock::time_point t0{};
+    RequestReceiver r(receiverLimits(), f.budget, f.pool);
+    const std::string get = "GET /a HTTP/1.1\r\nHost: x\r\n\r\n";
+    r.feed("\r", t0);  // a lone CR: wait for what follows
+    EXPECT_EQ(r.state(), State::Headers);
+    r.feed("\n" + get.substr(0, 3), t0);
+    r.feed(get.substr(3), t0);
+    ASSERT_EQ(r.state(), State::Complete);
+    EXPECT_EQ(r.request(), get);  // without the empty line
+    EXPECT_EQ(r.headerSize(), get.size());
+}
+
+TEST(RequestReceiver, ConnectionCloseAndHttp10EndTheConnection) {
+    Receiving f;
+    const Clock::time_point t0{};
+    for (const auto& [head, last] : std::vector<std::pair<std::string, bool>>{
+             {"GET / HTTP/1.1\r\nHost: x\r\n\r\n", false},
+             {"GET / HTTP/1.1\r\nHost: x\r\nConnection: keep-alive, Close\r\n\r\n", true},
+             {"GET / HTTP/1.0\r\n\r\n", true}}) {
+        RequestReceiver r(receiverLimits(), f.budget, f.pool);
+        r.feed(head, t0);
+        ASSERT_EQ(r.state(), State::Complete) << head;
+        EXPECT_EQ(r.lastOfConnection(), last) << head;
     }
 }
 
