@@ -256,7 +256,15 @@ void EventLoop::acceptAll(Clock::time_point now) {
 }
 
 bool EventLoop::park(Connection& c, const std::string& key, Clock::time_point now) {
-    if (!workingFrom(key)) return false;
+    // No more waiting than there are connections of `key` with a worker that could make room
+    // (so that parking holds no more descriptors than the cap already allows).
+    std::size_t working = 0, parked = 0;
+    for (const auto& [fd, w] : working_) working += w->addressKey == key;
+    for (int fd : parked_) {
+        auto it = connections_.find(fd);
+        parked += it != connections_.end() && it->second->addressKey == key;
+    }
+    if (parked >= working) return false;
     c.state = Connection::State::Parked;
     c.addressKey = key;
     c.since = now + config_.linger;  // refused then at the latest
