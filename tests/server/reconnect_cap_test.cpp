@@ -2,7 +2,9 @@
 // (--max-connections-per-ip, 64 by default) of keep-alive connections and opens a new one
 // each time the server closes one (after its 1000th request) is never refused: a connection
 // counts until it is closed, and one that is closing as the client reconnects does not
-// push the new one over the cap.
+// push the new one over the cap. And the waiting itself: a connection over the cap is held
+// while one of its address is with a worker, then admitted (that one closed) or refused (it
+// stayed open); one more than could be made room for is refused at once.
 #include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -127,6 +129,62 @@ TEST(ReconnectCap, AClientHoldingExactlyTheCapIsNeverRefused) {
         std::cout << "[ cap ] " << kCap << " connections x " << kLifetimes << " lifetimes: "
                   << all.answered << " answers, " << all.refused << " refused, in " << seconds
                   << " s\n";
+        EXPECT_EQ(s.stop(), 0);
+    }
+    fs::remove_all(dir);
+}
+
+std::string upload(const std::string& hdr, const std::string& extra = "") {
+    return "POST /v1/probes HTTP/1.1\r\nHost: x\r\nContent-Type: application/octet-stream\r\n" +
+           extra + "Content-Length: " + std::to_string(hdr.size()) + "\r\n\r\n" + hdr;
+}
+
+int firstStatus(const probe::test::RawReply& r) {
+    const auto responses = probe::test::splitResponses(r.bytes);
+    return responses.empty() ? 0 : responses[0].status;
+}
+
+// A connection over the cap waits while one of its address is with a worker: admitted when
+// that one closes, refused (503) when it stays open; one more than could be made room for is
+// refused at once.
+TEST(ReconnectCap, AConnectionOverTheCapWaitsForOneThatMayClose) {
+    const fs::path dir = probe::test::makeTempDir("probe-park");
+    {
+        ServerProcess s(dir / "cache", {"--renderer", "none", "--max-connections-per-ip", "2",
+                                        "--debug-compute-delay-ms", "800"});
+        ASSERT_TRUE(s.started()) << s.log();
+        const std::string get = "GET /healthz HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n";
+        for (const bool closes : {true, false}) {
+            SCOPED_TRACE(closes ? "the working connection closes" : "it stays open");
+            const int idle = connectTo(s.port());
+            const int working = connectTo(s.port());
+            ASSERT_GE(idle, 0);
+            ASSERT_GE(working, 0);
+            ASSERT_TRUE(sendAll(working, upload(probe::test::makeHdr(32, 16, closes ? 81 : 82),
+                                                closes ? "Connection: close\r\n" : "")));
+            std::this_thread::sleep_for(200ms);  // computing
+            const auto start = std::chrono::steady_clock::now();
+            const int waiting = connectTo(s.port());
+            ASSERT_GE(waiting, 0);
+            ASSERT_TRUE(sendAll(waiting, get));
+            std::this_thread::sleep_for(50ms);
+            const int extra = connectTo(s.port());  // nothing could make room for this one
+            ASSERT_GE(extra, 0);
+            ASSERT_TRUE(sendAll(extra, get));
+            const auto extraReply = probe::test::readUntilClosed(extra, 5s);
+            EXPECT_EQ(firstStatus(extraReply), 503);
+            EXPECT_LT(extraReply.seconds, 0.5);
+            const auto waited = probe::test::readUntilClosed(waiting, 5s);
+            const double seconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            EXPECT_EQ(firstStatus(waited), closes ? 200 : 503) << waited.bytes;
+            EXPECT_GT(seconds, 0.4);  // it waited for the computation
+            EXPECT_LT(seconds, 3.0);
+            const auto done = probe::test::readUntilClosed(working, closes ? 5s : 500ms);
+            EXPECT_EQ(firstStatus(done), 201);
+            for (int fd : {idle, working, waiting, extra}) ::close(fd);
+            std::this_thread::sleep_for(100ms);
+        }
         EXPECT_EQ(s.stop(), 0);
     }
     fs::remove_all(dir);
