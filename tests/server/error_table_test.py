@@ -117,7 +117,18 @@ busy = Server("--renderer", "none", "--queue", "1", "--debug-compute-delay-ms", 
 late = Server("--renderer", "none", "--deadline-s", "1", "--debug-compute-delay-ms", "1500")
 capped = Server("--renderer", "none", "--max-connections-per-ip", "1")
 budget = Server("--renderer", "none", "--body-budget-mb", "1", "--max-upload-mb", "4")
-servers = [main, token, busy, late, capped, budget]
+draining = Server("--renderer", "none", "--drain-timeout-s", "1")
+servers = [main, token, busy, late, capped, budget, draining]
+
+
+def shutting_down():
+    # A body still arriving when SIGTERM's drain runs out: 503 and close, not a reset.
+    with socket.create_connection(("127.0.0.1", draining.port), timeout=20) as s:
+        s.sendall(b"POST /v1/probes HTTP/1.1\r\nHost: x\r\nContent-Type: application/octet-stream\r\n"
+                  b"Content-Length: 1000\r\n\r\n" + b"x" * 10)
+        time.sleep(0.2)
+        draining.proc.send_signal(signal.SIGTERM)
+        return read_response(s)
 
 
 def overloaded():
@@ -187,6 +198,10 @@ provoke = {
     (422, "wrong_shape"): lambda: request(main, "POST", "/v1/probes", pfm(10, 7)),
     (429, "overloaded"): overloaded,
     (431, "request_header_fields_too_large"): lambda: request(main, "GET", "/healthz", headers={"X-Big": "y" * 9000}),
+    (501, "not_implemented"): lambda: raw(main, b"POST /v1/probes HTTP/1.1\r\nHost: x\r\n"
+                                          b"Transfer-Encoding: gzip, chunked\r\n\r\n0\r\n\r\n"),
+    (505, "http_version_not_supported"): lambda: raw(main, b"GET /healthz HTTP/2.0\r\nHost: x\r\n\r\n"),
+    (503, "shutting_down"): shutting_down,
     (503, "renderer_unavailable"): lambda: request(main, "GET", f"/v1/probes/{probe_id}/preview.png"),
     (503, "busy"): body_budget,
     (503, "too_many_connections"): too_many_connections,
