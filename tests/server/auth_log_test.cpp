@@ -38,12 +38,14 @@ TEST(AuthAndLog, TheBearerSchemeIsCaseInsensitiveAndSecretsStayOutOfTheLog) {
         EXPECT_EQ(upload(s, a, "bearer wrong"), 401);
         EXPECT_EQ(upload(s, a, ""), 401);
 
-        // A token in the query string is no way to authenticate here, and is not logged.
+        // A token in the query string is no way to authenticate here (a query key /healthz does
+        // not take: 400 unknown_parameter), and is not logged.
         httplib::Headers headers = {{"Authorization", "Bearer " + token}};
         auto res = s.client()->Get("/healthz?access_token=qs-secret-1&frame=paper&api_key=qs-secret-2",
                                    headers);
         ASSERT_TRUE(res);
-        EXPECT_EQ(res->status, 200);
+        EXPECT_EQ(res->status, 400);
+        EXPECT_EQ(res->body.find("qs-secret"), std::string::npos) << "the answer names keys, not values";
         // The line is written once the answer is: wait for it.
         std::string log = s.log();
         for (int i = 0; i < 200 && log.find("access_token=") == std::string::npos; ++i) {
