@@ -40,6 +40,8 @@ std::string_view trimWhitespace(std::string_view s) {
     return s;
 }
 
+}  // namespace
+
 bool equalsIgnoreCase(std::string_view a, std::string_view b) {
     if (a.size() != b.size()) return false;
     for (std::size_t i = 0; i < a.size(); ++i) {
@@ -50,8 +52,6 @@ bool equalsIgnoreCase(std::string_view a, std::string_view b) {
     }
     return true;
 }
-
-}  // namespace
 
 RequestLine parseRequestLine(std::string_view line) {
     RequestLine out;

@@ -27,6 +27,9 @@ bool parseFieldLine(std::string_view line, std::string_view& name, std::string_v
 // A Host value: uri-host [":" port], empty allowed (RFC 3986 characters, no whitespace).
 bool validHost(std::string_view value);
 
+// Equal but for ASCII case: field names and tokens (RFC 9110 5.1) compare so.
+bool equalsIgnoreCase(std::string_view a, std::string_view b);
+
 // What one or more Transfer-Encoding values ask for, all its field lines together.
 class TransferCodings {
   public:
