@@ -53,7 +53,7 @@ options:
                    (three.js makeRotationY; exact on the coefficients; default 0)
   --sun 0|1        1: the dominant light as a directional light (document `sun`, exports)
                    beside the residual SH of the rest (document `residual`; default 0)
-  --format F       json|threejs|unity|gltf|glsl (default json: the document; the others
+  --format F       json|threejs|unity|gltf|glsl|filament (default json: the document; the others
                    print that export instead, see docs/exports.md)
   --max-pixels N   refuse images with more pixels (default 134217728)
   --preview OUT.png  also render the preview image of GET /v1/probes/{id}/preview.png

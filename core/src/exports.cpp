@@ -59,6 +59,7 @@ glm::dvec3 threeJsFromPaper(glm::dvec3 d) { return d * kPaperToThreeJs; }
 glm::dvec3 gltfFromPaper(glm::dvec3 d) { return threeJsFromPaper(d); }
 glm::dvec3 unityFromPaper(glm::dvec3 d) { return d * kPaperToUnity; }
 glm::dvec3 babylonFromPaper(glm::dvec3 d) { return d; }
+glm::dvec3 filamentFromPaper(glm::dvec3 d) { return threeJsFromPaper(d); }
 
 ThreeJsExport threeJsExport(const RadianceSH& paper) {
     return {reflect(firstNine(paper), kPaperToThreeJs)};
@@ -102,6 +103,29 @@ UnityExport unityExport(const RadianceSH& paper) {
     return out;
 }
 
+// The constants of the basis polynomials (1, y, z, x, xy, yz, 3z^2 - 1, xz, x^2 - y^2) that
+// Filament's shader leaves out: Y_1m = K_11 (y, z, x), Y_2-2 = 2 (3 K_22) xy (and yz, xz),
+// Y_20 = (K_20 / 2)(3z^2 - 1), Y_22 = (3 K_22)(x^2 - y^2).
+double filamentShScale(int k) {
+    const int l = bandOf(k);
+    double c = shNormalization(0, 0);
+    if (l == 1) c = shNormalization(1, 1);
+    else if (k == 6) c = shNormalization(2, 0) / 2.0;
+    else if (k == 8) c = shNormalization(2, 2) * 3.0;
+    else if (l == 2) c = shNormalization(2, 2) * 3.0 * 2.0;
+    return cosineLobe(l) / pi * c;
+}
+
+FilamentExport filamentExport(const RadianceSH& paper) {
+    const ExportCoefficients L = reflect(firstNine(paper), kPaperToThreeJs);  // filament = threejs
+    FilamentExport out;
+    for (int k = 0; k < kExportCoefficients; ++k) {
+        out.irradiance[k] = filamentShScale(k) * L[k];
+        out.radiance[k] = condonShortley(k) * L[k];
+    }
+    return out;
+}
+
 GlslExport glslExport(const RadianceSH& paper, Frame frame) {
     return {frame, paper.order, irradianceMatrices(toFrame(paper, frame)), std::nullopt};
 }
@@ -139,6 +163,11 @@ GltfSunExport gltfSunExport(const SunLight& paper) {
 UnitySunExport unitySunExport(const SunLight& paper) {
     const glm::dvec3 d = unityFromPaper(paper.direction);
     return {d, -d, colourIntensity(paper.irradiance / pi)};
+}
+
+FilamentSunExport filamentSunExport(const SunLight& paper) {
+    const glm::dvec3 toward = filamentFromPaper(paper.direction);
+    return {toward, -toward, colourIntensity(paper.irradiance)};
 }
 
 }  // namespace probe

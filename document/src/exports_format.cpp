@@ -9,6 +9,7 @@
 #include "probe/document.h"
 #include "probe/error.h"
 #include "probe/elapsed.h"
+#include "probe/sh_rotation.h"
 #include "json_vector.h"
 
 namespace probe {
@@ -80,13 +81,15 @@ std::string_view exportFormatName(ExportFormat format) {
             return "gltf";
         case ExportFormat::Glsl:
             return "glsl";
+        case ExportFormat::Filament:
+            return "filament";
     }
     return "json";
 }
 
 std::optional<ExportFormat> parseExportFormat(std::string_view name) {
     for (ExportFormat f : {ExportFormat::Json, ExportFormat::ThreeJs, ExportFormat::Unity,
-                           ExportFormat::Gltf, ExportFormat::Glsl})
+                           ExportFormat::Gltf, ExportFormat::Glsl, ExportFormat::Filament})
         if (exportFormatName(f) == name) return f;
     return std::nullopt;
 }
@@ -172,6 +175,59 @@ json gltfJson(const GltfExport& e, const std::string& id, int order) {
         {"extensions", {{"EXT_lights_image_based", {{"lights", json::array({light})}}}}},
         {"scene", 0},
         {"scenes", json::array({{{"extensions", {{"EXT_lights_image_based", {{"light", 0}}}}}}})},
+    };
+}
+
+namespace {
+
+// A 3x3 matrix as Filament's mat3f takes it (and gl-matrix's mat3 in JS): nine floats, column
+// by column.
+json columnMajor(const glm::dmat3& m) {
+    json a = json::array();
+    for (int column = 0; column < 3; ++column)
+        for (int row = 0; row < 3; ++row) a.push_back(m[column][row]);
+    return a;
+}
+
+}  // namespace
+
+json filamentJson(const FilamentExport& e, const std::string& id, int order) {
+    return {
+        {"probe", id},
+        {"order", order},
+        {"frame", "filament"},
+        {"frame_map",
+         "filament (x, y, z) = threejs (x, y, z) = paper (-x, y, z): Filament's world space "
+         "(right-handed, +Y up), where its shader evaluates the SH at the world normal"},
+        {"bands", 3},
+        {"irradiance_sh", flat(e.irradiance)},
+        {"irradiance_sh_convention",
+         "IndirectLight::Builder::irradiance(3, sh) with sh[k] = (v[3k], v[3k+1], v[3k+2]) "
+         "(JS: irradianceSh(3, v)): sh_k = L_k A_l / pi times the constant of Y_k's polynomial, "
+         "k = l*l + l + m; Filament's shader shows albedo * intensity * exposure * E(n)/pi at a "
+         "world normal n (times 1 - E_spec, the specular energy of the material)"},
+        {"radiance_sh", flat(e.radiance)},
+        {"radiance_sh_convention",
+         "IndirectLight::Builder::radiance(3, sh) (C++; the JS builder has no radiance): the "
+         "radiance L_lm with the Condon-Shortley phase (k = 1, 3, 5, 7 negated), filament frame"},
+        {"intensity", 1.0},
+        {"exposure", 1.0},
+        {"exposure_convention",
+         "unit scale: IndirectLight intensity(1) (Filament's default is 30000) and a camera "
+         "exposure of 1: camera->setExposure(1.0f) in C++, camera.setExposureDirect(1) in JS"},
+        {"rotation", columnMajor(glm::dmat3(1.0))},
+        {"rotation_convention",
+         "IndirectLight rotation(R) (mat3f, column-major) shows E(R^-1 n); these coefficients "
+         "need none"},
+        {"cmgen",
+         {{"rotate", -90},
+          {"rotation", columnMajor(rotationAboutY(-90.0))},
+          {"convention",
+           "Filament's cmgen with its defaults (it mirrors the image, and it windows its SH) "
+           "puts an equirect image in a world that is our threejs frame turned by -90 degrees "
+           "about +Y: to light a scene whose skybox cmgen made from the same image, pass this "
+           "rotation to the IndirectLight, or ask for the probe with rotate=-90 "
+           "(frame=threejs)"}}},
     };
 }
 
@@ -284,6 +340,33 @@ json unitySunJson(const UnityExport& residual, const std::optional<UnitySunExpor
     return body;
 }
 
+json filamentSunJson(const FilamentExport& residual, const std::optional<FilamentSunExport>& sun,
+                     const std::string& id, int order, const std::string& reason) {
+    json body = filamentJson(residual, id, order);
+    body["residual"] =
+        "irradiance_sh and radiance_sh are the residual: the probe with the sun's texels replaced "
+        "by the sky";
+    if (!sun) {
+        body["sun"] = nullptr;
+        body["sun_reason"] = reason;
+        return body;
+    }
+    body["sun"] = {{"type", "SUN"},
+                   {"direction", vec3(sun->direction)},
+                   {"toward_sun", vec3(sun->towardSun)},
+                   {"color", vec3(sun->light.colour)},
+                   {"intensity", sun->light.intensity},
+                   {"illuminance", vec3(sun->light.colour * sun->light.intensity)},
+                   {"convention",
+                    "LightManager::Builder(LightManager::Type::SUN).direction(direction)"
+                    ".color(color).intensity(intensity): direction is the way the light travels "
+                    "(minus toward_sun, filament frame); color * intensity = the irradiance on a "
+                    "surface facing it, in the probe's units, so that with the same exposure a "
+                    "white Lambertian surface shows (residual E(n) + illuminance max(n . "
+                    "toward_sun, 0)) / pi"}};
+    return body;
+}
+
 }  // namespace
 
 std::string glslSource(const GlslExport& e, const std::string& id) {
@@ -354,6 +437,12 @@ ExportBody renderSunExport(const ProbeResult& result, const SunReport& report,
                     glslSource(sun ? glslExport(residual, result.frame, *sun)
                                    : glslExport(residual, result.frame),
                                id)};
+        case ExportFormat::Filament: {
+            std::optional<FilamentSunExport> light;
+            if (sun) light = filamentSunExport(*sun);
+            return jsonBody(
+                filamentSunJson(filamentExport(residual), light, id, order, report.reason));
+        }
     }
     throw Error(ErrorKind::Internal, "internal", "unhandled export format");
 }
@@ -374,6 +463,8 @@ ExportBody renderExport(const ProbeResult& result, const std::string& id, Export
         case ExportFormat::Glsl:
             return {"text/plain; charset=utf-8",
                     glslSource(glslExport(paperRadiance(result), result.frame), id)};
+        case ExportFormat::Filament:
+            return jsonBody(filamentJson(filamentExport(paperRadiance(result)), id, result.order));
     }
     throw Error(ErrorKind::Internal, "internal", "unhandled export format");
 }

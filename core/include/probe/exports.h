@@ -16,6 +16,9 @@
 //            three.js does (u = 0.5 + atan2(z, x)/(2 pi)):  unity (x, y, z) = threejs (x, y, -z)
 //            = paper (-x, y, -z).  A reflection, so handedness flips as it must.
 //
+//   filament Filament's world (right-handed, +Y up), where its shader evaluates the SH at the
+//            world normal: filament = threejs = paper (-x, y, z).
+//
 // Bases (index k = l*l + l + m everywhere): ours and three.js's have no Condon-Shortley phase;
 // Unity's SphericalHarmonicsL2 (Sloan, "Stupid SH Tricks") and Babylon.js's SphericalHarmonics
 // (the reference reader of EXT_lights_image_based) carry it: Y_lm^CS = (-1)^m Y_lm, so their
@@ -44,6 +47,7 @@ glm::dvec3 threeJsFromPaper(glm::dvec3 paper);  // (-x, y, z)
 glm::dvec3 gltfFromPaper(glm::dvec3 paper);     // (-x, y, z)
 glm::dvec3 babylonFromPaper(glm::dvec3 paper);  // (x, y, z)
 glm::dvec3 unityFromPaper(glm::dvec3 paper);    // (-x, y, -z)
+glm::dvec3 filamentFromPaper(glm::dvec3 paper); // (-x, y, z)
 
 // The `sun=1` light in the paper frame: the unit direction toward it and the irradiance it
 // gives a surface facing it (sun.h). Each export turns it into its tool's light.
@@ -120,6 +124,32 @@ struct UnityExport {
     glm::dvec4 SHC{0.0};  // w = 1, as Unity sets it
 };
 UnityExport unityExport(const RadianceSH& paper);
+
+// Filament: IndirectLight::Builder::irradiance(3, sh) (JS: irradianceSh(3, floats)) takes the
+// SH pre-scaled for its shader, which shows, at a world normal n = (x, y, z),
+//   max(sh0 + sh1 y + sh2 z + sh3 x + sh4 yx + sh5 yz + sh6 (3z^2 - 1) + sh7 zx + sh8 (x^2 - y^2), 0)
+// times albedo * intensity * exposure: so sh_k = L_k (A_l / pi) c_k, with c_k the constant of
+// Y_k's polynomial (K_00, K_11, 2 (3 K_22), K_20 / 2, 3 K_22 in our basis), makes it E(n)/pi.
+// Filament's radiance(3, L) takes Condon-Shortley radiance instead and applies the same
+// constants with the phase's signs (IndirectLight.cpp), so `radiance` is L_k (-1)^m.
+struct FilamentExport {
+    ExportCoefficients irradiance{};  // sh[k] for irradiance(3, sh), filament frame
+    ExportCoefficients radiance{};    // L for radiance(3, L): Condon-Shortley radiance, same frame
+};
+FilamentExport filamentExport(const RadianceSH& paper);
+// (A_l / pi) c_k: the factor from our threejs-frame L_k to Filament's sh[k].
+double filamentShScale(int k);
+
+// Filament LightManager::Type::SUN: `direction` is the way its light travels (minus the
+// direction toward the sun, filament frame); its diffuse term is colour * intensity * exposure *
+// albedo / pi * max(n . toward, 0), so colour * intensity = the irradiance, in the probe's units
+// (Filament calls them lux).
+struct FilamentSunExport {
+    glm::dvec3 towardSun{0.0};
+    glm::dvec3 direction{0.0};
+    ColourIntensity light;
+};
+FilamentSunExport filamentSunExport(const SunLight& paper);
 
 // GLSL: the matrices of eq. 12 in `frame` (the frame the probe document was asked in), which a
 // shader evaluates as E(n) = n^T M n, n = (x, y, z, 1). No 1/pi: it returns E(n).

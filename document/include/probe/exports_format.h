@@ -1,10 +1,14 @@
 // The bytes served for each `format` of GET /v1/probes/{id} and `probe-sh --format`:
-//   json     the probe document (document.h), application/json
-//   threejs  a three.js Object3D JSON of a LightProbe (ObjectLoader.parse), with the flat `sh`
-//            array (sh.fromArray) and `intensity` at the top level too, application/json
-//   unity    the SphericalHarmonicsL2 coefficients and the seven ShadeSH9 constants,
-//   application/json gltf     a glTF root fragment declaring one EXT_lights_image_based light,
-//   application/json glsl     GLSL ES 3.00 source of `vec3 probeIrradiance(vec3 n)`, text/plain
+//   json      the probe document (document.h), application/json
+//   threejs   a three.js Object3D JSON of a LightProbe (ObjectLoader.parse), with the flat `sh`
+//             array (sh.fromArray) and `intensity` at the top level too, application/json
+//   unity     the SphericalHarmonicsL2 coefficients and the seven ShadeSH9 constants,
+//             application/json
+//   gltf      a glTF root fragment declaring one EXT_lights_image_based light, application/json
+//   glsl      GLSL ES 3.00 source of `vec3 probeIrradiance(vec3 n)`, text/plain
+//   filament  the 27 floats of Filament's IndirectLight::Builder::irradiance(3, sh), the
+//             intensity and exposure they assume, and the rotation for cmgen skyboxes,
+//             application/json
 // The numbers and their conventions are those of core's exports.h; docs/exports.md explains them.
 #pragma once
 
@@ -18,11 +22,11 @@
 
 namespace probe {
 
-enum class ExportFormat { Json, ThreeJs, Unity, Gltf, Glsl };
+enum class ExportFormat { Json, ThreeJs, Unity, Gltf, Glsl, Filament };
 
 std::string_view exportFormatName(ExportFormat format);  // "json", "threejs", ...
 std::optional<ExportFormat> parseExportFormat(std::string_view name);
-constexpr const char* kExportFormatNames = "json|threejs|unity|gltf|glsl";
+constexpr const char* kExportFormatNames = "json|threejs|unity|gltf|glsl|filament";
 
 struct ExportBody {
     std::string contentType;  // for the Content-Type header
@@ -45,6 +49,7 @@ ExportBody renderTimedDocument(ProbeResult& result, const std::string& id);
 nlohmann::json threeJsJson(const ThreeJsExport& e, const std::string& id, int order);
 nlohmann::json unityJson(const UnityExport& e, const std::string& id, int order);
 nlohmann::json gltfJson(const GltfExport& e, const std::string& id, int order);
+nlohmann::json filamentJson(const FilamentExport& e, const std::string& id, int order);
 std::string glslSource(const GlslExport& e, const std::string& id);
 
 }  // namespace probe

@@ -17,7 +17,7 @@
 //             (default 0)
 //   sun       0|1  1: the dominant light as a directional light beside a residual SH (sun.h)
 //             in the document and the exports                                   (default 0)
-//   format    json|threejs|unity|gltf|glsl  (json: the probe document; exports_format.h)  (default
+//   format    json|threejs|unity|gltf|glsl|filament  (json: the probe document; exports_format.h)  (default
 //   json)
 #pragma once
 
