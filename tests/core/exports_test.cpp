@@ -55,6 +55,31 @@ void basisCS(glm::dvec3 d, double* Y) {
     Y[8] = std::sqrt(15 / (16 * pi)) * (x * x - y * y);
 }
 
+// Filament's shader (light_indirect.fs, Irradiance_SphericalHarmonics) at a world normal: the
+// polynomial of the pre-scaled SH, clamped at 0.
+glm::dvec3 filamentIrradianceSh(const ExportCoefficients& sh, glm::dvec3 n) {
+    const double x = n.x, y = n.y, z = n.z;
+    const glm::dvec3 e = sh[0] + sh[1] * y + sh[2] * z + sh[3] * x + sh[4] * (y * x) +
+                         sh[5] * (y * z) + sh[6] * (3 * z * z - 1) + sh[7] * (z * x) +
+                         sh[8] * (x * x - y * y);
+    return glm::max(e, glm::dvec3(0.0));
+}
+
+// Filament's IndirectLight::Builder::radiance (IndirectLight.cpp): its A[k], Sloan's polynomial
+// constants with the Condon-Shortley signs times <cos> / pi, as Filament writes them.
+ExportCoefficients filamentFromRadiance(const ExportCoefficients& L) {
+    const double sqrtPi = std::sqrt(pi), s3 = std::sqrt(3.0), s5 = std::sqrt(5.0), s15 = std::sqrt(15.0);
+    const double C[3] = {pi, 2.0943951, 0.785398};
+    const double A[9] = {1 / (2 * sqrtPi) * C[0] / pi,  -s3 / (2 * sqrtPi) * C[1] / pi,
+                         s3 / (2 * sqrtPi) * C[1] / pi, -s3 / (2 * sqrtPi) * C[1] / pi,
+                         s15 / (2 * sqrtPi) * C[2] / pi, -s15 / (2 * sqrtPi) * C[2] / pi,
+                         s5 / (4 * sqrtPi) * C[2] / pi, -s15 / (2 * sqrtPi) * C[2] / pi,
+                         s15 / (4 * sqrtPi) * C[2] / pi};
+    ExportCoefficients out{};
+    for (int k = 0; k < 9; ++k) out[k] = L[k] * A[k];
+    return out;
+}
+
 constexpr double kA[9] = {pi, 2 * pi / 3, 2 * pi / 3, 2 * pi / 3, pi / 4, pi / 4, pi / 4, pi / 4, pi / 4};
 
 // Our E(n) for a normal given in the threejs frame: sum_lm A_l L_lm Y_lm(n) (eq. 11).
@@ -119,6 +144,40 @@ TEST_P(ExportsTest, GltfCoefficientsAreCondonShortleyIrradianceAtBabylonsWorldNo
     EXPECT_LT(err.worst(), 1e-12);
 }
 
+// Filament's world is the threejs frame; its shader shows E(n)/pi (albedo 1, intensity and
+// exposure 1), here against the document's matrices (eq. 13) and against eq. 11.
+TEST_P(ExportsTest, FilamentShaderShowsIrradianceOverPiAtTheThreeJsNormal) {
+    const FilamentExport e = filamentExport(paper);
+    const IrradianceMatrices M = irradianceMatrices(toFrame(paper, Frame::ThreeJs));
+    RelativeError matrices, series;
+    for (glm::dvec3 n : normals26()) {
+        matrices.add(filamentIrradianceSh(e.irradiance, n), evaluateIrradiance(M, n) / pi);
+        series.add(filamentIrradianceSh(e.irradiance, n), ourIrradianceThreeJs(paper, n) / pi);
+    }
+    EXPECT_LT(matrices.worst(), 1e-12);
+    EXPECT_LT(series.worst(), 1e-12);
+    // Mirrored in x (the paper frame's coefficients) or with Condon-Shortley signs, it is wrong.
+    ExportCoefficients mirrored = e.irradiance, condonShortley = e.irradiance;
+    for (int k : {3, 4, 7}) mirrored[k] = -mirrored[k];
+    for (int k : {1, 3, 5, 7}) condonShortley[k] = -condonShortley[k];
+    RelativeError wrongMirror, wrongSigns;
+    for (glm::dvec3 n : normals26()) {
+        wrongMirror.add(filamentIrradianceSh(mirrored, n), evaluateIrradiance(M, n) / pi);
+        wrongSigns.add(filamentIrradianceSh(condonShortley, n), evaluateIrradiance(M, n) / pi);
+    }
+    EXPECT_GT(wrongMirror.worst(), 0.05);
+    EXPECT_GT(wrongSigns.worst(), 0.05);
+}
+
+// radiance(3, L) with our Condon-Shortley radiance gives the irradiance(3, sh) array.
+TEST_P(ExportsTest, FilamentRadianceThroughFilamentsConstantsIsTheIrradianceArray) {
+    const FilamentExport e = filamentExport(paper);
+    const ExportCoefficients sh = filamentFromRadiance(e.radiance);
+    for (int k = 0; k < 9; ++k)
+        for (int c = 0; c < 3; ++c)  // Filament's <cos> has seven digits
+            EXPECT_NEAR(sh[k][c], e.irradiance[k][c], 1e-6 * std::abs(e.irradiance[0][c])) << k;
+}
+
 TEST_P(ExportsTest, GlslMatricesAreTheRequestedFramesIrradiance) {
     for (Frame frame : {Frame::ThreeJs, Frame::Paper}) {
         const GlslExport e = glslExport(paper, frame);
@@ -143,8 +202,37 @@ TEST(Exports, DoNotDependOnTheFrameTheResultWasComputedIn) {
             EXPECT_NEAR(threeJsExport(a).coefficients[k][c], threeJsExport(b).coefficients[k][c], 1e-12);
             EXPECT_NEAR(gltfExport(a).irradianceCoefficients[k][c], gltfExport(b).irradianceCoefficients[k][c], 1e-12);
             EXPECT_NEAR(ua.sphericalHarmonicsL2[k][c], ub.sphericalHarmonicsL2[k][c], 1e-12);
+            EXPECT_NEAR(filamentExport(a).irradiance[k][c], filamentExport(b).irradiance[k][c], 1e-12);
         }
     }
+}
+
+// sh[k] = L_k A_l / pi |Y_k's polynomial constant|: from the textbook constants, and as the
+// seven-digit numbers Filament's IndirectLight.cpp asserts.
+TEST(Exports, FilamentScalesAreTheCosineLobeOverPiTimesTheBasisConstants) {
+    const double sqrtPi = std::sqrt(pi);
+    const double exact[9] = {1 / (2 * sqrtPi),
+                             std::sqrt(3.0) / (3 * sqrtPi), std::sqrt(3.0) / (3 * sqrtPi),
+                             std::sqrt(3.0) / (3 * sqrtPi),
+                             std::sqrt(15.0) / (8 * sqrtPi), std::sqrt(15.0) / (8 * sqrtPi),
+                             std::sqrt(5.0) / (16 * sqrtPi), std::sqrt(15.0) / (8 * sqrtPi),
+                             std::sqrt(15.0) / (16 * sqrtPi)};
+    const double printed[9] = {0.2820948, 0.3257350, 0.3257350, 0.3257350, 0.2731371,
+                               0.2731371, 0.0788479, 0.2731371, 0.1365686};
+    for (int k = 0; k < 9; ++k) {
+        EXPECT_NEAR(filamentShScale(k), exact[k], 1e-15) << k;
+        EXPECT_NEAR(filamentShScale(k), printed[k], 5e-8) << k;
+    }
+    EXPECT_EQ(filamentFromPaper({0.3, 0.5, 0.8}), glm::dvec3(-0.3, 0.5, 0.8));
+}
+
+TEST(Exports, FilamentSunTravelsAwayFromTheSunWithTheIrradianceAsColourTimesIntensity) {
+    const SunLight paper{glm::normalize(glm::dvec3(0.2, 0.7, -0.4)), {6.5, 5.0, 2.0}};
+    const FilamentSunExport s = filamentSunExport(paper);
+    EXPECT_EQ(s.towardSun, threeJsFromPaper(paper.direction));
+    EXPECT_EQ(s.direction, -s.towardSun);
+    EXPECT_EQ(s.light.intensity, 6.5);
+    EXPECT_LT(glm::length(s.light.colour * s.light.intensity - paper.irradiance), 1e-15);
 }
 
 TEST(Exports, DirectionMaps) {
@@ -199,7 +287,10 @@ TEST(Exports, OrderOnePadsTheSecondBandWithZeros) {
     const ThreeJsExport three = threeJsExport(paper);
     const GltfExport gltf = gltfExport(paper);
     const UnityExport unity = unityExport(paper);
+    const FilamentExport filament = filamentExport(paper);
     for (int k = 4; k < 9; ++k) {
+        EXPECT_EQ(filament.irradiance[k], glm::dvec3(0.0));
+        EXPECT_EQ(filament.radiance[k], glm::dvec3(0.0));
         EXPECT_EQ(three.coefficients[k], glm::dvec3(0.0));
         EXPECT_EQ(gltf.irradianceCoefficients[k], glm::dvec3(0.0));
         EXPECT_EQ(unity.sphericalHarmonicsL2[k], glm::dvec3(0.0));

@@ -36,7 +36,7 @@ glm::dvec3 ourIrradiance(const ProbeResult& r, Frame frame, glm::dvec3 n) {
 
 TEST(ExportFormat, NamesRoundTripAndParamsAcceptThem) {
     for (ExportFormat f : {ExportFormat::Json, ExportFormat::ThreeJs, ExportFormat::Unity,
-                           ExportFormat::Gltf, ExportFormat::Glsl}) {
+                           ExportFormat::Gltf, ExportFormat::Glsl, ExportFormat::Filament}) {
         EXPECT_EQ(parseExportFormat(exportFormatName(f)), f);
         const std::string name(exportFormatName(f));
         EXPECT_EQ(parseParams({{"format", name}}).format, name);
@@ -47,7 +47,7 @@ TEST(ExportFormat, NamesRoundTripAndParamsAcceptThem) {
         FAIL() << "format=xml accepted";
     } catch (const Error& e) {
         EXPECT_EQ(e.kind(), ErrorKind::BadParameter);
-        EXPECT_NE(std::string(e.what()).find("json|threejs|unity|gltf|glsl"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("json|threejs|unity|gltf|glsl|filament"), std::string::npos) << e.what();
     }
     EXPECT_THROW(renderExport(analyze(colourfulEquirect(), Frame::ThreeJs), kExportId, std::string_view("xml")), Error);
 }
@@ -191,6 +191,78 @@ TEST_P(ExportFormatTest, GlslLiteralsParseBackToTheMatricesOfTheRequestedFrame) 
         err.add(E, evaluateIrradiance(result.radiance, n));  // eq. 11, in the result's own frame
     }
     EXPECT_LT(err.worst(), 1e-7);  // nine significant digits
+}
+
+// The body read as a Filament user reads it: irradiance_sh[3k .. 3k+2] is sh[k] of
+// IndirectLight::Builder::irradiance(3, sh), evaluated with Filament's shader polynomial at a
+// world (= threejs) normal; the document's threejs-frame matrices give E(n).
+glm::dvec3 filamentShader(const json& v, glm::dvec3 n) {
+    auto sh = [&](int k) { return glm::dvec3(v[3 * k].get<double>(), v[3 * k + 1].get<double>(), v[3 * k + 2].get<double>()); };
+    const double x = n.x, y = n.y, z = n.z;
+    return glm::max(sh(0) + sh(1) * y + sh(2) * z + sh(3) * x + sh(4) * (y * x) + sh(5) * (y * z) +
+                        sh(6) * (3 * z * z - 1) + sh(7) * (z * x) + sh(8) * (x * x - y * y),
+                    glm::dvec3(0.0));
+}
+
+// A column-major 3x3 (Filament's mat3f) applied to v.
+glm::dvec3 columnMajorTimes(const json& m, glm::dvec3 v) {
+    glm::dvec3 out(0.0);
+    for (int column = 0; column < 3; ++column)
+        for (int row = 0; row < 3; ++row) out[row] += m[3 * column + row].get<double>() * v[column];
+    return out;
+}
+
+TEST_P(ExportFormatTest, FilamentIrradianceShThroughFilamentsShaderIsIrradianceOverPi) {
+    const ExportBody b = renderExport(result, kExportId, ExportFormat::Filament);
+    EXPECT_EQ(b.contentType, "application/json");
+    const json j = json::parse(b.body);
+    EXPECT_EQ(j.at("frame"), "filament");
+    EXPECT_EQ(j.at("bands"), 3);
+    EXPECT_EQ(j.at("intensity"), 1.0);
+    EXPECT_EQ(j.at("exposure"), 1.0);
+    EXPECT_EQ(j.at("rotation"), json::array({1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0}));
+    ASSERT_EQ(j.at("irradiance_sh").size(), 27u);
+    ASSERT_EQ(j.at("radiance_sh").size(), 27u);
+    ProbeResult three = result;
+    three.frame = Frame::ThreeJs;
+    three.radiance = toFrame(paperRadiance(result), Frame::ThreeJs);
+    const IrradianceMatrices M = irradianceMatrices(three.radiance);
+    RelativeError err;
+    for (glm::dvec3 n : normals26()) err.add(filamentShader(j.at("irradiance_sh"), n), evaluateIrradiance(M, n) / pi);
+    EXPECT_LT(err.worst(), 1e-12);
+    // radiance_sh: the threejs-frame radiance with (-1)^m.
+    for (int k = 0; k < 9; ++k)
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(j.at("radiance_sh")[3 * k + c].get<double>(),
+                        ((k == 1 || k == 3 || k == 5 || k == 7) ? -1.0 : 1.0) * three.radiance.L[k][c], 1e-12);
+    // Same probe, same bytes, whatever frame the result was computed in.
+    EXPECT_EQ(renderExport(result, kExportId, ExportFormat::Filament).body, b.body);
+}
+
+// cmgen.rotation is R = makeRotationY(-90 degrees), column-major; the IndirectLight shows
+// E(R^-1 n), which is what rotate=-90 (threejs frame) bakes into the coefficients.
+TEST_P(ExportFormatTest, FilamentCmgenRotationIsRotateMinus90) {
+    const json j = json::parse(renderExport(result, kExportId, ExportFormat::Filament).body);
+    const json& cmgen = j.at("cmgen");
+    EXPECT_EQ(cmgen.at("rotate"), -90);
+    const json& R = cmgen.at("rotation");
+    EXPECT_LT(glm::length(columnMajorTimes(R, {1, 0, 0}) - glm::dvec3(0, 0, 1)), 1e-15);   // +X -> +Z
+    EXPECT_LT(glm::length(columnMajorTimes(R, {0, 0, 1}) - glm::dvec3(-1, 0, 0)), 1e-15);  // +Z -> -X
+    ProbeOptions o;
+    o.layout = Layout::Equirect;
+    o.frame = Frame::ThreeJs;
+    o.rotateDegrees = -90.0;
+    const json turned = json::parse(
+        renderExport(analyzeImage(colourfulEquirect(21, 20, 300.0f), o), kExportId, ExportFormat::Filament).body);
+    RelativeError err;
+    for (glm::dvec3 n : normals26()) {
+        // R^-1 = R^T: the transpose's column-major product is the rows' dot products.
+        const glm::dvec3 Rn = columnMajorTimes(R, {1, 0, 0}), Rm = columnMajorTimes(R, {0, 1, 0}),
+                         Ro = columnMajorTimes(R, {0, 0, 1});
+        const glm::dvec3 inverse(glm::dot(Rn, n), glm::dot(Rm, n), glm::dot(Ro, n));
+        err.add(filamentShader(turned.at("irradiance_sh"), n), filamentShader(j.at("irradiance_sh"), inverse));
+    }
+    EXPECT_LT(err.worst(), 1e-9);
 }
 
 INSTANTIATE_TEST_SUITE_P(BothResultFrames, ExportFormatTest, ::testing::Values(Frame::ThreeJs, Frame::Paper),

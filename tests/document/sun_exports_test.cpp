@@ -122,6 +122,26 @@ TEST_P(SunExports, GlslHasTheResidualAndTheSunConstantsInTheRequestedFrame) {
     EXPECT_NE(glsl.find(glslSource(e, kExportId).substr(0, 200)), std::string::npos);
 }
 
+TEST_P(SunExports, FilamentSunTravelsAwayFromTheSunBesideTheResidual) {
+    const ProbeResult r = sunny(GetParam());
+    const json j = json::parse(renderExport(r, kExportId, ExportFormat::Filament).body);
+    const json& sun = j.at("sun");
+    EXPECT_EQ(sun.at("type"), "SUN");
+    const glm::dvec3 t =
+        fromPaperFrame(fromPaperFrame(r.sun->sun->direction, r.frame), Frame::ThreeJs);
+    EXPECT_LT(glm::length(row3(sun.at("direction")) + t), 1e-12);  // filament = threejs
+    EXPECT_LT(glm::length(row3(sun.at("toward_sun")) - t), 1e-12);
+    EXPECT_LT(glm::length(row3(sun.at("color")) * sun.at("intensity").get<double>() -
+                          r.sun->sun->irradiance),
+              1e-12 * glm::length(r.sun->sun->irradiance));
+    EXPECT_EQ(row3(sun.at("illuminance")), row3(sun.at("color")) * sun.at("intensity").get<double>());
+    // irradiance_sh is the residual's.
+    const FilamentExport residual = filamentExport(toFrame(r.sun->residual, r.frame));
+    for (int k = 0; k < 9; ++k)
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(j.at("irradiance_sh")[3 * k + c].get<double>(), residual.irradiance[k][c], 1e-12);
+}
+
 TEST_P(SunExports, DocumentHasSunResidualAndBothErrors) {
     const ProbeResult r = sunny(GetParam(), 30.0);
     const json doc = probeDocument(r, kExportId);
@@ -155,6 +175,12 @@ TEST(SunExportsNone, SayWhyAndHoldTheFullProbe) {
     EXPECT_EQ(three.at("object").at("type"), "LightProbe");
     const json gltf = json::parse(renderExport(r, kExportId, ExportFormat::Gltf).body);
     EXPECT_FALSE(gltf.at("extensions").contains("KHR_lights_punctual"));
+    const json filament = json::parse(renderExport(r, kExportId, ExportFormat::Filament).body);
+    EXPECT_TRUE(filament.at("sun").is_null());
+    EXPECT_EQ(filament.at("sun_reason"), r.sun->reason);
+    EXPECT_EQ(filament.at("irradiance_sh"),
+              json::parse(renderExport(testing::analyze(testing::colourfulEquirect(), Frame::ThreeJs), kExportId,
+                                       ExportFormat::Filament).body).at("irradiance_sh"));
 }
 
 TEST(SunExportsNone, WithoutSunTheExportsAreUnchanged) {
