@@ -8,10 +8,12 @@ endif()
 
 # The exports inside their real consumers: probe-sh --format threejs read by the `three`
 # package (threejs_export_test.mjs), probe-sh --format gltf loaded by Babylon.js's glTF loader
-# (babylon_gltf_export_test.mjs), and the Khronos glTF Validator reading the same file
-# (gltf_validator_export_test.mjs). The driver fails with a message when node or npm is missing
+# (babylon_gltf_export_test.mjs), the Khronos glTF Validator reading the same file
+# (gltf_validator_export_test.mjs), and probe-sh --format filament lighting a sphere in the real
+# Filament engine in headless Chromium (filament_export_test.mjs; its docs snippet fetches from
+# the probe-server beside probe-sh). The driver fails with a message when node or npm is missing
 # and installs node_modules itself when run alone.
-foreach(_export threejs babylon_gltf gltf_validator)
+foreach(_export threejs babylon_gltf gltf_validator filament)
   add_test(NAME web.${_export}_export
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_export_test.sh ${_export}_export_test.mjs
             $<TARGET_FILE:probe-sh> ${PROBE_SHARED_DIR})
