@@ -8,7 +8,8 @@
 //   - the same coefficients mirrored in x, or with Condon-Shortley signs, must fail the check;
 //   - IndirectLight rotation(cmgen.rotation) and the export of rotate=-90 both show E(R^-1 n);
 //   - sun=1: the residual and a SUN light (direction, color, intensity of the export) against
-//     the residual's E/pi plus the sun's Lambert term irradiance max(n . toward, 0) / pi;
+//     the residual's E/pi plus the sun's term (sunTerm: its Lambert term irradiance
+//     max(n . toward, 0) / pi and the grazing Fresnel lobe Filament's direct lighting keeps);
 //   - the JS snippet of docs/exports.md, run as it is written in the page, fetching the export
 //     from a real probe-server.
 //
@@ -30,11 +31,7 @@ if (!probeSh) {
 }
 const probeServer = join(dirname(probeSh), 'probe-server');
 const TOLERANCE = 1;      // of 255: the SH alone
-// Of 255, the residual and the SUN light: 2 within 0.8 of the radius, 5 within 0.9. Filament
-// shows more of a directional light than albedo/pi max(n.l, 0) where the view direction grazes
-// the sphere and the reflected view ray points near the light (measured on rooitou_park: up to
-// +4.2/255 there, the same for Type.DIRECTIONAL and SUN; within 0.8 of the radius 1.8/255).
-const SUN_TOLERANCE = 2, SUN_RIM_TOLERANCE = 5, SUN_INNER = 0.8;
+const SUN_TOLERANCE = 2;  // of 255: the residual and the SUN light
 const checker = makeChecker();
 const { check, within } = checker;
 
@@ -48,14 +45,16 @@ function documentIrradiance(doc, matricesOf = (d) => d.matrices) {
 
 // The largest |pixel - 255 * min(exposure * reference, 1)| over the pixels within 0.9 of the
 // radius of the six views, the number of samples compared, and how many of them clip.
+// `reference(n, v)`: n the normal, v the unit vector toward the (orthographic) camera.
 function compare(images, reference, exposure, within = 0.9) {
   let worst = 0, samples = 0, clipped = 0, peak = 0, at = null;
   images.forEach((px, v) => {
+    const toward = VIEWS[v].eye.map((x) => x / Math.hypot(...VIEWS[v].eye));
     for (let j = 0; j < SIZE; j++)
       for (let i = 0; i < SIZE; i++) {
         const n = pixelNormal(VIEWS[v], i, j, within);
         if (!n) continue;
-        const want = reference(n);
+        const want = reference(n, toward);
         for (let c = 0; c < 3; c++) {
           const w = 255 * exposure * want[c];
           peak = Math.max(peak, w);
@@ -76,10 +75,11 @@ function compare(images, reference, exposure, within = 0.9) {
 function fittingExposure(reference) {
   let peak = 0;
   VIEWS.forEach((view) => {
+    const toward = view.eye.map((x) => x / Math.hypot(...view.eye));
     for (let j = 0; j < SIZE; j += 4)
       for (let i = 0; i < SIZE; i += 4) {
         const n = pixelNormal(view, i, j, 1);
-        if (n) peak = Math.max(peak, ...reference(n));
+        if (n) peak = Math.max(peak, ...reference(n, toward));
       }
   });
   return peak > 0.9 ? 0.9 / peak : 1;
@@ -158,26 +158,48 @@ function sunScenes(name, file) {
   }
   const residual = documentIrradiance(doc, (d) => d.residual.matrices);
   const d = doc.sun.direction, E = doc.sun.irradiance;
-  const withSun = (n) => {
-    const cos = Math.max(0, n[0] * d[0] + n[1] * d[1] + n[2] * d[2]);
-    return residual(n).map((e, c) => e + E[c] * cos / Math.PI);
+  const withSun = (n, v) => {
+    const sun = sunTerm(E, d, n, v);
+    return residual(n).map((e, c) => e + sun[c]);
   };
   const fit = fittingExposure(withSun);
   const light = { color: exp.sun.color, intensity: exp.sun.intensity, direction: exp.sun.direction };
   return {
     scenes: [{ sh: exp.irradiance_sh, intensity: 1, exposure: fit, sun: light }],
     checks: [(images) => {
-      const inner = compare(images, withSun, fit, SUN_INNER), r = compare(images, withSun, fit);
-      const line = `${name} sun=1: residual irradianceSh + SUN light (illuminance ${exp.sun.illuminance.map((v) => v.toFixed(3))}) ` +
-        `vs (residual E + E_sun max(n.d, 0))/pi at exposure ${fit.toFixed(4)}`;
-      within(inner.worst, SUN_TOLERANCE, `${line}, within ${SUN_INNER} of the radius (${inner.samples} samples), in /255`);
-      within(r.worst, SUN_RIM_TOLERANCE, `${line}, within 0.9 (${r.samples} samples; worst ${r.at}), in /255`);
+      const r = compare(images, withSun, fit);
+      within(r.worst, SUN_TOLERANCE, `${name} sun=1: residual irradianceSh + SUN light (illuminance ${exp.sun.illuminance.map((v) => v.toFixed(3))}) ` +
+        `vs residual E/pi + the sun's term at exposure ${fit.toFixed(4)}, ${r.samples} samples (worst ${r.at}), in /255`);
+      const lambertOnly = compare(images, (n) => {
+        const cos = Math.max(0, n[0] * d[0] + n[1] * d[1] + n[2] * d[2]);
+        return residual(n).map((e, c) => e + E[c] * cos / Math.PI);
+      }, fit);
+      console.log(`# ${name} sun=1: with the Lambert term alone (no grazing Fresnel lobe) the same pixels are ${lambertOnly.worst.toFixed(2)}/255 off`);
       const without = compare(images, residual, fit);
       check(without.worst > SUN_TOLERANCE, `${name} sun=1: the pixels match the residual without the sun (${without.worst}/255): the light did not show`);
       if (without.worst > SUN_TOLERANCE) console.log(`ok ${name} sun=1: without the sun's term the same pixels are ${without.worst}/255 off`);
     }],
   };
 }
+
+// What a directional light of irradiance E toward d adds to the white sphere in Filament: the
+// Lambert term E max(n.d, 0)/pi, and the specular lobe its direct lighting keeps although
+// KHR_materials_specular's factor 0 makes f0 = 0: Schlick's Fresnel with f90 = 1, (1 - LoH)^5,
+// times GGX's D = 1/pi and V = 1/(2 (NoL + NoV)) at roughness 1 (brdf.fs; Filament's
+// FILAMENT_QUALITY_LOW fresnel() fixes f90 = 1). Measured here: without that lobe, the pixels
+// where the view grazes the sphere and its reflection points near the light are up to 3.7/255
+// brighter (22% of the light); with it, 0.63/255 (four light directions, 0.9 of the radius).
+// The IBL's share is unaffected: its specular energy uses f0 = f90 = 0.
+function sunTerm(E, d, n, v) {
+  const NoL = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+  if (NoL <= 0) return [0, 0, 0];
+  const NoV = Math.max(1e-4, n[0] * v[0] + n[1] * v[1] + n[2] * v[2]);
+  const h = normalizeVec([0, 1, 2].map((k) => v[k] + d[k]));
+  const LoH = Math.max(0, d[0] * h[0] + d[1] * h[1] + d[2] * h[2]);
+  const brdf = 1 / Math.PI + Math.pow(1 - LoH, 5) / (2 * Math.PI * (NoL + NoV));
+  return E.map((e) => e * NoL * brdf);
+}
+const normalizeVec = (a) => { const r = Math.hypot(...a); return a.map((x) => x / r); };
 
 // The ```js block of the Filament section of docs/exports.md.
 function docsSnippet(language) {
@@ -233,19 +255,18 @@ async function snippetScene(work, file) {
   'GET ?format=filament&sun=1 differs from probe-sh --format filament --sun 1');
   const doc = probeShJson(probeSh, ['--frame', 'threejs', '--sun', '1', file]);
   const residual = documentIrradiance(doc, doc.sun ? (d) => d.residual.matrices : (d) => d.matrices);
-  const reference = (n) => {
+  const reference = (n, v) => {
     if (!doc.sun) return residual(n);
-    const d = doc.sun.direction, cos = Math.max(0, n[0] * d[0] + n[1] * d[1] + n[2] * d[2]);
-    return residual(n).map((e, c) => e + doc.sun.irradiance[c] * cos / Math.PI);
+    const sun = sunTerm(doc.sun.irradiance, doc.sun.direction, n, v);
+    return residual(n).map((e, c) => e + sun[c]);
   };
   return {
     server,
     scene: { snippet: code, id },
     check: (images) => {
-      const inner = compare(images, reference, 1, SUN_INNER), r = compare(images, reference, 1);
-      const line = "docs/exports.md's JS snippet (GET ?format=filament&sun=1 from probe-server) vs (residual E + sun)/pi";
-      within(inner.worst, SUN_TOLERANCE, `${line}, within ${SUN_INNER} of the radius (${inner.samples} samples, ${inner.clipped} clip), in /255`);
-      within(r.worst, SUN_RIM_TOLERANCE, `${line}, within 0.9 (${r.samples} samples, ${r.clipped} clip; worst ${r.at}), in /255`);
+      const r = compare(images, reference, 1);
+      within(r.worst, SUN_TOLERANCE, `docs/exports.md's JS snippet (GET ?format=filament&sun=1 from probe-server) vs residual E/pi + the sun's term, ` +
+        `${r.samples} samples (${r.clipped} clip; worst ${r.at}), in /255`);
       check(r.clipped < r.samples / 2, `the snippet's scene clips ${r.clipped} of ${r.samples} samples: too few to compare`);
     },
   };
