@@ -1,10 +1,11 @@
 // A white Lambertian sphere rendered by the real Filament engine (npm `filament`, its WebAssembly
 // build) in headless Chromium, for filament_export_test.mjs. The npm package ships no .filamat
 // and no material compiler, so the sphere's material is gltfio's lit ubershader, reached through
-// a GLB: base colour 1, metallic 0, roughness 1 and KHR_materials_specular with factor 0 (the
-// specular lobe and the IBL's specular-energy term 1 - E_spec both vanish exactly), so that a
-// pixel shows intensity * exposure * (the SH's irradiance / pi + sun Lambert term), linear
-// (post-processing off: no tone mapping and no sRGB encoding).
+// a GLB: base colour 1, metallic 0, roughness 1 and KHR_materials_specular with factor 0 (f0 = 0:
+// the IBL's specular share and its specular-energy term 1 - E_spec vanish), so that a pixel
+// shows intensity * exposure * the SH's irradiance / pi, linear (post-processing off: no tone
+// mapping and no sRGB encoding). A directional light adds its Lambert term and a grazing Fresnel
+// lobe that f0 = 0 does not remove (filament_export_test.mjs, sunTerm).
 import { createServer, request } from 'node:http';
 import { readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
