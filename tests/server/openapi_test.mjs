@@ -173,7 +173,7 @@ async function main() {
     const t = '/v1/probes/{id}';
     const got = await check(base, 'GET', t, `/v1/probes/${id}?order=1`, { expect: 200 });
     await check(base, 'HEAD', t, `/v1/probes/${id}`, { expect: 200 });
-    for (const format of ['threejs', 'unity', 'gltf', 'glsl'])
+    for (const format of ['threejs', 'unity', 'gltf', 'glsl', 'filament'])
       await check(base, 'GET', t, `/v1/probes/${id}?format=${format}`, { expect: 200 });
     const etag = got.res?.headers.get('etag');
     await check(base, 'GET', t, `/v1/probes/${id}?order=1`, { headers: { 'If-None-Match': etag }, expect: 304 });

@@ -117,6 +117,8 @@ TEST_F(Service, UploadKnownAndStoredParameters) {
     EXPECT_EQ(doc(paper)["frame"], "paper");
     EXPECT_EQ(doc(paper)["order"], 1);
     EXPECT_EQ(service.get(id, {{"format", "glsl"}}).contentType, "text/plain; charset=utf-8");
+    // Every format comes from the bundle of one computation, filament too.
+    EXPECT_EQ(doc(service.get(id, {{"format", "filament"}}))["frame"], "filament");
     EXPECT_EQ(metrics.counter("probe_computations_total", {{"outcome", "ok"}}), 2.0);
 }
 

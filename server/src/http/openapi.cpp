@@ -145,7 +145,7 @@ json components() {
               {"additionalProperties", {{"type", "number"}}}}}}}}},
         {"Export",
          {{"type", "object"},
-          {"description", "an export for format=threejs, unity or gltf (docs/exports.md)"},
+          {"description", "an export for format=threejs, unity, gltf or filament (docs/exports.md)"},
           {"not", {{"required", {"coefficients", "matrices", "id"}}}}}},
         {"Health",
          {{"type", "object"},
