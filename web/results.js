@@ -1,5 +1,5 @@
 // The result panels under the canvases: the coefficients, the matrices, the timings and the
-// statistics of the document shown, and its links (JSON, preview.png).
+// statistics of the document shown, and its links (JSON, preview.png, the exports).
 
 import { lightingParams } from './lighting-params.js';
 import { statsRows } from './stats-rows.js';
@@ -9,6 +9,9 @@ const fmt = (x) => (Number.isFinite(x) ? (Math.abs(x) >= 1e4 || (x !== 0 && Math
 
 // Y_lm up to a constant, in the document's frame (DESIGN.md's basis).
 const BASIS = ['1', 'y', 'z', 'x', 'xy', 'yz', '3z²−1', 'xz', 'x²−y²'];
+
+// The exports of GET /v1/probes/{id}?format= (docs/exports.md), linked for the document shown.
+const EXPORT_FORMATS = ['threejs', 'unity', 'gltf', 'glsl', 'filament'];
 
 function lm(k) {
   const l = Math.floor(Math.sqrt(k));
@@ -53,6 +56,12 @@ export function showDocument() {
   if (ev !== null) auto.textContent = `Auto exposure (${ev >= 0 ? '+' : ''}${ev.toFixed(2)} EV)`;
   const q = new URLSearchParams({ order: String(doc.order), frame: doc.frame });
   $('json-link').href = `v1/probes/${doc.id}?${q}`;
+  $('export-links').replaceChildren(...EXPORT_FORMATS.flatMap((format, i) => {
+    const a = document.createElement('a');
+    a.textContent = format;
+    a.href = `v1/probes/${doc.id}?${new URLSearchParams({ order: String(doc.order), frame: doc.frame, format })}`;
+    return i ? [' · ', a] : [a];
+  }));
   $('preview-link').href = previewHref();
 }
 

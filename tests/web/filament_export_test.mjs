@@ -20,6 +20,7 @@ import { createServer as createNetServer } from 'node:net';
 import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
 import { makeChecker, probeShJson, quadraticForm, writeSyntheticProbe } from './export_test_support.mjs';
 import { FILAMENT_VERSION, SIZE, VIEWS, pixelNormal, renderScenes } from './filament_sphere.mjs';
 
@@ -219,7 +220,7 @@ function freePort() {
 async function startProbeServer(work) {
   const port = await freePort();
   const child = spawn(probeServer, ['--host', '127.0.0.1', '--port', String(port), '--cache-dir', join(work, 'cache'),
-    '--renderer', 'none'], { stdio: ['ignore', 'ignore', 'pipe'] });
+    '--renderer', 'none', '--web-root', join(HERE, '..', '..')], { stdio: ['ignore', 'ignore', 'pipe'] });
   let log = '';
   child.stderr.on('data', (b) => { log += b; });
   for (let i = 0; i < 100; i++) {
@@ -262,6 +263,7 @@ async function snippetScene(work, file) {
   };
   return {
     server,
+    id,
     scene: { snippet: code, id },
     check: (images) => {
       const r = compare(images, reference, 1);
@@ -270,6 +272,28 @@ async function snippetScene(work, file) {
       check(r.clipped < r.samples / 2, `the snippet's scene clips ${r.clipped} of ${r.samples} samples: too few to compare`);
     },
   };
+}
+
+// The page's export links (web/results.js), opened on the uploaded probe: the filament one
+// answers the export probe-sh prints.
+async function checkPageExportLink(port, id, file) {
+  const browser = await chromium.launch({ executablePath: process.env.CHROMIUM || '/usr/bin/chromium', args: ['--no-sandbox',
+    '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--disable-quic', '--no-first-run', '--disable-background-networking',
+    '--disable-component-update', '--disable-sync'] });
+  try {
+    const page = await browser.newPage();
+    await page.goto(`http://127.0.0.1:${port}/?probe=${id}`);
+    const link = page.locator('#export-links a', { hasText: 'filament' });
+    await link.waitFor({ timeout: 60000 });
+    const formats = await page.locator('#export-links a').allTextContents();
+    const body = await page.evaluate(async (href) => (await fetch(href)).json(), await link.getAttribute('href'));
+    const printed = probeShJson(probeSh, ['--format', 'filament', file]);
+    const ok = check(JSON.stringify(body.irradiance_sh) === JSON.stringify(printed.irradiance_sh),
+      `the page's filament link does not answer probe-sh's export (links: ${formats.join(', ')})`);
+    if (ok) console.log(`ok the page links the exports ${formats.join(', ')}; its filament link answers probe-sh's irradiance_sh`);
+  } finally {
+    await browser.close();
+  }
 }
 
 // The C++ snippet cannot run here (no Filament C++ build on this machine); it must read the keys
@@ -305,6 +329,7 @@ try {
   const snippet = await snippetScene(work, synthetic);
   if (snippet) {
     probeServerChild = snippet.server.child;
+    await checkPageExportLink(snippet.server.port, snippet.id, synthetic);
     groups.push({ scenes: [snippet.scene], checks: [snippet.check] });
   }
   const scenes = groups.flatMap((g) => g.scenes), checks = groups.flatMap((g) => g.checks);
