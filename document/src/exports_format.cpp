@@ -214,7 +214,8 @@ json filamentJson(const FilamentExport& e, const std::string& id, int order) {
         {"exposure", 1.0},
         {"exposure_convention",
          "unit scale: IndirectLight intensity(1) (Filament's default is 30000) and a camera "
-         "exposure of 1: camera->setExposure(1.0f) in C++, camera.setExposureDirect(1) in JS"},
+         "exposure of 1: camera->setExposure(1.0f) in C++, camera.setExposureDirect(1) in JS "
+         "(an argument e gives an exposure of 1/e in both: pass 1/x for another exposure x)"},
         {"rotation", columnMajor(glm::dmat3(1.0))},
         {"rotation_convention",
          "IndirectLight rotation(R) (mat3f, column-major) shows E(R^-1 n); these coefficients "
