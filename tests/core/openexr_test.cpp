@@ -52,7 +52,7 @@ probe::DecodeOptions reader(probe::OpenExrReader r, int threads = 0) {
 }
 
 // Whether our reader takes the file (given OpenImageIO's spec of it, as decodeImage does).
-bool takenByOurReader(const Bytes& b) {
+bool takenByOurExrReader(const Bytes& b) {
     try {
         probe::detail::OpenedImage o = probe::detail::openImage(span(b), {});
         return probe::detail::scanOpenExr(span(b), o.input->spec()).has_value();
@@ -75,7 +75,7 @@ void expectDecodedByUs(const Bytes& b, const std::string& what) {
 }
 
 // decodeImage through our reader and through OpenImageIO alone give the same outcome.
-void expectAgrees(const Bytes& b, const std::string& what, const probe::DecodeOptions& base = {}) {
+void expectExrAgrees(const Bytes& b, const std::string& what, const probe::DecodeOptions& base = {}) {
     probe::DecodeOptions oiio = base;
     oiio.openexr = probe::OpenExrReader::OpenImageIO;
     const Outcome want = decodeWith(b, oiio);
@@ -263,11 +263,11 @@ TEST(OpenExr, EveryProbeFileDecodesToOpenImageIOsBits) {
     int ours = 0;
     for (const std::string& f : files) {
         const Bytes b = probe_test::readFileBytes(f);
-        if (takenByOurReader(b)) {
+        if (takenByOurExrReader(b)) {
             expectDecodedByUs(b, f);
             ++ours;
         }
-        expectAgrees(b, f);
+        expectExrAgrees(b, f);
     }
     EXPECT_GE(ours, 1);
     std::printf("%d of %zu .exr files read by our reader, the others by OpenImageIO\n", ours,
@@ -292,9 +292,9 @@ TEST(OpenExr, EveryCompressionIsOursAndAgrees) {
                 const std::string what = std::string(name) +
                                          (type == Imf::HALF ? " half" : " float") +
                                          (alpha ? " RGBA" : " RGB");
-                EXPECT_TRUE(takenByOurReader(b)) << what;
+                EXPECT_TRUE(takenByOurExrReader(b)) << what;
                 expectDecodedByUs(b, what);
-                expectAgrees(b, what);
+                expectExrAgrees(b, what);
             }
 }
 
@@ -325,13 +325,13 @@ TEST(OpenExr, NonFiniteAndNegativePixelsFollowTheOptions) {
         f.height = 32;
         const Bytes b = makeExr(f);
         const std::string what = std::isnan(special) ? "NaN" : "Inf";
-        ASSERT_TRUE(takenByOurReader(b));
-        expectAgrees(b, what + ", reject");  // refused, with OpenImageIO's count and words
+        ASSERT_TRUE(takenByOurExrReader(b));
+        expectExrAgrees(b, what + ", reject");  // refused, with OpenImageIO's count and words
         EXPECT_FALSE(decodeWith(b, reader(probe::OpenExrReader::Fast)).ok) << what;
         probe::DecodeOptions zero;
         zero.nonfinite = probe::NonFinitePolicy::Zero;
         zero.negative = probe::NegativePolicy::Clamp;
-        expectAgrees(b, what + ", zero and clamp", zero);
+        expectExrAgrees(b, what + ", zero and clamp", zero);
         probe::ProbeOptions po;
         expectSameAnalyses(b, what + " analysis, reject", po);
         po.decode = zero;
@@ -366,8 +366,8 @@ TEST(OpenExr, FilesOutsideTheReaderAreHandedOnAndAgree) {
     });
     for (const auto& [f, what] : cases) {
         const Bytes b = makeExr(f);
-        EXPECT_FALSE(takenByOurReader(b)) << what;
-        expectAgrees(b, what);
+        EXPECT_FALSE(takenByOurExrReader(b)) << what;
+        expectExrAgrees(b, what);
         expectSameAnalyses(b, what);
     }
 }
@@ -410,7 +410,7 @@ TEST(OpenExr, TruncatedFilesAreRefusedAsOpenImageIORefusesThem) {
             const Bytes b(good.begin(), good.begin() + std::ptrdiff_t(n));
             const std::string what = "compression " + std::to_string(int(c)) + ", truncated to " +
                                      std::to_string(n) + " of " + std::to_string(good.size());
-            expectAgrees(b, what);
+            expectExrAgrees(b, what);
             expectSameAnalyses(b, what);
             EXPECT_FALSE(decodeWith(b, reader(probe::OpenExrReader::Fast)).ok) << what;
         }
@@ -459,7 +459,7 @@ TEST(OpenExr, CorruptedFilesAreNeverDecodedOtherwiseThanByOpenImageIO) {
         }
         for (const auto& [b, what] : bad) {
             const std::string at = "compression " + std::to_string(int(c)) + ", " + what;
-            expectAgrees(b, at);
+            expectExrAgrees(b, at);
             expectSameAnalyses(b, at);
         }
     }

@@ -37,13 +37,13 @@ probe::DecodeOptions reader(probe::RadianceReader r, int threads = 0) {
     return o;
 }
 
-bool takenByOurReader(const Bytes& b) {
+bool takenByOurRadianceReader(const Bytes& b) {
     const auto header = probe::detail::readRadianceHeader(span(b));
     return header && probe::detail::scanRadiance(span(b), *header).has_value();
 }
 
 // Our reader (through decodeImage) and OpenImageIO alone give the same outcome.
-void expectAgrees(const Bytes& b, const std::string& what) {
+void expectRadianceAgrees(const Bytes& b, const std::string& what) {
     const Outcome oiio = decodeWith(b, reader(probe::RadianceReader::OpenImageIO));
     for (int threads : {1, 3})
         probe_test::expectSameOutcome(decodeWith(b, reader(probe::RadianceReader::Fast, threads)),
@@ -154,8 +154,8 @@ TEST(Radiance, EveryProbeFileDecodesToOpenImageIOsBits) {
     ASSERT_GE(files.size(), 5u);  // the web gallery has four, the fuzz corpus one
     for (const std::string& f : files) {
         const Bytes b = probe_test::readFileBytes(f);
-        EXPECT_TRUE(takenByOurReader(b)) << f << " should be read by our reader, not handed on";
-        expectAgrees(b, f);
+        EXPECT_TRUE(takenByOurRadianceReader(b)) << f << " should be read by our reader, not handed on";
+        expectRadianceAgrees(b, f);
     }
 }
 
@@ -186,8 +186,8 @@ TEST(Radiance, RunLengthEncodedScanlinesAreOursAndAgree) {
          {std::pair{64, 32}, std::pair{130, 65}, std::pair{8, 4}, std::pair{300, 150}}) {
         const Bytes b = radianceFile(w, h, Kind::Rle);
         const std::string what = "rle " + std::to_string(w) + "x" + std::to_string(h);
-        EXPECT_TRUE(takenByOurReader(b)) << what;
-        expectAgrees(b, what);
+        EXPECT_TRUE(takenByOurRadianceReader(b)) << what;
+        expectRadianceAgrees(b, what);
     }
 }
 
@@ -196,8 +196,8 @@ TEST(Radiance, FlatScanlinesAreOursAndAgree) {
     for (auto [w, h] : {std::pair{64, 32}, std::pair{4, 2}, std::pair{6, 3}}) {
         const Bytes b = radianceFile(w, h, Kind::Flat);
         const std::string what = "flat " + std::to_string(w) + "x" + std::to_string(h);
-        EXPECT_TRUE(takenByOurReader(b)) << what;
-        expectAgrees(b, what);
+        EXPECT_TRUE(takenByOurRadianceReader(b)) << what;
+        expectRadianceAgrees(b, what);
     }
 }
 
@@ -207,16 +207,16 @@ TEST(Radiance, EveryExponentConvertsAsOpenImageIOConvertsIt) {
     const int w = 16, h = 16;
     Bytes b = header(w, h);
     for (int e = 0; e < 256; ++e) b.insert(b.end(), {200, 42, 131, std::uint8_t(e)});
-    EXPECT_TRUE(takenByOurReader(b));
-    expectAgrees(b, "every exponent");
+    EXPECT_TRUE(takenByOurRadianceReader(b));
+    expectRadianceAgrees(b, "every exponent");
 }
 
 TEST(Radiance, HeaderLinesOpenImageIOIgnoresAreIgnored) {
     const Bytes b = radianceFile(64, 32, Kind::Rle,
                                  "GAMMA=1\nPRIMARIES=0 0 0 0 0 0 0 0\nFORMAT=32-bit_rle_rgbe\n"
                                  "EXPOSURE=          1.0000000000000\nSOFTWARE=test\n");
-    EXPECT_TRUE(takenByOurReader(b));
-    expectAgrees(b, "header lines");
+    EXPECT_TRUE(takenByOurRadianceReader(b));
+    expectRadianceAgrees(b, "header lines");
 }
 
 // ---- Files handed on to OpenImageIO ----
@@ -237,15 +237,15 @@ TEST(Radiance, CorruptedRunIsNeverDecodedSilentlyWrong) {
         Bytes b = good;
         b[firstRunOf(b, h / 2)] = bad;
         const std::string what = "run count " + std::to_string(bad);
-        EXPECT_FALSE(takenByOurReader(b)) << what;
-        expectAgrees(b, what);
+        EXPECT_FALSE(takenByOurRadianceReader(b)) << what;
+        expectRadianceAgrees(b, what);
         EXPECT_FALSE(decodeWith(b, reader(probe::RadianceReader::Fast)).ok)
             << what << ": OpenImageIO refuses it, so do we";
     }
     Bytes b = good;
     b[firstRunOf(b, 3) - 1] = std::uint8_t(w - 1);  // scanline width low byte
-    EXPECT_FALSE(takenByOurReader(b));
-    expectAgrees(b, "wrong scanline width");
+    EXPECT_FALSE(takenByOurRadianceReader(b));
+    expectRadianceAgrees(b, "wrong scanline width");
 }
 
 TEST(Radiance, TruncatedFilesAreHandedOnAndRefused) {
@@ -254,8 +254,8 @@ TEST(Radiance, TruncatedFilesAreHandedOnAndRefused) {
         for (std::size_t n : {good.size() / 2, good.size() - 1, std::size_t(60)}) {
             const Bytes b(good.begin(), good.begin() + std::ptrdiff_t(n));
             const std::string what = "truncated to " + std::to_string(n);
-            EXPECT_FALSE(takenByOurReader(b)) << what;
-            expectAgrees(b, what);
+            EXPECT_FALSE(takenByOurRadianceReader(b)) << what;
+            expectRadianceAgrees(b, what);
         }
     }
 }
@@ -283,8 +283,8 @@ TEST(Radiance, AmbiguousFilesAreHandedOn) {
     for (const auto& [b, what] :
          {std::pair{mixed, "mixed kinds"}, std::pair{old, "old-style run"},
           std::pair{flipped, "+Y orientation"}, std::pair{noFormat, "no FORMAT line"}}) {
-        EXPECT_FALSE(takenByOurReader(b)) << what;
-        expectAgrees(b, what);
+        EXPECT_FALSE(takenByOurRadianceReader(b)) << what;
+        expectRadianceAgrees(b, what);
     }
 }
 
@@ -298,7 +298,7 @@ TEST(Radiance, HeaderLimitsComeBeforeAnyScanline) {
         EXPECT_EQ(e.kind(), probe::ErrorKind::TooLarge);
         EXPECT_EQ(e.code(), "too_many_pixels");
     }
-    expectAgrees(b, "10-gigapixel header");
+    expectRadianceAgrees(b, "10-gigapixel header");
 }
 
 }  // namespace

@@ -34,7 +34,7 @@ using probe::test::ServerProcess;
 
 namespace {
 
-httplib::Result post(const ServerProcess& s, const std::string& bytes) {
+httplib::Result upload(const ServerProcess& s, const std::string& bytes) {
     return s.client()->Post("/v1/probes", bytes, "application/octet-stream");
 }
 
@@ -125,15 +125,15 @@ TEST_F(StorageTruth, EachWriteOfTheBatchFailingIsToldAndNothingUnstoredSurvivesA
             ServerProcess s(cache, {"--renderer", "none", "--debug-disk-fail", point.what});
             ASSERT_TRUE(s.started()) << s.log();
             EXPECT_EQ(healthz(s)["status"], "degraded");  // its check writes too
-            storedFirst = answeredStored(post(s, first), idFirst);
+            storedFirst = answeredStored(upload(s, first), idFirst);
             EXPECT_EQ(storedFirst, point.uploadStored);
             const json h = healthz(s);
             EXPECT_EQ(h["status"], "degraded") << h.dump();
             EXPECT_EQ(h["cache"]["writable"], false) << h.dump();
             EXPECT_EQ(h["cache"]["last_write_error"], point.error) << h.dump();
             // The same probe again, and another: answered the same way, still one log line.
-            EXPECT_EQ(answeredStored(post(s, first), idFirst), point.uploadStored);
-            storedSecond = answeredStored(post(s, second), idSecond);
+            EXPECT_EQ(answeredStored(upload(s, first), idFirst), point.uploadStored);
+            storedSecond = answeredStored(upload(s, second), idSecond);
             EXPECT_EQ(storedSecond, point.uploadStored);
             EXPECT_EQ(logLines(s, "\"cache writes failing\""), 1) << s.log();
             EXPECT_EQ(logLines(s, point.error), 1) << s.log();
@@ -168,7 +168,7 @@ TEST_F(StorageTruth, AFullDiskAnswersTruthfullyAndRecovers) {
         for (int i = 0; i < 14; ++i) {
             const std::string bytes = pfm(i);
             ids.push_back(probe::sha256Hex(bytes));
-            stored.push_back(answeredStored(post(s, bytes), ids.back()));
+            stored.push_back(answeredStored(upload(s, bytes), ids.back()));
             if (!stored.back() && !failedYet) {
                 failedYet = true;
                 const json h = healthz(s);
@@ -205,7 +205,7 @@ TEST_F(StorageTruth, AnUnreachableRedisWithoutMemoryStoresNothingAndSaysSo) {
                                      "redis://127.0.0.1:" + std::to_string(nobody)});
     ASSERT_TRUE(s.started()) << s.log();
     const std::string bytes = makeHdr(64, 32, 7);
-    EXPECT_FALSE(answeredStored(post(s, bytes), probe::sha256Hex(bytes)));
+    EXPECT_FALSE(answeredStored(upload(s, bytes), probe::sha256Hex(bytes)));
     EXPECT_EQ(getStatus(s, probe::sha256Hex(bytes)), 404);
     const json h = healthz(s);
     EXPECT_EQ(h["status"], "degraded") << h.dump();
