@@ -112,7 +112,8 @@ const std::vector<RouteSpec>& routeTable() {
 
 std::vector<std::string> unknownQueryKeys(const RouteSpec& route, const httplib::Params& params) {
     std::vector<std::string> unknown;
-    for (const auto& [key, value] : params) {
+    for (const auto& param : params) {
+        const std::string& key = param.first;  // a named variable: lambdas capture it
         const bool known = std::any_of(route.parameters.begin(), route.parameters.end(),
                                        [&](const ParameterSpec& p) {
                                            return p.in == "query" && p.name == key;
