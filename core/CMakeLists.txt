@@ -26,10 +26,24 @@ add_library(probe_core
   src/probe.cpp
   src/exposure.cpp
   src/quadrature.cpp
+  src/pfm.cpp
+  src/oiio_library.cpp
 )
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/resample.cpp)
   target_sources(probe_core PRIVATE src/resample.cpp)
 endif()
 target_include_directories(probe_core PUBLIC include)
-target_link_libraries(probe_core PUBLIC glm::glm PRIVATE OpenImageIO::OpenImageIO OpenEXR::OpenEXR
-                      Threads::Threads)
+target_link_libraries(probe_core PUBLIC glm::glm PRIVATE OpenEXR::OpenEXR Threads::Threads
+                      ${CMAKE_DL_LIBS})
+
+# libprobe_oiio.so: OpenImageIO behind a small interface (src/oiio_plugin.h), opened with dlopen
+# the first time an image needs it (src/oiio_library.h), so that no executable links
+# OpenImageIO and its ~260 shared libraries. Built beside the executables (bin/), where they
+# look for it first; the build tree's path is their second place.
+add_library(probe_oiio SHARED src/oiio_plugin.cpp)
+target_link_libraries(probe_oiio PRIVATE OpenImageIO::OpenImageIO)
+set_target_properties(probe_oiio PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_compile_definitions(probe_core PRIVATE
+  PROBE_OIIO_BUILD_PATH="$<TARGET_FILE:probe_oiio>")
+# Whatever links probe_core finds the library built.
+add_dependencies(probe_core probe_oiio)

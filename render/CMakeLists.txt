@@ -1,6 +1,8 @@
 # probe_render: headless preview rendering over EGL + GLES 3 (no HTTP). Shaders come from
 # ../shaders, embedded into a generated .cpp at build time.
 pkg_check_modules(PROBE_GLES REQUIRED IMPORTED_TARGET GLOBAL egl glesv2)
+# Previews are written as PNG with libpng (Debian libpng-dev; OpenImageIO writes PNG with it).
+find_package(PNG REQUIRED)
 
 set(PROBE_SHADER_DIR ${CMAKE_SOURCE_DIR}/shaders)
 set(PROBE_SHADER_FILES
@@ -31,6 +33,6 @@ add_library(probe_render
 target_include_directories(probe_render PUBLIC include PRIVATE src)
 target_link_libraries(probe_render
   PUBLIC probe_core glm::glm
-  PRIVATE PkgConfig::PROBE_GLES OpenImageIO::OpenImageIO Threads::Threads)
+  PRIVATE PkgConfig::PROBE_GLES PNG::PNG Threads::Threads)
 # The shader folder, for tools that want the files themselves (the web page serves them).
 target_compile_definitions(probe_render INTERFACE PROBE_SHADER_DIR="${PROBE_SHADER_DIR}")

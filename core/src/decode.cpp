@@ -1,4 +1,5 @@
-// Decoding from memory through OpenImageIO's IOMemReader, and Debevec's raw .float.
+// Decoding from memory: our readers (Radiance, OpenEXR, PFM) for the files they take,
+// OpenImageIO (libprobe_oiio.so, loaded on first use) for the rest, and Debevec's raw .float.
 #include "probe/decode.h"
 
 #include <algorithm>
@@ -9,7 +10,10 @@
 #include <optional>
 
 #include "image_input.h"
+#include "oiio_library.h"
+#include "openexr.h"
 #include "openexr_blocks.h"
+#include "pfm.h"
 #include "probe/error.h"
 #include "radiance_decode.h"
 
@@ -75,37 +79,6 @@ Image decodeRawFloat(std::span<const std::uint8_t> bytes, RawFloat order) {
         }
     }
     return image;
-}
-
-// ---------------------------------------------------------------- OpenImageIO
-
-// The formats we accept, told by their magic bytes (our own check in front of OpenImageIO,
-// so that it never runs plugins we do not use on untrusted bytes).
-struct Format {
-    const char* plugin;     // OpenImageIO format name
-    const char* extension;  // for the name OpenImageIO is given
-};
-
-std::optional<Format> sniffFormat(std::span<const std::uint8_t> b) {
-    auto starts = [&](std::initializer_list<std::uint8_t> magic) {
-        if (b.size() < magic.size()) return false;
-        return std::equal(magic.begin(), magic.end(), b.begin());
-    };
-    if (starts({'#', '?'})) return Format{"hdr", "hdr"};
-    if (starts({0x76, 0x2f, 0x31, 0x01})) return Format{"openexr", "exr"};
-    if (starts({'P', 'F'}) || starts({'P', 'f'})) return Format{"pnm", "pfm"};
-    if (starts({'I', 'I', 0x2a, 0x00}) || starts({'M', 'M', 0x00, 0x2a}))
-        return Format{"tiff", "tif"};
-    if (starts({0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a})) return Format{"png", "png"};
-    if (starts({0xff, 0xd8, 0xff})) return Format{"jpeg", "jpg"};
-    return std::nullopt;
-}
-
-[[noreturn]] void notAnImage(const std::string& detail) {
-    throw Error(ErrorKind::Undecodable, "unsupported_media",
-                "not a decodable image" + detail +
-                    " (expected Radiance .hdr, OpenEXR, PFM, TIFF, PNG or JPEG, or "
-                    "encoding=float-be|float-le for a raw .float)");
 }
 
 // ---------------------------------------------------------------- OpenEXR header walk
@@ -231,6 +204,33 @@ void checkRleScanlines(std::span<const std::uint8_t> b, std::size_t table, const
     }
 }
 
+}  // namespace
+
+namespace detail {
+
+std::optional<FormatInfo> sniffFormat(std::span<const std::uint8_t> b) {
+    auto starts = [&](std::initializer_list<std::uint8_t> magic) {
+        if (b.size() < magic.size()) return false;
+        return std::equal(magic.begin(), magic.end(), b.begin());
+    };
+    if (starts({'#', '?'})) return FormatInfo{ImageFormat::Radiance, "hdr", "hdr"};
+    if (starts({0x76, 0x2f, 0x31, 0x01})) return FormatInfo{ImageFormat::OpenExr, "openexr", "exr"};
+    if (starts({'P', 'F'}) || starts({'P', 'f'})) return FormatInfo{ImageFormat::Pfm, "pnm", "pfm"};
+    if (starts({'I', 'I', 0x2a, 0x00}) || starts({'M', 'M', 0x00, 0x2a}))
+        return FormatInfo{ImageFormat::Tiff, "tiff", "tif"};
+    if (starts({0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a}))
+        return FormatInfo{ImageFormat::Png, "png", "png"};
+    if (starts({0xff, 0xd8, 0xff})) return FormatInfo{ImageFormat::Jpeg, "jpeg", "jpg"};
+    return std::nullopt;
+}
+
+void notAnImage(const std::string& detail) {
+    throw Error(ErrorKind::Undecodable, "unsupported_media",
+                "not a decodable image" + detail +
+                    " (expected Radiance .hdr, OpenEXR, PFM, TIFF, PNG or JPEG, or "
+                    "encoding=float-be|float-le for a raw .float)");
+}
+
 void walkExrHeader(std::span<const std::uint8_t> b, const DecodeLimits& limits) {
     ExrWalk w{b};
     if (b.size() < 8) ExrWalk::corrupt("the header is truncated");
@@ -277,39 +277,43 @@ void walkExrHeader(std::span<const std::uint8_t> b, const DecodeLimits& limits) 
     }
 }
 
-}  // namespace
+}  // namespace detail
 
 namespace detail {
 
+namespace {
+
+// What a build without OpenImageIO cannot read, for its error message.
+std::string needsOpenImageIo(const FormatInfo& f) {
+    switch (f.format) {
+        case ImageFormat::Radiance:
+            return "this .hdr file (our reader does not take it) without OpenImageIO";
+        case ImageFormat::OpenExr:
+            return "this .exr file (our reader does not take it) without OpenImageIO";
+        case ImageFormat::Pfm:
+            return "this .pfm file (our reader does not take it) without OpenImageIO";
+        default:
+            return "PNG/TIFF/JPEG";
+    }
+}
+
+}  // namespace
+
 OpenedImage openImage(std::span<const std::uint8_t> bytes, const DecodeLimits& limits) {
     if (bytes.empty()) throw Error(ErrorKind::Undecodable, "empty_body", "the probe file is empty");
-    const std::optional<Format> format = sniffFormat(bytes);
+    const std::optional<FormatInfo> format = sniffFormat(bytes);
     if (!format) notAnImage("");
-    if (std::string_view(format->plugin) == "openexr") walkExrHeader(bytes, limits);
+    if (format->format == ImageFormat::OpenExr) walkExrHeader(bytes, limits);
     OpenedImage o;
-    o.memory = std::make_unique<OIIO::Filesystem::IOMemReader>(
-        const_cast<std::uint8_t*>(bytes.data()), bytes.size());
-    o.input = OIIO::ImageInput::create(format->plugin, false, nullptr, o.memory.get());
-    OIIO::ImageSpec spec;
-    // Colour is radiance, alpha is not a coverage to premultiply by: read colour as stored.
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1);
-    if (o.input) o.input->set_ioproxy(o.memory.get());
-    if (!o.input || !o.input->open(std::string("probe.") + format->extension, spec, config)) {
-        std::string why = o.input ? o.input->geterror() : OIIO::geterror();
-        (void)OIIO::geterror();
+    std::string why;
+    o.input = openOiioMemory(bytes, format->plugin, std::string("probe.") + format->extension,
+                             needsOpenImageIo(*format), why);
+    if (!o.input)
         notAnImage(std::string(": a ") + format->extension + " header that cannot be read" +
                    (why.empty()
                         ? ""
                         : " (" + why.substr(0, std::min<std::size_t>(why.size(), 160)) + ")"));
-    }
     return o;
-}
-
-bool isSrgbEncoded(const OIIO::ImageSpec& spec) {
-    if (spec.format.is_floating_point()) return false;
-    const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
-    return cs != "Linear" && cs != "linear";
 }
 
 static float srgbToLinear(float c) {
@@ -360,15 +364,17 @@ void rejectNonFinite(const PixelCounts& counts, std::uint64_t texels,
 
 namespace {
 
+using detail::OiioImage;
+using detail::OiioSpec;
 using detail::OpenedImage;
 
-ImageHeader headerOf(const OIIO::ImageInput& input) {
-    const OIIO::ImageSpec& spec = input.spec();
-    return {spec.width, spec.height, spec.nchannels, input.format_name()};
+ImageHeader headerOf(const OiioImage& input) {
+    const OiioSpec& spec = input.spec();
+    return {spec.width, spec.height, spec.nchannels, spec.formatName};
 }
 
-Image readPixels(OIIO::ImageInput& input) {
-    const OIIO::ImageSpec spec = input.spec();
+Image readPixels(OiioImage& input) {
+    const OiioSpec& spec = input.spec();
     const int channels = spec.nchannels;
     if (channels < 1)
         throw Error(ErrorKind::Unusable, "no_channels", "the image has no channels");
@@ -379,8 +385,8 @@ Image readPixels(OIIO::ImageInput& input) {
     std::vector<float, DefaultInitAllocator<float>> grey;
     if (colour == 1) grey.resize(image.texelCount());
     float* target = colour == 3 ? image.rgb.data() : grey.data();
-    if (!input.read_image(0, 0, 0, colour, OIIO::TypeDesc::FLOAT, target)) {
-        const std::string why = input.geterror();
+    if (!input.readImage(colour, target)) {
+        const std::string why = input.error();
         throw Error(ErrorKind::Unusable, "corrupt_image",
                     "the image could not be decoded (truncated or corrupt): " +
                         why.substr(0, std::min<std::size_t>(why.size(), 200)));
@@ -391,6 +397,32 @@ Image readPixels(OIIO::ImageInput& input) {
     return image;
 }
 
+// The header as our readers see it, for the files they take; nullopt: OpenImageIO's to read.
+std::optional<ImageHeader> ourHeader(std::span<const std::uint8_t> bytes,
+                                     const detail::FormatInfo& format,
+                                     const DecodeOptions& options) {
+    switch (format.format) {
+        case detail::ImageFormat::Radiance:
+            if (options.radiance == RadianceReader::Fast)
+                if (const auto h = detail::readRadianceHeader(bytes))
+                    return ImageHeader{h->width, h->height, 3, "hdr"};
+            break;
+        case detail::ImageFormat::OpenExr:
+            if (options.openexr == OpenExrReader::Fast)
+                if (const auto scan = detail::scanOpenExr(bytes))
+                    return ImageHeader{scan->width, scan->height, scan->channels, "openexr"};
+            break;
+        case detail::ImageFormat::Pfm:
+            if (options.pfm == PfmReader::Fast)
+                if (const auto h = detail::takePfm(bytes, options.limits))
+                    return ImageHeader{h->width, h->height, h->channels, "pnm"};
+            break;
+        default:
+            break;
+    }
+    return std::nullopt;
+}
+
 }  // namespace
 
 ImageHeader readHeader(std::span<const std::uint8_t> bytes, const DecodeOptions& options) {
@@ -399,11 +431,18 @@ ImageHeader readHeader(std::span<const std::uint8_t> bytes, const DecodeOptions&
         checkLimits(std::uint64_t(side), std::uint64_t(side), options.limits);
         return {side, side, 3, "float"};
     }
-    OpenedImage o = detail::openImage(bytes, options.limits);
-    const ImageHeader header = headerOf(*o.input);
-    checkLimits(std::uint64_t(std::max(header.width, 0)), std::uint64_t(std::max(header.height, 0)),
-                options.limits);
-    return header;
+    if (bytes.empty()) throw Error(ErrorKind::Undecodable, "empty_body", "the probe file is empty");
+    const std::optional<detail::FormatInfo> format = detail::sniffFormat(bytes);
+    if (!format) detail::notAnImage("");
+    if (format->format == detail::ImageFormat::OpenExr) detail::walkExrHeader(bytes, options.limits);
+    std::optional<ImageHeader> header = ourHeader(bytes, *format, options);
+    if (!header) {
+        OpenedImage o = detail::openImage(bytes, options.limits);
+        header = headerOf(*o.input);
+    }
+    checkLimits(std::uint64_t(std::max(header->width, 0)),
+                std::uint64_t(std::max(header->height, 0)), options.limits);
+    return *header;
 }
 
 namespace detail {
@@ -414,24 +453,42 @@ Decoded decodeOpened(OpenedImage& o, const DecodeOptions& options) {
     checkLimits(std::uint64_t(std::max(out.header.width, 0)),
                 std::uint64_t(std::max(out.header.height, 0)), options.limits);
     out.image = readPixels(*o.input);
-    applyPixelRules(out.image.rgb.data(), out.image.texelCount(), isSrgbEncoded(o.input->spec()),
-                    options, out.counts);
+    applyPixelRules(out.image.rgb.data(), out.image.texelCount(), o.input->spec().srgb, options,
+                    out.counts);
     rejectNonFinite(out.counts, out.image.texelCount(), options);
     return out;
+}
+
+std::optional<Decoded> decodeWithOurReaders(std::span<const std::uint8_t> bytes,
+                                            const DecodeOptions& options) {
+    const std::optional<FormatInfo> format = sniffFormat(bytes);
+    if (!format) return std::nullopt;
+    switch (format->format) {
+        case ImageFormat::Radiance:
+            if (options.radiance == RadianceReader::Fast) return decodeRadiance(bytes, options);
+            break;
+        case ImageFormat::OpenExr:
+            if (options.openexr == OpenExrReader::Fast) {
+                walkExrHeader(bytes, options.limits);
+                return decodeOpenExr(bytes, options);
+            }
+            break;
+        case ImageFormat::Pfm:
+            if (options.pfm == PfmReader::Fast) return decodePfm(bytes, options);
+            break;
+        default:
+            break;
+    }
+    return std::nullopt;
 }
 
 }  // namespace detail
 
 Decoded decodeImage(std::span<const std::uint8_t> bytes, const DecodeOptions& options) {
     if (options.raw == RawFloat::No) {
-        if (options.radiance == RadianceReader::Fast)
-            if (std::optional<Decoded> d = detail::decodeRadiance(bytes, options))
-                return std::move(*d);
+        if (std::optional<Decoded> d = detail::decodeWithOurReaders(bytes, options))
+            return std::move(*d);
         OpenedImage o = detail::openImage(bytes, options.limits);
-        if (options.openexr == OpenExrReader::Fast &&
-            o.input->format_name() == std::string("openexr"))
-            if (std::optional<Decoded> d = detail::decodeOpenExr(bytes, o.input->spec(), options))
-                return std::move(*d);
         return detail::decodeOpened(o, options);
     }
     Decoded out;

@@ -2,13 +2,13 @@
 // streaming decoder (stream.cpp) share, so that both apply the same checks and pixel rules.
 #pragma once
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
-
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
+#include <string>
 
+#include "oiio_plugin.h"
 #include "probe/decode.h"
 
 namespace probe::detail {
@@ -16,22 +16,42 @@ namespace probe::detail {
 // Limits decided from the header alone (413), before any pixel is decoded.
 void checkLimits(std::uint64_t width, std::uint64_t height, const DecodeLimits& limits);
 
+// The formats we accept, told by their magic bytes (our own check in front of any reader, so
+// that OpenImageIO never runs plugins we do not use on untrusted bytes).
+enum class ImageFormat { Radiance, OpenExr, Pfm, Tiff, Png, Jpeg };
+struct FormatInfo {
+    ImageFormat format;
+    const char* plugin;     // OpenImageIO format name
+    const char* extension;  // for the name OpenImageIO is given
+};
+std::optional<FormatInfo> sniffFormat(std::span<const std::uint8_t> bytes);
+
+// Throws Undecodable "unsupported_media": not one of the formats above (`detail` says more).
+[[noreturn]] void notAnImage(const std::string& detail);
+
+// OpenEXR's header checks before any reader sees the bytes (decode.cpp). Throws Unusable
+// (corrupt header), TooLarge (a data window or tile over the limits).
+void walkExrHeader(std::span<const std::uint8_t> bytes, const DecodeLimits& limits);
+
+// An image opened with OpenImageIO (libprobe_oiio.so, loaded on first use).
 struct OpenedImage {
-    std::unique_ptr<OIIO::Filesystem::IOMemReader> memory;
-    std::unique_ptr<OIIO::ImageInput> input;
+    std::unique_ptr<OiioImage> input;
 };
 
 // Tells the format by its magic bytes, walks an OpenEXR header, and opens only that
-// OpenImageIO plugin on the bytes (which must outlive the result). Throws Undecodable,
-// TooLarge (an OpenEXR dataWindow over the limits).
+// OpenImageIO plugin on the bytes (which must outlive the result). Throws Undecodable (also
+// when this build cannot load OpenImageIO: the message says so), TooLarge (an OpenEXR
+// dataWindow over the limits).
 OpenedImage openImage(std::span<const std::uint8_t> bytes, const DecodeLimits& limits);
+
+// The whole image decoded by our reader of its format (Radiance, OpenEXR, PFM, as `options`
+// choose), or nullopt when none takes it (then it is OpenImageIO's). Never loads OpenImageIO.
+std::optional<Decoded> decodeWithOurReaders(std::span<const std::uint8_t> bytes,
+                                            const DecodeOptions& options);
 
 // The whole image of an opened file: header limits, pixels, pixel rules (decodeImage's work
 // after openImage).
 Decoded decodeOpened(OpenedImage& opened, const DecodeOptions& options);
-
-// 8- and 16-bit integer images are sRGB-encoded unless the file says linear.
-bool isSrgbEncoded(const OIIO::ImageSpec& spec);
 
 // The pixel rules on `texels` RGB texels decoded as float: sRGB to linear when `srgb`;
 // non-finite texels counted and made black; negative ones counted and, on request, clamped.

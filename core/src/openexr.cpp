@@ -66,46 +66,41 @@ std::optional<int> chunkRows(Imf::Compression c) {
 
 constexpr const char* kColour[3] = {"R", "G", "B"};
 
-// What OpenImageIO's read_image gives for channels 0 .. 2: R, G, B as stored, in one float
-// format, from one scanline part at the origin.
-bool specTaken(const OIIO::ImageSpec& spec) {
-    if (spec.nchannels != 3 && spec.nchannels != 4) return false;
-    for (int c = 0; c < 3; ++c)
-        if (spec.channelnames[std::size_t(c)] != kColour[c]) return false;
-    if (spec.nchannels == 4 && spec.channelnames[3] != "A") return false;
-    if (!spec.channelformats.empty()) return false;
-    if (spec.format != OIIO::TypeDesc::HALF && spec.format != OIIO::TypeDesc::FLOAT) return false;
-    return spec.tile_width == 0 && !spec.deep && spec.x == 0 && spec.y == 0 && spec.z == 0 &&
-           spec.depth == 1 && spec.width > 0 && spec.height > 0 &&
-           spec.get_int_attribute("oiio:subimages", 1) == 1;
-}
-
-// The file's own header says the same, with nothing OpenImageIO would treat differently.
-bool headerTaken(const Imf::Header& header, int version, const OIIO::ImageSpec& spec) {
+// One scanline part at the origin in increasing y, channels exactly R, G, B or R, G, B, A of
+// one float type, unsubsampled: OpenImageIO's read_image of channels 0 .. 2 gives R, G, B as
+// stored (it orders R, G, B, A first, and a single-part file is its only subimage).
+std::optional<OpenExrScan> headerTaken(const Imf::Header& header, int version) {
     if (Imf::isTiled(version) || Imf::isMultiPart(version) || Imf::isNonImage(version))
-        return false;
-    if (header.lineOrder() != Imf::INCREASING_Y) return false;
+        return std::nullopt;
+    if (header.lineOrder() != Imf::INCREASING_Y) return std::nullopt;
     const Imath::Box2i& dw = header.dataWindow();
-    if (dw.min.x != 0 || dw.min.y != 0 || std::int64_t(dw.max.x) + 1 != spec.width ||
-        std::int64_t(dw.max.y) + 1 != spec.height)
-        return false;
-    const Imf::PixelType want = spec.format == OIIO::TypeDesc::HALF ? Imf::HALF : Imf::FLOAT;
+    if (dw.min.x != 0 || dw.min.y != 0 || dw.max.x < 0 || dw.max.y < 0 ||
+        dw.max.x >= (1 << 30) || dw.max.y >= (1 << 30))
+        return std::nullopt;
     std::vector<std::string> names;
+    std::optional<Imf::PixelType> type;
     for (auto c = header.channels().begin(); c != header.channels().end(); ++c) {
         const Imf::Channel& ch = c.channel();
-        if (ch.type != want || ch.xSampling != 1 || ch.ySampling != 1) return false;
+        if (ch.type != Imf::HALF && ch.type != Imf::FLOAT) return std::nullopt;
+        if ((type && ch.type != *type) || ch.xSampling != 1 || ch.ySampling != 1)
+            return std::nullopt;
+        type = ch.type;
         names.emplace_back(c.name());
     }
     // The channel list is sorted by name: B, G, R or A, B, G, R.
     const std::vector<std::string> rgb{"B", "G", "R"}, rgba{"A", "B", "G", "R"};
-    return names == (spec.nchannels == 4 ? rgba : rgb);
+    if (names != rgb && names != rgba) return std::nullopt;
+    OpenExrScan scan;
+    scan.width = dw.max.x + 1;
+    scan.height = dw.max.y + 1;
+    scan.channels = int(names.size());
+    return scan;
 }
 
 }  // namespace
 
-std::optional<OpenExrScan> scanOpenExr(std::span<const std::uint8_t> bytes,
-                                       const OIIO::ImageSpec& spec) {
-    if (!specTaken(spec) || bytes.size() < 8) return std::nullopt;
+std::optional<OpenExrScan> scanOpenExr(std::span<const std::uint8_t> bytes) {
+    if (bytes.size() < 8) return std::nullopt;
     try {
         MemoryStream stream(bytes);
         int magic = 0, version = 0;
@@ -114,10 +109,31 @@ std::optional<OpenExrScan> scanOpenExr(std::span<const std::uint8_t> bytes,
         if (!Imf::isImfMagic(reinterpret_cast<const char*>(bytes.data()))) return std::nullopt;
         Imf::Header header;
         header.readFrom(stream, version);
-        if (!headerTaken(header, version, spec)) return std::nullopt;
+        std::optional<OpenExrScan> scan = headerTaken(header, version);
         const std::optional<int> rows = chunkRows(header.compression());
-        if (!rows) return std::nullopt;
-        return OpenExrScan{spec.width, spec.height, *rows};
+        if (!scan || !rows) return std::nullopt;
+        scan->chunkRows = *rows;
+        return scan;
+    } catch (const std::exception&) {
+        return std::nullopt;
+    }
+}
+
+std::optional<std::pair<int, int>> openExrSize(std::span<const std::uint8_t> bytes) {
+    if (bytes.size() < 8 || !Imf::isImfMagic(reinterpret_cast<const char*>(bytes.data())))
+        return std::nullopt;
+    try {
+        MemoryStream stream(bytes);
+        int magic = 0, version = 0;
+        stream.read(reinterpret_cast<char*>(&magic), 4);
+        stream.read(reinterpret_cast<char*>(&version), 4);
+        Imf::Header header;
+        header.readFrom(stream, version);
+        const Imath::Box2i& dw = header.dataWindow();
+        const std::int64_t w = std::int64_t(dw.max.x) - dw.min.x + 1;
+        const std::int64_t h = std::int64_t(dw.max.y) - dw.min.y + 1;
+        if (w <= 0 || h <= 0 || w > (1 << 30) || h > (1 << 30)) return std::nullopt;
+        return std::pair{int(w), int(h)};
     } catch (const std::exception&) {
         return std::nullopt;
     }

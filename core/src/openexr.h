@@ -12,25 +12,29 @@
 // any file, with its own words.
 #pragma once
 
-#include <OpenImageIO/imageio.h>
-
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
 #include <stdexcept>
+#include <utility>
 
 namespace probe::detail {
 
 struct OpenExrScan {
     int width = 0, height = 0;
+    int channels = 3;   // R G B, or R G B A
     int chunkRows = 1;  // scanlines per chunk of the compression (blocks are whole chunks)
 };
 
-// Whether this reader takes the file, from OpenImageIO's spec of it (what read_image would
-// return) and the file's own header; nullopt: leave it to OpenImageIO.
-std::optional<OpenExrScan> scanOpenExr(std::span<const std::uint8_t> bytes,
-                                       const OIIO::ImageSpec& spec);
+// Whether this reader takes the file, from the file's own header (the form above, where
+// OpenImageIO's read_image gives R, G, B as stored in one float type); nullopt: leave it to
+// OpenImageIO. Never loads OpenImageIO.
+std::optional<OpenExrScan> scanOpenExr(std::span<const std::uint8_t> bytes);
+
+// The data window's width and height of part 0, from the header alone (the first bytes of a
+// file suffice); nullopt when it cannot be read.
+std::optional<std::pair<int, int>> openExrSize(std::span<const std::uint8_t> bytes);
 
 // OpenEXR failed on the file (corrupt or truncated data): the caller goes to OpenImageIO.
 struct OpenExrFailure : std::runtime_error {

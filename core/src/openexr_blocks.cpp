@@ -35,19 +35,20 @@ struct OpenExrSource {
     }
 };
 
-void checkSpecLimits(const OIIO::ImageSpec& spec, const DecodeLimits& limits) {
-    checkLimits(std::uint64_t(std::max(spec.width, 0)), std::uint64_t(std::max(spec.height, 0)),
-                limits);
+// The scan of a file openexr.h takes, once its size is within the limits.
+std::optional<OpenExrScan> scanWithin(std::span<const std::uint8_t> bytes,
+                                      const DecodeLimits& limits) {
+    const std::optional<OpenExrScan> scan = scanOpenExr(bytes);
+    if (scan) checkLimits(std::uint64_t(scan->width), std::uint64_t(scan->height), limits);
+    return scan;
 }
 
 }  // namespace
 
 std::optional<ProbeResult> analyzeOpenExr(std::span<const std::uint8_t> bytes,
-                                          const OIIO::ImageSpec& spec, const ProbeOptions& options,
-                                          Timings timings) {
+                                          const ProbeOptions& options, Timings timings) {
     const auto t0 = std::chrono::steady_clock::now();
-    checkSpecLimits(spec, options.decode.limits);
-    const std::optional<OpenExrScan> scan = scanOpenExr(bytes, spec);
+    const std::optional<OpenExrScan> scan = scanWithin(bytes, options.decode.limits);
     if (!scan) return std::nullopt;
     timings.decodeMs += msSince(t0);
     OpenExrSource source{bytes, *scan, {}};
@@ -59,14 +60,13 @@ std::optional<ProbeResult> analyzeOpenExr(std::span<const std::uint8_t> bytes,
 }
 
 std::optional<Decoded> decodeOpenExr(std::span<const std::uint8_t> bytes,
-                                     const OIIO::ImageSpec& spec, const DecodeOptions& options) {
-    checkSpecLimits(spec, options.limits);
-    const std::optional<OpenExrScan> scan = scanOpenExr(bytes, spec);
+                                     const DecodeOptions& options) {
+    const std::optional<OpenExrScan> scan = scanWithin(bytes, options.limits);
     if (!scan) return std::nullopt;
     OpenExrSource source{bytes, *scan, {}};
     try {
         return decodeBlocks(source.rowBlocks(), options,
-                            {spec.width, spec.height, spec.nchannels, "openexr"});
+                            {scan->width, scan->height, scan->channels, "openexr"});
     } catch (const OpenExrFailure&) {
         return std::nullopt;
     }

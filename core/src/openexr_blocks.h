@@ -3,8 +3,6 @@
 // worker thread opens the file for itself and reads whole chunks.
 #pragma once
 
-#include <OpenImageIO/imageio.h>
-
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -16,14 +14,13 @@ namespace probe::detail {
 
 // nullopt: a file openexr.h does not take, or one on which OpenEXR failed (corrupt or
 // truncated): the caller goes to OpenImageIO, which decodes or refuses it with its own words.
-// `spec` is OpenImageIO's of the opened bytes; `timings.decodeMs` the time spent opening.
+// The header is walked first (decode.cpp). `timings.decodeMs`: the time spent before.
 // Throws Error as analyzeProbe (TooLarge from the header, Unusable).
 std::optional<ProbeResult> analyzeOpenExr(std::span<const std::uint8_t> bytes,
-                                          const OIIO::ImageSpec& spec, const ProbeOptions& options,
-                                          Timings timings);
+                                          const ProbeOptions& options, Timings timings);
 
 // The same for decodeImage. Throws Error as decodeImage.
 std::optional<Decoded> decodeOpenExr(std::span<const std::uint8_t> bytes,
-                                     const OIIO::ImageSpec& spec, const DecodeOptions& options);
+                                     const DecodeOptions& options);
 
 }  // namespace probe::detail

@@ -7,7 +7,9 @@
 #include <cstring>
 #include <glm/geometric.hpp>
 
+#include "image_input.h"
 #include "openexr_blocks.h"
+#include "pfm.h"
 #include "probe/error.h"
 #include "probe/irradiance.h"
 #include "probe/sh_rotation.h"
@@ -92,6 +94,33 @@ ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& 
     return r;
 }
 
+// analyzeProbe by our reader of the file's format, fused (nullopt: none takes it).
+std::optional<ProbeResult> analyzeWithOurReaders(std::span<const std::uint8_t> bytes,
+                                                 const ProbeOptions& options, Clock::time_point t0) {
+    const std::optional<detail::FormatInfo> format = detail::sniffFormat(bytes);
+    if (!format) return std::nullopt;
+    switch (format->format) {
+        case detail::ImageFormat::Radiance:
+            if (options.decode.radiance == RadianceReader::Fast)
+                return detail::analyzeRadiance(bytes, options);
+            break;
+        case detail::ImageFormat::OpenExr:
+            if (options.decode.openexr == OpenExrReader::Fast) {
+                detail::walkExrHeader(bytes, options.decode.limits);
+                Timings opening;
+                opening.decodeMs = msSince(t0);
+                return detail::analyzeOpenExr(bytes, options, opening);
+            }
+            break;
+        case detail::ImageFormat::Pfm:
+            if (options.decode.pfm == PfmReader::Fast) return detail::analyzePfm(bytes, options);
+            break;
+        default:
+            break;
+    }
+    return std::nullopt;
+}
+
 }  // namespace
 
 ProbeResult deriveFromProjection(const ToleranceResult& level, LayoutChoice choice, int width,
@@ -166,29 +195,19 @@ ProbeResult analyzeProbe(std::span<const std::uint8_t> bytes, const ProbeOptions
                     "layout=faces needs six images px nx py ny pz nz");
     const auto t0 = Clock::now();
     Decoded d;
-    if (options.decode.raw == RawFloat::No) {
-        // Radiance and OpenEXR files decode and project together by row blocks
-        // (radiance_analysis.h, openexr_blocks.h); those our readers do not take go to
-        // OpenImageIO below. sun=1 reads the decoded texels around the sun, tolerance=EPS
-        // projects the image at several sizes: they take the decode path below.
-        const bool fused = options.tolerance <= 0 && !options.sun;
-        if (fused && options.decode.radiance == RadianceReader::Fast)
-            if (std::optional<ProbeResult> r = detail::analyzeRadiance(bytes, options)) return *r;
+    // Radiance, OpenEXR and PFM files decode and project together by row blocks
+    // (radiance_analysis.h, openexr_blocks.h, pfm.h); those our readers do not take go to
+    // OpenImageIO below. sun=1 reads the decoded texels around the sun, tolerance=EPS projects
+    // the image at several sizes: they decode the whole image (our readers first, too).
+    const bool fused = options.tolerance <= 0 && !options.sun;
+    if (options.decode.raw == RawFloat::No && fused) {
+        if (std::optional<ProbeResult> r = analyzeWithOurReaders(bytes, options, t0)) return *r;
         // One open of the bytes; large images are projected while they decode (stream.h):
         // bounded memory, the same result.
         detail::OpenedImage opened = detail::openImage(bytes, options.decode.limits);
-        const OIIO::ImageSpec& spec = opened.input->spec();
-        if (fused && options.decode.openexr == OpenExrReader::Fast &&
-            opened.input->format_name() == std::string("openexr")) {
-            Timings opening;
-            opening.decodeMs = msSince(t0);
-            if (std::optional<ProbeResult> r =
-                    detail::analyzeOpenExr(bytes, spec, options, opening))
-                return *r;
-        }
-        if (fused &&
-            std::uint64_t(std::max(spec.width, 0)) * std::uint64_t(std::max(spec.height, 0)) >=
-                kStreamingTexels) {
+        const detail::OiioSpec& spec = opened.input->spec();
+        if (std::uint64_t(std::max(spec.width, 0)) * std::uint64_t(std::max(spec.height, 0)) >=
+            kStreamingTexels) {
             StreamOptions so;
             so.probe = options;
             return detail::analyzeOpened(opened, so);

@@ -3,13 +3,18 @@
 // RGB; non-finite and negative pixels follow the options and are counted.
 #include "probe/stream.h"
 
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <memory>
+#include <vector>
 
+#include "oiio_library.h"
+#include "openexr.h"
+#include "pfm.h"
+#include "radiance.h"
 #include "streamed_analysis.h"
 #include "probe/error.h"
 #include "probe/error_model.h"
@@ -21,18 +26,56 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::unique_ptr<OIIO::ImageInput> openFile(const std::string& path) {
-    // As decode.cpp: colour is radiance, alpha no coverage to premultiply by.
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1);
-    auto in = OIIO::ImageInput::open(path, &config);
-    if (!in) {
-        (void)OIIO::geterror();
+// A file opened by name with OpenImageIO (colour as stored, as decode.cpp reads it).
+std::unique_ptr<detail::OiioImage> openFile(const std::string& path) {
+    std::string why;
+    auto in = detail::openOiioFile(path, "PNG/TIFF/JPEG", why);
+    if (!in)
         throw Error(ErrorKind::Undecodable, "unsupported_media",
                     "not a decodable image (expected Radiance .hdr, OpenEXR, PFM, TIFF, PNG or "
                     "JPEG, or encoding=float-be|float-le for a raw .float)");
-    }
     return in;
+}
+
+// The first bytes of a file (all of it when shorter): enough for any header our readers take.
+std::vector<std::uint8_t> fileStart(const std::string& path, std::size_t bytes) {
+    std::ifstream in(path, std::ios::binary);
+    std::vector<std::uint8_t> out(bytes);
+    in.read(reinterpret_cast<char*>(out.data()), std::streamsize(bytes));
+    out.resize(in ? bytes : std::size_t(std::max<std::streamsize>(in.gcount(), 0)));
+    return out;
+}
+
+constexpr std::size_t kHeaderBytes = std::size_t(1) << 20;
+
+// Whether a file is one of the formats our readers know (Radiance, OpenEXR, PFM): such a file
+// is read into memory and analysed as an upload is (probe.h), never by OpenImageIO by name.
+bool ourFormat(std::span<const std::uint8_t> start) {
+    const std::optional<detail::FormatInfo> f = detail::sniffFormat(start);
+    return f && (f->format == detail::ImageFormat::Radiance ||
+                 f->format == detail::ImageFormat::OpenExr || f->format == detail::ImageFormat::Pfm);
+}
+
+// The width and height our readers see in the first bytes of a file of their formats.
+std::optional<std::pair<int, int>> ourSize(std::span<const std::uint8_t> start) {
+    if (const auto h = detail::readRadianceHeader(start)) return std::pair{h->width, h->height};
+    if (detail::sniffFormat(start)->format == detail::ImageFormat::OpenExr) {
+        try {
+            detail::walkExrHeader(start, {});  // no attribute claims more than the file holds
+        } catch (const Error&) {
+            return std::nullopt;
+        }
+        return detail::openExrSize(start);
+    }
+    if (const auto h = detail::readPfmHeader(start)) return std::pair{h->width, h->height};
+    return std::nullopt;
+}
+
+std::vector<std::uint8_t> wholeFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+        throw Error(ErrorKind::Undecodable, "unsupported_media", "cannot read " + path);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 struct Streamed {
@@ -44,10 +87,10 @@ struct Streamed {
     double decodeMs = 0.0, projectMs = 0.0, errorMs = 0.0;
 };
 
-Streamed stream(OIIO::ImageInput* in, Clock::time_point t0, const StreamOptions& options,
+Streamed stream(detail::OiioImage* in, Clock::time_point t0, const StreamOptions& options,
                 bool errorModel) {
     const ProbeOptions& po = options.probe;
-    const OIIO::ImageSpec spec = in->spec();
+    const detail::OiioSpec spec = in->spec();
     detail::checkLimits(std::uint64_t(std::max(spec.width, 0)), std::uint64_t(std::max(spec.height, 0)),
                 po.decode.limits);
     Streamed out;
@@ -57,7 +100,7 @@ Streamed stream(OIIO::ImageInput* in, Clock::time_point t0, const StreamOptions&
     const Layout layout = out.choice.layout;
     if (spec.nchannels < 1) throw Error(ErrorKind::Unusable, "no_channels", "the image has no channels");
     const int colour = spec.nchannels >= 3 ? 3 : 1;
-    const bool srgb = detail::isSrgbEncoded(spec);
+    const bool srgb = spec.srgb;
     ProjectOptions projectOptions;
     projectOptions.order = po.order;
     Projector projector(layout, spec.width, spec.height, projectOptions);
@@ -65,20 +108,15 @@ Streamed stream(OIIO::ImageInput* in, Clock::time_point t0, const StreamOptions&
     if (errorModel)
         copy = std::make_unique<BoxFilterStream>(layout, spec.width, spec.height,
                                                  referenceFactor(layout, spec.width, spec.height));
-    const int band = spec.tile_height > 0 ? spec.tile_height : std::max(1, options.bandRows);
+    const int band = spec.tileHeight > 0 ? spec.tileHeight : std::max(1, options.bandRows);
     const std::size_t w = std::size_t(spec.width);
     std::vector<float> read(w * band * colour), rgb(w * band * 3);
     out.decodeMs = msSince(t0);
     for (int y = 0; y < spec.height; y += band) {
         const int n = std::min(band, spec.height - y);
         t0 = Clock::now();
-        const bool ok = spec.tile_width > 0
-                            ? in->read_tiles(0, 0, 0, spec.width, y, y + n, 0, 1, 0, colour,
-                                             OIIO::TypeDesc::FLOAT, read.data())
-                            : in->read_scanlines(0, 0, y, y + n, 0, 0, colour, OIIO::TypeDesc::FLOAT,
-                                                 read.data());
-        if (!ok) {
-            const std::string why = in->geterror();
+        if (!in->readRows(y, y + n, colour, read.data())) {
+            const std::string why = in->error();
             throw Error(ErrorKind::Unusable, "corrupt_image",
                         "the image could not be decoded (truncated or corrupt): " +
                             why.substr(0, std::min<std::size_t>(why.size(), 200)));
@@ -140,6 +178,12 @@ ProbeResult resultOf(Streamed s, const ProbeOptions& po) {
 
 ProbeResult analyzeProbeFile(const std::string& path, const StreamOptions& options) {
     checkStreamable(options.probe);
+    // Radiance, OpenEXR, PFM: our readers decode and project the file's bytes by row blocks
+    // (no float image), and those they do not take stream from memory (analyzeProbe).
+    if (ourFormat(fileStart(path, 8))) {
+        const std::vector<std::uint8_t> bytes = wholeFile(path);
+        return analyzeProbe(bytes, options.probe);
+    }
     const auto t0 = Clock::now();
     auto in = openFile(path);
     return resultOf(stream(in.get(), t0, options, options.probe.errorModel), options.probe);
@@ -165,14 +209,22 @@ Projection projectFile(const std::string& path, const StreamOptions& options) {
 bool streamingPays(const std::string& path, const ProbeOptions& options, std::uint64_t minTexels) {
     if (options.decode.raw != RawFloat::No || options.layout == Layout::Faces || options.tolerance > 0)
         return false;
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) {
-        (void)OIIO::geterror();
-        return false;
+    const std::vector<std::uint8_t> start = fileStart(path, kHeaderBytes);
+    auto large = [&](int width, int height) {
+        return width > 0 && height > 0 &&
+               std::uint64_t(width) * std::uint64_t(height) >= minTexels;
+    };
+    if (ourFormat(start)) {
+        const auto size = ourSize(start);
+        return size && large(size->first, size->second);
     }
-    const OIIO::ImageSpec& spec = in->spec();
-    return spec.width > 0 && spec.height > 0 && spec.depth <= 1 &&
-           std::uint64_t(spec.width) * std::uint64_t(spec.height) >= minTexels;
+    std::string why;
+    try {
+        const auto in = detail::openOiioFile(path, "PNG/TIFF/JPEG", why);
+        return in && in->spec().depth <= 1 && large(in->spec().width, in->spec().height);
+    } catch (const Error&) {
+        return false;  // no OpenImageIO here: the caller reads the file and says why
+    }
 }
 
 }  // namespace probe

@@ -1,4 +1,4 @@
-// PNG encoding to memory with OpenImageIO.
+// PNG encoding to memory with libpng (RGBA8, sRGB).
 #pragma once
 
 #include <cstdint>

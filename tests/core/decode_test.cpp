@@ -363,6 +363,28 @@ TEST(Decode, SixteenBitPngIsSrgbDecodedToLinear) {
         EXPECT_NEAR(d.image.rgb[3 * i + 2], srgbToLinear(levels[i] / 65535.0), 2e-6) << levels[i];
 }
 
+// Every 16-bit level, through the OpenImageIO library opened on first use: the floats of
+// OpenImageIO's own read_image in this process, then decode.cpp's sRGB curve in float, bit for
+// bit (the same floats as when the executables linked OpenImageIO themselves).
+TEST(Decode, SixteenBitPngDecodesToOpenImageIOsFloatsThroughTheSrgbCurve) {
+    const int w = 256, h = 256;
+    std::vector<std::uint16_t> rgb;
+    for (int i = 0; i < w * h; ++i)
+        rgb.insert(rgb.end(), {std::uint16_t(i), std::uint16_t(65535 - i),
+                               std::uint16_t((i * 7919) & 0xffff)});
+    const Bytes png = encode("png", w, h, 3, OIIO::TypeDesc::UINT16, rgb.data());
+    const probe::Decoded d = probe::decodeImage(span(png), {});
+    ASSERT_EQ(d.header.format, "png");
+    OIIO::Filesystem::IOMemReader memory(const_cast<std::uint8_t*>(png.data()), png.size());
+    auto in = OIIO::ImageInput::open("memory.png", nullptr, &memory);
+    ASSERT_TRUE(in);
+    std::vector<float> want(std::size_t(w) * h * 3);
+    ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, want.data()));
+    for (float& c : want) c = c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+    ASSERT_EQ(d.image.rgb.size(), want.size());
+    EXPECT_EQ(0, std::memcmp(d.image.rgb.data(), want.data(), want.size() * sizeof(float)));
+}
+
 TEST(Decode, RgbaPngKeepsTheColourOnly) {
     const std::uint8_t rgba[] = {255, 0, 128, 7, 0, 255, 0, 255};
     const Bytes png = encode("png", 2, 1, 4, OIIO::TypeDesc::UINT8, rgba);

@@ -51,11 +51,11 @@ probe::DecodeOptions reader(probe::OpenExrReader r, int threads = 0) {
     return o;
 }
 
-// Whether our reader takes the file (given OpenImageIO's spec of it, as decodeImage does).
+// Whether our reader takes the file (its header walked, then read, as decodeImage does).
 bool takenByOurReader(const Bytes& b) {
     try {
-        probe::detail::OpenedImage o = probe::detail::openImage(span(b), {});
-        return probe::detail::scanOpenExr(span(b), o.input->spec()).has_value();
+        probe::detail::walkExrHeader(span(b), {});
+        return probe::detail::scanOpenExr(span(b)).has_value();
     } catch (const probe::Error&) {
         return false;
     }
@@ -63,12 +63,11 @@ bool takenByOurReader(const Bytes& b) {
 
 // Our reader decodes it itself (does not hand it on after a failure) to OpenImageIO's bits.
 void expectDecodedByUs(const Bytes& b, const std::string& what) {
-    probe::detail::OpenedImage o = probe::detail::openImage(span(b), {});
     const Outcome oiio = decodeWith(b, reader(probe::OpenExrReader::OpenImageIO));
     ASSERT_TRUE(oiio.ok) << what << ": " << oiio.message;
     for (int threads : {1, 2, 3}) {
         const std::optional<probe::Decoded> d = probe::detail::decodeOpenExr(
-            span(b), o.input->spec(), reader(probe::OpenExrReader::Fast, threads));
+            span(b), reader(probe::OpenExrReader::Fast, threads));
         ASSERT_TRUE(d.has_value()) << what << ": OpenEXR failed where OpenImageIO did not";
         probe_test::expectSameBits(*d, oiio.decoded, what + ", threads " + std::to_string(threads));
     }

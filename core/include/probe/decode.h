@@ -1,5 +1,7 @@
-// Decoding probe images from memory with OpenImageIO (Radiance .hdr, OpenEXR, PFM, TIFF,
-// PNG, JPEG) and Debevec's raw .float. Limits are checked from the header, before any pixel
+// Decoding probe images from memory (Radiance .hdr, OpenEXR, PFM, TIFF, PNG, JPEG) and
+// Debevec's raw .float: our own readers for the common Radiance, OpenEXR and PFM files, and
+// OpenImageIO for every other file, loaded on first use (a build or machine without it still
+// reads those; the others are refused as undecodable, saying so). Limits are checked from the header, before any pixel
 // is decoded. 8- and 16-bit integer images (PNG, JPEG, integer TIFF) are sRGB-encoded and
 // converted to linear; float images are taken as linear.
 #pragma once
@@ -29,6 +31,9 @@ enum class RadianceReader { Fast, OpenImageIO };
 // common files (one part, scanlines, R G B [A] of one float type; core/src/openexr.h); others
 // and any file it fails on go to OpenImageIO. Or OpenImageIO always (the oracle, the baseline).
 enum class OpenExrReader { Fast, OpenImageIO };
+// PFM: our own reader (core/src/pfm.h: one of the usual headers, scale 1 or -1, exactly the
+// pixels' bytes; others go to OpenImageIO), or OpenImageIO always (the test oracle).
+enum class PfmReader { Fast, OpenImageIO };
 
 struct DecodeOptions {
     DecodeLimits limits;
@@ -37,6 +42,7 @@ struct DecodeOptions {
     RawFloat raw = RawFloat::No;
     RadianceReader radiance = RadianceReader::Fast;
     OpenExrReader openexr = OpenExrReader::Fast;
+    PfmReader pfm = PfmReader::Fast;
     // Decoding threads (Radiance and OpenEXR row blocks); 0: one per hardware thread. Results
     // are the same bits for every count.
     int threads = 0;
