@@ -16,11 +16,12 @@ RUN rm -rf build && JOBS="$(nproc)" script/build \
 
 FROM debian:12 AS runtime
 ENV DEBIAN_FRONTEND=noninteractive
-# Runtime libraries only: OpenImageIO, cpp-httplib, OpenSSL, hiredis (--cache redis://),
-# EGL/GLES (Mesa) for previews, and curl for the health check.
+# Runtime libraries only: OpenImageIO (loaded for PNG, TIFF, JPEG through libprobe_oiio.so),
+# libpng (previews), cpp-httplib, OpenSSL, hiredis (--cache redis://), EGL/GLES (Mesa) for
+# previews, and curl for the health check.
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
-      libopenimageio2.4 libcpp-httplib0.11 libssl3 libhiredis0.14 \
+      libopenimageio2.4 libpng16-16 libcpp-httplib0.11 libssl3 libhiredis0.14 \
       libegl1 libgles2 libegl-mesa0 libgl1-mesa-dri \
       curl ca-certificates \
  && rm -rf /var/lib/apt/lists/*
@@ -29,6 +30,8 @@ RUN groupadd --system --gid 10001 probe \
  && mkdir -p /var/cache/probe \
  && chown probe:probe /var/cache/probe
 COPY --from=build /src/build/bin/probe-server /usr/local/bin/probe-server
+# OpenImageIO's wrapper, beside the binary (where probe-server looks for it first).
+COPY --from=build /src/build/bin/libprobe_oiio.so /usr/local/bin/libprobe_oiio.so
 COPY --from=build /src/web /usr/local/share/probe-lighting/web
 COPY --from=build /src/shaders /usr/local/share/probe-lighting/shaders
 

@@ -90,6 +90,12 @@ add_test(NAME server.error_table COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/err
   $<TARGET_FILE:probe-server> ${CMAKE_SOURCE_DIR}/server/README.md)
 set_tests_properties(server.error_table PROPERTIES TIMEOUT 120)
 
+# probe-server starts without OpenImageIO and loads it for the first PNG; without it, it still
+# serves .hdr, .exr and .pfm and refuses a PNG saying why.
+add_test(NAME server.without_oiio COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/without_oiio_test.py
+  $<TARGET_FILE:probe-server> ${CMAKE_SOURCE_DIR})
+set_tests_properties(server.without_oiio PROPERTIES TIMEOUT 120)
+
 # docker/ without a container engine: compose files parse and name real options, nginx -t on
 # nginx.conf, the runtime image's packages hold every library probe-server needs.
 add_test(NAME server.docker COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docker_test.py

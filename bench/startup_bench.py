@@ -1,0 +1,135 @@
+#!/usr/bin/env python3
+"""Process start-up of probe-sh and probe-server as a user meets it: wall time and peak RSS of
+whole processes, the median of N runs (21 by default), for `probe-sh --help`, probe-sh on
+web/probes/rooitou_park.hdr (256 x 128), on a 1k Poly Haven .hdr (../shared, when present)
+and on a PNG (which loads OpenImageIO), and probe-server's time from exec to its first 200 on
+/healthz and its resident memory then (idle). Each binary folder given is measured in the
+same run, interleaved, so that a baseline build and this one see the same machine.
+Prints a Markdown table and the machine. Not a test: nothing here passes or fails.
+Usage: bench/startup_bench.py [--runs N] BIN_DIR [BASELINE_BIN_DIR]"""
+import argparse, os, platform, socket, statistics, subprocess, time, urllib.request
+
+root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+shared = os.path.join(os.path.dirname(root), "shared")
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--runs", type=int, default=21)
+ap.add_argument("bins", nargs="+", help="build/bin folders: this build, then a baseline")
+args = ap.parse_args()
+
+
+def machine():
+    model = "unknown CPU"
+    for line in open("/proc/cpuinfo"):
+        if line.startswith("model name"):
+            model = line.split(":", 1)[1].strip()
+            break
+    return (f"{model}, {os.cpu_count()} cores, Linux {platform.release()}, "
+            f"load average {os.getloadavg()[0]:.2f} at the start")
+
+
+rss_file = f"/tmp/startup-bench-{os.getpid()}.rss"
+
+
+def run_once(argv):
+    """Wall milliseconds and peak RSS (MiB) of one process, output discarded. The peak RSS is
+    /usr/bin/time's %M: a child of this Python process would inherit its memory high-water
+    mark across exec; /usr/bin/time's own is ~2 MiB, and its fork and exec (under a
+    millisecond) are in the wall time."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    timed = ["/usr/bin/time", "-f", "%M", "-o", rss_file, *argv]
+    t0 = time.perf_counter_ns()
+    pid = os.posix_spawn(timed[0], timed, os.environ,
+                         file_actions=[(os.POSIX_SPAWN_DUP2, devnull, 1),
+                                       (os.POSIX_SPAWN_DUP2, devnull, 2)])
+    _, status, _ = os.wait4(pid, 0)
+    wall = (time.perf_counter_ns() - t0) / 1e6
+    os.close(devnull)
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise RuntimeError(f"{' '.join(argv)} exited {os.waitstatus_to_exitcode(status)}")
+    return wall, int(open(rss_file).read().split()[-1]) / 1024
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def server_once(exe, cache, extra=()):
+    """Milliseconds from exec to the first 200 on /healthz, and VmRSS (MiB) then."""
+    port = free_port()
+    t0 = time.perf_counter_ns()
+    p = subprocess.Popen([exe, "--host", "127.0.0.1", "--port", str(port), "--cache-dir", cache,
+                          *extra],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        while True:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/healthz", timeout=5) as r:
+                    if r.status == 200:
+                        break
+            except OSError:
+                time.sleep(0.001)
+        wall = (time.perf_counter_ns() - t0) / 1e6
+        time.sleep(0.2)  # idle
+        rss = 0.0
+        for line in open(f"/proc/{p.pid}/status"):
+            if line.startswith("VmRSS:"):
+                rss = int(line.split()[1]) / 1024
+        return wall, rss
+    finally:
+        p.terminate()
+        p.wait()
+
+
+def libraries(exe):
+    out = subprocess.run(["ldd", exe], capture_output=True, text=True).stdout
+    return len([l for l in out.splitlines() if l.strip()])
+
+
+cases = [("probe-sh --help", ["--help"]),
+         ("probe-sh rooitou_park.hdr (256 x 128)", [os.path.join(root, "web/probes/rooitou_park.hdr")])]
+polyhaven = os.path.join(shared, "probes/polyhaven/adams_place_bridge_1k.hdr")
+if os.path.exists(polyhaven):
+    cases.append(("probe-sh adams_place_bridge_1k.hdr (1024 x 512)", [polyhaven]))
+else:
+    print(f"note: no {polyhaven}: the 1k Poly Haven row is left out")
+cases.append(("probe-sh rooitou_park.png (PNG: loads OpenImageIO)",
+              [os.path.join(root, "web/probes/rooitou_park.png")]))
+
+results = {}  # (case, bin) -> [(wall, rss)]
+cache = os.path.join("/tmp", f"startup-bench-{os.getpid()}")
+for i in range(args.runs):
+    for name, extra in cases:
+        for b in args.bins:
+            results.setdefault((name, b), []).append(run_once([os.path.join(b, "probe-sh"), *extra]))
+    for b in args.bins:
+        server = os.path.join(b, "probe-server")
+        if os.path.exists(server):
+            results.setdefault(("probe-server start to /healthz, idle RSS", b), []).append(
+                server_once(server, f"{cache}-{i}-{len(results)}"))
+            # The same without the EGL renderer (Mesa's software rasteriser and LLVM, which
+            # the server starts with): what of the rest is start-up of its own.
+            results.setdefault(("probe-server --renderer none, the same", b), []).append(
+                server_once(server, f"{cache}-{i}-none-{len(results)}", ["--renderer", "none"]))
+
+print(f"Machine: {machine()}; median of {args.runs} runs, whole processes.\n")
+labels = ["this build" if i == 0 else "baseline" for i in range(len(args.bins))]
+head = " | ".join(f"{l} ms | {l} MiB" for l in labels)
+print(f"| case | {head} |")
+print("|---|" + "---|---|" * len(args.bins))
+for name in dict.fromkeys(k[0] for k in results):
+    cells = []
+    for b in args.bins:
+        rows = results.get((name, b), [])
+        if not rows:
+            cells += ["-", "-"]
+            continue
+        cells += [f"{statistics.median(r[0] for r in rows):.1f}",
+                  f"{statistics.median(r[1] for r in rows):.1f}"]
+    print(f"| {name} | " + " | ".join(cells) + " |")
+print("\nShared libraries loaded at start (ldd): " + ", ".join(
+    f"{l} probe-sh {libraries(os.path.join(b, 'probe-sh'))}" for l, b in zip(labels, args.bins)))
+print("MiB: peak RSS (/usr/bin/time %M) for probe-sh; VmRSS once /healthz answered for probe-server.")
+os.remove(rss_file)
