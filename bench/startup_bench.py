@@ -32,7 +32,8 @@ rss_file = f"/tmp/startup-bench-{os.getpid()}.rss"
 
 
 def run_once(argv):
-    """Wall milliseconds and peak RSS (MiB) of one process, output discarded. The peak RSS is
+    """Wall milliseconds, peak RSS (MiB) and CPU milliseconds (user + system: less moved by
+    other jobs on the cores than the wall time) of one process, output discarded. The peak RSS is
     /usr/bin/time's %M: a child of this Python process would inherit its memory high-water
     mark across exec; /usr/bin/time's own is ~2 MiB, and its fork and exec (under a
     millisecond) are in the wall time."""
@@ -42,12 +43,13 @@ def run_once(argv):
     pid = os.posix_spawn(timed[0], timed, os.environ,
                          file_actions=[(os.POSIX_SPAWN_DUP2, devnull, 1),
                                        (os.POSIX_SPAWN_DUP2, devnull, 2)])
-    _, status, _ = os.wait4(pid, 0)
+    _, status, usage = os.wait4(pid, 0)  # usage: /usr/bin/time's and its waited child's
     wall = (time.perf_counter_ns() - t0) / 1e6
     os.close(devnull)
     if os.waitstatus_to_exitcode(status) != 0:
         raise RuntimeError(f"{' '.join(argv)} exited {os.waitstatus_to_exitcode(status)}")
-    return wall, int(open(rss_file).read().split()[-1]) / 1024
+    cpu = (usage.ru_utime + usage.ru_stime) * 1e3
+    return wall, int(open(rss_file).read().split()[-1]) / 1024, cpu
 
 
 def free_port():
@@ -77,7 +79,7 @@ def server_once(exe, cache, extra=()):
         for line in open(f"/proc/{p.pid}/status"):
             if line.startswith("VmRSS:"):
                 rss = int(line.split()[1]) / 1024
-        return wall, rss
+        return wall, rss, None
     finally:
         p.terminate()
         p.wait()
@@ -98,9 +100,11 @@ else:
 cases.append(("probe-sh rooitou_park.png (PNG: loads OpenImageIO)",
               [os.path.join(root, "web/probes/rooitou_park.png")]))
 
-results = {}  # (case, bin) -> [(wall, rss)]
+results = {}  # (case, bin) -> [(wall, rss, cpu)]
+floor = "/bin/true (the harness's floor: fork, exec, a minimal process)"
 cache = os.path.join("/tmp", f"startup-bench-{os.getpid()}")
 for i in range(args.runs):
+    results.setdefault((floor, args.bins[0]), []).append(run_once(["/bin/true"]))
     for name, extra in cases:
         for b in args.bins:
             results.setdefault((name, b), []).append(run_once([os.path.join(b, "probe-sh"), *extra]))
@@ -116,20 +120,23 @@ for i in range(args.runs):
 
 print(f"Machine: {machine()}; median of {args.runs} runs, whole processes.\n")
 labels = ["this build" if i == 0 else "baseline" for i in range(len(args.bins))]
-head = " | ".join(f"{l} ms | {l} MiB" for l in labels)
+head = " | ".join(f"{l} ms | {l} CPU ms | {l} MiB" for l in labels)
 print(f"| case | {head} |")
-print("|---|" + "---|---|" * len(args.bins))
+print("|---|" + "---:|---:|---:|" * len(args.bins))
 for name in dict.fromkeys(k[0] for k in results):
     cells = []
     for b in args.bins:
         rows = results.get((name, b), [])
         if not rows:
-            cells += ["-", "-"]
+            cells += ["-", "-", "-"]
             continue
+        cpu = [r[2] for r in rows if r[2] is not None]
         cells += [f"{statistics.median(r[0] for r in rows):.1f}",
+                  f"{statistics.median(cpu):.1f}" if cpu else "-",
                   f"{statistics.median(r[1] for r in rows):.1f}"]
     print(f"| {name} | " + " | ".join(cells) + " |")
 print("\nShared libraries loaded at start (ldd): " + ", ".join(
     f"{l} probe-sh {libraries(os.path.join(b, 'probe-sh'))}" for l, b in zip(labels, args.bins)))
 print("MiB: peak RSS (/usr/bin/time %M) for probe-sh; VmRSS once /healthz answered for probe-server.")
+print("CPU ms: user + system of the process (and /usr/bin/time's own, well under a millisecond).")
 os.remove(rss_file)
