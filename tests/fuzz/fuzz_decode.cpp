@@ -1,6 +1,6 @@
 // Image decoding from memory through our decode layer, with small limits so that a header
-// claiming a huge image is refused before decoding (as the server does). Our Radiance and
-// OpenEXR readers are checked against OpenImageIO on every input of their format: the same
+// claiming a huge image is refused before decoding (as the server does). Our Radiance, OpenEXR
+// and PFM readers are checked against OpenImageIO on every input of their format: the same
 // floats bit for bit, or the same refusal (kind, code and words); they must never accept what
 // OpenImageIO refuses.
 #include <cstddef>
@@ -58,10 +58,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const bool radiance = size >= 2 && data[0] == '#' && data[1] == '?';
         const bool openexr =
             size >= 4 && data[0] == 0x76 && data[1] == 0x2f && data[2] == 0x31 && data[3] == 0x01;
-        if (raw == probe::RawFloat::No && (radiance || openexr)) {
+        const bool pfm = size >= 2 && data[0] == 'P' && (data[1] == 'F' || data[1] == 'f');
+        if (raw == probe::RawFloat::No && (radiance || openexr || pfm)) {
             probe::DecodeOptions oracle = options;
             oracle.radiance = probe::RadianceReader::OpenImageIO;
             oracle.openexr = probe::OpenExrReader::OpenImageIO;
+            oracle.pfm = probe::PfmReader::OpenImageIO;
             if (!same(fast, decode(data, size, oracle))) __builtin_trap();
         }
     }
