@@ -20,7 +20,9 @@
 #include "probe/probe.h"
 #include "reader_agreement.h"
 
-namespace {
+// A named namespace: in a unity build this file shares a translation unit with the other
+// readers' tests, whose anonymous helpers have the same names.
+namespace pfm_reader_test {
 
 using probe_test::Bytes;
 using probe_test::decodeWith;
@@ -178,4 +180,4 @@ TEST(Pfm, SizeOverTheLimitsIsRefusedFromTheHeader) {
     }
 }
 
-}  // namespace
+}  // namespace pfm_reader_test
