@@ -4,9 +4,12 @@
 // ~40 MiB instead of the 400 MiB of its decoded pixels. Results are bit-identical to
 // analyzeProbe on the same bytes (same chunks of rows, same box filter).
 // Not for: six face files, raw .float, tolerance=EPS (needs the whole image); the caller
-// decodes those whole. For local files (probe-sh): OpenImageIO opens the file by name, so the
-// in-memory decoder's own header checks (decode.cpp: format sniffing, the OpenEXR header walk)
-// are not repeated; the header limits (pixels, decoded bytes) are.
+// decodes those whole. For local files (probe-sh): a Radiance, OpenEXR or PFM file is read into
+// memory and analysed as an upload (analyzeProbe: our readers by row blocks, no float image;
+// those they leave stream from memory), so OpenImageIO is not loaded for them; any other file
+// is opened by name by OpenImageIO (loaded on first use), so the in-memory decoder's own header
+// checks (decode.cpp: format sniffing) are not repeated; the header limits (pixels, decoded
+// bytes) are.
 #pragma once
 
 #include <cstdint>
@@ -22,7 +25,8 @@ struct StreamOptions {
     int bandRows = 64;  // scanlines per read (tiled files: one row of tiles)
 };
 
-// Throws Error as analyzeProbe (decode.h, chooseLayout): Undecodable, TooLarge, Unusable.
+// Throws Error as analyzeProbe (decode.h, chooseLayout): Undecodable (also when OpenImageIO
+// is needed and cannot be loaded), TooLarge, Unusable.
 ProbeResult analyzeProbeFile(const std::string& path, const StreamOptions& options);
 // The same from bytes in memory (an upload), with decode.cpp's checks in front of
 // OpenImageIO (format by magic bytes, the OpenEXR header walk): the decoded float image is
@@ -30,11 +34,14 @@ ProbeResult analyzeProbeFile(const std::string& path, const StreamOptions& optio
 ProbeResult analyzeProbeBytes(std::span<const std::uint8_t> bytes, const StreamOptions& options);
 
 constexpr std::uint64_t kStreamingTexels = std::uint64_t(1) << 24;
-// The projection alone (order options.probe.order), for benchmarks.
+// The projection alone (order options.probe.order), for benchmarks: always OpenImageIO's
+// streaming by name, whatever the format.
 Projection projectFile(const std::string& path, const StreamOptions& options);
 
 // Whether streaming saves memory for this file: an image (not raw .float) of at least
-// `minTexels` texels, readable by OpenImageIO, single-file options. False on any doubt.
+// `minTexels` texels, single-file options. Radiance, OpenEXR and PFM sizes come from their
+// headers (the file's first MiB) without OpenImageIO; other files ask OpenImageIO. False on
+// any doubt, and when OpenImageIO would be needed but cannot be loaded.
 bool streamingPays(const std::string& path, const ProbeOptions& options,
                    std::uint64_t minTexels = kStreamingTexels);
 
