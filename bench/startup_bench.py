@@ -31,24 +31,29 @@ def machine():
 rss_file = f"/tmp/startup-bench-{os.getpid()}.rss"
 
 
-def run_once(argv):
-    """Wall milliseconds, peak RSS (MiB) and CPU milliseconds (user + system: less moved by
-    other jobs on the cores than the wall time) of one process, output discarded. The peak RSS is
-    /usr/bin/time's %M: a child of this Python process would inherit its memory high-water
-    mark across exec; /usr/bin/time's own is ~2 MiB, and its fork and exec (under a
-    millisecond) are in the wall time."""
+def spawn(argv):
+    """Spawns argv with its output discarded; wall milliseconds, exit status, rusage."""
     devnull = os.open(os.devnull, os.O_WRONLY)
-    timed = ["/usr/bin/time", "-f", "%M", "-o", rss_file, *argv]
     t0 = time.perf_counter_ns()
-    pid = os.posix_spawn(timed[0], timed, os.environ,
+    pid = os.posix_spawn(argv[0], argv, os.environ,
                          file_actions=[(os.POSIX_SPAWN_DUP2, devnull, 1),
                                        (os.POSIX_SPAWN_DUP2, devnull, 2)])
-    _, status, usage = os.wait4(pid, 0)  # usage: /usr/bin/time's and its waited child's
+    _, status, usage = os.wait4(pid, 0)
     wall = (time.perf_counter_ns() - t0) / 1e6
     os.close(devnull)
     if os.waitstatus_to_exitcode(status) != 0:
         raise RuntimeError(f"{' '.join(argv)} exited {os.waitstatus_to_exitcode(status)}")
+    return wall, usage
+
+
+def run_once(argv):
+    """Wall milliseconds, peak RSS (MiB) and CPU milliseconds (user + system: less moved by
+    other jobs on the cores than the wall time) of one process. Wall and CPU come from a
+    direct spawn; the peak RSS from a second run under /usr/bin/time (%M), since a child of
+    this Python process inherits its memory high-water mark across exec."""
+    wall, usage = spawn(argv)
     cpu = (usage.ru_utime + usage.ru_stime) * 1e3
+    spawn(["/usr/bin/time", "-f", "%M", "-o", rss_file, *argv])
     return wall, int(open(rss_file).read().split()[-1]) / 1024, cpu
 
 
@@ -101,7 +106,7 @@ cases.append(("probe-sh rooitou_park.png (PNG: loads OpenImageIO)",
               [os.path.join(root, "web/probes/rooitou_park.png")]))
 
 results = {}  # (case, bin) -> [(wall, rss, cpu)]
-floor = "/bin/true (the harness's floor: fork, exec, a minimal process)"
+floor = "/bin/true (the harness's floor: spawn, exec, a minimal process)"
 cache = os.path.join("/tmp", f"startup-bench-{os.getpid()}")
 for i in range(args.runs):
     results.setdefault((floor, args.bins[0]), []).append(run_once(["/bin/true"]))
@@ -138,5 +143,5 @@ for name in dict.fromkeys(k[0] for k in results):
 print("\nShared libraries loaded at start (ldd): " + ", ".join(
     f"{l} probe-sh {libraries(os.path.join(b, 'probe-sh'))}" for l, b in zip(labels, args.bins)))
 print("MiB: peak RSS (/usr/bin/time %M) for probe-sh; VmRSS once /healthz answered for probe-server.")
-print("CPU ms: user + system of the process (and /usr/bin/time's own, well under a millisecond).")
+print("CPU ms: user + system of the process (wait4).")
 os.remove(rss_file)

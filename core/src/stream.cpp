@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
-#include <iterator>
 #include <memory>
 #include <vector>
 
@@ -71,11 +70,15 @@ std::optional<std::pair<int, int>> ourSize(std::span<const std::uint8_t> start) 
     return std::nullopt;
 }
 
+// The whole file in one read of its size (not byte by byte: a 1k probe is 1.6 MB).
 std::vector<std::uint8_t> wholeFile(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    const std::streamoff size = in ? std::streamoff(in.tellg()) : -1;
+    std::vector<std::uint8_t> bytes(size > 0 ? std::size_t(size) : 0);
+    if (size < 0 || !in.seekg(0) ||
+        !in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size())))
         throw Error(ErrorKind::Undecodable, "unsupported_media", "cannot read " + path);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    return bytes;
 }
 
 struct Streamed {
