@@ -1,5 +1,9 @@
 #include "analysis.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <filesystem>
@@ -37,18 +41,32 @@ std::string readStdin() {
 }  // namespace
 
 std::string readFile(const std::string& path) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec)) unreadable(path, EISDIR);
-    errno = 0;
-    std::ifstream in(path, std::ios::binary);
-    if (!in) unreadable(path, errno ? errno : EIO);
-    std::string bytes;
-    try {
-        bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    } catch (const std::ios_base::failure&) {
-        unreadable(path, errno ? errno : EIO);
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) unreadable(path, errno);
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || S_ISDIR(st.st_mode)) {
+        const int err = S_ISDIR(st.st_mode) ? EISDIR : errno;
+        ::close(fd);
+        unreadable(path, err);
     }
-    if (in.bad()) unreadable(path, errno ? errno : EIO);
+    // One read of the whole size where the file says it (a regular file), else until the end.
+    std::string bytes;
+    bytes.resize(S_ISREG(st.st_mode) ? std::size_t(st.st_size) : 0);
+    std::size_t have = 0;
+    for (;;) {
+        if (have == bytes.size()) bytes.resize(std::max<std::size_t>(bytes.size() * 2, 1 << 16));
+        const ssize_t n = ::read(fd, bytes.data() + have, bytes.size() - have);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) {
+            const int err = errno;
+            ::close(fd);
+            unreadable(path, err);
+        }
+        if (n == 0) break;
+        have += std::size_t(n);
+    }
+    ::close(fd);
+    bytes.resize(have);
     return bytes;
 }
 
