@@ -82,3 +82,17 @@ export async function startProbeServer(binary) {
   await stop();
   throw new Error(`probe-server did not answer /healthz within 15 s: ${log.slice(-500)}`);
 }
+
+// A canvas's drawing buffer, bottom row first: { w, h, px } (px a Buffer of RGBA bytes).
+export async function readCanvas(page, id) {
+  const { w, h, b64 } = await page.evaluate((id) => {
+    const gl = document.getElementById(id).getContext('webgl2');
+    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    const px = new Uint8Array(w * h * 4);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    let s = '';
+    for (let i = 0; i < px.length; i += 0x8000) s += String.fromCharCode.apply(null, px.subarray(i, i + 0x8000));
+    return { w, h, b64: btoa(s) };
+  }, id);
+  return { w, h, px: Buffer.from(b64, 'base64') };
+}

@@ -21,7 +21,7 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { pathToFileURL } from 'node:url';
-import { REPO, launchChromium, startProbeServer } from './browser_support.mjs';
+import { REPO, launchChromium, readCanvas, startProbeServer } from './browser_support.mjs';
 import { floorShadowPoints, generatedProbe, irradiance, sceneCamera, srgb8, sunnyProbe } from './test_probes.mjs';
 
 const SERVER = process.env.PROBE_SERVER || process.argv[2] || path.join(REPO, 'build', 'bin', 'probe-server');
@@ -375,19 +375,6 @@ async function compareViewWithPng(page, pngBuffer) {
   }, { png: pngBuffer.toString('base64'), tolerance: TOLERANCE });
 }
 
-// A canvas's drawing buffer, bottom row first: { w, h, px } (px a Buffer of RGBA bytes).
-async function readCanvas(page, id) {
-  const { w, h, b64 } = await page.evaluate((id) => {
-    const gl = document.getElementById(id).getContext('webgl2');
-    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
-    const px = new Uint8Array(w * h * 4);
-    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
-    let s = '';
-    for (let i = 0; i < px.length; i += 0x8000) s += String.fromCharCode.apply(null, px.subarray(i, i + 0x8000));
-    return { w, h, b64: btoa(s) };
-  }, id);
-  return { w, h, px: Buffer.from(b64, 'base64') };
-}
 
 // Two animation frames: what queueScene asked for is drawn.
 const nextFrames = (page) => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(() => r(true)))));

@@ -19,7 +19,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import http from 'node:http';
 import path from 'node:path';
-import { HERE, REPO, freePort, launchChromium, startProbeServer } from './browser_support.mjs';
+import { HERE, REPO, freePort, launchChromium, readCanvas, startProbeServer } from './browser_support.mjs';
 import { PAGE_CAMERA, PAGE_FLOOR_RADIUS, PAGE_OBJECTS, floorShadowPoints, generatedProbe, irradiance, sceneCamera, srgb8, sunnyProbe } from './test_probes.mjs';
 
 const SERVER = process.env.PROBE_SERVER || process.argv[2] || path.join(REPO, 'build', 'bin', 'probe-server');
@@ -301,18 +301,10 @@ test('sun=1: the DirectionalLight\'s shadow falls where the page\'s "sun from th
   await page.waitForFunction(() => ['rendered', 'error'].includes(document.body.dataset.state) && document.getElementById('sun').checked, null, { timeout: 60000 });
   await page.waitForFunction(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(() => r(true)))));
   assert.equal(await page.evaluate(() => document.body.dataset.state), 'rendered', await page.textContent('#message'));
-  const img = await page.evaluate(() => {
-    const gl = document.getElementById('scene').getContext('webgl2');
-    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
-    const px = new Uint8Array(w * h * 4);
-    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
-    let s = '';
-    for (let i = 0; i < px.length; i += 0x8000) s += String.fromCharCode.apply(null, px.subarray(i, i + 0x8000));
-    return { w, h, b64: btoa(s) };
-  });
+  const img = await readCanvas(page, 'scene');
   await page.close();
   assert.deepEqual(errors, []);
-  const pageScene = shadowContrast({ w: img.w, h: img.h, px: Buffer.from(img.b64, 'base64') }, doc);
+  const pageScene = shadowContrast(img, doc);
   console.log(`# sun shadow, floor lit - shadow: three.js ${three.gap.toFixed(1)}/255 (${three.darker} of ${three.shadow} shadow points darker than every one of ${three.lit} lit), page ${pageScene.gap.toFixed(1)}/255 (${pageScene.darker} of ${pageScene.shadow})`);
   for (const [what, r] of [['three.js', three], ['the page', pageScene]]) {
     assert.ok(r.shadow >= 20 && r.lit >= 20, `${what}: visible floor points: ${r.shadow} in the shadow, ${r.lit} lit`);
