@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -76,6 +77,22 @@ RequestParams paramsFor(const ProbeInput& input, RequestParams params, bool enco
         f.compare(f.size() - 6, 6, ".float") == 0)
         params.probe.decode.raw = RawFloat::BigEndian;
     return params;
+}
+
+void writeFileAtomically(const std::string& path, std::string_view bytes) {
+    const std::string temp = path + ".tmp";
+    {
+        std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+        out.write(bytes.data(), std::streamsize(bytes.size()));
+        if (!out) {
+            std::remove(temp.c_str());
+            throw Error(ErrorKind::Internal, "write_failed", "cannot write " + path);
+        }
+    }
+    if (std::rename(temp.c_str(), path.c_str()) != 0) {
+        std::remove(temp.c_str());
+        throw Error(ErrorKind::Internal, "write_failed", "cannot write " + path);
+    }
 }
 
 Analysis analyze(const ProbeInput& input, const RequestParams& params) {

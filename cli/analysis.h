@@ -25,6 +25,10 @@ std::string readFile(const std::string& path);
 // encoding was given.
 RequestParams paramsFor(const ProbeInput& input, RequestParams params, bool encodingGiven);
 
+// Writes `bytes` to a temporary file beside `path`, then renames it: never a half-written file.
+// Throws probe::Error(Internal, "write_failed").
+void writeFileAtomically(const std::string& path, std::string_view bytes);
+
 // Analyses one probe with `params` (a large single file is projected while it decodes, in
 // bounded memory). Throws probe::Error as the library does.
 Analysis analyze(const ProbeInput& input, const RequestParams& params);

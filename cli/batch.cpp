@@ -8,7 +8,6 @@
 #include <condition_variable>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -62,26 +61,6 @@ std::string errorLine(const std::string& input, const std::string& code, const s
     return line.dump() + "\n";
 }
 
-// Writes to a temporary file beside `path`, then renames: never a half-written file.
-void writeAtomically(const fs::path& path, const std::string& text) {
-    const fs::path temp = path.string() + ".tmp";
-    {
-        std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-        out << text;
-        if (!out) {
-            std::error_code ec;
-            fs::remove(temp, ec);
-            throw Error(ErrorKind::Internal, "write_failed", "cannot write " + path.string());
-        }
-    }
-    std::error_code ec;
-    fs::rename(temp, path, ec);
-    if (ec) {
-        fs::remove(temp, ec);
-        throw Error(ErrorKind::Internal, "write_failed", "cannot write " + path.string());
-    }
-}
-
 Outcome runOne(const ProbeInput& input, const RequestParams& params, const BatchOptions& options) {
     Outcome o;
     try {
@@ -89,8 +68,8 @@ Outcome runOne(const ProbeInput& input, const RequestParams& params, const Batch
         if (options.outputDir.empty()) {
             o.line = output(a, params, true, input.name);
         } else {
-            writeAtomically(fs::path(options.outputDir) / outputName(input, params.format),
-                            output(a, params, false));
+            writeFileAtomically((fs::path(options.outputDir) / outputName(input, params.format)).string(),
+                                output(a, params, false));
         }
         o.ok = true;
     } catch (const Error& e) {

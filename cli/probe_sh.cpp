@@ -1,25 +1,17 @@
 // probe-sh: prints the probe document of one probe file (or six cube faces) as JSON.
 // Exit codes: 0 success, 2 usage error, 3 input unreadable or rejected; reasons on stderr.
 #include <algorithm>
-#include <cerrno>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <iterator>
 #include <string>
 #include <string_view>
-#include <system_error>
 #include <vector>
 
 #include "probe/document.h"
 #include "probe/error.h"
 #include "probe/exports_format.h"
 #include "probe/params.h"
-#include "probe/probe_id.h"
 #include "probe/render/probe_preview.h"
 #include "probe/render/renderer.h"
-#include "probe/stream.h"
 
 #include "analysis.h"
 #include "batch.h"
@@ -153,23 +145,6 @@ bool encodingGiven(const Options& o) {
                        [](const auto& kv) { return kv.first == "encoding"; });
 }
 
-// Writes to a temporary file beside `path`, then renames: never a half-written image.
-void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes) {
-    const std::string temp = path + ".tmp";
-    {
-        std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-        out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-        if (!out) {
-            std::remove(temp.c_str());
-            throw probe::Error(probe::ErrorKind::Internal, "write_failed", "cannot write " + path);
-        }
-    }
-    if (std::rename(temp.c_str(), path.c_str()) != 0) {
-        std::remove(temp.c_str());
-        throw probe::Error(probe::ErrorKind::Internal, "write_failed", "cannot write " + path);
-    }
-}
-
 // The same image as GET /v1/probes/{id}/preview.png with the same parameters.
 void writePreview(const Options& o, const probe::render::PreviewParams& preview,
                   const probe::RequestParams& params, probe::cli::Analysis& a) {
@@ -191,7 +166,8 @@ void writePreview(const Options& o, const probe::render::PreviewParams& preview,
     if (!r.ok())
         throw probe::Error(probe::ErrorKind::Internal, "render_failed",
                            "the preview could not be rendered: " + r.error);
-    writeFileAtomically(o.previewPath, r.png);
+    probe::cli::writeFileAtomically(
+        o.previewPath, std::string_view(reinterpret_cast<const char*>(r.png.data()), r.png.size()));
 }
 
 // The preview's options, parsed as the server parses its query; a refusal names the option as

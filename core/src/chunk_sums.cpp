@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "probe/sh.h"
 #include "quadrature.h"
@@ -166,16 +167,29 @@ int nodesFor(int order, double length) {
     return 32;
 }
 
+// The Gauss-Legendre rules over one equirect texel, in theta and in phi: every texel of a
+// W x H image spans the same intervals, so they are built once per image size.
+struct EquirectTexelRules {
+    int nt = 0, np = 0;
+    double xt[32], wt[32], xp[32], wp[32];
+    EquirectTexelRules(int order, int w, int h) {
+        nt = nodesFor(order, std::numbers::pi / h);
+        np = nodesFor(order, 2 * std::numbers::pi / w);
+        gaussLegendre(nt, xt, wt);
+        gaussLegendre(np, xp, wp);
+    }
+};
+
 // The integral of Y_k over equirect texel (x, y) in the paper frame, by Gauss-Legendre in
 // theta and phi (the oracle: independent of the tables' closed forms), into Yint[k].
-void equirectTexelIntegral(int order, int w, int h, int x, int y, double* Yint) {
+void equirectTexelIntegral(const EquirectTexelRules& rules, int order, int w, int h, int x, int y,
+                           double* Yint) {
     using std::numbers::pi;
     const double theta0 = pi * y / h, theta1 = pi * (y + 1) / h;
     const double phi0 = 2 * pi * x / w - pi, phi1 = 2 * pi * (x + 1) / w - pi;
-    const int nt = nodesFor(order, theta1 - theta0), np = nodesFor(order, phi1 - phi0);
-    double xt[32], wt[32], xp[32], wp[32], Y[kMaxCoefficients];
-    gaussLegendre(nt, xt, wt);
-    gaussLegendre(np, xp, wp);
+    const int nt = rules.nt, np = rules.np;
+    const double *xt = rules.xt, *wt = rules.wt, *xp = rules.xp, *wp = rules.wp;
+    double Y[kMaxCoefficients];
     const int K = coefficientCount(order);
     std::fill(Yint, Yint + K, 0.0);
     for (int i = 0; i < nt; ++i) {
@@ -199,6 +213,8 @@ void RowProjector::perTexelRow(int y, const float* pixels, ChunkSums& s) const {
     // Equirect with exact solid angles: each texel's integral of the basis (the image as
     // pixels); the other layouts, and the midpoint rule: the basis at the texel's centre.
     const bool integrate = layout == Layout::Equirect && options.solidAngles == SolidAngleRule::Exact;
+    const std::optional<EquirectTexelRules> rules =
+        integrate ? std::optional<EquirectTexelRules>(std::in_place, options.order, w, h) : std::nullopt;
     for (int x = 0; x < w; ++x) {
         const TexelGeometry g = texelGeometry(layout, w, h, x, y);
         double omega = g.solidAngle;
@@ -212,7 +228,7 @@ void RowProjector::perTexelRow(int y, const float* pixels, ChunkSums& s) const {
         if (omega <= 0.0) continue;
         const float* p = pixels + 3 * x;
         if (integrate) {
-            equirectTexelIntegral(options.order, w, h, x, y, Y);
+            equirectTexelIntegral(*rules, options.order, w, h, x, y, Y);
             for (int k = 0; k < n; ++k) Y[k] /= omega;
         } else {
             shEvaluate(options.order, g.direction, Y);

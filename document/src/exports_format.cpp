@@ -87,9 +87,15 @@ std::string_view exportFormatName(ExportFormat format) {
     return "json";
 }
 
+const std::vector<ExportFormat>& exportFormats() {
+    static const std::vector<ExportFormat> all = {ExportFormat::Json, ExportFormat::ThreeJs,
+                                                  ExportFormat::Unity, ExportFormat::Gltf,
+                                                  ExportFormat::Glsl, ExportFormat::Filament};
+    return all;
+}
+
 std::optional<ExportFormat> parseExportFormat(std::string_view name) {
-    for (ExportFormat f : {ExportFormat::Json, ExportFormat::ThreeJs, ExportFormat::Unity,
-                           ExportFormat::Gltf, ExportFormat::Glsl, ExportFormat::Filament})
+    for (ExportFormat f : exportFormats())
         if (exportFormatName(f) == name) return f;
     return std::nullopt;
 }

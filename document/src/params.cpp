@@ -24,12 +24,7 @@ std::string_view encodingName(RawFloat raw) {
 
 std::vector<std::string_view> exportFormatNames() {
     std::vector<std::string_view> names;
-    std::string_view all = kExportFormatNames;
-    while (!all.empty()) {
-        const std::size_t bar = std::min(all.find('|'), all.size());
-        names.push_back(all.substr(0, bar));
-        all.remove_prefix(std::min(bar + 1, all.size()));
-    }
+    for (ExportFormat f : exportFormats()) names.push_back(exportFormatName(f));
     return names;
 }
 

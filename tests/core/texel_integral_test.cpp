@@ -2,9 +2,8 @@
 // over it, so the coefficient it defines is sum over texels of value x (the integral of Y_lm
 // over the texel), not the basis at the texel's centre times its solid angle (a midpoint rule
 // that fails where the mapping bends fast inside a texel: at the poles, and at small sizes).
-// The reference integrates every texel again, from the test support's own geometry
-// (referenceSample: direction and Jacobian at a continuous image position) and its own basis
-// (referenceBasis), by Gauss-Legendre in the image's x and y, in double.
+// The reference integrates every texel again (referenceTexelBasis: the test support's own
+// geometry and basis, Gauss-Legendre in the image's x and y, in double).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,27 +19,13 @@ namespace {
 using probe::Image;
 using probe::Layout;
 
-// The integral of each Y_k over texel (x, y) of a W x H equirect, by n x n Gauss-Legendre
-// nodes in pixel coordinates.
-std::vector<double> texelIntegral(int w, int h, int x, int y, int order, int n) {
-    std::vector<double> out(std::size_t((order + 1) * (order + 1)), 0.0);
-    const auto nx = probe_test::gaussLegendre(n, x, x + 1), ny = probe_test::gaussLegendre(n, y, y + 1);
-    for (const auto& a : ny)
-        for (const auto& b : nx) {
-            const auto s = probe_test::referenceSample(Layout::Equirect, w, h, b.x, a.x);
-            if (!s) continue;
-            const std::vector<double> Y = probe_test::referenceBasis(order, s->direction);
-            for (std::size_t k = 0; k < out.size(); ++k) out[k] += a.w * b.w * s->jacobian * Y[k];
-        }
-    return out;
-}
-
 // sum over texels of value x (texel integral), per channel: the coefficients the image defines.
-std::vector<std::array<double, 3>> exactCoefficients(const Image& image, int order, int n) {
+std::vector<std::array<double, 3>> exactCoefficients(const Image& image, int order) {
     std::vector<std::array<double, 3>> L(std::size_t((order + 1) * (order + 1)), {0, 0, 0});
     for (int y = 0; y < image.height; ++y)
         for (int x = 0; x < image.width; ++x) {
-            const std::vector<double> Y = texelIntegral(image.width, image.height, x, y, order, n);
+            const std::vector<double> Y =
+                probe_test::referenceTexelBasis(Layout::Equirect, image.width, image.height, x, y, order);
             const float* p = &image.rgb[(std::size_t(y) * image.width + x) * 3];
             for (std::size_t k = 0; k < L.size(); ++k)
                 for (int c = 0; c < 3; ++c) L[k][c] += double(p[c]) * Y[k];
@@ -76,9 +61,8 @@ TEST(TexelIntegral, RandomEquirectsOfEverySizeAreExactForThePixels) {
     for (int w = 2; w <= 256; w *= 2) {
         Image image(w, w / 2);
         for (float& v : image.rgb) v = value(rng);
-        const int n = w <= 8 ? 24 : 8;
         for (int order : {2, 4}) {
-            const auto exact = exactCoefficients(image, order, n);
+            const auto exact = exactCoefficients(image, order);
             const double f = relativeError(project(image, Layout::Equirect, options(order, probe::SumPrecision::Float)), exact);
             const double d = relativeError(project(image, Layout::Equirect, options(order, probe::SumPrecision::Double)), exact);
             EXPECT_LT(f, 1e-7) << w << "x" << w / 2 << " order " << order;
@@ -98,7 +82,7 @@ TEST(TexelIntegral, ABrightTexelAtThePoleIsExact) {
         std::fill(image.rgb.begin(), image.rgb.end(), 1.0f);
         for (int c = 0; c < 3; ++c) image.rgb[std::size_t(x) * 3 + c] = 1e9f;
         std::vector<std::array<double, 3>> exact(9, {0, 0, 0});
-        const std::vector<double> Y = texelIntegral(w, h, x, 0, 2, 24);
+        const std::vector<double> Y = probe_test::referenceTexelBasis(Layout::Equirect, w, h, x, 0, 2);
         for (std::size_t k = 0; k < 9; ++k)
             for (int c = 0; c < 3; ++c)
                 exact[k][c] = (k == 0 ? 2 * std::sqrt(M_PI) : 0.0) + (double(1e9f) - 1.0) * Y[k];
@@ -119,6 +103,6 @@ TEST(TexelIntegral, ThePerTexelOracleIntegratesTexelsToo) {
     for (float& v : image.rgb) v = value(rng);
     probe::ProjectOptions oracle = options(4, probe::SumPrecision::Double);
     oracle.geometry = probe::GeometrySource::PerTexel;
-    const auto exact = exactCoefficients(image, 4, 24);
+    const auto exact = exactCoefficients(image, 4);
     EXPECT_LT(relativeError(project(image, Layout::Equirect, oracle), exact), 1e-13);
 }

@@ -17,6 +17,8 @@
 #include <string>
 #include <string_view>
 
+#include <vector>
+
 #include "probe/exports.h"
 #include "probe/probe.h"
 
@@ -26,6 +28,8 @@ enum class ExportFormat { Json, ThreeJs, Unity, Gltf, Glsl, Filament };
 
 std::string_view exportFormatName(ExportFormat format);  // "json", "threejs", ...
 std::optional<ExportFormat> parseExportFormat(std::string_view name);
+// Every format, in the order of kExportFormatNames.
+const std::vector<ExportFormat>& exportFormats();
 constexpr const char* kExportFormatNames = "json|threejs|unity|gltf|glsl|filament";
 
 struct ExportBody {

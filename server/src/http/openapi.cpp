@@ -20,12 +20,16 @@ json numbers(int count) {
             {"maxItems", count}};
 }
 
+// The three 4x4 matrices of eq. 12, column-major, one per channel.
+json matricesSchema() {
+    return {{"type", "object"},
+            {"required", {"r", "g", "b"}},
+            {"properties", {{"r", numbers(16)}, {"g", numbers(16)}, {"b", numbers(16)}}}};
+}
+
 // The light that sun=1 takes out of the probe, and what is left of it (core/sun.h).
 json sunSchemas(const json& rgbRows, const json& vec3) {
-    const json matrices = {
-        {"type", "object"},
-        {"required", {"r", "g", "b"}},
-        {"properties", {{"r", numbers(16)}, {"g", numbers(16)}, {"b", numbers(16)}}}};
+    const json matrices = matricesSchema();
     const json errors = {{"type", "object"},
                          {"required", {"max", "mean"}},
                          {"properties", {{"max", {{"type", "number"}}}, {"mean", {{"type", "number"}}}}}};
@@ -96,10 +100,7 @@ json components() {
             {"basis", {{"type", "string"}}},
             {"coefficients", rgbRows},
             {"irradiance", rgbRows},
-            {"matrices",
-             {{"type", "object"},
-              {"required", {"r", "g", "b"}},
-              {"properties", {{"r", numbers(16)}, {"g", numbers(16)}, {"b", numbers(16)}}}}},
+            {"matrices", matricesSchema()},
             {"stats",
              {{"type", "object"},
               {"required", {"solid_angle_sum"}},

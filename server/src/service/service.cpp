@@ -438,14 +438,11 @@ Bytes ProbeService::compute(const std::string& id, const RequestParams& params,
         // Every format at once: the exports are small next to the projection. The document is
         // rendered once, carrying its own time.
         std::vector<BundleEntry> entries;
-        std::string_view names = kExportFormatNames;
-        while (!names.empty()) {
-            const std::size_t bar = std::min(names.find('|'), names.size());
-            const std::string_view name = names.substr(0, bar);
-            ExportBody out =
-                name == "json" ? renderTimedDocument(result, id) : renderExport(result, id, name);
-            entries.push_back({std::string(name), out.contentType, std::move(out.body)});
-            names.remove_prefix(std::min(bar + 1, names.size()));
+        for (ExportFormat format : exportFormats()) {
+            ExportBody out = format == ExportFormat::Json ? renderTimedDocument(result, id)
+                                                          : renderExport(result, id, format);
+            entries.push_back({std::string(exportFormatName(format)), out.contentType,
+                               std::move(out.body)});
         }
         auto text = std::make_shared<const std::string>(encodeBundle(entries));
         metrics_.inc("probe_computations_total", {{"outcome", "ok"}});
