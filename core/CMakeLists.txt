@@ -26,6 +26,7 @@ add_library(probe_core
   src/probe.cpp
   src/exposure.cpp
   src/quadrature.cpp
+  src/texel_basis.cpp
   src/pfm.cpp
   src/oiio_library.cpp
 )

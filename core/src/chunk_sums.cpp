@@ -9,6 +9,7 @@
 
 #include "probe/sh.h"
 #include "quadrature.h"
+#include "texel_basis.h"
 
 namespace probe::detail {
 
@@ -16,15 +17,23 @@ RowProjector::RowProjector(Layout layout_, int width, int height, const ProjectO
     : layout(layout_), w(width), h(height), options(options_) {
     K = coefficientCount(options.order);
     kernels = rowKernels(options.order, options.lanes);
-    if (perTexel()) return;
+    if (perTexel()) {
+        if (isCube()) {
+            cells = cubeCells(layout, width, height);
+            for (const CubeCell& cell : cells) cellTransforms.push_back(basisTransform(cell.P, options.order));
+        }
+        return;
+    }
     if (layout == Layout::Equirect) {
         equirect = equirectTables(width, height, options.solidAngles);
     } else if (layout == Layout::Angular || layout == Layout::MirrorBall) {
-        quadrant = quadrantTables(layout, width, options.solidAngles);
+        quadrant = quadrantTables(layout, width, options.solidAngles, options.order,
+                                  options.precision);
         sets = 4;
     } else {
         cells = cubeCells(layout, width, height);
-        quadrant = quadrantTables(Layout::Cross, cells[0].size, options.solidAngles);
+        quadrant = quadrantTables(Layout::Cross, cells[0].size, options.solidAngles, options.order,
+                                  options.precision);
         sets = 4 * int(cells.size());
     }
 }
@@ -100,7 +109,8 @@ void RowProjector::segment(int y, int x0, int count, int b, bool left, int set, 
     if (count <= 0) return;
     const QuadrantTables& q = *quadrant;
     const std::size_t row = std::size_t(b) * q.quadrant;
-    const SegmentTable table{&q.x[row], &q.y[row], &q.z[row], &q.w[row], left, q.odd + count - 1};
+    const SegmentTable table{&q.basis[row], q.basisDouble.empty() ? nullptr : &q.basisDouble[row],
+                             q.stride, left, q.odd + count - 1};
     const float* p = px + std::size_t(3) * x0;
     const int K3 = K * 3;
     double* L = &s.L[std::size_t(set) * K3];
@@ -134,7 +144,7 @@ void RowProjector::halves(int y, int x0, int end, int b, int set, const float* p
         return;
     }
     const std::size_t row = std::size_t(b) * q.quadrant;
-    const SegmentTable table{&q.x[row], &q.y[row], &q.z[row], &q.w[row], false, 0};
+    const SegmentTable table{&q.basis[row], nullptr, q.stride, false, 0};
     const int K3 = K * 3;
     double part[kMaxCoefficients * 3] = {};
     RowRange range;
@@ -155,26 +165,14 @@ void RowProjector::halves(int y, int x0, int end, int b, int set, const float* p
 
 namespace {
 
-// Gauss-Legendre nodes enough to integrate e^(i k t), k <= order + 1, over an interval of
-// length `length` to rounding: the rule's error is about (k length / 2)^(2n) / (2n)!.
-int nodesFor(int order, double length) {
-    const double a = 0.5 * (order + 1) * length;
-    double bound = 1.0;
-    for (int n = 1; n <= 32; ++n) {
-        bound *= a * a / ((2.0 * n - 1.0) * (2.0 * n));
-        if (n >= 3 && bound < 1e-18) return n;
-    }
-    return 32;
-}
-
 // The Gauss-Legendre rules over one equirect texel, in theta and in phi: every texel of a
 // W x H image spans the same intervals, so they are built once per image size.
 struct EquirectTexelRules {
-    int nt = 0, np = 0;
+    int order = 0, w = 0, h = 0, nt = 0, np = 0;
     double xt[32], wt[32], xp[32], wp[32];
-    EquirectTexelRules(int order, int w, int h) {
-        nt = nodesFor(order, std::numbers::pi / h);
-        np = nodesFor(order, 2 * std::numbers::pi / w);
+    EquirectTexelRules(int order_, int w_, int h_) : order(order_), w(w_), h(h_) {
+        nt = gaussNodesForFrequency(order + 1, std::numbers::pi / h);
+        np = gaussNodesForFrequency(order + 1, 2 * std::numbers::pi / w);
         gaussLegendre(nt, xt, wt);
         gaussLegendre(np, xp, wp);
     }
@@ -207,14 +205,45 @@ void equirectTexelIntegral(const EquirectTexelRules& rules, int order, int w, in
 
 }  // namespace
 
+// The integral of the basis over texel (x, y) in the paper frame (exact solid angles), into
+// Yint[k]: equirect by its own quadrature, the discs and cube faces by texel_basis.h (the cube
+// texel in its face's frame, then the face's map to the paper frame).
+void RowProjector::texelIntegral(int x, int y, double* Yint) const {
+    if (layout == Layout::Equirect) {
+        thread_local std::optional<EquirectTexelRules> rules;
+        if (!rules || rules->order != options.order || rules->w != w || rules->h != h)
+            rules.emplace(options.order, w, h);
+        return equirectTexelIntegral(*rules, options.order, w, h, x, y, Yint);
+    }
+    if (!isCube()) {
+        const double hN = 0.5 * w;
+        return discTexelBasis(layout, options.order, (x - hN) / hN, (hN - y - 1) / hN,
+                              (x + 1 - hN) / hN, (hN - y) / hN, Yint);
+    }
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+        const CubeCell& cell = cells[c];
+        if (x < cell.x0 || x >= cell.x0 + cell.size || y < cell.y0 || y >= cell.y0 + cell.size)
+            continue;
+        const double d = 2.0 / cell.size;
+        const double s0 = -1.0 + (x - cell.x0) * d, t0 = -1.0 + (y - cell.y0) * d;
+        double local[kMaxCoefficients];
+        cubeTexelBasis(options.order, s0, t0, s0 + d, t0 + d, local);
+        const std::vector<double>& T = cellTransforms[c];
+        for (int k = 0; k < K; ++k) {
+            Yint[k] = 0.0;
+            for (int j = 0; j < K; ++j) Yint[k] += T[std::size_t(k) * K + j] * local[j];
+        }
+        return;
+    }
+    std::fill(Yint, Yint + K, 0.0);
+}
+
 void RowProjector::perTexelRow(int y, const float* pixels, ChunkSums& s) const {
     double Y[kMaxCoefficients];
     const int n = K;
-    // Equirect with exact solid angles: each texel's integral of the basis (the image as
-    // pixels); the other layouts, and the midpoint rule: the basis at the texel's centre.
-    const bool integrate = layout == Layout::Equirect && options.solidAngles == SolidAngleRule::Exact;
-    const std::optional<EquirectTexelRules> rules =
-        integrate ? std::optional<EquirectTexelRules>(std::in_place, options.order, w, h) : std::nullopt;
+    // Exact solid angles: each texel's integral of the basis (the image as pixels); the
+    // midpoint rule: the basis at the texel's centre.
+    const bool integrate = options.solidAngles == SolidAngleRule::Exact;
     for (int x = 0; x < w; ++x) {
         const TexelGeometry g = texelGeometry(layout, w, h, x, y);
         double omega = g.solidAngle;
@@ -228,7 +257,7 @@ void RowProjector::perTexelRow(int y, const float* pixels, ChunkSums& s) const {
         if (omega <= 0.0) continue;
         const float* p = pixels + 3 * x;
         if (integrate) {
-            equirectTexelIntegral(*rules, options.order, w, h, x, y, Y);
+            texelIntegral(x, y, Y);
             for (int k = 0; k < n; ++k) Y[k] /= omega;
         } else {
             shEvaluate(options.order, g.direction, Y);

@@ -40,6 +40,7 @@ struct RowProjector {
     std::shared_ptr<const EquirectTables> equirect;
     std::shared_ptr<const QuadrantTables> quadrant;
     std::vector<CubeCell> cells;
+    std::vector<std::vector<double>> cellTransforms;  // per cell, GeometrySource::PerTexel only
     RowKernels kernels;
 
     bool perTexel() const { return options.geometry == GeometrySource::PerTexel; }
@@ -58,6 +59,7 @@ struct RowProjector {
                  ChunkSums& s) const;
     void halves(int y, int x0, int end, int b, int set, const float* px, ChunkSums& s) const;
     void perTexelRow(int y, const float* px, ChunkSums& s) const;
+    void texelIntegral(int x, int y, double* Yint) const;
     void finishRange(int y, int x0, int n, const float* px, const RowRange& r, ChunkSums& s) const;
 };
 

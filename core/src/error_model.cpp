@@ -46,9 +46,10 @@ class RowSolidAngles {
         if (isCube(layout)) {
             cells_ = detail::cubeCells(layout, w, h);
             quadrant_ =
-                detail::quadrantTables(Layout::Cross, cells_[0].size, SolidAngleRule::Exact);
+                detail::quadrantTables(Layout::Cross, cells_[0].size, SolidAngleRule::Exact, -1,
+                                       SumPrecision::Float);
         } else {
-            quadrant_ = detail::quadrantTables(layout, w, SolidAngleRule::Exact);
+            quadrant_ = detail::quadrantTables(layout, w, SolidAngleRule::Exact, -1, SumPrecision::Float);
         }
     }
 

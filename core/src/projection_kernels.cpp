@@ -161,28 +161,22 @@ void equirectRowDouble(const float* px, int w, const double* modes, double* S, R
     range.lumMax = lumMax;
 }
 
-// sum over n texels of L_c omega Y_k(x, y, z) into out[k * 3 + c] (added); 4 texels a step.
+// sum over n texels of L_c B_k (the texel's basis integral) into out[k * 3 + c] (added); 4
+// texels a step.
 template <int Order>
 void soaFloat(const float* px, const SegmentTable& t, int n, double* out, RowRange& range) {
     constexpr int K = coefficientCount(Order);
-    static const float* norm = normTable<float>();
-    v4f nk[K];
-    for (int k = 0; k < K; ++k) nk[k] = splat4(norm[k]);
     v4f acc[K][3];
     for (int k = 0; k < K; ++k) acc[k][0] = acc[k][1] = acc[k][2] = splat4(0.0f);
     v4f lo[3], hi[3];
     for (int c = 0; c < 3; ++c) lo[c] = splat4(kInfF), hi[c] = splat4(-kInfF);
     v4f lumMax = splat4(-kInfF);
     const v4f kr = splat4(0.2126f), kg = splat4(0.7152f), kb = splat4(0.0722f);
-    auto step = [&](const v4f& R, const v4f& G, const v4f& B, const v4f& x, const v4f& y,
-                    const v4f& z, const v4f& w) {
-        v4f Yk[K];
-        basis<v4f, Order>(x, y, z, nk, Yk);
-        const v4f r = R * w, g = G * w, b = B * w;
+    auto step = [&](const v4f& R, const v4f& G, const v4f& B, const v4f* Bk) {
         for (int k = 0; k < K; ++k) {
-            acc[k][0] += r * Yk[k];
-            acc[k][1] += g * Yk[k];
-            acc[k][2] += b * Yk[k];
+            acc[k][0] += R * Bk[k];
+            acc[k][1] += G * Bk[k];
+            acc[k][2] += B * Bk[k];
         }
         lo[0] = vmin(lo[0], R), hi[0] = vmax(hi[0], R);
         lo[1] = vmin(lo[1], G), hi[1] = vmax(hi[1], G);
@@ -191,26 +185,28 @@ void soaFloat(const float* px, const SegmentTable& t, int n, double* out, RowRan
     };
     int i0 = 0;
     for (; i0 + 4 <= n; i0 += 4) {
-        v4f R, G, B;
+        v4f R, G, B, Bk[K];
         deinterleave4(px + 3 * i0, R, G, B);
         if (t.reversed) {
             const int a = t.aStart - i0 - 3;
-            step(R, G, B, reverse4(load4(t.X + a)), reverse4(load4(t.Y + a)),
-                 reverse4(load4(t.Z + a)), reverse4(load4(t.W + a)));
+            for (int k = 0; k < K; ++k) Bk[k] = reverse4(load4(t.B + k * t.stride + a));
         } else {
-            step(R, G, B, load4(t.X + i0), load4(t.Y + i0), load4(t.Z + i0), load4(t.W + i0));
+            for (int k = 0; k < K; ++k) Bk[k] = load4(t.B + k * t.stride + i0);
         }
+        step(R, G, B, Bk);
     }
-    if (i0 < n) {  // the last 1..3 texels, padded with zero solid angle and radiance
-        float r[4] = {}, g[4] = {}, b[4] = {}, x[4] = {}, y[4] = {}, z[4] = {}, w[4] = {};
+    if (i0 < n) {  // the last 1..3 texels, padded with a zero basis
+        float r[4] = {}, g[4] = {}, b[4] = {}, bk[K][4] = {};
         for (int i = i0; i < n; ++i) {
             const int a = t.reversed ? t.aStart - i : i, l = i - i0;
             r[l] = px[3 * i], g[l] = px[3 * i + 1], b[l] = px[3 * i + 2];
-            x[l] = t.X[a], y[l] = t.Y[a], z[l] = t.Z[a], w[l] = t.W[a];
+            for (int k = 0; k < K; ++k) bk[k][l] = t.B[k * t.stride + a];
         }
         for (int l = n - i0; l < 4; ++l)
             r[l] = r[0], g[l] = g[0], b[l] = b[0];  // neutral for min/max
-        step(load4(r), load4(g), load4(b), load4(x), load4(y), load4(z), load4(w));
+        v4f Bk[K];
+        for (int k = 0; k < K; ++k) Bk[k] = load4(bk[k]);
+        step(load4(r), load4(g), load4(b), Bk);
     }
     for (int k = 0; k < K; ++k)
         for (int c = 0; c < 3; ++c)
@@ -239,9 +235,7 @@ PROBE_INLINE void pairBody(const float* pr, const float* pl, const SegmentTable&
                            double* out, RowRange& range) {
     using V = typename Ln::V;
     constexpr int K = coefficientCount(Order), N = Ln::N;
-    static const float* norm = normTable<float>();
-    V nk[K], acc[K][3], lo[3], hi[3], lumMax, kr, kg, kb, zero;
-    for (int k = 0; k < K; ++k) Ln::splat(norm[k], nk[k]);
+    V acc[K][3], lo[3], hi[3], lumMax, kr, kg, kb, zero;
     Ln::splat(0.0f, zero);
     for (int k = 0; k < K; ++k) acc[k][0] = acc[k][1] = acc[k][2] = zero;
     for (int c = 0; c < 3; ++c) Ln::splat(kInfF, lo[c]), Ln::splat(-kInfF, hi[c]);
@@ -249,36 +243,33 @@ PROBE_INLINE void pairBody(const float* pr, const float* pl, const SegmentTable&
     Ln::splat(0.2126f, kr);
     Ln::splat(0.7152f, kg);
     Ln::splat(0.0722f, kb);
-    float tail[10][N];  // padded last pairs: 3 + 3 channels, x, y, z, w
+    float tail[6 + K][N];  // padded last pairs: 3 + 3 channels, the basis
     int a = a0;
     while (a < a1) {
-        V A[3], B[3], x, y, z, w;
+        V A[3], B[3], Bk[K];
         if (a + N <= a1) {
             Ln::texels(pr + 3 * a, false, A[0], A[1], A[2]);
             Ln::texels(pl - 3 * (a + N - 1), true, B[0], B[1], B[2]);
-            Ln::load(t.X + a, x), Ln::load(t.Y + a, y), Ln::load(t.Z + a, z), Ln::load(t.W + a, w);
-        } else {  // the last pairs, padded with zero solid angle and copies of the first
+            for (int k = 0; k < K; ++k) Ln::load(t.B + k * t.stride + a, Bk[k]);
+        } else {  // the last pairs, padded with a zero basis and copies of the first
             for (int l = 0; l < N; ++l) {
                 const int i = a + l < a1 ? a + l : a;
                 for (int c = 0; c < 3; ++c)
                     tail[c][l] = pr[3 * i + c], tail[3 + c][l] = pl[-3 * i + c];
                 const bool real = a + l < a1;
-                tail[6][l] = real ? t.X[i] : 0.0f, tail[7][l] = real ? t.Y[i] : 0.0f;
-                tail[8][l] = real ? t.Z[i] : 0.0f, tail[9][l] = real ? t.W[i] : 0.0f;
+                for (int k = 0; k < K; ++k) tail[6 + k][l] = real ? t.B[k * t.stride + i] : 0.0f;
             }
             for (int c = 0; c < 3; ++c) Ln::load(tail[c], A[c]), Ln::load(tail[3 + c], B[c]);
-            Ln::load(tail[6], x), Ln::load(tail[7], y), Ln::load(tail[8], z), Ln::load(tail[9], w);
+            for (int k = 0; k < K; ++k) Ln::load(tail[6 + k], Bk[k]);
         }
         a += N;
-        V Yk[K];
-        basis<V, Order>(x, y, z, nk, Yk);
-        const V E[3] = {(A[0] + B[0]) * w, (A[1] + B[1]) * w, (A[2] + B[2]) * w};
-        const V O[3] = {(A[0] - B[0]) * w, (A[1] - B[1]) * w, (A[2] - B[2]) * w};
+        const V E[3] = {A[0] + B[0], A[1] + B[1], A[2] + B[2]};
+        const V O[3] = {A[0] - B[0], A[1] - B[1], A[2] - B[2]};
         for (int k = 0; k < K; ++k) {
             const V* src = evenInX(k) ? E : O;
-            acc[k][0] += src[0] * Yk[k];
-            acc[k][1] += src[1] * Yk[k];
-            acc[k][2] += src[2] * Yk[k];
+            acc[k][0] += src[0] * Bk[k];
+            acc[k][1] += src[1] * Bk[k];
+            acc[k][2] += src[2] * Bk[k];
         }
         for (int c = 0; c < 3; ++c) {
             V t1;
@@ -329,21 +320,19 @@ __attribute__((target("avx2"))) void soaPairAvx2(const float* pr, const float* p
 template <int Order>
 void soaDouble(const float* px, const SegmentTable& t, int n, double* out, RowRange& range) {
     constexpr int K = coefficientCount(Order);
-    const double* norm = normTable<double>();
     double acc[K][3] = {};
     float lo[3] = {kInfF, kInfF, kInfF}, hi[3] = {-kInfF, -kInfF, -kInfF};
     float lumMax = -kInfF;
     for (int i = 0; i < n; ++i) {
         const int a = t.reversed ? t.aStart - i : i;
         const float* p = px + 3 * i;
-        double Yk[K];
-        basis<double, Order>(t.X[a], t.Y[a], t.Z[a], norm, Yk);
-        const double w = t.W[a];
-        const double r = p[0] * w, g = p[1] * w, b = p[2] * w;
+        const double r = p[0], g = p[1], b = p[2];
         for (int k = 0; k < K; ++k) {
-            acc[k][0] += r * Yk[k];
-            acc[k][1] += g * Yk[k];
-            acc[k][2] += b * Yk[k];
+            const std::size_t at = k * t.stride + a;
+            const double Bk = t.Bd ? t.Bd[at] : double(t.B[at]);
+            acc[k][0] += r * Bk;
+            acc[k][1] += g * Bk;
+            acc[k][2] += b * Bk;
         }
         for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], p[c]), hi[c] = std::max(hi[c], p[c]);
         lumMax = std::max(lumMax, 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2]);

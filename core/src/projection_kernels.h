@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 namespace probe::detail {
@@ -15,9 +16,12 @@ struct RowRange {
     float lumMax;  // float Rec. 709 luminance: a filter; the peak itself is found in double
 };
 
-// Texel i of a quadrant segment reads table column `reversed ? aStart - i : i`.
+// Texel i of a quadrant segment reads table column `reversed ? aStart - i : i`: its basis
+// integral k at B[k * stride + column] (float), or Bd[...] (double; null: B is read).
 struct SegmentTable {
-    const float *X, *Y, *Z, *W;
+    const float* B;
+    const double* Bd;
+    std::size_t stride;
     bool reversed;
     int aStart;
 };

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "quadrature.h"
+#include "texel_basis.h"
 
 namespace probe::detail {
 
@@ -23,7 +24,8 @@ std::size_t EquirectTables::bytes() const {
 }
 
 std::size_t QuadrantTables::bytes() const {
-    return 4 * x.size() * sizeof(float) + extent.size() * sizeof(int);
+    return w.size() * sizeof(float) + basis.size() * sizeof(float) +
+           basisDouble.size() * sizeof(double) + extent.size() * sizeof(int);
 }
 
 double mirrorSignX(int m) {
@@ -42,7 +44,7 @@ constexpr std::size_t kCacheBytes = std::size_t(1) << 30;
 constexpr std::size_t kCacheEntries = 12;
 
 struct Key {
-    int kind, a, b, rule;
+    int kind, a, b, rule, order, precision;
     bool operator==(const Key&) const = default;
 };
 
@@ -285,7 +287,29 @@ void discTexelFast(bool angular, int N, double u0, double v0, double u1, double 
     }
 }
 
-std::shared_ptr<const QuadrantTables> buildQuadrant(Layout kind, int side, SolidAngleRule rule) {
+// The basis of one texel (a, b) of the quadrant into out (K values): its integral (exact) or
+// the basis at its centre times its solid angle (midpoint), in the quadrant's frame.
+void quadrantTexelBasis(Layout kind, int N, int a, int b, SolidAngleRule rule, int order,
+                        const glm::dvec3& centre, double omega, double* out) {
+    if (rule == SolidAngleRule::Midpoint || omega <= 0.0) {
+        shEvaluate(order, centre, out);
+        for (int k = 0; k < coefficientCount(order); ++k) out[k] *= omega;
+        return;
+    }
+    const int half = N / 2;
+    if (kind == Layout::Cross) {
+        const double d = 2.0 / N;
+        const double s0 = -1.0 + (half + a) * d, t0 = -1.0 + (half + b) * d;
+        return cubeTexelBasis(order, s0, t0, s0 + d, t0 + d, out);
+    }
+    const double hN = 0.5 * N;
+    const int x = half + a, y = half + b;
+    discTexelBasis(kind, order, (x - hN) / hN, (hN - y - 1) / hN, (x + 1 - hN) / hN, (hN - y) / hN,
+                   out);
+}
+
+std::shared_ptr<const QuadrantTables> buildQuadrant(Layout kind, int side, SolidAngleRule rule,
+                                                    int order, SumPrecision precision) {
     auto t = std::make_shared<QuadrantTables>();
     const int N = side, half = N / 2, Q = N - half;
     t->side = N;
@@ -293,16 +317,22 @@ std::shared_ptr<const QuadrantTables> buildQuadrant(Layout kind, int side, Solid
     t->odd = N % 2;
     t->quadrant = Q;
     const std::size_t n = std::size_t(Q) * Q;
-    t->x.assign(n, 0.0f);
-    t->y.assign(n, 0.0f);
-    t->z.assign(n, 0.0f);
+    const int K = order < 0 ? 0 : coefficientCount(order);
+    t->K = K;
+    t->stride = n;
     t->w.assign(n, 0.0f);
-    std::vector<double> omegaD(n, 0.0);
+    std::vector<double> omegaD(n, 0.0), basisD(std::size_t(K) * n, 0.0);
     const bool cube = kind == Layout::Cross;
     const bool angular = kind == Layout::Angular;
-    // One octant (a <= b); the transpose (b, a) mirrors it: disc (x, y) -> (-y, -x), face
-    // (s, t) -> (t, s), same solid angle.
+    // The transpose (b, a) of a texel mirrors it: disc (x, y) -> (-y, -x), face (s, t) -> (t, s),
+    // same solid angle, its basis integrals those of the texel under that map.
+    AxisMap transpose;
+    transpose.from = {1, 0, 2};
+    if (!cube) transpose.sign = {-1, -1, 1};
+    const std::vector<double> T = K > 0 ? basisTransform(transpose, order) : std::vector<double>{};
+    // One octant (a <= b), the other by the transpose.
     parallelFor(Q, [&](int b0, int b1) {
+        double B[kMaxCoefficients];
         for (int b = b0; b < b1; ++b) {
             for (int a = 0; a <= b; ++a) {
                 glm::dvec3 dir;
@@ -322,14 +352,18 @@ std::shared_ptr<const QuadrantTables> buildQuadrant(Layout kind, int side, Solid
                     const double v0 = (hN - y - 1) / hN, v1 = (hN - y) / hN;
                     discTexelFast(angular, N, u0, v0, u1, v1, rule, dir, omega);
                 }
+                omega = std::max(0.0, omega);
                 const std::size_t i = std::size_t(b) * Q + a, j = std::size_t(a) * Q + b;
-                const glm::dvec3 mirrored =
-                    cube ? glm::dvec3(dir.y, dir.x, dir.z) : glm::dvec3(-dir.y, -dir.x, dir.z);
                 omegaD[i] = omegaD[j] = omega;
-                t->x[i] = float(dir.x), t->y[i] = float(dir.y), t->z[i] = float(dir.z);
-                t->x[j] = float(mirrored.x), t->y[j] = float(mirrored.y),
-                t->z[j] = float(mirrored.z);
-                if (i == j) t->x[i] = float(dir.x), t->y[i] = float(dir.y);
+                if (K == 0) continue;
+                quadrantTexelBasis(kind, N, a, b, rule, order, dir, omega, B);
+                for (int k = 0; k < K; ++k) {
+                    basisD[std::size_t(k) * n + i] = B[k];
+                    if (i == j) continue;
+                    double v = 0.0;
+                    for (int k2 = 0; k2 < K; ++k2) v += T[std::size_t(k) * K + k2] * B[k2];
+                    basisD[std::size_t(k) * n + j] = v;
+                }
             }
         }
     });
@@ -344,13 +378,15 @@ std::shared_ptr<const QuadrantTables> buildQuadrant(Layout kind, int side, Solid
         const double rowMult = (t->odd && b == 0) ? 1.0 : 2.0;
         for (int a = 0; a < end; ++a) {
             const std::size_t i = std::size_t(b) * Q + a;
-            const double omega = std::max(0.0, omegaD[i]);
+            const double omega = omegaD[i];
             t->w[i] = float(omega);
             const double mult = rowMult * ((t->odd && a == 0) ? 1.0 : 2.0);
             sum += mult * omega;
             if (omega > 0.0) texels += std::size_t(mult);
         }
     }
+    t->basis.assign(basisD.begin(), basisD.end());
+    if (precision == SumPrecision::Double) t->basisDouble = std::move(basisD);
     t->solidAngleSum = sum;
     t->texels = texels;
     return t;
@@ -359,13 +395,15 @@ std::shared_ptr<const QuadrantTables> buildQuadrant(Layout kind, int side, Solid
 }  // namespace
 
 std::shared_ptr<const EquirectTables> equirectTables(int width, int height, SolidAngleRule rule) {
-    return cached<EquirectTables>({0, width, height, int(rule)},
+    return cached<EquirectTables>({0, width, height, int(rule), 0, 0},
                                   [&] { return buildEquirect(width, height, rule); });
 }
 
-std::shared_ptr<const QuadrantTables> quadrantTables(Layout kind, int side, SolidAngleRule rule) {
-    return cached<QuadrantTables>({1 + int(kind), side, side, int(rule)},
-                                  [&] { return buildQuadrant(kind, side, rule); });
+std::shared_ptr<const QuadrantTables> quadrantTables(Layout kind, int side, SolidAngleRule rule,
+                                                     int order, SumPrecision precision) {
+    return cached<QuadrantTables>(
+        {1 + int(kind), side, side, int(rule), order, int(precision)},
+        [&] { return buildQuadrant(kind, side, rule, order, precision); });
 }
 
 void clearTables() {

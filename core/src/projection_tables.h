@@ -42,8 +42,8 @@ struct EquirectTables {
 
 // One quadrant (u >= 0 and the image's lower half) of a disc or of a cube face, with
 // pixel-centre coordinates a (column from the centre) and b (row from the centre):
-// disc: image texel (half + a, half + b), direction in the paper frame;
-// cube face: face texel (half + a, half + b), direction (s, t, 1)/|.| in the face's frame.
+// disc: image texel (half + a, half + b), in the paper frame;
+// cube face: face texel (half + a, half + b), in the face's frame (direction (s, t, 1)/|.|).
 // The other quadrants are its mirror images (x -> -x, y -> -y).
 struct QuadrantTables {
     int side = 0;                   // N (disc) or F (face)
@@ -51,15 +51,24 @@ struct QuadrantTables {
     int odd = 0;                    // side % 2
     int quadrant = 0;               // side - half
     std::vector<int> extent;        // per row b: texels a < extent[b] have a solid angle > 0
-    std::vector<float> x, y, z, w;  // [b * quadrant + a]
+    std::vector<float> w;           // [b * quadrant + a]: the texel's solid angle
+    // The integral of Y_k over the texel (exact solid angles, the default: texel_basis.h) or
+    // Y_k at its centre times its midpoint solid angle, k < K: basis[k * stride + b * quadrant
+    // + a] in float, basisDouble the same in double (built for SumPrecision::Double only).
+    int K = 0;
+    std::size_t stride = 0;
+    std::vector<float> basis;
+    std::vector<double> basisDouble;
     double solidAngleSum = 0.0;     // over the whole disc or one whole face
     std::size_t texels = 0;
     std::size_t bytes() const;
 };
 
 std::shared_ptr<const EquirectTables> equirectTables(int width, int height, SolidAngleRule rule);
-// kind: Layout::Angular, Layout::MirrorBall, or Layout::Cross for a cube face.
-std::shared_ptr<const QuadrantTables> quadrantTables(Layout kind, int side, SolidAngleRule rule);
+// kind: Layout::Angular, Layout::MirrorBall, or Layout::Cross for a cube face. The basis of
+// `order` (-1: solid angles only) in `precision` (Double adds basisDouble).
+std::shared_ptr<const QuadrantTables> quadrantTables(Layout kind, int side, SolidAngleRule rule,
+                                                     int order, SumPrecision precision);
 void clearTables();
 
 // A signed axis permutation: paper d[i] = sign[i] * l[from[i]].

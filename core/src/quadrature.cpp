@@ -1,5 +1,7 @@
 #include "quadrature.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -34,6 +36,28 @@ void gaussLegendre(int n, double* x, double* w) {
         x[i] = z;
         w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
     }
+}
+
+const GaussRule& gaussRule(int n) {
+    static const auto rules = [] {
+        std::array<GaussRule, kMaxGaussNodes + 1> r{};
+        for (int i = 1; i <= kMaxGaussNodes; ++i) {
+            r[i].n = i;
+            gaussLegendre(i, r[i].x, r[i].w);
+        }
+        return r;
+    }();
+    return rules[std::clamp(n, 1, kMaxGaussNodes)];
+}
+
+int gaussNodesForFrequency(int frequency, double length) {
+    const double a = 0.5 * frequency * length;
+    double bound = 1.0;
+    for (int n = 1; n <= 32; ++n) {
+        bound *= a * a / ((2.0 * n - 1.0) * (2.0 * n));
+        if (n >= 3 && bound < 1e-18) return n;
+    }
+    return 32;
 }
 
 }  // namespace probe::detail

@@ -15,4 +15,17 @@ std::vector<glm::dvec3> fibonacciSphere(int n);
 // on P_n: exact for polynomials of degree 2n - 1.
 void gaussLegendre(int n, double* x, double* w);
 
+// The n-point Gauss-Legendre rule on [-1, 1], built once per n (1 <= n <= kMaxGaussNodes).
+constexpr int kMaxGaussNodes = 64;
+struct GaussRule {
+    int n = 0;
+    double x[kMaxGaussNodes], w[kMaxGaussNodes];
+};
+const GaussRule& gaussRule(int n);
+
+// Gauss-Legendre nodes enough to integrate e^(i k t), k <= frequency, over an interval of
+// length `length` to rounding: the rule's error is about (k length / 2)^(2n) / (2n)!.
+// At least 3, at most 32.
+int gaussNodesForFrequency(int frequency, double length);
+
 }  // namespace probe::detail

@@ -147,9 +147,9 @@ TEST(PaperTable, StripFilesEqualTheirCubeFaces) {
 // grace_probe_250 is a 250x250 downsample of the paper's own angular probe: a different copy
 // from the DirectX cube, and not the 1000x1000 image the Table was computed from. Two checks:
 //  1. The library's projection of this real map equals an independent projection written
-//     here (support/reference.cpp geometry: Debevec's convention from probes/README.md, exact
-//     texel solid angles), to the float lanes' 1e-6 of L00: the angular layout is right on
-//     real data.
+//     here (support/reference.cpp geometry: Debevec's convention from probes/README.md, each
+//     texel's integral of the basis), to the float lanes' 1e-6 of L00: the angular layout is
+//     right on real data.
 //  2. After one scale (exposure), it agrees with the cube and with the Table within 6% of L00.
 //     Measured: 4.5% against the cube and 4.8% against the Table, the largest deviations in
 //     L2-1 and L10 (e.g. red L2-1 -0.2295 here against -0.2624 in the Table), identical with
@@ -162,13 +162,9 @@ std::vector<dvec3> referenceAngularProjection(const probe::Image& image) {
     const int n = image.width;
     for (int y = 0; y < n; ++y)
         for (int x = 0; x < n; ++x) {
-            const double omega = probe_test::referenceTexelSolidAngle(probe::Layout::Angular, n, n, x, y);
-            if (omega == 0.0) continue;
-            const auto d = probe_test::referenceTexelDirection(probe::Layout::Angular, n, n, x, y);
-            const dvec3 direction = d ? *d : dvec3(0.0, 0.0, -1.0);  // rim texel: centre outside
-            const auto basis = probe_test::exactOrder2Basis(direction);
+            const std::vector<double> basis = probe_test::referenceTexelBasis(probe::Layout::Angular, n, n, x, y, 2);
             const float* t = image.texel(x, y);
-            for (std::size_t k = 0; k < 9; ++k) sum[k] += dvec3(t[0], t[1], t[2]) * basis[k] * omega;
+            for (std::size_t k = 0; k < basis.size(); ++k) sum[k] += dvec3(t[0], t[1], t[2]) * basis[k];
         }
     return sum;
 }

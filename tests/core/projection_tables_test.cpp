@@ -46,21 +46,15 @@ TEST(ProjectionTables, AgreesWithTheOracleOnEveryShape) {
     }
 }
 
-// A single bright texel anywhere: L_lm = L omega Y_lm(d) of that texel (equirect: L times the
-// integral of Y_lm over it).
+// A single bright texel anywhere: L_lm = L times the integral of Y_lm over the texel, which the
+// per-texel oracle takes without the tables.
 void expectSingleTexel(Layout layout, int w, int h, int x, int y, const std::string& where) {
     const TexelGeometry g = texelGeometry(layout, w, h, x, y);
     Image im(w, h);
     float* p = im.texel(x, y);
     p[0] = 1000.0f, p[1] = 2000.0f, p[2] = 3000.0f;
     const Projection proj = project(im, layout, 2);
-    double Y[kMaxCoefficients];
-    shEvaluate(2, g.direction, Y);
-    RadianceSH expected(2);
-    for (int k = 0; k < 9; ++k) expected.L[k] = glm::dvec3(1000, 2000, 3000) * g.solidAngle * Y[k];
-    // Equirect is exact for the image as pixels: the texel's integral of the basis, which the
-    // oracle takes by its own quadrature, not the basis at the centre.
-    if (layout == Layout::Equirect) expected = perTexelOracle(im, layout, 2);
+    const RadianceSH expected = perTexelOracle(im, layout, 2);
     if (g.solidAngle <= 0) {
         for (const auto& v : proj.radiance.L) EXPECT_EQ(v, glm::dvec3(0.0)) << where;
         return;

@@ -2,26 +2,23 @@
 // every layout, compared with their exact SH coefficients; a single bright texel; the same
 // smooth environment in all layouts; frames; faces assembled into a strip.
 //
-// What is honest here. The contract's estimator is L_lm = sum_i L_i Y_lm(d_i) dOmega_i with the
-// exact texel solid angles (equirect: sum_i L_i times the integral of Y_lm over texel i, exact
-// for the image as pixels): it is exact for a constant environment at any size, and for
-// anything else it is a midpoint rule whose error falls as the texel size squared. The test
-// images hold what a perfect camera records, the texel average of L (2x2 sub-samples weighted by
-// the exact Jacobian). So each case checks two things:
+// What is honest here. The contract's estimator is L_lm = sum_i L_i times the integral of
+// Y_lm over texel i (exact for the image as pixels, every layout): it is exact for a constant
+// environment at any size; for anything else the image itself, a piecewise-constant copy of
+// the environment, differs from it by a pixelisation error that falls as the texel size
+// squared (the box filter of each texel: about l(l + 1) h^2/12 of band l). The test images hold
+// what a perfect camera records, the texel average of L (2x2 sub-samples weighted by the exact
+// Jacobian). So each case checks two things:
 //  1. Against the mathematics: the coefficients of the continuous environment (closed forms, or
 //     a high-order sphere quadrature), to 1e-4 relative to the largest coefficient of the
-//     channel. The resolutions are the smallest at which the estimator's own midpoint error,
-//     measured with the independent geometry of support/reference.cpp, is below 1e-4 with a
-//     margin of about 2 (measured worst cases over the four environments: equirect 320x160
-//     4.8e-5, angular 256 4.7e-5, mirror ball 768 5.7e-5, cube faces 80 4.7e-5). The l = 3, 4
-//     bands of a band-limited environment vanish to 3e-4: the midpoint error grows with the
-//     band's frequency (measured 1.1e-4 for Y40 on the angular map).
-//  2. Against the estimator itself: the same sum computed here from texelGeometry() (whose
-//     directions and solid angles layout_test.cpp checks against the independent geometry) and
-//     the exact basis. The library's default path sums float lanes over float tables
-//     (projection.h: ~1e-7 relative), so it must agree to 1e-6, and its double per-texel
-//     oracle path (GeometrySource::PerTexel, SumPrecision::Double) to 1e-12. A slip of a single
-//     texel's weight among 10^5 shows up at 1e-5.
+//     channel, 2e-4 for the band-limited environment (its l = 2 band pixelises most: measured
+//     equirect 320x160 8.1e-5, angular 256 1.08e-4, mirror ball 768 4.8e-5, cube faces 80
+//     1.06e-4). The l = 3, 4 bands of it vanish to 3e-4.
+//  2. Against the estimator itself (discreteProjection): equirect from the independent geometry
+//     of support/reference.cpp, the others by the library's per-texel oracle path, which the
+//     reference checks texel by texel at tiny and odd sizes. The library's default path sums
+//     float lanes over float tables (projection.h: ~1e-7 relative), so it must agree to 1e-6,
+//     and the oracle to 1e-12. A slip of a single texel's weight among 10^5 shows up at 1e-5.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -147,36 +144,36 @@ void expectCoefficients(const LayoutCase& c, const std::vector<dvec3>& got,
     }
 }
 
-// The estimator of the contract: equirect, each texel's integral of the basis (the image as
-// pixels), from the independent geometry; the other layouts, the library's geometry and the
-// exact basis at the texel centre.
-std::vector<dvec3> discreteProjection(const probe::Image& image, Layout layout) {
-    std::vector<dvec3> sum(9, dvec3(0.0));
-    for (int y = 0; y < image.height; ++y)
-        for (int x = 0; x < image.width; ++x) {
-            const float* t = image.texel(x, y);
-            const dvec3 radiance(t[0], t[1], t[2]);
-            if (layout == Layout::Equirect) {
-                const std::vector<double> basis =
-                    probe_test::referenceTexelBasis(layout, image.width, image.height, x, y, 2);
-                for (std::size_t k = 0; k < 9; ++k) sum[k] += radiance * basis[k];
-                continue;
-            }
-            const probe::TexelGeometry g = probe::texelGeometry(layout, image.width, image.height, x, y);
-            if (g.solidAngle == 0.0) continue;
-            const auto basis = probe_test::exactOrder2Basis(g.direction);
-            for (std::size_t k = 0; k < 9; ++k) sum[k] += radiance * basis[k] * g.solidAngle;
-        }
-    return sum;
-}
-
-// The library's slow path: texelGeometry() and shEvaluate() per texel, double throughout.
+// The library's slow path: each texel's integral of the basis computed texel by texel (no
+// tables, no float lanes), double throughout.
 probe::ProjectOptions oracleOptions(int order) {
     probe::ProjectOptions options;
     options.order = order;
     options.precision = probe::SumPrecision::Double;
     options.geometry = probe::GeometrySource::PerTexel;
     return options;
+}
+
+// The estimator of the contract, sum over texels of L_i times the integral of Y_lm over texel
+// i: equirect from the independent geometry (referenceTexelBasis); the other layouts, whose
+// reference integration is too slow at these sizes, by the library's per-texel oracle (the
+// reference checks it texel by texel at small sizes: FastPathEqualsTheOracleAtTinyAndOddSizes
+// and texel_integral_test.cpp).
+std::vector<dvec3> discreteProjection(const probe::Image& image, Layout layout) {
+    if (layout != Layout::Equirect) {
+        const probe::Projection p = probe::project(image, layout, oracleOptions(2));
+        return p.radiance.L;
+    }
+    std::vector<dvec3> sum(9, dvec3(0.0));
+    for (int y = 0; y < image.height; ++y)
+        for (int x = 0; x < image.width; ++x) {
+            const float* t = image.texel(x, y);
+            const dvec3 radiance(t[0], t[1], t[2]);
+            const std::vector<double> basis =
+                probe_test::referenceTexelBasis(layout, image.width, image.height, x, y, 2);
+            for (std::size_t k = 0; k < 9; ++k) sum[k] += radiance * basis[k];
+        }
+    return sum;
 }
 
 // The default (fast) path and the oracle path compute the same sum.
@@ -277,7 +274,7 @@ TEST(Projection, BandLimitedEnvironmentInEveryLayout) {
         const probe::Projection p = probe::project(image, c.layout, 4);
         ASSERT_EQ(p.radiance.order, 4);
         const std::vector<dvec3> first9(p.radiance.L.begin(), p.radiance.L.begin() + 9);
-        expectCoefficients(c, first9, c9, 1e-4, "band-limited");
+        expectCoefficients(c, first9, c9, 2e-4, "band-limited");
         expectCoefficients(c, p.radiance.L, expected25, 3e-4, "band-limited, l = 3, 4 vanish");
         const probe::Projection p2 = probe::project(image, c.layout, 2);
         expectCoefficients(c, p2.radiance.L, discreteProjection(image, c.layout), 1e-6,

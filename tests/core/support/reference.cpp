@@ -246,20 +246,94 @@ std::optional<PixelSample> referenceSample(probe::Layout layout, int width, int 
     }
 }
 
+// Texel integrals of the basis for the discs and the cube faces, in image pixel coordinates
+// through referenceSample. A cube texel: 24 x 24 Gauss-Legendre nodes (on 4 x 4 squares of
+// it for faces under 8 texels, where the texel spans a large part of the face). A disc texel
+// more than 4 texels inside the rim: 12 x 12 nodes. One nearer, cut into 2 x 2 squares: columns in px split where the circle crosses the
+// square's rows and at the disc's left and right ends, each column's rows clipped to the
+// circle; both with the substitution x = a + (b - a)(3 w^2 - 2 w^3), which turns the square
+// roots at the ends (the circle's, and the mirror ball's sqrt(1 - r^2) on the rim) into
+// analytic functions of w; 28 nodes each.
+static double smoothstepAt(double a, double b, double w, double& dx) {
+    dx = (b - a) * 6.0 * w * (1.0 - w);
+    return a + (b - a) * w * w * (3.0 - 2.0 * w);
+}
+
+static void addSampleBasis(probe::Layout layout, int width, int height, double px, double py,
+                           double weight, int order, std::vector<double>& out) {
+    const auto s = referenceSample(layout, width, height, px, py);
+    if (!s) return;
+    const std::vector<double> basis = referenceBasis(order, s->direction);
+    for (std::size_t k = 0; k < out.size(); ++k) out[k] += weight * s->jacobian * basis[k];
+}
+
+static void discSquareBasis(probe::Layout layout, int n, double x0, double y0, double x1, double y1,
+                            int order, std::vector<double>& out) {
+    const double half = 0.5 * double(n);
+    // The circle in pixels: (px - half)^2 + (py - half)^2 = half^2.
+    std::vector<double> breaks = {x0, x1, 0.0, double(n)};
+    for (double py : {y0, y1}) {
+        const double dy = py - half;
+        if (std::abs(dy) < half) {
+            const double dx = std::sqrt(half * half - dy * dy);
+            breaks.push_back(half + dx);
+            breaks.push_back(half - dx);
+        }
+    }
+    std::sort(breaks.begin(), breaks.end());
+    for (std::size_t i = 0; i + 1 < breaks.size(); ++i) {
+        const double a = std::max(breaks[i], x0), b = std::min(breaks[i + 1], x1);
+        if (b <= a || b <= 0.0 || a >= double(n)) continue;
+        for (const QuadratureNode& wx : gaussLegendre(28, 0.0, 1.0)) {
+            double dpx;
+            const double px = smoothstepAt(a, b, wx.x, dpx);
+            const double dx = px - half;
+            const double c = std::sqrt(std::max(0.0, half * half - dx * dx));
+            const double lo = std::max(y0, half - c), hi = std::min(y1, half + c);
+            if (hi <= lo) continue;
+            for (const QuadratureNode& wy : gaussLegendre(28, 0.0, 1.0)) {
+                double dpy;
+                const double py = smoothstepAt(lo, hi, wy.x, dpy);
+                addSampleBasis(layout, n, n, px, py, wx.w * wy.w * dpx * dpy, order, out);
+            }
+        }
+    }
+}
+
 std::vector<double> referenceTexelBasis(probe::Layout layout, int width, int height, int x, int y,
                                         int order) {
     const std::size_t count = std::size_t((order + 1) * (order + 1));
-    if (layout != probe::Layout::Equirect) {
-        // The direction the library gives the texel (a rim texel's centre may fall outside the
-        // disc: layout_test checks these directions against the independent geometry).
-        const double omega = referenceTexelSolidAngle(layout, width, height, x, y);
-        if (omega == 0.0) return {};
-        std::vector<double> basis =
-            referenceBasis(order, probe::texelGeometry(layout, width, height, x, y).direction);
-        for (double& v : basis) v *= omega;
-        return basis;
-    }
     std::vector<double> out(count, 0.0);
+    if (layout == probe::Layout::Angular || layout == probe::Layout::MirrorBall) {
+        if (referenceTexelSolidAngle(layout, width, height, x, y) == 0.0) return {};
+        // A texel more than 4 texels inside the rim: 12 x 12 nodes (the mirror ball's square
+        // root is singular only on the rim, 8 half-widths away or more).
+        const double half = 0.5 * double(width);
+        const double fu = std::max(std::abs(x - half), std::abs(x + 1 - half)) / half;
+        const double fv = std::max(std::abs(y - half), std::abs(y + 1 - half)) / half;
+        if (std::sqrt(fu * fu + fv * fv) < 1.0 - 8.0 / width) {
+            for (const QuadratureNode& a : gaussLegendre(12, y, y + 1))
+                for (const QuadratureNode& b : gaussLegendre(12, x, x + 1))
+                    addSampleBasis(layout, width, height, b.x, a.x, a.w * b.w, order, out);
+            return out;
+        }
+        constexpr int S = 2;
+        for (int i = 0; i < S; ++i)
+            for (int j = 0; j < S; ++j)
+                discSquareBasis(layout, width, x + double(i) / S, y + double(j) / S,
+                                x + double(i + 1) / S, y + double(j + 1) / S, order, out);
+        return out;
+    }
+    if (layout != probe::Layout::Equirect) {
+        if (referenceTexelSolidAngle(layout, width, height, x, y) == 0.0) return {};
+        const int S = faceCells(layout, width, height)[0].size < 8 ? 4 : 1;
+        for (int i = 0; i < S; ++i)
+            for (int j = 0; j < S; ++j)
+                for (const QuadratureNode& a : gaussLegendre(24, y + double(j) / S, y + double(j + 1) / S))
+                    for (const QuadratureNode& b : gaussLegendre(24, x + double(i) / S, x + double(i + 1) / S))
+                        addSampleBasis(layout, width, height, b.x, a.x, a.w * b.w, order, out);
+        return out;
+    }
     const int n = width <= 8 || height <= 4 ? 24 : 10;
     for (const QuadratureNode& a : gaussLegendre(n, y, y + 1))
         for (const QuadratureNode& b : gaussLegendre(n, x, x + 1)) {

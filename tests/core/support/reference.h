@@ -98,9 +98,9 @@ std::optional<dvec3> referenceTexelDirection(probe::Layout layout, int width, in
 // crosses the texel's edges (accurate to ~1e-13 sr).
 double referenceTexelSolidAngle(probe::Layout layout, int width, int height, int x, int y);
 // What a texel of mean radiance 1 adds to each coefficient k < (order+1)^2 (the projection's
-// contract): equirect, the integral of Y_k over the texel, by Gauss-Legendre in the image's x
-// and y (exact for the image as pixels); the other layouts, Y_k at the texel's centre times its
-// exact solid angle. Empty where the texel sees nothing.
+// contract): the integral of Y_k over the texel (exact for the image as pixels), by
+// Gauss-Legendre in the image's x and y through referenceSample; the discs clipped to the
+// circle column by column (reference.cpp). Empty where the texel sees nothing.
 std::vector<double> referenceTexelBasis(probe::Layout layout, int width, int height, int x, int y,
                                         int order);
 // Cube texel solid angle by 2-D Gauss-Legendre integration of dOmega = ds dt/(1+s^2+t^2)^1.5.

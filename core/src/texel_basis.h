@@ -1,0 +1,23 @@
+// Private to the projection: the integral of the SH basis over one texel of a cube face or of
+// a disc. A pixel is the mean radiance over its texel, so the coefficient an image defines is
+// the sum over texels of value x (integral of Y_lm over the texel); the basis at the texel's
+// centre times its solid angle is only a midpoint rule for it, which fails where the mapping
+// bends inside a texel (small faces, the discs' rims). Equirect's integrals separate and have
+// their closed forms in its tables (projection_tables.cpp).
+#pragma once
+
+#include "probe/layout.h"
+
+namespace probe::detail {
+
+// out[k] = integral of Y_k over face texel [s0, s1] x [t0, t1] (the face spans [-1, 1]^2) in
+// the face's frame (direction (s, t, 1)/|(s, t, 1)|), k < coefficientCount(order).
+void cubeTexelBasis(int order, double s0, double t0, double s1, double t1, double* out);
+
+// out[k] = integral of Y_k over disc texel [u0, u1] x [v0, v1] (u right, v up, the disc of
+// radius 1; the part of the texel outside the disc sees nothing), paper frame. `kind`:
+// Layout::Angular or Layout::MirrorBall (layout.h).
+void discTexelBasis(Layout kind, int order, double u0, double v0, double u1, double v1,
+                    double* out);
+
+}  // namespace probe::detail
