@@ -6,8 +6,9 @@
 //       DIR6/{px..nz}.exr re-encoded as cube_faces/{px..nz}.hdr, and exact.json (their exact
 //       coefficients, paper frame).
 //   peers-bench reference FILE | --faces PX NX PY NY PZ NZ
-//       the slow double-precision oracle (tests/core/support/reference.h: its own geometry,
-//       exact texel solid angles and textbook basis) on the image as our decoder reads it.
+//       the slow double-precision oracle (tests/core/support/reference.h: its own geometry and
+//       textbook basis, each texel's integral of the basis: exact for the image as pixels) on
+//       the image as our decoder reads it.
 //   peers-bench time RUNS FILE | --faces PX NX PY NY PZ NZ
 //       our library from file bytes in memory (analyzeProbe/analyzeFaces) at its defaults and
 //       at its fastest setting (no error model: tolerance > 0 box-filters the whole image
@@ -18,12 +19,14 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <span>
 #include <sstream>
 #include <string>
@@ -101,6 +104,16 @@ int probesMain(const std::vector<std::string>& args) {
         probe_bench::writeRgbe((dir / ("sun_" + std::to_string(w) + ".hdr")).string(),
                                probe_bench::sunImage(w, w / 2, sun));
     }
+    // The small probes, where the centre of a texel is a poor stand-in for the texel: a 64x32
+    // sky + sun and 16x16 band-limited faces (their reference: the oracle on the pixels).
+    probe_bench::writeRgbe((dir / "sun_64.hdr").string(), probe_bench::sunImage(64, 32, sun));
+    const fs::path smallFaces = dir / "band_faces_16";
+    fs::create_directories(smallFaces);
+    const probe::Image smallStrip = probe_bench::bandLimitedImage(Layout::Strip, 6 * 16, 16);
+    for (int f = 0; f < 6; ++f)
+        probe_bench::writeRgbe(
+            (smallFaces / (std::string(kFaceNames[std::size_t(f)]) + ".hdr")).string(),
+            faceOf(smallStrip, f));
     const fs::path bandFaces = dir / ("band_faces_" + std::to_string(face));
     fs::create_directories(bandFaces);
     const probe::Image strip = probe_bench::bandLimitedImage(Layout::Strip, 6 * face, face);
@@ -170,16 +183,13 @@ int referenceMain(const std::vector<std::string>& args) {
     double solidAngle = 0.0;
     for (int y = 0; y < image.height; ++y)
         for (int x = 0; x < image.width; ++x) {
-            const auto d =
-                probe_test::referenceTexelDirection(layout, image.width, image.height, x, y);
-            if (!d) continue;
-            const double omega =
-                probe_test::referenceTexelSolidAngle(layout, image.width, image.height, x, y);
-            const std::vector<double> Y = probe_test::referenceBasis(2, *d);
+            const std::vector<double> Y =
+                probe_test::referenceTexelBasis(layout, image.width, image.height, x, y, 2);
+            if (Y.empty()) continue;
             const float* p = image.texel(x, y);
             const glm::dvec3 radiance(p[0], p[1], p[2]);
-            for (std::size_t k = 0; k < 9; ++k) L[k] += radiance * (Y[k] * omega);
-            solidAngle += omega;
+            for (std::size_t k = 0; k < 9; ++k) L[k] += radiance * Y[k];
+            solidAngle += Y[0] * 2.0 * std::sqrt(std::numbers::pi);  // Y00 = 1/(2 sqrt(pi))
         }
     json out;
     out["L"] = toJson(L);

@@ -61,6 +61,12 @@ function cases(o, peersBench) {
   if (o.smoke) {
     list.push({ probe: 'band-limited faces', size: '6x32x32', paths: FACES.map((f) => path.join(dir, 'band_faces_32', `${f}.hdr`)), exact: exact.band, layout: 'faces' });
   }
+  if (!o.smoke) {
+    // Small probes: the oracle on the pixels is the reference (the analytic coefficients would
+    // measure the pixelisation, not the projection).
+    list.push({ probe: 'sky + 5e4 sun (small)', size: '64x32', paths: [path.join(dir, 'sun_64.hdr')], layout: 'equirect' });
+    list.push({ probe: 'band-limited faces (small)', size: '6x16x16', paths: FACES.map((f) => path.join(dir, 'band_faces_16', `${f}.hdr`)), layout: 'faces' });
+  }
   if (haveShared) {
     for (const name of REAL_PROBES) {
       const file = path.join(o.probes, 'polyhaven', name);

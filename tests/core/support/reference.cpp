@@ -248,7 +248,8 @@ std::optional<PixelSample> referenceSample(probe::Layout layout, int width, int 
 
 // Texel integrals of the basis for the discs and the cube faces, in image pixel coordinates
 // through referenceSample. A cube texel: 24 x 24 Gauss-Legendre nodes (on 4 x 4 squares of
-// it for faces under 8 texels, where the texel spans a large part of the face). A disc texel
+// it for faces under 8 texels, where the texel spans a large part of the face; 8 x 8 from 64
+// texels a face, where the integrand's singularities are over 100 half-widths away). A disc texel
 // more than 4 texels inside the rim: 12 x 12 nodes. One nearer, cut into 2 x 2 squares: columns in px split where the circle crosses the
 // square's rows and at the disc's left and right ends, each column's rows clipped to the
 // circle; both with the substitution x = a + (b - a)(3 w^2 - 2 w^3), which turns the square
@@ -326,15 +327,19 @@ std::vector<double> referenceTexelBasis(probe::Layout layout, int width, int hei
     }
     if (layout != probe::Layout::Equirect) {
         if (referenceTexelSolidAngle(layout, width, height, x, y) == 0.0) return {};
-        const int S = faceCells(layout, width, height)[0].size < 8 ? 4 : 1;
+        const int F = faceCells(layout, width, height)[0].size;
+        const int S = F < 8 ? 4 : 1, nodes = F < 64 ? 24 : 8;
         for (int i = 0; i < S; ++i)
             for (int j = 0; j < S; ++j)
-                for (const QuadratureNode& a : gaussLegendre(24, y + double(j) / S, y + double(j + 1) / S))
-                    for (const QuadratureNode& b : gaussLegendre(24, x + double(i) / S, x + double(i + 1) / S))
+                for (const QuadratureNode& a : gaussLegendre(nodes, y + double(j) / S, y + double(j + 1) / S))
+                    for (const QuadratureNode& b : gaussLegendre(nodes, x + double(i) / S, x + double(i + 1) / S))
                         addSampleBasis(layout, width, height, b.x, a.x, a.w * b.w, order, out);
         return out;
     }
-    const int n = width <= 8 || height <= 4 ? 24 : 10;
+    // Over one texel the integrand is a trigonometric polynomial of low degree in theta and
+    // phi spanning pi/height and 2 pi/width: 4 nodes a side integrate it to rounding from 512
+    // columns up (bench/peers' oracle on 1k-4k probes).
+    const int n = width <= 8 || height <= 4 ? 24 : (width < 512 ? 10 : 4);
     for (const QuadratureNode& a : gaussLegendre(n, y, y + 1))
         for (const QuadratureNode& b : gaussLegendre(n, x, x + 1)) {
             const auto s = referenceSample(layout, width, height, b.x, a.x);
