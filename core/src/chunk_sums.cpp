@@ -217,7 +217,7 @@ void RowProjector::texelIntegral(int x, int y, double* Yint) const {
     }
     if (!isCube()) {
         const double hN = 0.5 * w;
-        return discTexelBasis(layout, options.order, (x - hN) / hN, (hN - y - 1) / hN,
+        return discTexelBasis(layout, options.order, 17, (x - hN) / hN, (hN - y - 1) / hN,
                               (x + 1 - hN) / hN, (hN - y) / hN, Yint);
     }
     for (std::size_t c = 0; c < cells.size(); ++c) {
@@ -227,7 +227,7 @@ void RowProjector::texelIntegral(int x, int y, double* Yint) const {
         const double d = 2.0 / cell.size;
         const double s0 = -1.0 + (x - cell.x0) * d, t0 = -1.0 + (y - cell.y0) * d;
         double local[kMaxCoefficients];
-        cubeTexelBasis(options.order, s0, t0, s0 + d, t0 + d, local);
+        cubeTexelBasis(options.order, 17, s0, t0, s0 + d, t0 + d, local);
         const std::vector<double>& T = cellTransforms[c];
         for (int k = 0; k < K; ++k) {
             Yint[k] = 0.0;

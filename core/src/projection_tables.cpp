@@ -107,19 +107,18 @@ void legendreQ(int order, double z, double* q) {
     }
 }
 
-// Splits [0, n) over the hardware threads (table building only; results do not depend on it).
+// f(row) for every row in [0, n), the hardware threads taking rows in turn (rows of unequal
+// cost: an octant's row b has b + 1 texels); results do not depend on the thread count.
 template <class F>
-void parallelFor(int n, F f) {
+void parallelRows(int n, F f, int fewest = 64) {
     const int threads = std::clamp(int(std::thread::hardware_concurrency()), 1, 64);
-    if (n < 64 || threads == 1) {
-        f(0, n);
-        return;
-    }
+    const auto rows = [&](int first, int step) {
+        for (int r = first; r < n; r += step) f(r);
+    };
+    if (n < fewest || threads == 1) return rows(0, 1);
     std::vector<std::thread> pool;
-    const int step = (n + threads - 1) / threads;
-    for (int t = 1; t < threads; ++t)
-        if (t * step < n) pool.emplace_back(f, t * step, std::min(n, (t + 1) * step));
-    f(0, std::min(n, step));
+    for (int t = 1; t < threads; ++t) pool.emplace_back(rows, t, threads);
+    rows(0, threads);
     for (auto& th : pool) th.join();
 }
 
@@ -290,7 +289,7 @@ void discTexelFast(bool angular, int N, double u0, double v0, double u1, double 
 // The basis of one texel (a, b) of the quadrant into out (K values): its integral (exact) or
 // the basis at its centre times its solid angle (midpoint), in the quadrant's frame.
 void quadrantTexelBasis(Layout kind, int N, int a, int b, SolidAngleRule rule, int order,
-                        const glm::dvec3& centre, double omega, double* out) {
+                        int digits, const glm::dvec3& centre, double omega, double* out) {
     if (rule == SolidAngleRule::Midpoint || omega <= 0.0) {
         shEvaluate(order, centre, out);
         for (int k = 0; k < coefficientCount(order); ++k) out[k] *= omega;
@@ -300,11 +299,11 @@ void quadrantTexelBasis(Layout kind, int N, int a, int b, SolidAngleRule rule, i
     if (kind == Layout::Cross) {
         const double d = 2.0 / N;
         const double s0 = -1.0 + (half + a) * d, t0 = -1.0 + (half + b) * d;
-        return cubeTexelBasis(order, s0, t0, s0 + d, t0 + d, out);
+        return cubeTexelBasis(order, digits, s0, t0, s0 + d, t0 + d, out);
     }
     const double hN = 0.5 * N;
     const int x = half + a, y = half + b;
-    discTexelBasis(kind, order, (x - hN) / hN, (hN - y - 1) / hN, (x + 1 - hN) / hN, (hN - y) / hN,
+    discTexelBasis(kind, order, digits, (x - hN) / hN, (hN - y - 1) / hN, (x + 1 - hN) / hN, (hN - y) / hN,
                    out);
 }
 
@@ -321,7 +320,18 @@ std::shared_ptr<const QuadrantTables> buildQuadrant(Layout kind, int side, Solid
     t->K = K;
     t->stride = n;
     t->w.assign(n, 0.0f);
-    std::vector<double> omegaD(n, 0.0), basisD(std::size_t(K) * n, 0.0);
+    std::vector<double> omegaD(n, 0.0);
+    // The integrals go straight into the table of the precision asked for.
+    const bool inDouble = precision == SumPrecision::Double;
+    (inDouble ? t->basisDouble.resize(std::size_t(K) * n) : t->basis.resize(std::size_t(K) * n));
+    float* toFloat = inDouble ? nullptr : t->basis.data();
+    double* toDouble = inDouble ? t->basisDouble.data() : nullptr;
+    const auto store = [&](std::size_t at, double v) {
+        if (toDouble)
+            toDouble[at] = v;
+        else
+            toFloat[at] = float(v);
+    };
     const bool cube = kind == Layout::Cross;
     const bool angular = kind == Layout::Angular;
     // The transpose (b, a) of a texel mirrors it: disc (x, y) -> (-y, -x), face (s, t) -> (t, s),
@@ -330,10 +340,13 @@ std::shared_ptr<const QuadrantTables> buildQuadrant(Layout kind, int side, Solid
     transpose.from = {1, 0, 2};
     if (!cube) transpose.sign = {-1, -1, 1};
     const std::vector<double> T = K > 0 ? basisTransform(transpose, order) : std::vector<double>{};
-    // One octant (a <= b), the other by the transpose.
-    parallelFor(Q, [&](int b0, int b1) {
+    // Float tables round to 6e-8: 10 digits of integration are plenty for them.
+    const int digits = precision == SumPrecision::Double ? 17 : 10;
+    // One octant (a <= b), the other by the transpose below. Row b has b + 1 texels: the
+    // threads take rows in turn.
+    parallelRows(Q, [&](int b) {
         double B[kMaxCoefficients];
-        for (int b = b0; b < b1; ++b) {
+        {
             for (int a = 0; a <= b; ++a) {
                 glm::dvec3 dir;
                 double omega;
@@ -356,17 +369,33 @@ std::shared_ptr<const QuadrantTables> buildQuadrant(Layout kind, int side, Solid
                 const std::size_t i = std::size_t(b) * Q + a, j = std::size_t(a) * Q + b;
                 omegaD[i] = omegaD[j] = omega;
                 if (K == 0) continue;
-                quadrantTexelBasis(kind, N, a, b, rule, order, dir, omega, B);
-                for (int k = 0; k < K; ++k) {
-                    basisD[std::size_t(k) * n + i] = B[k];
-                    if (i == j) continue;
-                    double v = 0.0;
-                    for (int k2 = 0; k2 < K; ++k2) v += T[std::size_t(k) * K + k2] * B[k2];
-                    basisD[std::size_t(k) * n + j] = v;
-                }
+                quadrantTexelBasis(kind, N, a, b, rule, order, digits, dir, omega, B);
+                for (int k = 0; k < K; ++k) store(std::size_t(k) * n + i, B[k]);
             }
         }
     });
+    // The other octant, texel (a, b) with a > b from texel (b, a): the transpose's matrix is a
+    // signed permutation of each band (its nonzero entries only), in 32 x 32 tiles so that
+    // the column reads stay in cache.
+    std::vector<std::pair<int, std::pair<int, double>>> nonzero;
+    for (int k = 0; k < K; ++k)
+        for (int k2 = 0; k2 < K; ++k2)
+            if (T[std::size_t(k) * K + k2] != 0.0) nonzero.push_back({k, {k2, T[std::size_t(k) * K + k2]}});
+    constexpr int kTile = 32;
+    const auto read = [&](std::size_t at) { return toDouble ? toDouble[at] : double(toFloat[at]); };
+    parallelRows((Q + kTile - 1) / kTile, [&](int tile) {
+        const int b0 = tile * kTile, b1 = std::min(Q, b0 + kTile);
+        for (int a0 = b0; a0 < Q; a0 += kTile) {
+            const int a1 = std::min(Q, a0 + kTile);
+            for (int b = b0; b < b1; ++b)
+                for (int a = std::max(a0, b + 1); a < a1; ++a) {
+                    const std::size_t to = std::size_t(b) * Q + a, from = std::size_t(a) * Q + b;
+                    double v[kMaxCoefficients] = {};
+                    for (const auto& [k, term] : nonzero) v[k] += term.second * read(std::size_t(term.first) * n + from);
+                    for (int k = 0; k < K; ++k) store(std::size_t(k) * n + to, v[k]);
+                }
+        }
+    }, 2);
     t->extent.assign(Q, 0);
     double sum = 0.0;
     std::size_t texels = 0;
@@ -385,8 +414,7 @@ std::shared_ptr<const QuadrantTables> buildQuadrant(Layout kind, int side, Solid
             if (omega > 0.0) texels += std::size_t(mult);
         }
     }
-    t->basis.assign(basisD.begin(), basisD.end());
-    if (precision == SumPrecision::Double) t->basisDouble = std::move(basisD);
+    if (inDouble) t->basis.assign(t->basisDouble.begin(), t->basisDouble.end());
     t->solidAngleSum = sum;
     t->texels = texels;
     return t;

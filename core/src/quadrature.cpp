@@ -50,12 +50,12 @@ const GaussRule& gaussRule(int n) {
     return rules[std::clamp(n, 1, kMaxGaussNodes)];
 }
 
-int gaussNodesForFrequency(int frequency, double length) {
+int gaussNodesForFrequency(int frequency, double length, double tolerance, int least) {
     const double a = 0.5 * frequency * length;
     double bound = 1.0;
     for (int n = 1; n <= 32; ++n) {
         bound *= a * a / ((2.0 * n - 1.0) * (2.0 * n));
-        if (n >= 3 && bound < 1e-18) return n;
+        if (n >= least && bound < tolerance) return n;
     }
     return 32;
 }

@@ -24,8 +24,8 @@ struct GaussRule {
 const GaussRule& gaussRule(int n);
 
 // Gauss-Legendre nodes enough to integrate e^(i k t), k <= frequency, over an interval of
-// length `length` to rounding: the rule's error is about (k length / 2)^(2n) / (2n)!.
-// At least 3, at most 32.
-int gaussNodesForFrequency(int frequency, double length);
+// length `length` to `tolerance` (default: rounding): the rule's error is about
+// (k length / 2)^(2n) / (2n)!. At least `least`, at most 32.
+int gaussNodesForFrequency(int frequency, double length, double tolerance = 1e-18, int least = 3);
 
 }  // namespace probe::detail

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "probe/sh.h"
+#include "projection_lanes.h"
 #include "quadrature.h"
 
 namespace probe::detail {
@@ -37,23 +38,43 @@ namespace {
 using std::numbers::pi;
 
 // Nodes for a rule on an interval whose nearest singularity is at z (the interval mapped to
-// [-1, 1]): rho^(-2n) below 1e-17, at least `least`, at most 48.
-int nodesForSingularity(std::complex<double> z, int least) {
+// [-1, 1]): rho^(-2n) below 10^-digits, at least `least`, at most 48.
+int nodesForSingularity(std::complex<double> z, int least, int digits) {
     const std::complex<double> root = std::sqrt(z - 1.0) * std::sqrt(z + 1.0);
     const double rho = std::max(std::abs(z + root), std::abs(z - root));
     if (!(rho > 1.0 + 1e-9)) return 48;
-    const int n = int(std::ceil(17.0 / (2.0 * std::log10(rho)))) + 1;
+    // The rule's error is C rho^(-2n) with C of order one: one node more where every digit
+    // counts (double tables).
+    const int n = int(std::ceil(digits / (2.0 * std::log10(rho)))) + (digits > 12 ? 1 : 0);
     return std::clamp(n, least, 48);
+}
+
+// Y_k(d) for k < (order + 1)^2: the kernels' unrolled construction of the basis (the same
+// values as shEvaluate, projection_lanes.h), chosen once per order.
+using BasisFunction = void (*)(const glm::dvec3&, double*);
+template <int Order>
+void basisOf(const glm::dvec3& d, double* Y) {
+    basis<double, Order>(d.x, d.y, d.z, normTable<double>(), Y);
+}
+BasisFunction basisFunction(int order) {
+    switch (order) {
+        case 0: return basisOf<0>;
+        case 1: return basisOf<1>;
+        case 2: return basisOf<2>;
+        case 3: return basisOf<3>;
+        default: return basisOf<4>;
+    }
 }
 
 // Sums weight x Y_k(d) into out.
 struct BasisSum {
     int order, K;
     double* out;
+    BasisFunction Y = basisFunction(order);
     void add(double weight, const glm::dvec3& d) const {
-        double Y[kMaxCoefficients];
-        shEvaluate(order, d, Y);
-        for (int k = 0; k < K; ++k) out[k] += weight * Y[k];
+        double y[kMaxCoefficients];
+        Y(d, y);
+        for (int k = 0; k < K; ++k) out[k] += weight * y[k];
     }
 };
 
@@ -94,9 +115,11 @@ void discInterior(bool angular, double u0, double v0, double u1, double v1, int 
 struct RimIntegral {
     bool angular, swap;
     double q0, q1;
-    int order;
+    int order, digits;
     const BasisSum& sum;
     std::vector<double> singular;  // where the inner limits change form, and p = +-1
+
+    double tolerance() const { return std::pow(10.0, -digits); }
 
     // The inner integral at p, times `weight`.
     void inner(double p, double weight) const {
@@ -106,7 +129,8 @@ struct RimIntegral {
         glm::dvec3 d;
         double J;
         if (angular) {
-            const GaussRule& r = gaussRule(gaussNodesForFrequency(order + 1, pi * (hi - lo)) + 1);
+            const GaussRule& r =
+                gaussRule(gaussNodesForFrequency(order + 1, pi * (hi - lo), tolerance()) + 1);
             const double h = 0.5 * (hi - lo), m = 0.5 * (hi + lo);
             for (int i = 0; i < r.n; ++i) {
                 const double q = m + h * r.x[i];
@@ -118,7 +142,7 @@ struct RimIntegral {
         const double a = std::asin(std::clamp(lo / c, -1.0, 1.0)),
                      b = std::asin(std::clamp(hi / c, -1.0, 1.0));
         const GaussRule& r =
-            gaussRule(std::max(order + 3, gaussNodesForFrequency(2 * order + 2, b - a) + 1));
+            gaussRule(std::max(order + 3, gaussNodesForFrequency(2 * order + 2, b - a, tolerance()) + 1));
         const double h = 0.5 * (b - a), m = 0.5 * (a + b);
         for (int i = 0; i < r.n; ++i) {
             const double psi = m + h * r.x[i];
@@ -132,7 +156,8 @@ struct RimIntegral {
     void piece(double a, double b) const {
         const double L = b - a;
         const GaussRule& r =
-            gaussRule(std::max(20, gaussNodesForFrequency(2 * order + 2, pi * L) + 8));
+            gaussRule(std::max(digits > 12 ? 20 : 12,
+                               gaussNodesForFrequency(2 * order + 2, pi * L, tolerance()) + 8));
         for (int i = 0; i < r.n; ++i) {
             const double w = 0.5 + 0.5 * r.x[i];
             const double p = a + L * w * w * (3.0 - 2.0 * w);
@@ -141,9 +166,10 @@ struct RimIntegral {
     }
 
     // [a, b], split off geometrically towards a singular point just beyond either end, so that
-    // every piece is at least as far from the nearest singularity as it is long.
+    // every piece is at least as far from the nearest singularity as it is long. The angular
+    // map's inner integrand is entire and its limits change form only at the cuts: no grading.
     void graded(double a, double b) const {
-        for (int guard = 0; guard < 200; ++guard) {
+        for (int guard = 0; guard < 200 && !angular; ++guard) {
             const double L = b - a, tiny = 1e-13 * L;
             double left = std::numeric_limits<double>::infinity(), right = left;
             for (double s : singular) {
@@ -176,7 +202,8 @@ struct RimIntegral {
 
 }  // namespace
 
-void cubeTexelBasis(int order, double s0, double t0, double s1, double t1, double* out) {
+void cubeTexelBasis(int order, int digits, double s0, double t0, double s1, double t1,
+                    double* out) {
     const int K = coefficientCount(order);
     std::fill(out, out + K, 0.0);
     const BasisSum sum{order, K, out};
@@ -188,9 +215,11 @@ void cubeTexelBasis(int order, double s0, double t0, double s1, double t1, doubl
     // In s: singular at s = +-i sqrt(1 + t^2), nearest for the smallest |t| of the texel.
     const double ys = std::sqrt(1.0 + std::pow(nearestToZero(t0, t1), 2));
     const double yt = std::sqrt(1.0 + std::pow(nearestToZero(s0, s1), 2));
-    const int least = order + 2;
-    const GaussRule& rs = gaussRule(nodesForSingularity({-sm / hs, ys / hs}, least) + order / 2);
-    const GaussRule& rt = gaussRule(nodesForSingularity({-tm / ht, yt / ht}, least) + order / 2);
+    const int least = digits > 12 ? order + 2 : 2;
+    // The numerator's degree (order) adds to the nodes a double table needs.
+    const int extra = digits > 12 ? order / 2 : 0;
+    const GaussRule& rs = gaussRule(nodesForSingularity({-sm / hs, ys / hs}, least, digits) + extra);
+    const GaussRule& rt = gaussRule(nodesForSingularity({-tm / ht, yt / ht}, least, digits) + extra);
     for (int i = 0; i < rs.n; ++i) {
         const double s = sm + hs * rs.x[i];
         for (int j = 0; j < rt.n; ++j) {
@@ -201,8 +230,8 @@ void cubeTexelBasis(int order, double s0, double t0, double s1, double t1, doubl
     }
 }
 
-void discTexelBasis(Layout kind, int order, double u0, double v0, double u1, double v1,
-                    double* out) {
+void discTexelBasis(Layout kind, int order, int digits, double u0, double v0, double u1,
+                    double v1, double* out) {
     const int K = coefficientCount(order);
     std::fill(out, out + K, 0.0);
     const BasisSum sum{order, K, out};
@@ -215,7 +244,7 @@ void discTexelBasis(Layout kind, int order, double u0, double v0, double u1, dou
     const double fu = std::max(std::abs(u0), std::abs(u1)), fv = std::max(std::abs(v0), std::abs(v1));
     const bool inside = fu * fu + fv * fv <= 1.0;
     if (inside && angular) {
-        const int n = gaussNodesForFrequency(order + 1, pi * (u1 - u0)) + 1;
+        const int n = gaussNodesForFrequency(order + 1, pi * (u1 - u0), std::pow(10.0, -digits), 2);
         return discInterior(true, u0, v0, u1, v1, n, n, sum);
     }
     if (inside && fu * fu + fv * fv < 1.0) {
@@ -223,16 +252,16 @@ void discTexelBasis(Layout kind, int order, double u0, double v0, double u1, dou
         const double hu = 0.5 * (u1 - u0), hv = 0.5 * (v1 - v0);
         const double um = 0.5 * (u0 + u1), vm = 0.5 * (v0 + v1);
         const double su = std::sqrt(1.0 - fv * fv), sv = std::sqrt(1.0 - fu * fu);
-        const int least = 2 * order + 2;
-        const int nU = std::max(nodesForSingularity({(su - um) / hu, 0.0}, least),
-                                nodesForSingularity({(-su - um) / hu, 0.0}, least));
-        const int nV = std::max(nodesForSingularity({(sv - vm) / hv, 0.0}, least),
-                                nodesForSingularity({(-sv - vm) / hv, 0.0}, least));
+        const int least = digits > 12 ? 2 * order + 2 : 2;
+        const int nU = std::max(nodesForSingularity({(su - um) / hu, 0.0}, least, digits),
+                                nodesForSingularity({(-su - um) / hu, 0.0}, least, digits));
+        const int nV = std::max(nodesForSingularity({(sv - vm) / hv, 0.0}, least, digits),
+                                nodesForSingularity({(-sv - vm) / hv, 0.0}, least, digits));
         if (nU <= 16 && nV <= 16) return discInterior(false, u0, v0, u1, v1, nU, nV, sum);
     }
     // The rim's variable inside: u where the texel lies more across u than across v.
     const bool swap = std::abs(u0 + u1) > std::abs(v0 + v1);
-    RimIntegral rim{angular, swap, swap ? u0 : v0, swap ? u1 : v1, order, sum, {-1.0, 1.0}};
+    RimIntegral rim{angular, swap, swap ? u0 : v0, swap ? u1 : v1, order, digits, sum, {-1.0, 1.0}};
     for (double q : {rim.q0, rim.q1})
         if (std::abs(q) < 1.0) {
             rim.singular.push_back(std::sqrt(1.0 - q * q));
