@@ -6,7 +6,7 @@
 // probes. Medians of several runs, baselines in the same run. Writes
 // bench/out/projection_error_time.svg.
 //
-//   projection-bench [--quick] [--anchor | --only anchor|throughput|error|decode|probes]
+//   projection-bench [--quick] [--anchor | --only anchor|throughput|error|small|decode|probes]
 //                    [--max-width N] [--stream-width N] [--probes DIR] [--out DIR]
 //   (--anchor: only the 2048x1024 anchor case; run from the project root for ../shared/probes)
 #include <sys/resource.h>
@@ -353,6 +353,70 @@ void errorAgainstTime(const std::string& outDir, bool quick) {
     std::printf("\n(plot: %s; the reference itself, error 0, is left out)\n", svg.c_str());
 }
 
+// The estimator every peer uses, and this library did before it integrated texels: the basis
+// at each texel's centre times the texel's exact solid angle, in double, texel by texel.
+RadianceSH centreOfTexelProjection(const Image& im, Layout layout) {
+    RadianceSH L(2);
+    double Y[kMaxCoefficients];
+    for (int y = 0; y < im.height; ++y)
+        for (int x = 0; x < im.width; ++x) {
+            const TexelGeometry g = texelGeometry(layout, im.width, im.height, x, y);
+            if (g.solidAngle <= 0) continue;
+            shEvaluate(2, g.direction, Y);
+            const float* p = im.texel(x, y);
+            for (int k = 0; k < 9; ++k) L.L[k] += glm::dvec3(p[0], p[1], p[2]) * (g.solidAngle * Y[k]);
+        }
+    return L;
+}
+
+// Small probes, where a texel's centre is a poor stand-in for the texel: the error of each
+// estimator against each texel's integral of the basis (the per-texel oracle in double).
+void smallProbes(bool quick) {
+    struct Case {
+        std::string name;
+        Layout layout;
+        Image image;
+    };
+    std::vector<Case> cases;
+    cases.push_back({"64x32 equirect, 0.5-degree sun of 5e4", Layout::Equirect, sunImage(64, 32, 5e4)});
+    for (int F : {8, 16, 32}) {
+        Image faces = randomImage(6 * F, F);
+        for (int c = 0; c < 3; ++c) faces.texel(0, 0)[c] = 1e6f;  // +X's corner texel
+        cases.push_back({"6x" + std::to_string(F) + "x" + std::to_string(F) +
+                             " cube faces, random sky + a 1e6 corner texel",
+                         Layout::Strip, faces});
+    }
+    for (Layout l : {Layout::Angular, Layout::MirrorBall}) {
+        Image disc(256, 256);
+        std::fill(disc.rgb.begin(), disc.rgb.end(), 1.0f);
+        for (int c = 0; c < 3; ++c) disc.texel(217, 37)[c] = 1e9f;  // far corner at r = 0.99991
+        cases.push_back({"256x256 " + std::string(layoutName(l)) + ", a 1e9 texel just inside the rim", l, disc});
+    }
+    const int runs = quick ? 5 : 21;
+    std::printf("\n## Small probes: each texel's integral against its centre (order 2, %d threads)\n\n", threadCount());
+    std::printf("Reference: the per-texel oracle in double (each texel's integral of the basis). Error: max over "
+                "coefficients and channels of |L - L_ref| / max |L_ref|. Times: median of %d warm calls (ms).\n\n",
+                runs);
+    std::printf("| probe | centre of texel (double) | ours, float (default) | ms | ours, double | ms |\n|---|---|---|---|---|---|\n");
+    for (const Case& c : cases) {
+        ProjectOptions ref;
+        ref.geometry = GeometrySource::PerTexel;
+        ref.precision = SumPrecision::Double;
+        const RadianceSH exact = project(c.image, c.layout, ref).radiance;
+        ProjectOptions dbl;
+        dbl.precision = SumPrecision::Double;
+        RadianceSH f, d;
+        (void)project(c.image, c.layout, 2);
+        (void)project(c.image, c.layout, dbl);
+        const double fms = timeIt(runs, [&] { f = project(c.image, c.layout, 2).radiance; });
+        const double dms = timeIt(runs, [&] { d = project(c.image, c.layout, dbl).radiance; });
+        std::printf("| %s | %.1e | %.1e | %.3f | %.1e | %.3f |\n", c.name.c_str(),
+                    relativeCoefficientError(centreOfTexelProjection(c.image, c.layout), exact),
+                    relativeCoefficientError(f, exact), fms, relativeCoefficientError(d, exact), dms);
+        std::fflush(stdout);
+    }
+}
+
 // Peak RSS (KiB) and wall time (ms) of this program re-run as `--child MODE PATH` in a fresh
 // process (a forked copy would inherit OpenEXR's thread pool without its threads).
 long childPeak(const std::string& mode, const std::string& path, double& ms) {
@@ -499,7 +563,7 @@ void realProbes(const std::string& dir) {
 
 int main(int argc, char** argv) {
     bool quick = false;
-    std::string only;  // anchor|throughput|error|decode|probes; empty: all
+    std::string only;  // anchor|throughput|error|small|decode|probes; empty: all
     int maxWidth = 16384, streamWidth = 8192;
     std::string probes = "../shared/probes", out = "bench/out";
     if (argc == 4 && std::string(argv[1]) == "--child") return childMain(argv[2], argv[3]);
@@ -530,6 +594,7 @@ int main(int argc, char** argv) {
     if (run("anchor")) headline(quick);
     if (run("throughput")) throughput(maxWidth, quick);
     if (run("error")) errorAgainstTime(out, quick);
+    if (run("small")) smallProbes(quick);
     if (run("decode")) decodeFormats(quick, streamWidth);
     if (run("probes")) realProbes(probes);
     return 0;
