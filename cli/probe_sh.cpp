@@ -54,6 +54,9 @@ options:
                    (three.js makeRotationY; exact on the coefficients; default 0)
   --sun 0|1        1: the dominant light as a directional light (document `sun`, exports)
                    beside the residual SH of the rest (document `residual`; default 0)
+  --precision P    float|double: the projection's sums in float lanes flushed to double
+                   per row (default; ~1e-7 of the largest coefficient) or in double lanes
+                   throughout (~1e-12; slower; the document then says "precision": "double")
   --format F       json|threejs|unity|gltf|glsl|filament (default json: the document; the others
                    print that export instead, see docs/exports.md)
   --max-pixels N   refuse images with more pixels (default 134217728)

@@ -46,8 +46,7 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
     auto t0 = Clock::now();
     const LayoutChoice choice = chooseLayout(options.layout, w, h);
     const Layout layout = choice.layout;
-    ProjectOptions projectOptions;
-    projectOptions.order = options.order;
+    const ProjectOptions projectOptions = projectOptionsFor(options);
     Projector projector(layout, w, h, projectOptions);
     std::unique_ptr<BoxFilterStream> copy;
     int factor = 1;

@@ -70,8 +70,7 @@ ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& 
                    const PixelCounts& counts, Timings timings) {
     auto t0 = Clock::now();
     const Layout projected = choice.layout == Layout::Faces ? Layout::Strip : choice.layout;
-    ProjectOptions projectOptions;
-    projectOptions.order = options.order;
+    const ProjectOptions projectOptions = projectOptionsFor(options);
     ToleranceResult level;
     level.width = image.width;
     level.height = image.height;
@@ -123,6 +122,13 @@ std::optional<ProbeResult> analyzeWithOurReaders(std::span<const std::uint8_t> b
 
 }  // namespace
 
+ProjectOptions projectOptionsFor(const ProbeOptions& options) {
+    ProjectOptions p;
+    p.order = options.order;
+    p.precision = options.precision;
+    return p;
+}
+
 ProbeResult deriveFromProjection(const ToleranceResult& level, LayoutChoice choice, int width,
                                  int height, const ProbeOptions& options, const PixelCounts& counts,
                                  Timings timings,
@@ -138,6 +144,7 @@ ProbeResult deriveFromProjection(const ToleranceResult& level, LayoutChoice choi
     r.frame = options.frame;
     r.radiance = toFrame(p.radiance, options.frame);
     r.rotateDegrees = options.rotateDegrees;
+    r.precision = options.precision;
     const glm::dmat3 rotation = rotationAboutY(options.rotateDegrees);
     if (options.rotateDegrees != 0.0) r.radiance = rotated(r.radiance, rotation);
     const WindowResult windowed = applyWindow(r.radiance, options.window);

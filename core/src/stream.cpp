@@ -104,8 +104,7 @@ Streamed stream(detail::OiioImage* in, Clock::time_point t0, const StreamOptions
     if (spec.nchannels < 1) throw Error(ErrorKind::Unusable, "no_channels", "the image has no channels");
     const int colour = spec.nchannels >= 3 ? 3 : 1;
     const bool srgb = spec.srgb;
-    ProjectOptions projectOptions;
-    projectOptions.order = po.order;
+    const ProjectOptions projectOptions = projectOptionsFor(po);
     Projector projector(layout, spec.width, spec.height, projectOptions);
     std::unique_ptr<BoxFilterStream> copy;
     if (errorModel)

@@ -92,6 +92,10 @@ std::vector<ParamSpec> makeTable() {
          "1: the dominant light as a directional light (`sun`) beside a residual SH of the rest "
          "(`residual`), in the document and the exports",
          [](RequestParams& p, V v, double) { p.probe.sun = v == "1"; }},
+        {"precision", {"float", "double"}, 0, 0, false, "float", "",
+         "the projection's sums: float lanes flushed to double per row (about 1e-7 of the "
+         "largest coefficient), or double lanes throughout (about 1e-12; slower)",
+         [](RequestParams& p, V v, double) { p.probe.precision = *parsePrecision(v); }},
         {"format", exportFormatNames(), 0, 0, false, "json", "",
          "json: the probe document; otherwise that export (docs/exports.md)",
          [](RequestParams& p, V v, double) { p.format = std::string(v); }},
@@ -183,6 +187,7 @@ KeyValues paramsToKeyValues(const RequestParams& p) {
         {"tolerance", formatNumber(o.tolerance)},
         {"rotate", formatNumber(o.rotateDegrees)},
         {"sun", o.sun ? "1" : "0"},
+        {"precision", std::string(precisionName(o.precision))},
     };
 }
 
@@ -192,7 +197,8 @@ namespace {
 // canonicalParams, so that the keys (and the answers cached under them) of requests that do
 // not use them are what they were.
 bool omittedAtDefault(const std::string& key, const std::string& value) {
-    return (key == "rotate" || key == "sun") && value == "0";
+    return ((key == "rotate" || key == "sun") && value == "0") ||
+           (key == "precision" && value == "float");
 }
 
 }  // namespace

@@ -157,6 +157,9 @@ ParsedProbeDocument parseProbeDocument(const json& d) {
         r.exposure.scale = std::exp2(r.exposure.ev);
         r.normalizationScale = e.at("normalization_scale").get<double>();
         if (d.contains("rotation")) r.rotateDegrees = d["rotation"].at("degrees").get<double>();
+        if (d.contains("precision"))
+            r.precision = named(parsePrecision(d["precision"].get<std::string>()), d["precision"],
+                                "precision");
         if (d.contains("residual")) r.sun = sunReport(d, r.order);
         const json& t = d.at("timings_ms");
         r.timings = {t.at("decode").get<double>(), t.at("project").get<double>(),

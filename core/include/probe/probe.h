@@ -36,7 +36,13 @@ struct ProbeOptions {
     double rotateDegrees = 0.0;    // `rotate`: the environment turned about +Y of `frame` by
                                    // rotationAboutY (sh_rotation.h), applied to the coefficients
     bool sun = false;              // `sun`: extract the dominant light beside a residual SH (sun.h)
+    // `precision`: the projection's sums in float lanes (default) or double lanes throughout
+    // (projection.h); every path of analyzeProbe projects with it.
+    SumPrecision precision = SumPrecision::Float;
 };
+
+// The projection options of a request: its order and precision.
+ProjectOptions projectOptionsFor(const ProbeOptions& options);
 
 struct ProbeStats {
     glm::dvec3 min{0.0}, max{0.0}, mean{0.0};  // radiance per channel (mean solid-angle weighted)
@@ -90,6 +96,7 @@ struct ProbeResult {
     int order = 2;
     Frame frame = Frame::ThreeJs;
     double rotateDegrees = 0.0;  // the `rotate` applied to everything below in `frame`
+    SumPrecision precision = SumPrecision::Float;  // the projection's sums (`precision`)
     RadianceSH radiance;        // in `frame`
     IrradianceSH irradiance;    // in `frame`
     IrradianceMatrices matrices;  // in `frame`

@@ -20,6 +20,8 @@
 
 #include <cstddef>
 #include <memory>
+#include <optional>
+#include <string_view>
 
 #include <glm/vec3.hpp>
 
@@ -47,6 +49,15 @@ enum class SumPrecision {
     Float,   // float lanes flushed to double once per row (default; ~1e-7 relative)
     Double,  // double lanes throughout
 };
+// The request parameter's words: "float", "double".
+constexpr std::string_view precisionName(SumPrecision p) {
+    return p == SumPrecision::Double ? "double" : "float";
+}
+constexpr std::optional<SumPrecision> parsePrecision(std::string_view word) {
+    if (word == "float") return SumPrecision::Float;
+    if (word == "double") return SumPrecision::Double;
+    return std::nullopt;
+}
 enum class SolidAngleRule {
     Exact,     // the exact solid angle of each texel (default; layout.h)
     Midpoint,  // Jacobian at the texel centre times the texel's area (benchmarks only;

@@ -17,6 +17,8 @@
 //             (default 0)
 //   sun       0|1  1: the dominant light as a directional light beside a residual SH (sun.h)
 //             in the document and the exports                                   (default 0)
+//   precision float|double  the projection's sums: float lanes flushed to double per row, or
+//             double lanes throughout (projection.h)                            (default float)
 //   format    json|threejs|unity|gltf|glsl|filament  (json: the probe document; exports_format.h)  (default
 //   json)
 #pragma once
@@ -54,7 +56,7 @@ bool isParamKey(std::string_view key);
 // The parameters that change the computed result, in a fixed order with every default
 // spelled out, e.g.
 // "layout=auto&order=2&frame=threejs&nonfinite=reject&negative=keep&encoding=auto", except the
-// later ones (rotate, sun) at their default, which are left out so that older keys hold.
+// later ones (rotate, sun, precision) at their default, which are left out so that older keys hold.
 std::string canonicalParams(const RequestParams& params);
 
 // The same parameters as key/value pairs (what a stored probe keeps).
