@@ -205,6 +205,31 @@ check(code == 0 and "sun" in d and "residual" in d and "reason" in d["stats"]["s
       "--sun 1 adds sun, residual and stats.sun.reason")
 check("sun" not in json.loads(out0) and "residual" not in json.loads(out0), "without --sun the document is as before")
 
+# --precision: float|double only; double lanes make the constant environment's other
+# coefficients vanish to double round-off (exact texel integrals), float lanes to ~1e-8; only a
+# double document says its precision; a batch carries it to every line.
+for bad in ("quad", "Double", "64"):
+    code, _, err = run("--precision", bad, const)
+    check(code == 2 and f"option --precision {bad} is not allowed; use float|double" in err,
+          f"--precision {bad} is a usage error naming float|double ({err.strip()[:70]})")
+precise = {}
+for word in ("float", "double"):
+    code, out, _ = run("--frame", "paper", "--precision", word, const)
+    precise[word] = json.loads(out) if code == 0 else {}
+if precise["float"] and precise["double"]:
+    rest = {w: max(abs(v) for k in d["coefficients"][1:] for v in k) / d["coefficients"][0][0]
+            for w, d in precise.items()}
+    check(rest["double"] < 1e-13 < rest["float"],
+          f"--precision double: the constant's other coefficients {rest['double']:.1e} of L00 (float {rest['float']:.1e})")
+    check("precision" not in precise["float"] and precise["double"].get("precision") == "double",
+          "only --precision double is said in the document")
+    check(precise["float"]["coefficients"] == json.loads(run("--frame", "paper", const)[1])["coefficients"],
+          "--precision float is the default")
+code, out, _ = run("--quiet", "--precision", "double", const, side)
+lines = [json.loads(line) for line in out.splitlines()] if code == 0 else []
+check(len(lines) == 2 and all(l.get("precision") == "double" for l in lines),
+      "a batch with --precision double: every line is double")
+
 # Six faces from ../shared (skipped with a message when absent).
 cube = os.path.join(shared, "probes/debevec/grace_cube")
 if os.path.isdir(cube):

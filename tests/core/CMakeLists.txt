@@ -26,6 +26,8 @@ set(PROBE_CORE_TESTS sh sh_rotation sun layout projection projection_tables texe
     decode paper_table exposure resample window error_model exports radiance openexr)
 # The PFM reader's tests (pfm.h).
 list(APPEND PROBE_CORE_TESTS pfm)
+# A request's `precision` on every path of analyzeProbe.
+list(APPEND PROBE_CORE_TESTS request_precision)
 list(TRANSFORM PROBE_CORE_TESTS APPEND _test.cpp OUTPUT_VARIABLE _core_test_sources)
 add_executable(core_tests ${_core_test_sources})
 # The Radiance and OpenEXR readers' tests read their private headers (core/src) and write test

@@ -1,5 +1,5 @@
-// document/params.h for the parameters that turn the result: `rotate` is parsed, refused with
-// the usual words, and enters the cache key only when it is not the default.
+// document/params.h for the parameters that turn the result: `rotate` and `precision` are
+// parsed, refused with the usual words, and enter the cache key only when not the default.
 #include "probe/params.h"
 
 #include <gtest/gtest.h>
@@ -47,6 +47,30 @@ TEST(Params, RotateEntersTheCanonicalKeyOnlyWhenNotZero) {
     EXPECT_NE(turned.find("rotate=45.5"), std::string::npos) << turned;
     // What a stored probe keeps reads back to the same key.
     const RequestParams p = parseParams({{"rotate", "-12.5"}});
+    EXPECT_EQ(canonicalParams(parseParams(paramsToKeyValues(p))), canonicalParams(p));
+}
+
+TEST(Params, PrecisionTakesFloatOrDouble) {
+    EXPECT_EQ(parseParams({}).probe.precision, SumPrecision::Float);
+    EXPECT_EQ(parseParams({{"precision", "float"}}).probe.precision, SumPrecision::Float);
+    EXPECT_EQ(parseParams({{"precision", "double"}}).probe.precision, SumPrecision::Double);
+    for (const char* bad : {"", "Double", "quad", "64", "half"}) {
+        const std::string message = refusal({{"precision", bad}});
+        EXPECT_NE(message.find("parameter precision=" + std::string(bad) +
+                               " is not allowed; use float|double"),
+                  std::string::npos)
+            << message;
+    }
+    EXPECT_TRUE(isParamKey("precision"));
+}
+
+TEST(Params, PrecisionEntersTheCanonicalKeyOnlyWhenDouble) {
+    const std::string defaults = canonicalParams(parseParams({}));
+    EXPECT_EQ(defaults.find("precision"), std::string::npos) << defaults;
+    EXPECT_EQ(canonicalParams(parseParams({{"precision", "float"}})), defaults);
+    const std::string precise = canonicalParams(parseParams({{"precision", "double"}}));
+    EXPECT_EQ(precise, defaults + "&precision=double");
+    const RequestParams p = parseParams({{"precision", "double"}, {"sun", "1"}});
     EXPECT_EQ(canonicalParams(parseParams(paramsToKeyValues(p))), canonicalParams(p));
 }
 

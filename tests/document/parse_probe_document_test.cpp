@@ -1,5 +1,6 @@
 // parseProbeDocument is the inverse of probeDocument: real results (analyzeImage over several
-// option sets: both frames, both orders, a window, a tolerance, normalisation, no error model)
+// option sets: both frames, both orders, a window, a tolerance, normalisation, no error model,
+// double precision)
 // written, read back and written again give the same JSON, field for field; and what is not
 // a probe document is refused.
 #include "probe/parse_probe_document.h"
@@ -29,8 +30,9 @@ probe::Image sky(int width, int height) {
 
 TEST(ParseProbeDocument, IsTheInverseOfProbeDocument) {
     const probe::Image image = sky(64, 32);
-    std::vector<probe::ProbeOptions> cases(8);
+    std::vector<probe::ProbeOptions> cases(9);
     cases[6].rotateDegrees = -47.5;
+    cases[8].precision = probe::SumPrecision::Double;
     cases[7].sun = true;  // this sky has no sun: sun null, the residual is the probe
     cases[1].frame = probe::Frame::Paper;
     cases[2].order = 1;
@@ -51,6 +53,12 @@ TEST(ParseProbeDocument, IsTheInverseOfProbeDocument) {
         EXPECT_EQ(again.result.matrices.r, r.matrices.r);
         EXPECT_EQ(again.result.exposure.ev, r.exposure.ev);
         EXPECT_EQ(again.result.layout.layout, r.layout.layout);
+        EXPECT_EQ(again.result.precision, r.precision);
+        // `precision` is said only when it is not the default.
+        EXPECT_EQ(doc.contains("precision"), i == 8) << "case " << i;
+        if (i == 8) {
+            EXPECT_EQ(doc["precision"], "double");
+        }
     }
 }
 

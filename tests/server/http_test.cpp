@@ -229,6 +229,68 @@ TEST_F(Server, StoredProbeKeepsItsParametersAndQueriesOverrideThem) {
     EXPECT_EQ(metric(s, "probe_computations_total{outcome=\"ok\"}"), 3.0);
 }
 
+// precision=double is computed apart from the default and cached apart from it (the cache key
+// holds it): each answer says its precision, and the float and double coefficients differ by
+// float rounding (~1e-7 of the largest), never by more. A bad word is 400 bad_parameter naming
+// the allowed ones; an upload with precision=double keeps it as the stored probe's parameter.
+TEST_F(Server, PrecisionDoubleIsComputedAndCachedApart) {
+    auto& s = start();
+    auto c = s.client();
+    const std::string hdr = makeHdr(64, 32, 30);
+    auto up = post(s, hdr, "?frame=paper");
+    ASSERT_TRUE(up);
+    ASSERT_EQ(up->status, 201) << up->body;
+    const json single = body(up);
+    const std::string id = single["id"];
+    EXPECT_FALSE(single.contains("precision")) << "the default document is unchanged";
+
+    auto dbl = c->Get(("/v1/probes/" + id + "?precision=double").c_str());
+    ASSERT_TRUE(dbl);
+    ASSERT_EQ(dbl->status, 200) << dbl->body;
+    EXPECT_EQ(dbl->get_header_value("X-Probe-Cache"), "computed");
+    const json precise = body(dbl);
+    EXPECT_EQ(precise["precision"], "double");
+    double largest = 0.0, diff = 0.0;
+    for (std::size_t k = 0; k < 9; ++k)
+        for (int ch = 0; ch < 3; ++ch) {
+            const double f = single["coefficients"][k][ch], d = precise["coefficients"][k][ch];
+            largest = std::max(largest, std::abs(d));
+            diff = std::max(diff, std::abs(f - d));
+        }
+    EXPECT_GT(diff, 0.0) << "double lanes round differently from float lanes";
+    EXPECT_LT(diff, 1e-6 * largest);
+
+    // Each from its own cache entry: the same bodies again, neither served for the other.
+    auto floatAgain = c->Get(("/v1/probes/" + id + "?precision=float").c_str());
+    ASSERT_TRUE(floatAgain);
+    EXPECT_EQ(floatAgain->get_header_value("X-Probe-Cache"), "memory");
+    EXPECT_EQ(body(floatAgain)["coefficients"], single["coefficients"]);
+    EXPECT_FALSE(body(floatAgain).contains("precision"));
+    auto doubleAgain = c->Get(("/v1/probes/" + id + "?precision=double").c_str());
+    ASSERT_TRUE(doubleAgain);
+    EXPECT_EQ(doubleAgain->get_header_value("X-Probe-Cache"), "memory");
+    EXPECT_EQ(doubleAgain->body, dbl->body);
+    EXPECT_EQ(metric(s, "probe_computations_total{outcome=\"ok\"}"), 2.0);
+
+    auto bad = c->Get(("/v1/probes/" + id + "?precision=quad").c_str());
+    expectError(bad, 400, "bad_parameter");
+    EXPECT_NE(body(bad)["error"]["message"].get<std::string>().find(
+                  "parameter precision=quad is not allowed; use float|double"),
+              std::string::npos)
+        << bad->body;
+    expectError(post(s, makeHdr(64, 32, 31), "?precision=Double"), 400, "bad_parameter");
+
+    // Uploaded with precision=double: the stored probe answers in double until told otherwise.
+    auto upDouble = post(s, makeHdr(64, 32, 32), "?precision=double");
+    ASSERT_TRUE(upDouble);
+    ASSERT_EQ(upDouble->status, 201) << upDouble->body;
+    const std::string other = body(upDouble)["id"];
+    EXPECT_EQ(body(upDouble)["precision"], "double");
+    EXPECT_EQ(body(c->Get(("/v1/probes/" + other).c_str()))["precision"], "double");
+    EXPECT_FALSE(body(c->Get(("/v1/probes/" + other + "?precision=float").c_str()))
+                     .contains("precision"));
+}
+
 TEST_F(Server, MultipartProbeFieldAndSixFaces) {
     auto& s = start();
     const std::string hdr = makeHdr(64, 32, 3);

@@ -156,10 +156,12 @@ async function main() {
     }
     // Every probe parameter the parser takes is described, with its values or its range.
     const params = Object.fromEntries(doc.value.paths['/v1/probes'].post.parameters.map((p) => [p.name, p.schema]));
-    for (const name of ['layout', 'order', 'frame', 'rotate', 'sun', 'format', 'window', 'tolerance', 'exposure_target'])
+    for (const name of ['layout', 'order', 'frame', 'rotate', 'sun', 'precision', 'format', 'window', 'tolerance', 'exposure_target'])
       if (!params[name]) fail(`POST /v1/probes does not describe ${name}`);
     if (params.rotate?.minimum !== -360 || params.rotate?.maximum !== 360) fail(`rotate's range: ${JSON.stringify(params.rotate)}`);
     if (JSON.stringify(params.sun?.enum) !== '["0","1"]') fail(`sun's values: ${JSON.stringify(params.sun)}`);
+    if (JSON.stringify(params.precision?.enum) !== '["float","double"]' || params.precision?.default !== 'float')
+      fail(`precision's values: ${JSON.stringify(params.precision)}`);
     if (!doc.value.components.securitySchemes?.bearerToken || doc.value.components.securitySchemes.bearerToken.scheme !== 'bearer')
       fail('no bearer security scheme for --api-token');
     await check(base, 'POST', '/v1/probes', '/v1/probes', { body: Buffer.alloc(2 << 20, 7), headers: oct, expect: 413 });
@@ -172,6 +174,11 @@ async function main() {
 
     const t = '/v1/probes/{id}';
     const got = await check(base, 'GET', t, `/v1/probes/${id}?order=1`, { expect: 200 });
+    const precise = await check(base, 'GET', t, `/v1/probes/${id}?precision=double`, { expect: 200 });
+    if (precise.value?.precision !== 'double') fail(`precision=double: the document says ${precise.value?.precision}`);
+    const badPrecision = await check(base, 'GET', t, `/v1/probes/${id}?precision=quad`, { expect: 400 });
+    if (badPrecision.value?.error?.code !== 'bad_parameter' || !badPrecision.value.error.message.includes('float|double'))
+      fail(`precision=quad: ${JSON.stringify(badPrecision.value)}`);
     await check(base, 'HEAD', t, `/v1/probes/${id}`, { expect: 200 });
     for (const format of ['threejs', 'unity', 'gltf', 'glsl', 'filament'])
       await check(base, 'GET', t, `/v1/probes/${id}?format=${format}`, { expect: 200 });

@@ -126,6 +126,11 @@ json components() {
                 {"degrees", {{"type", "number"}, {"minimum", -360}, {"maximum", 360}}},
                 {"convention", {{"type", "string"}}},
                 {"matrix", {{"type", "array"}, {"items", numbers(3)}, {"minItems", 3}, {"maxItems", 3}}}}}}},
+            {"precision",
+             {{"const", "double"},
+              {"description",
+               "with precision=double: the projection was summed in double lanes (absent: "
+               "float lanes, the default)"}}},
             {"stored",
              {{"const", false},
               {"description",
