@@ -2,7 +2,8 @@
 // hash, store, json), our Radiance and OpenEXR readers against OpenImageIO's in the same run;
 // the Radiance decode alone against OpenImageIO, stb_image (when built with libstb-dev) and a
 // plain single-threaded RLE + RGBE loop; and the OpenEXR decode alone against OpenImageIO.
-// Medians of --runs runs (default 15).
+// Each input also with precision=double (double lanes in the projection), interleaved with the
+// default, and the ratio of the two. Medians of --runs runs (default 15).
 //
 // Inputs: the 1k Poly Haven HDR from the shared probes; the others made from it at run time
 // with oiiotool (2k PIZ and 1k DWAB half-float OpenEXR, 1k 16-bit PNG) and written here (PFM).
@@ -299,28 +300,42 @@ int main(int argc, char** argv) {
         "\n## Bytes in to document out (ms)\n\n"
         "| input | bytes | decode | project | derive | hash | store | json | total |\n"
         "|---|---|---|---|---|---|---|---|---|\n");
+    struct Ratio {
+        std::string name;
+        double project, total;
+    };
+    std::vector<Ratio> ratios;
     for (const Input& in : inputs) {
         if (!in.made) {
             std::printf("| %s | not made (oiiotool failed) | | | | | | | |\n", in.name.c_str());
             continue;
         }
         const Bytes body = readFile(in.path);
-        probe::ProbeOptions ours, oiio;
+        probe::ProbeOptions ours, oiio, precise;
+        precise.precision = probe::SumPrecision::Double;
         oiio.decode.radiance = probe::RadianceReader::OpenImageIO;
         oiio.decode.openexr = probe::OpenExrReader::OpenImageIO;
         // Radiance and OpenEXR have readers of ours: OpenImageIO's path is the baseline.
         const bool baseline = in.path.ends_with(".hdr") || in.path.ends_with(".exr");
-        Stages a, b;
+        Stages a, b, d;
         endToEnd(body, ours, tmp + "/store", a);  // warm-up
         if (baseline) endToEnd(body, oiio, tmp + "/store", b);
-        a = {}, b = {};
+        endToEnd(body, precise, tmp + "/store", d);
+        a = {}, b = {}, d = {};
         for (int i = 0; i < runs; ++i) {
             endToEnd(body, ours, tmp + "/store", a);
             if (baseline) endToEnd(body, oiio, tmp + "/store", b);
+            endToEnd(body, precise, tmp + "/store", d);
         }
         printRow(in.name + (baseline ? ", ours (fused)" : ""), body.size(), a);
         if (baseline) printRow(in.name + ", OpenImageIO (baseline)", body.size(), b);
+        printRow(in.name + ", precision=double", body.size(), d);
+        ratios.push_back({in.name, median(d.project) / median(a.project),
+                          median(d.total) / median(a.total)});
     }
+    std::printf("\n| input | precision=double / default: project | total |\n|---|---|---|\n");
+    for (const Ratio& r : ratios)
+        std::printf("| %s | %.2fx | %.2fx |\n", r.name.c_str(), r.project, r.total);
     std::printf(
         "\ndecode, project, derive: the document's timings_ms (for the fused Radiance and "
         "OpenEXR paths, the fused wall time shared out by each stage's CPU time); hash: SHA-256 "

@@ -5,9 +5,10 @@
 // curl does), medians of --runs runs, and the server's minor page faults per request. Each
 // --server is a probe-server binary started here with a fresh cache (the defaults otherwise:
 // disk store, fsynced writes); several of them run interleaved in the same loop, so that the
-// load on the machine hits all alike.
+// load on the machine hits all alike. Each --query is a row of its own per input and server, in
+// the same loop (default: the default answer and precision=double), with its ratio to the first.
 //   request-bench [--server LABEL=PATH]... [--probe FILE.hdr] [--runs N] [--tmp DIR]
-//                 [--inputs hdr,piz,dwab,pfm,png]
+//                 [--inputs hdr,piz,dwab,pfm,png] [--query QUERY]...
 // Inputs: the 1k Poly Haven HDR from the shared probes; from it, at run time, a 2k half PIZ and
 // a 1k half DWAB OpenEXR and a 1k 16-bit PNG (oiiotool) and a 1k PFM (written here).
 #include <arpa/inet.h>
@@ -272,6 +273,13 @@ void record(Samples& s, const Answer& a, int wantStatus, bool stages) {
         s.stage[i].push_back(doc["timings_ms"].value(kStages[i], 0.0));
 }
 
+// "default" for the empty query.
+std::string queryLabel(const std::string& query) { return query.empty() ? "default" : query; }
+
+std::string target(const std::string& query) {
+    return query.empty() ? "/v1/probes" : "/v1/probes?" + query;
+}
+
 void printRow(const std::string& label, const Samples& s, bool stages) {
     std::printf("| %s |", label.c_str());
     for (int i = 0; i < kStageCount; ++i) {
@@ -293,6 +301,7 @@ int main(int argc, char** argv) {
     int runs = 15;
     std::vector<Server> servers;
     std::string only = "hdr,piz,dwab,pfm,png";
+    std::vector<std::string> queries;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--probe" && i + 1 < argc) {
@@ -303,6 +312,8 @@ int main(int argc, char** argv) {
             tmp = argv[++i];
         } else if (a == "--inputs" && i + 1 < argc) {
             only = argv[++i];
+        } else if (a == "--query" && i + 1 < argc) {
+            queries.push_back(argv[++i]);
         } else if (a == "--server" && i + 1 < argc) {
             const std::string v = argv[++i];
             const std::size_t eq = v.find('=');
@@ -314,10 +325,12 @@ int main(int argc, char** argv) {
         } else {
             std::fprintf(stderr,
                          "usage: request-bench [--server LABEL=PATH]... [--probe FILE.hdr] "
-                         "[--runs N] [--tmp DIR] [--inputs hdr,piz,dwab,pfm,png]\n");
+                         "[--runs N] [--tmp DIR] [--inputs hdr,piz,dwab,pfm,png] "
+                         "[--query QUERY]...\n");
             return 2;
         }
     }
+    if (queries.empty()) queries = {"", "precision=double"};
     if (servers.empty()) {
         const fs::path self = fs::read_symlink("/proc/self/exe");
         servers.push_back({"this build", (self.parent_path() / "probe-server").string()});
@@ -376,32 +389,68 @@ int main(int argc, char** argv) {
         "| input, server | decode | project | derive | hash | store | json | total | client "
         "wall | faults/request |\n|---|---|---|---|---|---|---|---|---|---|\n");
     int serial = 0;
+    // Per input, server and query: uncached and cached samples ([server][query]).
+    struct Measured {
+        std::string name;
+        std::vector<std::vector<Samples>> uncached, cached;
+    };
+    std::vector<Measured> measured;
+    const std::size_t Q = queries.size();
     for (const Input& in : inputs) {
-        std::vector<Samples> uncached(servers.size()), cached(servers.size());
+        Measured m{in.name, std::vector<std::vector<Samples>>(servers.size(), std::vector<Samples>(Q)),
+                   std::vector<std::vector<Samples>>(servers.size(), std::vector<Samples>(Q))};
         // Warm-up: one upload each (its bytes are then the cached re-POST's).
         const Bytes again = in.variant(in.bytes, ++serial);
-        for (Server& s : servers) (void)request(s.port, "POST", "/v1/probes", again);
+        for (Server& s : servers)
+            for (const std::string& query : queries)
+                (void)request(s.port, "POST", target(query), again);
         for (int r = 0; r < runs; ++r) {
-            const Bytes body = in.variant(in.bytes, ++serial);
-            for (std::size_t i = 0; i < servers.size(); ++i) {
-                const double f0 = minorFaults(servers[i].pid);
-                if (auto a = request(servers[i].port, "POST", "/v1/probes", body))
-                    record(uncached[i], *a, 201, true);
-                uncached[i].faults += minorFaults(servers[i].pid) - f0;
-            }
-            for (std::size_t i = 0; i < servers.size(); ++i) {
-                const double f0 = minorFaults(servers[i].pid);
-                if (auto a = request(servers[i].port, "POST", "/v1/probes", again))
-                    record(cached[i], *a, 200, false);
-                cached[i].faults += minorFaults(servers[i].pid) - f0;
+            for (std::size_t v = 0; v < Q; ++v) {
+                const Bytes body = in.variant(in.bytes, ++serial);
+                for (std::size_t i = 0; i < servers.size(); ++i) {
+                    const double f0 = minorFaults(servers[i].pid);
+                    if (auto a = request(servers[i].port, "POST", target(queries[v]), body))
+                        record(m.uncached[i][v], *a, 201, true);
+                    m.uncached[i][v].faults += minorFaults(servers[i].pid) - f0;
+                }
+                for (std::size_t i = 0; i < servers.size(); ++i) {
+                    const double f0 = minorFaults(servers[i].pid);
+                    if (auto a = request(servers[i].port, "POST", target(queries[v]), again))
+                        record(m.cached[i][v], *a, 200, false);
+                    m.cached[i][v].faults += minorFaults(servers[i].pid) - f0;
+                }
             }
         }
+        auto label = [&](std::size_t i, std::size_t v) {
+            return servers[i].label + (Q > 1 ? ", " + queryLabel(queries[v]) : "");
+        };
         for (std::size_t i = 0; i < servers.size(); ++i)
-            printRow(in.name + " (" + std::to_string(in.bytes.size() / 1000) + " kB), uncached, " +
-                         servers[i].label,
-                     uncached[i], true);
+            for (std::size_t v = 0; v < Q; ++v)
+                printRow(in.name + " (" + std::to_string(in.bytes.size() / 1000) +
+                             " kB), uncached, " + label(i, v),
+                         m.uncached[i][v], true);
         for (std::size_t i = 0; i < servers.size(); ++i)
-            printRow(in.name + ", cached re-POST, " + servers[i].label, cached[i], false);
+            for (std::size_t v = 0; v < Q; ++v)
+                printRow(in.name + ", cached re-POST, " + label(i, v), m.cached[i][v], false);
+        measured.push_back(std::move(m));
+    }
+    if (Q > 1) {
+        // Each query's medians over the first query's, per input and server (uncached).
+        std::printf("\n| input, server, query | project / %s | total / %s | client wall / %s "
+                    "|\n|---|---|---|---|\n",
+                    queryLabel(queries[0]).c_str(), queryLabel(queries[0]).c_str(),
+                    queryLabel(queries[0]).c_str());
+        const int project = 1, total = kStageCount - 1;
+        for (const Measured& m : measured)
+            for (std::size_t i = 0; i < servers.size(); ++i)
+                for (std::size_t v = 1; v < Q; ++v) {
+                    const Samples &base = m.uncached[i][0], &s = m.uncached[i][v];
+                    std::printf("| %s, %s, %s | %.2fx | %.2fx | %.2fx |\n", m.name.c_str(),
+                                servers[i].label.c_str(), queryLabel(queries[v]).c_str(),
+                                median(s.stage[project]) / median(base.stage[project]),
+                                median(s.stage[total]) / median(base.stage[total]),
+                                median(s.wall) / median(base.wall));
+                }
     }
     std::ifstream("/proc/loadavg") >> load[0] >> load[1] >> load[2];
     std::printf(
