@@ -9,7 +9,7 @@ if(TARGET probe_render)
 endif()
 
 # projection-bench: projection throughput, error against time, decode and memory (docs/performance.md).
-add_executable(projection-bench projection_bench.cpp)
+add_executable(projection-bench projection_bench.cpp tolerance_rows.cpp)
 target_link_libraries(projection-bench PRIVATE probe_core OpenImageIO::OpenImageIO probe_bench_machine)
 
 # The per-pixel trigonometric loop, the baseline of projection-bench and peers-bench.

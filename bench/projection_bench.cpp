@@ -6,8 +6,9 @@
 // probes. Medians of several runs, baselines in the same run. Writes
 // bench/out/projection_error_time.svg.
 //
-//   projection-bench [--quick] [--anchor | --only anchor|throughput|error|decode|probes]
+//   projection-bench [--quick] [--anchor | --only anchor|throughput|error|decode|probes|tolerance]
 //                    [--max-width N] [--stream-width N] [--probes DIR] [--out DIR]
+//   (tolerance: the removed tolerance=EPS mode against the default, tolerance_rows.h)
 //   (--anchor: only the 2048x1024 anchor case; run from the project root for ../shared/probes)
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -38,6 +39,7 @@
 #include "seed_loop.h"
 #include "timing.h"
 #include "machine.h"
+#include "tolerance_rows.h"
 
 namespace {
 
@@ -499,7 +501,7 @@ void realProbes(const std::string& dir) {
 
 int main(int argc, char** argv) {
     bool quick = false;
-    std::string only;  // anchor|throughput|error|decode|probes; empty: all
+    std::string only;  // anchor|throughput|error|decode|probes|tolerance; empty: all
     int maxWidth = 16384, streamWidth = 8192;
     std::string probes = "../shared/probes", out = "bench/out";
     if (argc == 4 && std::string(argv[1]) == "--child") return childMain(argv[2], argv[3]);
@@ -532,5 +534,9 @@ int main(int argc, char** argv) {
     if (run("error")) errorAgainstTime(out, quick);
     if (run("decode")) decodeFormats(quick, streamWidth);
     if (run("probes")) realProbes(probes);
+    if (run("tolerance"))
+        probe::bench::toleranceRows(probes, "web/probes",
+                                    (std::filesystem::temp_directory_path() / "tolerance-bench").string(),
+                                    quick);
     return 0;
 }
