@@ -10,8 +10,7 @@
 //       exact texel solid angles and textbook basis) on the image as our decoder reads it.
 //   peers-bench time RUNS FILE | --faces PX NX PY NY PZ NZ
 //       our library from file bytes in memory (analyzeProbe/analyzeFaces) at its defaults and
-//       at its fastest setting (no error model: tolerance > 0 box-filters the whole image
-//       first, slower at these sizes), and the per-pixel trig loop
+//       at its fastest setting (no error model), and the per-pixel trig loop
 //       (seed_loop.h) after our decoder: every run's end-to-end and projection-only times
 //       and the coefficients (paper frame), after one warm-up run.
 // Output: JSON on stdout.

@@ -112,16 +112,14 @@ void toleranceRows(const std::string& sharedProbes, const std::string& webProbes
         "Medians of %d interleaved runs (at most 5 above 4 Mtexels). request: analyzeProbe of the bytes (default options); "
         "projection: of the decoded image; tolerance: decodeImage + the pyramid "
         "(bench/tolerance_levels.h); tolerance request: decodeImage + the pyramid + the error "
-        "model on the whole image, as analyzeProbe did with tolerance=EPS (library's: "
-        "analyzeProbe with tolerance=EPS itself). error: of the coefficients against the double "
+        "model on the whole image, as analyzeProbe did with tolerance=EPS. error: of the coefficients against the double "
         "per-texel oracle of the full-resolution pixels (8k: double-lane tables), relative to "
         "the largest. faster: the tolerance request under the default request.\n\n",
         allRuns);
     std::printf(
         "| probe | size | layout | default request ms | default projection ms | default error | "
-        "EPS | level (size) | estimate | pyramid ms | tolerance request ms | library's ms | error | "
-        "faster |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+        "EPS | level (size) | estimate | pyramid ms | tolerance request ms | error | faster |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     int faster = 0, rows = 0;
     for (const Input& in : inputs(sharedProbes, webProbes, tmp)) {
         const Bytes bytes = readBytes(in.path);
@@ -154,11 +152,6 @@ void toleranceRows(const std::string& sharedProbes, const std::string& webProbes
                 (void)projectWithinTolerance(whole.image, layout, kEpsilons[e], defaults);
                 (void)irradianceErrors(whole.image, layout);
             });
-            work.push_back([&, e] {
-                ProbeOptions o;
-                o.tolerance = kEpsilons[e];
-                (void)analyzeProbe(bytes, o);
-            });
         }
         // Fewer runs of the largest images: their pyramids take seconds.
         const int runs = std::uint64_t(image.width) * image.height > (1u << 22) ? std::min(allRuns, 5) : allRuns;
@@ -167,16 +160,16 @@ void toleranceRows(const std::string& sharedProbes, const std::string& webProbes
         for (int e = 0; e < kEpsCount; ++e) {
             const ToleranceLevel& t = levels[e];
             const double error = relativeCoefficientError(t.projection.radiance, reference);
-            const double pyramid = ms[2 + 3 * e], request = ms[3 + 3 * e], library = ms[4 + 3 * e];
+            const double pyramid = ms[2 + 2 * e], request = ms[3 + 2 * e];
             const bool wins = request < ms[0];
             faster += wins;
             ++rows;
             std::printf("| %s | %dx%d | %s | %.2f | %.2f | %.1e | %.0e | %d (%dx%d) | %.1e | %.2f | "
-                        "%.2f | %.2f | %.1e | %s |\n",
+                        "%.2f | %.1e | %s |\n",
                         in.name.c_str(), image.width, image.height,
                         std::string(layoutName(layout)).c_str(), ms[0], ms[1], defaultError,
                         kEpsilons[e], t.level, t.width, t.height, t.estimate, pyramid, request,
-                        library, error, wins ? "**yes**" : "no");
+                        error, wins ? "**yes**" : "no");
         }
     }
     std::printf("\n%d of %d rows: the tolerance request faster than the default request.\n",

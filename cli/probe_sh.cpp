@@ -48,8 +48,6 @@ options:
   --normalize 0|1  scale the coefficients by that exposure (default 0)
   --window W       none|hann|lanczos|dering     (default none; dering: the mildest window
                    with E(n) >= 0 everywhere)
-  --tolerance EPS  project the coarsest box-filtered level whose estimated relative
-                   coefficient error is <= EPS (default 0: full resolution)
   --rotate DEG     turn the environment about +Y of the frame by DEG in [-360, 360]
                    (three.js makeRotationY; exact on the coefficients; default 0)
   --sun 0|1        1: the dominant light as a directional light (document `sun`, exports)

@@ -1,5 +1,5 @@
 // The document's `stats` (DESIGN.md; document/src/document.cpp) as labelled rows for the
-// Statistics panel: vectors as short tuples, nested blocks (irradiance_error, window, tolerance)
+// Statistics panel: vectors as short tuples, nested blocks (irradiance_error, window, sun)
 // as a heading row and one row per figure, relative errors in percent with what they are
 // relative to. A key this table does not know is shown the same generic way, so no value ever
 // reads as raw JSON. No DOM here: Node.js imports this module too.
@@ -69,17 +69,6 @@ function windowRows(w) {
   return rows;
 }
 
-function toleranceRows(t) {
-  const rows = [{ heading: true, label: 'Tolerance', title: 'tolerance=: the projection may run on a smaller copy whose coefficient error stays within it' }];
-  if (t.requested !== undefined) rows.push({ label: 'requested', value: percent(t.requested), title: 'relative coefficient error' });
-  if (t.estimate !== undefined) rows.push({ label: 'estimate', value: percent(t.estimate), title: 'relative coefficient error' });
-  if (t.level !== undefined) rows.push({ label: 'level', value: String(t.level) });
-  if (t.width !== undefined && t.height !== undefined) rows.push({ label: 'projected', value: `${t.width} × ${t.height} texels` });
-  const known = new Set(['requested', 'estimate', 'level', 'width', 'height']);
-  for (const [k, v] of Object.entries(t)) if (!known.has(k)) rows.push({ label: words(k), value: generic(v) });
-  return rows;
-}
-
 // The sun of sun=1: the extracted light (the document's `sun`: direction, colour = irradiance
 // over its largest channel) and the extraction's figures (`stats.sun`), errors of both models.
 function sunRows(s, sun) {
@@ -119,7 +108,7 @@ const FLAT = [
   ['solid_angle_sum', 'solid angle sum', (v) => `${short(v)} sr`, '4π = 12.57 sr over the whole sphere'],
   ['solid_angle_error', 'solid angle error', (v) => `${short(v)} of 4π`, '|sum − 4π| / 4π'],
 ];
-const BLOCKS = { irradiance_error: irradianceErrorRows, window: windowRows, tolerance: toleranceRows, sun: sunRows };
+const BLOCKS = { irradiance_error: irradianceErrorRows, window: windowRows, sun: sunRows };
 
 export function statsRows(stats, sun = null) {
   const rows = [];

@@ -15,10 +15,10 @@ function inputArgs(paths) {
   return paths.length === 6 ? ['--faces', ...paths] : paths;
 }
 
-// variant: 'default' or 'fastest' (--tolerance 1e-3). One warm-up run, then `runs`.
+// variant: 'default' or 'double' (--precision double). One warm-up run, then `runs`.
 export function runProbeSh(probeSh, paths, variant, runs) {
   const args = ['--frame', 'paper'];
-  if (variant === 'fastest') args.push('--tolerance', '1e-3');
+  if (variant === 'double') args.push('--precision', 'double');
   if (paths.length === 6) args.push('--layout', 'faces');
   args.push(...paths);
   let doc = JSON.parse(run(probeSh, args));

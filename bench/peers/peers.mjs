@@ -98,9 +98,9 @@ async function measure(c, tools, runs) {
   }
   const lib = runLibrary(tools.peersBench, c.paths, runs);
   rows.push(row('seed', 'our decoder + trig loop, 1 thread', c, lib.seed, lib.seed.L, ref));
-  for (const variant of ['default', 'fastest']) {
+  for (const variant of ['default', 'double']) {
     const t = runProbeSh(tools.probeSh, c.paths, variant, runs);
-    rows.push(row('probeSh', variant === 'default' ? 'default' : '--tolerance 1e-3', c, t, t.L, ref, {
+    rows.push(row('probeSh', variant === 'default' ? 'default' : '--precision double', c, t, t.L, ref, {
       shape: variant === 'default' ? 'circle' : 'square', notes: 'new process per run',
     }));
   }

@@ -151,7 +151,7 @@ export function svg(panels, title) {
   out.push(`<rect x="${left + 446}" y="${ly - 4}" width="8" height="8" fill="#555"/><text x="${left + 458}" y="${ly + 4}">other variant</text>`);
   out.push(`<line x1="${left + 560}" y1="${ly}" x2="${left + 590}" y2="${ly}" stroke="#333" stroke-dasharray="4 3"/><text x="${left + 596}" y="${ly + 4}">Pareto front (end-to-end)</text>`);
   ly += 18;
-  out.push(`<text x="${left - 4}" y="${ly + 4}" fill="#444">squares: three.js FloatType, Babylon.js clamp raised, probe-sh --tolerance 1e-3, library without the error model</text>`);
+  out.push(`<text x="${left - 4}" y="${ly + 4}" fill="#444">squares: three.js FloatType, Babylon.js clamp raised, probe-sh --precision double, library without the error model</text>`);
   out.push('</svg>');
   return out.join('\n') + '\n';
 }

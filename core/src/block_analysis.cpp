@@ -96,10 +96,7 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
     rejectNonFinite(counts, std::uint64_t(w) * std::uint64_t(h), options.decode);
 
     t0 = Clock::now();
-    ToleranceResult level;
-    level.projection = projector.finish();
-    level.width = w;
-    level.height = h;
+    const Projection projection = projector.finish();
     timings.projectMs += msSince(t0);
 
     t0 = Clock::now();
@@ -112,7 +109,7 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
     }
     const double errorMs = msSince(t0) + copyCpu * share;
     ProbeResult r =
-        deriveFromProjection(level, choice, w, h, options, counts, timings, [&] { return errors; });
+        deriveFromProjection(projection, choice, w, h, options, counts, timings, [&] { return errors; });
     r.timings.deriveMs += errorMs;
     return r;
 }

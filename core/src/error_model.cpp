@@ -1,5 +1,4 @@
-// Box-filtered levels of a probe, the brute-force irradiance error model, and projection with
-// a coefficient tolerance (error_model.h).
+// Box-filtered levels of a probe and the brute-force irradiance error model (error_model.h).
 #include "probe/error_model.h"
 
 #include <algorithm>
@@ -331,34 +330,6 @@ IrradianceErrorReport irradianceErrorsOfCopy(const Image& coarse,
     }
     report.millis = msSince(t0);
     return report;
-}
-
-ToleranceResult projectWithTolerance(const Image& image, Layout layout, double tolerance,
-                                     const ProjectOptions& options) {
-    const Layout shapeLayout = layout == Layout::Faces ? Layout::Strip : layout;
-    // The pyramid: level k is the image box-filtered by 2^k, down to a few texels across.
-    std::vector<Image> levels;
-    levels.push_back(image);
-    while (true) {
-        const Image& last = levels.back();
-        const int across = isCube(shapeLayout) ? faceSize(shapeLayout, last.width, last.height)
-                                               : std::min(last.width, last.height);
-        if (across < 8 || !canDownsample(shapeLayout, last.width, last.height, 2)) break;
-        levels.push_back(boxDownsample(last, shapeLayout, 2));
-    }
-    std::vector<std::optional<Projection>> projected(levels.size());
-    auto get = [&](std::size_t k) -> const Projection& {
-        if (!projected[k]) projected[k] = project(levels[k], shapeLayout, options);
-        return *projected[k];
-    };
-    for (std::size_t k = levels.size() - 1; k >= 1; --k) {
-        // A factor of 2 (not 4/3): assumes the error at least halves per level.
-        const double estimate =
-            2.0 * relativeCoefficientError(get(k).radiance, get(k - 1).radiance);
-        if (estimate <= tolerance)
-            return {get(k), int(k), levels[k].width, levels[k].height, estimate};
-    }
-    return {get(0), 0, image.width, image.height, 0.0};
 }
 
 }  // namespace probe

@@ -42,7 +42,7 @@ RowBlockSource pfmRowBlocks(std::span<const std::uint8_t> bytes, const PfmHeader
 // decodeImage.
 std::optional<Decoded> decodePfm(std::span<const std::uint8_t> bytes, const DecodeOptions& options);
 
-// Decoded and projected together (analyzeProbe; not for tolerance > 0, sun=1 or faces).
+// Decoded and projected together (analyzeProbe; not for sun=1 or faces).
 std::optional<ProbeResult> analyzePfm(std::span<const std::uint8_t> bytes,
                                       const ProbeOptions& options);
 

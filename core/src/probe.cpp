@@ -70,21 +70,14 @@ ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& 
                    const PixelCounts& counts, Timings timings) {
     auto t0 = Clock::now();
     const Layout projected = choice.layout == Layout::Faces ? Layout::Strip : choice.layout;
-    const ProjectOptions projectOptions = projectOptionsFor(options);
-    ToleranceResult level;
-    level.width = image.width;
-    level.height = image.height;
-    if (options.tolerance > 0)
-        level = projectWithTolerance(image, projected, options.tolerance, projectOptions);
-    else
-        level.projection = project(image, projected, projectOptions);
+    const Projection projection = project(image, projected, projectOptionsFor(options));
     timings.projectMs = msSince(t0);
     ProbeResult r =
-        deriveFromProjection(level, choice, image.width, image.height, options, counts, timings,
-                             [&] { return irradianceErrors(image, projected); });
+        deriveFromProjection(projection, choice, image.width, image.height, options, counts,
+                             timings, [&] { return irradianceErrors(image, projected); });
     if (options.sun) {
         const auto t1 = Clock::now();
-        RadianceSH paper = level.projection.radiance;
+        RadianceSH paper = projection.radiance;
         paper.order = options.order;
         paper.L.resize(std::size_t(coefficientCount(options.order)));
         r.sun = sunReport(image, projected, paper, r);
@@ -129,11 +122,10 @@ ProjectOptions projectOptionsFor(const ProbeOptions& options) {
     return p;
 }
 
-ProbeResult deriveFromProjection(const ToleranceResult& level, LayoutChoice choice, int width,
+ProbeResult deriveFromProjection(const Projection& p, LayoutChoice choice, int width,
                                  int height, const ProbeOptions& options, const PixelCounts& counts,
                                  Timings timings,
                                  const std::function<IrradianceErrorReport()>& errorModel) {
-    const Projection& p = level.projection;
     const auto t0 = Clock::now();
     ProbeResult r;
     r.layout = choice;
@@ -171,11 +163,6 @@ ProbeResult deriveFromProjection(const ToleranceResult& level, LayoutChoice choi
     s.windowStrength = windowed.strength;
     s.minIrradianceBefore = windowed.minIrradianceBefore;
     s.minIrradianceAfter = windowed.minIrradianceAfter;
-    s.tolerance = options.tolerance;
-    s.toleranceLevel = level.level;
-    s.projectedWidth = level.width;
-    s.projectedHeight = level.height;
-    s.toleranceEstimate = level.estimate;
     if (r.order >= 1) {
         // The l = 1 band of luminance points toward the dominant light: (L11, L1-1, L10) ~ (x, y,
         // z).
@@ -204,9 +191,9 @@ ProbeResult analyzeProbe(std::span<const std::uint8_t> bytes, const ProbeOptions
     Decoded d;
     // Radiance, OpenEXR and PFM files decode and project together by row blocks
     // (radiance_analysis.h, openexr_blocks.h, pfm.h); those our readers do not take go to
-    // OpenImageIO below. sun=1 reads the decoded texels around the sun, tolerance=EPS projects
-    // the image at several sizes: they decode the whole image (our readers first, too).
-    const bool fused = options.tolerance <= 0 && !options.sun;
+    // OpenImageIO below. sun=1 reads the decoded texels around the sun: it decodes the whole
+    // image (our readers first, too).
+    const bool fused = !options.sun;
     if (options.decode.raw == RawFloat::No && fused) {
         if (std::optional<ProbeResult> r = analyzeWithOurReaders(bytes, options, t0)) return *r;
         // One open of the bytes; large images are projected while they decode (stream.h):

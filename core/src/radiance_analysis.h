@@ -13,7 +13,7 @@
 namespace probe::detail {
 
 // nullopt: not a file radiance.h takes (the caller goes to OpenImageIO). Throws Error as
-// analyzeProbe. Not for tolerance > 0 or layout=faces (they need the whole image).
+// analyzeProbe. Not for sun=1 or layout=faces (they need the whole image).
 std::optional<ProbeResult> analyzeRadiance(std::span<const std::uint8_t> bytes,
                                            const ProbeOptions& options);
 

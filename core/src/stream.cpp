@@ -156,8 +156,6 @@ Streamed stream(detail::OiioImage* in, Clock::time_point t0, const StreamOptions
 void checkStreamable(const ProbeOptions& po) {
     if (po.order < 1 || po.order > 2)
         throw Error(ErrorKind::BadParameter, "bad_parameter", "order must be 1 or 2");
-    if (po.tolerance > 0)
-        throw Error(ErrorKind::BadParameter, "bad_parameter", "tolerance needs the whole image");
     if (po.layout == Layout::Faces)
         throw Error(ErrorKind::BadParameter, "bad_parameter",
                     "layout=faces needs six images px nx py ny pz nz");
@@ -167,12 +165,8 @@ ProbeResult resultOf(Streamed s, const ProbeOptions& po) {
     Timings timings;
     timings.decodeMs = s.decodeMs;
     timings.projectMs = s.projectMs;
-    ToleranceResult level;
-    level.projection = std::move(s.projection);
-    level.width = s.width;
-    level.height = s.height;
     const IrradianceErrorReport errors = s.errors;
-    return deriveFromProjection(level, s.choice, s.width, s.height, po, s.counts, timings,
+    return deriveFromProjection(s.projection, s.choice, s.width, s.height, po, s.counts, timings,
                                 [&] { return errors; });
 }
 
@@ -209,8 +203,7 @@ Projection projectFile(const std::string& path, const StreamOptions& options) {
 }
 
 bool streamingPays(const std::string& path, const ProbeOptions& options, std::uint64_t minTexels) {
-    if (options.decode.raw != RawFloat::No || options.layout == Layout::Faces || options.tolerance > 0)
-        return false;
+    if (options.decode.raw != RawFloat::No || options.layout == Layout::Faces) return false;
     const std::vector<std::uint8_t> start = fileStart(path, kHeaderBytes);
     auto large = [&](int width, int height) {
         return width > 0 && height > 0 &&

@@ -30,7 +30,7 @@ json matrix(const glm::dmat4& m) {
     return a;
 }
 
-// The error model, window and tolerance blocks of `stats` (core/error_model.h, window.h).
+// The error model and window blocks of `stats` (core/error_model.h, window.h).
 json errorModel(const ProbeStats& s) {
     const IrradianceErrorReport& e = s.irradianceError;
     json byOrder = json::array();
@@ -73,10 +73,6 @@ json stats(const ProbeStats& s) {
     };
     if (s.irradianceError.normals > 0) out["irradiance_error"] = errorModel(s);
     out["window"] = windowBlock(s);
-    if (s.tolerance > 0)
-        out["tolerance"] = {{"requested", s.tolerance}, {"estimate", s.toleranceEstimate},
-                            {"level", s.toleranceLevel}, {"width", s.projectedWidth},
-                            {"height", s.projectedHeight}};
     return out;
 }
 

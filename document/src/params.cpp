@@ -76,11 +76,12 @@ std::vector<ParamSpec> makeTable() {
         {"window", {"none", "hann", "lanczos", "dering"}, 0, 0, false, "none", "",
          "per-band scaling against ringing (dering: the mildest window with E(n) >= 0)",
          [](RequestParams& p, V v, double) { p.probe.window = *parseWindow(v); }},
-        {"tolerance", {}, 0, 1, false, "0",
-         "a relative coefficient error in [0, 1], e.g. 1e-3 (0: off)",
-         "project the coarsest level whose estimated relative coefficient error is <= this; "
-         "0: full resolution",
-         [](RequestParams& p, V, double t) { p.probe.tolerance = t; }},
+        {"tolerance", {}, 0, 0, false, "0", "0",
+         "removed: any value but 0 (the old default, the full resolution) is refused",
+         [](RequestParams&, V, double) {},
+         "tolerance was removed: the full-resolution projection (the default) was faster and "
+         "more accurate than every tolerance on every probe measured (docs/performance.md); "
+         "leave it out (precision=double for more accuracy)"},
         {"rotate", {}, -360, 360, false, "0",
          "a finite number of degrees in [-360, 360], e.g. 90",
          "turn the environment by this many degrees about +Y of the frame (three.js "
@@ -134,6 +135,10 @@ void apply(RequestParams& p, const ParamSpec& spec, const std::string& value,
     } else if (std::find(spec.values.begin(), spec.values.end(), value) != spec.values.end()) {
         return spec.set(p, value, 0);
     }
+    if (!spec.removed.empty())
+        throw Error(ErrorKind::BadParameter, "bad_parameter",
+                    spelled(spec.key, value, spelling) + " is not taken: " +
+                        std::string(spec.removed));
     const std::string allowed = spec.isNumber() ? std::string(spec.allowed) : joined(spec.values);
     throw Error(ErrorKind::BadParameter, "bad_parameter",
                 spelled(spec.key, value, spelling) + " is not allowed; use " + allowed);
@@ -171,6 +176,14 @@ RequestParams parseParams(const KeyValues& kv, RequestParams base, ParamSpelling
     return base;
 }
 
+RequestParams parseStoredParams(const KeyValues& kv) {
+    RequestParams p;
+    for (const auto& [key, value] : kv)
+        if (const ParamSpec* spec = findParam(key); spec && spec->removed.empty())
+            apply(p, *spec, value, ParamSpelling::Query);
+    return p;
+}
+
 KeyValues paramsToKeyValues(const RequestParams& p) {
     const ProbeOptions& o = p.probe;
     return {
@@ -184,7 +197,8 @@ KeyValues paramsToKeyValues(const RequestParams& p) {
         {"exposure_target", formatNumber(o.exposureTarget)},
         {"normalize", o.normalize ? "1" : "0"},
         {"window", std::string(windowName(o.window))},
-        {"tolerance", formatNumber(o.tolerance)},
+        // Removed; its old default stays in the keys, so that the answers cached before hold.
+        {"tolerance", "0"},
         {"rotate", formatNumber(o.rotateDegrees)},
         {"sun", o.sun ? "1" : "0"},
         {"precision", std::string(precisionName(o.precision))},

@@ -82,14 +82,6 @@ ProbeStats stats(const json& s) {
     out.windowStrength = w.at("strength").get<double>();
     out.minIrradianceBefore = w.at("min_irradiance_before").get<double>();
     out.minIrradianceAfter = w.at("min_irradiance_after").get<double>();
-    if (s.contains("tolerance")) {
-        const json& t = s["tolerance"];
-        out.tolerance = t.at("requested").get<double>();
-        out.toleranceEstimate = t.at("estimate").get<double>();
-        out.toleranceLevel = t.at("level").get<int>();
-        out.projectedWidth = t.at("width").get<int>();
-        out.projectedHeight = t.at("height").get<int>();
-    }
     return out;
 }
 

@@ -1,5 +1,6 @@
 // document/params.h for the parameters that turn the result: `rotate` and `precision` are
-// parsed, refused with the usual words, and enter the cache key only when not the default.
+// parsed, refused with the usual words, and enter the cache key only when not the default;
+// the removed `tolerance` is refused saying so.
 #include "probe/params.h"
 
 #include <gtest/gtest.h>
@@ -72,6 +73,35 @@ TEST(Params, PrecisionEntersTheCanonicalKeyOnlyWhenDouble) {
     EXPECT_EQ(precise, defaults + "&precision=double");
     const RequestParams p = parseParams({{"precision", "double"}, {"sun", "1"}});
     EXPECT_EQ(canonicalParams(parseParams(paramsToKeyValues(p))), canonicalParams(p));
+}
+
+// `tolerance` was removed: its old default 0 is still taken and changes nothing (the cache key
+// included), any other value is refused saying so and what to use; a stored probe's record
+// that holds one is still read.
+TEST(Params, ToleranceWasRemovedAndSaysSo) {
+    const std::string defaults = canonicalParams(parseParams({}));
+    EXPECT_NE(defaults.find("tolerance=0"), std::string::npos) << "the keys cached before hold";
+    EXPECT_EQ(canonicalParams(parseParams({{"tolerance", "0"}})), defaults);
+    for (const char* bad : {"1e-3", "0.01", "1", "-1", "nan", "off", ""}) {
+        const std::string message = refusal({{"tolerance", bad}});
+        EXPECT_NE(message.find("parameter tolerance=" + std::string(bad) +
+                               " is not taken: tolerance was removed"),
+                  std::string::npos)
+            << message;
+        EXPECT_NE(message.find("leave it out"), std::string::npos) << message;
+    }
+    try {
+        parseParams({{"tolerance", "1e-3"}}, {}, ParamSpelling::Flag);
+        ADD_FAILURE() << "--tolerance 1e-3 accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("option --tolerance 1e-3 is not taken"),
+                  std::string::npos)
+            << e.what();
+    }
+    const RequestParams stored = parseStoredParams({{"order", "1"}, {"tolerance", "1e-3"}});
+    EXPECT_EQ(stored.probe.order, 1);
+    EXPECT_EQ(canonicalParams(stored), canonicalParams(parseParams({{"order", "1"}})));
+    EXPECT_THROW(parseStoredParams({{"order", "9"}}), Error);
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 // parseProbeDocument is the inverse of probeDocument: real results (analyzeImage over several
-// option sets: both frames, both orders, a window, a tolerance, normalisation, no error model,
-// double precision)
+// option sets: both frames, both orders, windows, normalisation, no error model, double
+// precision)
 // written, read back and written again give the same JSON, field for field; and what is not
 // a probe document is refused.
 #include "probe/parse_probe_document.h"
@@ -37,7 +37,8 @@ TEST(ParseProbeDocument, IsTheInverseOfProbeDocument) {
     cases[1].frame = probe::Frame::Paper;
     cases[2].order = 1;
     cases[3].window = probe::Window::Hann;
-    cases[4].tolerance = 0.01;
+    cases[4].window = probe::Window::Dering;
+    cases[4].order = 1;
     cases[5].normalize = true;
     cases[5].errorModel = false;
     cases[5].exposureStatistic = probe::ExposureStatistic::P95;

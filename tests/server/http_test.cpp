@@ -291,6 +291,30 @@ TEST_F(Server, PrecisionDoubleIsComputedAndCachedApart) {
                      .contains("precision"));
 }
 
+// The removed tolerance: any value but 0 is 400 bad_parameter saying it was removed, on an
+// upload and on a stored probe; tolerance=0 is the default answer from the same cache entry.
+TEST_F(Server, RemovedToleranceIsRefusedSayingSo) {
+    auto& s = start();
+    auto c = s.client();
+    const std::string hdr = makeHdr(64, 32, 33);
+    auto refused = post(s, hdr, "?tolerance=1e-3");
+    expectError(refused, 400, "bad_parameter");
+    EXPECT_NE(body(refused)["error"]["message"].get<std::string>().find(
+                  "parameter tolerance=1e-3 is not taken: tolerance was removed"),
+              std::string::npos)
+        << refused->body;
+    auto up = post(s, hdr);
+    ASSERT_TRUE(up);
+    ASSERT_EQ(up->status, 201) << "the refused upload stored nothing: " << up->body;
+    const std::string id = body(up)["id"];
+    expectError(c->Get(("/v1/probes/" + id + "?tolerance=0.5").c_str()), 400, "bad_parameter");
+    auto zero = c->Get(("/v1/probes/" + id + "?tolerance=0").c_str());
+    ASSERT_TRUE(zero);
+    EXPECT_EQ(zero->status, 200);
+    EXPECT_EQ(zero->get_header_value("X-Probe-Cache"), "memory");
+    EXPECT_EQ(body(zero)["coefficients"], body(up)["coefficients"]);
+}
+
 TEST_F(Server, MultipartProbeFieldAndSixFaces) {
     auto& s = start();
     const std::string hdr = makeHdr(64, 32, 3);

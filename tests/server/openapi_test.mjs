@@ -162,6 +162,13 @@ async function main() {
     if (JSON.stringify(params.sun?.enum) !== '["0","1"]') fail(`sun's values: ${JSON.stringify(params.sun)}`);
     if (JSON.stringify(params.precision?.enum) !== '["float","double"]' || params.precision?.default !== 'float')
       fail(`precision's values: ${JSON.stringify(params.precision)}`);
+    // The removed tolerance: described as deprecated, saying so; a value is refused.
+    const tolerance = doc.value.paths['/v1/probes'].post.parameters.find((p) => p.name === 'tolerance');
+    if (tolerance?.deprecated !== true || !tolerance.description.includes('removed') || tolerance.schema.maximum !== 0)
+      fail(`tolerance is not described as removed: ${JSON.stringify(tolerance)}`);
+    const removed = await check(base, 'POST', '/v1/probes', '/v1/probes?tolerance=1e-3', { body: pfm(11), headers: oct, expect: 400 });
+    if (removed.value?.error?.code !== 'bad_parameter' || !removed.value.error.message.includes('tolerance was removed'))
+      fail(`tolerance=1e-3: ${JSON.stringify(removed.value)}`);
     if (!doc.value.components.securitySchemes?.bearerToken || doc.value.components.securitySchemes.bearerToken.scheme !== 'bearer')
       fail('no bearer security scheme for --api-token');
     await check(base, 'POST', '/v1/probes', '/v1/probes', { body: Buffer.alloc(2 << 20, 7), headers: oct, expect: 413 });

@@ -816,12 +816,13 @@ test('the result panels read well: labelled rows, tuples, errors with units, not
   await checkPanelsFit(page, `${NARROW.width} px`);
   assert.deepEqual(page.errors, []);
   await page.close();
-  // Blocks the page's upload never asks for (tolerance=), and keys stats-rows.js does not know.
+  // Keys stats-rows.js does not know (a block of an older document, future ones): generic rows.
   const { statsRows } = await import(pathToFileURL(path.join(REPO, 'web', 'stats-rows.js')).href);
   const rows = statsRows({ ...doc.stats, tolerance: { requested: 1e-3, estimate: 4.2e-4, level: 2, width: 512, height: 256 },
     future_block: { a: 1, b: [1, 2] }, future_list: [{ x: 1 }] });
   const text = rows.map((r) => `${r.label} ${r.value ?? ''}`);
-  assert.ok(text.includes('requested 0.1 %') && text.includes('projected 512 × 256 texels'), text.join('; '));
+  assert.ok(text.includes('tolerance requested 0.001, estimate 0.00042, level 2, width 512, height 256') &&
+    text.includes('future block a 1, b (1, 2)'), text.join('; '));
   assert.deepEqual(text.filter((s) => s.includes('{') || s.includes('[object')), []);
 });
 

@@ -1,6 +1,5 @@
 // How good is the SH approximation for this probe? (The paper's central claim, 9 coefficients
-// are enough for diffuse lighting, measured on the user's own probe.) And how coarse may the
-// input be for a wanted coefficient accuracy?
+// are enough for diffuse lighting, measured on the user's own probe.)
 //
 //  - boxDownsample: an energy-preserving box filter in the probe's own layout. A k x k block
 //    of texels is exactly one texel of the k-times coarser image of the same layout, and exact
@@ -10,14 +9,10 @@
 //    a small box-filtered copy (about 64 x 32 equirect, 64 x 64 disc, 6 x 24 x 24 cube texels),
 //    against the order-0..4 SH irradiance of the same copy, at 64 Fibonacci normals; errors
 //    of Rec. 709 luminance, relative to the mean brute-force irradiance over those normals.
-//  - projectWithTolerance: projects the coarsest 2^k level whose estimated coefficient error is
-//    within a tolerance; estimate = (4/3) max|L(level k) - L(level k-1)| / max|L| (the error of
-//    a midpoint-direction projection falls ~4x per halving of the texel size).
 #pragma once
 
 #include <array>
 #include <memory>
-#include <optional>
 #include <vector>
 
 #include "probe/coefficients.h"
@@ -73,15 +68,5 @@ IrradianceErrorReport irradianceErrorsOfCopy(const Image& copy, const std::vecto
 
 // Relative coefficient difference max_{k,c} |a - b| / max_{k,c} |b| (orders as in b).
 double relativeCoefficientError(const RadianceSH& a, const RadianceSH& b);
-
-struct ToleranceResult {
-    Projection projection;  // of the level used
-    int level = 0;          // 0: full resolution; k: downsampled by 2^k
-    int width = 0, height = 0;
-    double estimate = 0.0;  // estimated relative coefficient error of that level
-};
-
-ToleranceResult projectWithTolerance(const Image& image, Layout layout, double tolerance,
-                                     const ProjectOptions& options);
 
 }  // namespace probe

@@ -30,8 +30,6 @@ struct ProbeOptions {
     double exposureTarget = kMiddleGrey;
     bool normalize = false;  // scale the coefficients by the auto exposure's 2^EV
     Window window = Window::None;  // `window`: per-band scaling against ringing (window.h)
-    double tolerance = 0.0;        // `tolerance`: > 0 projects the coarsest box-filtered level
-                                   // whose estimated coefficient error is within it
     bool errorModel = true;        // compute stats.irradianceError (error_model.h)
     double rotateDegrees = 0.0;    // `rotate`: the environment turned about +Y of `frame` by
                                    // rotationAboutY (sh_rotation.h), applied to the coefficients
@@ -59,10 +57,6 @@ struct ProbeStats {
     std::array<double, kMaxOrder + 1> windowFactors{1, 1, 1, 1, 1};
     double windowStrength = 0.0;
     double minIrradianceBefore = 0.0, minIrradianceAfter = 0.0;
-    // tolerance mode: the level projected (0: full resolution), its size, the estimate.
-    double tolerance = 0.0;
-    int toleranceLevel = 0, projectedWidth = 0, projectedHeight = 0;
-    double toleranceEstimate = 0.0;
 };
 
 // `sun=1`: the extracted light and the residual SH in the result's frame, with `rotate`,
@@ -118,7 +112,7 @@ ProbeResult analyzeImage(const Image& image, const ProbeOptions& options);
 // The derived forms and stats from a projection already made (the pipeline after `project`;
 // streaming decoders call it): frame, window, exposure, irradiance, matrices, stats; the error
 // model from `errorModel` when options.errorModel. width, height: of the projected input.
-ProbeResult deriveFromProjection(const ToleranceResult& level, LayoutChoice choice, int width,
+ProbeResult deriveFromProjection(const Projection& projection, LayoutChoice choice, int width,
                                  int height, const ProbeOptions& options, const PixelCounts& counts,
                                  Timings timings,
                                  const std::function<IrradianceErrorReport()>& errorModel);

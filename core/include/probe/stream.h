@@ -3,7 +3,7 @@
 // tables, one band, the error model's small copy): an 8192 x 4096 float equirect needs
 // ~40 MiB instead of the 400 MiB of its decoded pixels. Results are bit-identical to
 // analyzeProbe on the same bytes (same chunks of rows, same box filter).
-// Not for: six face files, raw .float, tolerance=EPS (needs the whole image); the caller
+// Not for: six face files or raw .float; the caller
 // decodes those whole. For local files (probe-sh): a Radiance, OpenEXR or PFM file is read into
 // memory and analysed as an upload (analyzeProbe: our readers by row blocks, no float image;
 // those they leave stream from memory), so OpenImageIO is not loaded for them; any other file

@@ -24,6 +24,9 @@ struct ParamSpec {
     std::string_view description;
     // Sets the parsed value: `value` is one of `values`, or `number` is in the range.
     void (*set)(RequestParams& params, std::string_view value, double number) = nullptr;
+    // A parameter that was removed: why, and what to use instead. Its old default is still taken
+    // (and changes nothing); any other value is refused with this text.
+    std::string_view removed = {};
 
     bool isNumber() const { return values.empty(); }
 };

@@ -10,8 +10,8 @@
 //   exposure_target number > 0    the value it maps to                         (default 0.18)
 //   normalize       0|1           scale the coefficients by the auto exposure  (default 0)
 //   window    none|hann|lanczos|dering  per-band scaling against ringing (window.h) (default none)
-//   tolerance EPS >= 0  project the coarsest box-filtered level whose estimated relative
-//             coefficient error is <= EPS (error_model.h); 0 = full resolution (default 0)
+//   tolerance removed: 0 (the old default) is taken and changes nothing, any other value is
+//             refused (it was slower and less accurate than the default: docs/performance.md)
 //   rotate    DEG in [-360, 360]  turn the environment about +Y of `frame` by three.js's
 //             makeRotationY(DEG pi/180): E_rot(n) = E(R^-1 n), exact per band (sh_rotation.h)
 //             (default 0)
@@ -49,6 +49,11 @@ enum class ParamSpelling { Query, Flag };
 // naming the key, the value and the allowed values.
 RequestParams parseParams(const KeyValues& kv, RequestParams base = {},
                           ParamSpelling spelling = ParamSpelling::Query);
+
+// A stored probe's parameters (paramsToKeyValues) read back: those of a removed parameter are
+// dropped, not refused, so that a probe stored with one stays readable (answered without it).
+// Throws as parseParams for a value no longer valid otherwise.
+RequestParams parseStoredParams(const KeyValues& kv);
 
 // Whether `key` is one of the parameters above (probe-sh turns them into options).
 bool isParamKey(std::string_view key);

@@ -36,7 +36,11 @@ ParameterSpec fromTable(const ParamSpec& spec) {
         for (std::string_view v : spec.values) e.push_back(v);
         schema = {{"type", "string"}, {"enum", e}, {"default", spec.defaultValue}};
     }
-    return query(std::string(spec.key), std::move(schema), std::string(spec.description));
+    ParameterSpec p = query(std::string(spec.key), std::move(schema),
+                            spec.removed.empty() ? std::string(spec.description)
+                                                 : std::string(spec.removed));
+    p.deprecated = !spec.removed.empty();
+    return p;
 }
 
 }  // namespace

@@ -17,6 +17,7 @@ struct ParameterSpec {
     nlohmann::json schema;
     std::string description;
     bool required = false;
+    bool deprecated = false;  // a removed parameter, described so that its refusal is clear
 };
 
 // layout, order, frame, ... format: what POST /v1/probes and GET /v1/probes/{id} take.

@@ -189,11 +189,13 @@ json uploadBody() {
 }
 
 json parameter(const ParameterSpec& p) {
-    return {{"name", p.name},
-            {"in", p.in},
-            {"required", p.required},
-            {"schema", p.schema},
-            {"description", p.description}};
+    json out = {{"name", p.name},
+                {"in", p.in},
+                {"required", p.required},
+                {"schema", p.schema},
+                {"description", p.description}};
+    if (p.deprecated) out["deprecated"] = true;
+    return out;
 }
 
 json content(const ResponseSpec& r, const std::string& operationId) {

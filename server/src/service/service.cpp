@@ -253,7 +253,7 @@ ProbeService::StoredProbe ProbeService::loadProbe(const std::string& id, bool ne
         auto j = nlohmann::json::parse(*meta);
         KeyValues kv;
         for (const auto& [k, v] : j.at("params").items()) kv.emplace_back(k, v.get<std::string>());
-        stored.params = parseParams(kv);
+        stored.params = parseStoredParams(kv);
         stored.partSizes = j.at("parts").get<std::vector<std::size_t>>();
     } catch (const std::exception&) {
         cache_.erase(metaKey(id));
