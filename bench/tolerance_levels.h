@@ -39,7 +39,8 @@ inline ToleranceLevel projectWithinTolerance(const Image& image, Layout layout, 
         return *projected[k];
     };
     for (std::size_t k = levels.size() - 1; k >= 1; --k) {
-        const double estimate = 2.0 * relativeCoefficientError(get(k).radiance, get(k - 1).radiance);
+        const double estimate =
+            2.0 * relativeCoefficientError(get(k).radiance, get(k - 1).radiance);
         if (estimate <= eps) return {get(k), int(k), levels[k].width, levels[k].height, estimate};
     }
     return {get(0), 0, image.width, image.height, 0.0};

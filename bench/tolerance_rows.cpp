@@ -7,6 +7,8 @@
 //    request as analyzeProbe made it: decodeImage of the bytes (the whole image: tolerance
 //    never took the fused readers), the pyramid, and the error model on the whole image
 //    (irradianceErrors); the derived forms, a few microseconds and the same in both, left out.
+//    A lower estimate: the library's own path took up to 2x as long (bench/out/tolerance.md,
+//    run before its removal with it as a column).
 // Errors: max over coefficients and channels of |L - L_ref| / max |L_ref| (order 2), against
 // the double per-texel oracle (GeometrySource::PerTexel) of the full-resolution pixels; for the
 // 8k image against the double-lane tables (which agree with that oracle to ~1e-14 on equirects:
@@ -109,12 +111,14 @@ void toleranceRows(const std::string& sharedProbes, const std::string& webProbes
         std::printf("(%s is absent: only web/probes)\n\n", sharedProbes.c_str());
     const int allRuns = quick ? 3 : 9;
     std::printf(
-        "Medians of %d interleaved runs (at most 5 above 4 Mtexels). request: analyzeProbe of the bytes (default options); "
-        "projection: of the decoded image; tolerance: decodeImage + the pyramid "
+        "Medians of %d interleaved runs (at most 5 above 4 Mtexels). default request: "
+        "analyzeProbe of the bytes, default options; default projection: project() of the "
+        "decoded image; pyramid: the tolerance pyramid of the decoded image "
         "(bench/tolerance_levels.h); tolerance request: decodeImage + the pyramid + the error "
-        "model on the whole image, as analyzeProbe did with tolerance=EPS. error: of the coefficients against the double "
-        "per-texel oracle of the full-resolution pixels (8k: double-lane tables), relative to "
-        "the largest. faster: the tolerance request under the default request.\n\n",
+        "model on the whole image, as analyzeProbe did with tolerance=EPS. error: of the "
+        "coefficients against the double per-texel oracle of the full-resolution pixels (8k: "
+        "double-lane tables), relative to the largest. faster: the tolerance request under the "
+        "default request.\n\n",
         allRuns);
     std::printf(
         "| probe | size | layout | default request ms | default projection ms | default error | "
@@ -154,7 +158,8 @@ void toleranceRows(const std::string& sharedProbes, const std::string& webProbes
             });
         }
         // Fewer runs of the largest images: their pyramids take seconds.
-        const int runs = std::uint64_t(image.width) * image.height > (1u << 22) ? std::min(allRuns, 5) : allRuns;
+        const int runs =
+            std::uint64_t(image.width) * image.height > (1u << 22) ? std::min(allRuns, 5) : allRuns;
         const std::vector<double> ms = interleaved(runs, work);
         const double defaultError = relativeCoefficientError(defaultL, reference);
         for (int e = 0; e < kEpsCount; ++e) {
@@ -164,16 +169,16 @@ void toleranceRows(const std::string& sharedProbes, const std::string& webProbes
             const bool wins = request < ms[0];
             faster += wins;
             ++rows;
-            std::printf("| %s | %dx%d | %s | %.2f | %.2f | %.1e | %.0e | %d (%dx%d) | %.1e | %.2f | "
-                        "%.2f | %.1e | %s |\n",
-                        in.name.c_str(), image.width, image.height,
-                        std::string(layoutName(layout)).c_str(), ms[0], ms[1], defaultError,
-                        kEpsilons[e], t.level, t.width, t.height, t.estimate, pyramid, request,
-                        error, wins ? "**yes**" : "no");
+            std::printf(
+                "| %s | %dx%d | %s | %.2f | %.2f | %.1e | %.0e | %d (%dx%d) | %.1e | %.2f | "
+                "%.2f | %.1e | %s |\n",
+                in.name.c_str(), image.width, image.height, std::string(layoutName(layout)).c_str(),
+                ms[0], ms[1], defaultError, kEpsilons[e], t.level, t.width, t.height, t.estimate,
+                pyramid, request, error, wins ? "**yes**" : "no");
         }
     }
-    std::printf("\n%d of %d rows: the tolerance request faster than the default request.\n",
-                faster, rows);
+    std::printf("\n%d of %d rows: the tolerance request faster than the default request.\n", faster,
+                rows);
 }
 
 }  // namespace probe::bench

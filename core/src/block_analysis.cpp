@@ -108,8 +108,8 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
         errors.millis += copyCpu * share;
     }
     const double errorMs = msSince(t0) + copyCpu * share;
-    ProbeResult r =
-        deriveFromProjection(projection, choice, w, h, options, counts, timings, [&] { return errors; });
+    ProbeResult r = deriveFromProjection(projection, choice, w, h, options, counts, timings,
+                                         [&] { return errors; });
     r.timings.deriveMs += errorMs;
     return r;
 }

@@ -29,8 +29,9 @@ struct RowBlockSource {
     bool finiteNonNegative = false;
 };
 
-// analyzeProbe of the source (not for sun=1 or layout=faces: they need the whole image). `timings.decodeMs` holds the time spent before (header, scan). Throws what
-// the source throws, or Error as analyzeProbe.
+// analyzeProbe of the source (not for sun=1 or layout=faces: they need the whole image).
+// `timings.decodeMs` holds the time spent before (header, scan). Throws what the source throws,
+// or Error as analyzeProbe.
 ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& options,
                           Timings timings);
 

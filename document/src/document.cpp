@@ -166,7 +166,8 @@ json probeDocument(const ProbeResult& r, const std::string& id) {
     json doc = documentFields(r, id);
     if (r.rotateDegrees != 0.0) doc["rotation"] = rotationBlock(r.rotateDegrees);
     // Only when asked for: a default document stays what it was (no field: float).
-    if (r.precision != SumPrecision::Float) doc["precision"] = std::string(precisionName(r.precision));
+    if (r.precision != SumPrecision::Float)
+        doc["precision"] = std::string(precisionName(r.precision));
     if (r.sun) {
         doc["sun"] = sunBlock(*r.sun);
         doc["residual"] = residualBlock(*r.sun);

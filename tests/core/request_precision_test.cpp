@@ -4,10 +4,9 @@
 // coefficients are those of project() of the decoded image with the same precision, bit for
 // bit, and precision=double agrees with the double texel-integrating oracle
 // (GeometrySource::PerTexel) to 1e-12 of the largest coefficient, the float default to ~1e-7.
-#include <gtest/gtest.h>
-
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
 
 #include <algorithm>
 #include <bit>
@@ -105,10 +104,12 @@ double relativeError(const probe::RadianceSH& a, const probe::RadianceSH& b) {
     return worst / scale;
 }
 
-void expectSameBits(const probe::RadianceSH& a, const probe::RadianceSH& b, const std::string& what) {
+void expectSameBits(const probe::RadianceSH& a, const probe::RadianceSH& b,
+                    const std::string& what) {
     ASSERT_EQ(a.L.size(), b.L.size()) << what;
     for (std::size_t k = 0; k < a.L.size(); ++k)
-        for (int c = 0; c < 3; ++c) EXPECT_EQ(a.L[k][c], b.L[k][c]) << what << " k " << k << " c " << c;
+        for (int c = 0; c < 3; ++c)
+            EXPECT_EQ(a.L[k][c], b.L[k][c]) << what << " k " << k << " c " << c;
 }
 
 // Whether checkPath holds the result to the oracle's bounds too. The disc and cube layouts'
@@ -128,7 +129,8 @@ void checkPath(const std::string& what, const Image& decoded, Layout layout, Ana
         EXPECT_EQ(r.precision, precision) << what;
         const probe::Projection direct =
             project(decoded, layout, projection(precision, probe::GeometrySource::Tables));
-        expectSameBits(r.radiance, direct.radiance, what + " " + std::string(precisionName(precision)));
+        expectSameBits(r.radiance, direct.radiance,
+                       what + " " + std::string(precisionName(precision)));
         errors[precision == SumPrecision::Double] = relativeError(r.radiance, oracle.radiance);
     }
     std::printf("%-44s float %.1e, double %.1e of the largest coefficient\n", what.c_str(),
@@ -208,16 +210,16 @@ TEST(RequestPrecision, SixFacesProjectWithIt) {
     const Image strip = probe::assembleFaces(
         {&decoded[0], &decoded[1], &decoded[2], &decoded[3], &decoded[4], &decoded[5]});
     for (SumPrecision precision : {SumPrecision::Float, SumPrecision::Double}) {
-        const probe::ProbeResult r = probe::analyzeFaces(
-            {span(faces[0]), span(faces[1]), span(faces[2]), span(faces[3]), span(faces[4]),
-             span(faces[5])},
-            request(precision));
+        const probe::ProbeResult r =
+            probe::analyzeFaces({span(faces[0]), span(faces[1]), span(faces[2]), span(faces[3]),
+                                 span(faces[4]), span(faces[5])},
+                                request(precision));
         EXPECT_EQ(r.precision, precision);
-        expectSameBits(r.radiance,
-                       project(strip, Layout::Strip,
-                               projection(precision, probe::GeometrySource::Tables))
-                           .radiance,
-                       "faces " + std::string(precisionName(precision)));
+        expectSameBits(
+            r.radiance,
+            project(strip, Layout::Strip, projection(precision, probe::GeometrySource::Tables))
+                .radiance,
+            "faces " + std::string(precisionName(precision)));
     }
 }
 
@@ -229,8 +231,10 @@ TEST(RequestPrecision, RealEquirectProbesMeetTheOracle) {
         paths.push_back(std::string(PROBE_SOURCE_DIR) + "/web/probes/" + name + ".hdr");
     const std::string shared = probe_test::sharedProbesDir();
     const std::string big = shared + "/polyhaven/rooitou_park_1k.hdr";
-    if (!shared.empty() && std::filesystem::exists(big)) paths.push_back(big);
-    else std::printf("SKIPPED the 1024 x 512 rooitou_park_1k.hdr: no %s\n", big.c_str());
+    if (!shared.empty() && std::filesystem::exists(big))
+        paths.push_back(big);
+    else
+        std::printf("SKIPPED the 1024 x 512 rooitou_park_1k.hdr: no %s\n", big.c_str());
     for (const std::string& path : paths) {
         const Bytes bytes = probe_test::readFileBytes(path);
         const Image decoded = probe::decodeImage(span(bytes), {}).image;
