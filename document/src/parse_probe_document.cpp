@@ -82,14 +82,6 @@ ProbeStats stats(const json& s) {
     out.windowStrength = w.at("strength").get<double>();
     out.minIrradianceBefore = w.at("min_irradiance_before").get<double>();
     out.minIrradianceAfter = w.at("min_irradiance_after").get<double>();
-    if (s.contains("tolerance")) {
-        const json& t = s["tolerance"];
-        out.tolerance = t.at("requested").get<double>();
-        out.toleranceEstimate = t.at("estimate").get<double>();
-        out.toleranceLevel = t.at("level").get<int>();
-        out.projectedWidth = t.at("width").get<int>();
-        out.projectedHeight = t.at("height").get<int>();
-    }
     return out;
 }
 
@@ -157,6 +149,9 @@ ParsedProbeDocument parseProbeDocument(const json& d) {
         r.exposure.scale = std::exp2(r.exposure.ev);
         r.normalizationScale = e.at("normalization_scale").get<double>();
         if (d.contains("rotation")) r.rotateDegrees = d["rotation"].at("degrees").get<double>();
+        if (d.contains("precision"))
+            r.precision = named(parsePrecision(d["precision"].get<std::string>()), d["precision"],
+                                "precision");
         if (d.contains("residual")) r.sun = sunReport(d, r.order);
         const json& t = d.at("timings_ms");
         r.timings = {t.at("decode").get<double>(), t.at("project").get<double>(),
