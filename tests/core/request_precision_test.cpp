@@ -112,15 +112,10 @@ void expectSameBits(const probe::RadianceSH& a, const probe::RadianceSH& b,
             EXPECT_EQ(a.L[k][c], b.L[k][c]) << what << " k " << k << " c " << c;
 }
 
-// Whether checkPath holds the result to the oracle's bounds too. The disc and cube layouts'
-// tables hold float basis values today (about 2e-8 in double lanes): for them only the bits.
-enum class Oracle { Bounds, BitsOnly };
-
 // One path of analyzeProbe on `bytes` (`analyze`), for both precisions: the same bits as
 // project() of `decoded` with that precision, and within the bounds of the oracle.
 template <class Analyze>
-void checkPath(const std::string& what, const Image& decoded, Layout layout, Analyze analyze,
-               Oracle bounds = Oracle::Bounds) {
+void checkPath(const std::string& what, const Image& decoded, Layout layout, Analyze analyze) {
     const probe::Projection oracle =
         project(decoded, layout, projection(SumPrecision::Double, probe::GeometrySource::PerTexel));
     double errors[2] = {0, 0};
@@ -135,7 +130,6 @@ void checkPath(const std::string& what, const Image& decoded, Layout layout, Ana
     }
     std::printf("%-44s float %.1e, double %.1e of the largest coefficient\n", what.c_str(),
                 errors[0], errors[1]);
-    if (bounds == Oracle::BitsOnly) return;
     EXPECT_LT(errors[0], 2e-7) << what;
     EXPECT_LE(errors[1], 1e-12) << what;
 }
@@ -192,12 +186,11 @@ TEST(RequestPrecision, StreamedWholeImageAndRawPathsProjectWithIt) {
             o.decode = rawDecode;
             o.layout = Layout::Angular;
             return analyzeBytes(raw, o);
-        },
-        Oracle::BitsOnly);
+        });
 }
 
-// Six faces (analyzeFaces): the same bits as project() of the strip they assemble into. Their
-// accuracy against the oracle is the cube tables' own (projection_tables_test).
+// Six faces (analyzeFaces): the same bits as project() of the strip they assemble into, and
+// within the oracle's bounds.
 TEST(RequestPrecision, SixFacesProjectWithIt) {
     std::vector<Bytes> faces;
     std::vector<Image> decoded;
@@ -209,18 +202,33 @@ TEST(RequestPrecision, SixFacesProjectWithIt) {
     }
     const Image strip = probe::assembleFaces(
         {&decoded[0], &decoded[1], &decoded[2], &decoded[3], &decoded[4], &decoded[5]});
-    for (SumPrecision precision : {SumPrecision::Float, SumPrecision::Double}) {
-        const probe::ProbeResult r =
-            probe::analyzeFaces({span(faces[0]), span(faces[1]), span(faces[2]), span(faces[3]),
-                                 span(faces[4]), span(faces[5])},
-                                request(precision));
-        EXPECT_EQ(r.precision, precision);
-        expectSameBits(
-            r.radiance,
-            project(strip, Layout::Strip, projection(precision, probe::GeometrySource::Tables))
-                .radiance,
-            "faces " + std::string(precisionName(precision)));
+    checkPath("six 16x16 faces (exr)", strip, Layout::Strip, [&](probe::ProbeOptions o) {
+        return probe::analyzeFaces({span(faces[0]), span(faces[1]), span(faces[2]), span(faces[3]),
+                                    span(faces[4]), span(faces[5])},
+                                   o);
+    });
+}
+
+// Debevec's Grace Cathedral cube faces (six 256x256 half EXR faces, ../shared/probes): double
+// within 1e-12 of the oracle, float within 2e-7.
+TEST(RequestPrecision, GraceCubeFacesMeetTheOracle) {
+    const std::string shared = probe_test::sharedProbesDir();
+    const std::string dir = shared + "/debevec/grace_cube";
+    if (shared.empty() || !std::filesystem::exists(dir + "/px.exr"))
+        GTEST_SKIP() << "no " << dir << ": the grace cube faces are in ../shared/probes";
+    std::vector<Bytes> faces;
+    std::vector<Image> decoded;
+    for (const char* name : {"px", "nx", "py", "ny", "pz", "nz"}) {
+        faces.push_back(probe_test::readFileBytes(dir + "/" + name + ".exr"));
+        decoded.push_back(probe::decodeImage(span(faces.back()), {}).image);
     }
+    const Image strip = probe::assembleFaces(
+        {&decoded[0], &decoded[1], &decoded[2], &decoded[3], &decoded[4], &decoded[5]});
+    checkPath("grace cube faces 6x256x256", strip, Layout::Strip, [&](probe::ProbeOptions o) {
+        return probe::analyzeFaces({span(faces[0]), span(faces[1]), span(faces[2]), span(faces[3]),
+                                    span(faces[4]), span(faces[5])},
+                                   o);
+    });
 }
 
 // The real probes: the page's four (web/probes, always here) and Poly Haven's rooitou_park
