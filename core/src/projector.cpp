@@ -95,7 +95,15 @@ void Projector::addRows(int y0, int count, const float* rgb) {
         }
     };
     int threads = rows.options.threads;
-    if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    if (threads <= 0) {
+        // One thread per hardware thread, but not for less work than a thread's start costs
+        // (~0.1 ms; several ms where the other cores are busy): a small probe stays on the
+        // calling thread. The chunks, and so the result, are the same either way.
+        constexpr std::size_t kTexelsPerThread = std::size_t(1) << 17;
+        const std::size_t texels = std::size_t(count) * std::size_t(rows.w);
+        threads = int(std::max(1u, std::thread::hardware_concurrency()));
+        threads = int(std::min<std::size_t>(std::size_t(threads), std::max<std::size_t>(1, texels / kTexelsPerThread)));
+    }
     threads = std::min(threads, n);
     std::vector<std::thread> pool;
     for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
