@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -51,11 +52,27 @@ std::string readFile(const std::string& path) {
         unreadable(path, err);
     }
     // One read of the whole size where the file says it (a regular file), else until the end.
+    // A full buffer grows only when a small read past it finds more (a file that grew), so a
+    // regular file is read into one buffer of its size.
     std::string bytes;
     bytes.resize(S_ISREG(st.st_mode) ? std::size_t(st.st_size) : 0);
     std::size_t have = 0;
     for (;;) {
-        if (have == bytes.size()) bytes.resize(std::max<std::size_t>(bytes.size() * 2, 1 << 16));
+        if (have == bytes.size()) {
+            char more[4096];
+            const ssize_t n = ::read(fd, more, sizeof more);
+            if (n < 0 && errno == EINTR) continue;
+            if (n < 0) {
+                const int err = errno;
+                ::close(fd);
+                unreadable(path, err);
+            }
+            if (n == 0) break;
+            bytes.resize(std::max<std::size_t>(bytes.size() * 2, 1 << 16));
+            std::memcpy(bytes.data() + have, more, std::size_t(n));
+            have += std::size_t(n);
+            continue;
+        }
         const ssize_t n = ::read(fd, bytes.data() + have, bytes.size() - have);
         if (n < 0 && errno == EINTR) continue;
         if (n < 0) {
@@ -99,8 +116,11 @@ Analysis analyze(const ProbeInput& input, const RequestParams& params) {
     Analysis a;
     const bool faces = input.files.size() == 6;
     // Large single images: project while decoding by scanlines, memory bounded (stream.h).
-    // sun=1 reads the sun's texels and the sky around them: the image stays in memory.
+    // sun=1 reads the sun's texels and the sky around them: the image stays in memory. Only a
+    // regular file is looked at first: a pipe's header, once read, would be gone.
+    std::error_code ec;
     if (!faces && !input.fromStdin && !params.probe.sun &&
+        std::filesystem::is_regular_file(input.files[0], ec) &&
         streamingPays(input.files[0], params.probe)) {
         StreamOptions so;
         so.probe = params.probe;

@@ -305,5 +305,19 @@ text = tty.decode(errors="replace")
 check("6/6 probes" in text and "/s" in text and "left" in text and "6 probes, 1 failed" in text,
       f"progress bar on a terminal: {text[-120:]!r}")
 
+# A path that is a pipe (a FIFO, /dev/stdin from a pipe, bash's <(...)): read once, to its end.
+import threading
+fifo = os.path.join(work, "probe.fifo")
+os.mkfifo(fifo)
+def feed():
+    with open(fifo, "wb") as f:
+        f.write(open(const, "rb").read())
+writer = threading.Thread(target=feed)
+writer.start()
+code, out, err = run(fifo)
+writer.join()
+check(code == 0 and json.loads(out)["coefficients"] == json.loads(run(const)[1])["coefficients"],
+      f"a FIFO's bytes are read once, whole: the file's coefficients ({err.strip()[:80]})")
+
 print(f"{len(failures)} failure(s)")
 sys.exit(1 if failures else 0)
