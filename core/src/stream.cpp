@@ -46,6 +46,7 @@ std::vector<std::uint8_t> fileStart(const std::string& path, std::size_t bytes) 
 }
 
 constexpr std::size_t kHeaderBytes = std::size_t(1) << 20;
+constexpr std::size_t kFirstHeaderBytes = std::size_t(1) << 16;
 
 // Whether a file is one of the formats our readers know (Radiance, OpenEXR, PFM): such a file
 // is read into memory and analysed as an upload is (probe.h), never by OpenImageIO by name.
@@ -204,13 +205,16 @@ Projection projectFile(const std::string& path, const StreamOptions& options) {
 
 bool streamingPays(const std::string& path, const ProbeOptions& options, std::uint64_t minTexels) {
     if (options.decode.raw != RawFloat::No || options.layout == Layout::Faces) return false;
-    const std::vector<std::uint8_t> start = fileStart(path, kHeaderBytes);
     auto large = [&](int width, int height) {
         return width > 0 && height > 0 &&
                std::uint64_t(width) * std::uint64_t(height) >= minTexels;
     };
+    // The first 64 KiB hold the header of nearly every file; an OpenEXR header with large
+    // attributes gets the first MiB.
+    std::vector<std::uint8_t> start = fileStart(path, kFirstHeaderBytes);
     if (ourFormat(start)) {
-        const auto size = ourSize(start);
+        auto size = ourSize(start);
+        if (!size && start.size() == kFirstHeaderBytes) size = ourSize(fileStart(path, kHeaderBytes));
         return size && large(size->first, size->second);
     }
     std::string why;
