@@ -30,19 +30,19 @@ namespace {
                 "cannot read " + path + ": " + std::generic_category().message(err));
 }
 
-std::span<const std::uint8_t> asBytes(const std::string& s) {
+std::span<const std::uint8_t> asBytes(const FileBytes& s) {
     return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
 }
 
-std::string readStdin() {
+FileBytes readStdin() {
     std::string bytes((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
     if (std::cin.bad()) unreadable("standard input", errno ? errno : EIO);
-    return bytes;
+    return FileBytes(std::string_view(bytes));
 }
 
 }  // namespace
 
-std::string readFile(const std::string& path) {
+FileBytes readFile(const std::string& path) {
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) unreadable(path, errno);
     struct stat st {};
@@ -54,8 +54,7 @@ std::string readFile(const std::string& path) {
     // One read of the whole size where the file says it (a regular file), else until the end.
     // A full buffer grows only when a small read past it finds more (a file that grew), so a
     // regular file is read into one buffer of its size.
-    std::string bytes;
-    bytes.resize(S_ISREG(st.st_mode) ? std::size_t(st.st_size) : 0);
+    FileBytes bytes(S_ISREG(st.st_mode) ? std::size_t(st.st_size) : 0);
     std::size_t have = 0;
     for (;;) {
         if (have == bytes.size()) {

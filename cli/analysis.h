@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "file_bytes.h"
 #include "inputs.h"
 #include "probe/params.h"
 #include "probe/probe.h"
@@ -14,12 +15,12 @@ namespace probe::cli {
 struct Analysis {
     ProbeResult result;
     std::string id;
-    std::vector<std::string> parts;  // the file bytes, when read (not for a streamed file)
+    std::vector<FileBytes> parts;  // the file bytes, when read (not for a streamed file)
 };
 
 // The whole file, or probe::Error(Undecodable, "unreadable") with the system's reason (a
 // missing file, no permission, a directory) instead of a C++ library's words.
-std::string readFile(const std::string& path);
+FileBytes readFile(const std::string& path);
 
 // `params` for `input`: a file ending in .float is Debevec's raw big-endian float unless the
 // encoding was given.
