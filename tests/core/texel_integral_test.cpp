@@ -182,3 +182,55 @@ TEST(TexelIntegral, ABrightTexelAtTheRimOrACubeCornerIsExact) {
                     std::string(probe::layoutName(c.layout)).c_str(), c.w, c.h, c.x, c.y, f, d);
     }
 }
+
+// Every layout at every power-of-two size up to 2048 (cube faces up to 512): a black image
+// with 48 random texels of random values (a third of them on a disc's rim, or in a face's
+// corners and edges), so that the reference integrates only those texels. Float within 1e-7
+// of the largest coefficient, double within 1e-12.
+TEST(TexelIntegral, SparseRandomTexelsAtEverySizeUpTo2048) {
+    std::mt19937 rng(29);
+    std::uniform_real_distribution<float> value(0.0f, 1.0f);
+    struct Shape {
+        Layout layout;
+        int w, h;
+    };
+    std::vector<Shape> shapes;
+    for (int n = 2; n <= 2048; n *= 2) {
+        shapes.push_back({Layout::Equirect, 2 * n, n});
+        shapes.push_back({Layout::Angular, n, n});
+        shapes.push_back({Layout::MirrorBall, n, n});
+        if (n <= 512) shapes.push_back({Layout::Strip, 6 * n, n});
+    }
+    for (const Shape& shape : shapes) {
+        Image image(shape.w, shape.h);
+        std::vector<std::array<double, 3>> exact(9, {0, 0, 0});
+        std::uniform_int_distribution<int> px(0, shape.w - 1), py(0, shape.h - 1);
+        const bool disc = shape.layout == Layout::Angular || shape.layout == Layout::MirrorBall;
+        for (int i = 0; i < 48; ++i) {
+            int x = px(rng), y = py(rng);
+            if (i % 3 == 0 && disc) {  // a texel the rim crosses, or the last inside it
+                const double a = 2 * M_PI * value(rng), r = 0.5 * shape.w;
+                x = std::clamp(int(r + r * std::cos(a)), 0, shape.w - 1);
+                y = std::clamp(int(r - r * std::sin(a)), 0, shape.h - 1);
+            } else if (i % 3 == 0 && shape.layout == Layout::Strip) {
+                const int F = shape.h, face = int(value(rng) * 5.99f);
+                x = face * F + (value(rng) < 0.5f ? 0 : F - 1);
+                y = value(rng) < 0.5f ? py(rng) : (value(rng) < 0.5f ? 0 : F - 1);
+            }
+            float* t = image.texel(x, y);
+            if (t[0] != 0.0f) continue;  // drawn twice
+            const std::vector<double> Y = probe_test::referenceTexelBasis(shape.layout, shape.w, shape.h, x, y, 2);
+            if (Y.empty()) continue;  // outside the disc
+            for (int c = 0; c < 3; ++c) {
+                t[c] = value(rng) + 0.01f;
+                for (std::size_t k = 0; k < 9; ++k) exact[k][c] += double(t[c]) * Y[k];
+            }
+        }
+        const double f = relativeError(project(image, shape.layout, options(2, probe::SumPrecision::Float)), exact);
+        const double d = relativeError(project(image, shape.layout, options(2, probe::SumPrecision::Double)), exact);
+        EXPECT_LT(f, 1e-7) << probe::layoutName(shape.layout) << " " << shape.w << "x" << shape.h;
+        EXPECT_LT(d, 1e-12) << probe::layoutName(shape.layout) << " " << shape.w << "x" << shape.h;
+        std::printf("%-10s %5dx%-5d sparse: float %.1e, double %.1e\n",
+                    std::string(probe::layoutName(shape.layout)).c_str(), shape.w, shape.h, f, d);
+    }
+}
