@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <mutex>
 #include <numbers>
 
 namespace probe::detail {
@@ -39,15 +40,16 @@ void gaussLegendre(int n, double* x, double* w) {
 }
 
 const GaussRule& gaussRule(int n) {
-    static const auto rules = [] {
-        std::array<GaussRule, kMaxGaussNodes + 1> r{};
-        for (int i = 1; i <= kMaxGaussNodes; ++i) {
-            r[i].n = i;
-            gaussLegendre(i, r[i].x, r[i].w);
-        }
-        return r;
-    }();
-    return rules[std::clamp(n, 1, kMaxGaussNodes)];
+    // Each rule built the first time it is asked for (all 64 at once cost ~1 ms of Newton
+    // iterations at a process's first projection).
+    static std::array<GaussRule, kMaxGaussNodes + 1> rules{};
+    static std::array<std::once_flag, kMaxGaussNodes + 1> built;
+    n = std::clamp(n, 1, kMaxGaussNodes);
+    std::call_once(built[std::size_t(n)], [n] {
+        rules[std::size_t(n)].n = n;
+        gaussLegendre(n, rules[std::size_t(n)].x, rules[std::size_t(n)].w);
+    });
+    return rules[std::size_t(n)];
 }
 
 int gaussNodesForFrequency(int frequency, double length, double tolerance, int least) {
