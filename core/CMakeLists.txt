@@ -21,6 +21,7 @@ add_library(probe_core
   src/openexr_blocks.cpp
   src/projection_tables.cpp
   src/error_model.cpp
+  src/model_choice.cpp
   src/window.cpp
   src/stream.cpp
   src/probe.cpp

@@ -66,8 +66,12 @@ SunReport sunReport(const Image& image, Layout layout, const RadianceSH& paper,
 }
 
 // Projection and derived forms of an image whose layout is chosen.
+ProbeResult deriveAutoModel(const Image& image, LayoutChoice choice, const ProbeOptions& options,
+                            const PixelCounts& counts, const Timings& timings);
+
 ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& options,
                    const PixelCounts& counts, Timings timings) {
+    if (options.autoModel) return deriveAutoModel(image, choice, options, counts, timings);
     auto t0 = Clock::now();
     const Layout projected = choice.layout == Layout::Faces ? Layout::Strip : choice.layout;
     ProjectOptions projectOptions;
@@ -92,6 +96,71 @@ ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& 
         r.timings.deriveMs += msSince(t1);
     }
     return r;
+}
+
+// E(n) of a result's lighting at a paper-frame normal: its coefficients, or its residual and
+// sun, evaluated at the normal turned into the result's frame (and `rotate`), without the
+// normalisation. What a renderer gets from the answer, compared with the probe's own E(n).
+glm::dvec3 deliveredIrradiance(const ProbeResult& r, const glm::dmat3& rotation, glm::dvec3 paper) {
+    const glm::dvec3 n = rotation * fromPaperFrame(paper, r.frame);
+    const glm::dvec3 E = r.sun && r.sun->sun
+                             ? sunModelIrradiance(r.sun->residual, r.sun->sun->direction,
+                                                  r.sun->sun->irradiance, n)
+                             : evaluateIrradiance(r.radiance, n);
+    return E / r.normalizationScale;
+}
+
+ChannelError deliveredError(const ProbeResult& r, const std::vector<glm::dvec3>& reference) {
+    const glm::dmat3 rotation = rotationAboutY(r.rotateDegrees);
+    return channelError(reference, modelErrorNormals(),
+                        [&](glm::dvec3 n) { return deliveredIrradiance(r, rotation, n); });
+}
+
+// model=auto: the order 1 result, and the order 2 one with the sun; each candidate's error
+// against the reference; the chosen one's result (the answer of that order and sun), with
+// the choice beside it.
+ProbeResult deriveAutoModel(const Image& image, LayoutChoice choice, const ProbeOptions& options,
+                            const PixelCounts& counts, const Timings& timings) {
+    ProbeOptions first = options, second = options;
+    first.autoModel = second.autoModel = false;
+    first.order = 1;
+    first.sun = false;
+    first.errorModel = false;  // the same report as the order 2 result's (it has every order)
+    second.order = 2;
+    second.sun = true;
+    ProbeResult one = derive(image, choice, first, counts, timings);
+    ProbeResult withSun = derive(image, choice, second, counts, timings);
+    one.stats.irradianceError = withSun.stats.irradianceError;
+    ProbeResult two = withSun;
+    two.sun.reset();
+
+    const auto t0 = Clock::now();
+    const Layout shape = choice.layout == Layout::Faces ? Layout::Strip : choice.layout;
+    const IrradianceReference reference(image, shape);
+    const std::vector<glm::dvec3> E = reference.at(modelErrorNormals());
+    ModelChoice m;
+    m.maxError = options.maxError;
+    m.normals = int(modelErrorNormals().size());
+    m.referenceFactor = reference.factor();
+    m.referenceWidth = reference.blocksAcross();
+    m.referenceHeight = reference.blocksDown();
+    m.referenceSplitBlocks = reference.splitBlocks();
+    m.candidates.push_back({1, false, true, "", deliveredError(one, E)});
+    m.candidates.push_back({2, false, true, "", deliveredError(two, E)});
+    ModelCandidate sun{2, true, withSun.sun->sun.has_value(), "", {}};
+    if (sun.available) sun.error = deliveredError(withSun, E);
+    else sun.reason = withSun.sun->reason;
+    m.candidates.push_back(sun);
+    chooseModel(m);
+    m.millis = msSince(t0);
+
+    Timings both = timings;
+    both.projectMs = one.timings.projectMs + withSun.timings.projectMs;
+    both.deriveMs = one.timings.deriveMs + withSun.timings.deriveMs + m.millis;
+    ProbeResult out = m.chosen == 0 ? std::move(one) : m.chosen == 1 ? std::move(two) : withSun;
+    out.timings = both;
+    out.model = std::move(m);
+    return out;
 }
 
 // analyzeProbe by our reader of the file's format, fused (nullopt: none takes it).
@@ -198,8 +267,9 @@ ProbeResult analyzeProbe(std::span<const std::uint8_t> bytes, const ProbeOptions
     // Radiance, OpenEXR and PFM files decode and project together by row blocks
     // (radiance_analysis.h, openexr_blocks.h, pfm.h); those our readers do not take go to
     // OpenImageIO below. sun=1 reads the decoded texels around the sun, tolerance=EPS projects
-    // the image at several sizes: they decode the whole image (our readers first, too).
-    const bool fused = options.tolerance <= 0 && !options.sun;
+    // the image at several sizes, model=auto does both the sun and its reference over the
+    // texels: they decode the whole image (our readers first, too).
+    const bool fused = options.tolerance <= 0 && !options.sun && !options.autoModel;
     if (options.decode.raw == RawFloat::No && fused) {
         if (std::optional<ProbeResult> r = analyzeWithOurReaders(bytes, options, t0)) return *r;
         // One open of the bytes; large images are projected while they decode (stream.h):

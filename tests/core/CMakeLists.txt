@@ -23,7 +23,7 @@ target_compile_definitions(probe_core_test_support PUBLIC PROBE_SHARED_DIR="${PR
 # compile GoogleTest and the core's headers again and link once more (about 90 s of CPU in the
 # two builds of script/test).
 set(PROBE_CORE_TESTS sh sh_rotation sun layout projection projection_tables texel_integral projector irradiance
-    decode paper_table exposure resample window error_model exports radiance openexr)
+    decode paper_table exposure resample window error_model model_choice exports radiance openexr)
 # The PFM reader's tests (pfm.h).
 list(APPEND PROBE_CORE_TESTS pfm)
 list(TRANSFORM PROBE_CORE_TESTS APPEND _test.cpp OUTPUT_VARIABLE _core_test_sources)

@@ -15,6 +15,7 @@
 #include "probe/exposure.h"
 #include "probe/frame.h"
 #include "probe/layout.h"
+#include "probe/model_choice.h"
 #include "probe/projection.h"
 #include "probe/sun.h"
 #include "probe/window.h"
@@ -36,6 +37,10 @@ struct ProbeOptions {
     double rotateDegrees = 0.0;    // `rotate`: the environment turned about +Y of `frame` by
                                    // rotationAboutY (sh_rotation.h), applied to the coefficients
     bool sun = false;              // `sun`: extract the dominant light beside a residual SH (sun.h)
+    // `model=auto&max_error=E`: `order` and `sun` are chosen, the smallest of order 1, order 2
+    // and order 2 + sun whose irradiance error is within maxError (model_choice.h).
+    bool autoModel = false;
+    double maxError = 0.05;
 };
 
 struct ProbeStats {
@@ -96,7 +101,8 @@ struct ProbeResult {
     ProbeStats stats;
     AutoExposure exposure;         // of the coefficients before any normalisation
     double normalizationScale = 1.0;  // applied to radiance, irradiance and matrices
-    std::optional<SunReport> sun;     // only when asked (`sun=1`)
+    std::optional<SunReport> sun;     // only when asked (`sun=1`), or chosen by model=auto
+    std::optional<ModelChoice> model;  // only with model=auto: the candidates and the choice
     Timings timings;
 };
 

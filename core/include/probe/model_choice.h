@@ -1,0 +1,125 @@
+// `model=auto&max_error=E`: model only what a scene needs. The candidates, smallest first, are
+// order 1 (4 coefficients per channel), order 2 (9) and order 2 plus the extracted sun (the
+// residual's 9 and a directional light, sun.h); the answer is the first whose irradiance error
+// is within E.
+//
+//  - The error of a model: per channel c of R, G, B,
+//        err_c = max_n |E_model,c(n) - E_ref,c(n)| / mean_n E_ref,c(n)
+//    over kModelErrorNormals Fibonacci normals (enough that the maximum is stable: on the real
+//    probes it moves by under 0.003 from 4096 to 16384 normals, by up to 0.005 from 1024 to
+//    4096), and the figure is
+//    the worst channel, max_c err_c (a sunset's blue errs about twice as much as its
+//    luminance).
+//  - The reference E_ref (IrradianceReference): the brute force sum L omega max(0, n.d) over
+//    coarse blocks of texels, each block kept per channel as the vector V_c = sum L_c omega d
+//    of its texels: for a normal whose horizon does not cut the block, n.V_c is exactly the
+//    block's share of the full-resolution sum. Only blocks that straddle the horizon err, by
+//    at most their energy times their angular radius, so a block holding more than
+//    kReferenceSplitShare of a channel's energy (a sun) is kept texel by texel instead. Blocks
+//    are about kReferenceAcross texels across the image (a 1024x512 equirect: 8x8 blocks of a
+//    128x64 grid; cube faces 32 across); the tests hold it within kReferenceBound of the
+//    full-resolution brute force (worst channel, relative to its mean) on every real probe.
+//  - No candidate within E: the most accurate one is chosen (the smaller on a tie) and
+//    `met` is false.
+//  - The sun candidate exists only when the sun detector finds a dominant light (sun.h);
+//    otherwise it is unavailable, with the detector's reason, and never chosen.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "probe/image.h"
+#include "probe/layout.h"
+
+namespace probe {
+
+constexpr int kModelErrorNormals = 4096;
+constexpr int kReferenceAcross = 128;      // equirect and disc layouts; cube faces: a quarter
+constexpr double kReferenceSplitShare = 1e-3;
+constexpr int kClusterBlocks = 8;
+constexpr double kReferenceBound = 1e-3;   // what the tests hold the reference to
+
+// The probe's irradiance per channel by brute force over blocks (see above). layout Faces is
+// read as the strip it is assembled into.
+class IrradianceReference {
+  public:
+    IrradianceReference(const Image& image, Layout layout);
+    // E(n) (R, G, B) at each unit normal n, in the paper frame.
+    std::vector<glm::dvec3> at(const std::vector<glm::dvec3>& normals) const;
+
+    int factor() const { return factor_; }            // a block is factor x factor texels
+    int blocksAcross() const { return across_; }
+    int blocksDown() const { return down_; }
+    int splitBlocks() const { return splitBlocks_; }  // kept texel by texel
+    int terms() const { return int(terms_[0].size()); }
+
+  private:
+    // One term: per channel, weight w and unit direction u; its share of E_c(n) is
+    // w_c max(0, n.u_c) (w_c < 0 for a block whose net radiance is negative).
+    struct Term {
+        std::array<glm::dvec3, 3> u;
+        glm::dvec3 w;
+    };
+    // The terms of kClusterBlocks x kClusterBlocks neighbouring blocks. Where a normal's horizon
+    // misses the cone around `centre` that holds every u, the cluster's share is exactly
+    // n.sumWU_c (all facing) or 0 (none): only the clusters the horizon cuts are summed term by
+    // term (the same sum, about a quarter of the work).
+    struct Cluster {
+        std::size_t begin = 0, end = 0;  // into the term arrays
+        std::array<glm::dvec3, 3> sumWU{};
+        glm::dvec3 centre{0.0};
+        double sinSpread = 2.0;  // sin of the cone's half-angle; > 1: no cone (always summed)
+    };
+    void addClusters(std::vector<std::vector<Term>>& byCluster);
+    void sumTerms(const Cluster& k, glm::dvec3 n, double* e) const;
+
+    std::vector<Cluster> clusters_;
+    std::array<std::vector<double>, 12> terms_;  // per channel: ux, uy, uz, w
+    int factor_ = 1, across_ = 0, down_ = 0, splitBlocks_ = 0;
+};
+
+// The full-resolution brute force E(n) = sum L omega max(0, n.d) over every texel (the oracle
+// the reference is held to; slow: texels x normals).
+std::vector<glm::dvec3> bruteForceIrradiance(const Image& image, Layout layout,
+                                             const std::vector<glm::dvec3>& normals);
+
+// The normals of the model's error (paper frame).
+const std::vector<glm::dvec3>& modelErrorNormals();
+
+struct ChannelError {
+    glm::dvec3 byChannel{0.0};  // err_c, R G B
+    double worst = 0.0;         // max of byChannel
+};
+
+// The error of a model's E(n) (paper-frame normals) against the reference values at them.
+ChannelError channelError(const std::vector<glm::dvec3>& reference,
+                          const std::vector<glm::dvec3>& normals,
+                          const std::function<glm::dvec3(glm::dvec3)>& model);
+
+struct ModelCandidate {
+    int order = 2;
+    bool sun = false;
+    bool available = true;  // false: the sun candidate of a probe without a dominant light
+    std::string reason;     // why unavailable
+    ChannelError error;
+};
+
+struct ModelChoice {
+    double maxError = 0.0;
+    std::vector<ModelCandidate> candidates;  // order 1, order 2, order 2 + sun
+    int chosen = 0;                          // index into candidates
+    bool met = false;                        // chosen.error.worst <= maxError
+    int normals = 0;
+    int referenceFactor = 1, referenceWidth = 0, referenceHeight = 0, referenceSplitBlocks = 0;
+    double millis = 0.0;
+};
+
+// The first available candidate whose error is <= maxError, else the most accurate available
+// one (the first on a tie); fills chosen and met.
+void chooseModel(ModelChoice& choice);
+
+}  // namespace probe

@@ -1,0 +1,281 @@
+// The irradiance reference, the channel error of a model and the choice (model_choice.h).
+#include "probe/model_choice.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+
+#include <glm/geometric.hpp>
+
+#include "probe/error_model.h"
+#include "quadrature.h"
+
+namespace probe {
+
+namespace {
+
+using std::numbers::pi;
+
+bool isCube(Layout layout) {
+    return layout == Layout::Cross || layout == Layout::Strip || layout == Layout::Faces;
+}
+
+int cubeFaceSize(Layout layout, int w, int h) {
+    if (layout == Layout::Cross) return w > h ? w / 4 : w / 3;
+    return std::min(w, h);
+}
+
+// The block size: the largest common divisor of the sizes (and of the cube face) that keeps
+// at least kReferenceAcross blocks across (a quarter of it per cube face).
+int blockFactor(Layout layout, int w, int h) {
+    const int across = isCube(layout) ? cubeFaceSize(layout, w, h) : w;
+    const int target = isCube(layout) ? kReferenceAcross / 4 : kReferenceAcross;
+    const int g = std::gcd(w, h);
+    int best = 1;
+    for (int k = 1; k <= g; ++k)
+        if (g % k == 0 && across / k >= target && canDownsample(layout, w, h, k)) best = k;
+    return best;
+}
+
+// The geometry of one image row: direction (paper frame) and solid angle of each texel.
+// Equirect rows share one solid angle and their columns' azimuths (cached); the other layouts
+// ask texelGeometry.
+class RowGeometry {
+  public:
+    RowGeometry(Layout layout, int w, int h) : layout_(layout), w_(w), h_(h), row_(w) {
+        if (layout != Layout::Equirect) return;
+        for (int x = 0; x < w; ++x) {
+            const double phi = 2 * pi * (x + 0.5) / w - pi;
+            cosPhi_.push_back(std::cos(phi));
+            sinPhi_.push_back(std::sin(phi));
+        }
+    }
+
+    const std::vector<TexelGeometry>& row(int y) {
+        if (layout_ != Layout::Equirect) {
+            for (int x = 0; x < w_; ++x) row_[x] = texelGeometry(layout_, w_, h_, x, y);
+            return row_;
+        }
+        const double theta = pi * (y + 0.5) / h_, st = std::sin(theta), ct = std::cos(theta);
+        const double omega = (2 * pi / w_) * 2 * st * std::sin(0.5 * pi / h_);
+        // three.js: (cos phi sin theta, cos theta, sin phi sin theta); paper negates x.
+        for (int x = 0; x < w_; ++x) row_[x] = {{-cosPhi_[x] * st, ct, sinPhi_[x] * st}, omega};
+        return row_;
+    }
+
+  private:
+    Layout layout_;
+    int w_, h_;
+    std::vector<TexelGeometry> row_;
+    std::vector<double> cosPhi_, sinPhi_;
+};
+
+// A block's sums per channel: V_c = sum L_c omega d, S_c = sum L_c omega, A_c = sum |L_c| omega.
+struct BlockSums {
+    std::array<glm::dvec3, 3> V{};
+    glm::dvec3 S{0.0}, A{0.0};
+};
+
+Layout shapeOf(Layout layout) { return layout == Layout::Faces ? Layout::Strip : layout; }
+
+}  // namespace
+
+IrradianceReference::IrradianceReference(const Image& image, Layout layout) {
+    layout = shapeOf(layout);
+    const int w = image.width, h = image.height;
+    factor_ = blockFactor(layout, w, h);
+    const int k = factor_;
+    across_ = w / k;
+    down_ = h / k;
+    // Pass 1: every block's sums, and each channel's energy.
+    std::vector<BlockSums> blocks(std::size_t(across_) * down_);
+    glm::dvec3 energy(0.0);
+    RowGeometry geometry(layout, w, h);
+    for (int y = 0; y < h; ++y) {
+        const std::vector<TexelGeometry>& g = geometry.row(y);
+        const float* L = image.row(y);
+        BlockSums* blockRow = &blocks[std::size_t(y / k) * across_];
+        for (int x = 0; x < w; ++x) {
+            const double omega = g[x].solidAngle;
+            if (omega <= 0) continue;
+            BlockSums& b = blockRow[x / k];
+            for (int c = 0; c < 3; ++c) {
+                const double Lw = double(L[3 * x + c]) * omega;
+                b.V[c] += Lw * g[x].direction;
+                b.S[c] += Lw;
+                b.A[c] += std::abs(Lw);
+            }
+        }
+    }
+    for (const BlockSums& b : blocks) energy += b.A;
+    // Pass 2: a term per block, or per texel for the blocks that hold a large share of a
+    // channel's energy (their horizon error would be too large), grouped by cluster.
+    const int clustersAcross = (across_ + kClusterBlocks - 1) / kClusterBlocks;
+    const int clustersDown = (down_ + kClusterBlocks - 1) / kClusterBlocks;
+    const auto clusterOf = [&](int bx, int by) {
+        return std::size_t(by / kClusterBlocks) * clustersAcross + bx / kClusterBlocks;
+    };
+    std::vector<std::vector<Term>> byCluster(std::size_t(clustersAcross) * clustersDown);
+    std::vector<char> split(blocks.size(), 0);
+    for (int by = 0; by < down_; ++by)
+        for (int bx = 0; bx < across_; ++bx) {
+            const std::size_t i = std::size_t(by) * across_ + bx;
+            const BlockSums& b = blocks[i];
+            bool large = false;
+            for (int c = 0; c < 3; ++c)
+                large |= energy[c] > 0 && b.A[c] > kReferenceSplitShare * energy[c];
+            if (large) {
+                split[i] = 1;
+                ++splitBlocks_;
+                continue;
+            }
+            if (b.A == glm::dvec3(0.0)) continue;
+            Term t;
+            for (int c = 0; c < 3; ++c) {
+                const double len = glm::length(b.V[c]);
+                const double sign = b.S[c] < 0 ? -1.0 : 1.0;
+                t.w[c] = sign * len;
+                t.u[c] = len > 0 ? sign * b.V[c] / len : glm::dvec3(0.0, 0.0, 1.0);
+            }
+            byCluster[clusterOf(bx, by)].push_back(t);
+        }
+    for (int by = 0; by < down_ && splitBlocks_ > 0; ++by) {
+        bool any = false;
+        for (int bx = 0; bx < across_; ++bx) any |= split[std::size_t(by) * across_ + bx] != 0;
+        if (!any) continue;
+        for (int y = by * k; y < (by + 1) * k; ++y) {
+            const std::vector<TexelGeometry>& g = geometry.row(y);
+            const float* L = image.row(y);
+            for (int x = 0; x < w; ++x) {
+                if (!split[std::size_t(by) * across_ + x / k] || g[x].solidAngle <= 0) continue;
+                Term t;
+                for (int c = 0; c < 3; ++c) {
+                    t.u[c] = g[x].direction;
+                    t.w[c] = double(L[3 * x + c]) * g[x].solidAngle;
+                }
+                byCluster[clusterOf(x / k, by)].push_back(t);
+            }
+        }
+    }
+    addClusters(byCluster);
+}
+
+// Each cluster's terms into the flat arrays, with its sums and the cone around its directions.
+void IrradianceReference::addClusters(std::vector<std::vector<Term>>& byCluster) {
+    for (const std::vector<Term>& terms : byCluster) {
+        if (terms.empty()) continue;
+        Cluster k;
+        k.begin = terms_[0].size();
+        glm::dvec3 centre(0.0);
+        for (const Term& t : terms)
+            for (int c = 0; c < 3; ++c) {
+                k.sumWU[c] += t.w[c] * t.u[c];
+                centre += t.u[c];
+                terms_[4 * c + 0].push_back(t.u[c].x);
+                terms_[4 * c + 1].push_back(t.u[c].y);
+                terms_[4 * c + 2].push_back(t.u[c].z);
+                terms_[4 * c + 3].push_back(t.w[c]);
+            }
+        k.end = terms_[0].size();
+        const double len = glm::length(centre);
+        if (len > 0) {
+            k.centre = centre / len;
+            double minCos = 1.0;
+            for (const Term& t : terms)
+                for (int c = 0; c < 3; ++c) minCos = std::min(minCos, glm::dot(k.centre, t.u[c]));
+            // A cone narrower than a hemisphere (with a margin for round-off) has a horizon test.
+            if (minCos > 1e-6) k.sinSpread = std::sqrt(std::max(0.0, 1.0 - minCos * minCos)) + 1e-12;
+        }
+        clusters_.push_back(k);
+    }
+}
+
+void IrradianceReference::sumTerms(const Cluster& k, glm::dvec3 n, double* e) const {
+    for (int c = 0; c < 3; ++c) {
+        const double* ux = terms_[4 * c].data();
+        const double* uy = terms_[4 * c + 1].data();
+        const double* uz = terms_[4 * c + 2].data();
+        const double* w = terms_[4 * c + 3].data();
+        double sum = 0.0;
+        for (std::size_t t = k.begin; t < k.end; ++t)
+            sum += w[t] * std::max(n.x * ux[t] + n.y * uy[t] + n.z * uz[t], 0.0);
+        e[c] += sum;
+    }
+}
+
+std::vector<glm::dvec3> IrradianceReference::at(const std::vector<glm::dvec3>& normals) const {
+    std::vector<glm::dvec3> E(normals.size(), glm::dvec3(0.0));
+    for (std::size_t i = 0; i < normals.size(); ++i) {
+        const glm::dvec3 n = normals[i];
+        double e[3] = {0, 0, 0};
+        for (const Cluster& k : clusters_) {
+            const double d = glm::dot(n, k.centre);
+            if (k.sinSpread <= 1.0 && d >= k.sinSpread) {
+                for (int c = 0; c < 3; ++c) e[c] += glm::dot(n, k.sumWU[c]);
+            } else if (!(k.sinSpread <= 1.0 && d <= -k.sinSpread)) {
+                sumTerms(k, n, e);
+            }
+        }
+        E[i] = {e[0], e[1], e[2]};
+    }
+    return E;
+}
+
+std::vector<glm::dvec3> bruteForceIrradiance(const Image& image, Layout layout,
+                                             const std::vector<glm::dvec3>& normals) {
+    layout = shapeOf(layout);
+    struct Texel {
+        glm::dvec3 d, Lw;
+    };
+    std::vector<Texel> texels;
+    texels.reserve(image.texelCount());
+    for (int y = 0; y < image.height; ++y)
+        for (int x = 0; x < image.width; ++x) {
+            const TexelGeometry g = texelGeometry(layout, image.width, image.height, x, y);
+            if (g.solidAngle <= 0) continue;
+            const float* L = image.texel(x, y);
+            texels.push_back({g.direction, glm::dvec3(L[0], L[1], L[2]) * g.solidAngle});
+        }
+    std::vector<glm::dvec3> E(normals.size(), glm::dvec3(0.0));
+    for (std::size_t i = 0; i < normals.size(); ++i)
+        for (const Texel& t : texels) E[i] += t.Lw * std::max(glm::dot(normals[i], t.d), 0.0);
+    return E;
+}
+
+const std::vector<glm::dvec3>& modelErrorNormals() {
+    static const std::vector<glm::dvec3> normals = detail::fibonacciSphere(kModelErrorNormals);
+    return normals;
+}
+
+ChannelError channelError(const std::vector<glm::dvec3>& reference,
+                          const std::vector<glm::dvec3>& normals,
+                          const std::function<glm::dvec3(glm::dvec3)>& model) {
+    glm::dvec3 mean(0.0), worst(0.0);
+    for (const glm::dvec3& e : reference) mean += e;
+    mean /= double(reference.size());
+    for (std::size_t i = 0; i < normals.size(); ++i)
+        worst = glm::max(worst, glm::abs(model(normals[i]) - reference[i]));
+    ChannelError out;
+    for (int c = 0; c < 3; ++c) out.byChannel[c] = mean[c] != 0 ? worst[c] / std::abs(mean[c]) : worst[c];
+    out.worst = std::max({out.byChannel.x, out.byChannel.y, out.byChannel.z});
+    return out;
+}
+
+void chooseModel(ModelChoice& choice) {
+    int best = -1;
+    for (int i = 0; i < int(choice.candidates.size()); ++i) {
+        const ModelCandidate& c = choice.candidates[std::size_t(i)];
+        if (!c.available) continue;
+        if (c.error.worst <= choice.maxError) {
+            choice.chosen = i;
+            choice.met = true;
+            return;
+        }
+        if (best < 0 || c.error.worst < choice.candidates[std::size_t(best)].error.worst) best = i;
+    }
+    choice.chosen = std::max(best, 0);
+    choice.met = false;
+}
+
+}  // namespace probe
