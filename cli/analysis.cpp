@@ -99,8 +99,9 @@ Analysis analyze(const ProbeInput& input, const RequestParams& params) {
     Analysis a;
     const bool faces = input.files.size() == 6;
     // Large single images: project while decoding by scanlines, memory bounded (stream.h).
-    // sun=1 reads the sun's texels and the sky around them: the image stays in memory.
-    if (!faces && !input.fromStdin && !params.probe.sun &&
+    // sun=1 reads the sun's texels and the sky around them, model=auto also its reference
+    // over every texel: the image stays in memory.
+    if (!faces && !input.fromStdin && !params.probe.sun && !params.probe.autoModel &&
         streamingPays(input.files[0], params.probe)) {
         StreamOptions so;
         so.probe = params.probe;

@@ -54,6 +54,12 @@ options:
                    (three.js makeRotationY; exact on the coefficients; default 0)
   --sun 0|1        1: the dominant light as a directional light (document `sun`, exports)
                    beside the residual SH of the rest (document `residual`; default 0)
+  --model M        fixed|auto: auto answers with the smallest of order 1, order 2 and
+                   order 2 + sun whose irradiance error over the sphere (worst channel,
+                   relative to the mean) is within --max-error, and says which and each
+                   one's error (document `model`); --order and --sun are then not given
+                   (default fixed: the --order and --sun given)
+  --max-error E    with --model auto: the error allowed, in (0, 1] (default 0.05)
   --format F       json|threejs|unity|gltf|glsl|filament (default json: the document; the others
                    print that export instead, see docs/exports.md)
   --max-pixels N   refuse images with more pixels (default 134217728)

@@ -134,6 +134,47 @@ json sunStats(const SunReport& s) {
     return out;
 }
 
+// model=auto: the choice, each candidate's error and what the error is measured against.
+json candidateBlock(const ModelCandidate& c) {
+    json out = {{"order", c.order}, {"sun", c.sun}, {"available", c.available}};
+    if (c.available) {
+        out["irradiance_error"] = c.error.worst;
+        out["by_channel"] = vec3(c.error.byChannel);
+    } else {
+        out["irradiance_error"] = nullptr;
+        out["reason"] = c.reason;
+    }
+    return out;
+}
+
+json modelBlock(const ModelChoice& m) {
+    json candidates = json::array();
+    for (const ModelCandidate& c : m.candidates) candidates.push_back(candidateBlock(c));
+    const ModelCandidate& chosen = m.candidates[std::size_t(m.chosen)];
+    return {
+        {"chosen", {{"order", chosen.order}, {"sun", chosen.sun}, {"irradiance_error", chosen.error.worst}}},
+        {"max_error", m.maxError},
+        {"met", m.met},
+        {"when_missed", "no candidate within max_error: the most accurate one is chosen"},
+        {"candidates", candidates},
+        {"irradiance_error",
+         "max over the normals of |E_model(n) - E_reference(n)| / mean E_reference, per channel "
+         "R G B (by_channel); irradiance_error is the worst channel"},
+        {"normals", m.normals},
+        {"reference",
+         {{"method",
+           "brute force over blocks of texels, each block as its per-channel vector sum of "
+           "L omega d (exact where the normal's horizon misses the block); blocks holding more "
+           "than split_share of a channel's energy texel by texel"},
+          {"blocks", std::to_string(m.referenceWidth) + "x" + std::to_string(m.referenceHeight)},
+          {"block_texels", m.referenceFactor},
+          {"split_share", kReferenceSplitShare},
+          {"blocks_texel_by_texel", m.referenceSplitBlocks},
+          {"within_of_full_resolution", kReferenceBound}}},
+        {"ms", m.millis},
+    };
+}
+
 // The fields every document has, in the contract's order.
 json documentFields(const ProbeResult& r, const std::string& id) {
     const Timings& t = r.timings;
@@ -174,6 +215,7 @@ json probeDocument(const ProbeResult& r, const std::string& id) {
         doc["residual"] = residualBlock(*r.sun);
         doc["stats"]["sun"] = sunStats(*r.sun);
     }
+    if (r.model) doc["model"] = modelBlock(*r.model);
     return doc;
 }
 

@@ -92,6 +92,15 @@ std::vector<ParamSpec> makeTable() {
          "1: the dominant light as a directional light (`sun`) beside a residual SH of the rest "
          "(`residual`), in the document and the exports",
          [](RequestParams& p, V v, double) { p.probe.sun = v == "1"; }},
+        {"model", {"fixed", "auto"}, 0, 0, false, "fixed", "",
+         "auto: the smallest of order 1, order 2 and order 2 + sun whose irradiance error (worst "
+         "channel, over the sphere) is within max_error; its answer, with `model` saying the "
+         "choice and each candidate's error (order and sun are then chosen, not given)",
+         [](RequestParams& p, V v, double) { p.probe.autoModel = v == "auto"; }},
+        {"max_error", {}, 0, 1, true, "0.05", "a relative irradiance error in (0, 1], e.g. 0.05",
+         "with model=auto: the largest irradiance error allowed, relative to the mean "
+         "irradiance",
+         [](RequestParams& p, V, double e) { p.probe.maxError = e; }},
         {"format", exportFormatNames(), 0, 0, false, "json", "",
          "json: the probe document; otherwise that export (docs/exports.md)",
          [](RequestParams& p, V v, double) { p.format = std::string(v); }},
@@ -108,7 +117,10 @@ std::string spelled(std::string_view key, const std::string& value, ParamSpellin
 
 std::string joined(const std::vector<std::string_view>& words) {
     std::string out;
-    for (std::string_view w : words) out += (out.empty() ? "" : "|") + std::string(w);
+    for (std::string_view w : words) {
+        if (!out.empty()) out += '|';
+        out += w;
+    }
     return out;
 }
 
@@ -161,15 +173,36 @@ std::string formatNumber(double v) {
 
 bool isParamKey(std::string_view key) { return findParam(key) != nullptr; }
 
+namespace {
+
+// model=auto chooses order and sun, and max_error means nothing without it: either given
+// against it is refused.
+void checkModel(const KeyValues& kv, const RequestParams& p, ParamSpelling spelling) {
+    for (const auto& [key, value] : kv) {
+        if (key == "max_error" && !p.probe.autoModel)
+            throw Error(ErrorKind::BadParameter, "bad_parameter",
+                        spelled(key, value, spelling) + " applies only with model=auto");
+        if ((key == "order" || key == "sun") && p.probe.autoModel)
+            throw Error(ErrorKind::BadParameter, "bad_parameter",
+                        spelled(key, value, spelling) +
+                            " is not allowed with model=auto, which chooses it; leave it out "
+                            "or use " +
+                            (spelling == ParamSpelling::Query ? "model=fixed" : "--model fixed"));
+    }
+}
+
+}  // namespace
+
 RequestParams parseParams(const KeyValues& kv, RequestParams base, ParamSpelling spelling) {
     for (const auto& [key, value] : kv)
         if (const ParamSpec* spec = findParam(key)) apply(base, *spec, value, spelling);
+    checkModel(kv, base, spelling);
     return base;
 }
 
 KeyValues paramsToKeyValues(const RequestParams& p) {
     const ProbeOptions& o = p.probe;
-    return {
+    KeyValues kv = {
         {"layout", o.layout ? std::string(layoutName(*o.layout)) : "auto"},
         {"order", std::to_string(o.order)},
         {"frame", std::string(frameName(o.frame))},
@@ -184,6 +217,12 @@ KeyValues paramsToKeyValues(const RequestParams& p) {
         {"rotate", formatNumber(o.rotateDegrees)},
         {"sun", o.sun ? "1" : "0"},
     };
+    if (!o.autoModel) return kv;
+    // model=auto: its order and sun are chosen, not parameters.
+    std::erase_if(kv, [](const auto& entry) { return entry.first == "order" || entry.first == "sun"; });
+    kv.emplace_back("model", "auto");
+    kv.emplace_back("max_error", formatNumber(o.maxError));
+    return kv;
 }
 
 namespace {

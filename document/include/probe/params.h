@@ -17,6 +17,10 @@
 //             (default 0)
 //   sun       0|1  1: the dominant light as a directional light beside a residual SH (sun.h)
 //             in the document and the exports                                   (default 0)
+//   model     fixed|auto  auto: the smallest of order 1, order 2, order 2 + sun whose irradiance
+//             error is within max_error (model_choice.h); order and sun are then chosen, and
+//             refused if given                                                  (default fixed)
+//   max_error E in (0, 1]  with model=auto only: the largest error allowed      (default 0.05)
 //   format    json|threejs|unity|gltf|glsl|filament  (json: the probe document; exports_format.h)  (default
 //   json)
 #pragma once
@@ -54,7 +58,8 @@ bool isParamKey(std::string_view key);
 // The parameters that change the computed result, in a fixed order with every default
 // spelled out, e.g.
 // "layout=auto&order=2&frame=threejs&nonfinite=reject&negative=keep&encoding=auto", except the
-// later ones (rotate, sun) at their default, which are left out so that older keys hold.
+// later ones (rotate, sun) at their default, which are left out so that older keys hold;
+// model=auto adds model and max_error and leaves out order and sun (it chooses them).
 std::string canonicalParams(const RequestParams& params);
 
 // The same parameters as key/value pairs (what a stored probe keeps).

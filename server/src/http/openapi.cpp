@@ -66,6 +66,44 @@ json sunSchemas(const json& rgbRows, const json& vec3) {
     };
 }
 
+// What model=auto chose, and each candidate's irradiance error (core/model_choice.h).
+json modelSchema(const json& vec3) {
+    const json candidate = {
+        {"type", "object"},
+        {"required", {"order", "sun", "available", "irradiance_error"}},
+        {"properties",
+         {{"order", {{"enum", {1, 2}}}},
+          {"sun", {{"type", "boolean"}}},
+          {"available", {{"type", "boolean"}}},
+          {"irradiance_error",
+           {{"description", "worst channel; null: no dominant light for the sun candidate"},
+            {"oneOf", {{{"type", "number"}, {"minimum", 0}}, {{"type", "null"}}}}}},
+          {"by_channel", vec3},
+          {"reason", {{"type", "string"}}}}}};
+    return {
+        {"type", "object"},
+        {"description",
+         "with model=auto: the smallest of order 1, order 2, order 2 + sun whose irradiance error "
+         "is within max_error (else the most accurate, met false); the document is that model's"},
+        {"required", {"chosen", "max_error", "met", "candidates", "normals", "reference"}},
+        {"properties",
+         {{"chosen",
+           {{"type", "object"},
+            {"required", {"order", "sun", "irradiance_error"}},
+            {"properties",
+             {{"order", {{"enum", {1, 2}}}},
+              {"sun", {{"type", "boolean"}}},
+              {"irradiance_error", {{"type", "number"}, {"minimum", 0}}}}}}},
+          {"max_error", {{"type", "number"}, {"exclusiveMinimum", 0}, {"maximum", 1}}},
+          {"met", {{"type", "boolean"}}},
+          {"when_missed", {{"type", "string"}}},
+          {"candidates", {{"type", "array"}, {"items", candidate}, {"minItems", 3}, {"maxItems", 3}}},
+          {"irradiance_error", {{"type", "string"}}},
+          {"normals", {{"type", "integer"}, {"minimum", 1}}},
+          {"reference", {{"type", "object"}}},
+          {"ms", {{"type", "number"}}}}}};
+}
+
 json components() {
     const json rgbRows = {
         {"type", "array"}, {"items", numbers(3)}, {"minItems", 4}, {"maxItems", 9}};
@@ -117,6 +155,7 @@ json components() {
             {"residual",
              {{"description", "with sun=1 and a sun found: the SH of the rest"},
               {"oneOf", {ref("Residual"), {{"type", "null"}}}}}},
+            {"model", modelSchema(vec3)},
             {"rotation",
              {{"type", "object"},
               {"description", "with rotate=DEG: the turn applied to the environment"},
