@@ -1,5 +1,6 @@
 // document/params.h for the parameters that turn the result: `rotate` is parsed, refused with
-// the usual words, and enters the cache key only when it is not the default.
+// the usual words, and enters the cache key only when it is not the default; `model` and
+// `max_error` likewise, with order and sun refused beside model=auto and max_error without it.
 #include "probe/params.h"
 
 #include <gtest/gtest.h>
@@ -48,6 +49,56 @@ TEST(Params, RotateEntersTheCanonicalKeyOnlyWhenNotZero) {
     // What a stored probe keeps reads back to the same key.
     const RequestParams p = parseParams({{"rotate", "-12.5"}});
     EXPECT_EQ(canonicalParams(parseParams(paramsToKeyValues(p))), canonicalParams(p));
+}
+
+TEST(Params, ModelAutoTakesMaxErrorAndLeavesTheKeyOfOtherRequestsAlone) {
+    const std::string defaults = canonicalParams(parseParams({}));
+    EXPECT_EQ(defaults, "layout=auto&order=2&frame=threejs&nonfinite=reject&negative=keep&"
+                        "encoding=auto&auto_exposure=mean&exposure_target=0.18&normalize=0&"
+                        "window=none&tolerance=0");
+    EXPECT_EQ(canonicalParams(parseParams({{"model", "fixed"}})), defaults);
+    const RequestParams p = parseParams({{"model", "auto"}, {"max_error", "0.02"}});
+    EXPECT_TRUE(p.probe.autoModel);
+    EXPECT_EQ(p.probe.maxError, 0.02);
+    const std::string key = canonicalParams(p);
+    EXPECT_EQ(key, "layout=auto&frame=threejs&nonfinite=reject&negative=keep&encoding=auto&"
+                   "auto_exposure=mean&exposure_target=0.18&normalize=0&window=none&tolerance=0&"
+                   "model=auto&max_error=0.02");
+    EXPECT_NE(canonicalParams(parseParams({{"model", "auto"}, {"max_error", "0.03"}})), key);
+    EXPECT_EQ(parseParams({{"model", "auto"}}).probe.maxError, 0.05);
+    // What a stored probe keeps reads back to the same key, and a later query over it may
+    // change max_error or go back to model=fixed.
+    EXPECT_EQ(canonicalParams(parseParams(paramsToKeyValues(p))), key);
+    EXPECT_EQ(parseParams({{"max_error", "0.1"}}, p).probe.maxError, 0.1);
+    EXPECT_FALSE(parseParams({{"model", "fixed"}}, p).probe.autoModel);
+    EXPECT_TRUE(isParamKey("model"));
+    EXPECT_TRUE(isParamKey("max_error"));
+}
+
+TEST(Params, ModelRefusals) {
+    for (const char* bad : {"0", "-0.1", "1.01", "nan", "inf", "", "x"}) {
+        const std::string message = refusal({{"model", "auto"}, {"max_error", bad}});
+        EXPECT_NE(message.find("parameter max_error=" + std::string(bad) +
+                               " is not allowed; use a relative irradiance error in (0, 1]"),
+                  std::string::npos)
+            << message;
+    }
+    EXPECT_NE(refusal({{"model", "smallest"}}).find("use fixed|auto"), std::string::npos);
+    EXPECT_NE(refusal({{"max_error", "0.1"}}).find("applies only with model=auto"),
+              std::string::npos);
+    EXPECT_NE(refusal({{"model", "auto"}, {"order", "1"}}).find("parameter order=1 is not allowed with model=auto"),
+              std::string::npos);
+    EXPECT_NE(refusal({{"sun", "1"}, {"model", "auto"}}).find("parameter sun=1 is not allowed with model=auto"),
+              std::string::npos);
+    try {
+        parseParams({{"model", "auto"}, {"order", "2"}}, {}, ParamSpelling::Flag);
+        ADD_FAILURE() << "accepted --order with --model auto";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("option --order 2 is not allowed with model=auto, "
+                                             "which chooses it; leave it out or use --model fixed"),
+                  std::string::npos)
+            << e.what();
+    }
 }
 
 }  // namespace

@@ -821,3 +821,61 @@ TEST(ServerCli, HelpAndUsageErrors) {
     EXPECT_NE(out.find("--frobnicate"), std::string::npos);
     EXPECT_EQ(run("--port banana", out), 2);
 }
+
+// model=auto over HTTP: the upload answers the chosen model (rooitou_park at 0.05: order 2 +
+// sun) with the `model` block; max_error is part of the cache key (0.5 lets order 2 alone
+// through, without a sun); model=fixed is the plain answer again; bad values and order/sun
+// given with model=auto answer 400 bad_parameter and store nothing.
+TEST_F(Server, AutoModelChoosesWithinMaxError) {
+    auto& s = start();
+    auto c = s.client();
+    const std::string hdr = readFile(fs::path(PROBE_WEB_PROBES_DIR) / "rooitou_park.hdr");
+    const std::string id = probe::sha256Hex(hdr);
+    expectError(post(s, hdr, "?model=auto&order=1"), 400, "bad_parameter");
+    expectError(post(s, hdr, "?max_error=0.05"), 400, "bad_parameter");
+    expectError(c->Get(("/v1/probes/" + id).c_str()), 404, "probe_not_found");
+    auto up = post(s, hdr, "?model=auto&max_error=0.05");
+    ASSERT_TRUE(up);
+    ASSERT_EQ(up->status, 201) << up->body;
+    const json doc = body(up);
+    ASSERT_TRUE(doc.contains("model")) << doc.dump();
+    const json& m = doc["model"];
+    EXPECT_EQ(m["chosen"]["order"], 2);
+    EXPECT_EQ(m["chosen"]["sun"], true);
+    EXPECT_EQ(m["met"], true);
+    EXPECT_EQ(m["max_error"], 0.05);
+    ASSERT_EQ(m["candidates"].size(), 3u);
+    EXPECT_GT(m["candidates"][1]["irradiance_error"].get<double>(), 0.05);
+    EXPECT_LE(m["candidates"][2]["irradiance_error"].get<double>(), 0.05);
+    EXPECT_TRUE(doc["sun"].is_object());
+    EXPECT_TRUE(doc["residual"].is_object());
+    EXPECT_EQ(doc["order"], 2);
+
+    // The same probe asked as a fixed request of that model: the same coefficients and sun.
+    const json fixedSun = body(c->Get(("/v1/probes/" + id + "?model=fixed&sun=1").c_str()));
+    EXPECT_EQ(fixedSun["coefficients"], doc["coefficients"]);
+    EXPECT_EQ(fixedSun["sun"], doc["sun"]);
+    EXPECT_FALSE(fixedSun.contains("model"));
+
+    // Another max_error is another answer (the cache key holds it).
+    auto loose = c->Get(("/v1/probes/" + id + "?model=auto&max_error=0.5").c_str());
+    ASSERT_EQ(loose->status, 200) << loose->body;
+    const json looseDoc = body(loose);
+    EXPECT_EQ(looseDoc["model"]["chosen"]["sun"], false);
+    EXPECT_EQ(looseDoc["model"]["chosen"]["order"], 2);
+    EXPECT_FALSE(looseDoc.contains("sun"));
+    EXPECT_NE(loose->get_header_value("ETag"), up->get_header_value("ETag"));
+    // The stored parameters are model=auto&max_error=0.05: a GET with none answers that again.
+    const json again = body(c->Get(("/v1/probes/" + id).c_str()));
+    EXPECT_EQ(again["model"]["chosen"]["sun"], true);
+    EXPECT_EQ(again["coefficients"], doc["coefficients"]);
+    const json plain = body(c->Get(("/v1/probes/" + id + "?model=fixed").c_str()));
+    EXPECT_FALSE(plain.contains("model"));
+    EXPECT_FALSE(plain.contains("sun"));
+
+    const std::string base = "/v1/probes/" + id + "?";
+    for (const char* bad : {"model=best", "model=auto&max_error=0", "model=auto&max_error=1.5",
+                            "model=auto&max_error=nan", "model=auto&max_error=x",
+                            "model=auto&sun=1", "model=auto&order=2", "model=fixed&max_error=0.1"})
+        expectError(c->Get((base + bad).c_str()), 400, "bad_parameter");
+}
