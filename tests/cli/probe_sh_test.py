@@ -205,6 +205,40 @@ check(code == 0 and "sun" in d and "residual" in d and "reason" in d["stats"]["s
       "--sun 1 adds sun, residual and stats.sun.reason")
 check("sun" not in json.loads(out0) and "residual" not in json.loads(out0), "without --sun the document is as before")
 
+# --model auto --max-error E: the document says the choice; the side light is smooth, so order 2
+# meets a loose E and its coefficients are those of --order 2; order/sun beside it, a bad E, and
+# --max-error without --model auto are usage errors.
+code, out, _ = run("--help")
+check("--model M" in out and "--max-error E" in out, "--help lists --model and --max-error")
+code, out, err = run("--model", "auto", "--max-error", "0.5", side)
+d = json.loads(out) if code == 0 else {}
+m = d.get("model", {})
+check(code == 0 and len(m.get("candidates", [])) == 3 and m.get("max_error") == 0.5 and m.get("met") is True,
+      f"--model auto --max-error 0.5: model with three candidates ({err.strip()[:80]})")
+if m:
+    errors = [c["irradiance_error"] for c in m["candidates"]]
+    first = next(c for c in m["candidates"] if c["available"] and c["irradiance_error"] <= 0.5)
+    check(m["chosen"]["order"] == first["order"] and m["chosen"]["sun"] == first["sun"],
+          f"the first candidate within 0.5 is chosen ({errors})")
+    code, fixed, _ = run("--order", str(first["order"]), "--sun", "1" if first["sun"] else "0", side)
+    check(json.loads(fixed)["coefficients"] == d["coefficients"], "its coefficients are those of the fixed request")
+for args, words in ((["--model", "auto", "--order", "2"], "option --order 2 is not allowed with model=auto"),
+                    (["--model", "auto", "--sun", "1"], "option --sun 1 is not allowed with model=auto"),
+                    (["--model", "auto", "--max-error", "0"], "option --max-error 0 is not allowed; use a relative irradiance error in (0, 1]"),
+                    (["--max-error", "0.1"], "option --max-error 0.1 applies only with model=auto"),
+                    (["--model", "best"], "option --model best is not allowed; use fixed|auto")):
+    code, _, err = run(*args, side)
+    check(code == 2 and words in err, f"{' '.join(args)} is a usage error ({err.strip()[:70]})")
+check("model" not in json.loads(out0), "without --model the document has no model")
+probe = os.path.join(shared, "probes/polyhaven/rooitou_park_1k.hdr")
+if os.path.isfile(probe):
+    code, out, _ = run("--model", "auto", "--max-error", "0.05", probe)
+    d = json.loads(out) if code == 0 else {}
+    check(code == 0 and d["model"]["chosen"] == {**d["model"]["chosen"], "order": 2, "sun": True} and d["sun"],
+          "rooitou_park_1k at --max-error 0.05 takes the sun")
+else:
+    print("skip ../shared/probes is absent: rooitou_park_1k not checked")
+
 # Six faces from ../shared (skipped with a message when absent).
 cube = os.path.join(shared, "probes/debevec/grace_cube")
 if os.path.isdir(cube):
