@@ -175,20 +175,30 @@ bool isParamKey(std::string_view key) { return findParam(key) != nullptr; }
 
 namespace {
 
-// model=auto chooses order and sun, and max_error means nothing without it: either given
-// against it is refused.
-void checkModel(const KeyValues& kv, const RequestParams& p, ParamSpelling spelling) {
+// model=auto chooses order and sun: given beside it in the same query they are refused; given
+// over a stored model=auto (the base) without `model`, they choose the model themselves
+// (model=fixed). max_error means nothing without model=auto and is refused.
+void checkModel(const KeyValues& kv, RequestParams& p, ParamSpelling spelling) {
+    const auto given = [&](std::string_view key) {
+        return std::any_of(kv.begin(), kv.end(), [&](const auto& e) { return e.first == key; });
+    };
     for (const auto& [key, value] : kv) {
-        if (key == "max_error" && !p.probe.autoModel)
-            throw Error(ErrorKind::BadParameter, "bad_parameter",
-                        spelled(key, value, spelling) + " applies only with model=auto");
-        if ((key == "order" || key == "sun") && p.probe.autoModel)
+        if ((key == "order" || key == "sun") && p.probe.autoModel) {
+            if (!given("model")) {
+                p.probe.autoModel = false;
+                continue;
+            }
             throw Error(ErrorKind::BadParameter, "bad_parameter",
                         spelled(key, value, spelling) +
                             " is not allowed with model=auto, which chooses it; leave it out "
                             "or use " +
                             (spelling == ParamSpelling::Query ? "model=fixed" : "--model fixed"));
+        }
     }
+    for (const auto& [key, value] : kv)
+        if (key == "max_error" && !p.probe.autoModel)
+            throw Error(ErrorKind::BadParameter, "bad_parameter",
+                        spelled(key, value, spelling) + " applies only with model=auto");
 }
 
 }  // namespace

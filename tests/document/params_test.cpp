@@ -71,6 +71,12 @@ TEST(Params, ModelAutoTakesMaxErrorAndLeavesTheKeyOfOtherRequestsAlone) {
     EXPECT_EQ(canonicalParams(parseParams(paramsToKeyValues(p))), key);
     EXPECT_EQ(parseParams({{"max_error", "0.1"}}, p).probe.maxError, 0.1);
     EXPECT_FALSE(parseParams({{"model", "fixed"}}, p).probe.autoModel);
+    // order or sun over a stored model=auto choose the model themselves.
+    const RequestParams one = parseParams({{"order", "1"}}, p);
+    EXPECT_FALSE(one.probe.autoModel);
+    EXPECT_EQ(one.probe.order, 1);
+    EXPECT_FALSE(parseParams({{"sun", "1"}, {"frame", "paper"}}, p).probe.autoModel);
+    EXPECT_THROW(parseParams({{"order", "1"}, {"max_error", "0.1"}}, p), Error);
     EXPECT_TRUE(isParamKey("model"));
     EXPECT_TRUE(isParamKey("max_error"));
 }

@@ -872,6 +872,10 @@ TEST_F(Server, AutoModelChoosesWithinMaxError) {
     const json plain = body(c->Get(("/v1/probes/" + id + "?model=fixed").c_str()));
     EXPECT_FALSE(plain.contains("model"));
     EXPECT_FALSE(plain.contains("sun"));
+    // order (or sun) over the stored model=auto is a fixed request of that order.
+    const json one = body(c->Get(("/v1/probes/" + id + "?order=1").c_str()));
+    EXPECT_FALSE(one.contains("model"));
+    EXPECT_EQ(one["order"], 1);
 
     const std::string base = "/v1/probes/" + id + "?";
     for (const char* bad : {"model=best", "model=auto&max_error=0", "model=auto&max_error=1.5",

@@ -18,8 +18,9 @@
 //   sun       0|1  1: the dominant light as a directional light beside a residual SH (sun.h)
 //             in the document and the exports                                   (default 0)
 //   model     fixed|auto  auto: the smallest of order 1, order 2, order 2 + sun whose irradiance
-//             error is within max_error (model_choice.h); order and sun are then chosen, and
-//             refused if given                                                  (default fixed)
+//             error is within max_error (model_choice.h); order and sun are then chosen:
+//             refused beside model=auto, and over a base with model=auto (a stored probe)
+//             they make it fixed again                                         (default fixed)
 //   max_error E in (0, 1]  with model=auto only: the largest error allowed      (default 0.05)
 //   format    json|threejs|unity|gltf|glsl|filament  (json: the probe document; exports_format.h)  (default
 //   json)
