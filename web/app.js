@@ -5,7 +5,8 @@
 //
 // URL parameters: probe (id), tonemap (none|aces), exposure (EV, or `auto`, the default: the
 // document's exposure.ev less the normalisation already applied, as preview.png), sun (1: "sun
-// from the probe", as preview.png?sun=1), and optionally order, frame,
+// from the probe", as preview.png?sun=1), and optionally order (or model=auto&max_error=E:
+// the smallest model within E), frame,
 // layout (override what the probe was uploaded with), and the preview's lights (light, intensity,
 // specular, hardness, ambient, env_strength: parsed, checked and meant exactly as
 // render/src/probe_preview.cpp does for preview.png). document.body.dataset.state is
@@ -29,7 +30,7 @@ import { drawScene, drawView, graphicsReady, queueScene, setUpGraphics, wireOrbi
 import { previewHref, showDocument, showTimings } from './results.js';
 import { loadEnvironment } from './env-store.js';
 import { loadSamples, uploadFiles } from './upload.js';
-import { $, API, autoExposureEv, exposureParam, fail, pick, queryString, setState, showMessage, state } from './page.js';
+import { $, API, autoExposureEv, exposureParam, fail, modelParams, modelSummary, paramsFromControls, pick, queryString, setState, showMessage, state } from './page.js';
 function onLightControl() {
   enableLightControls($('point-light').checked);
   const { lighting, errors } = lightingFromControls();
@@ -86,13 +87,22 @@ function renderAll() {
   showTimings();
 }
 
-// The page's URL follows what it shows: ?probe=ID&order&frame[&layout]&tonemap&exposure[&sun=1]
-// and the lights that differ from their defaults, a link that reopens the same view.
+// The page's URL follows what it shows: ?probe=ID&order (or &model=auto&max_error=E)&frame
+// [&layout]&tonemap&exposure[&sun=1] and the lights that differ from their defaults, a link
+// that reopens the same view.
 function updateUrl() {
   const q = new URLSearchParams(location.search);
   if (state.doc) {
     q.set('probe', state.doc.id);
-    q.set('order', String(state.doc.order));
+    if (state.doc.model) {
+      q.delete('order');
+      q.set('model', 'auto');
+      q.set('max_error', String(state.doc.model.max_error));
+    } else {
+      q.set('order', String(state.doc.order));
+      q.delete('model');
+      q.delete('max_error');
+    }
     q.set('frame', state.doc.frame);
     if (state.params.layout !== 'auto') q.set('layout', state.params.layout);
     else q.delete('layout');
@@ -111,13 +121,22 @@ function showDoc(doc, generation) {
   state.doc = doc;
   if (state.exposureAuto) setExposure(autoExposureEv(doc) ?? 0, false);
   $('layout').value = state.params.layout === 'auto' ? 'auto' : doc.layout;
-  $('order').value = String(doc.order);
+  $('order').value = doc.model ? 'auto' : String(doc.order);
+  if (doc.model) $('max-error').value = String(100 * doc.model.max_error);
   $('frame').value = doc.frame;
+  // model=auto chooses the sun or not, and "sun from the probe" follows: its answer with the sun
+  // is a sun=1 document.
+  if (doc.model) {
+    state.sun = doc.model.chosen.sun;
+    if (state.sun) state.sunDoc = doc;
+    $('sun').checked = state.sun;
+  }
   showDocument();
   renderAll();
   updateUrl();
   setState('rendered');
   if (state.sun) showSun();
+  if (doc.model) showMessage(`${modelSummary(doc)} ${$('message').textContent}`.trim());
 }
 
 async function openStored(id, params) {
@@ -165,9 +184,9 @@ function redraw() {
 }
 
 function reloadWithParams() {
-  state.params = { layout: $('layout').value, order: $('order').value, frame: $('frame').value };
+  state.params = paramsFromControls();
   if (!state.doc) return;
-  const q = { order: state.params.order, frame: state.params.frame };
+  const q = { ...modelParams(state.params), frame: state.params.frame };
   if (state.params.layout !== 'auto' && state.params.layout !== state.doc.layout) q.layout = state.params.layout;
   openStored(state.doc.id, q);
 }
@@ -220,6 +239,7 @@ function wireControls() {
   });
   for (const id of LIGHT_CONTROL_IDS) $(id).addEventListener('input', onLightControl);
   for (const id of ['order', 'frame', 'layout']) $(id).addEventListener('change', reloadWithParams);
+  $('max-error').addEventListener('change', () => { if ($('order').value === 'auto') reloadWithParams(); });
 
   $('copy-matrices').addEventListener('click', async () => {
     const text = $('matrices').value;
@@ -276,7 +296,20 @@ function readUrl() {
       if ([...select.options].some((o) => o.value === v)) select.value = v;
     }
   }
-  state.params = { layout: $('layout').value, order: $('order').value, frame: $('frame').value };
+  const model = q.get('model');
+  if (model !== null && model !== 'auto' && model !== 'fixed') throw new Error(`the URL parameter model=${model} is not allowed; use auto or fixed`);
+  if (model === 'auto') {
+    const maxError = q.get('max_error');
+    if (maxError !== null) {
+      const e = Number(maxError);
+      if (maxError.trim() === '' || !(e > 0 && e <= 1)) throw new Error(`the URL parameter max_error=${maxError} is not allowed; use a relative irradiance error in (0, 1], e.g. 0.05`);
+      $('max-error').value = String(100 * e);
+    }
+    $('order').value = 'auto';
+    delete params.order;
+  }
+  state.params = paramsFromControls();
+  if (model === 'auto') Object.assign(params, modelParams(state.params));
   return { id: q.get('probe'), params };
 }
 

@@ -10,7 +10,7 @@ export const API = '';  // the page's own origin (relative URLs, so a path prefi
 
 export const state = {
   doc: null,
-  params: { layout: 'auto', order: '2', frame: 'threejs' },
+  params: { layout: 'auto', order: '2', frame: 'threejs', maxError: 0.05 },  // order 'auto': model=auto
   exposure: 0,
   exposureAuto: true,   // exposure=auto (the default, as preview.png's): follow the document's suggestion
   tonemap: 'none',
@@ -43,7 +43,7 @@ function hintFor(error) {
     corrupt_image: 'The file is damaged or cut short: export or download it again.',
   };
   const byStatus = {
-    400: 'Check the layout, order and frame choices.',
+    400: 'Check the layout, order, max error and frame choices.',
     404: 'The server does not know this probe (its cache may have been cleared): upload the file again.',
     413: 'The file is too large for this server: use a smaller image (for example a 1k or 2k version).',
     415: /expected/.test(error.message) ? 'Choose a file in one of those formats.'
@@ -72,6 +72,29 @@ export function fail(error, what) {
 }
 
 // Commas stay commas (light=2,2,2), as a person would type them.
+// The layout, order, frame and max error controls (#max-error is in percent).
+export function paramsFromControls() {
+  return { layout: $('layout').value, order: $('order').value, frame: $('frame').value, maxError: Number($('max-error').value) / 100 };
+}
+
+// The model part of a request: order=N, or for the Order selector's "smallest model within
+// the max error" model=auto&max_error=E (the server then chooses order and sun).
+export function modelParams(params) {
+  return params.order === 'auto' ? { model: 'auto', maxError: params.maxError } : { order: params.order };
+}
+
+// The document's model=auto choice in words, or '' without one.
+export function modelSummary(doc) {
+  const m = doc && doc.model;
+  if (!m) return '';
+  const name = (c) => `order ${c.order}${c.sun ? ' + sun' : ''}`;
+  const pct = (e) => `${(100 * e).toFixed(1)}%`;
+  const all = m.candidates.map((c) => `${name(c)} ${c.available ? pct(c.irradiance_error) : 'none (no dominant light)'}`).join(', ');
+  return m.met
+    ? `Smallest model within ${pct(m.max_error)}: ${name(m.chosen)} (irradiance error ${pct(m.chosen.irradiance_error)}; ${all}).`
+    : `No model within ${pct(m.max_error)}: the most accurate, ${name(m.chosen)} (irradiance error ${pct(m.chosen.irradiance_error)}; ${all}).`;
+}
+
 export function queryString(q) {
   return q.toString().replace(/%2C/gi, ',');
 }

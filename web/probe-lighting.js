@@ -111,19 +111,29 @@ export function checkDocument(doc) {
  * GET /v1/probes/{id}: the probe document of a stored probe.
  * @param {string} baseUrl  the server, e.g. 'http://127.0.0.1:8080'; '' for the page's own origin
  * @param {string} id  64 hex digits (the SHA-256 of the image file)
- * @param {{frame?: 'threejs'|'paper', order?: 1|2, layout?: string, sun?: boolean, signal?: AbortSignal}} [options]
+ * @param {{frame?: 'threejs'|'paper', order?: 1|2, layout?: string, sun?: boolean, model?: 'fixed'|'auto', maxError?: number, signal?: AbortSignal}} [options]
  *        query parameters (left out: the ones the probe was uploaded with); sun: true asks for
- *        sun=1 (the document's `sun`, `residual` and `stats.sun`)
+ *        sun=1 (the document's `sun`, `residual` and `stats.sun`); model: 'auto' with maxError E
+ *        asks for model=auto&max_error=E, the smallest of order 1, order 2 and order 2 + sun
+ *        within E (the document's `model`; give no order or sun with it)
  * @returns {Promise<object>} the probe document (id, layout, order, frame, coefficients,
  *          irradiance, matrices {r, g, b}, stats, timings_ms)
  * @throws {ProbeError} with the server's message (status 404 for an unknown id)
  */
-export async function fetchProbe(baseUrl, id, { frame, order, layout, sun, signal } = {}) {
+// model=auto&max_error=E, or model=fixed, into a query.
+function setModel(query, model, maxError) {
+  if (model === undefined || model === null || model === '') return;
+  query.set('model', String(model));
+  if (model === 'auto' && maxError !== undefined && maxError !== null) query.set('max_error', String(maxError));
+}
+
+export async function fetchProbe(baseUrl, id, { frame, order, layout, sun, model, maxError, signal } = {}) {
   const query = new URLSearchParams();
   if (frame !== undefined && frame !== null && frame !== '') query.set('frame', String(frame));
   if (order !== undefined && order !== null && order !== '') query.set('order', String(order));
   if (layout !== undefined && layout !== null && layout !== '') query.set('layout', String(layout));
   if (sun) query.set('sun', '1');
+  setModel(query, model, maxError);
   const qs = query.toString();
   const url = joinUrl(baseUrl, `v1/probes/${encodeURIComponent(id)}`) + (qs ? `?${qs}` : '');
   let response;
@@ -225,7 +235,8 @@ export function evaluateIrradiance(doc, n) {
  * @param {string} baseUrl  '' for the page's own origin
  * @param {Blob|File|FormData} body  one image file (sent as application/octet-stream), or a
  *        FormData with fields px nx py ny pz nz (layout=faces)
- * @param {{layout?: string, order?: number|string, frame?: string}} [params]
+ * @param {{layout?: string, order?: number|string, frame?: string, model?: 'fixed'|'auto', maxError?: number}} [params]
+ *        model 'auto' with maxError E: model=auto&max_error=E (give no order with it)
  * @param {{onProgress?: (sent: number, total: number) => void}} [options]
  * @returns {Promise<{doc: object, status: number, created: boolean, location: string|null, cache: string|null}>}
  *          status 201 (created) or 200 (already stored); cache: where the server found the
@@ -238,6 +249,7 @@ export function uploadProbe(baseUrl, body, params = {}, { onProgress } = {}) {
     const value = params[key];
     if (value !== undefined && value !== null && value !== '') query.set(key, String(value));
   }
+  setModel(query, params.model, params.maxError);
   const qs = query.toString();
   const url = joinUrl(baseUrl, 'v1/probes') + (qs ? `?${qs}` : '');
   return new Promise((resolve, reject) => {

@@ -53,8 +53,11 @@ export function showDocument() {
   const ev = autoExposureEv(doc);
   auto.hidden = ev === null;
   if (ev !== null) auto.textContent = `Auto exposure (${ev >= 0 ? '+' : ''}${ev.toFixed(2)} EV)`;
-  const q = new URLSearchParams({ order: String(doc.order), frame: doc.frame });
-  if (state.sun) q.set('sun', '1');
+  // model=auto's document links to itself, unless "sun from the probe" shows a sun it did not choose.
+  const chosen = doc.model && !(state.sun && !doc.model.chosen.sun);
+  const q = chosen ? new URLSearchParams({ model: 'auto', max_error: String(doc.model.max_error), frame: doc.frame })
+    : new URLSearchParams({ order: String(doc.order), frame: doc.frame });
+  if (state.sun && !chosen) q.set('sun', '1');
   $('json-link').href = `v1/probes/${doc.id}?${q}`;
   $('export-links').replaceChildren(...EXPORT_FORMATS.flatMap((format, i) => {
     const a = document.createElement('a');

@@ -5,7 +5,7 @@
 import { uploadProbe, ProbeError } from './probe-lighting.js';
 import { decodeImage, downsample, looksDecodable } from './hdr-decode.js';
 import { saveEnvironment } from './env-store.js';
-import { $, API, fail, pick, setState, showMessage, state } from './page.js';
+import { $, API, fail, modelParams, paramsFromControls, pick, setState, showMessage, state } from './page.js';
 
 const FACE_NAMES = ['px', 'nx', 'py', 'ny', 'pz', 'nz'];
 
@@ -77,7 +77,7 @@ export async function uploadFiles(fileList, show, { layout: forcedLayout } = {})
     fail(e, 'The upload');
     return;
   }
-  state.params = { layout: $('layout').value, order: $('order').value, frame: $('frame').value };
+  state.params = paramsFromControls();
   const total = files.reduce((s, f) => s + f.size, 0);
   const label = files.length === 1 ? files[0].name : `${files.length} face images`;
   $('progress-box').hidden = false;
@@ -88,7 +88,7 @@ export async function uploadFiles(fileList, show, { layout: forcedLayout } = {})
   const t0 = performance.now();
   let tUploaded = 0;
   try {
-    const reply = await uploadProbe(API, body, { ...state.params, layout }, {
+    const reply = await uploadProbe(API, body, { ...modelParams(state.params), frame: state.params.frame, layout }, {
       onProgress: (sent, all) => {
         if (generation !== state.generation) return;
         if (all > 0) {

@@ -1077,3 +1077,62 @@ test('a real probe (shared/probes), for the README screenshot', async (t) => {
   console.log(`# ${path.basename(file)}: screenshot ${out}`);
   await page.close();
 });
+
+// ------------------------------------------------------------------------------------------
+// "Smallest model within" (model=auto&max_error=E)
+
+test('"smallest model within": Order auto with a max error asks for model=auto, shows the choice, draws the chosen model and follows a new max error', async () => {
+  const page = await newPage(NARROW);
+  const posts = [], gets = [];
+  page.on('request', (r) => {
+    if (r.method() === 'POST') posts.push(r.url());
+    else if (/\/v1\/probes\/[0-9a-f]{64}\?/.test(r.url())) gets.push(r.url());
+  });
+  await page.goto(`${base}/?tonemap=none&exposure=0`);
+  assert.equal(await waitForState(page, ['idle', 'error'], 30000), 'idle');
+  assert.match(await page.textContent('#order option[value="auto"]'), /smallest model within/);
+  await page.selectOption('#order', 'auto');
+  await page.fill('#max-error', '5');
+  const file = path.join(REPO, 'web', 'probes', 'rooitou_park.hdr');
+  await page.setInputFiles('#file', { name: 'rooitou_park.hdr', mimeType: 'application/octet-stream', buffer: fs.readFileSync(file) });
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered', await page.textContent('#message'));
+  assert.equal(posts.length, 1, 'one POST');
+  const post = new URL(posts[0]);
+  assert.deepEqual([post.searchParams.get('model'), post.searchParams.get('max_error'), post.searchParams.get('order')], ['auto', '0.05', null],
+    `the upload asks for model=auto&max_error=0.05 and no order: ${post.search}`);
+  const pageUrl = new URL(page.url());
+  const id = pageUrl.searchParams.get('probe');
+  assert.deepEqual([pageUrl.searchParams.get('model'), pageUrl.searchParams.get('max_error'), pageUrl.searchParams.get('order')], ['auto', '0.05', null], `the URL: ${pageUrl.search}`);
+  const doc = await getDoc(id, '?model=auto&max_error=0.05');
+  assert.deepEqual([doc.model.chosen.order, doc.model.chosen.sun], [2, true], 'rooitou_park within 5%: order 2 + sun');
+  const message = await page.textContent('#message');
+  assert.ok(message.includes(`Smallest model within 5.0%: order 2 + sun (irradiance error ${(100 * doc.model.chosen.irradiance_error).toFixed(1)}%`), message);
+  assert.equal(await page.isChecked('#sun'), true, 'the chosen sun turns "sun from the probe" on');
+  assert.equal(new URL(await page.getAttribute('#json-link', 'href'), base).searchParams.get('model'), 'auto', 'the JSON link is the model=auto document');
+  await nextFrames(page);
+  await checkView(page, { matrices: doc.residual.matrices, sun: doc.sun }, 0, 'none');
+
+  // A looser max error: order 2 alone, the sun off, #view the SH.
+  await page.fill('#max-error', '50');
+  await page.dispatchEvent('#max-error', 'change');
+  await page.waitForFunction(() => /within 50\.0%/.test(document.getElementById('message').textContent), null, { timeout: 60000 });
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+  assert.equal(new URL(gets[gets.length - 1]).searchParams.get('max_error'), '0.5', `the GET asks for max_error=0.5: ${gets[gets.length - 1]}`);
+  const loose = await getDoc(id, '?model=auto&max_error=0.5');
+  assert.deepEqual([loose.model.chosen.order, loose.model.chosen.sun], [2, false]);
+  assert.ok((await page.textContent('#message')).includes('Smallest model within 50.0%: order 2 ('), await page.textContent('#message'));
+  assert.equal(await page.isChecked('#sun'), false, 'a choice without the sun turns it off');
+  await nextFrames(page);
+  await checkView(page, loose, 0, 'none');
+
+  // The URL reopens the same choice; a bad max_error in it stops the page with the reason.
+  await page.goto(page.url());
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'rendered');
+  assert.deepEqual([await page.inputValue('#order'), await page.inputValue('#max-error')], ['auto', '50']);
+  await page.goto(`${base}/?probe=${id}&model=auto&max_error=2`);
+  assert.equal(await waitForState(page, ['rendered', 'error']), 'error');
+  assert.match(await page.textContent('#message'), /max_error=2 is not allowed; use a relative irradiance error in \(0, 1\]/);
+  assert.deepEqual(page.errors, []);
+  console.log(`# smallest model within 5%: ${doc.model.candidates.map((c) => c.irradiance_error)}; screenshot ${await shot(page, 'page-model-auto.png')}`);
+  await page.close();
+});
