@@ -5,9 +5,10 @@
 // curl does), medians of --runs runs, and the server's minor page faults per request. Each
 // --server is a probe-server binary started here with a fresh cache (the defaults otherwise:
 // disk store, fsynced writes); several of them run interleaved in the same loop, so that the
-// load on the machine hits all alike.
+// load on the machine hits all alike. Each input is uploaded with each --query (rows beside each
+// other, same run): by default none (the default answer) and model=auto&max_error=0.05.
 //   request-bench [--server LABEL=PATH]... [--probe FILE.hdr] [--runs N] [--tmp DIR]
-//                 [--inputs hdr,piz,dwab,pfm,png]
+//                 [--inputs hdr,piz,dwab,pfm,png] [--query QUERY]...
 // Inputs: the 1k Poly Haven HDR from the shared probes; from it, at run time, a 2k half PIZ and
 // a 1k half DWAB OpenEXR and a 1k 16-bit PNG (oiiotool) and a 1k PFM (written here).
 #include <arpa/inet.h>
@@ -293,6 +294,7 @@ int main(int argc, char** argv) {
     int runs = 15;
     std::vector<Server> servers;
     std::string only = "hdr,piz,dwab,pfm,png";
+    std::vector<std::string> queries;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--probe" && i + 1 < argc) {
@@ -303,6 +305,8 @@ int main(int argc, char** argv) {
             tmp = argv[++i];
         } else if (a == "--inputs" && i + 1 < argc) {
             only = argv[++i];
+        } else if (a == "--query" && i + 1 < argc) {
+            queries.push_back(argv[++i]);
         } else if (a == "--server" && i + 1 < argc) {
             const std::string v = argv[++i];
             const std::size_t eq = v.find('=');
@@ -314,10 +318,12 @@ int main(int argc, char** argv) {
         } else {
             std::fprintf(stderr,
                          "usage: request-bench [--server LABEL=PATH]... [--probe FILE.hdr] "
-                         "[--runs N] [--tmp DIR] [--inputs hdr,piz,dwab,pfm,png]\n");
+                         "[--runs N] [--tmp DIR] [--inputs hdr,piz,dwab,pfm,png] "
+                         "[--query QUERY]...\n");
             return 2;
         }
     }
+    if (queries.empty()) queries = {"", "model=auto&max_error=0.05"};
     if (servers.empty()) {
         const fs::path self = fs::read_symlink("/proc/self/exe");
         servers.push_back({"this build", (self.parent_path() / "probe-server").string()});
@@ -376,33 +382,41 @@ int main(int argc, char** argv) {
         "| input, server | decode | project | derive | hash | store | json | total | client "
         "wall | faults/request |\n|---|---|---|---|---|---|---|---|---|---|\n");
     int serial = 0;
-    for (const Input& in : inputs) {
-        std::vector<Samples> uncached(servers.size()), cached(servers.size());
-        // Warm-up: one upload each (its bytes are then the cached re-POST's).
-        const Bytes again = in.variant(in.bytes, ++serial);
-        for (Server& s : servers) (void)request(s.port, "POST", "/v1/probes", again);
-        for (int r = 0; r < runs; ++r) {
-            const Bytes body = in.variant(in.bytes, ++serial);
-            for (std::size_t i = 0; i < servers.size(); ++i) {
-                const double f0 = minorFaults(servers[i].pid);
-                if (auto a = request(servers[i].port, "POST", "/v1/probes", body))
-                    record(uncached[i], *a, 201, true);
-                uncached[i].faults += minorFaults(servers[i].pid) - f0;
+    for (const Input& in : inputs)
+        for (const std::string& query : queries) {
+            std::string path = "/v1/probes", name = in.name;
+            if (!query.empty()) {
+                path += '?';
+                path += query;
+                name += ", ";
+                name += query;
             }
-            for (std::size_t i = 0; i < servers.size(); ++i) {
-                const double f0 = minorFaults(servers[i].pid);
-                if (auto a = request(servers[i].port, "POST", "/v1/probes", again))
-                    record(cached[i], *a, 200, false);
-                cached[i].faults += minorFaults(servers[i].pid) - f0;
+            std::vector<Samples> uncached(servers.size()), cached(servers.size());
+            // Warm-up: one upload each (its bytes are then the cached re-POST's).
+            const Bytes again = in.variant(in.bytes, ++serial);
+            for (Server& s : servers) (void)request(s.port, "POST", path, again);
+            for (int r = 0; r < runs; ++r) {
+                const Bytes body = in.variant(in.bytes, ++serial);
+                for (std::size_t i = 0; i < servers.size(); ++i) {
+                    const double f0 = minorFaults(servers[i].pid);
+                    if (auto a = request(servers[i].port, "POST", path, body))
+                        record(uncached[i], *a, 201, true);
+                    uncached[i].faults += minorFaults(servers[i].pid) - f0;
+                }
+                for (std::size_t i = 0; i < servers.size(); ++i) {
+                    const double f0 = minorFaults(servers[i].pid);
+                    if (auto a = request(servers[i].port, "POST", path, again))
+                        record(cached[i], *a, 200, false);
+                    cached[i].faults += minorFaults(servers[i].pid) - f0;
+                }
             }
+            for (std::size_t i = 0; i < servers.size(); ++i)
+                printRow(name + " (" + std::to_string(in.bytes.size() / 1000) + " kB), uncached, " +
+                             servers[i].label,
+                         uncached[i], true);
+            for (std::size_t i = 0; i < servers.size(); ++i)
+                printRow(name + ", cached re-POST, " + servers[i].label, cached[i], false);
         }
-        for (std::size_t i = 0; i < servers.size(); ++i)
-            printRow(in.name + " (" + std::to_string(in.bytes.size() / 1000) + " kB), uncached, " +
-                         servers[i].label,
-                     uncached[i], true);
-        for (std::size_t i = 0; i < servers.size(); ++i)
-            printRow(in.name + ", cached re-POST, " + servers[i].label, cached[i], false);
-    }
     std::ifstream("/proc/loadavg") >> load[0] >> load[1] >> load[2];
     std::printf(
         "\nLoad average at the end %.2f %.2f %.2f. Stages: the document's timings_ms (of the "

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <thread>
 
 #include <glm/geometric.hpp>
 
@@ -79,7 +80,70 @@ struct BlockSums {
 
 Layout shapeOf(Layout layout) { return layout == Layout::Faces ? Layout::Strip : layout; }
 
+// Whether every channel's absolute energy in `b` is within `share` of the channel's whole.
+bool withinShare(const BlockSums& b, glm::dvec3 energy, double share) {
+    for (int c = 0; c < 3; ++c)
+        if (energy[c] > 0 && b.A[c] > share * energy[c]) return false;
+    return true;
+}
+
+// One block of k x k texels being cut: its texels' geometry (row-major) and its corner.
+struct Piece {
+    const Image& image;
+    const std::vector<TexelGeometry>& texels;
+    int x0, y0, k;
+};
+
+BlockSums sumsOf(const Piece& p, int i0, int j0, int ni, int nj) {
+    BlockSums b;
+    for (int j = j0; j < j0 + nj; ++j)
+        for (int i = i0; i < i0 + ni; ++i) {
+            const TexelGeometry& g = p.texels[std::size_t(j) * p.k + i];
+            if (g.solidAngle <= 0) continue;
+            const float* L = p.image.texel(p.x0 + i, p.y0 + j);
+            for (int c = 0; c < 3; ++c) {
+                const double Lw = double(L[c]) * g.solidAngle;
+                b.V[c] += Lw * g.direction;
+                b.S[c] += Lw;
+                b.A[c] += std::abs(Lw);
+            }
+        }
+    return b;
+}
+
+// A block's term: per channel w = +-|V_c| and u = +-V_c/|V_c|, the sign of its net radiance.
+detail::ReferenceTerm termOf(const BlockSums& b) {
+    detail::ReferenceTerm t;
+    for (int c = 0; c < 3; ++c) {
+        const double len = glm::length(b.V[c]);
+        const double sign = b.S[c] < 0 ? -1.0 : 1.0;
+        t.w[c] = sign * len;
+        t.u[c] = len > 0 ? sign * b.V[c] / len : glm::dvec3(0.0, 0.0, 1.0);
+    }
+    return t;
+}
+
+// The ni x nj texels at (i0, j0) of a cut block: one term when their share is within the bound
+// scaled by the piece's size (a piece half as wide errs at most half as much per unit of
+// energy), a texel's own term when it is one texel, otherwise its quarters.
+void splitPiece(const Piece& p, int i0, int j0, int ni, int nj, glm::dvec3 energy,
+                std::vector<detail::ReferenceTerm>& out) {
+    const BlockSums b = sumsOf(p, i0, j0, ni, nj);
+    if (b.A == glm::dvec3(0.0)) return;
+    const double scale = double(p.k) / std::max(ni, nj);
+    if ((ni == 1 && nj == 1) || withinShare(b, energy, kReferenceSplitShare * scale)) {
+        out.push_back(termOf(b));
+        return;
+    }
+    const int hi = (ni + 1) / 2, hj = (nj + 1) / 2;
+    splitPiece(p, i0, j0, hi, hj, energy, out);
+    if (ni > hi) splitPiece(p, i0 + hi, j0, ni - hi, hj, energy, out);
+    if (nj > hj) splitPiece(p, i0, j0 + hj, hi, nj - hj, energy, out);
+    if (ni > hi && nj > hj) splitPiece(p, i0 + hi, j0 + hj, ni - hi, nj - hj, energy, out);
+}
+
 }  // namespace
+
 
 IrradianceReference::IrradianceReference(const Image& image, Layout layout) {
     layout = shapeOf(layout);
@@ -109,55 +173,31 @@ IrradianceReference::IrradianceReference(const Image& image, Layout layout) {
         }
     }
     for (const BlockSums& b : blocks) energy += b.A;
-    // Pass 2: a term per block, or per texel for the blocks that hold a large share of a
-    // channel's energy (their horizon error would be too large), grouped by cluster.
+    // Pass 2: a term per block, grouped by cluster; a block that holds a large share of a
+    // channel's energy (its horizon error would be too large) is cut into quarters until each
+    // piece's share is within the bound for its size (splitPiece).
     const int clustersAcross = (across_ + kClusterBlocks - 1) / kClusterBlocks;
     const int clustersDown = (down_ + kClusterBlocks - 1) / kClusterBlocks;
-    const auto clusterOf = [&](int bx, int by) {
-        return std::size_t(by / kClusterBlocks) * clustersAcross + bx / kClusterBlocks;
-    };
     std::vector<std::vector<Term>> byCluster(std::size_t(clustersAcross) * clustersDown);
-    std::vector<char> split(blocks.size(), 0);
+    std::vector<TexelGeometry> texels;
     for (int by = 0; by < down_; ++by)
         for (int bx = 0; bx < across_; ++bx) {
-            const std::size_t i = std::size_t(by) * across_ + bx;
-            const BlockSums& b = blocks[i];
-            bool large = false;
-            for (int c = 0; c < 3; ++c)
-                large |= energy[c] > 0 && b.A[c] > kReferenceSplitShare * energy[c];
-            if (large) {
-                split[i] = 1;
+            const BlockSums& b = blocks[std::size_t(by) * across_ + bx];
+            std::vector<Term>& cluster = byCluster[std::size_t(by / kClusterBlocks) * clustersAcross +
+                                                   bx / kClusterBlocks];
+            if (!withinShare(b, energy, kReferenceSplitShare)) {
                 ++splitBlocks_;
-                continue;
-            }
-            if (b.A == glm::dvec3(0.0)) continue;
-            Term t;
-            for (int c = 0; c < 3; ++c) {
-                const double len = glm::length(b.V[c]);
-                const double sign = b.S[c] < 0 ? -1.0 : 1.0;
-                t.w[c] = sign * len;
-                t.u[c] = len > 0 ? sign * b.V[c] / len : glm::dvec3(0.0, 0.0, 1.0);
-            }
-            byCluster[clusterOf(bx, by)].push_back(t);
-        }
-    for (int by = 0; by < down_ && splitBlocks_ > 0; ++by) {
-        bool any = false;
-        for (int bx = 0; bx < across_; ++bx) any |= split[std::size_t(by) * across_ + bx] != 0;
-        if (!any) continue;
-        for (int y = by * k; y < (by + 1) * k; ++y) {
-            const std::vector<TexelGeometry>& g = geometry.row(y);
-            const float* L = image.row(y);
-            for (int x = 0; x < w; ++x) {
-                if (!split[std::size_t(by) * across_ + x / k] || g[x].solidAngle <= 0) continue;
-                Term t;
-                for (int c = 0; c < 3; ++c) {
-                    t.u[c] = g[x].direction;
-                    t.w[c] = double(L[3 * x + c]) * g[x].solidAngle;
-                }
-                byCluster[clusterOf(x / k, by)].push_back(t);
+                texels.resize(std::size_t(k) * k);
+                for (int j = 0; j < k; ++j)
+                    for (int i = 0; i < k; ++i)
+                        texels[std::size_t(j) * k + i] =
+                            texelGeometry(layout, w, h, bx * k + i, by * k + j);
+                const Piece piece{image, texels, bx * k, by * k, k};
+                splitPiece(piece, 0, 0, k, k, energy, cluster);
+            } else if (b.A != glm::dvec3(0.0)) {
+                cluster.push_back(termOf(b));
             }
         }
-    }
     addClusters(byCluster);
 }
 
@@ -204,21 +244,33 @@ void IrradianceReference::sumTerms(const Cluster& k, glm::dvec3 n, double* e) co
     }
 }
 
-std::vector<glm::dvec3> IrradianceReference::at(const std::vector<glm::dvec3>& normals) const {
-    std::vector<glm::dvec3> E(normals.size(), glm::dvec3(0.0));
-    for (std::size_t i = 0; i < normals.size(); ++i) {
-        const glm::dvec3 n = normals[i];
-        double e[3] = {0, 0, 0};
-        for (const Cluster& k : clusters_) {
-            const double d = glm::dot(n, k.centre);
-            if (k.sinSpread <= 1.0 && d >= k.sinSpread) {
-                for (int c = 0; c < 3; ++c) e[c] += glm::dot(n, k.sumWU[c]);
-            } else if (!(k.sinSpread <= 1.0 && d <= -k.sinSpread)) {
-                sumTerms(k, n, e);
-            }
+glm::dvec3 IrradianceReference::at(glm::dvec3 n) const {
+    double e[3] = {0, 0, 0};
+    for (const Cluster& k : clusters_) {
+        const double d = glm::dot(n, k.centre);
+        if (k.sinSpread <= 1.0 && d >= k.sinSpread) {
+            for (int c = 0; c < 3; ++c) e[c] += glm::dot(n, k.sumWU[c]);
+        } else if (!(k.sinSpread <= 1.0 && d <= -k.sinSpread)) {
+            sumTerms(k, n, e);
         }
-        E[i] = {e[0], e[1], e[2]};
     }
+    return {e[0], e[1], e[2]};
+}
+
+std::vector<glm::dvec3> IrradianceReference::at(const std::vector<glm::dvec3>& normals,
+                                                int threads) const {
+    std::vector<glm::dvec3> E(normals.size(), glm::dvec3(0.0));
+    if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    threads = std::clamp(threads, 1, std::max(1, int(normals.size() / 256)));
+    // Interleaved normals per thread: each thread gets as many of every region of the sphere.
+    const auto part = [&](int t) {
+        for (std::size_t i = std::size_t(t); i < normals.size(); i += std::size_t(threads))
+            E[i] = at(normals[i]);
+    };
+    std::vector<std::thread> workers;
+    for (int t = 1; t < threads; ++t) workers.emplace_back(part, t);
+    part(0);
+    for (std::thread& w : workers) w.join();
     return E;
 }
 

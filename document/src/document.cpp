@@ -164,12 +164,13 @@ json modelBlock(const ModelChoice& m) {
         {"reference",
          {{"method",
            "brute force over blocks of texels, each block as its per-channel vector sum of "
-           "L omega d (exact where the normal's horizon misses the block); blocks holding more "
-           "than split_share of a channel's energy texel by texel"},
+           "L omega d (exact where the normal's horizon misses the block); a block holding more "
+           "than split_share of a channel's energy is cut into quarters until each piece's "
+           "share, times its size in blocks, is within it"},
           {"blocks", std::to_string(m.referenceWidth) + "x" + std::to_string(m.referenceHeight)},
           {"block_texels", m.referenceFactor},
           {"split_share", kReferenceSplitShare},
-          {"blocks_texel_by_texel", m.referenceSplitBlocks},
+          {"blocks_cut", m.referenceSplitBlocks},
           {"within_of_full_resolution", kReferenceBound}}},
         {"ms", m.millis},
     };

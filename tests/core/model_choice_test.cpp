@@ -111,7 +111,7 @@ TEST(IrradianceReference, WithinTheBoundOfTheFullResolutionBruteForceOnRealProbe
         const Layout layout = chooseLayout(std::nullopt, d.image.width, d.image.height).layout;
         const double err = referenceAgainstBruteForce(d.image, layout, 128);
         const IrradianceReference ref(d.image, layout);
-        std::printf("%s: reference %dx%d blocks of %d, %d kept texel by texel: %.2e of the "
+        std::printf("%s: reference %dx%d blocks of %d, %d cut: %.2e of the "
                     "full-resolution brute force\n",
                     file.c_str(), ref.blocksAcross(), ref.blocksDown(), ref.factor(),
                     ref.splitBlocks(), err);

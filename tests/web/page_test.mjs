@@ -1111,6 +1111,7 @@ test('"smallest model within": Order auto with a max error asks for model=auto, 
   assert.equal(new URL(await page.getAttribute('#json-link', 'href'), base).searchParams.get('model'), 'auto', 'the JSON link is the model=auto document');
   await nextFrames(page);
   await checkView(page, { matrices: doc.residual.matrices, sun: doc.sun }, 0, 'none');
+  const screenshot = await shot(page, 'page-model-auto.png');
 
   // A looser max error: order 2 alone, the sun off, #view the SH.
   await page.fill('#max-error', '50');
@@ -1133,6 +1134,6 @@ test('"smallest model within": Order auto with a max error asks for model=auto, 
   assert.equal(await waitForState(page, ['rendered', 'error']), 'error');
   assert.match(await page.textContent('#message'), /max_error=2 is not allowed; use a relative irradiance error in \(0, 1\]/);
   assert.deepEqual(page.errors, []);
-  console.log(`# smallest model within 5%: ${doc.model.candidates.map((c) => c.irradiance_error)}; screenshot ${await shot(page, 'page-model-auto.png')}`);
+  console.log(`# smallest model within 5%: ${doc.model.candidates.map((c) => c.irradiance_error)}; screenshot ${screenshot}`);
   await page.close();
 });

@@ -15,7 +15,9 @@
 //    of its texels: for a normal whose horizon does not cut the block, n.V_c is exactly the
 //    block's share of the full-resolution sum. Only blocks that straddle the horizon err, by
 //    at most their energy times their angular radius, so a block holding more than
-//    kReferenceSplitShare of a channel's energy (a sun) is kept texel by texel instead. Blocks
+//    kReferenceSplitShare of a channel's energy (a sun) is cut into quarters, and those again,
+//    until each piece's share times its size is within that bound (down to single texels,
+//    which are exact). Blocks
 //    are about kReferenceAcross texels across the image (a 1024x512 equirect: 8x8 blocks of a
 //    128x64 grid; cube faces 32 across); the tests hold it within kReferenceBound of the
 //    full-resolution brute force (worst channel, relative to its mean) on every real probe.
@@ -43,27 +45,33 @@ constexpr double kReferenceSplitShare = 1e-3;
 constexpr int kClusterBlocks = 8;
 constexpr double kReferenceBound = 1e-3;   // what the tests hold the reference to
 
+namespace detail {
+// One term of the reference: per channel, weight w and unit direction u; its share of E_c(n)
+// is w_c max(0, n.u_c) (w_c < 0 for a block whose net radiance is negative).
+struct ReferenceTerm {
+    std::array<glm::dvec3, 3> u;
+    glm::dvec3 w;
+};
+}  // namespace detail
+
 // The probe's irradiance per channel by brute force over blocks (see above). layout Faces is
 // read as the strip it is assembled into.
 class IrradianceReference {
   public:
     IrradianceReference(const Image& image, Layout layout);
-    // E(n) (R, G, B) at each unit normal n, in the paper frame.
-    std::vector<glm::dvec3> at(const std::vector<glm::dvec3>& normals) const;
+    // E(n) (R, G, B) at a unit normal n, in the paper frame.
+    glm::dvec3 at(glm::dvec3 n) const;
+    // At each normal, on `threads` threads (0: one per hardware thread).
+    std::vector<glm::dvec3> at(const std::vector<glm::dvec3>& normals, int threads = 0) const;
 
     int factor() const { return factor_; }            // a block is factor x factor texels
     int blocksAcross() const { return across_; }
     int blocksDown() const { return down_; }
-    int splitBlocks() const { return splitBlocks_; }  // kept texel by texel
+    int splitBlocks() const { return splitBlocks_; }  // cut into smaller pieces
     int terms() const { return int(terms_[0].size()); }
 
   private:
-    // One term: per channel, weight w and unit direction u; its share of E_c(n) is
-    // w_c max(0, n.u_c) (w_c < 0 for a block whose net radiance is negative).
-    struct Term {
-        std::array<glm::dvec3, 3> u;
-        glm::dvec3 w;
-    };
+    using Term = detail::ReferenceTerm;
     // The terms of kClusterBlocks x kClusterBlocks neighbouring blocks. Where a normal's horizon
     // misses the cone around `centre` that holds every u, the cluster's share is exactly
     // n.sumWU_c (all facing) or 0 (none): only the clusters the horizon cuts are summed term by
