@@ -142,6 +142,12 @@ async function main() {
     if (!lit.value?.sun?.direction || !lit.value?.residual?.matrices || lit.value?.stats?.sun?.found !== true || lit.value?.rotation?.degrees !== 30)
       fail('POST ?sun=1&rotate=30 of rooitou_park.hdr lacks sun, residual, stats.sun or rotation');
     await check(base, 'POST', '/v1/probes', '/v1/probes?sun=1', { body: pfm(9), headers: oct, expect: 201 });
+    // model=auto: the document with its model block (rooitou_park within 5%: order 2 + sun).
+    const chosen = await check(base, 'GET', '/v1/probes/{id}', `/v1/probes/${lit.value.id}?model=auto&max_error=0.05`, { expect: 200 });
+    if (chosen.value?.model?.chosen?.sun !== true || chosen.value?.model?.candidates?.length !== 3 || !chosen.value?.sun?.direction)
+      fail(`GET ?model=auto&max_error=0.05 of rooitou_park.hdr: ${JSON.stringify(chosen.value?.model)}`);
+    await check(base, 'POST', '/v1/probes', '/v1/probes?model=auto&max_error=0.2', { body: pfm(11), headers: oct, expect: 201 });
+    await check(base, 'POST', '/v1/probes', '/v1/probes?model=auto&max_error=0', { body: pfm(12), headers: oct, expect: 400 });
     // A query key a route does not take: 400 unknown_parameter naming it, on every route.
     for (const [method, template, url] of [['POST', '/v1/probes', '/v1/probes?fram=paper'],
                                            ['GET', '/v1/probes/{id}', `/v1/probes/${id}?fram=paper`],
@@ -156,10 +162,12 @@ async function main() {
     }
     // Every probe parameter the parser takes is described, with its values or its range.
     const params = Object.fromEntries(doc.value.paths['/v1/probes'].post.parameters.map((p) => [p.name, p.schema]));
-    for (const name of ['layout', 'order', 'frame', 'rotate', 'sun', 'format', 'window', 'tolerance', 'exposure_target'])
+    for (const name of ['layout', 'order', 'frame', 'rotate', 'sun', 'model', 'max_error', 'format', 'window', 'tolerance', 'exposure_target'])
       if (!params[name]) fail(`POST /v1/probes does not describe ${name}`);
     if (params.rotate?.minimum !== -360 || params.rotate?.maximum !== 360) fail(`rotate's range: ${JSON.stringify(params.rotate)}`);
     if (JSON.stringify(params.sun?.enum) !== '["0","1"]') fail(`sun's values: ${JSON.stringify(params.sun)}`);
+    if (JSON.stringify(params.model?.enum) !== '["fixed","auto"]') fail(`model's values: ${JSON.stringify(params.model)}`);
+    if (params.max_error?.exclusiveMinimum !== 0 || params.max_error?.maximum !== 1) fail(`max_error's range: ${JSON.stringify(params.max_error)}`);
     if (!doc.value.components.securitySchemes?.bearerToken || doc.value.components.securitySchemes.bearerToken.scheme !== 'bearer')
       fail('no bearer security scheme for --api-token');
     await check(base, 'POST', '/v1/probes', '/v1/probes', { body: Buffer.alloc(2 << 20, 7), headers: oct, expect: 413 });
