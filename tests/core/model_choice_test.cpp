@@ -146,6 +146,32 @@ TEST(ModelChoice, ReportedErrorWithinTheBoundOfTheFullResolutionFigure) {
     EXPECT_NEAR(r.model->candidates[2].error.worst, es, kReferenceBound);
 }
 
+// The same on a real probe of the repository (web/probes, 256x128, CC0): every candidate's
+// reported error against the full-resolution brute force at the same 4096 normals.
+TEST(ModelChoice, ReportedErrorWithinTheBoundOnTheGalleryProbe) {
+    const auto bytes = probe_test::readFileBytes(std::string(PROBE_SOURCE_DIR) + "/web/probes/rooitou_park.hdr");
+    ProbeOptions o;
+    o.autoModel = true;
+    o.frame = Frame::Paper;
+    const ProbeResult r = analyzeProbe(bytes, o);
+    ASSERT_TRUE(r.model.has_value());
+    const Image image = decodeImage(bytes, {}).image;
+    const std::vector<glm::dvec3>& n = modelErrorNormals();
+    const std::vector<glm::dvec3> full = bruteForceIrradiance(image, Layout::Equirect, n);
+    for (const ModelCandidate& c : r.model->candidates) {
+        ASSERT_TRUE(c.available);
+        const ProbeResult fixed = fixedRequest(image, o, c);
+        const double e = channelError(full, n, [&](glm::dvec3 d) {
+                             if (!c.sun) return evaluateIrradiance(fixed.radiance, d);
+                             const Sun& s = *fixed.sun->sun;
+                             return sunModelIrradiance(fixed.sun->residual, s.direction, s.irradiance, d);
+                         }).worst;
+        std::printf("rooitou_park 256x128, order %d%s: reported %.5f, full-resolution brute force %.5f\n",
+                    c.order, c.sun ? " + sun" : "", c.error.worst, e);
+        EXPECT_NEAR(c.error.worst, e, kReferenceBound);
+    }
+}
+
 TEST(ModelChoice, SkyAndSunTakesTheSun) {
     const Image image = skyAndSun(Layout::Equirect, 512, 256);
     const ProbeResult r = analyzeImage(image, autoModel(0.05, Layout::Equirect));
