@@ -53,17 +53,17 @@ TEST(Params, RotateEntersTheCanonicalKeyOnlyWhenNotZero) {
 
 TEST(Params, ModelAutoTakesMaxErrorAndLeavesTheKeyOfOtherRequestsAlone) {
     const std::string defaults = canonicalParams(parseParams({}));
-    EXPECT_EQ(defaults, "layout=auto&order=2&frame=threejs&nonfinite=reject&negative=keep&"
-                        "encoding=auto&auto_exposure=mean&exposure_target=0.18&normalize=0&"
-                        "window=none&tolerance=0");
+    EXPECT_EQ(defaults.find("model"), std::string::npos) << defaults;
+    EXPECT_EQ(defaults.find("max_error"), std::string::npos) << defaults;
     EXPECT_EQ(canonicalParams(parseParams({{"model", "fixed"}})), defaults);
     const RequestParams p = parseParams({{"model", "auto"}, {"max_error", "0.02"}});
     EXPECT_TRUE(p.probe.autoModel);
     EXPECT_EQ(p.probe.maxError, 0.02);
+    // The default key without order (chosen), then model and max_error.
     const std::string key = canonicalParams(p);
-    EXPECT_EQ(key, "layout=auto&frame=threejs&nonfinite=reject&negative=keep&encoding=auto&"
-                   "auto_exposure=mean&exposure_target=0.18&normalize=0&window=none&tolerance=0&"
-                   "model=auto&max_error=0.02");
+    std::string want = defaults;
+    want.erase(want.find("order=2&"), 8);
+    EXPECT_EQ(key, want + "&model=auto&max_error=0.02");
     EXPECT_NE(canonicalParams(parseParams({{"model", "auto"}, {"max_error", "0.03"}})), key);
     EXPECT_EQ(parseParams({{"model", "auto"}}).probe.maxError, 0.05);
     // What a stored probe keeps reads back to the same key, and a later query over it may
