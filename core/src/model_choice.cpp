@@ -4,12 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <numeric>
 #include <thread>
 
 #include <glm/geometric.hpp>
 
 #include "probe/error_model.h"
+#include "projection_tables.h"
 #include "quadrature.h"
 
 namespace probe {
@@ -27,24 +27,45 @@ int cubeFaceSize(Layout layout, int w, int h) {
     return std::min(w, h);
 }
 
-// The block size: the largest common divisor of the sizes (and of the cube face) that keeps
-// at least kReferenceAcross blocks across (a quarter of it per cube face).
+// The block size: about kReferenceAcross blocks across an equirect or disc image (the last
+// row and column of blocks may be narrower); for cube layouts the largest divisor of the face
+// size that keeps at least a quarter of that across a face (a block never crosses a face's
+// edge, where the image's neighbours are not the sphere's).
 int blockFactor(Layout layout, int w, int h) {
-    const int across = isCube(layout) ? cubeFaceSize(layout, w, h) : w;
-    const int target = isCube(layout) ? kReferenceAcross / 4 : kReferenceAcross;
-    const int g = std::gcd(w, h);
+    if (!isCube(layout))
+        return std::max(1, int(std::lround(double(w) / kReferenceAcross)));
+    const int face = cubeFaceSize(layout, w, h);
     int best = 1;
-    for (int k = 1; k <= g; ++k)
-        if (g % k == 0 && across / k >= target && canDownsample(layout, w, h, k)) best = k;
+    for (int k = 1; k <= face; ++k)
+        if (face % k == 0 && face / k >= kReferenceAcross / 4 && canDownsample(layout, w, h, k))
+            best = k;
     return best;
 }
 
+bool isDisc(Layout layout) { return layout == Layout::Angular || layout == Layout::MirrorBall; }
+
+// The direction of a disc texel's centre, as texelGeometry gives it.
+glm::dvec3 discDirection(Layout layout, int n, int x, int y) {
+    const double half = 0.5 * n;
+    const double u = (x + 0.5 - half) / half, v = (half - y - 0.5) / half;
+    const double r = std::sqrt(u * u + v * v);
+    if (r > 1.0) return {0, 0, -1};
+    if (layout == Layout::Angular) {
+        const double s = r > 0 ? std::sin(pi * r) / r : 0.0;
+        return glm::normalize(glm::dvec3(s * u, s * v, std::cos(pi * r)));
+    }
+    const double nz = std::sqrt(std::max(0.0, 1.0 - r * r));
+    return glm::normalize(glm::dvec3(2 * nz * u, 2 * nz * v, 2 * nz * nz - 1));
+}
+
 // The geometry of one image row: direction (paper frame) and solid angle of each texel.
-// Equirect rows share one solid angle and their columns' azimuths (cached); the other layouts
-// ask texelGeometry.
+// Equirect rows share one solid angle and their columns' azimuths (cached); disc solid angles
+// come from the projection's exact quadrant tables (texelGeometry integrates each one anew);
+// cube layouts ask texelGeometry.
 class RowGeometry {
   public:
     RowGeometry(Layout layout, int w, int h) : layout_(layout), w_(w), h_(h), row_(w) {
+        if (isDisc(layout)) quadrant_ = detail::quadrantTables(layout, w, SolidAngleRule::Exact);
         if (layout != Layout::Equirect) return;
         for (int x = 0; x < w; ++x) {
             const double phi = 2 * pi * (x + 0.5) / w - pi;
@@ -54,6 +75,7 @@ class RowGeometry {
     }
 
     const std::vector<TexelGeometry>& row(int y) {
+        if (quadrant_) return discRow(y);
         if (layout_ != Layout::Equirect) {
             for (int x = 0; x < w_; ++x) row_[x] = texelGeometry(layout_, w_, h_, x, y);
             return row_;
@@ -66,10 +88,23 @@ class RowGeometry {
     }
 
   private:
+    // The quadrant tables hold one quarter of the disc: row b, column a from the centre.
+    const std::vector<TexelGeometry>& discRow(int y) {
+        const detail::QuadrantTables& q = *quadrant_;
+        const int b = y < q.half ? q.side - 1 - y - q.half : y - q.half;
+        for (int x = 0; x < w_; ++x) {
+            const int a = x >= q.half ? x - q.half : q.side - 1 - x - q.half;
+            const double omega = a < q.extent[b] ? double(q.w[std::size_t(b) * q.quadrant + a]) : 0.0;
+            row_[x] = omega > 0 ? TexelGeometry{discDirection(layout_, w_, x, y), omega} : TexelGeometry{};
+        }
+        return row_;
+    }
+
     Layout layout_;
     int w_, h_;
     std::vector<TexelGeometry> row_;
     std::vector<double> cosPhi_, sinPhi_;
+    std::shared_ptr<const detail::QuadrantTables> quadrant_;
 };
 
 // A block's sums per channel: V_c = sum L_c omega d, S_c = sum L_c omega, A_c = sum |L_c| omega.
@@ -90,15 +125,15 @@ bool withinShare(const BlockSums& b, glm::dvec3 energy, double share) {
 // One block of k x k texels being cut: its texels' geometry (row-major) and its corner.
 struct Piece {
     const Image& image;
-    const std::vector<TexelGeometry>& texels;
-    int x0, y0, k;
+    const std::vector<TexelGeometry>& texels;  // rows of `stride` texels
+    int x0, y0, stride, k;                     // k: the block size
 };
 
 BlockSums sumsOf(const Piece& p, int i0, int j0, int ni, int nj) {
     BlockSums b;
     for (int j = j0; j < j0 + nj; ++j)
         for (int i = i0; i < i0 + ni; ++i) {
-            const TexelGeometry& g = p.texels[std::size_t(j) * p.k + i];
+            const TexelGeometry& g = p.texels[std::size_t(j) * p.stride + i];
             if (g.solidAngle <= 0) continue;
             const float* L = p.image.texel(p.x0 + i, p.y0 + j);
             for (int c = 0; c < 3; ++c) {
@@ -150,8 +185,8 @@ IrradianceReference::IrradianceReference(const Image& image, Layout layout) {
     const int w = image.width, h = image.height;
     factor_ = blockFactor(layout, w, h);
     const int k = factor_;
-    across_ = w / k;
-    down_ = h / k;
+    across_ = (w + k - 1) / k;
+    down_ = (h + k - 1) / k;
     // Pass 1: every block's sums, and each channel's energy.
     std::vector<BlockSums> blocks(std::size_t(across_) * down_);
     glm::dvec3 energy(0.0);
@@ -187,13 +222,14 @@ IrradianceReference::IrradianceReference(const Image& image, Layout layout) {
                                                    bx / kClusterBlocks];
             if (!withinShare(b, energy, kReferenceSplitShare)) {
                 ++splitBlocks_;
-                texels.resize(std::size_t(k) * k);
-                for (int j = 0; j < k; ++j)
-                    for (int i = 0; i < k; ++i)
-                        texels[std::size_t(j) * k + i] =
+                const int kx = std::min(k, w - bx * k), ky = std::min(k, h - by * k);
+                texels.resize(std::size_t(kx) * ky);
+                for (int j = 0; j < ky; ++j)
+                    for (int i = 0; i < kx; ++i)
+                        texels[std::size_t(j) * kx + i] =
                             texelGeometry(layout, w, h, bx * k + i, by * k + j);
-                const Piece piece{image, texels, bx * k, by * k, k};
-                splitPiece(piece, 0, 0, k, k, energy, cluster);
+                const Piece piece{image, texels, bx * k, by * k, kx, k};
+                splitPiece(piece, 0, 0, kx, ky, energy, cluster);
             } else if (b.A != glm::dvec3(0.0)) {
                 cluster.push_back(termOf(b));
             }
