@@ -65,10 +65,10 @@ SunReport sunReport(const Image& image, Layout layout, const RadianceSH& paper,
     return out;
 }
 
-// Projection and derived forms of an image whose layout is chosen.
 ProbeResult deriveAutoModel(const Image& image, LayoutChoice choice, const ProbeOptions& options,
                             const PixelCounts& counts, const Timings& timings);
 
+// Projection and derived forms of an image whose layout is chosen (model=auto: of its choice).
 ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& options,
                    const PixelCounts& counts, Timings timings) {
     if (options.autoModel) return deriveAutoModel(image, choice, options, counts, timings);

@@ -5,11 +5,10 @@
 //
 //  - The error of a model: per channel c of R, G, B,
 //        err_c = max_n |E_model,c(n) - E_ref,c(n)| / mean_n E_ref,c(n)
-//    over kModelErrorNormals Fibonacci normals (enough that the maximum is stable: on the real
-//    probes it moves by under 0.003 from 4096 to 16384 normals, by up to 0.005 from 1024 to
-//    4096), and the figure is
-//    the worst channel, max_c err_c (a sunset's blue errs about twice as much as its
-//    luminance).
+//    over kModelErrorNormals Fibonacci normals, and the figure is the worst channel,
+//    max_c err_c (a sunset's blue errs about twice as much as its luminance). That many
+//    normals keep the maximum stable: on the real probes tested it moves by under 0.003 from
+//    4096 to 16384 normals (by up to 0.004 from 1024 to 4096).
 //  - The reference E_ref (IrradianceReference): the brute force sum L omega max(0, n.d) over
 //    coarse blocks of texels, each block kept per channel as the vector V_c = sum L_c omega d
 //    of its texels: for a normal whose horizon does not cut the block, n.V_c is exactly the
@@ -17,10 +16,10 @@
 //    at most their energy times their angular radius, so a block holding more than
 //    kReferenceSplitShare of a channel's energy (a sun) is cut into quarters, and those again,
 //    until each piece's share times its size is within that bound (down to single texels,
-//    which are exact). Blocks
-//    are about kReferenceAcross texels across the image (a 1024x512 equirect: 8x8 blocks of a
-//    128x64 grid; cube faces 32 across); the tests hold it within kReferenceBound of the
-//    full-resolution brute force (worst channel, relative to its mean) on every real probe.
+//    which are exact). Blocks are about kReferenceAcross to an image's width (a 1024x512
+//    equirect: 8x8 texels, a 128x64 grid; cube faces 32 across); the tests hold the reference
+//    within kReferenceBound of the full-resolution brute force (worst channel, relative to its
+//    mean) on 12 real and 4 synthetic probes.
 //  - No candidate within E: the most accurate one is chosen (the smaller on a tie) and
 //    `met` is false.
 //  - The sun candidate exists only when the sun detector finds a dominant light (sun.h);
