@@ -1,6 +1,6 @@
 // core/model_choice.h and model=auto in the pipeline: the reference against the
-// full-resolution brute force (worst channel, relative to its mean) on synthetic and real
-// probes; the maximum stable in the number of normals; the choice on a band-limited order-1
+// full-resolution brute force (worst channel, relative to its mean) on synthetic probes (every
+// layout; sizes the block size does not divide) and real ones; the maximum stable in the number of normals; the choice on a band-limited order-1
 // probe (order 1), the synthetic sky (order 2, never the sun) and the sky + sun (the sun); the
 // chosen answer equal to the fixed request of that order and sun; no candidate within E;
 // rooitou_park at E = 0.05 takes the sun; probes without a dominant light never do.
@@ -84,6 +84,7 @@ TEST(IrradianceReference, WithinTheBoundOfTheFullResolutionBruteForceOnSynthetic
         int w, h;
     };
     for (const Case c : {Case{Layout::Equirect, 512, 256}, Case{Layout::Angular, 256, 256},
+                         Case{Layout::MirrorBall, 301, 301}, Case{Layout::Equirect, 300, 150},
                          Case{Layout::Strip, 384, 64}, Case{Layout::Cross, 256, 192}}) {
         const Image sky = probe_test::renderSky(c.layout, c.w, c.h);
         const Image sunny = skyAndSun(c.layout, c.w, c.h);
