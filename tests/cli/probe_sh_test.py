@@ -230,6 +230,14 @@ for args, words in ((["--model", "auto", "--order", "2"], "option --order 2 is n
     code, _, err = run(*args, side)
     check(code == 2 and words in err, f"{' '.join(args)} is a usage error ({err.strip()[:70]})")
 check("model" not in json.loads(out0), "without --model the document has no model")
+# The exports follow the choice: the gallery's rooitou_park (in the repository) takes the sun
+# at 0.05, so its glTF carries the light; at 0.5 order 2 alone does, without it.
+gallery = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "web", "probes", "rooitou_park.hdr")
+for e, light in (("0.05", True), ("0.5", False)):
+    code, out, _ = run("--model", "auto", "--max-error", e, "--format", "gltf", gallery)
+    used = json.loads(out).get("extensionsUsed", []) if code == 0 else []
+    check(code == 0 and ("KHR_lights_punctual" in used) == light,
+          f"--model auto --max-error {e} --format gltf: the sun light {'in' if light else 'not in'} the export ({used})")
 probe = os.path.join(shared, "probes/polyhaven/rooitou_park_1k.hdr")
 if os.path.isfile(probe):
     code, out, _ = run("--model", "auto", "--max-error", "0.05", probe)
