@@ -211,15 +211,15 @@ IrradianceReference::IrradianceReference(const Image& image, Layout layout) {
     // Pass 2: a term per block, grouped by cluster; a block that holds a large share of a
     // channel's energy (its horizon error would be too large) is cut into quarters until each
     // piece's share is within the bound for its size (splitPiece).
-    const int clustersAcross = (across_ + kClusterBlocks - 1) / kClusterBlocks;
-    const int clustersDown = (down_ + kClusterBlocks - 1) / kClusterBlocks;
-    std::vector<std::vector<Term>> byCluster(std::size_t(clustersAcross) * clustersDown);
+    const int partsAcross = (across_ + kPartBlocks - 1) / kPartBlocks;
+    const int partsDown = (down_ + kPartBlocks - 1) / kPartBlocks;
+    std::vector<std::vector<Term>> byPart(std::size_t(partsAcross) * partsDown);
     std::vector<TexelGeometry> texels;
     for (int by = 0; by < down_; ++by)
         for (int bx = 0; bx < across_; ++bx) {
             const BlockSums& b = blocks[std::size_t(by) * across_ + bx];
-            std::vector<Term>& cluster = byCluster[std::size_t(by / kClusterBlocks) * clustersAcross +
-                                                   bx / kClusterBlocks];
+            std::vector<Term>& cluster =
+                byPart[std::size_t(by / kPartBlocks) * partsAcross + bx / kPartBlocks];
             if (!withinShare(b, energy, kReferenceSplitShare)) {
                 ++splitBlocks_;
                 const int kx = std::min(k, w - bx * k), ky = std::min(k, h - by * k);
@@ -234,37 +234,69 @@ IrradianceReference::IrradianceReference(const Image& image, Layout layout) {
                 cluster.push_back(termOf(b));
             }
         }
-    addClusters(byCluster);
+    addClusters(byPart, partsAcross, partsDown);
 }
 
-// Each cluster's terms into the flat arrays, with its sums and the cone around its directions.
-void IrradianceReference::addClusters(std::vector<std::vector<Term>>& byCluster) {
-    for (const std::vector<Term>& terms : byCluster) {
-        if (terms.empty()) continue;
-        Cluster k;
-        k.begin = terms_[0].size();
-        glm::dvec3 centre(0.0);
-        for (const Term& t : terms)
-            for (int c = 0; c < 3; ++c) {
-                k.sumWU[c] += t.w[c] * t.u[c];
-                centre += t.u[c];
-                terms_[4 * c + 0].push_back(t.u[c].x);
-                terms_[4 * c + 1].push_back(t.u[c].y);
-                terms_[4 * c + 2].push_back(t.u[c].z);
-                terms_[4 * c + 3].push_back(t.w[c]);
-            }
-        k.end = terms_[0].size();
-        const double len = glm::length(centre);
-        if (len > 0) {
-            k.centre = centre / len;
-            double minCos = 1.0;
-            for (const Term& t : terms)
-                for (int c = 0; c < 3; ++c) minCos = std::min(minCos, glm::dot(k.centre, t.u[c]));
-            // A cone narrower than a hemisphere (with a margin for round-off) has a horizon test.
-            if (minCos > 1e-6) k.sinSpread = std::sqrt(std::max(0.0, 1.0 - minCos * minCos)) + 1e-12;
+// The parts' terms into the flat arrays, cluster by cluster (a cluster's terms are the
+// contiguous run of its parts'), with the sums and cones of both.
+void IrradianceReference::addClusters(std::vector<std::vector<Term>>& byPart, int partsAcross,
+                                      int partsDown) {
+    constexpr int per = kClusterBlocks / kPartBlocks;  // parts across a cluster
+    for (int cy = 0; cy < partsDown; cy += per)
+        for (int cx = 0; cx < partsAcross; cx += per) {
+            Cluster cluster;
+            cluster.begin = terms_[0].size();
+            cluster.partBegin = parts_.size();
+            for (int py = cy; py < std::min(cy + per, partsDown); ++py)
+                for (int px = cx; px < std::min(cx + per, partsAcross); ++px) {
+                    const std::vector<Term>& terms = byPart[std::size_t(py) * partsAcross + px];
+                    if (terms.empty()) continue;
+                    Cluster part;
+                    part.begin = terms_[0].size();
+                    for (const Term& t : terms)
+                        for (int c = 0; c < 3; ++c) {
+                            terms_[4 * c + 0].push_back(t.u[c].x);
+                            terms_[4 * c + 1].push_back(t.u[c].y);
+                            terms_[4 * c + 2].push_back(t.u[c].z);
+                            terms_[4 * c + 3].push_back(t.w[c]);
+                        }
+                    part.end = terms_[0].size();
+                    finishCone(part);
+                    parts_.push_back(part);
+                }
+            cluster.end = terms_[0].size();
+            cluster.partEnd = parts_.size();
+            if (cluster.end == cluster.begin) continue;
+            finishCone(cluster);
+            clusters_.push_back(cluster);
         }
-        clusters_.push_back(k);
-    }
+}
+
+// The sums of w u over the terms [begin, end), and the cone around their directions.
+void IrradianceReference::finishCone(Cluster& k) const {
+    glm::dvec3 centre(0.0);
+    const auto u = [&](int c, std::size_t t) {
+        return glm::dvec3(terms_[4 * c][t], terms_[4 * c + 1][t], terms_[4 * c + 2][t]);
+    };
+    for (std::size_t t = k.begin; t < k.end; ++t)
+        for (int c = 0; c < 3; ++c) {
+            k.sumWU[c] += terms_[4 * c + 3][t] * u(c, t);
+            centre += u(c, t);
+        }
+    const double len = glm::length(centre);
+    if (!(len > 0)) return;
+    k.centre = centre / len;
+    double minCos = 1.0;
+    for (std::size_t t = k.begin; t < k.end; ++t)
+        for (int c = 0; c < 3; ++c) minCos = std::min(minCos, glm::dot(k.centre, u(c, t)));
+    // A cone narrower than a hemisphere (with a margin for round-off) has a horizon test.
+    if (minCos > 1e-6) k.sinSpread = std::sqrt(std::max(0.0, 1.0 - minCos * minCos)) + 1e-12;
+}
+
+IrradianceReference::Side IrradianceReference::side(const Cluster& k, glm::dvec3 n) {
+    if (k.sinSpread > 1.0) return Side::Cut;
+    const double d = glm::dot(n, k.centre);
+    return d >= k.sinSpread ? Side::Facing : d <= -k.sinSpread ? Side::Away : Side::Cut;
 }
 
 void IrradianceReference::sumTerms(const Cluster& k, glm::dvec3 n, double* e) const {
@@ -282,12 +314,18 @@ void IrradianceReference::sumTerms(const Cluster& k, glm::dvec3 n, double* e) co
 
 glm::dvec3 IrradianceReference::at(glm::dvec3 n) const {
     double e[3] = {0, 0, 0};
+    const auto facing = [&](const Cluster& k) {
+        for (int c = 0; c < 3; ++c) e[c] += glm::dot(n, k.sumWU[c]);
+    };
     for (const Cluster& k : clusters_) {
-        const double d = glm::dot(n, k.centre);
-        if (k.sinSpread <= 1.0 && d >= k.sinSpread) {
-            for (int c = 0; c < 3; ++c) e[c] += glm::dot(n, k.sumWU[c]);
-        } else if (!(k.sinSpread <= 1.0 && d <= -k.sinSpread)) {
-            sumTerms(k, n, e);
+        const Side s = side(k, n);
+        if (s == Side::Facing) facing(k);
+        if (s != Side::Cut) continue;
+        for (std::size_t i = k.partBegin; i < k.partEnd; ++i) {
+            const Cluster& part = parts_[i];
+            const Side ps = side(part, n);
+            if (ps == Side::Facing) facing(part);
+            else if (ps == Side::Cut) sumTerms(part, n, e);
         }
     }
     return {e[0], e[1], e[2]};

@@ -41,7 +41,8 @@ namespace probe {
 constexpr int kModelErrorNormals = 4096;
 constexpr int kReferenceAcross = 128;      // equirect and disc layouts; cube faces: a quarter
 constexpr double kReferenceSplitShare = 1e-3;
-constexpr int kClusterBlocks = 8;
+constexpr int kClusterBlocks = 8;  // a cluster: 8 x 8 blocks, in parts of 2 x 2
+constexpr int kPartBlocks = 2;
 constexpr double kReferenceBound = 1e-3;   // what the tests hold the reference to
 
 namespace detail {
@@ -71,20 +72,25 @@ class IrradianceReference {
 
   private:
     using Term = detail::ReferenceTerm;
-    // The terms of kClusterBlocks x kClusterBlocks neighbouring blocks. Where a normal's horizon
-    // misses the cone around `centre` that holds every u, the cluster's share is exactly
-    // n.sumWU_c (all facing) or 0 (none): only the clusters the horizon cuts are summed term by
-    // term (the same sum, about a quarter of the work).
+    // The terms of kClusterBlocks x kClusterBlocks neighbouring blocks, in parts of
+    // kPartBlocks x kPartBlocks. Where a normal's horizon misses the cone around `centre` that
+    // holds every u, a cluster's (or part's) share is exactly n.sumWU_c (all facing) or 0
+    // (none): only the parts the horizon cuts are summed term by term (the same sum, a small
+    // part of the work).
     struct Cluster {
-        std::size_t begin = 0, end = 0;  // into the term arrays
+        std::size_t begin = 0, end = 0;          // into the term arrays
+        std::size_t partBegin = 0, partEnd = 0;  // into parts_ (a cluster's)
         std::array<glm::dvec3, 3> sumWU{};
         glm::dvec3 centre{0.0};
         double sinSpread = 2.0;  // sin of the cone's half-angle; > 1: no cone (always summed)
     };
-    void addClusters(std::vector<std::vector<Term>>& byCluster);
+    enum class Side { Facing, Away, Cut };
+    static Side side(const Cluster& k, glm::dvec3 n);
+    void addClusters(std::vector<std::vector<Term>>& byPart, int partsAcross, int partsDown);
+    void finishCone(Cluster& k) const;
     void sumTerms(const Cluster& k, glm::dvec3 n, double* e) const;
 
-    std::vector<Cluster> clusters_;
+    std::vector<Cluster> clusters_, parts_;
     std::array<std::vector<double>, 12> terms_;  // per channel: ux, uy, uz, w
     int factor_ = 1, across_ = 0, down_ = 0, splitBlocks_ = 0;
 };
