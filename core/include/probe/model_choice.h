@@ -6,7 +6,7 @@
 //  - The error of a model: per channel c of R, G, B,
 //        err_c = max_n |E_model,c(n) - E_ref,c(n)| / mean_n E_ref,c(n)
 //    over kModelErrorNormals Fibonacci normals, and the figure is the worst channel,
-//    max_c err_c (a sunset's blue errs about twice as much as its luminance). That many
+//    max_c err_c (venice_sunset_1k's order 2: 6.0% in red, 3.4% in luminance). That many
 //    normals keep the maximum stable: on the real probes tested it moves by under 0.003 from
 //    4096 to 16384 normals (by up to 0.004 from 1024 to 4096).
 //  - The reference E_ref (IrradianceReference): the brute force sum L omega max(0, n.d) over
@@ -19,7 +19,7 @@
 //    which are exact). Blocks are about kReferenceAcross to an image's width (a 1024x512
 //    equirect: 8x8 texels, a 128x64 grid; cube faces 32 across); the tests hold the reference
 //    within kReferenceBound of the full-resolution brute force (worst channel, relative to its
-//    mean) on 12 real and 4 synthetic probes.
+//    mean) on 12 real probes and synthetic skies with and without a sun in six layouts.
 //  - No candidate within E: the most accurate one is chosen (the smaller on a tie) and
 //    `met` is false.
 //  - The sun candidate exists only when the sun detector finds a dominant light (sun.h);
