@@ -5,8 +5,9 @@
 // curl does), medians of --runs runs, and the server's minor page faults per request. Each
 // --server is a probe-server binary started here with a fresh cache (the defaults otherwise:
 // disk store, fsynced writes); several of them run interleaved in the same loop, so that the
-// load on the machine hits all alike. Each input is uploaded with each --query (rows beside each
-// other, same run): by default none (the default answer) and model=auto&max_error=0.05.
+// load on the machine hits all alike. Each --query is a row of its own per input and server, in
+// the same loop (default: the default answer, precision=double and model=auto&max_error=0.05),
+// with its ratio to the first.
 //   request-bench [--server LABEL=PATH]... [--probe FILE.hdr] [--runs N] [--tmp DIR]
 //                 [--inputs hdr,piz,dwab,pfm,png] [--query QUERY]...
 // Inputs: the 1k Poly Haven HDR from the shared probes; from it, at run time, a 2k half PIZ and
@@ -273,6 +274,13 @@ void record(Samples& s, const Answer& a, int wantStatus, bool stages) {
         s.stage[i].push_back(doc["timings_ms"].value(kStages[i], 0.0));
 }
 
+// "default" for the empty query.
+std::string queryLabel(const std::string& query) { return query.empty() ? "default" : query; }
+
+std::string target(const std::string& query) {
+    return query.empty() ? "/v1/probes" : "/v1/probes?" + query;
+}
+
 void printRow(const std::string& label, const Samples& s, bool stages) {
     std::printf("| %s |", label.c_str());
     for (int i = 0; i < kStageCount; ++i) {
@@ -323,7 +331,7 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
-    if (queries.empty()) queries = {"", "model=auto&max_error=0.05"};
+    if (queries.empty()) queries = {"", "precision=double", "model=auto&max_error=0.05"};
     if (servers.empty()) {
         const fs::path self = fs::read_symlink("/proc/self/exe");
         servers.push_back({"this build", (self.parent_path() / "probe-server").string()});
@@ -382,41 +390,69 @@ int main(int argc, char** argv) {
         "| input, server | decode | project | derive | hash | store | json | total | client "
         "wall | faults/request |\n|---|---|---|---|---|---|---|---|---|---|\n");
     int serial = 0;
-    for (const Input& in : inputs)
-        for (const std::string& query : queries) {
-            std::string path = "/v1/probes", name = in.name;
-            if (!query.empty()) {
-                path += '?';
-                path += query;
-                name += ", ";
-                name += query;
-            }
-            std::vector<Samples> uncached(servers.size()), cached(servers.size());
-            // Warm-up: one upload each (its bytes are then the cached re-POST's).
-            const Bytes again = in.variant(in.bytes, ++serial);
-            for (Server& s : servers) (void)request(s.port, "POST", path, again);
-            for (int r = 0; r < runs; ++r) {
+    // Per input, server and query: uncached and cached samples ([server][query]).
+    struct Measured {
+        std::string name;
+        std::vector<std::vector<Samples>> uncached, cached;
+    };
+    std::vector<Measured> measured;
+    const std::size_t Q = queries.size();
+    for (const Input& in : inputs) {
+        Measured m{in.name, std::vector<std::vector<Samples>>(servers.size(), std::vector<Samples>(Q)),
+                   std::vector<std::vector<Samples>>(servers.size(), std::vector<Samples>(Q))};
+        // Warm-up: one upload each (its bytes are then the cached re-POST's).
+        const Bytes again = in.variant(in.bytes, ++serial);
+        for (Server& s : servers)
+            for (const std::string& query : queries)
+                (void)request(s.port, "POST", target(query), again);
+        for (int r = 0; r < runs; ++r) {
+            for (std::size_t v = 0; v < Q; ++v) {
                 const Bytes body = in.variant(in.bytes, ++serial);
                 for (std::size_t i = 0; i < servers.size(); ++i) {
                     const double f0 = minorFaults(servers[i].pid);
-                    if (auto a = request(servers[i].port, "POST", path, body))
-                        record(uncached[i], *a, 201, true);
-                    uncached[i].faults += minorFaults(servers[i].pid) - f0;
+                    if (auto a = request(servers[i].port, "POST", target(queries[v]), body))
+                        record(m.uncached[i][v], *a, 201, true);
+                    m.uncached[i][v].faults += minorFaults(servers[i].pid) - f0;
                 }
                 for (std::size_t i = 0; i < servers.size(); ++i) {
                     const double f0 = minorFaults(servers[i].pid);
-                    if (auto a = request(servers[i].port, "POST", path, again))
-                        record(cached[i], *a, 200, false);
-                    cached[i].faults += minorFaults(servers[i].pid) - f0;
+                    if (auto a = request(servers[i].port, "POST", target(queries[v]), again))
+                        record(m.cached[i][v], *a, 200, false);
+                    m.cached[i][v].faults += minorFaults(servers[i].pid) - f0;
                 }
             }
-            for (std::size_t i = 0; i < servers.size(); ++i)
-                printRow(name + " (" + std::to_string(in.bytes.size() / 1000) + " kB), uncached, " +
-                             servers[i].label,
-                         uncached[i], true);
-            for (std::size_t i = 0; i < servers.size(); ++i)
-                printRow(name + ", cached re-POST, " + servers[i].label, cached[i], false);
         }
+        auto label = [&](std::size_t i, std::size_t v) {
+            return servers[i].label + (Q > 1 ? ", " + queryLabel(queries[v]) : "");
+        };
+        for (std::size_t i = 0; i < servers.size(); ++i)
+            for (std::size_t v = 0; v < Q; ++v)
+                printRow(in.name + " (" + std::to_string(in.bytes.size() / 1000) +
+                             " kB), uncached, " + label(i, v),
+                         m.uncached[i][v], true);
+        for (std::size_t i = 0; i < servers.size(); ++i)
+            for (std::size_t v = 0; v < Q; ++v)
+                printRow(in.name + ", cached re-POST, " + label(i, v), m.cached[i][v], false);
+        measured.push_back(std::move(m));
+    }
+    if (Q > 1) {
+        // Each query's medians over the first query's, per input and server (uncached).
+        std::printf("\n| input, server, query | project / %s | total / %s | client wall / %s "
+                    "|\n|---|---|---|---|\n",
+                    queryLabel(queries[0]).c_str(), queryLabel(queries[0]).c_str(),
+                    queryLabel(queries[0]).c_str());
+        const int project = 1, total = kStageCount - 1;
+        for (const Measured& m : measured)
+            for (std::size_t i = 0; i < servers.size(); ++i)
+                for (std::size_t v = 1; v < Q; ++v) {
+                    const Samples &base = m.uncached[i][0], &s = m.uncached[i][v];
+                    std::printf("| %s, %s, %s | %.2fx | %.2fx | %.2fx |\n", m.name.c_str(),
+                                servers[i].label.c_str(), queryLabel(queries[v]).c_str(),
+                                median(s.stage[project]) / median(base.stage[project]),
+                                median(s.stage[total]) / median(base.stage[total]),
+                                median(s.wall) / median(base.wall));
+                }
+    }
     std::ifstream("/proc/loadavg") >> load[0] >> load[1] >> load[2];
     std::printf(
         "\nLoad average at the end %.2f %.2f %.2f. Stages: the document's timings_ms (of the "

@@ -46,8 +46,7 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
     auto t0 = Clock::now();
     const LayoutChoice choice = chooseLayout(options.layout, w, h);
     const Layout layout = choice.layout;
-    ProjectOptions projectOptions;
-    projectOptions.order = options.order;
+    const ProjectOptions projectOptions = projectOptionsFor(options);
     Projector projector(layout, w, h, projectOptions);
     std::unique_ptr<BoxFilterStream> copy;
     int factor = 1;
@@ -97,10 +96,7 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
     rejectNonFinite(counts, std::uint64_t(w) * std::uint64_t(h), options.decode);
 
     t0 = Clock::now();
-    ToleranceResult level;
-    level.projection = projector.finish();
-    level.width = w;
-    level.height = h;
+    const Projection projection = projector.finish();
     timings.projectMs += msSince(t0);
 
     t0 = Clock::now();
@@ -112,8 +108,8 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
         errors.millis += copyCpu * share;
     }
     const double errorMs = msSince(t0) + copyCpu * share;
-    ProbeResult r =
-        deriveFromProjection(level, choice, w, h, options, counts, timings, [&] { return errors; });
+    ProbeResult r = deriveFromProjection(projection, choice, w, h, options, counts, timings,
+                                         [&] { return errors; });
     r.timings.deriveMs += errorMs;
     return r;
 }

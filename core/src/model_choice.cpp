@@ -65,7 +65,9 @@ glm::dvec3 discDirection(Layout layout, int n, int x, int y) {
 class RowGeometry {
   public:
     RowGeometry(Layout layout, int w, int h) : layout_(layout), w_(w), h_(h), row_(w) {
-        if (isDisc(layout)) quadrant_ = detail::quadrantTables(layout, w, SolidAngleRule::Exact);
+        if (isDisc(layout))
+            quadrant_ = detail::quadrantTables(layout, w, SolidAngleRule::Exact, -1,
+                                               SumPrecision::Float);
         if (layout != Layout::Equirect) return;
         for (int x = 0; x < w; ++x) {
             const double phi = 2 * pi * (x + 0.5) / w - pi;

@@ -30,7 +30,7 @@ json matrix(const glm::dmat4& m) {
     return a;
 }
 
-// The error model, window and tolerance blocks of `stats` (core/error_model.h, window.h).
+// The error model and window blocks of `stats` (core/error_model.h, window.h).
 json errorModel(const ProbeStats& s) {
     const IrradianceErrorReport& e = s.irradianceError;
     json byOrder = json::array();
@@ -73,10 +73,6 @@ json stats(const ProbeStats& s) {
     };
     if (s.irradianceError.normals > 0) out["irradiance_error"] = errorModel(s);
     out["window"] = windowBlock(s);
-    if (s.tolerance > 0)
-        out["tolerance"] = {{"requested", s.tolerance}, {"estimate", s.toleranceEstimate},
-                            {"level", s.toleranceLevel}, {"width", s.projectedWidth},
-                            {"height", s.projectedHeight}};
     return out;
 }
 
@@ -211,6 +207,9 @@ json documentFields(const ProbeResult& r, const std::string& id) {
 json probeDocument(const ProbeResult& r, const std::string& id) {
     json doc = documentFields(r, id);
     if (r.rotateDegrees != 0.0) doc["rotation"] = rotationBlock(r.rotateDegrees);
+    // Only when asked for: a default document stays what it was (no field: float).
+    if (r.precision != SumPrecision::Float)
+        doc["precision"] = std::string(precisionName(r.precision));
     if (r.sun) {
         doc["sun"] = sunBlock(*r.sun);
         doc["residual"] = residualBlock(*r.sun);

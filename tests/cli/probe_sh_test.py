@@ -247,6 +247,31 @@ if os.path.isfile(probe):
 else:
     print("skip ../shared/probes is absent: rooitou_park_1k not checked")
 
+# --precision: float|double only; double lanes make the constant environment's other
+# coefficients vanish to double round-off (exact texel integrals), float lanes to ~1e-8; only a
+# double document says its precision; a batch carries it to every line.
+for bad in ("quad", "Double", "64"):
+    code, _, err = run("--precision", bad, const)
+    check(code == 2 and f"option --precision {bad} is not allowed; use float|double" in err,
+          f"--precision {bad} is a usage error naming float|double ({err.strip()[:70]})")
+precise = {}
+for word in ("float", "double"):
+    code, out, _ = run("--frame", "paper", "--precision", word, const)
+    precise[word] = json.loads(out) if code == 0 else {}
+if precise["float"] and precise["double"]:
+    rest = {w: max(abs(v) for k in d["coefficients"][1:] for v in k) / d["coefficients"][0][0]
+            for w, d in precise.items()}
+    check(rest["double"] < 1e-13 < rest["float"],
+          f"--precision double: the constant's other coefficients {rest['double']:.1e} of L00 (float {rest['float']:.1e})")
+    check("precision" not in precise["float"] and precise["double"].get("precision") == "double",
+          "only --precision double is said in the document")
+    check(precise["float"]["coefficients"] == json.loads(run("--frame", "paper", const)[1])["coefficients"],
+          "--precision float is the default")
+code, out, _ = run("--quiet", "--precision", "double", const, side)
+lines = [json.loads(line) for line in out.splitlines()] if code == 0 else []
+check(len(lines) == 2 and all(l.get("precision") == "double" for l in lines),
+      "a batch with --precision double: every line is double")
+
 # Six faces from ../shared (skipped with a message when absent).
 cube = os.path.join(shared, "probes/debevec/grace_cube")
 if os.path.isdir(cube):
@@ -321,6 +346,20 @@ os.close(master)
 text = tty.decode(errors="replace")
 check("6/6 probes" in text and "/s" in text and "left" in text and "6 probes, 1 failed" in text,
       f"progress bar on a terminal: {text[-120:]!r}")
+
+# A path that is a pipe (a FIFO, /dev/stdin from a pipe, bash's <(...)): read once, to its end.
+import threading
+fifo = os.path.join(work, "probe.fifo")
+os.mkfifo(fifo)
+def feed():
+    with open(fifo, "wb") as f:
+        f.write(open(const, "rb").read())
+writer = threading.Thread(target=feed)
+writer.start()
+code, out, err = run(fifo)
+writer.join()
+check(code == 0 and json.loads(out)["coefficients"] == json.loads(run(const)[1])["coefficients"],
+      f"a FIFO's bytes are read once, whole: the file's coefficients ({err.strip()[:80]})")
 
 print(f"{len(failures)} failure(s)")
 sys.exit(1 if failures else 0)

@@ -146,8 +146,8 @@ async function main() {
     const chosen = await check(base, 'GET', '/v1/probes/{id}', `/v1/probes/${lit.value.id}?model=auto&max_error=0.05`, { expect: 200 });
     if (chosen.value?.model?.chosen?.sun !== true || chosen.value?.model?.candidates?.length !== 3 || !chosen.value?.sun?.direction)
       fail(`GET ?model=auto&max_error=0.05 of rooitou_park.hdr: ${JSON.stringify(chosen.value?.model)}`);
-    await check(base, 'POST', '/v1/probes', '/v1/probes?model=auto&max_error=0.2', { body: pfm(11), headers: oct, expect: 201 });
-    await check(base, 'POST', '/v1/probes', '/v1/probes?model=auto&max_error=0', { body: pfm(12), headers: oct, expect: 400 });
+    await check(base, 'POST', '/v1/probes', '/v1/probes?model=auto&max_error=0.2', { body: pfm(21), headers: oct, expect: 201 });
+    await check(base, 'POST', '/v1/probes', '/v1/probes?model=auto&max_error=0', { body: pfm(22), headers: oct, expect: 400 });
     // A query key a route does not take: 400 unknown_parameter naming it, on every route.
     for (const [method, template, url] of [['POST', '/v1/probes', '/v1/probes?fram=paper'],
                                            ['GET', '/v1/probes/{id}', `/v1/probes/${id}?fram=paper`],
@@ -162,10 +162,19 @@ async function main() {
     }
     // Every probe parameter the parser takes is described, with its values or its range.
     const params = Object.fromEntries(doc.value.paths['/v1/probes'].post.parameters.map((p) => [p.name, p.schema]));
-    for (const name of ['layout', 'order', 'frame', 'rotate', 'sun', 'model', 'max_error', 'format', 'window', 'tolerance', 'exposure_target'])
+    for (const name of ['layout', 'order', 'frame', 'rotate', 'sun', 'precision', 'model', 'max_error', 'format', 'window', 'tolerance', 'exposure_target'])
       if (!params[name]) fail(`POST /v1/probes does not describe ${name}`);
     if (params.rotate?.minimum !== -360 || params.rotate?.maximum !== 360) fail(`rotate's range: ${JSON.stringify(params.rotate)}`);
     if (JSON.stringify(params.sun?.enum) !== '["0","1"]') fail(`sun's values: ${JSON.stringify(params.sun)}`);
+    if (JSON.stringify(params.precision?.enum) !== '["float","double"]' || params.precision?.default !== 'float')
+      fail(`precision's values: ${JSON.stringify(params.precision)}`);
+    // The removed tolerance: described as deprecated, saying so; a value is refused.
+    const tolerance = doc.value.paths['/v1/probes'].post.parameters.find((p) => p.name === 'tolerance');
+    if (tolerance?.deprecated !== true || !tolerance.description.includes('removed') || tolerance.schema.maximum !== 0)
+      fail(`tolerance is not described as removed: ${JSON.stringify(tolerance)}`);
+    const removed = await check(base, 'POST', '/v1/probes', '/v1/probes?tolerance=1e-3', { body: pfm(11), headers: oct, expect: 400 });
+    if (removed.value?.error?.code !== 'bad_parameter' || !removed.value.error.message.includes('tolerance was removed'))
+      fail(`tolerance=1e-3: ${JSON.stringify(removed.value)}`);
     if (JSON.stringify(params.model?.enum) !== '["fixed","auto"]') fail(`model's values: ${JSON.stringify(params.model)}`);
     if (params.max_error?.exclusiveMinimum !== 0 || params.max_error?.maximum !== 1) fail(`max_error's range: ${JSON.stringify(params.max_error)}`);
     if (!doc.value.components.securitySchemes?.bearerToken || doc.value.components.securitySchemes.bearerToken.scheme !== 'bearer')
@@ -180,6 +189,11 @@ async function main() {
 
     const t = '/v1/probes/{id}';
     const got = await check(base, 'GET', t, `/v1/probes/${id}?order=1`, { expect: 200 });
+    const precise = await check(base, 'GET', t, `/v1/probes/${id}?precision=double`, { expect: 200 });
+    if (precise.value?.precision !== 'double') fail(`precision=double: the document says ${precise.value?.precision}`);
+    const badPrecision = await check(base, 'GET', t, `/v1/probes/${id}?precision=quad`, { expect: 400 });
+    if (badPrecision.value?.error?.code !== 'bad_parameter' || !badPrecision.value.error.message.includes('float|double'))
+      fail(`precision=quad: ${JSON.stringify(badPrecision.value)}`);
     await check(base, 'HEAD', t, `/v1/probes/${id}`, { expect: 200 });
     for (const format of ['threejs', 'unity', 'gltf', 'glsl', 'filament'])
       await check(base, 'GET', t, `/v1/probes/${id}?format=${format}`, { expect: 200 });
