@@ -3,10 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <glm/geometric.hpp>
 #include <numbers>
 #include <thread>
-
-#include <glm/geometric.hpp>
 
 #include "probe/error_model.h"
 #include "projection_tables.h"
@@ -32,8 +31,7 @@ int cubeFaceSize(Layout layout, int w, int h) {
 // size that keeps at least a quarter of that across a face (a block never crosses a face's
 // edge, where the image's neighbours are not the sphere's).
 int blockFactor(Layout layout, int w, int h) {
-    if (!isCube(layout))
-        return std::max(1, int(std::lround(double(w) / kReferenceAcross)));
+    if (!isCube(layout)) return std::max(1, int(std::lround(double(w) / kReferenceAcross)));
     const int face = cubeFaceSize(layout, w, h);
     int best = 1;
     for (int k = 1; k <= face; ++k)
@@ -66,8 +64,8 @@ class RowGeometry {
   public:
     RowGeometry(Layout layout, int w, int h) : layout_(layout), w_(w), h_(h), row_(w) {
         if (isDisc(layout))
-            quadrant_ = detail::quadrantTables(layout, w, SolidAngleRule::Exact, -1,
-                                               SumPrecision::Float);
+            quadrant_ =
+                detail::quadrantTables(layout, w, SolidAngleRule::Exact, -1, SumPrecision::Float);
         if (layout != Layout::Equirect) return;
         for (int x = 0; x < w; ++x) {
             const double phi = 2 * pi * (x + 0.5) / w - pi;
@@ -96,8 +94,10 @@ class RowGeometry {
         const int b = y < q.half ? q.side - 1 - y - q.half : y - q.half;
         for (int x = 0; x < w_; ++x) {
             const int a = x >= q.half ? x - q.half : q.side - 1 - x - q.half;
-            const double omega = a < q.extent[b] ? double(q.w[std::size_t(b) * q.quadrant + a]) : 0.0;
-            row_[x] = omega > 0 ? TexelGeometry{discDirection(layout_, w_, x, y), omega} : TexelGeometry{};
+            const double omega =
+                a < q.extent[b] ? double(q.w[std::size_t(b) * q.quadrant + a]) : 0.0;
+            row_[x] = omega > 0 ? TexelGeometry{discDirection(layout_, w_, x, y), omega}
+                                : TexelGeometry{};
         }
         return row_;
     }
@@ -180,7 +180,6 @@ void splitPiece(const Piece& p, int i0, int j0, int ni, int nj, glm::dvec3 energ
 }
 
 }  // namespace
-
 
 IrradianceReference::IrradianceReference(const Image& image, Layout layout) {
     layout = shapeOf(layout);
@@ -326,8 +325,10 @@ glm::dvec3 IrradianceReference::at(glm::dvec3 n) const {
         for (std::size_t i = k.partBegin; i < k.partEnd; ++i) {
             const Cluster& part = parts_[i];
             const Side ps = side(part, n);
-            if (ps == Side::Facing) facing(part);
-            else if (ps == Side::Cut) sumTerms(part, n, e);
+            if (ps == Side::Facing)
+                facing(part);
+            else if (ps == Side::Cut)
+                sumTerms(part, n, e);
         }
     }
     return {e[0], e[1], e[2]};
@@ -385,7 +386,8 @@ ChannelError channelError(const std::vector<glm::dvec3>& reference,
     for (std::size_t i = 0; i < normals.size(); ++i)
         worst = glm::max(worst, glm::abs(model(normals[i]) - reference[i]));
     ChannelError out;
-    for (int c = 0; c < 3; ++c) out.byChannel[c] = mean[c] != 0 ? worst[c] / std::abs(mean[c]) : worst[c];
+    for (int c = 0; c < 3; ++c)
+        out.byChannel[c] = mean[c] != 0 ? worst[c] / std::abs(mean[c]) : worst[c];
     out.worst = std::max({out.byChannel.x, out.byChannel.y, out.byChannel.z});
     return out;
 }

@@ -95,10 +95,10 @@ ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& 
 // normalisation. What a renderer gets from the answer, compared with the probe's own E(n).
 glm::dvec3 deliveredIrradiance(const ProbeResult& r, const glm::dmat3& rotation, glm::dvec3 paper) {
     const glm::dvec3 n = rotation * fromPaperFrame(paper, r.frame);
-    const glm::dvec3 E = r.sun && r.sun->sun
-                             ? sunModelIrradiance(r.sun->residual, r.sun->sun->direction,
-                                                  r.sun->sun->irradiance, n)
-                             : evaluateIrradiance(r.radiance, n);
+    const glm::dvec3 E =
+        r.sun && r.sun->sun
+            ? sunModelIrradiance(r.sun->residual, r.sun->sun->direction, r.sun->sun->irradiance, n)
+            : evaluateIrradiance(r.radiance, n);
     return E / r.normalizationScale;
 }
 
@@ -140,8 +140,10 @@ ProbeResult deriveAutoModel(const Image& image, LayoutChoice choice, const Probe
     m.candidates.push_back({1, false, true, "", deliveredError(one, E)});
     m.candidates.push_back({2, false, true, "", deliveredError(two, E)});
     ModelCandidate sun{2, true, withSun.sun->sun.has_value(), "", {}};
-    if (sun.available) sun.error = deliveredError(withSun, E);
-    else sun.reason = withSun.sun->reason;
+    if (sun.available)
+        sun.error = deliveredError(withSun, E);
+    else
+        sun.reason = withSun.sun->reason;
     m.candidates.push_back(sun);
     chooseModel(m);
     m.millis = msSince(t0);

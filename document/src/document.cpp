@@ -148,7 +148,8 @@ json modelBlock(const ModelChoice& m) {
     for (const ModelCandidate& c : m.candidates) candidates.push_back(candidateBlock(c));
     const ModelCandidate& chosen = m.candidates[std::size_t(m.chosen)];
     return {
-        {"chosen", {{"order", chosen.order}, {"sun", chosen.sun}, {"irradiance_error", chosen.error.worst}}},
+        {"chosen",
+         {{"order", chosen.order}, {"sun", chosen.sun}, {"irradiance_error", chosen.error.worst}}},
         {"max_error", m.maxError},
         {"met", m.met},
         {"when_missed", "no candidate within max_error: the most accurate one is chosen"},

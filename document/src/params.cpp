@@ -248,7 +248,7 @@ KeyValues paramsToKeyValues(const RequestParams& p) {
     };
     if (!o.autoModel) return kv;
     // model=auto: its order and sun are chosen, not parameters.
-    std::erase_if(kv, [](const auto& entry) { return entry.first == "order" || entry.first == "sun"; });
+    std::erase_if(kv, [](const auto& e) { return e.first == "order" || e.first == "sun"; });
     kv.emplace_back("model", "auto");
     kv.emplace_back("max_error", formatNumber(o.maxError));
     return kv;

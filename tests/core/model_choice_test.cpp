@@ -1,9 +1,10 @@
 // core/model_choice.h and model=auto in the pipeline: the reference against the
 // full-resolution brute force (worst channel, relative to its mean) on synthetic probes (every
-// layout; sizes the block size does not divide) and real ones; the maximum stable in the number of normals; the choice on a band-limited order-1
-// probe (order 1), the synthetic sky (order 2, never the sun) and the sky + sun (the sun); the
-// chosen answer equal to the fixed request of that order and sun; no candidate within E;
-// rooitou_park at E = 0.05 takes the sun; probes without a dominant light never do.
+// layout; sizes the block size does not divide) and real ones; the maximum stable in the number of
+// normals; the choice on a band-limited order-1 probe (order 1), the synthetic sky (order 2, never
+// the sun) and the sky + sun (the sun); the chosen answer equal to the fixed request of that order
+// and sun; no candidate within E; rooitou_park at E = 0.05 takes the sun; probes without a dominant
+// light never do.
 #include "probe/model_choice.h"
 
 #include <gtest/gtest.h>
@@ -58,7 +59,8 @@ const ModelCandidate& chosen(const ProbeResult& r) {
 void expectSameAnswer(const ProbeResult& a, const ProbeResult& fixed) {
     EXPECT_EQ(a.order, fixed.order);
     ASSERT_EQ(a.radiance.L.size(), fixed.radiance.L.size());
-    for (std::size_t k = 0; k < a.radiance.L.size(); ++k) EXPECT_EQ(a.radiance.L[k], fixed.radiance.L[k]);
+    for (std::size_t k = 0; k < a.radiance.L.size(); ++k)
+        EXPECT_EQ(a.radiance.L[k], fixed.radiance.L[k]);
     EXPECT_EQ(a.matrices.r, fixed.matrices.r);
     EXPECT_EQ(a.matrices.b, fixed.matrices.b);
     EXPECT_EQ(a.sun.has_value(), fixed.sun.has_value());
@@ -90,8 +92,9 @@ TEST(IrradianceReference, WithinTheBoundOfTheFullResolutionBruteForceOnSynthetic
         const Image sunny = skyAndSun(c.layout, c.w, c.h);
         const double skyErr = referenceAgainstBruteForce(sky, c.layout, 256);
         const double sunErr = referenceAgainstBruteForce(sunny, c.layout, 256);
-        std::printf("%s %dx%d: reference vs full-resolution brute force %.2e (sky), %.2e (sky + sun)\n",
-                    layoutName(c.layout).data(), c.w, c.h, skyErr, sunErr);
+        std::printf(
+            "%s %dx%d: reference vs full-resolution brute force %.2e (sky), %.2e (sky + sun)\n",
+            layoutName(c.layout).data(), c.w, c.h, skyErr, sunErr);
         EXPECT_LE(skyErr, kReferenceBound) << layoutName(c.layout);
         EXPECT_LE(sunErr, kReferenceBound) << layoutName(c.layout);
     }
@@ -100,22 +103,28 @@ TEST(IrradianceReference, WithinTheBoundOfTheFullResolutionBruteForceOnSynthetic
 TEST(IrradianceReference, WithinTheBoundOfTheFullResolutionBruteForceOnRealProbes) {
     const std::string dir = probe_test::sharedProbesDir();
     if (dir.empty()) GTEST_SKIP() << "../shared/probes is absent: real probes not checked";
-    const std::vector<std::string> files = {
-        "polyhaven/rooitou_park_1k.hdr",     "polyhaven/venice_sunset_1k.hdr",
-        "polyhaven/kiara_1_dawn_1k.hdr",     "polyhaven/immenstadter_horn_1k.hdr",
-        "polyhaven/studio_small_03_1k.hdr",  "polyhaven/st_fagans_interior_1k.hdr",
-        "polyhaven/dikhololo_night_1k.hdr",  "probulator/uffizi.hdr",
-        "probulator/grace.hdr",              "debevec/grace_strip.exr",
-        "debevec/grace_probe_250.exr",       "synthetic/spot1Lux.hdr"};
+    const std::vector<std::string> files = {"polyhaven/rooitou_park_1k.hdr",
+                                            "polyhaven/venice_sunset_1k.hdr",
+                                            "polyhaven/kiara_1_dawn_1k.hdr",
+                                            "polyhaven/immenstadter_horn_1k.hdr",
+                                            "polyhaven/studio_small_03_1k.hdr",
+                                            "polyhaven/st_fagans_interior_1k.hdr",
+                                            "polyhaven/dikhololo_night_1k.hdr",
+                                            "probulator/uffizi.hdr",
+                                            "probulator/grace.hdr",
+                                            "debevec/grace_strip.exr",
+                                            "debevec/grace_probe_250.exr",
+                                            "synthetic/spot1Lux.hdr"};
     for (const std::string& file : files) {
         const Decoded d = decodeImage(probe_test::readFileBytes(dir + "/" + file), {});
         const Layout layout = chooseLayout(std::nullopt, d.image.width, d.image.height).layout;
         const double err = referenceAgainstBruteForce(d.image, layout, 128);
         const IrradianceReference ref(d.image, layout);
-        std::printf("%s: reference %dx%d blocks of %d, %d cut: %.2e of the "
-                    "full-resolution brute force\n",
-                    file.c_str(), ref.blocksAcross(), ref.blocksDown(), ref.factor(),
-                    ref.splitBlocks(), err);
+        std::printf(
+            "%s: reference %dx%d blocks of %d, %d cut: %.2e of the "
+            "full-resolution brute force\n",
+            file.c_str(), ref.blocksAcross(), ref.blocksDown(), ref.factor(), ref.splitBlocks(),
+            err);
         EXPECT_LE(err, kReferenceBound) << file;
     }
 }
@@ -132,16 +141,22 @@ TEST(ModelChoice, ReportedErrorWithinTheBoundOfTheFullResolutionFigure) {
     const std::vector<glm::dvec3> full = bruteForceIrradiance(image, Layout::Equirect, n);
     const ProbeResult one = fixedRequest(image, o, r.model->candidates[0]);
     const ProbeResult sun = fixedRequest(image, o, r.model->candidates[2]);
-    const double e1 = channelError(full, n, [&](glm::dvec3 d) { return evaluateIrradiance(one.radiance, d); }).worst;
-    const double e2 = channelError(full, n, [&](glm::dvec3 d) { return evaluateIrradiance(sun.radiance, d); }).worst;
+    const double e1 = channelError(full, n, [&](glm::dvec3 d) {
+                          return evaluateIrradiance(one.radiance, d);
+                      }).worst;
+    const double e2 = channelError(full, n, [&](glm::dvec3 d) {
+                          return evaluateIrradiance(sun.radiance, d);
+                      }).worst;
     ASSERT_TRUE(sun.sun && sun.sun->sun);
     const Sun& s = *sun.sun->sun;
-    const double es = channelError(full, n, [&](glm::dvec3 d) {
-                          return sunModelIrradiance(sun.sun->residual, s.direction, s.irradiance, d);
-                      }).worst;
-    std::printf("sky + sun: order 1 %.5f (brute force %.5f), order 2 %.5f (%.5f), sun %.5f (%.5f)\n",
-                r.model->candidates[0].error.worst, e1, r.model->candidates[1].error.worst, e2,
-                r.model->candidates[2].error.worst, es);
+    const double es =
+        channelError(full, n, [&](glm::dvec3 d) {
+            return sunModelIrradiance(sun.sun->residual, s.direction, s.irradiance, d);
+        }).worst;
+    std::printf(
+        "sky + sun: order 1 %.5f (brute force %.5f), order 2 %.5f (%.5f), sun %.5f (%.5f)\n",
+        r.model->candidates[0].error.worst, e1, r.model->candidates[1].error.worst, e2,
+        r.model->candidates[2].error.worst, es);
     EXPECT_NEAR(r.model->candidates[0].error.worst, e1, kReferenceBound);
     EXPECT_NEAR(r.model->candidates[1].error.worst, e2, kReferenceBound);
     EXPECT_NEAR(r.model->candidates[2].error.worst, es, kReferenceBound);
@@ -150,7 +165,8 @@ TEST(ModelChoice, ReportedErrorWithinTheBoundOfTheFullResolutionFigure) {
 // The same on a real probe of the repository (web/probes, 256x128, CC0): every candidate's
 // reported error against the full-resolution brute force at the same 4096 normals.
 TEST(ModelChoice, ReportedErrorWithinTheBoundOnTheGalleryProbe) {
-    const auto bytes = probe_test::readFileBytes(std::string(PROBE_SOURCE_DIR) + "/web/probes/rooitou_park.hdr");
+    const auto bytes =
+        probe_test::readFileBytes(std::string(PROBE_SOURCE_DIR) + "/web/probes/rooitou_park.hdr");
     ProbeOptions o;
     o.autoModel = true;
     o.frame = Frame::Paper;
@@ -162,13 +178,15 @@ TEST(ModelChoice, ReportedErrorWithinTheBoundOnTheGalleryProbe) {
     for (const ModelCandidate& c : r.model->candidates) {
         ASSERT_TRUE(c.available);
         const ProbeResult fixed = fixedRequest(image, o, c);
-        const double e = channelError(full, n, [&](glm::dvec3 d) {
-                             if (!c.sun) return evaluateIrradiance(fixed.radiance, d);
-                             const Sun& s = *fixed.sun->sun;
-                             return sunModelIrradiance(fixed.sun->residual, s.direction, s.irradiance, d);
-                         }).worst;
-        std::printf("rooitou_park 256x128, order %d%s: reported %.5f, full-resolution brute force %.5f\n",
-                    c.order, c.sun ? " + sun" : "", c.error.worst, e);
+        const double e =
+            channelError(full, n, [&](glm::dvec3 d) {
+                if (!c.sun) return evaluateIrradiance(fixed.radiance, d);
+                const Sun& s = *fixed.sun->sun;
+                return sunModelIrradiance(fixed.sun->residual, s.direction, s.irradiance, d);
+            }).worst;
+        std::printf(
+            "rooitou_park 256x128, order %d%s: reported %.5f, full-resolution brute force %.5f\n",
+            c.order, c.sun ? " + sun" : "", c.error.worst, e);
         EXPECT_NEAR(c.error.worst, e, kReferenceBound);
     }
 }
@@ -187,9 +205,10 @@ TEST(ModelChoice, SkyAndSunTakesTheSun) {
 }
 
 TEST(ModelChoice, BandLimitedOrderOneProbeTakesOrderOne) {
-    const std::vector<glm::dvec3> c = {{3.0, 3.2, 3.6}, {0.8, 0.9, 1.2}, {0.1, 0.05, 0.0}, {0.3, 0.15, 0.05}};
-    const Image image = probe_test::renderEnvironment(Layout::Equirect, 256, 128,
-                                                      probe_test::bandLimited(c), 2);
+    const std::vector<glm::dvec3> c = {
+        {3.0, 3.2, 3.6}, {0.8, 0.9, 1.2}, {0.1, 0.05, 0.0}, {0.3, 0.15, 0.05}};
+    const Image image =
+        probe_test::renderEnvironment(Layout::Equirect, 256, 128, probe_test::bandLimited(c), 2);
     const ProbeResult r = analyzeImage(image, autoModel(0.01, Layout::Equirect));
     ASSERT_TRUE(r.model.has_value());
     std::printf("band-limited order 1: order 1 %.2e, order 2 %.2e\n",
@@ -274,10 +293,10 @@ TEST(ModelChoice, RealProbes) {
     const std::string dir = probe_test::sharedProbesDir();
     if (dir.empty()) GTEST_SKIP() << "../shared/probes is absent: real probes not checked";
     const std::vector<glm::dvec3> many = detail::fibonacciSphere(4 * kModelErrorNormals);
-    for (const char* file :
-         {"polyhaven/rooitou_park_1k.hdr", "polyhaven/venice_sunset_1k.hdr",
-          "polyhaven/kiara_1_dawn_1k.hdr", "polyhaven/studio_small_03_1k.hdr",
-          "polyhaven/st_fagans_interior_1k.hdr", "probulator/uffizi.hdr", "debevec/grace_strip.exr"}) {
+    for (const char* file : {"polyhaven/rooitou_park_1k.hdr", "polyhaven/venice_sunset_1k.hdr",
+                             "polyhaven/kiara_1_dawn_1k.hdr", "polyhaven/studio_small_03_1k.hdr",
+                             "polyhaven/st_fagans_interior_1k.hdr", "probulator/uffizi.hdr",
+                             "debevec/grace_strip.exr"}) {
         const auto bytes = probe_test::readFileBytes(dir + "/" + file);
         ProbeOptions o;
         o.autoModel = true;
@@ -286,14 +305,15 @@ TEST(ModelChoice, RealProbes) {
         const ProbeResult r = analyzeProbe(bytes, o);
         ASSERT_TRUE(r.model.has_value());
         const ModelChoice& m = *r.model;
-        std::printf("%s: order 1 %.4f, order 2 %.4f (R %.4f G %.4f B %.4f), sun %s -> order %d%s "
-                    "(%.1f ms)\n",
-                    file, m.candidates[0].error.worst, m.candidates[1].error.worst,
-                    m.candidates[1].error.byChannel.x, m.candidates[1].error.byChannel.y,
-                    m.candidates[1].error.byChannel.z,
-                    m.candidates[2].available ? std::to_string(m.candidates[2].error.worst).c_str()
-                                              : m.candidates[2].reason.c_str(),
-                    chosen(r).order, chosen(r).sun ? " + sun" : "", m.millis);
+        std::printf(
+            "%s: order 1 %.4f, order 2 %.4f (R %.4f G %.4f B %.4f), sun %s -> order %d%s "
+            "(%.1f ms)\n",
+            file, m.candidates[0].error.worst, m.candidates[1].error.worst,
+            m.candidates[1].error.byChannel.x, m.candidates[1].error.byChannel.y,
+            m.candidates[1].error.byChannel.z,
+            m.candidates[2].available ? std::to_string(m.candidates[2].error.worst).c_str()
+                                      : m.candidates[2].reason.c_str(),
+            chosen(r).order, chosen(r).sun ? " + sun" : "", m.millis);
         // Stability: the same errors over 4x the normals.
         const Decoded d = decodeImage(bytes, {});
         const Layout layout = r.layout.layout;
@@ -302,16 +322,17 @@ TEST(ModelChoice, RealProbes) {
         fixed.autoModel = false;
         fixed.sun = true;
         const ProbeResult two = analyzeProbe(bytes, fixed);
-        const double order2 =
-            channelError(E, many, [&](glm::dvec3 n) { return evaluateIrradiance(two.radiance, n); }).worst;
+        const double order2 = channelError(E, many, [&](glm::dvec3 n) {
+                                  return evaluateIrradiance(two.radiance, n);
+                              }).worst;
         std::printf("  order 2 over %zu normals %.4f\n", many.size(), order2);
         EXPECT_NEAR(order2, m.candidates[1].error.worst, kStableWithin) << file;
         if (two.sun->sun) {
             const Sun& s = *two.sun->sun;
-            const double withSun = channelError(E, many, [&](glm::dvec3 n) {
-                                       return sunModelIrradiance(two.sun->residual, s.direction,
-                                                                 s.irradiance, n);
-                                   }).worst;
+            const double withSun =
+                channelError(E, many, [&](glm::dvec3 n) {
+                    return sunModelIrradiance(two.sun->residual, s.direction, s.irradiance, n);
+                }).worst;
             std::printf("  sun over %zu normals %.4f\n", many.size(), withSun);
             EXPECT_NEAR(withSun, m.candidates[2].error.worst, kStableWithin) << file;
         }

@@ -93,9 +93,11 @@ TEST(Params, ModelRefusals) {
     EXPECT_NE(refusal({{"model", "smallest"}}).find("use fixed|auto"), std::string::npos);
     EXPECT_NE(refusal({{"max_error", "0.1"}}).find("applies only with model=auto"),
               std::string::npos);
-    EXPECT_NE(refusal({{"model", "auto"}, {"order", "1"}}).find("parameter order=1 is not allowed with model=auto"),
+    EXPECT_NE(refusal({{"model", "auto"}, {"order", "1"}})
+                  .find("parameter order=1 is not allowed with model=auto"),
               std::string::npos);
-    EXPECT_NE(refusal({{"sun", "1"}, {"model", "auto"}}).find("parameter sun=1 is not allowed with model=auto"),
+    EXPECT_NE(refusal({{"sun", "1"}, {"model", "auto"}})
+                  .find("parameter sun=1 is not allowed with model=auto"),
               std::string::npos);
     try {
         parseParams({{"model", "auto"}, {"order", "2"}}, {}, ParamSpelling::Flag);

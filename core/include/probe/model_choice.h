@@ -28,10 +28,9 @@
 
 #include <array>
 #include <functional>
+#include <glm/vec3.hpp>
 #include <string>
 #include <vector>
-
-#include <glm/vec3.hpp>
 
 #include "probe/image.h"
 #include "probe/layout.h"
@@ -39,11 +38,11 @@
 namespace probe {
 
 constexpr int kModelErrorNormals = 4096;
-constexpr int kReferenceAcross = 128;      // equirect and disc layouts; cube faces: a quarter
+constexpr int kReferenceAcross = 128;  // equirect and disc layouts; cube faces: a quarter
 constexpr double kReferenceSplitShare = 1e-3;
 constexpr int kClusterBlocks = 8;  // a cluster: 8 x 8 blocks, in parts of 2 x 2
 constexpr int kPartBlocks = 2;
-constexpr double kReferenceBound = 1e-3;   // what the tests hold the reference to
+constexpr double kReferenceBound = 1e-3;  // what the tests hold the reference to
 
 namespace detail {
 // One term of the reference: per channel, weight w and unit direction u; its share of E_c(n)
@@ -64,7 +63,7 @@ class IrradianceReference {
     // At each normal, on `threads` threads (0: one per hardware thread).
     std::vector<glm::dvec3> at(const std::vector<glm::dvec3>& normals, int threads = 0) const;
 
-    int factor() const { return factor_; }            // a block is factor x factor texels
+    int factor() const { return factor_; }  // a block is factor x factor texels
     int blocksAcross() const { return across_; }
     int blocksDown() const { return down_; }
     int splitBlocks() const { return splitBlocks_; }  // cut into smaller pieces
