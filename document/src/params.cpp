@@ -97,6 +97,15 @@ std::vector<ParamSpec> makeTable() {
          "the projection's sums: float lanes flushed to double per row (about 1e-7 of the "
          "largest coefficient), or double lanes throughout (about 1e-12; slower)",
          [](RequestParams& p, V v, double) { p.probe.precision = *parsePrecision(v); }},
+        {"model", {"fixed", "auto"}, 0, 0, false, "fixed", "",
+         "auto: the smallest of order 1, order 2 and order 2 + sun whose irradiance error (worst "
+         "channel, over the sphere) is within max_error; its answer, with `model` saying the "
+         "choice and each candidate's error (order and sun are then chosen, not given)",
+         [](RequestParams& p, V v, double) { p.probe.autoModel = v == "auto"; }},
+        {"max_error", {}, 0, 1, true, "0.05", "a relative irradiance error in (0, 1], e.g. 0.05",
+         "with model=auto: the largest irradiance error allowed, relative to the mean "
+         "irradiance",
+         [](RequestParams& p, V, double e) { p.probe.maxError = e; }},
         {"format", exportFormatNames(), 0, 0, false, "json", "",
          "json: the probe document; otherwise that export (docs/exports.md)",
          [](RequestParams& p, V v, double) { p.format = std::string(v); }},
@@ -113,7 +122,10 @@ std::string spelled(std::string_view key, const std::string& value, ParamSpellin
 
 std::string joined(const std::vector<std::string_view>& words) {
     std::string out;
-    for (std::string_view w : words) out += (out.empty() ? "" : "|") + std::string(w);
+    for (std::string_view w : words) {
+        if (!out.empty()) out += '|';
+        out += w;
+    }
     return out;
 }
 
@@ -170,9 +182,40 @@ std::string formatNumber(double v) {
 
 bool isParamKey(std::string_view key) { return findParam(key) != nullptr; }
 
+namespace {
+
+// model=auto chooses order and sun: given beside it in the same query they are refused; given
+// over a stored model=auto (the base) without `model`, they choose the model themselves
+// (model=fixed). max_error means nothing without model=auto and is refused.
+void checkModel(const KeyValues& kv, RequestParams& p, ParamSpelling spelling) {
+    const auto given = [&](std::string_view key) {
+        return std::any_of(kv.begin(), kv.end(), [&](const auto& e) { return e.first == key; });
+    };
+    for (const auto& [key, value] : kv) {
+        if ((key == "order" || key == "sun") && p.probe.autoModel) {
+            if (!given("model")) {
+                p.probe.autoModel = false;
+                continue;
+            }
+            throw Error(ErrorKind::BadParameter, "bad_parameter",
+                        spelled(key, value, spelling) +
+                            " is not allowed with model=auto, which chooses it; leave it out "
+                            "or use " +
+                            (spelling == ParamSpelling::Query ? "model=fixed" : "--model fixed"));
+        }
+    }
+    for (const auto& [key, value] : kv)
+        if (key == "max_error" && !p.probe.autoModel)
+            throw Error(ErrorKind::BadParameter, "bad_parameter",
+                        spelled(key, value, spelling) + " applies only with model=auto");
+}
+
+}  // namespace
+
 RequestParams parseParams(const KeyValues& kv, RequestParams base, ParamSpelling spelling) {
     for (const auto& [key, value] : kv)
         if (const ParamSpec* spec = findParam(key)) apply(base, *spec, value, spelling);
+    checkModel(kv, base, spelling);
     return base;
 }
 
@@ -186,7 +229,7 @@ RequestParams parseStoredParams(const KeyValues& kv) {
 
 KeyValues paramsToKeyValues(const RequestParams& p) {
     const ProbeOptions& o = p.probe;
-    return {
+    KeyValues kv = {
         {"layout", o.layout ? std::string(layoutName(*o.layout)) : "auto"},
         {"order", std::to_string(o.order)},
         {"frame", std::string(frameName(o.frame))},
@@ -203,6 +246,12 @@ KeyValues paramsToKeyValues(const RequestParams& p) {
         {"sun", o.sun ? "1" : "0"},
         {"precision", std::string(precisionName(o.precision))},
     };
+    if (!o.autoModel) return kv;
+    // model=auto: its order and sun are chosen, not parameters.
+    std::erase_if(kv, [](const auto& e) { return e.first == "order" || e.first == "sun"; });
+    kv.emplace_back("model", "auto");
+    kv.emplace_back("max_error", formatNumber(o.maxError));
+    return kv;
 }
 
 namespace {

@@ -15,6 +15,7 @@
 #include "probe/exposure.h"
 #include "probe/frame.h"
 #include "probe/layout.h"
+#include "probe/model_choice.h"
 #include "probe/projection.h"
 #include "probe/sun.h"
 #include "probe/window.h"
@@ -37,6 +38,10 @@ struct ProbeOptions {
     // `precision`: the projection's sums in float lanes (default) or double lanes throughout
     // (projection.h); every path of analyzeProbe projects with it.
     SumPrecision precision = SumPrecision::Float;
+    // `model=auto&max_error=E`: `order` and `sun` are chosen, the smallest of order 1, order 2
+    // and order 2 + sun whose irradiance error is within maxError (model_choice.h).
+    bool autoModel = false;
+    double maxError = 0.05;
 };
 
 // The projection options of a request: its order and precision.
@@ -97,7 +102,8 @@ struct ProbeResult {
     ProbeStats stats;
     AutoExposure exposure;         // of the coefficients before any normalisation
     double normalizationScale = 1.0;  // applied to radiance, irradiance and matrices
-    std::optional<SunReport> sun;     // only when asked (`sun=1`)
+    std::optional<SunReport> sun;     // only when asked (`sun=1`), or chosen by model=auto
+    std::optional<ModelChoice> model;  // only with model=auto: the candidates and the choice
     Timings timings;
 };
 
