@@ -108,7 +108,9 @@ void expectRefused(const Bytes& bytes, const std::string& what, bool corrupt = f
                               e.code() == "wrong_shape" || e.code() == "empty_image");
         EXPECT_TRUE(notAnImage || damaged) << what << ": kind " << int(e.kind()) << " code " << e.code()
                                            << ": " << e.what();
-        if (corrupt) EXPECT_TRUE(damaged) << what << ": " << e.code() << ": " << e.what();
+        if (corrupt) {
+            EXPECT_TRUE(damaged) << what << ": " << e.code() << ": " << e.what();
+        }
     } catch (const std::exception& e) {
         ADD_FAILURE() << what << ": threw a non-probe exception: " << e.what();
     }
