@@ -706,7 +706,9 @@ TEST_F(Server, RestartKeepsResultsAndCorruptFilesAreRecomputed) {
     for (const auto& e : fs::recursive_directory_iterator(dir_ / "cache" / "objects")) {
         if (!e.is_regular_file()) continue;
         std::string data = readFile(e.path());
-        if (data.find("\nresult/" + id) != std::string::npos) results.push_back(e.path());
+        // A result's key: result/<version>/<id>?<parameters>.
+        if (data.find("\nresult/") != std::string::npos && data.find("/" + id + "?") != std::string::npos)
+            results.push_back(e.path());
     }
     ASSERT_EQ(results.size(), 2u);
     {

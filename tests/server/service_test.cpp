@@ -185,6 +185,33 @@ TEST_F(Service, RestartServesFromDiskAndRecomputesOtherParameters) {
     EXPECT_EQ(cache.stats().disk.corrupt, 1u);
 }
 
+// A result stored by a build whose computation gave other numbers (under the key without the
+// result version) is not served: the request is computed again from the stored bytes.
+TEST_F(Service, AResultOfAnOlderComputationIsNotServed) {
+    const std::string bytes = pfm(7);
+    const std::string id = probe::sha256Hex(bytes);
+    const probe::RequestParams defaults = probe::parseParams(probe::KeyValues{});
+    std::string body;
+    {
+        Cache cache(config());
+        Metrics metrics;
+        ProbeService service(cache, metrics, ServiceConfig{});
+        body = *service.upload({bytes}, {}).body;
+        const std::string oldKey = "result/" + id + "?" + probe::canonicalParams(defaults);
+        ASSERT_NE(oldKey, resultKey(id, defaults));
+        json stale = json::parse(body);
+        stale["coefficients"][0] = {1.0, 2.0, 3.0};
+        ASSERT_TRUE(cache.disk().put(oldKey, stale.dump()));
+        cache.disk().erase(resultKey(id, defaults));
+    }
+    Cache cache(config());
+    Metrics metrics;
+    ProbeService service(cache, metrics, ServiceConfig{});
+    const ProbeReply r = service.get(id, {});
+    EXPECT_EQ(r.source, ResultSource::Computed);
+    EXPECT_EQ(json::parse(*r.body)["coefficients"], json::parse(body)["coefficients"]);
+}
+
 TEST_F(Service, ConcurrentIdenticalRequestsComputeOnce) {
     Cache cache(config());
     Metrics metrics;

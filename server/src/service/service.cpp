@@ -98,8 +98,14 @@ static std::string withUnstored(const std::string& document) {
 
 std::string metaKey(const std::string& id) { return "probe/" + id; }
 std::string bytesKey(const std::string& id) { return "bytes/" + id; }
+// The version of the computation behind a stored result, raised whenever the same request
+// gives other numbers (2: every layout integrates the basis over each texel), so that a result
+// an older build stored (on disk, or in a Redis that replicas share) is computed again from the
+// stored bytes instead of served.
+constexpr std::string_view kResultVersion = "v2";
+
 std::string resultKey(const std::string& id, const RequestParams& params) {
-    return "result/" + id + "?" + canonicalParams(params);
+    return "result/" + std::string(kResultVersion) + "/" + id + "?" + canonicalParams(params);
 }
 
 std::string_view sourceName(ResultSource source) {
