@@ -33,16 +33,12 @@ int faceSize(Layout layout, int w, int h) {
     }
 }
 
-bool isCube(Layout layout) {
-    return layout == Layout::Cross || layout == Layout::Strip || layout == Layout::Faces;
-}
-
 // Exact solid angles of row y (0 where a texel sees nothing), from the projection's tables.
 class RowSolidAngles {
   public:
     RowSolidAngles(Layout layout, int w, int h) : layout_(layout), w_(w), h_(h) {
         if (layout == Layout::Equirect) return;
-        if (isCube(layout)) {
+        if (isCubeLayout(layout)) {
             cells_ = detail::cubeCells(layout, w, h);
             quadrant_ =
                 detail::quadrantTables(Layout::Cross, cells_[0].size, SolidAngleRule::Exact, -1,
@@ -68,7 +64,7 @@ class RowSolidAngles {
                 if (a < q.extent[b]) out[x0 + i] = q.w[std::size_t(b) * q.quadrant + a];
             }
         };
-        if (!isCube(layout_)) return fill(0, y);
+        if (!isCubeLayout(layout_)) return fill(0, y);
         for (const auto& cell : cells_)
             if (y >= cell.y0 && y < cell.y0 + cell.size) fill(cell.x0, y - cell.y0);
     }
@@ -89,15 +85,15 @@ const std::vector<glm::dvec3>& errorNormals() {
 
 bool canDownsample(Layout layout, int w, int h, int factor) {
     if (factor < 1 || w % factor != 0 || h % factor != 0) return false;
-    if (isCube(layout)) return faceSize(layout, w, h) % factor == 0;
+    if (isCubeLayout(layout)) return faceSize(layout, w, h) % factor == 0;
     return true;
 }
 
 // The factor for a reference copy of about `target` texels across (64 for equirect and discs,
 // 24 per cube face): the largest common divisor of the sizes that keeps at least that many.
 int referenceFactor(Layout layout, int w, int h) {
-    const int across = isCube(layout) ? faceSize(layout, w, h) : w;
-    const int target = isCube(layout) ? 24 : 64;
+    const int across = isCubeLayout(layout) ? faceSize(layout, w, h) : w;
+    const int target = isCubeLayout(layout) ? 24 : 64;
     const int g = std::gcd(w, h);
     int best = 1;
     for (int k = 1; k <= g; ++k)

@@ -17,6 +17,12 @@ namespace probe {
 
 using std::numbers::pi;
 
+bool isCubeLayout(Layout layout) {
+    return layout == Layout::Cross || layout == Layout::Strip || layout == Layout::Faces;
+}
+
+bool isDiscLayout(Layout layout) { return layout == Layout::Angular || layout == Layout::MirrorBall; }
+
 std::string_view layoutName(Layout layout) {
     switch (layout) {
         case Layout::Equirect: return "equirect";

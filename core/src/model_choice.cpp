@@ -17,10 +17,6 @@ namespace {
 
 using std::numbers::pi;
 
-bool isCube(Layout layout) {
-    return layout == Layout::Cross || layout == Layout::Strip || layout == Layout::Faces;
-}
-
 int cubeFaceSize(Layout layout, int w, int h) {
     if (layout == Layout::Cross) return w > h ? w / 4 : w / 3;
     return std::min(w, h);
@@ -31,7 +27,7 @@ int cubeFaceSize(Layout layout, int w, int h) {
 // size that keeps at least a quarter of that across a face (a block never crosses a face's
 // edge, where the image's neighbours are not the sphere's).
 int blockFactor(Layout layout, int w, int h) {
-    if (!isCube(layout)) return std::max(1, int(std::lround(double(w) / kReferenceAcross)));
+    if (!isCubeLayout(layout)) return std::max(1, int(std::lround(double(w) / kReferenceAcross)));
     const int face = cubeFaceSize(layout, w, h);
     int best = 1;
     for (int k = 1; k <= face; ++k)
@@ -40,7 +36,6 @@ int blockFactor(Layout layout, int w, int h) {
     return best;
 }
 
-bool isDisc(Layout layout) { return layout == Layout::Angular || layout == Layout::MirrorBall; }
 
 // The direction of a disc texel's centre, as texelGeometry gives it.
 glm::dvec3 discDirection(Layout layout, int n, int x, int y) {
@@ -63,7 +58,7 @@ glm::dvec3 discDirection(Layout layout, int n, int x, int y) {
 class RowGeometry {
   public:
     RowGeometry(Layout layout, int w, int h) : layout_(layout), w_(w), h_(h), row_(w) {
-        if (isDisc(layout))
+        if (isDiscLayout(layout))
             quadrant_ =
                 detail::quadrantTables(layout, w, SolidAngleRule::Exact, -1, SumPrecision::Float);
         if (layout != Layout::Equirect) return;

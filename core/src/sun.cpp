@@ -25,8 +25,6 @@ const glm::dvec3 kLuminance(0.2126, 0.7152, 0.0722);  // Rec. 709
 double luminance(glm::dvec3 c) { return glm::dot(c, kLuminance); }
 double luminance(const float* t) { return 0.2126 * t[0] + 0.7152 * t[1] + 0.0722 * t[2]; }
 
-bool isDisc(Layout layout) { return layout == Layout::Angular || layout == Layout::MirrorBall; }
-bool isCube(Layout layout) { return layout == Layout::Cross || layout == Layout::Strip; }
 
 // The probe's texels with their geometry computed once, on demand (exact disc solid angles
 // are costly; only the texels near the sun need them).
@@ -57,7 +55,7 @@ class Texels {
     // Whether the texel sees a direction: cheap tests for the whole-image scans.
     bool sees(int px, int py) {
         if (layout_ == Layout::Equirect || layout_ == Layout::Strip) return true;
-        if (isDisc(layout_)) {
+        if (isDiscLayout(layout_)) {
             const double half = 0.5 * image_.width;
             const double u = (px + 0.5 - half) / half, v = (half - py - 0.5) / half;
             return u * u + v * v <= 1.0;
@@ -80,7 +78,7 @@ class Texels {
                 if (nx < 0 || nx >= w) continue;
                 if (sees(nx, ny)) out.push_back(index(nx, ny));
             }
-        if (isCube(layout_)) acrossSeams(i, out);
+        if (isCubeLayout(layout_)) acrossSeams(i, out);
         return out;
     }
 

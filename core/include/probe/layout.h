@@ -41,6 +41,9 @@ namespace probe {
 enum class Layout { Equirect, Angular, MirrorBall, Cross, Strip, Faces };
 
 std::string_view layoutName(Layout layout);  // "equirect", "angular", "mirrorball", ...
+// The six-face layouts (cross, strip, faces) and the discs (angular, mirror ball).
+bool isCubeLayout(Layout layout);
+bool isDiscLayout(Layout layout);
 std::optional<Layout> parseLayout(std::string_view name);  // nullopt for unknown names
 
 struct LayoutChoice {
