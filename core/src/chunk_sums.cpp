@@ -256,7 +256,9 @@ void RowProjector::perTexelRow(int y, const float* pixels, ChunkSums& s) const {
         }
         if (omega <= 0.0) continue;
         const float* p = pixels + 3 * x;
-        if (integrate) {
+        if (integrate && p[0] == 0.0f && p[1] == 0.0f && p[2] == 0.0f) {
+            std::fill(Y, Y + n, 0.0);  // adds nothing: its integral is not needed
+        } else if (integrate) {
             texelIntegral(x, y, Y);
             for (int k = 0; k < n; ++k) Y[k] /= omega;
         } else {

@@ -38,11 +38,19 @@ target_link_libraries(core_tests PRIVATE probe_core_test_support probe_core
                       OpenImageIO::OpenImageIO OpenEXR::OpenEXR GTest::gtest_main)
 set(_core_shards 3)
 math(EXPR _last_shard "${_core_shards} - 1")
+# Under the sanitizers, the cases whose time goes into the test support's reference integration
+# of every texel (pure arithmetic on vectors, 5-10x slower there: ~7 of script/test's minutes)
+# are left to the Release run; the projection code they check runs under the sanitizers in the
+# other projection cases (single texels, tiny and odd images, every layout against the oracle).
+set(_core_filter "")
+if(PROBE_SANITIZER_SUBSET)
+  set(_core_filter ";GTEST_FILTER=-TexelIntegral.*:Projection.FastPathEqualsTheOracleAtTinyAndOddSizes:ProjectionTables.PoleRowsCubeSeamsAndDiscRims:PaperTable.GraceAngularMapAgreesWithTheCubeAndTheTable")
+endif()
 foreach(shard RANGE ${_last_shard})
   math(EXPR _n "${shard} + 1")
   probe_add_gtest(core.${_n}of${_core_shards} core_tests LABELS sanitize COST 20)
   set_tests_properties(core.${_n}of${_core_shards} PROPERTIES
-    ENVIRONMENT "GTEST_TOTAL_SHARDS=${_core_shards};GTEST_SHARD_INDEX=${shard}")
+    ENVIRONMENT "GTEST_TOTAL_SHARDS=${_core_shards};GTEST_SHARD_INDEX=${shard}${_core_filter}")
 endforeach()
 
 # stream.h: a 16384 x 8192 probe streamed while it decodes (~20 s in a release build, too slow

@@ -307,14 +307,17 @@ std::vector<double> referenceTexelBasis(probe::Layout layout, int width, int hei
     std::vector<double> out(count, 0.0);
     if (layout == probe::Layout::Angular || layout == probe::Layout::MirrorBall) {
         if (referenceTexelSolidAngle(layout, width, height, x, y) == 0.0) return {};
-        // A texel more than 4 texels inside the rim: 12 x 12 nodes (the mirror ball's square
-        // root is singular only on the rim, 8 half-widths away or more).
+        // A texel more than 4 texels inside the rim: 12 x 12 nodes, 6 x 6 from 64 texels across
+        // (the mirror ball's square root is singular only on the rim, 8 half-widths away or
+        // more: rho^-12 < 1e-15; the angular map's integrand is entire and turns by under 0.3
+        // radians over a texel there).
         const double half = 0.5 * double(width);
         const double fu = std::max(std::abs(x - half), std::abs(x + 1 - half)) / half;
         const double fv = std::max(std::abs(y - half), std::abs(y + 1 - half)) / half;
         if (std::sqrt(fu * fu + fv * fv) < 1.0 - 8.0 / width) {
-            for (const QuadratureNode& a : gaussLegendre(12, y, y + 1))
-                for (const QuadratureNode& b : gaussLegendre(12, x, x + 1))
+            const int nodes = width < 64 ? 12 : 6;
+            for (const QuadratureNode& a : gaussLegendre(nodes, y, y + 1))
+                for (const QuadratureNode& b : gaussLegendre(nodes, x, x + 1))
                     addSampleBasis(layout, width, height, b.x, a.x, a.w * b.w, order, out);
             return out;
         }
@@ -337,9 +340,9 @@ std::vector<double> referenceTexelBasis(probe::Layout layout, int width, int hei
         return out;
     }
     // Over one texel the integrand is a trigonometric polynomial of low degree in theta and
-    // phi spanning pi/height and 2 pi/width: 4 nodes a side integrate it to rounding from 512
-    // columns up (bench/peers' oracle on 1k-4k probes).
-    const int n = width <= 8 || height <= 4 ? 24 : (width < 512 ? 10 : 4);
+    // phi spanning pi/height and 2 pi/width: 6 nodes a side integrate it to rounding from 64
+    // columns up, 4 from 512 (bench/peers' oracle on 1k-4k probes).
+    const int n = width <= 8 || height <= 4 ? 24 : (width < 64 ? 10 : (width < 512 ? 6 : 4));
     for (const QuadratureNode& a : gaussLegendre(n, y, y + 1))
         for (const QuadratureNode& b : gaussLegendre(n, x, x + 1)) {
             const auto s = referenceSample(layout, width, height, b.x, a.x);
