@@ -21,18 +21,6 @@ using std::numbers::pi;
 
 namespace {
 
-int faceSize(Layout layout, int w, int h) {
-    switch (layout) {
-        case Layout::Strip:
-        case Layout::Faces:
-            return w >= h ? h : w;
-        case Layout::Cross:
-            return w > h ? w / 4 : w / 3;
-        default:
-            return 0;
-    }
-}
-
 // Exact solid angles of row y (0 where a texel sees nothing), from the projection's tables.
 class RowSolidAngles {
   public:
@@ -85,14 +73,14 @@ const std::vector<glm::dvec3>& errorNormals() {
 
 bool canDownsample(Layout layout, int w, int h, int factor) {
     if (factor < 1 || w % factor != 0 || h % factor != 0) return false;
-    if (isCubeLayout(layout)) return faceSize(layout, w, h) % factor == 0;
+    if (isCubeLayout(layout)) return cubeFaceSize(layout, w, h) % factor == 0;
     return true;
 }
 
 // The factor for a reference copy of about `target` texels across (64 for equirect and discs,
 // 24 per cube face): the largest common divisor of the sizes that keeps at least that many.
 int referenceFactor(Layout layout, int w, int h) {
-    const int across = isCubeLayout(layout) ? faceSize(layout, w, h) : w;
+    const int across = isCubeLayout(layout) ? cubeFaceSize(layout, w, h) : w;
     const int target = isCubeLayout(layout) ? 24 : 64;
     const int g = std::gcd(w, h);
     int best = 1;
@@ -108,23 +96,6 @@ Image downsample(const Image& image, Layout layout, int factor, std::vector<doub
     BoxFilterStream stream(layout, image.width, image.height, factor);
     stream.addRows(0, image.height, image.rgb.data());
     return stream.finish(weights);
-}
-
-// Direction of a texel's centre (texelGeometry without the slow exact disc solid angle).
-glm::dvec3 texelDirection(Layout layout, int w, int h, int x, int y) {
-    if (layout != Layout::Angular && layout != Layout::MirrorBall)
-        return texelGeometry(layout, w, h, x, y).direction;
-    const double half = 0.5 * w;
-    const double u = (x + 0.5 - half) / half, v = (half - y - 0.5) / half;
-    const double r = std::sqrt(u * u + v * v);
-    if (r > 1.0) return {0, 0, -1};
-    if (layout == Layout::Angular) {
-        const double s = r > 0 ? std::sin(pi * r) / r : 0.0;
-        return glm::dvec3(s * u, s * v, std::cos(pi * r)) /
-               std::sqrt(s * s * r * r + std::cos(pi * r) * std::cos(pi * r));
-    }
-    const double nz = std::sqrt(std::max(0.0, 1.0 - r * r));
-    return {2 * nz * u, 2 * nz * v, 2 * nz * nz - 1};
 }
 
 }  // namespace

@@ -229,28 +229,35 @@ static double angularG(double r) { return 1.0 - std::cos(pi * r); }
 // Mirror ball: dOmega = 4 du dv, G(r) = 2 r^2.
 static double mirrorBallG(double r) { return 2.0 * r * r; }
 
+// The direction seen at disc point (u, v) (r = |(u, v)| <= 1), or -Z outside the disc: a rim
+// texel whose centre lies outside sees the rim's direction.
+static glm::dvec3 discDirection(Layout layout, double u, double v) {
+    const double r = std::sqrt(u * u + v * v);
+    if (r > 1.0) return {0, 0, -1};
+    if (layout == Layout::Angular) {
+        const double theta = pi * r, s = r > 0 ? std::sin(theta) / r : 0.0;
+        return glm::normalize(glm::dvec3(s * u, s * v, std::cos(theta)));
+    }
+    // Reflect the view ray (0,0,-1) about the normal (u, v, nz): (2 nz u, 2 nz v, 2 nz^2 - 1).
+    const double nz = std::sqrt(std::max(0.0, 1.0 - r * r));
+    return glm::normalize(glm::dvec3(2 * nz * u, 2 * nz * v, 2 * nz * nz - 1));
+}
+
+static glm::dvec3 discTexelDirection(Layout layout, int N, int x, int y) {
+    const double half = 0.5 * N;
+    const double u0 = (x - half) / half, u1 = (x + 1 - half) / half;
+    const double v0 = (half - y - 1) / half, v1 = (half - y) / half;
+    return discDirection(layout, 0.5 * (u0 + u1), 0.5 * (v0 + v1));
+}
+
 static TexelGeometry discTexel(Layout layout, int N, int x, int y) {
     const double half = 0.5 * N;
     const double u0 = (x - half) / half, u1 = (x + 1 - half) / half;
     const double v0 = (half - y - 1) / half, v1 = (half - y) / half;
-    const double u = 0.5 * (u0 + u1), v = 0.5 * (v0 + v1);
-    const double r = std::sqrt(u * u + v * v);
     const bool isAngular = layout == Layout::Angular;
     const double omega = texelSolidAngleDisc(u0, v0, u1, v1, isAngular ? angularG : mirrorBallG);
     if (omega <= 0.0) return {};
-    glm::dvec3 dir;
-    if (r > 1.0) {
-        // A rim texel whose centre lies outside the disc: use the nearest rim direction.
-        dir = isAngular ? glm::dvec3(0, 0, -1) : glm::dvec3(0, 0, -1);
-    } else if (isAngular) {
-        const double theta = pi * r, s = r > 0 ? std::sin(theta) / r : 0.0;
-        dir = {s * u, s * v, std::cos(theta)};
-    } else {
-        // Reflect the view ray (0,0,-1) about the normal (u, v, nz): (2 nz u, 2 nz v, 2 nz^2 - 1).
-        const double nz = std::sqrt(std::max(0.0, 1.0 - r * r));
-        dir = {2 * nz * u, 2 * nz * v, 2 * nz * nz - 1};
-    }
-    return {glm::normalize(dir), omega};
+    return {discTexelDirection(layout, N, x, y), omega};
 }
 
 // ---------------------------------------------------------------- equirect
@@ -279,6 +286,23 @@ TexelGeometry texelGeometry(Layout layout, int w, int h, int x, int y) {
         }
     }
     return {};
+}
+
+glm::dvec3 texelDirection(Layout layout, int w, int h, int x, int y) {
+    if (isDiscLayout(layout)) return discTexelDirection(layout, w, x, y);
+    return texelGeometry(layout, w, h, x, y).direction;
+}
+
+int cubeFaceSize(Layout layout, int w, int h) {
+    switch (layout) {
+        case Layout::Strip:
+        case Layout::Faces:
+            return std::min(w, h);
+        case Layout::Cross:
+            return w > h ? w / 4 : w / 3;
+        default:
+            return 0;
+    }
 }
 
 // ---------------------------------------------------------------- direction -> pixel

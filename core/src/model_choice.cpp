@@ -17,11 +17,6 @@ namespace {
 
 using std::numbers::pi;
 
-int cubeFaceSize(Layout layout, int w, int h) {
-    if (layout == Layout::Cross) return w > h ? w / 4 : w / 3;
-    return std::min(w, h);
-}
-
 // The block size: about kReferenceAcross blocks across an equirect or disc image (the last
 // row and column of blocks may be narrower); for cube layouts the largest divisor of the face
 // size that keeps at least a quarter of that across a face (a block never crosses a face's
@@ -37,19 +32,6 @@ int blockFactor(Layout layout, int w, int h) {
 }
 
 
-// The direction of a disc texel's centre, as texelGeometry gives it.
-glm::dvec3 discDirection(Layout layout, int n, int x, int y) {
-    const double half = 0.5 * n;
-    const double u = (x + 0.5 - half) / half, v = (half - y - 0.5) / half;
-    const double r = std::sqrt(u * u + v * v);
-    if (r > 1.0) return {0, 0, -1};
-    if (layout == Layout::Angular) {
-        const double s = r > 0 ? std::sin(pi * r) / r : 0.0;
-        return glm::normalize(glm::dvec3(s * u, s * v, std::cos(pi * r)));
-    }
-    const double nz = std::sqrt(std::max(0.0, 1.0 - r * r));
-    return glm::normalize(glm::dvec3(2 * nz * u, 2 * nz * v, 2 * nz * nz - 1));
-}
 
 // The geometry of one image row: direction (paper frame) and solid angle of each texel.
 // Equirect rows share one solid angle and their columns' azimuths (cached); disc solid angles
@@ -91,7 +73,7 @@ class RowGeometry {
             const int a = x >= q.half ? x - q.half : q.side - 1 - x - q.half;
             const double omega =
                 a < q.extent[b] ? double(q.w[std::size_t(b) * q.quadrant + a]) : 0.0;
-            row_[x] = omega > 0 ? TexelGeometry{discDirection(layout_, w_, x, y), omega}
+            row_[x] = omega > 0 ? TexelGeometry{texelDirection(layout_, w_, w_, x, y), omega}
                                 : TexelGeometry{};
         }
         return row_;

@@ -76,6 +76,11 @@ struct TexelGeometry {
 
 // Geometry of texel (x, y) of a width x height image in `layout` (a checked shape).
 TexelGeometry texelGeometry(Layout layout, int width, int height, int x, int y);
+// The direction of texel (x, y)'s centre alone: texelGeometry's without the disc's exact solid
+// angle (its slow part); a disc texel whose centre lies outside the disc sees -Z.
+glm::dvec3 texelDirection(Layout layout, int width, int height, int x, int y);
+// The face size of a cube layout (cross, strip, faces); 0 for the others.
+int cubeFaceSize(Layout layout, int width, int height);
 
 // Continuous pixel position (x, y in pixel units, texel centres at +0.5) that sees
 // `direction` (paper frame, any length > 0).
