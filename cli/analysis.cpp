@@ -10,8 +10,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
-#include <iterator>
 #include <nlohmann/json.hpp>
 #include <span>
 #include <system_error>
@@ -34,57 +32,54 @@ std::span<const std::uint8_t> asBytes(const FileBytes& s) {
     return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
 }
 
-FileBytes readStdin() {
-    std::string bytes((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
-    if (std::cin.bad()) unreadable("standard input", errno ? errno : EIO);
-    return FileBytes(std::string_view(bytes));
+// One read(2) of up to `size` bytes into `into`, again when a signal interrupts it; its
+// count (0 at the end). A failure throws with the system's reason.
+std::size_t readSome(int fd, char* into, std::size_t size, const std::string& path) {
+    for (;;) {
+        const ssize_t n = ::read(fd, into, size);
+        if (n >= 0) return std::size_t(n);
+        if (errno != EINTR) unreadable(path, errno);
+    }
 }
+
+// Everything `fd` holds from here on, named `name` in a refusal: one read of `size` bytes where
+// that is the whole (a regular file's size), growing only when a small read past it finds more.
+FileBytes readToEnd(int fd, std::size_t size, const std::string& name) {
+    FileBytes bytes(size);
+    std::size_t have = 0;
+    for (;;) {
+        if (have < bytes.size()) {
+            const std::size_t n = readSome(fd, bytes.data() + have, bytes.size() - have, name);
+            if (n == 0) break;
+            have += n;
+            continue;
+        }
+        char more[4096];
+        const std::size_t n = readSome(fd, more, sizeof more, name);
+        if (n == 0) break;
+        bytes.resize(std::max<std::size_t>(bytes.size() * 2, 1 << 16));
+        std::memcpy(bytes.data() + have, more, n);
+        have += n;
+    }
+    bytes.resize(have);
+    return bytes;
+}
+
+FileBytes readStdin() { return readToEnd(STDIN_FILENO, 0, "standard input"); }
 
 }  // namespace
 
 FileBytes readFile(const std::string& path) {
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) unreadable(path, errno);
+    const struct Closed {
+        int fd;
+        ~Closed() { ::close(fd); }
+    } closed{fd};
     struct stat st {};
-    if (::fstat(fd, &st) != 0 || S_ISDIR(st.st_mode)) {
-        const int err = S_ISDIR(st.st_mode) ? EISDIR : errno;
-        ::close(fd);
-        unreadable(path, err);
-    }
-    // One read of the whole size where the file says it (a regular file), else until the end.
-    // A full buffer grows only when a small read past it finds more (a file that grew), so a
-    // regular file is read into one buffer of its size.
-    FileBytes bytes(S_ISREG(st.st_mode) ? std::size_t(st.st_size) : 0);
-    std::size_t have = 0;
-    for (;;) {
-        if (have == bytes.size()) {
-            char more[4096];
-            const ssize_t n = ::read(fd, more, sizeof more);
-            if (n < 0 && errno == EINTR) continue;
-            if (n < 0) {
-                const int err = errno;
-                ::close(fd);
-                unreadable(path, err);
-            }
-            if (n == 0) break;
-            bytes.resize(std::max<std::size_t>(bytes.size() * 2, 1 << 16));
-            std::memcpy(bytes.data() + have, more, std::size_t(n));
-            have += std::size_t(n);
-            continue;
-        }
-        const ssize_t n = ::read(fd, bytes.data() + have, bytes.size() - have);
-        if (n < 0 && errno == EINTR) continue;
-        if (n < 0) {
-            const int err = errno;
-            ::close(fd);
-            unreadable(path, err);
-        }
-        if (n == 0) break;
-        have += std::size_t(n);
-    }
-    ::close(fd);
-    bytes.resize(have);
-    return bytes;
+    if (::fstat(fd, &st) != 0) unreadable(path, errno);
+    if (S_ISDIR(st.st_mode)) unreadable(path, EISDIR);
+    return readToEnd(fd, S_ISREG(st.st_mode) ? std::size_t(st.st_size) : 0, path);
 }
 
 RequestParams paramsFor(const ProbeInput& input, RequestParams params, bool encodingGiven) {
