@@ -215,19 +215,13 @@ void RowProjector::texelIntegral(int x, int y, double* Yint) const {
             rules.emplace(options.order, w, h);
         return equirectTexelIntegral(*rules, options.order, w, h, x, y, Yint);
     }
-    if (!isCube()) {
-        const double hN = 0.5 * w;
-        return discTexelBasis(layout, options.order, 17, (x - hN) / hN, (hN - y - 1) / hN,
-                              (x + 1 - hN) / hN, (hN - y) / hN, Yint);
-    }
+    if (!isCube()) return discTexelBasis(layout, options.order, 17, w, x, y, Yint);
     for (std::size_t c = 0; c < cells.size(); ++c) {
         const CubeCell& cell = cells[c];
         if (x < cell.x0 || x >= cell.x0 + cell.size || y < cell.y0 || y >= cell.y0 + cell.size)
             continue;
-        const double d = 2.0 / cell.size;
-        const double s0 = -1.0 + (x - cell.x0) * d, t0 = -1.0 + (y - cell.y0) * d;
         double local[kMaxCoefficients];
-        cubeTexelBasis(options.order, 17, s0, t0, s0 + d, t0 + d, local);
+        cubeTexelBasis(options.order, 17, cell.size, x - cell.x0, y - cell.y0, local);
         const std::vector<double>& T = cellTransforms[c];
         for (int k = 0; k < K; ++k) {
             Yint[k] = 0.0;

@@ -296,15 +296,8 @@ void quadrantTexelBasis(Layout kind, int N, int a, int b, SolidAngleRule rule, i
         return;
     }
     const int half = N / 2;
-    if (kind == Layout::Cross) {
-        const double d = 2.0 / N;
-        const double s0 = -1.0 + (half + a) * d, t0 = -1.0 + (half + b) * d;
-        return cubeTexelBasis(order, digits, s0, t0, s0 + d, t0 + d, out);
-    }
-    const double hN = 0.5 * N;
-    const int x = half + a, y = half + b;
-    discTexelBasis(kind, order, digits, (x - hN) / hN, (hN - y - 1) / hN, (x + 1 - hN) / hN, (hN - y) / hN,
-                   out);
+    if (kind == Layout::Cross) return cubeTexelBasis(order, digits, N, half + a, half + b, out);
+    discTexelBasis(kind, order, digits, N, half + a, half + b, out);
 }
 
 std::shared_ptr<const QuadrantTables> buildQuadrant(Layout kind, int side, SolidAngleRule rule,

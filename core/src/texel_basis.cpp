@@ -202,8 +202,9 @@ struct RimIntegral {
 
 }  // namespace
 
-void cubeTexelBasis(int order, int digits, double s0, double t0, double s1, double t1,
-                    double* out) {
+void cubeTexelBasis(int order, int digits, int size, int column, int row, double* out) {
+    const double d = 2.0 / size;
+    const double s0 = -1.0 + column * d, t0 = -1.0 + row * d, s1 = s0 + d, t1 = t0 + d;
     const int K = coefficientCount(order);
     std::fill(out, out + K, 0.0);
     const BasisSum sum{order, K, out};
@@ -230,8 +231,10 @@ void cubeTexelBasis(int order, int digits, double s0, double t0, double s1, doub
     }
 }
 
-void discTexelBasis(Layout kind, int order, int digits, double u0, double v0, double u1,
-                    double v1, double* out) {
+void discTexelBasis(Layout kind, int order, int digits, int N, int x, int y, double* out) {
+    const double hN = 0.5 * N;
+    const double u0 = (x - hN) / hN, u1 = (x + 1 - hN) / hN;
+    const double v0 = (hN - y - 1) / hN, v1 = (hN - y) / hN;
     const int K = coefficientCount(order);
     std::fill(out, out + K, 0.0);
     const BasisSum sum{order, K, out};

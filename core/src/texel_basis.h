@@ -13,15 +13,14 @@ namespace probe::detail {
 // Both integrate to `digits` significant digits of the texel's largest integral (17: to
 // rounding in double; 10: the float tables, whose own rounding is 6e-8).
 //
-// out[k] = integral of Y_k over face texel [s0, s1] x [t0, t1] (the face spans [-1, 1]^2) in
-// the face's frame (direction (s, t, 1)/|(s, t, 1)|), k < coefficientCount(order).
-void cubeTexelBasis(int order, int digits, double s0, double t0, double s1, double t1,
-                    double* out);
+// out[k] = integral of Y_k over texel (column, row) of a face of `size` texels
+// spanning [-1, 1]^2 in s and t, in the face's frame (direction (s, t, 1)/|(s, t, 1)|),
+// k < coefficientCount(order).
+void cubeTexelBasis(int order, int digits, int size, int column, int row, double* out);
 
-// out[k] = integral of Y_k over disc texel [u0, u1] x [v0, v1] (u right, v up, the disc of
-// radius 1; the part of the texel outside the disc sees nothing), paper frame. `kind`:
-// Layout::Angular or Layout::MirrorBall (layout.h).
-void discTexelBasis(Layout kind, int order, int digits, double u0, double v0, double u1,
-                    double v1, double* out);
+// out[k] = integral of Y_k over texel (x, y) of an N x N disc image (the disc of radius 1
+// fills it, u right, v up; the part of a texel outside the disc sees nothing), paper frame.
+// `kind`: Layout::Angular or Layout::MirrorBall (layout.h).
+void discTexelBasis(Layout kind, int order, int digits, int N, int x, int y, double* out);
 
 }  // namespace probe::detail

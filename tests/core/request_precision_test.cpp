@@ -134,6 +134,19 @@ void checkPath(const std::string& what, const Image& decoded, Layout layout, Ana
     EXPECT_LE(errors[1], 1e-12) << what;
 }
 
+// Six faces px nx py ny pz nz (analyzeFaces) against the strip they assemble into.
+void checkFaces(const std::string& what, const std::vector<Bytes>& faces) {
+    std::vector<Image> decoded;
+    for (const Bytes& face : faces) decoded.push_back(probe::decodeImage(span(face), {}).image);
+    const Image strip = probe::assembleFaces(
+        {&decoded[0], &decoded[1], &decoded[2], &decoded[3], &decoded[4], &decoded[5]});
+    checkPath(what, strip, Layout::Strip, [&](probe::ProbeOptions o) {
+        return probe::analyzeFaces({span(faces[0]), span(faces[1]), span(faces[2]), span(faces[3]),
+                                    span(faces[4]), span(faces[5])},
+                                   o);
+    });
+}
+
 probe::ProbeResult analyzeBytes(const Bytes& bytes, probe::ProbeOptions o) {
     return probe::analyzeProbe(span(bytes), o);
 }
@@ -193,20 +206,12 @@ TEST(RequestPrecision, StreamedWholeImageAndRawPathsProjectWithIt) {
 // within the oracle's bounds.
 TEST(RequestPrecision, SixFacesProjectWithIt) {
     std::vector<Bytes> faces;
-    std::vector<Image> decoded;
     for (int f = 0; f < 6; ++f) {
         Image face = skyWithSpot(16, 16);
         for (float& v : face.rgb) v *= float(f + 1);
         faces.push_back(encode("exr", face));
-        decoded.push_back(probe::decodeImage(span(faces.back()), {}).image);
     }
-    const Image strip = probe::assembleFaces(
-        {&decoded[0], &decoded[1], &decoded[2], &decoded[3], &decoded[4], &decoded[5]});
-    checkPath("six 16x16 faces (exr)", strip, Layout::Strip, [&](probe::ProbeOptions o) {
-        return probe::analyzeFaces({span(faces[0]), span(faces[1]), span(faces[2]), span(faces[3]),
-                                    span(faces[4]), span(faces[5])},
-                                   o);
-    });
+    checkFaces("six 16x16 faces (exr)", faces);
 }
 
 // Debevec's Grace Cathedral cube faces (six 256x256 half EXR faces, ../shared/probes): double
@@ -217,18 +222,9 @@ TEST(RequestPrecision, GraceCubeFacesMeetTheOracle) {
     if (shared.empty() || !std::filesystem::exists(dir + "/px.exr"))
         GTEST_SKIP() << "no " << dir << ": the grace cube faces are in ../shared/probes";
     std::vector<Bytes> faces;
-    std::vector<Image> decoded;
-    for (const char* name : {"px", "nx", "py", "ny", "pz", "nz"}) {
+    for (const char* name : {"px", "nx", "py", "ny", "pz", "nz"})
         faces.push_back(probe_test::readFileBytes(dir + "/" + name + ".exr"));
-        decoded.push_back(probe::decodeImage(span(faces.back()), {}).image);
-    }
-    const Image strip = probe::assembleFaces(
-        {&decoded[0], &decoded[1], &decoded[2], &decoded[3], &decoded[4], &decoded[5]});
-    checkPath("grace cube faces 6x256x256", strip, Layout::Strip, [&](probe::ProbeOptions o) {
-        return probe::analyzeFaces({span(faces[0]), span(faces[1]), span(faces[2]), span(faces[3]),
-                                    span(faces[4]), span(faces[5])},
-                                   o);
-    });
+    checkFaces("grace cube faces 6x256x256", faces);
 }
 
 // The real probes: the page's four (web/probes, always here) and Poly Haven's rooitou_park
