@@ -49,3 +49,9 @@ target_link_libraries(request-bench PRIVATE probe_core nlohmann_json::nlohmann_j
                       probe_bench_machine)
 target_compile_definitions(request-bench PRIVATE PROBE_SHARED_DIR="${PROBE_BENCH_SHARED_DIR}")
 add_dependencies(request-bench probe-server)
+
+# pipeline-dump: every result's numbers as hexadecimal floats, for every input and option set,
+# so that two builds' dumps can be compared with cmp (a refactor of the pipeline keeps the bits).
+add_executable(pipeline-dump pipeline_dump.cpp)
+target_link_libraries(pipeline-dump PRIVATE probe_core_test_support probe_core
+                      OpenImageIO::OpenImageIO)
