@@ -8,15 +8,16 @@ add_library(probe_core
   src/irradiance.cpp
   src/sh_rotation.cpp
   src/sun.cpp
+  src/luminance_scan.cpp
   src/exports.cpp
   src/projector.cpp
   src/projection_kernels.cpp
   src/chunk_sums.cpp
   src/radiance.cpp
   src/radiance_decode.cpp
-  src/radiance_analysis.cpp
   src/row_blocks.cpp
   src/block_analysis.cpp
+  src/image_sources.cpp
   src/openexr.cpp
   src/openexr_blocks.cpp
   src/projection_tables.cpp

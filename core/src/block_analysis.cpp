@@ -2,6 +2,8 @@
 #include "block_analysis.h"
 
 #include <chrono>
+#include <cstring>
+#include <map>
 #include <memory>
 #include <numeric>
 #include <vector>
@@ -9,8 +11,20 @@
 #include "image_input.h"
 #include "probe/error_model.h"
 #include "probe/elapsed.h"
+#include "derived_reports.h"
+#include "reference_blocks.h"
+#include "sun_pass.h"
 
 namespace probe::detail {
+
+void applySourceRules(const RowBlockSource& source, float* rgb, int y0, int count,
+                      const DecodeOptions& options, PixelCounts& counts) {
+    if (source.rules)
+        source.rules(rgb, y0, count, options, counts);
+    else if (!source.finiteNonNegative)
+        applyPixelRules(rgb, std::size_t(source.width) * std::size_t(count), source.srgb, options,
+                        counts);
+}
 
 namespace {
 
@@ -26,41 +40,118 @@ struct BlockWork {
     double decodeMs = 0.0, projectMs = 0.0, copyMs = 0.0;
 };
 
-// decode.cpp's pixel rules on a block of the source's linear floats, unless the source never
-// writes a float they would change or count.
-void applySourceRules(const RowBlockSource& source, float* rgb, std::size_t texels,
-                      const DecodeOptions& options, PixelCounts& counts) {
-    if (!source.finiteNonNegative) applyPixelRules(rgb, texels, false, options, counts);
-}
-
 void add(PixelCounts& sum, const PixelCounts& c) {
     sum.negative += c.negative;
     sum.nonfinite += c.nonfinite;
 }
 
+
+// The rows of a source decoded again on demand, a block at a time, with the pixel rules
+// (the sun's second pass: the rows around the peak; the model choice's cut blocks).
+class SourceRows final : public TexelRows {
+  public:
+    SourceRows(const RowBlockSource& source, int blockRows, const DecodeOptions& options)
+        : source_(source), blockRows_(blockRows), options_(options) {}
+
+    const float* row(int y) override {
+        const int b = y / blockRows_;
+        auto it = blocks_.find(b);
+        if (it == blocks_.end()) {
+            const int y0 = b * blockRows_, n = std::min(blockRows_, source_.height - y0);
+            std::vector<float> rgb(std::size_t(source_.width) * std::size_t(n) * 3);
+            source_.rows(0, y0, n, rgb.data(), scratch_);
+            PixelCounts ignored;  // counted in the first pass
+            applySourceRules(source_, rgb.data(), y0, n, options_, ignored);
+            it = blocks_.emplace(b, std::move(rgb)).first;
+        }
+        return it->second.data() + std::size_t(y - b * blockRows_) * std::size_t(source_.width) * 3;
+    }
+
+    // The whole image (a small one: the sun's reference when the copy is not smaller).
+    Image image() {
+        Image out = Image::uninitialised(source_.width, source_.height);
+        for (int y = 0; y < source_.height; ++y)
+            std::memcpy(out.texel(0, y), row(y), sizeof(float) * 3 * std::size_t(source_.width));
+        return out;
+    }
+
+  private:
+    const RowBlockSource& source_;
+    int blockRows_;
+    const DecodeOptions& options_;
+    RowScratch scratch_;
+    std::map<int, std::vector<float>> blocks_;
+};
+
+// The consumers of the first pass that a request asks for: the projector always, the error
+// model's box-filtered copy (also the sun's reference), the sun detector's scan, the model
+// choice's block sums.
+struct Consumers {
+    Projector projector;
+    std::unique_ptr<BoxFilterStream> copy;
+    int factor = 1;  // the copy's
+    std::unique_ptr<LuminanceScanner> scan;
+    std::unique_ptr<ReferenceBlocks> reference;
+};
+
+// The order the projection needs: model=auto answers with order 1 or 2 from the order 2
+// projection (order 1's coefficients are its first four, bit for bit).
+int projectedOrder(const ProbeOptions& options) { return options.autoModel ? 2 : options.order; }
+
+// Rows per block: whole chunks of the source, of the projector, of the copy's and the
+// reference's coarse rows.
+int rowsPerBlock(const RowBlockSource& source, Layout layout, const ProbeOptions& options) {
+    const int w = source.width, h = source.height;
+    int unit = std::lcm(kProjectorChunkRows, source.chunkRows);
+    if (options.errorModel || options.sun || options.autoModel)
+        unit = std::lcm(unit, referenceFactor(layout, w, h));
+    if (options.autoModel) unit = std::lcm(unit, referenceBlockFactor(layout, w, h));
+    return blockRows(std::min(unit, h));
+}
+
+Consumers consumersFor(Layout layout, int w, int h, int rows, int workers,
+                       const ProbeOptions& options) {
+    ProjectOptions projectOptions = projectOptionsFor(options);
+    projectOptions.order = projectedOrder(options);
+    Consumers c{Projector(layout, w, h, projectOptions), nullptr, 1, nullptr, nullptr};
+    if (options.errorModel || options.sun || options.autoModel) {
+        c.factor = referenceFactor(layout, w, h);
+        c.copy = std::make_unique<BoxFilterStream>(layout, w, h, c.factor);
+    }
+    if (options.sun || options.autoModel)
+        c.scan = std::make_unique<LuminanceScanner>(layout, w, h, rows, workers);
+    if (options.autoModel) c.reference = std::make_unique<ReferenceBlocks>(layout, w, h, workers);
+    return c;
+}
+
+// The sun report of sun=1 (or of model=auto's candidate): the detector's steps after the scan,
+// on the rows read again around the peak, as the result's coefficients went.
+SunReport sunOf(const Projection& projection, int order, const ProbeResult& r, Layout layout,
+                const LuminanceScan& scan, const Image& coarse, SourceRows& rows, int w, int h) {
+    RadianceSH paper = projection.radiance;
+    paper.order = order;
+    paper.L.resize(std::size_t(coefficientCount(order)));
+    return sunReportOf(extractSun(rows, layout, w, h, paper, scan, coarse), r);
+}
+
 }  // namespace
 
 ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& options,
-                          Timings timings) {
+                          Timings timings, bool faces) {
     const int w = source.width, h = source.height;
     auto t0 = Clock::now();
-    const LayoutChoice choice = chooseLayout(options.layout, w, h);
-    const Layout layout = choice.layout;
-    const ProjectOptions projectOptions = projectOptionsFor(options);
-    Projector projector(layout, w, h, projectOptions);
-    std::unique_ptr<BoxFilterStream> copy;
-    int factor = 1;
-    if (options.errorModel) {
-        factor = referenceFactor(layout, w, h);
-        copy = std::make_unique<BoxFilterStream>(layout, w, h, factor);
-    }
-    timings.projectMs += msSince(t0);
-
-    // Blocks of whole chunks of the file, of the projector and of the copy's coarse rows.
-    t0 = Clock::now();
-    const int rows = blockRows(std::lcm(std::lcm(kProjectorChunkRows, factor), source.chunkRows));
+    const LayoutChoice choice =
+        faces ? LayoutChoice{Layout::Faces, false} : chooseLayout(options.layout, w, h);
+    const Layout layout = faces ? Layout::Strip : choice.layout;
+    const int rows = rowsPerBlock(source, layout, options);
     const int blocks = (h + rows - 1) / rows;
     const int threads = blockThreads(options.decode.threads, blocks);
+    Consumers c = consumersFor(layout, w, h, rows, threads, options);
+    timings.projectMs += msSince(t0);
+
+    // The first pass: each block decoded into a thread's cache-hot buffer and given to every
+    // consumer straight away.
+    t0 = Clock::now();
     if (source.start) source.start(threads);
     std::vector<BlockWork> work(static_cast<std::size_t>(blocks));
     forEachBlock(blocks, threads, [&](int b, int worker, RowScratch& s) {
@@ -69,16 +160,16 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
         auto t = Clock::now();
         float* rgb = s.rows(std::size_t(w) * std::size_t(n) * 3);
         source.rows(worker, y0, n, rgb, s);
-        applySourceRules(source, rgb, std::size_t(w) * std::size_t(n), options.decode, bw.counts);
+        applySourceRules(source, rgb, y0, n, options.decode, bw.counts);
         bw.decodeMs = msSince(t);
         t = Clock::now();
-        projector.addBlock(y0, n, rgb);
+        c.projector.addBlock(y0, n, rgb);
         bw.projectMs = msSince(t);
-        if (copy) {
-            t = Clock::now();
-            copy->addBlock(y0, n, rgb);
-            bw.copyMs = msSince(t);
-        }
+        t = Clock::now();
+        if (c.copy) c.copy->addBlock(y0, n, rgb);
+        if (c.scan) c.scan->addBlock(y0, n, rgb, worker);
+        if (c.reference) c.reference->addBlock(y0, n, rgb, worker);
+        bw.copyMs = msSince(t);
     });
     const double fusedMs = msSince(t0);
 
@@ -96,20 +187,48 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
     rejectNonFinite(counts, std::uint64_t(w) * std::uint64_t(h), options.decode);
 
     t0 = Clock::now();
-    const Projection projection = projector.finish();
+    const Projection projection = c.projector.finish();
     timings.projectMs += msSince(t0);
 
+    // After the pass: the error model from the copy, the derived forms, the sun and the model
+    // choice from the rows read again where they need texels.
     t0 = Clock::now();
+    Image coarse;
     IrradianceErrorReport errors;
-    if (copy) {
+    if (c.copy) {
         std::vector<double> weights;
-        const Image small = copy->finish(&weights);
-        errors = irradianceErrorsOfCopy(small, weights, layout);
-        errors.millis += copyCpu * share;
+        coarse = c.copy->finish(&weights);
+        if (options.errorModel) {
+            errors = irradianceErrorsOfCopy(coarse, weights, layout);
+            errors.millis += copyCpu * share;
+        }
     }
+    SourceRows again(source, rows, options.decode);
+    // A copy of factor 1 is the image itself (boxDownsample's, which the sun's reference uses).
+    if (c.copy && c.factor == 1 && (options.sun || options.autoModel)) coarse = again.image();
     const double errorMs = msSince(t0) + copyCpu * share;
+    const LuminanceScan scan = c.scan ? c.scan->finish() : LuminanceScan{};
+
+    if (options.autoModel) {
+        const IrradianceReference reference(std::move(*c.reference), again);
+        ProbeResult r = chooseModelOf(
+            projection, options, [&](const Projection& p, const ProbeOptions& o) {
+                ProbeResult one = deriveFromProjection(p, choice, w, h, o, counts, timings,
+                                                       [&] { return errors; });
+                if (o.sun) one.sun = sunOf(p, o.order, one, layout, scan, coarse, again, w, h);
+                return one;
+            },
+            reference);
+        r.timings.deriveMs += errorMs;
+        return r;
+    }
     ProbeResult r = deriveFromProjection(projection, choice, w, h, options, counts, timings,
                                          [&] { return errors; });
+    if (options.sun) {
+        const auto t1 = Clock::now();
+        r.sun = sunOf(projection, options.order, r, layout, scan, coarse, again, w, h);
+        r.timings.deriveMs += msSince(t1);
+    }
     r.timings.deriveMs += errorMs;
     return r;
 }
@@ -129,8 +248,7 @@ Decoded decodeBlocks(const RowBlockSource& source, const DecodeOptions& options,
         const int y0 = b * rows, n = std::min(rows, h - y0);
         float* rgb = out.image.texel(0, y0);
         source.rows(worker, y0, n, rgb, scratch);
-        applySourceRules(source, rgb, std::size_t(w) * std::size_t(n), options,
-                         counts[std::size_t(b)]);
+        applySourceRules(source, rgb, y0, n, options, counts[std::size_t(b)]);
     });
     for (const PixelCounts& c : counts) add(out.counts, c);
     rejectNonFinite(out.counts, out.image.texelCount(), options);

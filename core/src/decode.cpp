@@ -15,7 +15,9 @@
 #include "openexr_blocks.h"
 #include "pfm.h"
 #include "probe/error.h"
+#include "radiance.h"
 #include "radiance_decode.h"
+#include "image_sources.h"
 
 namespace probe {
 
@@ -45,15 +47,7 @@ void checkLimits(std::uint64_t w, std::uint64_t h, const DecodeLimits& limits) {
                         std::to_string(limits.maxDecodedBytes));
 }
 
-}  // namespace detail
-
-namespace {
-
-using detail::checkLimits;
-using detail::kHeaderBytesPerTexel;
-
-// ---------------------------------------------------------------- raw .float
-
+// Debevec's raw .float: N x N RGB float32.
 int rawFloatSide(std::size_t bytes) {
     const std::size_t texels = bytes / kHeaderBytesPerTexel;
     const auto side = std::size_t(std::llround(std::sqrt(double(texels))));
@@ -64,22 +58,12 @@ int rawFloatSide(std::size_t bytes) {
     return int(side);
 }
 
-Image decodeRawFloat(std::span<const std::uint8_t> bytes, RawFloat order) {
-    const int side = rawFloatSide(bytes.size());
-    Image image(side, side);
-    std::memcpy(image.rgb.data(), bytes.data(), bytes.size());
-    const bool fileIsBig = order == RawFloat::BigEndian;
-    const bool hostIsBig = std::endian::native == std::endian::big;
-    if (fileIsBig != hostIsBig) {
-        for (float& f : image.rgb) {
-            std::uint32_t u;
-            std::memcpy(&u, &f, 4);
-            u = __builtin_bswap32(u);
-            std::memcpy(&f, &u, 4);
-        }
-    }
-    return image;
-}
+}  // namespace detail
+
+namespace {
+
+using detail::checkLimits;
+using detail::kHeaderBytesPerTexel;
 
 // ---------------------------------------------------------------- OpenEXR header walk
 
@@ -373,30 +357,6 @@ ImageHeader headerOf(const OiioImage& input) {
     return {spec.width, spec.height, spec.nchannels, spec.formatName};
 }
 
-Image readPixels(OiioImage& input) {
-    const OiioSpec& spec = input.spec();
-    const int channels = spec.nchannels;
-    if (channels < 1)
-        throw Error(ErrorKind::Unusable, "no_channels", "the image has no channels");
-    const int colour = channels >= 3 ? 3 : 1;  // RGB, or grey (with or without alpha)
-    // OpenImageIO writes every texel: no buffer is zero-filled first. RGB is read straight into
-    // the image; grey into its own buffer, then copied to the three channels.
-    Image image = Image::uninitialised(spec.width, spec.height);
-    std::vector<float, DefaultInitAllocator<float>> grey;
-    if (colour == 1) grey.resize(image.texelCount());
-    float* target = colour == 3 ? image.rgb.data() : grey.data();
-    if (!input.readImage(colour, target)) {
-        const std::string why = input.error();
-        throw Error(ErrorKind::Unusable, "corrupt_image",
-                    "the image could not be decoded (truncated or corrupt): " +
-                        why.substr(0, std::min<std::size_t>(why.size(), 200)));
-    }
-    if (colour == 1)
-        for (std::size_t i = 0; i < grey.size(); ++i)
-            image.rgb[i * 3] = image.rgb[i * 3 + 1] = image.rgb[i * 3 + 2] = grey[i];
-    return image;
-}
-
 // The header as our readers see it, for the files they take; nullopt: OpenImageIO's to read.
 std::optional<ImageHeader> ourHeader(std::span<const std::uint8_t> bytes,
                                      const detail::FormatInfo& format,
@@ -427,7 +387,7 @@ std::optional<ImageHeader> ourHeader(std::span<const std::uint8_t> bytes,
 
 ImageHeader readHeader(std::span<const std::uint8_t> bytes, const DecodeOptions& options) {
     if (options.raw != RawFloat::No) {
-        const int side = rawFloatSide(bytes.size());
+        const int side = detail::rawFloatSide(bytes.size());
         checkLimits(std::uint64_t(side), std::uint64_t(side), options.limits);
         return {side, side, 3, "float"};
     }
@@ -445,59 +405,14 @@ ImageHeader readHeader(std::span<const std::uint8_t> bytes, const DecodeOptions&
     return *header;
 }
 
-namespace detail {
-
-Decoded decodeOpened(OpenedImage& o, const DecodeOptions& options) {
-    Decoded out;
-    out.header = headerOf(*o.input);
-    checkLimits(std::uint64_t(std::max(out.header.width, 0)),
-                std::uint64_t(std::max(out.header.height, 0)), options.limits);
-    out.image = readPixels(*o.input);
-    applyPixelRules(out.image.rgb.data(), out.image.texelCount(), o.input->spec().srgb, options,
-                    out.counts);
-    rejectNonFinite(out.counts, out.image.texelCount(), options);
-    return out;
-}
-
-std::optional<Decoded> decodeWithOurReaders(std::span<const std::uint8_t> bytes,
-                                            const DecodeOptions& options) {
-    const std::optional<FormatInfo> format = sniffFormat(bytes);
-    if (!format) return std::nullopt;
-    switch (format->format) {
-        case ImageFormat::Radiance:
-            if (options.radiance == RadianceReader::Fast) return decodeRadiance(bytes, options);
-            break;
-        case ImageFormat::OpenExr:
-            if (options.openexr == OpenExrReader::Fast) {
-                walkExrHeader(bytes, options.limits);
-                return decodeOpenExr(bytes, options);
-            }
-            break;
-        case ImageFormat::Pfm:
-            if (options.pfm == PfmReader::Fast) return decodePfm(bytes, options);
-            break;
-        default:
-            break;
-    }
-    return std::nullopt;
-}
-
-}  // namespace detail
-
 Decoded decodeImage(std::span<const std::uint8_t> bytes, const DecodeOptions& options) {
-    if (options.raw == RawFloat::No) {
-        if (std::optional<Decoded> d = detail::decodeWithOurReaders(bytes, options))
-            return std::move(*d);
-        OpenedImage o = detail::openImage(bytes, options.limits);
-        return detail::decodeOpened(o, options);
+    try {
+        const detail::RowBlockSource source = detail::openSource(bytes, options);
+        return detail::decodeBlocks(source, options, source.header);
+    } catch (const detail::OpenExrFailure&) {
+        const detail::RowBlockSource source = detail::openOiioSource(bytes, options.limits);
+        return detail::decodeBlocks(source, options, source.header);
     }
-    Decoded out;
-    out.header = readHeader(bytes, options);
-    out.image = decodeRawFloat(bytes, options.raw);
-    detail::applyPixelRules(out.image.rgb.data(), out.image.texelCount(), false, options,
-                            out.counts);
-    detail::rejectNonFinite(out.counts, out.image.texelCount(), options);
-    return out;
 }
 
 }  // namespace probe

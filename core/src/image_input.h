@@ -13,6 +13,10 @@
 
 namespace probe::detail {
 
+// The side of a raw .float of this many bytes. Throws Unusable "not_raw_float" when it is not
+// 12 N^2 bytes.
+int rawFloatSide(std::size_t bytes);
+
 // Limits decided from the header alone (413), before any pixel is decoded.
 void checkLimits(std::uint64_t width, std::uint64_t height, const DecodeLimits& limits);
 
@@ -43,15 +47,6 @@ struct OpenedImage {
 // when this build cannot load OpenImageIO: the message says so), TooLarge (an OpenEXR
 // dataWindow over the limits).
 OpenedImage openImage(std::span<const std::uint8_t> bytes, const DecodeLimits& limits);
-
-// The whole image decoded by our reader of its format (Radiance, OpenEXR, PFM, as `options`
-// choose), or nullopt when none takes it (then it is OpenImageIO's). Never loads OpenImageIO.
-std::optional<Decoded> decodeWithOurReaders(std::span<const std::uint8_t> bytes,
-                                            const DecodeOptions& options);
-
-// The whole image of an opened file: header limits, pixels, pixel rules (decodeImage's work
-// after openImage).
-Decoded decodeOpened(OpenedImage& opened, const DecodeOptions& options);
 
 // The pixel rules on `texels` RGB texels decoded as float: sRGB to linear when `srgb`;
 // non-finite texels counted and made black; negative ones counted and, on request, clamped.

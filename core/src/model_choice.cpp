@@ -10,6 +10,8 @@
 #include "probe/error_model.h"
 #include "projection_tables.h"
 #include "quadrature.h"
+#include "reference_blocks.h"
+#include "texel_rows.h"
 
 namespace probe {
 
@@ -103,7 +105,7 @@ bool withinShare(const BlockSums& b, glm::dvec3 energy, double share) {
 
 // One block of k x k texels being cut: its texels' geometry (row-major) and its corner.
 struct Piece {
-    const Image& image;
+    detail::TexelRows& rows;
     const std::vector<TexelGeometry>& texels;  // rows of `stride` texels
     int x0, y0, stride, k;                     // k: the block size
 };
@@ -114,7 +116,7 @@ BlockSums sumsOf(const Piece& p, int i0, int j0, int ni, int nj) {
         for (int i = i0; i < i0 + ni; ++i) {
             const TexelGeometry& g = p.texels[std::size_t(j) * p.stride + i];
             if (g.solidAngle <= 0) continue;
-            const float* L = p.image.texel(p.x0 + i, p.y0 + j);
+            const float* L = p.rows.row(p.y0 + j) + 3 * std::size_t(p.x0 + i);
             for (int c = 0; c < 3; ++c) {
                 const double Lw = double(L[c]) * g.solidAngle;
                 b.V[c] += Lw * g.direction;
@@ -158,25 +160,48 @@ void splitPiece(const Piece& p, int i0, int j0, int ni, int nj, glm::dvec3 energ
 
 }  // namespace
 
-IrradianceReference::IrradianceReference(const Image& image, Layout layout) {
-    layout = shapeOf(layout);
-    const int w = image.width, h = image.height;
-    factor_ = blockFactor(layout, w, h);
-    const int k = factor_;
-    across_ = (w + k - 1) / k;
-    down_ = (h + k - 1) / k;
-    // Pass 1: every block's sums, and each channel's energy.
-    std::vector<BlockSums> blocks(std::size_t(across_) * down_);
-    glm::dvec3 energy(0.0);
-    RowGeometry geometry(layout, w, h);
-    for (int y = 0; y < h; ++y) {
-        const std::vector<TexelGeometry>& g = geometry.row(y);
-        const float* L = image.row(y);
-        BlockSums* blockRow = &blocks[std::size_t(y / k) * across_];
-        for (int x = 0; x < w; ++x) {
+namespace detail {
+
+int referenceBlockFactor(Layout layout, int width, int height) {
+    return blockFactor(shapeOf(layout), width, height);
+}
+
+struct ReferenceBlocks::State {
+    Layout layout;
+    int w, h, k, across, down;
+    std::vector<BlockSums> blocks;
+    std::vector<std::unique_ptr<RowGeometry>> geometry;  // per worker, made on first use
+};
+
+ReferenceBlocks::ReferenceBlocks(Layout layout, int width, int height, int workers)
+    : state(std::make_unique<State>()) {
+    State& s = *state;
+    s.layout = shapeOf(layout);
+    s.w = width;
+    s.h = height;
+    s.k = blockFactor(s.layout, width, height);
+    s.across = (width + s.k - 1) / s.k;
+    s.down = (height + s.k - 1) / s.k;
+    s.blocks.resize(std::size_t(s.across) * s.down);
+    s.geometry.resize(std::size_t(std::max(workers, 1)));
+}
+
+ReferenceBlocks::~ReferenceBlocks() = default;
+ReferenceBlocks::ReferenceBlocks(ReferenceBlocks&&) noexcept = default;
+
+// Pass 1: every block's sums (each block's texels in row-major order, as the rows come).
+void ReferenceBlocks::addBlock(int y0, int count, const float* rgb, int worker) {
+    State& s = *state;
+    std::unique_ptr<RowGeometry>& geometry = s.geometry[std::size_t(worker)];
+    if (!geometry) geometry = std::make_unique<RowGeometry>(s.layout, s.w, s.h);
+    for (int y = y0; y < y0 + count; ++y) {
+        const std::vector<TexelGeometry>& g = geometry->row(y);
+        const float* L = rgb + std::size_t(y - y0) * std::size_t(s.w) * 3;
+        BlockSums* blockRow = &s.blocks[std::size_t(y / s.k) * s.across];
+        for (int x = 0; x < s.w; ++x) {
             const double omega = g[x].solidAngle;
             if (omega <= 0) continue;
-            BlockSums& b = blockRow[x / k];
+            BlockSums& b = blockRow[x / s.k];
             for (int c = 0; c < 3; ++c) {
                 const double Lw = double(L[3 * x + c]) * omega;
                 b.V[c] += Lw * g[x].direction;
@@ -185,6 +210,27 @@ IrradianceReference::IrradianceReference(const Image& image, Layout layout) {
             }
         }
     }
+}
+
+}  // namespace detail
+
+IrradianceReference::IrradianceReference(const Image& image, Layout layout) {
+    detail::ReferenceBlocks blocks(layout, image.width, image.height, 1);
+    blocks.addBlock(0, image.height, image.rgb.data(), 0);
+    detail::ImageRows rows(image);
+    *this = IrradianceReference(std::move(blocks), rows);
+}
+
+IrradianceReference::IrradianceReference(detail::ReferenceBlocks&& sums, detail::TexelRows& rows) {
+    const detail::ReferenceBlocks::State& s = *sums.state;
+    const Layout layout = s.layout;
+    const int w = s.w, h = s.h;
+    factor_ = s.k;
+    const int k = factor_;
+    across_ = s.across;
+    down_ = s.down;
+    const std::vector<BlockSums>& blocks = s.blocks;
+    glm::dvec3 energy(0.0);
     for (const BlockSums& b : blocks) energy += b.A;
     // Pass 2: a term per block, grouped by cluster; a block that holds a large share of a
     // channel's energy (its horizon error would be too large) is cut into quarters until each
@@ -206,7 +252,7 @@ IrradianceReference::IrradianceReference(const Image& image, Layout layout) {
                     for (int i = 0; i < kx; ++i)
                         texels[std::size_t(j) * kx + i] =
                             texelGeometry(layout, w, h, bx * k + i, by * k + j);
-                const Piece piece{image, texels, bx * k, by * k, kx, k};
+                const Piece piece{rows, texels, bx * k, by * k, kx, k};
                 splitPiece(piece, 0, 0, kx, ky, energy, cluster);
             } else if (b.A != glm::dvec3(0.0)) {
                 cluster.push_back(termOf(b));

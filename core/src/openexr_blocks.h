@@ -1,26 +1,21 @@
-// Internal to core: OpenEXR files that openexr.h takes, decoded by row blocks on every core
-// (block_analysis.h): projected as they decode (analyzeProbe) or whole (decodeImage). Each
-// worker thread opens the file for itself and reads whole chunks.
+// Internal to core: OpenEXR files that openexr.h takes, as a row-block source
+// (block_analysis.h): each worker thread opens the file for itself and reads whole chunks.
 #pragma once
 
 #include <cstdint>
 #include <optional>
 #include <span>
 
+#include "block_analysis.h"
 #include "probe/decode.h"
-#include "probe/probe.h"
 
 namespace probe::detail {
 
-// nullopt: a file openexr.h does not take, or one on which OpenEXR failed (corrupt or
-// truncated): the caller goes to OpenImageIO, which decodes or refuses it with its own words.
-// The header is walked first (decode.cpp). `timings.decodeMs`: the time spent before.
-// Throws Error as analyzeProbe (TooLarge from the header, Unusable).
-std::optional<ProbeResult> analyzeOpenExr(std::span<const std::uint8_t> bytes,
-                                          const ProbeOptions& options, Timings timings);
-
-// The same for decodeImage. Throws Error as decodeImage.
-std::optional<Decoded> decodeOpenExr(std::span<const std::uint8_t> bytes,
-                                     const DecodeOptions& options);
+// nullopt: a file openexr.h does not take (the caller goes to OpenImageIO). The header must
+// have been walked (decode.cpp). Throws TooLarge (a size over the limits). Its rows throw
+// OpenExrFailure when OpenEXR fails on the file (corrupt or truncated): the caller then goes
+// to OpenImageIO, which decodes or refuses it with its own words. `bytes` outlive the source.
+std::optional<RowBlockSource> openExrSource(std::span<const std::uint8_t> bytes,
+                                            const DecodeLimits& limits);
 
 }  // namespace probe::detail

@@ -3,11 +3,9 @@
 
 #include <bit>
 #include <charconv>
-#include <chrono>
 #include <cstring>
 
 #include "image_input.h"
-#include "probe/elapsed.h"
 
 namespace probe::detail {
 
@@ -80,6 +78,7 @@ RowBlockSource pfmRowBlocks(std::span<const std::uint8_t> bytes, const PfmHeader
     RowBlockSource source;
     source.width = header.width;
     source.height = header.height;
+    source.header = {header.width, header.height, header.channels, "pnm"};
     const bool swap = header.bigEndian != (std::endian::native == std::endian::big);
     source.rows = [bytes, header, swap](int, int y0, int count, float* rgb, RowScratch&) {
         const std::size_t w = std::size_t(header.width), channels = std::size_t(header.channels);
@@ -100,22 +99,6 @@ RowBlockSource pfmRowBlocks(std::span<const std::uint8_t> bytes, const PfmHeader
         }
     };
     return source;
-}
-
-std::optional<Decoded> decodePfm(std::span<const std::uint8_t> bytes, const DecodeOptions& options) {
-    const std::optional<PfmHeader> h = takePfm(bytes, options.limits);
-    if (!h) return std::nullopt;
-    return decodeBlocks(pfmRowBlocks(bytes, *h), options, {h->width, h->height, h->channels, "pnm"});
-}
-
-std::optional<ProbeResult> analyzePfm(std::span<const std::uint8_t> bytes,
-                                      const ProbeOptions& options) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const std::optional<PfmHeader> h = takePfm(bytes, options.decode.limits);
-    if (!h) return std::nullopt;
-    Timings timings;
-    timings.decodeMs = msSince(t0);
-    return analyzeBlocks(pfmRowBlocks(bytes, *h), options, timings);
 }
 
 }  // namespace probe::detail

@@ -38,12 +38,4 @@ std::optional<PfmHeader> takePfm(std::span<const std::uint8_t> bytes, const Deco
 // The file as row blocks (block_analysis.h); `bytes` outlive the source.
 RowBlockSource pfmRowBlocks(std::span<const std::uint8_t> bytes, const PfmHeader& header);
 
-// nullopt: not a file this reader takes (the caller goes to OpenImageIO). Throws Error as
-// decodeImage.
-std::optional<Decoded> decodePfm(std::span<const std::uint8_t> bytes, const DecodeOptions& options);
-
-// Decoded and projected together (analyzeProbe; not for sun=1 or faces).
-std::optional<ProbeResult> analyzePfm(std::span<const std::uint8_t> bytes,
-                                      const ProbeOptions& options);
-
 }  // namespace probe::detail

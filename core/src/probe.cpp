@@ -1,4 +1,5 @@
-// The pipeline: decode -> layout -> projection -> derived forms, with timings.
+// The pipeline: every probe is a row-block source (image_sources.h) that one driver decodes,
+// projects and derives from (block_analysis.h); the reports after the pass, with timings.
 #include "probe/probe.h"
 
 #include <algorithm>
@@ -7,15 +8,15 @@
 #include <cstring>
 #include <glm/geometric.hpp>
 
+#include "block_analysis.h"
+#include "derived_reports.h"
 #include "image_input.h"
-#include "openexr_blocks.h"
-#include "pfm.h"
+#include "image_sources.h"
+#include "openexr.h"
 #include "probe/error.h"
 #include "probe/irradiance.h"
 #include "probe/sh_rotation.h"
 #include "probe/stream.h"
-#include "radiance_analysis.h"
-#include "streamed_analysis.h"
 #include "probe/elapsed.h"
 
 namespace probe {
@@ -44,52 +45,6 @@ RadianceSH likeTheResult(const RadianceSH& paper, const ProbeResult& r) {
     return scaled(L, r.normalizationScale);
 }
 
-SunReport sunReport(const Image& image, Layout layout, const RadianceSH& paper,
-                    const ProbeResult& r) {
-    const SunExtraction e = extractSun(image, layout, paper);
-    SunReport out;
-    out.reason = e.reason;
-    out.peakLuminance = e.peakLuminance;
-    out.medianLuminance = e.medianLuminance;
-    out.threshold = e.threshold;
-    out.errors = e.errors;
-    out.residual = likeTheResult(e.residual, r);
-    out.residualIrradiance = irradiance(out.residual);
-    out.residualMatrices = irradianceMatrices(out.residual);
-    if (e.sun) {
-        Sun sun = *e.sun;
-        sun.direction = rotationAboutY(r.rotateDegrees) * fromPaperFrame(sun.direction, r.frame);
-        sun.irradiance *= r.normalizationScale;
-        out.sun = sun;
-    }
-    return out;
-}
-
-ProbeResult deriveAutoModel(const Image& image, LayoutChoice choice, const ProbeOptions& options,
-                            const PixelCounts& counts, const Timings& timings);
-
-// Projection and derived forms of an image whose layout is chosen (model=auto: of its choice).
-ProbeResult derive(const Image& image, LayoutChoice choice, const ProbeOptions& options,
-                   const PixelCounts& counts, Timings timings) {
-    if (options.autoModel) return deriveAutoModel(image, choice, options, counts, timings);
-    auto t0 = Clock::now();
-    const Layout projected = choice.layout == Layout::Faces ? Layout::Strip : choice.layout;
-    const Projection projection = project(image, projected, projectOptionsFor(options));
-    timings.projectMs = msSince(t0);
-    ProbeResult r =
-        deriveFromProjection(projection, choice, image.width, image.height, options, counts,
-                             timings, [&] { return irradianceErrors(image, projected); });
-    if (options.sun) {
-        const auto t1 = Clock::now();
-        RadianceSH paper = projection.radiance;
-        paper.order = options.order;
-        paper.L.resize(std::size_t(coefficientCount(options.order)));
-        r.sun = sunReport(image, projected, paper, r);
-        r.timings.deriveMs += msSince(t1);
-    }
-    return r;
-}
-
 // E(n) of a result's lighting at a paper-frame normal: its coefficients, or its residual and
 // sun, evaluated at the normal turned into the result's frame (and `rotate`), without the
 // normalisation. What a renderer gets from the answer, compared with the probe's own E(n).
@@ -108,80 +63,20 @@ ChannelError deliveredError(const ProbeResult& r, const std::vector<glm::dvec3>&
                         [&](glm::dvec3 n) { return deliveredIrradiance(r, rotation, n); });
 }
 
-// model=auto: the order 1 result, and the order 2 one with the sun; each candidate's error
-// against the reference; the chosen one's result (the answer of that order and sun), with
-// the choice beside it.
-ProbeResult deriveAutoModel(const Image& image, LayoutChoice choice, const ProbeOptions& options,
-                            const PixelCounts& counts, const Timings& timings) {
-    ProbeOptions first = options, second = options;
-    first.autoModel = second.autoModel = false;
-    first.order = 1;
-    first.sun = false;
-    first.errorModel = false;  // the same report as the order 2 result's (it has every order)
-    second.order = 2;
-    second.sun = true;
-    ProbeResult one = derive(image, choice, first, counts, timings);
-    ProbeResult withSun = derive(image, choice, second, counts, timings);
-    one.stats.irradianceError = withSun.stats.irradianceError;
-    ProbeResult two = withSun;
-    two.sun.reset();
-
-    const auto t0 = Clock::now();
-    const Layout shape = choice.layout == Layout::Faces ? Layout::Strip : choice.layout;
-    const IrradianceReference reference(image, shape);
-    const std::vector<glm::dvec3> E = reference.at(modelErrorNormals());
-    ModelChoice m;
-    m.maxError = options.maxError;
-    m.normals = int(modelErrorNormals().size());
-    m.referenceFactor = reference.factor();
-    m.referenceWidth = reference.blocksAcross();
-    m.referenceHeight = reference.blocksDown();
-    m.referenceSplitBlocks = reference.splitBlocks();
-    m.candidates.push_back({1, false, true, "", deliveredError(one, E)});
-    m.candidates.push_back({2, false, true, "", deliveredError(two, E)});
-    ModelCandidate sun{2, true, withSun.sun->sun.has_value(), "", {}};
-    if (sun.available)
-        sun.error = deliveredError(withSun, E);
-    else
-        sun.reason = withSun.sun->reason;
-    m.candidates.push_back(sun);
-    chooseModel(m);
-    m.millis = msSince(t0);
-
-    Timings both = timings;
-    both.projectMs = one.timings.projectMs + withSun.timings.projectMs;
-    both.deriveMs = one.timings.deriveMs + withSun.timings.deriveMs + m.millis;
-    ProbeResult out = m.chosen == 0 ? std::move(one) : m.chosen == 1 ? std::move(two) : withSun;
-    out.timings = both;
-    out.model = std::move(m);
-    return out;
-}
-
-// analyzeProbe by our reader of the file's format, fused (nullopt: none takes it).
-std::optional<ProbeResult> analyzeWithOurReaders(std::span<const std::uint8_t> bytes,
-                                                 const ProbeOptions& options, Clock::time_point t0) {
-    const std::optional<detail::FormatInfo> format = detail::sniffFormat(bytes);
-    if (!format) return std::nullopt;
-    switch (format->format) {
-        case detail::ImageFormat::Radiance:
-            if (options.decode.radiance == RadianceReader::Fast)
-                return detail::analyzeRadiance(bytes, options);
-            break;
-        case detail::ImageFormat::OpenExr:
-            if (options.decode.openexr == OpenExrReader::Fast) {
-                detail::walkExrHeader(bytes, options.decode.limits);
-                Timings opening;
-                opening.decodeMs = msSince(t0);
-                return detail::analyzeOpenExr(bytes, options, opening);
-            }
-            break;
-        case detail::ImageFormat::Pfm:
-            if (options.decode.pfm == PfmReader::Fast) return detail::analyzePfm(bytes, options);
-            break;
-        default:
-            break;
+// The analysis of a source; an OpenEXR file that OpenEXR fails on mid-way is read again by
+// OpenImageIO, which decodes or refuses it with its own words.
+ProbeResult analyzeBytes(std::span<const std::uint8_t> bytes, const ProbeOptions& options,
+                         Clock::time_point t0) {
+    Timings opening;
+    try {
+        const detail::RowBlockSource source = detail::openSource(bytes, options.decode);
+        opening.decodeMs = msSince(t0);
+        return detail::analyzeBlocks(source, options, opening);
+    } catch (const detail::OpenExrFailure&) {
+        const detail::RowBlockSource source = detail::openOiioSource(bytes, options.decode.limits);
+        opening.decodeMs = msSince(t0);
+        return detail::analyzeBlocks(source, options, opening);
     }
-    return std::nullopt;
 }
 
 }  // namespace
@@ -247,10 +142,74 @@ ProbeResult deriveFromProjection(const Projection& p, LayoutChoice choice, int w
     return r;
 }
 
+SunReport detail::sunReportOf(const SunExtraction& e, const ProbeResult& r) {
+    SunReport out;
+    out.reason = e.reason;
+    out.peakLuminance = e.peakLuminance;
+    out.medianLuminance = e.medianLuminance;
+    out.threshold = e.threshold;
+    out.errors = e.errors;
+    out.residual = likeTheResult(e.residual, r);
+    out.residualIrradiance = irradiance(out.residual);
+    out.residualMatrices = irradianceMatrices(out.residual);
+    if (e.sun) {
+        Sun sun = *e.sun;
+        sun.direction = rotationAboutY(r.rotateDegrees) * fromPaperFrame(sun.direction, r.frame);
+        sun.irradiance *= r.normalizationScale;
+        out.sun = sun;
+    }
+    return out;
+}
+
+ProbeResult detail::chooseModelOf(const Projection& projection, const ProbeOptions& options,
+                                  const DeriveModel& derive, const IrradianceReference& reference) {
+    ProbeOptions first = options, second = options;
+    first.autoModel = second.autoModel = false;
+    first.order = 1;
+    first.sun = false;
+    first.errorModel = false;  // the same report as the order 2 result's (it has every order)
+    second.order = 2;
+    second.sun = true;
+    Projection firstOrder = projection;
+    firstOrder.radiance.order = 1;
+    firstOrder.radiance.L.resize(std::size_t(coefficientCount(1)));
+    ProbeResult one = derive(firstOrder, first);
+    ProbeResult withSun = derive(projection, second);
+    one.stats.irradianceError = withSun.stats.irradianceError;
+    ProbeResult two = withSun;
+    two.sun.reset();
+
+    const auto t0 = Clock::now();
+    const std::vector<glm::dvec3> E = reference.at(modelErrorNormals());
+    ModelChoice m;
+    m.maxError = options.maxError;
+    m.normals = int(modelErrorNormals().size());
+    m.referenceFactor = reference.factor();
+    m.referenceWidth = reference.blocksAcross();
+    m.referenceHeight = reference.blocksDown();
+    m.referenceSplitBlocks = reference.splitBlocks();
+    m.candidates.push_back({1, false, true, "", deliveredError(one, E)});
+    m.candidates.push_back({2, false, true, "", deliveredError(two, E)});
+    ModelCandidate sun{2, true, withSun.sun->sun.has_value(), "", {}};
+    if (sun.available)
+        sun.error = deliveredError(withSun, E);
+    else
+        sun.reason = withSun.sun->reason;
+    m.candidates.push_back(sun);
+    chooseModel(m);
+    m.millis = msSince(t0);
+
+    Timings timings = withSun.timings;
+    timings.deriveMs += one.timings.deriveMs + m.millis;
+    ProbeResult out = m.chosen == 0 ? std::move(one) : m.chosen == 1 ? std::move(two) : withSun;
+    out.timings = timings;
+    out.model = std::move(m);
+    return out;
+}
+
 ProbeResult analyzeImage(const Image& image, const ProbeOptions& options) {
     checkOrder(options.order);
-    const LayoutChoice choice = chooseLayout(options.layout, image.width, image.height);
-    return derive(image, choice, options, {}, {});
+    return detail::analyzeBlocks(detail::imageSource(image), options, {});
 }
 
 ProbeResult analyzeProbe(std::span<const std::uint8_t> bytes, const ProbeOptions& options) {
@@ -258,51 +217,33 @@ ProbeResult analyzeProbe(std::span<const std::uint8_t> bytes, const ProbeOptions
     if (options.layout == Layout::Faces)
         throw Error(ErrorKind::BadParameter, "bad_parameter",
                     "layout=faces needs six images px nx py ny pz nz");
-    const auto t0 = Clock::now();
-    Decoded d;
-    // Radiance, OpenEXR and PFM files decode and project together by row blocks
-    // (radiance_analysis.h, openexr_blocks.h, pfm.h); those our readers do not take go to
-    // OpenImageIO below. sun=1 reads the decoded texels around the sun, model=auto those and
-    // its reference over every texel: they decode the whole image (our readers first, too).
-    const bool fused = !options.sun && !options.autoModel;
-    if (options.decode.raw == RawFloat::No && fused) {
-        if (std::optional<ProbeResult> r = analyzeWithOurReaders(bytes, options, t0)) return *r;
-        // One open of the bytes; large images are projected while they decode (stream.h):
-        // bounded memory, the same result.
-        detail::OpenedImage opened = detail::openImage(bytes, options.decode.limits);
-        const detail::OiioSpec& spec = opened.input->spec();
-        if (std::uint64_t(std::max(spec.width, 0)) * std::uint64_t(std::max(spec.height, 0)) >=
-            kStreamingTexels) {
-            StreamOptions so;
-            so.probe = options;
-            return detail::analyzeOpened(opened, so);
-        }
-        d = detail::decodeOpened(opened, options.decode);
-    } else {
-        d = decodeImage(bytes, options.decode);
-    }
-    Timings timings;
-    timings.decodeMs = msSince(t0);
-    const LayoutChoice choice = chooseLayout(options.layout, d.image.width, d.image.height);
-    return derive(d.image, choice, options, d.counts, timings);
+    return analyzeBytes(bytes, options, Clock::now());
 }
 
 ProbeResult analyzeFaces(const std::array<std::span<const std::uint8_t>, 6>& faces,
                          const ProbeOptions& options) {
     checkOrder(options.order);
     const auto t0 = Clock::now();
-    std::array<Decoded, 6> decoded;
-    PixelCounts counts;
-    for (int f = 0; f < 6; ++f) {
-        decoded[f] = decodeImage(faces[f], options.decode);
-        counts.negative += decoded[f].counts.negative;
-        counts.nonfinite += decoded[f].counts.nonfinite;
+    // An OpenEXR face that OpenEXR fails on mid-way: every OpenEXR face read by OpenImageIO.
+    const auto analyze = [&](bool oiioForExr) {
+        std::array<detail::RowBlockSource, 6> sources;
+        for (std::size_t f = 0; f < 6; ++f) {
+            const auto format = detail::sniffFormat(faces[f]);
+            const bool exr = format && format->format == detail::ImageFormat::OpenExr;
+            sources[f] = oiioForExr && exr && options.decode.raw == RawFloat::No
+                             ? detail::openOiioSource(faces[f], options.decode.limits)
+                             : detail::openSource(faces[f], options.decode);
+        }
+        const detail::RowBlockSource strip = detail::facesSource(std::move(sources));
+        Timings timings;
+        timings.decodeMs = msSince(t0);
+        return detail::analyzeBlocks(strip, options, timings, true);
+    };
+    try {
+        return analyze(false);
+    } catch (const detail::OpenExrFailure&) {
+        return analyze(true);
     }
-    const Image strip = assembleFaces({&decoded[0].image, &decoded[1].image, &decoded[2].image,
-                                       &decoded[3].image, &decoded[4].image, &decoded[5].image});
-    Timings timings;
-    timings.decodeMs = msSince(t0);
-    return derive(strip, {Layout::Faces, false}, options, counts, timings);
 }
 
 Image assembleFaces(const std::array<const Image*, 6>& faces) {

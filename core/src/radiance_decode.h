@@ -1,6 +1,6 @@
-// Internal to core: a whole Radiance image decoded by row blocks on every core (decodeImage,
-// and through it previews and cube faces), with decode.cpp's limits and pixel rules; and the
-// scan and row blocks that radiance_analysis.h projects as they decode.
+// Internal to core: a Radiance file that radiance.h takes, as a row-block source
+// (block_analysis.h): the scanline offsets are found in one cheap pass, then any block of rows
+// decodes on its own, on every core.
 #pragma once
 
 #include <cstdint>
@@ -9,21 +9,12 @@
 
 #include "block_analysis.h"
 #include "probe/decode.h"
-#include "radiance.h"
 
 namespace probe::detail {
 
-// The scanlines of a file radiance.h takes (nullopt: one it does not), once its header is
-// within `limits` (TooLarge otherwise, before any pixel is decoded).
-std::optional<RadianceScan> scanRadianceFile(std::span<const std::uint8_t> bytes,
+// nullopt: not a file radiance.h takes (the caller goes to OpenImageIO). Throws TooLarge from
+// the header, before any pixel is decoded. `bytes` outlive the source.
+std::optional<RowBlockSource> radianceSource(std::span<const std::uint8_t> bytes,
                                              const DecodeLimits& limits);
-
-// The scanned file as row blocks (block_analysis.h); `bytes` and `scan` outlive the source.
-RowBlockSource radianceRowBlocks(std::span<const std::uint8_t> bytes, const RadianceScan& scan);
-
-// nullopt: not a file radiance.h takes (the caller goes to OpenImageIO). Throws Error as
-// decodeImage: TooLarge from the header, before any pixel is decoded; Unusable.
-std::optional<Decoded> decodeRadiance(std::span<const std::uint8_t> bytes,
-                                      const DecodeOptions& options);
 
 }  // namespace probe::detail

@@ -14,7 +14,9 @@
 #include "openexr.h"
 #include "pfm.h"
 #include "radiance.h"
-#include "streamed_analysis.h"
+#include "block_analysis.h"
+#include "image_input.h"
+#include "image_sources.h"
 #include "probe/error.h"
 #include "probe/error_model.h"
 #include "probe/elapsed.h"
@@ -82,78 +84,6 @@ std::vector<std::uint8_t> wholeFile(const std::string& path) {
     return bytes;
 }
 
-struct Streamed {
-    Projection projection;
-    LayoutChoice choice{Layout::Equirect, false};
-    int width = 0, height = 0;
-    PixelCounts counts;
-    IrradianceErrorReport errors;
-    double decodeMs = 0.0, projectMs = 0.0, errorMs = 0.0;
-};
-
-Streamed stream(detail::OiioImage* in, Clock::time_point t0, const StreamOptions& options,
-                bool errorModel) {
-    const ProbeOptions& po = options.probe;
-    const detail::OiioSpec spec = in->spec();
-    detail::checkLimits(std::uint64_t(std::max(spec.width, 0)), std::uint64_t(std::max(spec.height, 0)),
-                po.decode.limits);
-    Streamed out;
-    out.width = spec.width;
-    out.height = spec.height;
-    out.choice = chooseLayout(po.layout, spec.width, spec.height);
-    const Layout layout = out.choice.layout;
-    if (spec.nchannels < 1) throw Error(ErrorKind::Unusable, "no_channels", "the image has no channels");
-    const int colour = spec.nchannels >= 3 ? 3 : 1;
-    const bool srgb = spec.srgb;
-    const ProjectOptions projectOptions = projectOptionsFor(po);
-    Projector projector(layout, spec.width, spec.height, projectOptions);
-    std::unique_ptr<BoxFilterStream> copy;
-    if (errorModel)
-        copy = std::make_unique<BoxFilterStream>(layout, spec.width, spec.height,
-                                                 referenceFactor(layout, spec.width, spec.height));
-    const int band = spec.tileHeight > 0 ? spec.tileHeight : std::max(1, options.bandRows);
-    const std::size_t w = std::size_t(spec.width);
-    std::vector<float> read(w * band * colour), rgb(w * band * 3);
-    out.decodeMs = msSince(t0);
-    for (int y = 0; y < spec.height; y += band) {
-        const int n = std::min(band, spec.height - y);
-        t0 = Clock::now();
-        if (!in->readRows(y, y + n, colour, read.data())) {
-            const std::string why = in->error();
-            throw Error(ErrorKind::Unusable, "corrupt_image",
-                        "the image could not be decoded (truncated or corrupt): " +
-                            why.substr(0, std::min<std::size_t>(why.size(), 200)));
-        }
-        const std::size_t texels = w * n;
-        for (std::size_t i = 0; i < texels; ++i)
-            for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = read[i * colour + (colour == 3 ? c : 0)];
-        detail::applyPixelRules(rgb.data(), texels, srgb, po.decode, out.counts);
-        out.decodeMs += msSince(t0);
-        t0 = Clock::now();
-        projector.addRows(y, n, rgb.data());
-        out.projectMs += msSince(t0);
-        if (copy) {
-            t0 = Clock::now();
-            copy->addRows(y, n, rgb.data());
-            out.errorMs += msSince(t0);
-        }
-    }
-    detail::rejectNonFinite(out.counts, std::uint64_t(spec.width) * std::uint64_t(spec.height),
-                            po.decode);
-    t0 = Clock::now();
-    out.projection = projector.finish();
-    out.projectMs += msSince(t0);
-    if (copy) {
-        t0 = Clock::now();
-        std::vector<double> weights;
-        const Image small = copy->finish(&weights);
-        out.errors = irradianceErrorsOfCopy(small, weights, layout);
-        out.errors.millis += out.errorMs;
-    }
-    return out;
-}
-
-
 void checkStreamable(const ProbeOptions& po) {
     if (po.order < 1 || po.order > 2)
         throw Error(ErrorKind::BadParameter, "bad_parameter", "order must be 1 or 2");
@@ -162,13 +92,15 @@ void checkStreamable(const ProbeOptions& po) {
                     "layout=faces needs six images px nx py ny pz nz");
 }
 
-ProbeResult resultOf(Streamed s, const ProbeOptions& po) {
+// The opened image through the one driver (block_analysis.h), in bands of options.bandRows.
+ProbeResult analyzeOiio(std::unique_ptr<detail::OiioImage> in,
+                        std::function<std::unique_ptr<detail::OiioImage>()> reopen,
+                        const StreamOptions& options, Clock::time_point t0) {
+    const detail::RowBlockSource source = detail::oiioSource(
+        std::move(in), std::move(reopen), options.probe.decode.limits, options.bandRows);
     Timings timings;
-    timings.decodeMs = s.decodeMs;
-    timings.projectMs = s.projectMs;
-    const IrradianceErrorReport errors = s.errors;
-    return deriveFromProjection(s.projection, s.choice, s.width, s.height, po, s.counts, timings,
-                                [&] { return errors; });
+    timings.decodeMs = msSince(t0);
+    return detail::analyzeBlocks(source, options.probe, timings);
 }
 
 }  // namespace
@@ -182,25 +114,37 @@ ProbeResult analyzeProbeFile(const std::string& path, const StreamOptions& optio
         return analyzeProbe(bytes, options.probe);
     }
     const auto t0 = Clock::now();
-    auto in = openFile(path);
-    return resultOf(stream(in.get(), t0, options, options.probe.errorModel), options.probe);
+    return analyzeOiio(openFile(path), [path] { return openFile(path); }, options, t0);
 }
 
 ProbeResult analyzeProbeBytes(std::span<const std::uint8_t> bytes, const StreamOptions& options) {
     checkStreamable(options.probe);
-    detail::OpenedImage o = detail::openImage(bytes, options.probe.decode.limits);
-    return detail::analyzeOpened(o, options);
-}
-
-ProbeResult detail::analyzeOpened(OpenedImage& o, const StreamOptions& options) {
-    checkStreamable(options.probe);
-    return resultOf(stream(o.input.get(), Clock::now(), options, options.probe.errorModel),
-                    options.probe);
+    const auto t0 = Clock::now();
+    const DecodeLimits limits = options.probe.decode.limits;
+    detail::OpenedImage o = detail::openImage(bytes, limits);
+    return analyzeOiio(
+        std::move(o.input), [bytes, limits] { return detail::openImage(bytes, limits).input; },
+        options, t0);
 }
 
 Projection projectFile(const std::string& path, const StreamOptions& options) {
-    auto in = openFile(path);
-    return stream(in.get(), Clock::now(), options, false).projection;
+    StreamOptions paper = options;
+    paper.probe.frame = Frame::Paper;
+    paper.probe.rotateDegrees = 0.0;
+    paper.probe.window = Window::None;
+    paper.probe.normalize = false;
+    paper.probe.errorModel = false;
+    paper.probe.sun = paper.probe.autoModel = false;
+    const ProbeResult r =
+        analyzeOiio(openFile(path), [path] { return openFile(path); }, paper, Clock::now());
+    Projection p;
+    p.radiance = r.radiance;
+    p.stats.min = r.stats.min;
+    p.stats.max = r.stats.max;
+    p.stats.mean = r.stats.mean;
+    p.stats.solidAngleSum = r.stats.solidAngleSum;
+    p.stats.peakLuminance = r.stats.peakLuminance;
+    return p;
 }
 
 bool streamingPays(const std::string& path, const ProbeOptions& options, std::uint64_t minTexels) {

@@ -11,8 +11,10 @@
 #include <unordered_set>
 #include <vector>
 
+#include "probe/error_model.h"
 #include "probe/irradiance.h"
 #include "quadrature.h"
+#include "sun_pass.h"
 
 namespace probe {
 
@@ -23,43 +25,39 @@ using std::numbers::pi;
 const glm::dvec3 kLuminance(0.2126, 0.7152, 0.0722);  // Rec. 709
 
 double luminance(glm::dvec3 c) { return glm::dot(c, kLuminance); }
-double luminance(const float* t) { return 0.2126 * t[0] + 0.7152 * t[1] + 0.0722 * t[2]; }
+double luminance(const float* t) { return detail::texelLuminance(t); }
 
 
 // The probe's texels with their geometry computed once, on demand (exact disc solid angles
 // are costly; only the texels near the sun need them).
 class Texels {
   public:
-    Texels(const Image& image, Layout layout) : image_(image), layout_(layout) {}
+    Texels(detail::TexelRows& rows, Layout layout, int width, int height)
+        : rows_(rows), layout_(layout), width_(width), height_(height) {}
 
-    int width() const { return image_.width; }
-    int height() const { return image_.height; }
-    std::int64_t index(int x, int y) const { return std::int64_t(y) * image_.width + x; }
-    int x(std::int64_t i) const { return int(i % image_.width); }
-    int y(std::int64_t i) const { return int(i / image_.width); }
+    int width() const { return width_; }
+    int height() const { return height_; }
+    std::int64_t index(int x, int y) const { return std::int64_t(y) * width_ + x; }
+    int x(std::int64_t i) const { return int(i % width_); }
+    int y(std::int64_t i) const { return int(i / width_); }
 
     glm::dvec3 radiance(std::int64_t i) const {
-        const float* t = image_.texel(x(i), y(i));
+        const float* t = texel(i);
         return {t[0], t[1], t[2]};
     }
-    double lum(std::int64_t i) const { return luminance(image_.texel(x(i), y(i))); }
+    double lum(std::int64_t i) const { return luminance(texel(i)); }
 
     const TexelGeometry& geometry(std::int64_t i) {
         auto it = cache_.find(i);
         if (it == cache_.end())
-            it = cache_.emplace(i, texelGeometry(layout_, image_.width, image_.height, x(i), y(i)))
-                     .first;
+            it = cache_.emplace(i, texelGeometry(layout_, width_, height_, x(i), y(i))).first;
         return it->second;
     }
 
     // Whether the texel sees a direction: cheap tests for the whole-image scans.
     bool sees(int px, int py) {
         if (layout_ == Layout::Equirect || layout_ == Layout::Strip) return true;
-        if (isDiscLayout(layout_)) {
-            const double half = 0.5 * image_.width;
-            const double u = (px + 0.5 - half) / half, v = (half - py - 0.5) / half;
-            return u * u + v * v <= 1.0;
-        }
+        if (isDiscLayout(layout_)) return detail::insideDisc(width_, px, py);
         return geometry(index(px, py)).solidAngle > 0;  // cross: empty cells see nothing
     }
 
@@ -67,7 +65,7 @@ class Texels {
     // layouts the texels seen about one texel away in direction (across face seams).
     std::vector<std::int64_t> neighbours(std::int64_t i) {
         std::vector<std::int64_t> out;
-        const int px = x(i), py = y(i), w = image_.width, h = image_.height;
+        const int px = x(i), py = y(i), w = width_, h = height_;
         for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx) {
                 if (!dx && !dy) continue;
@@ -93,47 +91,25 @@ class Texels {
         for (int k = 0; k < 8; ++k) {
             const double angle = k * pi / 4;
             const glm::dvec3 e = d + step * (std::cos(angle) * t1 + std::sin(angle) * t2);
-            const glm::dvec2 p = directionToPixel(layout_, image_.width, image_.height, e);
-            const int nx = std::clamp(int(std::floor(p.x)), 0, image_.width - 1);
-            const int ny = std::clamp(int(std::floor(p.y)), 0, image_.height - 1);
+            const glm::dvec2 p = directionToPixel(layout_, width_, height_, e);
+            const int nx = std::clamp(int(std::floor(p.x)), 0, width_ - 1);
+            const int ny = std::clamp(int(std::floor(p.y)), 0, height_ - 1);
             const std::int64_t j = index(nx, ny);
             if (j != i && sees(nx, ny) && std::find(out.begin(), out.end(), j) == out.end())
                 out.push_back(j);
         }
     }
 
-    const Image& image_;
+    const float* texel(std::int64_t i) const { return rows_.row(y(i)) + 3 * std::size_t(x(i)); }
+
+    detail::TexelRows& rows_;
     Layout layout_;
+    int width_, height_;
     std::unordered_map<std::int64_t, TexelGeometry> cache_;
 };
 
 double angleBetween(glm::dvec3 a, glm::dvec3 b) {
     return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
-}
-
-struct Scan {
-    std::int64_t peak = -1;
-    double peakLum = 0.0, medianLum = 0.0;
-};
-
-Scan scan(Texels& t) {
-    Scan s;
-    std::vector<float> lums;
-    lums.reserve(std::size_t(t.width()) * t.height());
-    for (int y = 0; y < t.height(); ++y)
-        for (int x = 0; x < t.width(); ++x) {
-            if (!t.sees(x, y)) continue;
-            const std::int64_t i = t.index(x, y);
-            const double l = t.lum(i);
-            lums.push_back(float(l));
-            if (s.peak < 0 || l > s.peakLum) s.peak = i, s.peakLum = l;
-        }
-    if (!lums.empty()) {
-        auto mid = lums.begin() + std::ptrdiff_t(lums.size() / 2);
-        std::nth_element(lums.begin(), mid, lums.end());
-        s.medianLum = *mid;
-    }
-    return s;
 }
 
 // Step 2: the texels >= threshold connected to the peak, or empty when they exceed the
@@ -240,11 +216,10 @@ ErrorStat errorStat(const std::vector<double>& model, const std::vector<double>&
 
 // The reference: brute force over the box-filtered copy, with the replaced texels' sun part
 // moved from their coarse texel's direction to their own.
-std::vector<double> referenceIrradiance(const Image& image, Layout layout,
+std::vector<double> referenceIrradiance(const Image& coarse, Layout layout, int width,
                                         const std::vector<Replaced>& replaced,
                                         const std::vector<glm::dvec3>& normals) {
-    const int k = referenceFactor(layout, image.width, image.height);
-    const Image coarse = boxDownsample(image, layout, k);
+    const int k = width / coarse.width;
     struct Term {
         glm::dvec3 d;
         double lumOmega;
@@ -257,7 +232,7 @@ std::vector<double> referenceIrradiance(const Image& image, Layout layout,
                 terms.push_back({g.direction, luminance(coarse.texel(x, y)) * g.solidAngle});
         }
     for (const Replaced& r : replaced) {
-        const int cx = int(r.texel % image.width) / k, cy = int(r.texel / image.width) / k;
+        const int cx = int(r.texel % width) / k, cy = int(r.texel / width) / k;
         const double share = luminance(r.delta) * r.solidAngle;
         terms.push_back(
             {texelGeometry(layout, coarse.width, coarse.height, cx, cy).direction, -share});
@@ -269,11 +244,12 @@ std::vector<double> referenceIrradiance(const Image& image, Layout layout,
     return E;
 }
 
-SunModelErrors modelErrors(const Image& image, Layout layout, const RadianceSH& full,
+SunModelErrors modelErrors(const Image& coarse, Layout layout, int width, const RadianceSH& full,
                            const RadianceSH& residual, const Sun& sun,
                            const std::vector<Replaced>& replaced) {
     const std::vector<glm::dvec3> normals = detail::fibonacciSphere(64);
-    const std::vector<double> reference = referenceIrradiance(image, layout, replaced, normals);
+    const std::vector<double> reference =
+        referenceIrradiance(coarse, layout, width, replaced, normals);
     std::vector<double> shOnly, model;
     for (const glm::dvec3& n : normals) {
         shOnly.push_back(luminance(evaluateIrradiance(full, n)));
@@ -295,12 +271,17 @@ glm::dvec3 sunModelIrradiance(const RadianceSH& residual, glm::dvec3 direction,
     return evaluateIrradiance(residual, n) + irradiance * std::max(glm::dot(n, direction), 0.0);
 }
 
-SunExtraction extractSun(const Image& image, Layout layout, const RadianceSH& full) {
+SunExtraction detail::extractSun(TexelRows& rows, Layout layout, int width, int height,
+                                 const RadianceSH& full, const LuminanceScan& scan,
+                                 const Image& coarse) {
     if (layout == Layout::Faces) layout = Layout::Strip;
     SunExtraction out;
     out.residual = full;
-    Texels t(image, layout);
-    const Scan s = scan(t);
+    Texels t(rows, layout, width, height);
+    const struct {
+        std::int64_t peak;
+        double peakLum, medianLum;
+    } s{scan.peak, scan.peakLuminance, scan.medianLuminance};
     out.peakLuminance = s.peakLum;
     out.medianLuminance = s.medianLum;
     if (s.peak < 0 || !(s.peakLum > 0)) {
@@ -349,8 +330,18 @@ SunExtraction extractSun(const Image& image, Layout layout, const RadianceSH& fu
     const auto texels = [](std::size_t n) { return std::to_string(n) + (n == 1 ? " texel" : " texels"); };
     out.reason = "found: " + texels(core.size()) + " above the threshold " + number(out.threshold) + ", " +
                  std::to_string(sun.texels) + " replaced";
-    out.errors = modelErrors(image, layout, full, out.residual, sun, replaced);
+    out.errors = modelErrors(coarse, layout, width, full, out.residual, sun, replaced);
     return out;
+}
+
+SunExtraction extractSun(const Image& image, Layout layout, const RadianceSH& full) {
+    const Layout shape = layout == Layout::Faces ? Layout::Strip : layout;
+    const int w = image.width, h = image.height;
+    detail::LuminanceScanner scanner(shape, w, h, h, 1);
+    scanner.addBlock(0, h, image.rgb.data(), 0);
+    detail::ImageRows rows(image);
+    return detail::extractSun(rows, shape, w, h, full, scanner.finish(),
+                              boxDownsample(image, shape, referenceFactor(shape, w, h)));
 }
 
 }  // namespace probe

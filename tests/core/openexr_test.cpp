@@ -61,13 +61,25 @@ bool takenByOurExrReader(const Bytes& b) {
     }
 }
 
+// The whole image by our reader alone (nullopt: it does not take the file, or OpenEXR failed).
+std::optional<probe::Decoded> decodeOpenExr(const Bytes& b, const probe::DecodeOptions& o) {
+    const std::optional<probe::detail::RowBlockSource> source =
+        probe::detail::openExrSource(span(b), o.limits);
+    if (!source) return std::nullopt;
+    try {
+        return probe::detail::decodeBlocks(*source, o, source->header);
+    } catch (const probe::detail::OpenExrFailure&) {
+        return std::nullopt;
+    }
+}
+
 // Our reader decodes it itself (does not hand it on after a failure) to OpenImageIO's bits.
 void expectDecodedByUs(const Bytes& b, const std::string& what) {
     const Outcome oiio = decodeWith(b, reader(probe::OpenExrReader::OpenImageIO));
     ASSERT_TRUE(oiio.ok) << what << ": " << oiio.message;
     for (int threads : {1, 2, 3}) {
-        const std::optional<probe::Decoded> d = probe::detail::decodeOpenExr(
-            span(b), reader(probe::OpenExrReader::Fast, threads));
+        const std::optional<probe::Decoded> d =
+            decodeOpenExr(b, reader(probe::OpenExrReader::Fast, threads));
         ASSERT_TRUE(d.has_value()) << what << ": OpenEXR failed where OpenImageIO did not";
         probe_test::expectSameBits(*d, oiio.decoded, what + ", threads " + std::to_string(threads));
     }

@@ -101,10 +101,12 @@ TEST(Pfm, UsualFilesAreOursAndDecodeToOpenImageIOsBits) {
         const probe_test::Outcome oiio = decodeWith(b, reader(probe::PfmReader::OpenImageIO));
         ASSERT_TRUE(oiio.ok) << what << ": " << oiio.message;
         for (int threads : {1, 2, 3}) {
-            const std::optional<probe::Decoded> d =
-                probe::detail::decodePfm(span(b), reader(probe::PfmReader::Fast, threads));
-            ASSERT_TRUE(d.has_value()) << what;
-            probe_test::expectSameBits(*d, oiio.decoded, what);
+            const probe::DecodeOptions o = reader(probe::PfmReader::Fast, threads);
+            const std::optional<probe::detail::PfmHeader> h = probe::detail::takePfm(span(b), o.limits);
+            ASSERT_TRUE(h.has_value()) << what;
+            const probe::detail::RowBlockSource source = probe::detail::pfmRowBlocks(span(b), *h);
+            probe_test::expectSameBits(probe::detail::decodeBlocks(source, o, source.header),
+                                       oiio.decoded, what);
         }
         expectAgrees(b, what);
     }

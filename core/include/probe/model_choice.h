@@ -45,6 +45,9 @@ constexpr int kPartBlocks = 2;
 constexpr double kReferenceBound = 1e-3;  // what the tests hold the reference to
 
 namespace detail {
+class ReferenceBlocks;  // core's row-block pass of the block sums (reference_blocks.h)
+class TexelRows;        // the texels of the cut blocks, read on demand
+
 // One term of the reference: per channel, weight w and unit direction u; its share of E_c(n)
 // is w_c max(0, n.u_c) (w_c < 0 for a block whose net radiance is negative).
 struct ReferenceTerm {
@@ -58,6 +61,8 @@ struct ReferenceTerm {
 class IrradianceReference {
   public:
     IrradianceReference(const Image& image, Layout layout);
+    // From the block sums of the analysis's first pass, the cut blocks' texels from `rows`.
+    IrradianceReference(detail::ReferenceBlocks&& sums, detail::TexelRows& rows);
     // E(n) (R, G, B) at a unit normal n, in the paper frame.
     glm::dvec3 at(glm::dvec3 n) const;
     // At each normal, on `threads` threads (0: one per hardware thread).
