@@ -2,8 +2,9 @@
 // hash, store, json), our Radiance and OpenEXR readers against OpenImageIO's in the same run;
 // the Radiance decode alone against OpenImageIO, stb_image (when built with libstb-dev) and a
 // plain single-threaded RLE + RGBE loop; and the OpenEXR decode alone against OpenImageIO.
-// Each input also with precision=double (double lanes in the projection), interleaved with the
-// default, and the ratio of the two. Medians of --runs runs (default 15).
+// Each input also with sun=1, precision=double (double lanes in the projection) and
+// model=auto&max_error=0.05, interleaved with the default, and their ratios to it. Medians of
+// --runs runs (default 15).
 //
 // Inputs: the 1k Poly Haven HDR from the shared probes; the others made from it at run time
 // with oiiotool (2k PIZ and 1k DWAB half-float OpenEXR, 1k 16-bit PNG) and written here (PFM).
@@ -302,7 +303,8 @@ int main(int argc, char** argv) {
         "|---|---|---|---|---|---|---|---|---|\n");
     struct Ratio {
         std::string name;
-        double project, total;
+        double project, total;  // precision=double
+        double sun, autoModel;  // total
     };
     std::vector<Ratio> ratios;
     for (const Input& in : inputs) {
@@ -311,31 +313,41 @@ int main(int argc, char** argv) {
             continue;
         }
         const Bytes body = readFile(in.path);
-        probe::ProbeOptions ours, oiio, precise;
+        probe::ProbeOptions ours, oiio, precise, sun, autoModel;
         precise.precision = probe::SumPrecision::Double;
+        sun.sun = true;
+        autoModel.autoModel = true;
+        autoModel.maxError = 0.05;
         oiio.decode.radiance = probe::RadianceReader::OpenImageIO;
         oiio.decode.openexr = probe::OpenExrReader::OpenImageIO;
         // Radiance and OpenEXR have readers of ours: OpenImageIO's path is the baseline.
         const bool baseline = in.path.ends_with(".hdr") || in.path.ends_with(".exr");
-        Stages a, b, d;
-        endToEnd(body, ours, tmp + "/store", a);  // warm-up
-        if (baseline) endToEnd(body, oiio, tmp + "/store", b);
-        endToEnd(body, precise, tmp + "/store", d);
-        a = {}, b = {}, d = {};
-        for (int i = 0; i < runs; ++i) {
+        Stages a, b, d, u, m;
+        const auto once = [&] {
             endToEnd(body, ours, tmp + "/store", a);
             if (baseline) endToEnd(body, oiio, tmp + "/store", b);
             endToEnd(body, precise, tmp + "/store", d);
-        }
+            endToEnd(body, sun, tmp + "/store", u);
+            endToEnd(body, autoModel, tmp + "/store", m);
+        };
+        once();  // warm-up
+        a = {}, b = {}, d = {}, u = {}, m = {};
+        for (int i = 0; i < runs; ++i) once();
         printRow(in.name + (baseline ? ", ours (fused)" : ""), body.size(), a);
         if (baseline) printRow(in.name + ", OpenImageIO (baseline)", body.size(), b);
+        printRow(in.name + ", sun=1", body.size(), u);
         printRow(in.name + ", precision=double", body.size(), d);
+        printRow(in.name + ", model=auto&max_error=0.05", body.size(), m);
         ratios.push_back({in.name, median(d.project) / median(a.project),
-                          median(d.total) / median(a.total)});
+                          median(d.total) / median(a.total), median(u.total) / median(a.total),
+                          median(m.total) / median(a.total)});
     }
-    std::printf("\n| input | precision=double / default: project | total |\n|---|---|---|\n");
+    std::printf(
+        "\n| input | sun=1 / default: total | precision=double / default: project | total | "
+        "model=auto / default: total |\n|---|---|---|---|---|\n");
     for (const Ratio& r : ratios)
-        std::printf("| %s | %.2fx | %.2fx |\n", r.name.c_str(), r.project, r.total);
+        std::printf("| %s | %.2fx | %.2fx | %.2fx | %.2fx |\n", r.name.c_str(), r.sun, r.project,
+                    r.total, r.autoModel);
     std::printf(
         "\ndecode, project, derive: the document's timings_ms (for the fused Radiance and "
         "OpenEXR paths, the fused wall time shared out by each stage's CPU time); hash: SHA-256 "

@@ -6,7 +6,8 @@
 // --server is a probe-server binary started here with a fresh cache (the defaults otherwise:
 // disk store, fsynced writes); several of them run interleaved in the same loop, so that the
 // load on the machine hits all alike. Each --query is a row of its own per input and server, in
-// the same loop (default: the default answer, precision=double and model=auto&max_error=0.05),
+// the same loop (default: the default answer, sun=1, precision=double and
+// model=auto&max_error=0.05),
 // with its ratio to the first.
 //   request-bench [--server LABEL=PATH]... [--probe FILE.hdr] [--runs N] [--tmp DIR]
 //                 [--inputs hdr,piz,dwab,pfm,png] [--query QUERY]...
@@ -331,7 +332,7 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
-    if (queries.empty()) queries = {"", "precision=double", "model=auto&max_error=0.05"};
+    if (queries.empty()) queries = {"", "sun=1", "precision=double", "model=auto&max_error=0.05"};
     if (servers.empty()) {
         const fs::path self = fs::read_symlink("/proc/self/exe");
         servers.push_back({"this build", (self.parent_path() / "probe-server").string()});

@@ -58,13 +58,15 @@ class SourceRows final : public TexelRows {
         auto it = blocks_.find(b);
         if (it == blocks_.end()) {
             const int y0 = b * blockRows_, n = std::min(blockRows_, source_.height - y0);
-            std::vector<float> rgb(std::size_t(source_.width) * std::size_t(n) * 3);
-            source_.rows(0, y0, n, rgb.data(), scratch_);
+            PooledScratch block;
+            float* rgb = block->rows(std::size_t(source_.width) * std::size_t(n) * 3);
+            source_.rows(0, y0, n, rgb, *scratch_);
             PixelCounts ignored;  // counted in the first pass
-            applySourceRules(source_, rgb.data(), y0, n, options_, ignored);
-            it = blocks_.emplace(b, std::move(rgb)).first;
+            applySourceRules(source_, rgb, y0, n, options_, ignored);
+            it = blocks_.emplace(b, std::move(block)).first;
         }
-        return it->second.data() + std::size_t(y - b * blockRows_) * std::size_t(source_.width) * 3;
+        return it->second->rows(0) +
+               std::size_t(y - b * blockRows_) * std::size_t(source_.width) * 3;
     }
 
     // The whole image (a small one: the sun's reference when the copy is not smaller).
@@ -79,8 +81,8 @@ class SourceRows final : public TexelRows {
     const RowBlockSource& source_;
     int blockRows_;
     const DecodeOptions& options_;
-    RowScratch scratch_;
-    std::map<int, std::vector<float>> blocks_;
+    PooledScratch scratch_;
+    std::map<int, PooledScratch> blocks_;
 };
 
 // The consumers of the first pass that a request asks for: the projector always, the error

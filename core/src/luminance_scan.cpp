@@ -5,13 +5,16 @@
 #include <vector>
 
 #include "probe/layout.h"
+#include "row_blocks.h"
 #include "sun_pass.h"
 
 namespace probe::detail {
 
 namespace {
 
-constexpr int kBucketBits = 16;  // buckets by the top 16 bits of a float's order key
+// Buckets by the top 14 bits of a float's order key (sign, exponent, 5 bits of mantissa: a
+// bucket spans 1/32 of an octave): 64 KiB of counts per worker, within a core's L2.
+constexpr int kBucketBits = 14;
 
 // The float's bits turned so that unsigned order is the order of the values.
 std::uint32_t orderKey(float f) {
@@ -27,7 +30,7 @@ struct LuminanceScanner::State {
     int faceSize = 0;                // cross: texels see a direction by their face cell
     std::vector<std::uint8_t> cells;  // cross: whether each face cell sees a direction
     int cellsAcross = 0;
-    std::unique_ptr<float[]> plane;   // block b's luminances from b * blockRows * width
+    PooledScratch plane;  // block b's luminances from b * blockRows * width
     std::vector<std::int64_t> counts;  // per block
     struct Peak {
         std::int64_t index = -1;
@@ -70,7 +73,7 @@ LuminanceScanner::LuminanceScanner(Layout layout, int width, int height, int blo
                                   cy * s.faceSize + s.faceSize / 2)
                         .solidAngle > 0;
     }
-    s.plane.reset(new float[std::size_t(width) * std::size_t(height)]);  // written before read
+    s.plane->rows(std::size_t(width) * std::size_t(height));  // written before read
     const int blocks = (height + blockRows - 1) / blockRows;
     s.counts.assign(std::size_t(blocks), 0);
     s.peaks.assign(std::size_t(blocks), {});
@@ -84,7 +87,7 @@ void LuminanceScanner::addBlock(int y0, int count, const float* rgb, int worker)
     const std::size_t block = std::size_t(y0 / s.blockRows);
     std::vector<std::uint32_t>& histogram = s.histograms[std::size_t(worker)];
     if (histogram.empty()) histogram.assign(std::size_t(1) << kBucketBits, 0);
-    float* out = s.plane.get() + std::size_t(y0) * std::size_t(s.width);
+    float* out = s.plane->rows(0) + std::size_t(y0) * std::size_t(s.width);
     std::int64_t n = 0;
     State::Peak peak;
     for (int y = y0; y < y0 + count; ++y) {
@@ -126,7 +129,7 @@ LuminanceScan LuminanceScanner::finish() {
     std::vector<float> inBucket;
     inBucket.reserve(std::size_t(buckets[bucket]));
     for (std::size_t b = 0; b < s.counts.size(); ++b) {
-        const float* values = s.plane.get() + b * std::size_t(s.blockRows) * std::size_t(s.width);
+        const float* values = s.plane->rows(0) + b * std::size_t(s.blockRows) * std::size_t(s.width);
         for (std::int64_t i = 0; i < s.counts[b]; ++i)
             if ((orderKey(values[i]) >> (32 - kBucketBits)) == bucket) inBucket.push_back(values[i]);
     }

@@ -12,9 +12,9 @@ namespace probe::detail {
 namespace {
 
 // Scratch kept between requests: a few buffers of up to 8 MiB each (a 32-row block of RGB
-// floats is 384 KiB at 1k wide, 6 MiB at 16k); larger ones are freed after use. At most
-// 32 MiB stay allocated.
-constexpr std::size_t kPoolKeep = 4;
+// floats is 384 KiB at 1k wide, 6 MiB at 16k; the sun's luminance plane of a 2k probe is
+// 8 MiB); larger ones are freed after use. At most 64 MiB stay allocated.
+constexpr std::size_t kPoolKeep = 8;
 constexpr std::size_t kPoolMaxBytes = std::size_t(8) << 20;
 
 class ScratchPool {
@@ -50,6 +50,19 @@ float* RowScratch::rows(std::size_t floats) {
         capacity_ = floats;
     }
     return rows_.get();
+}
+
+PooledScratch::PooledScratch() : scratch_(pool().take()) {}
+PooledScratch::~PooledScratch() {
+    if (scratch_) pool().give(std::move(scratch_));
+}
+PooledScratch::PooledScratch(PooledScratch&&) noexcept = default;
+PooledScratch& PooledScratch::operator=(PooledScratch&& other) noexcept {
+    if (this != &other) {
+        if (scratch_) pool().give(std::move(scratch_));
+        scratch_ = std::move(other.scratch_);
+    }
+    return *this;
 }
 
 int blockThreads(int requested, int blocks) {

@@ -23,6 +23,21 @@ class RowScratch {
     std::size_t capacity_ = 0;
 };
 
+// A scratch of the same pool held beyond one block (a pass's luminance plane, rows read again),
+// given back when it goes.
+class PooledScratch {
+  public:
+    PooledScratch();
+    ~PooledScratch();
+    PooledScratch(PooledScratch&&) noexcept;
+    PooledScratch& operator=(PooledScratch&&) noexcept;
+    RowScratch& operator*() { return *scratch_; }
+    RowScratch* operator->() { return scratch_.get(); }
+
+  private:
+    std::unique_ptr<RowScratch> scratch_;
+};
+
 // Threads for `blocks` blocks: `requested` (0: one per hardware thread), at most `blocks`.
 int blockThreads(int requested, int blocks);
 

@@ -37,8 +37,9 @@ struct LuminanceScan {
 };
 
 // The luminance scan fed by blocks of rows from several threads at once (any order, each row
-// once). Memory: a float per texel (a third of the decoded image) and a 256 KiB histogram per
-// worker; the median is then found in the histogram's one bucket that holds it.
+// once). Memory: a float per texel (a third of the decoded image, from the scratch pool) and a
+// 64 KiB histogram per worker; the median is then found among the values of the histogram's
+// one bucket that holds it.
 class LuminanceScanner {
   public:
     // Blocks start at multiples of blockRows (the last may be shorter).
