@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <memory>
+#include <mutex>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -67,6 +69,67 @@ class RowSolidAngles {
 const std::vector<glm::dvec3>& errorNormals() {
     static const std::vector<glm::dvec3> normals = detail::fibonacciSphere(64);
     return normals;
+}
+
+// The brute force's geometry of a copy of one layout and size: for each texel that sees a
+// direction (row-major), max(0, n.d) at every normal, so that the sum over texels is a run of
+// multiply-adds across the normals (in the texels' order: the same sums as texel by texel).
+// Made once per layout and size (a few kept, as the projection's tables are).
+struct CopyGeometry {
+    Layout layout;
+    int width, height;
+    std::vector<std::uint32_t> texels;  // y * width + x of the texels with a solid angle
+    std::vector<double> facing;         // texels.size() x normals
+};
+
+std::shared_ptr<const CopyGeometry> makeCopyGeometry(Layout layout, int w, int h,
+                                                     const std::vector<double>& weights) {
+    auto g = std::make_shared<CopyGeometry>();
+    g->layout = layout;
+    g->width = w;
+    g->height = h;
+    const std::vector<glm::dvec3>& normals = errorNormals();
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            if (!(weights[std::size_t(y) * w + x] > 0)) continue;
+            g->texels.push_back(std::uint32_t(y * w + x));
+            const glm::dvec3 d = texelDirection(layout, w, h, x, y);
+            for (const glm::dvec3& n : normals) {
+                const double c = n.x * d.x + n.y * d.y + n.z * d.z;
+                g->facing.push_back(c > 0 ? c : 0.0);
+            }
+        }
+    return g;
+}
+
+// The cached geometry of the copy, when its texels with a solid angle are those cached
+// (nullptr otherwise).
+std::shared_ptr<const CopyGeometry> copyGeometry(Layout layout, int w, int h,
+                                                 const std::vector<double>& weights) {
+    static std::mutex mutex;
+    static std::vector<std::shared_ptr<const CopyGeometry>> cache;  // most recent last
+    constexpr std::size_t kKeep = 8;
+    std::shared_ptr<const CopyGeometry> g;
+    {
+        std::lock_guard lock(mutex);
+        for (auto it = cache.begin(); it != cache.end(); ++it)
+            if ((*it)->layout == layout && (*it)->width == w && (*it)->height == h) {
+                g = *it;
+                cache.erase(it);
+                cache.push_back(g);
+                break;
+            }
+    }
+    if (!g) {
+        g = makeCopyGeometry(layout, w, h, weights);
+        std::lock_guard lock(mutex);
+        cache.push_back(g);
+        if (cache.size() > kKeep) cache.erase(cache.begin());
+    }
+    std::size_t seen = 0;
+    for (std::size_t i = 0; i < weights.size(); ++i)
+        if (weights[i] > 0 && (seen >= g->texels.size() || g->texels[seen++] != i)) return nullptr;
+    return seen == g->texels.size() ? g : nullptr;
 }
 
 }  // namespace
@@ -241,31 +304,19 @@ IrradianceErrorReport irradianceErrorsOfCopy(const Image& coarse,
     options.threads = 1;
     const Projection p = project(coarse, layout, options);
     // Brute force over the copy's texels (directions and exact solid angles of its layout).
-    struct Texel {
-        glm::dvec3 d;
-        double lumOmega;
-    };
-    std::vector<Texel> texels;
-    texels.reserve(coarse.texelCount());
-    for (int y = 0; y < coarse.height; ++y)
-        for (int x = 0; x < coarse.width; ++x) {
-            const double omega = weights[std::size_t(y) * coarse.width + x];
-            if (omega <= 0) continue;
-            const float* L = coarse.texel(x, y);
-            const double lum = 0.2126 * L[0] + 0.7152 * L[1] + 0.0722 * L[2];
-            texels.push_back(
-                {texelDirection(layout, coarse.width, coarse.height, x, y), lum * omega});
-        }
     const auto& normals = errorNormals();
     report.normals = int(normals.size());
     std::vector<double> bf(normals.size(), 0.0);
-    for (std::size_t i = 0; i < normals.size(); ++i) {
-        double e = 0.0;
-        for (const Texel& t : texels) {
-            const double c = normals[i].x * t.d.x + normals[i].y * t.d.y + normals[i].z * t.d.z;
-            if (c > 0) e += t.lumOmega * c;
-        }
-        bf[i] = e;
+    std::shared_ptr<const CopyGeometry> g = copyGeometry(layout, coarse.width, coarse.height, weights);
+    if (!g) g = makeCopyGeometry(layout, coarse.width, coarse.height, weights);  // not as cached
+    const std::size_t N = normals.size();
+    for (std::size_t k = 0; k < g->texels.size(); ++k) {
+        const std::uint32_t i = g->texels[k];
+        const float* L = coarse.rgb.data() + 3 * std::size_t(i);
+        const double lum = 0.2126 * L[0] + 0.7152 * L[1] + 0.0722 * L[2];
+        const double lumOmega = lum * weights[i];
+        const double* facing = g->facing.data() + k * N;
+        for (std::size_t n = 0; n < N; ++n) bf[n] += lumOmega * facing[n];
     }
     double meanE = 0.0;
     for (double e : bf) meanE += e;
