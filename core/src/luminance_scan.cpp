@@ -13,8 +13,11 @@ namespace probe::detail {
 namespace {
 
 // Buckets by the top 14 bits of a float's order key (sign, exponent, 5 bits of mantissa: a
-// bucket spans 1/32 of an octave): 64 KiB of counts per worker, within a core's L2.
+// bucket spans 1/32 of an octave).
 constexpr int kBucketBits = 14;
+// Each bucket counted in 4 lanes by column, so that neighbouring texels of one bucket (a sky)
+// do not wait on each other's increments.
+constexpr int kLaneBits = 2, kLanes = 1 << kLaneBits;
 
 // The float's bits turned so that unsigned order is the order of the values.
 std::uint32_t orderKey(float f) {
@@ -39,15 +42,26 @@ struct LuminanceScanner::State {
     std::vector<Peak> peaks;  // per block
     std::vector<std::vector<std::uint32_t>> histograms;  // per worker
 
-    bool sees(int x, int y) const {
+    // The texels of row y that see a direction: runs [begin, end) of columns, in order.
+    void seeingRuns(int y, std::vector<std::pair<int, int>>& runs) const {
+        runs.clear();
         switch (layout) {
             case Layout::Angular:
-            case Layout::MirrorBall:
-                return insideDisc(width, x, y);
+            case Layout::MirrorBall: {
+                int x = 0;
+                while (x < width && !insideDisc(width, x, y)) ++x;
+                int end = x;
+                while (end < width && insideDisc(width, end, y)) ++end;
+                if (end > x) runs.push_back({x, end});
+                return;
+            }
             case Layout::Cross:
-                return cells[std::size_t(y / faceSize) * cellsAcross + x / faceSize] != 0;
+                for (int cx = 0; cx < cellsAcross; ++cx)
+                    if (cells[std::size_t(y / faceSize) * cellsAcross + cx])
+                        runs.push_back({cx * faceSize, (cx + 1) * faceSize});
+                return;
             default:
-                return true;
+                runs.push_back({0, width});
         }
     }
 };
@@ -86,20 +100,34 @@ void LuminanceScanner::addBlock(int y0, int count, const float* rgb, int worker)
     State& s = *state_;
     const std::size_t block = std::size_t(y0 / s.blockRows);
     std::vector<std::uint32_t>& histogram = s.histograms[std::size_t(worker)];
-    if (histogram.empty()) histogram.assign(std::size_t(1) << kBucketBits, 0);
+    if (histogram.empty()) histogram.assign(std::size_t(kLanes) << kBucketBits, 0);
+    std::uint32_t* counts = histogram.data();
     float* out = s.plane->rows(0) + std::size_t(y0) * std::size_t(s.width);
     std::int64_t n = 0;
     State::Peak peak;
+    std::vector<std::pair<int, int>> runs;
     for (int y = y0; y < y0 + count; ++y) {
         const float* row = rgb + std::size_t(y - y0) * std::size_t(s.width) * 3;
-        for (int x = 0; x < s.width; ++x) {
-            if (!s.sees(x, y)) continue;
-            const double l = texelLuminance(row + 3 * std::size_t(x));
-            const float f = float(l);
-            out[n++] = f;
-            ++histogram[orderKey(f) >> (32 - kBucketBits)];
-            if (peak.index < 0 || l > peak.luminance)
-                peak = {std::int64_t(y) * s.width + x, l};
+        s.seeingRuns(y, runs);
+        for (const std::pair<int, int>& run : runs) {
+            const int begin = run.first, end = run.second;  // locals: the stores do not alias them
+            // The run's luminances, their buckets, and its largest; the peak is the first
+            // texel of the largest luminance in row-major order (a later run or row takes it
+            // only when strictly larger).
+            double largest = texelLuminance(row + 3 * std::size_t(begin));
+            for (int x = begin; x < end; ++x) {
+                const double l = texelLuminance(row + 3 * std::size_t(x));
+                const float f = float(l);
+                out[n++] = f;
+                ++counts[((orderKey(f) >> (32 - kBucketBits)) << kLaneBits) | (x & (kLanes - 1))];
+                largest = l > largest ? l : largest;
+            }
+            if (peak.index >= 0 && !(largest > peak.luminance)) continue;
+            for (int x = begin; x < end; ++x)
+                if (texelLuminance(row + 3 * std::size_t(x)) == largest) {
+                    peak = {std::int64_t(y) * s.width + x, largest};
+                    break;
+                }
         }
     }
     s.counts[block] = n;
@@ -121,7 +149,7 @@ LuminanceScan LuminanceScanner::finish() {
     // bucket's values (the same value std::nth_element finds over all of them).
     std::vector<std::uint64_t> buckets(std::size_t(1) << kBucketBits, 0);
     for (const std::vector<std::uint32_t>& h : s.histograms)
-        for (std::size_t i = 0; i < h.size(); ++i) buckets[i] += h[i];
+        for (std::size_t i = 0; i < h.size(); ++i) buckets[i >> kLaneBits] += h[i];
     const std::uint64_t rank = std::uint64_t(n) / 2;
     std::uint64_t below = 0;
     std::size_t bucket = 0;

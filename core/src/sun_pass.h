@@ -38,7 +38,7 @@ struct LuminanceScan {
 
 // The luminance scan fed by blocks of rows from several threads at once (any order, each row
 // once). Memory: a float per texel (a third of the decoded image, from the scratch pool) and a
-// 64 KiB histogram per worker; the median is then found among the values of the histogram's
+// 256 KiB histogram per worker; the median is then found among the values of the histogram's
 // one bucket that holds it.
 class LuminanceScanner {
   public:
