@@ -28,6 +28,8 @@ set(PROBE_CORE_TESTS sh sh_rotation sun layout projection projection_tables texe
 list(APPEND PROBE_CORE_TESTS pfm)
 # A request's `precision` on every path of analyzeProbe.
 list(APPEND PROBE_CORE_TESTS request_precision)
+# The one pipeline: the luminance scan, sun=1 and model=auto from every reader, six faces.
+list(APPEND PROBE_CORE_TESTS pipeline)
 list(TRANSFORM PROBE_CORE_TESTS APPEND _test.cpp OUTPUT_VARIABLE _core_test_sources)
 add_executable(core_tests ${_core_test_sources})
 # The Radiance and OpenEXR readers' tests read their private headers (core/src) and write test
