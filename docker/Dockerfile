@@ -17,8 +17,8 @@ RUN rm -rf build && JOBS="$(nproc)" script/build \
 FROM debian:12 AS runtime
 ENV DEBIAN_FRONTEND=noninteractive
 # Runtime libraries only: OpenImageIO (loaded for PNG, TIFF, JPEG through libprobe_oiio.so),
-# libpng (previews), cpp-httplib, OpenSSL, hiredis (--cache redis://), EGL/GLES (Mesa) for
-# previews, and curl for the health check.
+# libpng, EGL/GLES (Mesa) for previews (loaded through libprobe_render.so), cpp-httplib,
+# OpenSSL, hiredis (--cache redis://), and curl for the health check.
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       libopenimageio2.4 libpng16-16 libcpp-httplib0.11 libssl3 libhiredis0.14 \
@@ -30,8 +30,10 @@ RUN groupadd --system --gid 10001 probe \
  && mkdir -p /var/cache/probe \
  && chown probe:probe /var/cache/probe
 COPY --from=build /src/build/bin/probe-server /usr/local/bin/probe-server
-# OpenImageIO's wrapper, beside the binary (where probe-server looks for it first).
+# The wrappers of OpenImageIO and of the EGL renderer, beside the binary (where probe-server
+# looks for them first).
 COPY --from=build /src/build/bin/libprobe_oiio.so /usr/local/bin/libprobe_oiio.so
+COPY --from=build /src/build/bin/libprobe_render.so /usr/local/bin/libprobe_render.so
 COPY --from=build /src/web /usr/local/share/probe-lighting/web
 COPY --from=build /src/shaders /usr/local/share/probe-lighting/shaders
 

@@ -1,5 +1,5 @@
-// The render-thread pool: each thread creates its GLES context and preview pass once, then
-// takes jobs from a shared queue until the renderer is destroyed.
+// The render-thread pool (pool_renderer.h): each thread creates its GLES context and preview
+// pass once, then takes jobs from a shared queue until the renderer is destroyed.
 #include "probe/render/renderer.h"
 
 #include <algorithm>
@@ -13,6 +13,7 @@
 
 #include "egl_display.h"
 #include "gl_context.h"
+#include "pool_renderer.h"
 #include "preview_pass.h"
 
 namespace probe::render {
@@ -197,7 +198,7 @@ RendererStats PoolRenderer::stats() const {
 
 }  // namespace
 
-std::unique_ptr<Renderer> Renderer::create(const RendererOptions& options) {
+std::unique_ptr<Renderer> detail::createPoolRenderer(const RendererOptions& options) {
     return std::make_unique<PoolRenderer>(options);
 }
 

@@ -10,6 +10,7 @@
 
 #include "http/access_log.h"
 #include "http/app.h"
+#include "service/preview.h"
 #include "transport/event_loop.h"
 #include "transport/listener.h"
 
@@ -78,7 +79,7 @@ EventLoopConfig loopConfig(const ServerOptions& o, rlim_t descriptors) {
 
 }  // namespace
 
-static int serve(App& app, const ServerOptions& options) {
+static int serve(App& app, const ServerOptions& options, PreviewRenderer* renderer) {
     // SIGINT/SIGTERM are taken by a waiting thread (no handler, no globals).
     const sigset_t stopSignals = stopSignalSet();
     blockStopSignals();
@@ -136,6 +137,8 @@ static int serve(App& app, const ServerOptions& options) {
              {"max_connections", config.maxConnections},
              {"max_connections_per_ip", config.maxConnectionsPerAddress},
              {"body_budget_bytes", config.bodyBudgetBytes}});
+    // Listening: connections wait in the backlog while the renderer starts in the background.
+    if (renderer) renderer->start();
     loop.run(listener);  // until the stop signal and the drain
     if (!loop.drainedCleanly()) {
         // Requests still computing were answered 503; their computations are not waited for.
@@ -156,7 +159,7 @@ static int serve(App& app, const ServerOptions& options) {
 
 int runServer(const ServerOptions& options, PreviewRenderer* renderer) {
     App app(options, renderer);
-    return serve(app, options);
+    return serve(app, options, renderer);
 }
 
 InProcessServer::InProcessServer(const ServerOptions& options)

@@ -9,3 +9,10 @@ add_test(NAME cli.without_oiio
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/without_oiio_test.py $<TARGET_FILE:probe-sh>
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.without_oiio PROPERTIES LABELS "sanitize" TIMEOUT 120)
+
+# probe-sh loads libprobe_render.so (EGL, GLES) for --preview only; without it an analysis is
+# the same and --preview exits 3 saying why.
+add_test(NAME cli.preview_library
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/preview_library_test.py $<TARGET_FILE:probe-sh>
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.preview_library PROPERTIES LABELS "sanitize" TIMEOUT 120)

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """probe-sh without OpenImageIO at start: its NEEDED list (readelf) and its whole closure of
-shared libraries (ldd) name no libOpenImageIO; Radiance, OpenEXR and PFM inputs never load it
+shared libraries (ldd) name no libOpenImageIO (nor libEGL, libGLESv2: preview_library_test.py); Radiance, OpenEXR and PFM inputs never load it
 (the dynamic loader's own log, LD_DEBUG=files) and give the same document when the library
 cannot be found (PROBE_OIIO_LIBRARY pointing at a missing file); a PNG loads it on first use,
 and without it is refused with exit 3 and one line naming what cannot be read and why.
@@ -35,9 +35,14 @@ def document(out):
 needed = subprocess.run(["readelf", "-d", exe], capture_output=True, text=True, check=True).stdout
 check("(NEEDED)" in needed, "readelf lists probe-sh's NEEDED libraries")
 check("OpenImageIO" not in needed, "probe-sh's NEEDED list names no libOpenImageIO")
+# Nor the GL stack: EGL, GLES and libpng come with libprobe_render.so, for --preview only.
+for lib in ("libEGL", "libGLESv2", "libpng"):
+    check(lib not in needed, f"probe-sh's NEEDED list names no {lib}")
 closure = subprocess.run(["ldd", exe], capture_output=True, text=True, check=True).stdout
 check("libc.so" in closure and "OpenImageIO" not in closure,
       f"no libOpenImageIO among the {len(closure.splitlines())} libraries ldd lists")
+check("libEGL" not in closure and "libGLESv2" not in closure,
+      "no libEGL or libGLESv2 among the libraries ldd lists")
 
 # A PFM made here (rows bottom-up), and the repository's own .hdr, .exr and .png files.
 pfm = os.path.join(work, "probe.pfm")

@@ -15,9 +15,11 @@ add_executable(render_tests
   exposure_preview_test.cpp
   gallery_test.cpp
   sun_preview_test.cpp)
-# render/src: the shader-compile test uses the context helpers directly.
+# render/src and probe_render_gl: the shader-compile and lighting tests use the context helpers
+# directly; everything else goes through Renderer::create, which loads libprobe_render.so as
+# the executables do.
 target_include_directories(render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/render/src)
-target_link_libraries(render_tests PRIVATE probe_render probe_core OpenImageIO::OpenImageIO PkgConfig::PROBE_GLES
+target_link_libraries(render_tests PRIVATE probe_render probe_render_gl probe_core OpenImageIO::OpenImageIO
                       nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
 # oracle/: the preview shader without lights, drawn beside the current one (lighting_test).
 target_compile_definitions(render_tests PRIVATE PROBE_SHARED_DIR="${PROBE_SHARED_DIR}"

@@ -97,6 +97,12 @@ add_test(NAME server.without_oiio COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/wi
   $<TARGET_FILE:probe-server> ${CMAKE_SOURCE_DIR})
 set_tests_properties(server.without_oiio PROPERTIES TIMEOUT 120)
 
+# The preview renderer starts in the background once probe-server listens ("starting", then
+# "ok"); --renderer none and a missing libprobe_render.so never load the GL stack.
+add_test(NAME server.renderer_start COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/renderer_start_test.py
+  $<TARGET_FILE:probe-server>)
+set_tests_properties(server.renderer_start PROPERTIES TIMEOUT 120)
+
 # docker/ without a container engine: compose files parse and name real options, nginx -t on
 # nginx.conf, the runtime image's packages hold every library probe-server needs.
 add_test(NAME server.docker COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docker_test.py

@@ -5,8 +5,9 @@
   `probe-server --help` lists; the files they mount exist;
 - docker/nginx.conf passes `nginx -t` (Debian's nginx; the replicas' service name replaced by a
   loopback address, since nginx resolves upstream names when it starts);
-- the runtime stage's packages exist in apt, and every shared library probe-server needs
-  (readelf NEEDED) belongs to one of them or to what they depend on.
+- the runtime stage's packages exist in apt, and every shared library probe-server and the
+  wrappers it opens with dlopen (libprobe_oiio.so, libprobe_render.so) need (readelf NEEDED)
+  belongs to one of them or to what they depend on; the image holds both wrappers.
 
 The images themselves were never built here: this is not a substitute for `docker compose up`.
 """
@@ -81,6 +82,11 @@ install = re.search(r"apt-get install[^\n]*((?:\n[^\n]*\\)*\n[^\n]*)", runtime)
 pkgs = [p for p in re.findall(r"\b([a-z0-9][a-z0-9.+-]+)\b", install.group(0).split("--no-install-recommends", 1)[1])
         if p not in ("rm", "rf", "var", "lib", "apt", "lists")]
 check(len(pkgs) >= 5, f"runtime stage installs {' '.join(pkgs)}")
+# The wrappers probe-server opens with dlopen, beside it in the image (where it looks first).
+wrappers = ["libprobe_oiio.so", "libprobe_render.so"]
+for name in wrappers:
+    check(re.search(r"COPY --from=build /src/build/bin/" + re.escape(name) + r" /usr/local/bin/" + re.escape(name), dockerfile) is not None,
+          f"the runtime image holds {name} beside probe-server")
 # Without package lists (apt-get update never ran, or they were deleted) apt cannot tell.
 if "Candidate: (none)" in subprocess.run(["apt-cache", "policy", "libc6"], capture_output=True, text=True).stdout:
     print("skip runtime packages: apt has no package lists here (run apt-get update)")
@@ -92,11 +98,17 @@ deps = subprocess.run(["apt-cache", "depends", "--recurse", "--no-recommends", "
                        "--no-breaks", "--no-replaces", "--no-enhances"] + pkgs, capture_output=True, text=True).stdout
 closure = set(pkgs) | {l.split(":", 1)[1].strip().split(":")[0] for l in deps.splitlines() if "Depends:" in l}
 closure |= {l.strip().split(":")[0] for l in deps.splitlines() if l and not l.startswith(" ")}
-needed = re.findall(r"\(NEEDED\)\s+Shared library: \[([^\]]+)\]", subprocess.run(["readelf", "-d", args.bin], capture_output=True, text=True).stdout)
-for lib in needed:
-    owner = subprocess.run(["dpkg", "-S", lib], capture_output=True, text=True).stdout
-    owners = {l.split(":")[0] for l in owner.splitlines() if l}
-    check(bool(owners & closure), f"{lib} (from {', '.join(sorted(owners)) or '?'}) is in the runtime image")
+# probe-server's own NEEDED list, and those of the wrappers it opens with dlopen (beside it in
+# the build and in the image): OpenImageIO's and the EGL renderer's.
+for binary in [args.bin] + [os.path.join(os.path.dirname(args.bin), w) for w in wrappers]:
+    if not os.path.exists(binary):
+        check(False, f"{binary} exists")
+        continue
+    needed = re.findall(r"\(NEEDED\)\s+Shared library: \[([^\]]+)\]", subprocess.run(["readelf", "-d", binary], capture_output=True, text=True).stdout)
+    for lib in needed:
+        owner = subprocess.run(["dpkg", "-S", lib], capture_output=True, text=True).stdout
+        owners = {l.split(":")[0] for l in owner.splitlines() if l}
+        check(bool(owners & closure), f"{os.path.basename(binary)}: {lib} (from {', '.join(sorted(owners)) or '?'}) is in the runtime image")
 
 print(f"{len(failures)} failure(s)")
 sys.exit(1 if failures else 0)

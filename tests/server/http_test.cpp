@@ -30,6 +30,7 @@ using probe::test::makeHdr;
 using probe::test::makeTempDir;
 using probe::test::metric;
 using probe::test::ServerProcess;
+using probe::test::settledRenderer;
 
 namespace {
 
@@ -846,12 +847,14 @@ TEST_F(Server, PreviewsWithoutRendererAnswer503) {
 TEST_F(Server, HealthzMetricsAndAccessLog) {
     auto& s = start();
     auto c = s.client();
+    // The renderer starts in the background once the server listens: "starting", then "ok".
+    EXPECT_EQ(settledRenderer(s.port()), "ok");  // real EGL (llvmpipe here)
     auto h = c->Get("/healthz");
     ASSERT_TRUE(h);
     json j = body(h);
     EXPECT_EQ(j["status"], "ok");
     EXPECT_EQ(j["cache"]["writable"], true);
-    EXPECT_EQ(j["renderer"], "ok");  // real EGL (llvmpipe here)
+    EXPECT_EQ(j["renderer"], "ok");
     auto up = post(s, makeHdr(64, 32, 9));
     ASSERT_EQ(up->status, 201);
     const std::string id = body(up)["id"];

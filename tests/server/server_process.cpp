@@ -63,6 +63,20 @@ nlohmann::json healthz(int port) {
     return nlohmann::json::parse(r->body, nullptr, false);
 }
 
+std::string settledRenderer(int port, std::chrono::milliseconds timeout) {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    std::string status = "no answer";
+    for (;;) {
+        const nlohmann::json h = healthz(port);
+        if (h.is_object() && h.contains("renderer") && h["renderer"].is_string()) {
+            status = h["renderer"].get<std::string>();
+            if (status != "starting") return status;
+        }
+        if (std::chrono::steady_clock::now() >= until) return status;
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+}
+
 int connectTo(int port) {
     int fd = ::socket(AF_INET, SOCK_STREAM, 0);
     sockaddr_in addr{};

@@ -60,6 +60,11 @@ inline double metric(const ServerProcess& s, const std::string& series) {
 // Its /healthz as JSON; null when it does not answer 200 with JSON.
 nlohmann::json healthz(int port);
 inline nlohmann::json healthz(const ServerProcess& s) { return healthz(s.port()); }
+// Its /healthz "renderer" once it is no longer "starting" (the renderer starts in the
+// background after the server listens): "ok", "unavailable: <why>", or "not built"; what it
+// last said (or "no answer") when that takes longer than `timeout`. Polls, 10 ms apart.
+std::string settledRenderer(int port, std::chrono::milliseconds timeout = std::chrono::seconds(60));
+inline std::string settledRenderer(const ServerProcess& s) { return settledRenderer(s.port()); }
 
 // A raw TCP connection to 127.0.0.1:port (for clients httplib::Client cannot be); -1 if refused.
 int connectTo(int port);

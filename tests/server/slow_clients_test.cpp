@@ -423,8 +423,8 @@ TEST_F(SlowClients, ExpectContinueAndPipelining) {
 TEST_F(SlowClients, ASlowReaderOfA2048PreviewHoldsNoWorker) {
     ServerProcess s(dir_ / "cache", {"--threads", "1", "--write-timeout", "2"});
     ASSERT_TRUE(s.started()) << s.log();
-    if (probe::test::healthz(s.port())["renderer"] != "ok")
-        GTEST_SKIP() << "no EGL renderer here: " << probe::test::healthz(s.port())["renderer"];
+    if (const std::string renderer = probe::test::settledRenderer(s.port()); renderer != "ok")
+        GTEST_SKIP() << "no EGL renderer here: " << renderer;
     // A noisy probe: its background makes a PNG of several MiB, more than socket buffers hold.
     std::string pfm = "PF\n128 64\n-1.0\n";
     std::uint32_t seed = 12345;

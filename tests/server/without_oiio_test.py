@@ -65,9 +65,14 @@ class Server:
 needed = subprocess.run(["readelf", "-d", server_bin], capture_output=True, text=True, check=True).stdout
 check("(NEEDED)" in needed and "OpenImageIO" not in needed,
       "probe-server's NEEDED list names no libOpenImageIO")
+# Nor the GL stack: EGL, GLES and libpng come with libprobe_render.so (renderer_start_test.py).
+for lib in ("libEGL", "libGLESv2", "libpng"):
+    check(lib not in needed, f"probe-server's NEEDED list names no {lib}")
 closure = subprocess.run(["ldd", server_bin], capture_output=True, text=True, check=True).stdout
 check("libc.so" in closure and "OpenImageIO" not in closure,
       f"no libOpenImageIO among the {len(closure.splitlines())} libraries ldd lists")
+check("libEGL" not in closure and "libGLESv2" not in closure,
+      "no libEGL or libGLESv2 among the libraries ldd lists")
 
 vals = [0.5 + 0.01 * (i % 13) for i in range(32 * 16 * 3)]
 pfm = b"PF\n32 16\n-1.0\n" + struct.pack("<%df" % len(vals), *vals)

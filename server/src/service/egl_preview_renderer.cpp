@@ -55,12 +55,37 @@ static render::RendererOptions rendererOptions(int threads, bool enabled) {
 }
 
 EglPreviewRenderer::EglPreviewRenderer(int threads, bool enabled)
-    : renderer_(render::Renderer::create(rendererOptions(threads, enabled))),
-      environments_(std::make_unique<render::EnvironmentCache>(16)) {}
+    : threads_(threads), environments_(std::make_unique<render::EnvironmentCache>(16)) {
+    // Disabled: an unavailable renderer at once, which loads nothing.
+    if (!enabled) renderer_ = render::Renderer::create(rendererOptions(threads, false));
+}
 
-EglPreviewRenderer::~EglPreviewRenderer() = default;
+EglPreviewRenderer::~EglPreviewRenderer() {
+    if (starter_.joinable()) starter_.join();
+}
+
+void EglPreviewRenderer::start() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (renderer_ || starter_.joinable()) return;  // made, or being made
+    starter_ = std::thread([this] {
+        std::unique_ptr<render::Renderer> made =
+            render::Renderer::create(rendererOptions(threads_, true));
+        std::lock_guard<std::mutex> done(mutex_);
+        renderer_ = std::move(made);
+        made_.notify_all();
+    });
+}
+
+render::Renderer& EglPreviewRenderer::waitForRenderer() {
+    start();  // a preview before start(): made now
+    std::unique_lock<std::mutex> lock(mutex_);
+    made_.wait(lock, [this] { return renderer_ != nullptr; });
+    return *renderer_;
+}
 
 std::string EglPreviewRenderer::status() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!renderer_) return "starting";
     return renderer_->available() ? "ok" : "unavailable: " + renderer_->unavailableReason();
 }
 
@@ -77,9 +102,10 @@ std::string EglPreviewRenderer::renderPng(const PreviewRequest& in) {
         throw Error(ErrorKind::Internal, "internal",
                     "preview options not made by this renderer's parseOptions");
     const PreviewParams& params = options->params();
-    if (!renderer_->available())
+    Renderer& renderer = waitForRenderer();
+    if (!renderer.available())
         throw ServiceError(ServiceErrorKind::Unavailable, "renderer_unavailable",
-                           "no EGL device for previews: " + renderer_->unavailableReason() +
+                           "no EGL device for previews: " + renderer.unavailableReason() +
                                " (coefficients still work)");
     const Layout layout = in.probe.layout.layout;
     const Frame frame = in.probe.frame;
@@ -92,7 +118,7 @@ std::string EglPreviewRenderer::renderPng(const PreviewRequest& in) {
     // The matrices, and for exposure=auto the EV that brings them (normalised or not) to the
     // target grey: makePreviewRequest takes both from the ProbeResult.
     const RenderResult r =
-        renderer_->renderNow(makePreviewRequest(in.probe, params, environment, key));
+        renderer.renderNow(makePreviewRequest(in.probe, params, environment, key));
     switch (r.status) {
         case RenderStatus::Ok:
             return std::string(r.png.begin(), r.png.end());

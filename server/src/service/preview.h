@@ -46,12 +46,16 @@ struct PreviewRequest {
 class PreviewRenderer {
   public:
     virtual ~PreviewRenderer() = default;
-    // What /healthz reports under "renderer" (e.g. "ok", "unavailable: no EGL display").
+    // Called once the server listens: a renderer slow to start (EGL) starts here, in the
+    // background, so that the server answers before it is ready. Never blocks.
+    virtual void start() {}
+    // What /healthz reports under "renderer" (e.g. "ok", "starting", "unavailable: no EGL
+    // display").
     virtual std::string status() const = 0;
     // The preview parameters of `query` (other keys ignored). Throws
     // probe::Error(BadParameter) for a bad value.
     virtual std::unique_ptr<const PreviewOptions> parseOptions(const KeyValues& query) const = 0;
-    // PNG bytes. Throws probe::Error (BadParameter, Internal) on failure, or ServiceError
+    // PNG bytes; waits for a renderer still starting. Throws probe::Error (BadParameter, Internal) on failure, or ServiceError
     // (Unavailable: 503, Overloaded: 429) when the renderer cannot take the job.
     virtual std::string renderPng(const PreviewRequest& request) = 0;
 };
