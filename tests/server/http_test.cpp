@@ -543,11 +543,20 @@ TEST_F(Server, FullQueueAnswers429WithRetryAfter) {
     auto& s = start({"--debug-compute-delay-ms", "2000", "--compute-threads", "1", "--queue", "1"});
     const std::string first = makeHdr(64, 32, 100);
     std::optional<httplib::Result> running;
+    // While the admitted upload computes, its image is written ahead (on a thread of its own,
+    // so shortly after it is admitted); the refused ones leave nothing behind.
+    auto staged = [&](const std::string& image) {
+        const std::string name = probe::sha256Hex("bytes/" + probe::sha256Hex(image));
+        std::error_code ec;
+        for (const auto& e : fs::directory_iterator(dir_ / "cache" / "tmp", ec))
+            if (e.path().filename().string().rfind(name, 0) == 0) return true;
+        return false;
+    };
     std::thread busy([&] { running.emplace(post(s, first)); });
-    // Wait until that computation holds the only slot of the queue.
-    for (int i = 0; i < 500; ++i) {
+    // Wait until that computation holds the only slot of the queue and its image is staged.
+    for (int i = 0; i < 300; ++i) {
         auto h = s.client()->Get("/healthz");
-        if (h && body(h)["queue"]["pending"] == 1) break;
+        if (h && body(h)["queue"]["pending"] == 1 && staged(first)) break;
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     std::vector<std::optional<httplib::Result>> results(3);
@@ -557,15 +566,6 @@ TEST_F(Server, FullQueueAnswers429WithRetryAfter) {
     for (int i = 0; i < 3; ++i)
         threads.emplace_back([&, i] { results[i].emplace(post(s, images[i])); });
     for (auto& t : threads) t.join();
-    // While the admitted upload computes, its image is written ahead; the refused ones left
-    // nothing behind.
-    auto staged = [&](const std::string& image) {
-        const std::string name = probe::sha256Hex("bytes/" + probe::sha256Hex(image));
-        std::error_code ec;
-        for (const auto& e : fs::directory_iterator(dir_ / "cache" / "tmp", ec))
-            if (e.path().filename().string().rfind(name, 0) == 0) return true;
-        return false;
-    };
     EXPECT_TRUE(staged(first));
     for (const std::string& image : images) EXPECT_FALSE(staged(image));
     busy.join();
