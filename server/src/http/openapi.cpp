@@ -199,7 +199,13 @@ json components() {
           {"properties",
            {{"status", {{"enum", {"ok", "degraded"}}}},
             {"cache", {{"type", "object"}, {"required", {"backend", "writable"}}}},
-            {"renderer", {{"type", "string"}}},
+            {"renderer",
+             {{"type", "string"},
+              {"description",
+               "the preview renderer: \"starting\" while it starts (in the background, just "
+               "after the server listens; a preview asked meanwhile waits for it), then \"ok\", "
+               "or \"unavailable: <why>\" (no EGL display, libprobe_render.so missing, "
+               "--renderer none; previews then answer 503); \"not built\" without a renderer"}}},
             {"queue",
              {{"type", "object"},
               {"required", {"pending", "running", "limit"}},

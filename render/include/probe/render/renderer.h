@@ -2,7 +2,9 @@
 // first, EGL_MESA_platform_surfaceless second), a small pool of render threads each owning one
 // GLES 3 context made once and reused, jobs through a queue, results through std::future.
 // Failures are values: a renderer without a display reports available() == false and every
-// render() answers RenderStatus::Unavailable.
+// render() answers RenderStatus::Unavailable. The renderer lives in libprobe_render.so, opened
+// by the first create() (render_library.cpp); without it create() gives such an unavailable
+// renderer, its reason "cannot load libprobe_render.so: <why>".
 //
 //   auto renderer = probe::render::Renderer::create({.threads = 2});
 //   if (!renderer->available()) log(renderer->unavailableReason());
@@ -51,7 +53,8 @@ struct RendererStats {
 
 class Renderer {
 public:
-    // Never throws and never returns null; check available().
+    // Never throws and never returns null; check available(). The first call per process
+    // loads libprobe_render.so (not with EglPlatform::None, which loads nothing).
     static std::unique_ptr<Renderer> create(const RendererOptions& options = {});
     static std::unique_ptr<Renderer> create(int threads) {
         RendererOptions options;
