@@ -2,12 +2,14 @@
 """Process start-up of probe-sh and probe-server as a user meets it: wall time and peak RSS of
 whole processes, the median of N runs (21 by default), for `probe-sh --help`, probe-sh on
 web/probes/rooitou_park.hdr (256 x 128), on a 1k Poly Haven .hdr (../shared, when present)
-and on a PNG (which loads OpenImageIO), and probe-server's time from exec to its first 200 on
-/healthz and its resident memory then (idle). Each binary folder given is measured in the
+on a PNG (which loads OpenImageIO) and with --preview (which loads the EGL renderer), and
+probe-server's time from exec to its first 200 on /healthz with its resident memory then, and
+to the first /healthz whose renderer is no longer "starting" (it starts in the background once
+the server listens) with its idle resident memory. Each binary folder given is measured in the
 same run, interleaved, so that a baseline build and this one see the same machine.
 Prints a Markdown table and the machine. Not a test: nothing here passes or fails.
 Usage: bench/startup_bench.py [--runs N] BIN_DIR [BASELINE_BIN_DIR]"""
-import argparse, os, platform, socket, statistics, subprocess, time, urllib.request
+import argparse, json, os, platform, socket, statistics, subprocess, tempfile, time, urllib.request
 
 root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 shared = os.path.join(os.path.dirname(root), "shared")
@@ -63,8 +65,22 @@ def free_port():
         return s.getsockname()[1]
 
 
+def healthz(port):
+    with urllib.request.urlopen(f"http://127.0.0.1:{port}/healthz", timeout=5) as r:
+        return r.status, json.loads(r.read())
+
+
+def vmrss(pid):
+    for line in open(f"/proc/{pid}/status"):
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    return 0.0
+
+
 def server_once(exe, cache, extra=()):
-    """Milliseconds from exec to the first 200 on /healthz, and VmRSS (MiB) then."""
+    """Two rows: milliseconds from exec to the first 200 on /healthz and VmRSS (MiB) then; and
+    milliseconds to the first /healthz whose "renderer" is no longer "starting" (the renderer
+    made, or known unavailable) with VmRSS 0.2 s after that (idle)."""
     port = free_port()
     t0 = time.perf_counter_ns()
     p = subprocess.Popen([exe, "--host", "127.0.0.1", "--port", str(port), "--cache-dir", cache,
@@ -73,18 +89,18 @@ def server_once(exe, cache, extra=()):
     try:
         while True:
             try:
-                with urllib.request.urlopen(f"http://127.0.0.1:{port}/healthz", timeout=5) as r:
-                    if r.status == 200:
-                        break
+                status, health = healthz(port)
+                if status == 200:
+                    break
             except OSError:
                 time.sleep(0.001)
-        wall = (time.perf_counter_ns() - t0) / 1e6
+        first = ((time.perf_counter_ns() - t0) / 1e6, vmrss(p.pid), None)
+        while health.get("renderer") == "starting":
+            time.sleep(0.001)
+            health = healthz(port)[1]
+        ready = (time.perf_counter_ns() - t0) / 1e6
         time.sleep(0.2)  # idle
-        rss = 0.0
-        for line in open(f"/proc/{p.pid}/status"):
-            if line.startswith("VmRSS:"):
-                rss = int(line.split()[1]) / 1024
-        return wall, rss, None
+        return first, (ready, vmrss(p.pid), None)
     finally:
         p.terminate()
         p.wait()
@@ -104,6 +120,9 @@ else:
     print(f"note: no {polyhaven}: the 1k Poly Haven row is left out")
 cases.append(("probe-sh rooitou_park.png (PNG: loads OpenImageIO)",
               [os.path.join(root, "web/probes/rooitou_park.png")]))
+preview_png = os.path.join(tempfile.mkdtemp(prefix="startup-bench-"), "preview.png")
+cases.append(("probe-sh --preview --size 64 rooitou_park.hdr (loads EGL)",
+              ["--preview", preview_png, "--size", "64", os.path.join(root, "web/probes/rooitou_park.hdr")]))
 
 results = {}  # (case, bin) -> [(wall, rss, cpu)]
 floor = "/bin/true (the harness's floor: spawn, exec, a minimal process)"
@@ -116,12 +135,13 @@ for i in range(args.runs):
     for b in args.bins:
         server = os.path.join(b, "probe-server")
         if os.path.exists(server):
-            results.setdefault(("probe-server start to /healthz, idle RSS", b), []).append(
-                server_once(server, f"{cache}-{i}-{len(results)}"))
-            # The same without the EGL renderer (Mesa's software rasteriser and LLVM, which
-            # the server starts with): what of the rest is start-up of its own.
-            results.setdefault(("probe-server --renderer none, the same", b), []).append(
-                server_once(server, f"{cache}-{i}-none-{len(results)}", ["--renderer", "none"]))
+            first, ready = server_once(server, f"{cache}-{i}-{len(results)}")
+            results.setdefault(("probe-server start to the first /healthz 200, VmRSS then", b), []).append(first)
+            results.setdefault(("probe-server start to renderer ready (/healthz renderer not \"starting\"), idle VmRSS", b), []).append(ready)
+            # The same without the EGL renderer (Mesa's software rasteriser and LLVM): what of
+            # the rest is start-up of its own.
+            first, _ = server_once(server, f"{cache}-{i}-none-{len(results)}", ["--renderer", "none"])
+            results.setdefault(("probe-server --renderer none, start to the first /healthz 200", b), []).append(first)
 
 print(f"Machine: {machine()}; median of {args.runs} runs, whole processes.\n")
 labels = ["this build" if i == 0 else "baseline" for i in range(len(args.bins))]
@@ -142,6 +162,7 @@ for name in dict.fromkeys(k[0] for k in results):
     print(f"| {name} | " + " | ".join(cells) + " |")
 print("\nShared libraries loaded at start (ldd): " + ", ".join(
     f"{l} probe-sh {libraries(os.path.join(b, 'probe-sh'))}" for l, b in zip(labels, args.bins)))
-print("MiB: peak RSS (/usr/bin/time %M) for probe-sh; VmRSS once /healthz answered for probe-server.")
+print("MiB: peak RSS (/usr/bin/time %M) for probe-sh; for probe-server VmRSS at its first /healthz 200,"
+      " and 0.2 s after the renderer is ready (idle).")
 print("CPU ms: user + system of the process (wait4).")
 os.remove(rss_file)

@@ -27,6 +27,9 @@ int main(int argc, char** argv) {
     std::signal(SIGXFSZ, SIG_IGN);
     blockStopSignals();  // before the render threads start: SIGTERM must reach runServer
     // Created once, destroyed before main returns (its destructor joins the render threads).
-    EglPreviewRenderer renderer(int(o.renderThreads), o.renderer == "egl");
+    const auto when = o.renderer == "egl"         ? EglPreviewRenderer::Start::AfterListening
+                      : o.renderer == "on-demand" ? EglPreviewRenderer::Start::OnFirstPreview
+                                                  : EglPreviewRenderer::Start::Never;
+    EglPreviewRenderer renderer(int(o.renderThreads), when);
     return runServer(o, &renderer);
 }

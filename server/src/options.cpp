@@ -149,11 +149,13 @@ const std::vector<OptionSpec>& specs() {
         {"render-threads", "PROBE_RENDER_THREADS", "N",
          "preview render threads, one EGL context each (default 2)",
          number(&ServerOptions::renderThreads, 1u, 64u)},
-        {"renderer", "PROBE_RENDERER", "egl|none",
-         "preview renderer: egl (headless EGL, device platform first), or none (previews "
-         "answer 503) (default egl)",
+        {"renderer", "PROBE_RENDERER", "egl|on-demand|none",
+         "preview renderer: egl (headless EGL, device platform first, started in the "
+         "background once the server listens), on-demand (the same, started by the first "
+         "preview: no Mesa in memory until then), or none (previews answer 503) (default egl)",
          [](ServerOptions& o, const std::string& v) -> std::string {
-             if (v != "egl" && v != "none") return "expects egl or none, got '" + v + "'";
+             if (v != "egl" && v != "on-demand" && v != "none")
+                 return "expects egl, on-demand or none, got '" + v + "'";
              o.renderer = v;
              return "";
          }},

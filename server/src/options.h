@@ -36,7 +36,7 @@ struct ServerOptions {
     bool trustProxy = false;              // the per-IP cap reads X-Forwarded-For
     unsigned debugComputeDelayMs = 0;     // testing: sleep inside every computation
     unsigned renderThreads = 2;           // preview render threads (one GLES context each)
-    std::string renderer = "egl";         // egl | none (previews answer 503)
+    std::string renderer = "egl";         // egl | on-demand | none (previews answer 503)
     unsigned debugDiskWriteDelayMs = 0;   // testing: pause halfway through every disk write
     std::string debugDiskFail = "none";   // testing: none|bytes|result|record|folder
     std::string apiToken;                 // non-empty: POST needs Authorization: Bearer <token>

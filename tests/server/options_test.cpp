@@ -122,3 +122,13 @@ TEST(Options, ConnectionCapsBodyBudgetAndProxy) {
                              "--body-budget-mb", "PROBE_TRUST_PROXY"})
         EXPECT_NE(usage().find(name), std::string::npos) << name;
 }
+
+TEST(Options, RendererIsEglOnDemandOrNone) {
+    EXPECT_EQ(parse({}).options.renderer, "egl");
+    for (const char* v : {"egl", "on-demand", "none"}) {
+        EXPECT_EQ(parse({"--renderer", v}).options.renderer, v);
+        EXPECT_EQ(parse({}, {{"PROBE_RENDERER", v}}).options.renderer, v);
+    }
+    const std::string error = parse({"--renderer", "lazy"}).error;
+    EXPECT_NE(error.find("expects egl, on-demand or none, got 'lazy'"), std::string::npos) << error;
+}

@@ -4,6 +4,8 @@ processes: /healthz answers at once with "renderer": "starting" until the render
 "ok" (real EGL: llvmpipe on a CPU machine), and only then does the process map
 libprobe_render.so and libEGL (/proc/PID/maps); a preview asked as soon as the server answers
 is rendered (200, a PNG), waiting for the renderer if it is still starting. With
+`--renderer on-demand` /healthz says "on demand: not started" and nothing of the GL stack is
+mapped until the first preview, which makes the renderer and is rendered. With
 `--renderer none` the first answer already says "unavailable", nothing of the GL stack is ever
 mapped and previews answer 503. A server that cannot find libprobe_render.so
 (PROBE_RENDER_LIBRARY pointing at a missing file) says "unavailable: cannot load
@@ -111,6 +113,21 @@ try:
           f"/healthz says \"starting\" until the renderer is made, then \"ok\" ({len(seen)} polls, last {seen[-1]!r})")
     check(s.maps("libprobe_render.so") and s.maps("libEGL"),
           "the started renderer's process maps libprobe_render.so and libEGL")
+finally:
+    s.stop()
+
+# --renderer on-demand: nothing of the GL stack until the first preview, which makes it.
+s = Server("--renderer", "on-demand")
+try:
+    check(s.first == "on demand: not started", f"--renderer on-demand: /healthz says not started: {s.first!r}")
+    status, probe_id = upload(s)
+    check(status == 201 and not s.maps("libprobe_render.so") and not s.maps("libEGL"),
+          f"--renderer on-demand: an analysis maps no libprobe_render.so or libEGL: {status}")
+    status, png = request(s.port, "GET", f"/v1/probes/{probe_id}/preview.png?size=32")
+    check(status == 200 and png.startswith(b"\x89PNG\r\n\x1a\n"),
+          f"--renderer on-demand: the first preview makes the renderer and is rendered: {status}")
+    check(s.renderer() == "ok" and s.maps("libprobe_render.so") and s.maps("libEGL"),
+          "--renderer on-demand: then /healthz says ok and libprobe_render.so, libEGL are mapped")
 finally:
     s.stop()
 

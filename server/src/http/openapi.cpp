@@ -205,7 +205,9 @@ json components() {
                "the preview renderer: \"starting\" while it starts (in the background, just "
                "after the server listens; a preview asked meanwhile waits for it), then \"ok\", "
                "or \"unavailable: <why>\" (no EGL display, libprobe_render.so missing, "
-               "--renderer none; previews then answer 503); \"not built\" without a renderer"}}},
+               "--renderer none; previews then answer 503); \"on demand: not started\" with "
+               "--renderer on-demand until the first preview; \"not built\" without a "
+               "renderer"}}},
             {"queue",
              {{"type", "object"},
               {"required", {"pending", "running", "limit"}},

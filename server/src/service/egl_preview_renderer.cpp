@@ -54,10 +54,10 @@ static render::RendererOptions rendererOptions(int threads, bool enabled) {
     return o;
 }
 
-EglPreviewRenderer::EglPreviewRenderer(int threads, bool enabled)
-    : threads_(threads), environments_(std::make_unique<render::EnvironmentCache>(16)) {
+EglPreviewRenderer::EglPreviewRenderer(int threads, Start when)
+    : threads_(threads), when_(when), environments_(std::make_unique<render::EnvironmentCache>(16)) {
     // Disabled: an unavailable renderer at once, which loads nothing.
-    if (!enabled) renderer_ = render::Renderer::create(rendererOptions(threads, false));
+    if (when == Start::Never) renderer_ = render::Renderer::create(rendererOptions(threads, false));
 }
 
 EglPreviewRenderer::~EglPreviewRenderer() {
@@ -65,6 +65,10 @@ EglPreviewRenderer::~EglPreviewRenderer() {
 }
 
 void EglPreviewRenderer::start() {
+    if (when_ == Start::AfterListening) begin();
+}
+
+void EglPreviewRenderer::begin() {
     std::lock_guard<std::mutex> lock(mutex_);
     if (renderer_ || starter_.joinable()) return;  // made, or being made
     starter_ = std::thread([this] {
@@ -77,7 +81,7 @@ void EglPreviewRenderer::start() {
 }
 
 render::Renderer& EglPreviewRenderer::waitForRenderer() {
-    start();  // a preview before start(): made now
+    begin();  // on demand, or a preview before start(): made now
     std::unique_lock<std::mutex> lock(mutex_);
     made_.wait(lock, [this] { return renderer_ != nullptr; });
     return *renderer_;
@@ -85,7 +89,7 @@ render::Renderer& EglPreviewRenderer::waitForRenderer() {
 
 std::string EglPreviewRenderer::status() const {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!renderer_) return "starting";
+    if (!renderer_) return starter_.joinable() ? "starting" : "on demand: not started";
     return renderer_->available() ? "ok" : "unavailable: " + renderer_->unavailableReason();
 }
 

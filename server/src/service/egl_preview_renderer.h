@@ -3,6 +3,7 @@
 // (libprobe_render.so, the EGL display, the contexts: ~100 ms and ~60 MiB on llvmpipe) is made
 // on a thread of its own from start(), so the server listens and answers without waiting for
 // it; /healthz says "starting" until it is made, and a preview asked before then waits for it.
+// On demand it is made by the first preview instead.
 #pragma once
 
 #include <condition_variable>
@@ -22,9 +23,14 @@ namespace probe::server {
 
 class EglPreviewRenderer final : public PreviewRenderer {
   public:
-    // enabled = false: no EGL at all (previews answer 503, /healthz says why); nothing is
-    // loaded and nothing starts. Otherwise nothing is made until start() or the first preview.
-    EglPreviewRenderer(int threads, bool enabled);
+    enum class Start {
+        AfterListening,  // --renderer egl: made in the background from start()
+        OnFirstPreview,  // --renderer on-demand: made by the first preview, which waits for it
+                         // (idle memory without Mesa; /healthz says "on demand: not started")
+        Never,           // --renderer none: no EGL at all, nothing loaded (previews answer 503)
+    };
+    // Nothing is made here (Never: an unavailable renderer that loads nothing).
+    EglPreviewRenderer(int threads, Start when);
     ~EglPreviewRenderer() override;  // waits for a renderer still starting
 
     void start() override;
@@ -33,9 +39,11 @@ class EglPreviewRenderer final : public PreviewRenderer {
     std::string renderPng(const PreviewRequest& request) override;
 
   private:
+    void begin();  // starts making the renderer on starter_, once
     render::Renderer& waitForRenderer();
 
     const int threads_;
+    const Start when_;
     std::unique_ptr<render::EnvironmentCache> environments_;
     mutable std::mutex mutex_;
     std::condition_variable made_;
