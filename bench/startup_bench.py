@@ -93,6 +93,8 @@ def server_once(exe, cache, extra=()):
                 if status == 200:
                     break
             except OSError:
+                if p.poll() is not None:
+                    raise RuntimeError(f"{exe} {' '.join(extra)} exited {p.returncode}")
                 time.sleep(0.001)
         first = ((time.perf_counter_ns() - t0) / 1e6, vmrss(p.pid), None)
         while health.get("renderer") == "starting":
@@ -104,6 +106,11 @@ def server_once(exe, cache, extra=()):
     finally:
         p.terminate()
         p.wait()
+
+
+def on_demand(server):
+    """Whether this probe-server has --renderer on-demand (a baseline may not)."""
+    return "on-demand" in subprocess.run([server, "--help"], capture_output=True, text=True).stdout
 
 
 def libraries(exe):
@@ -142,6 +149,9 @@ for i in range(args.runs):
             # the rest is start-up of its own.
             first, _ = server_once(server, f"{cache}-{i}-none-{len(results)}", ["--renderer", "none"])
             results.setdefault(("probe-server --renderer none, start to the first /healthz 200", b), []).append(first)
+            if on_demand(server):
+                _, idle = server_once(server, f"{cache}-{i}-lazy-{len(results)}", ["--renderer", "on-demand"])
+                results.setdefault(("probe-server --renderer on-demand, start to /healthz, idle VmRSS before any preview", b), []).append(idle)
 
 print(f"Machine: {machine()}; median of {args.runs} runs, whole processes.\n")
 labels = ["this build" if i == 0 else "baseline" for i in range(len(args.bins))]
