@@ -1,5 +1,5 @@
 // The interface of libprobe_render.so, the project's library around EGL, GLES and libpng. The
-// executables do not link those (Mesa's driver and LLVM come with them: ~60 MiB and ~100 ms
+// executables do not link those (Mesa's driver and LLVM come with them: ~70 MiB and ~100 ms
 // at eglInitialize); Renderer::create opens this library with dlopen the first time a
 // renderer is made (render_library.cpp), so a process that renders nothing never loads it.
 // Both sides are built by this project with one compiler and standard library, so the

@@ -1,6 +1,6 @@
 // The preview renderer of probe-server: render/'s EGL renderer behind the PreviewRenderer
 // hook. Render threads own their GLES contexts for the life of the process. The renderer
-// (libprobe_render.so, the EGL display, the contexts: ~100 ms and ~60 MiB on llvmpipe) is made
+// (libprobe_render.so, the EGL display, the contexts: ~120 ms and ~70 MiB on llvmpipe) is made
 // on a thread of its own from start(), so the server listens and answers without waiting for
 // it; /healthz says "starting" until it is made, and a preview asked before then waits for it.
 // On demand it is made by the first preview instead.
@@ -48,7 +48,7 @@ class EglPreviewRenderer final : public PreviewRenderer {
     mutable std::mutex mutex_;
     std::condition_variable made_;
     std::unique_ptr<render::Renderer> renderer_;  // set once, under mutex_, then never changed
-    std::thread starter_;                         // makes renderer_ (started by start())
+    std::thread starter_;                         // makes renderer_ (begun by begin())
 };
 
 }  // namespace probe::server
