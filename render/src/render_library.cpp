@@ -4,8 +4,6 @@
 // the build tree it was built in, then by the dynamic loader's own search (LD_LIBRARY_PATH,
 // ld.so.cache). Without the library a renderer is still made: an unavailable one that says
 // why, as when EGL has no display.
-#include "probe/render/renderer.h"
-
 #include <dlfcn.h>
 
 #include <atomic>
@@ -13,6 +11,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "probe/render/renderer.h"
 #include "render_plugin.h"
 
 namespace probe::render {
@@ -108,8 +107,8 @@ class UnavailableRenderer final : public Renderer {
     }
     std::future<RenderResult> render(PreviewRequest) override {
         ++failed_;
-        return ready(RenderResult::failure(RenderStatus::Unavailable,
-                                           "renderer unavailable: " + reason_));
+        return ready(
+            RenderResult::failure(RenderStatus::Unavailable, "renderer unavailable: " + reason_));
     }
 
   private:
@@ -122,7 +121,8 @@ class UnavailableRenderer final : public Renderer {
 std::unique_ptr<Renderer> Renderer::create(const RendererOptions& options) {
     // Disabled on purpose: the library is not even opened (no EGL, no Mesa in the process).
     if (options.platform == EglPlatform::None)
-        return std::make_unique<UnavailableRenderer>("no EGL display: EGL disabled (platform none)");
+        return std::make_unique<UnavailableRenderer>(
+            "no EGL display: EGL disabled (platform none)");
     const Library& lib = library();
     if (!lib.create)
         return std::make_unique<UnavailableRenderer>("cannot load " + std::string(kLibraryName) +

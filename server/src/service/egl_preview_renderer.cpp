@@ -55,7 +55,9 @@ static render::RendererOptions rendererOptions(int threads, bool enabled) {
 }
 
 EglPreviewRenderer::EglPreviewRenderer(int threads, Start when)
-    : threads_(threads), when_(when), environments_(std::make_unique<render::EnvironmentCache>(16)) {
+    : threads_(threads),
+      when_(when),
+      environments_(std::make_unique<render::EnvironmentCache>(16)) {
     // Disabled: an unavailable renderer at once, which loads nothing.
     if (when == Start::Never) renderer_ = render::Renderer::create(rendererOptions(threads, false));
 }
