@@ -54,13 +54,44 @@ static render::RendererOptions rendererOptions(int threads, bool enabled) {
     return o;
 }
 
-EglPreviewRenderer::EglPreviewRenderer(int threads, bool enabled)
-    : renderer_(render::Renderer::create(rendererOptions(threads, enabled))),
-      environments_(std::make_unique<render::EnvironmentCache>(16)) {}
+EglPreviewRenderer::EglPreviewRenderer(int threads, Start when)
+    : threads_(threads),
+      when_(when),
+      environments_(std::make_unique<render::EnvironmentCache>(16)) {
+    // Disabled: an unavailable renderer at once, which loads nothing.
+    if (when == Start::Never) renderer_ = render::Renderer::create(rendererOptions(threads, false));
+}
 
-EglPreviewRenderer::~EglPreviewRenderer() = default;
+EglPreviewRenderer::~EglPreviewRenderer() {
+    if (starter_.joinable()) starter_.join();
+}
+
+void EglPreviewRenderer::start() {
+    if (when_ == Start::AfterListening) begin();
+}
+
+void EglPreviewRenderer::begin() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (renderer_ || starter_.joinable()) return;  // made, or being made
+    starter_ = std::thread([this] {
+        std::unique_ptr<render::Renderer> made =
+            render::Renderer::create(rendererOptions(threads_, true));
+        std::lock_guard<std::mutex> done(mutex_);
+        renderer_ = std::move(made);
+        made_.notify_all();
+    });
+}
+
+render::Renderer& EglPreviewRenderer::waitForRenderer() {
+    begin();  // on demand, or a preview before start(): made now
+    std::unique_lock<std::mutex> lock(mutex_);
+    made_.wait(lock, [this] { return renderer_ != nullptr; });
+    return *renderer_;
+}
 
 std::string EglPreviewRenderer::status() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!renderer_) return starter_.joinable() ? "starting" : "on demand: not started";
     return renderer_->available() ? "ok" : "unavailable: " + renderer_->unavailableReason();
 }
 
@@ -77,9 +108,10 @@ std::string EglPreviewRenderer::renderPng(const PreviewRequest& in) {
         throw Error(ErrorKind::Internal, "internal",
                     "preview options not made by this renderer's parseOptions");
     const PreviewParams& params = options->params();
-    if (!renderer_->available())
+    Renderer& renderer = waitForRenderer();
+    if (!renderer.available())
         throw ServiceError(ServiceErrorKind::Unavailable, "renderer_unavailable",
-                           "no EGL device for previews: " + renderer_->unavailableReason() +
+                           "no EGL device for previews: " + renderer.unavailableReason() +
                                " (coefficients still work)");
     const Layout layout = in.probe.layout.layout;
     const Frame frame = in.probe.frame;
@@ -92,7 +124,7 @@ std::string EglPreviewRenderer::renderPng(const PreviewRequest& in) {
     // The matrices, and for exposure=auto the EV that brings them (normalised or not) to the
     // target grey: makePreviewRequest takes both from the ProbeResult.
     const RenderResult r =
-        renderer_->renderNow(makePreviewRequest(in.probe, params, environment, key));
+        renderer.renderNow(makePreviewRequest(in.probe, params, environment, key));
     switch (r.status) {
         case RenderStatus::Ok:
             return std::string(r.png.begin(), r.png.end());
