@@ -1,15 +1,14 @@
-// Streaming: a probe file projected while OpenImageIO decodes it, a band of scanlines (or one
-// row of tiles) at a time, so memory stays bounded whatever the image size (the layout's
-// tables, one band, the error model's small copy): an 8192 x 4096 float equirect needs
-// ~40 MiB instead of the 400 MiB of its decoded pixels. Results are bit-identical to
-// analyzeProbe on the same bytes (same chunks of rows, same box filter).
-// Not for: six face files or raw .float; the caller
-// decodes those whole. For local files (probe-sh): a Radiance, OpenEXR or PFM file is read into
-// memory and analysed as an upload (analyzeProbe: our readers by row blocks, no float image;
-// those they leave stream from memory), so OpenImageIO is not loaded for them; any other file
-// is opened by name by OpenImageIO (loaded on first use), so the in-memory decoder's own header
-// checks (decode.cpp: format sniffing) are not repeated; the header limits (pixels, decoded
-// bytes) are.
+// Probe files analysed by name. Every analysis is streamed (analyzeProbe too: one driver reads
+// any reader's row blocks, core/src/block_analysis.h), so memory stays bounded whatever the
+// image size (the layout's tables, a block per thread, the error model's small copy; sun=1 adds
+// a float per texel): an 8192 x 4096 float equirect needs ~40 MiB instead of the 400 MiB of its
+// decoded pixels. What this header adds is the file: a Radiance, OpenEXR or PFM file is read
+// into memory and analysed as an upload, so OpenImageIO is not loaded for it; any other file is
+// opened by name by OpenImageIO (loaded on first use) and read in bands, so that its bytes are
+// not held either. The in-memory decoder's own header checks (decode.cpp: format sniffing) are
+// then not repeated; the header limits (pixels, decoded bytes) are. Results are bit-identical
+// to analyzeProbe on the same bytes. Not for six face files or raw .float (analyzeFaces,
+// analyzeProbe).
 #pragma once
 
 #include <cstdint>
@@ -28,11 +27,11 @@ struct StreamOptions {
 // Throws Error as analyzeProbe (decode.h, chooseLayout): Undecodable (also when OpenImageIO
 // is needed and cannot be loaded), TooLarge, Unusable.
 ProbeResult analyzeProbeFile(const std::string& path, const StreamOptions& options);
-// The same from bytes in memory (an upload), with decode.cpp's checks in front of
-// OpenImageIO (format by magic bytes, the OpenEXR header walk): the decoded float image is
-// never held whole. analyzeProbe uses it for images of kStreamingTexels or more.
+// The same from bytes in memory, always by OpenImageIO, with decode.cpp's checks in front of it
+// (format by magic bytes, the OpenEXR header walk).
 ProbeResult analyzeProbeBytes(std::span<const std::uint8_t> bytes, const StreamOptions& options);
 
+// The size from which probe-sh opens a file by name rather than reading its bytes.
 constexpr std::uint64_t kStreamingTexels = std::uint64_t(1) << 24;
 // The projection alone (order options.probe.order), for benchmarks: always OpenImageIO's
 // streaming by name, whatever the format.
