@@ -7,9 +7,11 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <list>
+#include <map>
 #include <mutex>
 #include <numbers>
 #include <thread>
+#include <tuple>
 
 #include "quadrature.h"
 #include "texel_basis.h"
@@ -434,7 +436,9 @@ void clearTables() {
 
 // ---------------------------------------------------------------- basis transforms
 
-std::vector<double> basisTransform(const AxisMap& P, int order) {
+namespace {
+
+std::vector<double> computeBasisTransform(const AxisMap& P, int order) {
     const int K = coefficientCount(order);
     // Gauss-Legendre in z (8 nodes: exact to degree 15) times 16 uniform phi nodes: exact for
     // the products of two harmonics of degree <= 4 each.
@@ -463,6 +467,24 @@ std::vector<double> basisTransform(const AxisMap& P, int order) {
                 v = 0.0;
         }
     return T;
+}
+
+}  // namespace
+
+// Every projection of a cube layout or an equirect asks for the same few transforms (an axis
+// map per face, per order): each is computed once per process (48 axis maps x 5 orders at most).
+std::vector<double> basisTransform(const AxisMap& P, int order) {
+    using Key = std::tuple<std::array<int, 3>, std::array<double, 3>, int>;
+    static std::mutex mutex;
+    static std::map<Key, std::vector<double>> cache;
+    const Key key{P.from, P.sign, order};
+    {
+        std::lock_guard lock(mutex);
+        if (auto it = cache.find(key); it != cache.end()) return it->second;
+    }
+    std::vector<double> T = computeBasisTransform(P, order);
+    std::lock_guard lock(mutex);
+    return cache.emplace(key, std::move(T)).first->second;
 }
 
 // Each group: the mirror sign of every set (bit 0 of its index: mirrored in x, bit 1: in y)
