@@ -26,6 +26,7 @@ add_library(probe_core
   src/window.cpp
   src/stream.cpp
   src/probe.cpp
+  src/derive.cpp
   src/exposure.cpp
   src/quadrature.cpp
   src/texel_basis.cpp
