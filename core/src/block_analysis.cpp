@@ -121,7 +121,8 @@ Consumers consumersFor(Layout layout, int w, int h, int rows, int workers,
         c.copy = std::make_unique<BoxFilterStream>(layout, w, h, c.factor);
     }
     if (options.sun || options.autoModel)
-        c.scan = std::make_unique<LuminanceScanner>(layout, w, h, rows, workers);
+        c.scan = std::make_unique<LuminanceScanner>(
+            layout, w, h, rows, workers, std::int64_t(w) * h <= kSunPlaneTexels);
     if (options.autoModel) c.reference = std::make_unique<ReferenceBlocks>(layout, w, h, workers);
     return c;
 }
@@ -209,7 +210,20 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
     // A copy of factor 1 is the image itself (boxDownsample's, which the sun's reference uses).
     if (c.copy && c.factor == 1 && (options.sun || options.autoModel)) coarse = again.image();
     const double errorMs = msSince(t0) + copyCpu * share;
+    const auto ts = Clock::now();
+    if (c.scan && c.scan->needsSecondPass()) {
+        // A large image: the values of the median's bucket from the rows read again.
+        forEachBlock(blocks, threads, [&](int b, int worker, RowScratch& s) {
+            const int y0 = b * rows, n = std::min(rows, h - y0);
+            float* rgb = s.rows(std::size_t(w) * std::size_t(n) * 3);
+            source.rows(worker, y0, n, rgb, s);
+            PixelCounts ignored;  // counted in the first pass
+            applySourceRules(source, rgb, y0, n, options.decode, ignored);
+            c.scan->collect(y0, n, rgb);
+        });
+    }
     const LuminanceScan scan = c.scan ? c.scan->finish() : LuminanceScan{};
+    const double scanMs = msSince(ts);
 
     if (options.autoModel) {
         const IrradianceReference reference(std::move(*c.reference), again);
@@ -221,7 +235,7 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
                 return one;
             },
             reference);
-        r.timings.deriveMs += errorMs;
+        r.timings.deriveMs += errorMs + scanMs;
         return r;
     }
     ProbeResult r = deriveFromProjection(projection, choice, w, h, options, counts, timings,
@@ -231,7 +245,7 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
         r.sun = sunOf(projection, options.order, r, layout, scan, coarse, again, w, h);
         r.timings.deriveMs += msSince(t1);
     }
-    r.timings.deriveMs += errorMs;
+    r.timings.deriveMs += errorMs + scanMs;
     return r;
 }
 

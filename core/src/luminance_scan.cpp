@@ -33,7 +33,9 @@ struct LuminanceScanner::State {
     int faceSize = 0;                // cross: texels see a direction by their face cell
     std::vector<std::uint8_t> cells;  // cross: whether each face cell sees a direction
     int cellsAcross = 0;
+    bool keep = true;     // the luminances kept in `plane` (else a second pass brings the bucket's)
     PooledScratch plane;  // block b's luminances from b * blockRows * width
+    std::vector<std::vector<float>> bucketValues;  // the second pass's, per block
     std::vector<std::int64_t> counts;  // per block
     struct Peak {
         std::int64_t index = -1;
@@ -41,6 +43,22 @@ struct LuminanceScanner::State {
     };
     std::vector<Peak> peaks;  // per block
     std::vector<std::vector<std::uint32_t>> histograms;  // per worker
+    // The median's bucket and the count of values in the buckets below it (selectBucket).
+    std::int64_t n = -1;
+    std::size_t bucket = 0;
+    std::uint64_t below = 0;
+
+    void selectBucket() {
+        if (n >= 0) return;
+        n = 0;
+        for (std::int64_t c : counts) n += c;
+        if (n == 0) return;
+        std::vector<std::uint64_t> buckets(std::size_t(1) << kBucketBits, 0);
+        for (const std::vector<std::uint32_t>& h : histograms)
+            for (std::size_t i = 0; i < h.size(); ++i) buckets[i >> kLaneBits] += h[i];
+        const std::uint64_t rank = std::uint64_t(n) / 2;
+        while (below + buckets[bucket] <= rank) below += buckets[bucket++];
+    }
 
     // The texels of row y that see a direction: runs [begin, end) of columns, in order.
     void seeingRuns(int y, std::vector<std::pair<int, int>>& runs) const {
@@ -67,9 +85,10 @@ struct LuminanceScanner::State {
 };
 
 LuminanceScanner::LuminanceScanner(Layout layout, int width, int height, int blockRows,
-                                   int workers)
+                                   int workers, bool keepValues)
     : state_(std::make_unique<State>()) {
     State& s = *state_;
+    s.keep = keepValues;
     s.layout = layout == Layout::Faces ? Layout::Strip : layout;
     s.width = width;
     s.height = height;
@@ -87,7 +106,7 @@ LuminanceScanner::LuminanceScanner(Layout layout, int width, int height, int blo
                                   cy * s.faceSize + s.faceSize / 2)
                         .solidAngle > 0;
     }
-    s.plane->rows(std::size_t(width) * std::size_t(height));  // written before read
+    if (s.keep) s.plane->rows(std::size_t(width) * std::size_t(height));  // written before read
     const int blocks = (height + blockRows - 1) / blockRows;
     s.counts.assign(std::size_t(blocks), 0);
     s.peaks.assign(std::size_t(blocks), {});
@@ -102,7 +121,7 @@ void LuminanceScanner::addBlock(int y0, int count, const float* rgb, int worker)
     std::vector<std::uint32_t>& histogram = s.histograms[std::size_t(worker)];
     if (histogram.empty()) histogram.assign(std::size_t(kLanes) << kBucketBits, 0);
     std::uint32_t* counts = histogram.data();
-    float* out = s.plane->rows(0) + std::size_t(y0) * std::size_t(s.width);
+    float* out = s.keep ? s.plane->rows(0) + std::size_t(y0) * std::size_t(s.width) : nullptr;
     std::int64_t n = 0;
     State::Peak peak;
     std::vector<std::pair<int, int>> runs;
@@ -118,7 +137,8 @@ void LuminanceScanner::addBlock(int y0, int count, const float* rgb, int worker)
             for (int x = begin; x < end; ++x) {
                 const double l = texelLuminance(row + 3 * std::size_t(x));
                 const float f = float(l);
-                out[n++] = f;
+                if (out) out[n] = f;
+                ++n;
                 ++counts[((orderKey(f) >> (32 - kBucketBits)) << kLaneBits) | (x & (kLanes - 1))];
                 largest = l > largest ? l : largest;
             }
@@ -134,34 +154,52 @@ void LuminanceScanner::addBlock(int y0, int count, const float* rgb, int worker)
     s.peaks[block] = peak;
 }
 
+bool LuminanceScanner::needsSecondPass() {
+    State& s = *state_;
+    s.selectBucket();
+    if (s.keep || s.n == 0) return false;
+    s.bucketValues.assign(s.counts.size(), {});
+    return true;
+}
+
+void LuminanceScanner::collect(int y0, int count, const float* rgb) {
+    State& s = *state_;
+    std::vector<float>& values = s.bucketValues[std::size_t(y0 / s.blockRows)];
+    std::vector<std::pair<int, int>> runs;
+    for (int y = y0; y < y0 + count; ++y) {
+        const float* row = rgb + std::size_t(y - y0) * std::size_t(s.width) * 3;
+        s.seeingRuns(y, runs);
+        for (const std::pair<int, int>& run : runs)
+            for (int x = run.first; x < run.second; ++x) {
+                const float f = float(texelLuminance(row + 3 * std::size_t(x)));
+                if ((orderKey(f) >> (32 - kBucketBits)) == s.bucket) values.push_back(f);
+            }
+    }
+}
+
 LuminanceScan LuminanceScanner::finish() {
     State& s = *state_;
+    s.selectBucket();
     LuminanceScan out;
-    std::int64_t n = 0;
-    for (std::size_t b = 0; b < s.peaks.size(); ++b) {
-        const State::Peak& p = s.peaks[b];
+    for (const State::Peak& p : s.peaks)
         if (p.index >= 0 && (out.peak < 0 || p.luminance > out.peakLuminance))
             out.peak = p.index, out.peakLuminance = p.luminance;
-        n += s.counts[b];
-    }
-    if (n == 0) return out;
+    if (s.n == 0) return out;
     // The element of rank n / 2: its bucket from the histograms, then its rank among the
     // bucket's values (the same value std::nth_element finds over all of them).
-    std::vector<std::uint64_t> buckets(std::size_t(1) << kBucketBits, 0);
-    for (const std::vector<std::uint32_t>& h : s.histograms)
-        for (std::size_t i = 0; i < h.size(); ++i) buckets[i >> kLaneBits] += h[i];
-    const std::uint64_t rank = std::uint64_t(n) / 2;
-    std::uint64_t below = 0;
-    std::size_t bucket = 0;
-    while (below + buckets[bucket] <= rank) below += buckets[bucket++];
     std::vector<float> inBucket;
-    inBucket.reserve(std::size_t(buckets[bucket]));
-    for (std::size_t b = 0; b < s.counts.size(); ++b) {
-        const float* values = s.plane->rows(0) + b * std::size_t(s.blockRows) * std::size_t(s.width);
-        for (std::int64_t i = 0; i < s.counts[b]; ++i)
-            if ((orderKey(values[i]) >> (32 - kBucketBits)) == bucket) inBucket.push_back(values[i]);
+    if (s.keep) {
+        for (std::size_t b = 0; b < s.counts.size(); ++b) {
+            const float* values =
+                s.plane->rows(0) + b * std::size_t(s.blockRows) * std::size_t(s.width);
+            for (std::int64_t i = 0; i < s.counts[b]; ++i)
+                if ((orderKey(values[i]) >> (32 - kBucketBits)) == s.bucket)
+                    inBucket.push_back(values[i]);
+        }
+    } else {
+        for (const std::vector<float>& v : s.bucketValues) inBucket.insert(inBucket.end(), v.begin(), v.end());
     }
-    const auto mid = inBucket.begin() + std::ptrdiff_t(rank - below);
+    const auto mid = inBucket.begin() + std::ptrdiff_t(std::uint64_t(s.n) / 2 - s.below);
     std::nth_element(inBucket.begin(), mid, inBucket.end());
     out.medianLuminance = *mid;
     return out;

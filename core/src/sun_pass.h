@@ -37,21 +37,31 @@ struct LuminanceScan {
 };
 
 // The luminance scan fed by blocks of rows from several threads at once (any order, each row
-// once). Memory: a float per texel (a third of the decoded image, from the scratch pool) and a
-// 256 KiB histogram per worker; the median is then found among the values of the histogram's
-// one bucket that holds it.
+// once). The median is found among the values of the one histogram bucket that holds it
+// (2^14 buckets, 256 KiB of counts per worker). keepValues: a float per texel is kept (a third
+// of the decoded image, from the scratch pool) and the bucket's values come from it; else, for
+// bounded memory, a second pass over the rows brings them (needsSecondPass, collect).
 class LuminanceScanner {
   public:
     // Blocks start at multiples of blockRows (the last may be shorter).
-    LuminanceScanner(Layout layout, int width, int height, int blockRows, int workers);
+    LuminanceScanner(Layout layout, int width, int height, int blockRows, int workers,
+                     bool keepValues = true);
     ~LuminanceScanner();
     void addBlock(int y0, int count, const float* rgb, int worker);
+    // After the first pass: whether the rows must be given again to collect (each block once,
+    // from any thread) before finish.
+    bool needsSecondPass();
+    void collect(int y0, int count, const float* rgb);
     LuminanceScan finish();
 
   private:
     struct State;
     std::unique_ptr<State> state_;
 };
+
+// Images of more texels than this scan the rows twice for the sun's median instead of keeping a
+// float per texel (16 MiB at this size).
+constexpr std::int64_t kSunPlaneTexels = std::int64_t(1) << 22;
 
 // extractSun with the scan done and `coarse` the error model's box-filtered copy of the probe
 // (BoxFilterStream at referenceFactor).

@@ -103,6 +103,14 @@ TEST(LuminanceScan, PeakAndMedianAreThoseOfEveryTexel) {
                 for (int y0 = ((s.h - 1) / blockRows) * blockRows, b = 0; y0 >= 0; y0 -= blockRows, ++b)
                     scanner.addBlock(y0, std::min(blockRows, s.h - y0), im.row(y0), b % workers);
                 const detail::LuminanceScan got = scanner.finish();
+                // The same without the values kept: the median's bucket from a second pass.
+                detail::LuminanceScanner twice(s.layout, s.w, s.h, blockRows, workers, false);
+                for (int y0 = 0, b = 0; y0 < s.h; y0 += blockRows, ++b)
+                    twice.addBlock(y0, std::min(blockRows, s.h - y0), im.row(y0), b % workers);
+                ASSERT_TRUE(twice.needsSecondPass());
+                for (int y0 = ((s.h - 1) / blockRows) * blockRows; y0 >= 0; y0 -= blockRows)
+                    twice.collect(y0, std::min(blockRows, s.h - y0), im.row(y0));
+                const detail::LuminanceScan again = twice.finish();
                 const std::string what = std::string(layoutName(s.layout)) + " " +
                                          std::to_string(s.w) + "x" + std::to_string(s.h) +
                                          " seed " + std::to_string(seed) + " block rows " +
@@ -110,6 +118,8 @@ TEST(LuminanceScan, PeakAndMedianAreThoseOfEveryTexel) {
                 EXPECT_EQ(got.peak, want.peak) << what;
                 EXPECT_EQ(got.peakLuminance, want.peakLuminance) << what;
                 EXPECT_EQ(got.medianLuminance, double(want.median)) << what;
+                EXPECT_EQ(again.peak, want.peak) << what << ", two passes";
+                EXPECT_EQ(again.medianLuminance, double(want.median)) << what << ", two passes";
             }
         }
     }
@@ -205,6 +215,32 @@ TEST(Pipeline, SunFromEveryReaderIsTheDecodedImagesExtraction) {
                 }
             }
         }
+    }
+}
+
+// Above kSunPlaneTexels the median's values come from a second pass over the rows (bounded
+// memory): the same extraction as the decoded image's.
+TEST(Pipeline, SunOfALargeImageReadsItsRowsTwice) {
+    const int h = 1456, w = 2 * h;  // 4.24 M texels
+    ASSERT_GT(std::int64_t(w) * h, detail::kSunPlaneTexels);
+    Image im(w, h);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> sky(0.5f, 1.5f);
+    for (float& v : im.rgb) v = sky(rng);
+    for (int y = 400; y < 404; ++y)
+        for (int x = 900; x < 904; ++x) {
+            float* t = im.texel(x, y);
+            t[0] = t[1] = t[2] = 2e5f;
+        }
+    const Bytes bytes = pfmBytes(im);
+    for (int threads : {1, 2}) {
+        ProbeOptions o;
+        o.frame = Frame::Paper;
+        o.sun = true;
+        o.decode.threads = threads;
+        const ProbeResult r = analyzeProbe(bytes, o);
+        expectSunOfImage(r, im, Layout::Equirect, "4k, threads " + std::to_string(threads));
+        EXPECT_TRUE(r.sun->sun.has_value()) << r.sun->reason;
     }
 }
 
