@@ -187,18 +187,22 @@ LuminanceScan LuminanceScanner::finish() {
     if (s.n == 0) return out;
     // The element of rank n / 2: its bucket from the histograms, then its rank among the
     // bucket's values (the same value std::nth_element finds over all of them).
-    std::vector<float> inBucket;
     if (s.keep) {
-        for (std::size_t b = 0; b < s.counts.size(); ++b) {
+        // The kept values of the bucket, block by block on every worker (a thread pays from
+        // 128k values, as in the projection).
+        s.bucketValues.assign(s.counts.size(), {});
+        const int blocks = int(s.counts.size());
+        const int threads = s.n >= (1 << 17) ? std::min(int(s.histograms.size()), blocks) : 1;
+        forEachBlock(blocks, threads, [&](int b, int, RowScratch&) {
             const float* values =
-                s.plane->rows(0) + b * std::size_t(s.blockRows) * std::size_t(s.width);
-            for (std::int64_t i = 0; i < s.counts[b]; ++i)
-                if ((orderKey(values[i]) >> (32 - kBucketBits)) == s.bucket)
-                    inBucket.push_back(values[i]);
-        }
-    } else {
-        for (const std::vector<float>& v : s.bucketValues) inBucket.insert(inBucket.end(), v.begin(), v.end());
+                s.plane->rows(0) + std::size_t(b) * std::size_t(s.blockRows) * std::size_t(s.width);
+            std::vector<float>& found = s.bucketValues[std::size_t(b)];
+            for (std::int64_t i = 0; i < s.counts[std::size_t(b)]; ++i)
+                if ((orderKey(values[i]) >> (32 - kBucketBits)) == s.bucket) found.push_back(values[i]);
+        });
     }
+    std::vector<float> inBucket;
+    for (const std::vector<float>& v : s.bucketValues) inBucket.insert(inBucket.end(), v.begin(), v.end());
     const auto mid = inBucket.begin() + std::ptrdiff_t(std::uint64_t(s.n) / 2 - s.below);
     std::nth_element(inBucket.begin(), mid, inBucket.end());
     out.medianLuminance = *mid;
