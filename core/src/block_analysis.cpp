@@ -58,8 +58,9 @@ class SourceRows final : public TexelRows {
         auto it = blocks_.find(b);
         if (it == blocks_.end()) {
             const int y0 = b * blockRows_, n = std::min(blockRows_, source_.height - y0);
-            PooledScratch block;
-            float* rgb = block->rows(std::size_t(source_.width) * std::size_t(n) * 3);
+            const std::size_t floats = std::size_t(source_.width) * std::size_t(n) * 3;
+            PooledScratch block(floats);
+            float* rgb = block->rows(floats);
             source_.rows(0, y0, n, rgb, *scratch_);
             PixelCounts ignored;  // counted in the first pass
             applySourceRules(source_, rgb, y0, n, options_, ignored);

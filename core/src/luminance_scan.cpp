@@ -15,9 +15,9 @@ namespace {
 // Buckets by the top 14 bits of a float's order key (sign, exponent, 5 bits of mantissa: a
 // bucket spans 1/32 of an octave).
 constexpr int kBucketBits = 14;
-// Each bucket counted in 4 lanes by column, so that neighbouring texels of one bucket (a sky)
+// Each bucket counted in 2 lanes by column, so that neighbouring texels of one bucket (a sky)
 // do not wait on each other's increments.
-constexpr int kLaneBits = 2, kLanes = 1 << kLaneBits;
+constexpr int kLaneBits = 1, kLanes = 1 << kLaneBits;
 
 // The float's bits turned so that unsigned order is the order of the values.
 std::uint32_t orderKey(float f) {
@@ -42,7 +42,7 @@ struct LuminanceScanner::State {
         double luminance = 0.0;
     };
     std::vector<Peak> peaks;  // per block
-    std::vector<std::vector<std::uint32_t>> histograms;  // per worker
+    std::vector<PooledScratch> histograms;  // per worker: its `counts`
     // The median's bucket and the count of values in the buckets below it (selectBucket).
     std::int64_t n = -1;
     std::size_t bucket = 0;
@@ -54,8 +54,8 @@ struct LuminanceScanner::State {
         for (std::int64_t c : counts) n += c;
         if (n == 0) return;
         std::vector<std::uint64_t> buckets(std::size_t(1) << kBucketBits, 0);
-        for (const std::vector<std::uint32_t>& h : histograms)
-            for (std::size_t i = 0; i < h.size(); ++i) buckets[i >> kLaneBits] += h[i];
+        for (PooledScratch& h : histograms)
+            for (std::size_t i = 0; i < h->counts.size(); ++i) buckets[i >> kLaneBits] += h->counts[i];
         const std::uint64_t rank = std::uint64_t(n) / 2;
         while (below + buckets[bucket] <= rank) below += buckets[bucket++];
     }
@@ -106,11 +106,16 @@ LuminanceScanner::LuminanceScanner(Layout layout, int width, int height, int blo
                                   cy * s.faceSize + s.faceSize / 2)
                         .solidAngle > 0;
     }
-    if (s.keep) s.plane->rows(std::size_t(width) * std::size_t(height));  // written before read
+    if (s.keep) {
+        const std::size_t texels = std::size_t(width) * std::size_t(height);
+        s.plane = PooledScratch(texels);
+        s.plane->rows(texels);  // written before read
+    }
     const int blocks = (height + blockRows - 1) / blockRows;
     s.counts.assign(std::size_t(blocks), 0);
     s.peaks.assign(std::size_t(blocks), {});
     s.histograms.resize(std::size_t(std::max(workers, 1)));
+    for (PooledScratch& h : s.histograms) h->counts.clear();  // filled on the worker's first block
 }
 
 LuminanceScanner::~LuminanceScanner() = default;
@@ -118,7 +123,7 @@ LuminanceScanner::~LuminanceScanner() = default;
 void LuminanceScanner::addBlock(int y0, int count, const float* rgb, int worker) {
     State& s = *state_;
     const std::size_t block = std::size_t(y0 / s.blockRows);
-    std::vector<std::uint32_t>& histogram = s.histograms[std::size_t(worker)];
+    std::vector<std::uint32_t>& histogram = s.histograms[std::size_t(worker)]->counts;
     if (histogram.empty()) histogram.assign(std::size_t(kLanes) << kBucketBits, 0);
     std::uint32_t* counts = histogram.data();
     float* out = s.keep ? s.plane->rows(0) + std::size_t(y0) * std::size_t(s.width) : nullptr;

@@ -19,15 +19,26 @@ constexpr std::size_t kPoolMaxBytes = std::size_t(8) << 20;
 
 class ScratchPool {
   public:
-    std::unique_ptr<RowScratch> take() {
+    // The smallest buffer that holds `floats` (none: the largest, which then grows), so that
+    // a request's buffers of different sizes find their like again and fault in no new pages.
+    std::unique_ptr<RowScratch> take(std::size_t floats) {
         std::lock_guard lock(mutex_);
         if (free_.empty()) return std::make_unique<RowScratch>();
-        auto s = std::move(free_.back());
-        free_.pop_back();
+        std::size_t best = 0;
+        for (std::size_t i = 1; i < free_.size(); ++i) {
+            const std::size_t c = free_[i]->capacity(), b = free_[best]->capacity();
+            const bool fits = c >= floats, bestFits = b >= floats;
+            if ((fits && (!bestFits || c < b)) || (!fits && !bestFits && c > b)) best = i;
+        }
+        auto s = std::move(free_[best]);
+        free_.erase(free_.begin() + std::ptrdiff_t(best));
         return s;
     }
     void give(std::unique_ptr<RowScratch> s) {
-        if (s->capacity() * sizeof(float) + s->bytes.capacity() > kPoolMaxBytes) return;
+        if (s->capacity() * sizeof(float) + s->bytes.capacity() +
+                s->counts.capacity() * sizeof(std::uint32_t) >
+            kPoolMaxBytes)
+            return;
         std::lock_guard lock(mutex_);
         if (free_.size() < kPoolKeep) free_.push_back(std::move(s));
     }
@@ -52,7 +63,7 @@ float* RowScratch::rows(std::size_t floats) {
     return rows_.get();
 }
 
-PooledScratch::PooledScratch() : scratch_(pool().take()) {}
+PooledScratch::PooledScratch(std::size_t floats) : scratch_(pool().take(floats)) {}
 PooledScratch::~PooledScratch() {
     if (scratch_) pool().give(std::move(scratch_));
 }
@@ -78,7 +89,7 @@ void forEachBlock(int blocks, int threads,
     std::exception_ptr error;
     std::mutex errorMutex;
     auto worker = [&](int index) {
-        std::unique_ptr<RowScratch> scratch = pool().take();
+        std::unique_ptr<RowScratch> scratch = pool().take(0);
         try {
             for (int b = next++; b < blocks && !failed; b = next++) work(b, index, *scratch);
         } catch (...) {

@@ -16,6 +16,7 @@ class RowScratch {
   public:
     float* rows(std::size_t floats);
     std::vector<std::uint8_t> bytes;  // a decoder's own scratch (Radiance: channel planes)
+    std::vector<std::uint32_t> counts;  // a histogram's (the sun's luminance scan)
     std::size_t capacity() const { return capacity_; }
 
   private:
@@ -27,7 +28,8 @@ class RowScratch {
 // given back when it goes.
 class PooledScratch {
   public:
-    PooledScratch();
+    // One that holds `floats` rows floats without growing, when the pool has one.
+    explicit PooledScratch(std::size_t floats = 0);
     ~PooledScratch();
     PooledScratch(PooledScratch&&) noexcept;
     PooledScratch& operator=(PooledScratch&&) noexcept;

@@ -38,7 +38,7 @@ struct LuminanceScan {
 
 // The luminance scan fed by blocks of rows from several threads at once (any order, each row
 // once). The median is found among the values of the one histogram bucket that holds it
-// (2^14 buckets, 256 KiB of counts per worker). keepValues: a float per texel is kept (a third
+// (2^14 buckets, 128 KiB of counts per worker, pooled). keepValues: a float per texel is kept (a third
 // of the decoded image, from the scratch pool) and the bucket's values come from it; else, for
 // bounded memory, a second pass over the rows brings them (needsSecondPass, collect).
 class LuminanceScanner {
