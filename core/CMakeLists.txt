@@ -32,6 +32,7 @@ add_library(probe_core
   src/texel_basis.cpp
   src/pfm.cpp
   src/oiio_library.cpp
+  src/plugin_library.cpp
 )
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/resample.cpp)
   target_sources(probe_core PRIVATE src/resample.cpp)
