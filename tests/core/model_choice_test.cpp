@@ -81,13 +81,13 @@ ProbeResult fixedRequest(const Image& image, ProbeOptions o, const ModelCandidat
 }
 
 TEST(IrradianceReference, WithinTheBoundOfTheFullResolutionBruteForceOnSyntheticProbes) {
-    struct Case {
+    struct Shape {
         Layout layout;
         int w, h;
     };
-    for (const Case c : {Case{Layout::Equirect, 512, 256}, Case{Layout::Angular, 256, 256},
-                         Case{Layout::MirrorBall, 301, 301}, Case{Layout::Equirect, 300, 150},
-                         Case{Layout::Strip, 384, 64}, Case{Layout::Cross, 256, 192}}) {
+    for (const Shape c : {Shape{Layout::Equirect, 512, 256}, Shape{Layout::Angular, 256, 256},
+                         Shape{Layout::MirrorBall, 301, 301}, Shape{Layout::Equirect, 300, 150},
+                         Shape{Layout::Strip, 384, 64}, Shape{Layout::Cross, 256, 192}}) {
         const Image sky = probe_test::renderSky(c.layout, c.w, c.h);
         const Image sunny = skyAndSun(c.layout, c.w, c.h);
         const double skyErr = referenceAgainstBruteForce(sky, c.layout, 256);
