@@ -5,6 +5,7 @@
 #include <bit>
 #include <condition_variable>
 #include <cstring>
+#include <exception>
 #include <functional>
 #include <mutex>
 #include <numeric>
@@ -78,19 +79,17 @@ struct OiioReader {
     std::mutex mutex;
     std::condition_variable turn;
     int nextRow = 0;
-    bool failed = false;
+    std::exception_ptr failure;  // the first read's error: every waiting worker throws it too
     std::vector<float> grey;
 
     void read(int y0, int count, float* rgb) {
         std::unique_lock lock(mutex);
-        turn.wait(lock, [&] { return failed || y0 <= nextRow; });
-        if (failed)
-            throw Error(ErrorKind::Unusable, "corrupt_image",
-                        "the image could not be decoded (truncated or corrupt)");
+        turn.wait(lock, [&] { return failure || y0 <= nextRow; });
+        if (failure) std::rethrow_exception(failure);
         try {
             readLocked(y0, count, rgb);
         } catch (...) {
-            failed = true;
+            failure = std::current_exception();
             turn.notify_all();
             throw;
         }

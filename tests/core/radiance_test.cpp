@@ -179,6 +179,23 @@ TEST(Radiance, EveryProbeFileAnalysesToTheSameNumbersForEveryThreadCount) {
     }
 }
 
+// A file with a corrupt scanline that our reader hands on (found by fuzz-decode): OpenImageIO
+// reads it band after band on every worker in turn, and whichever worker meets the bad band,
+// every thread count refuses it with OpenImageIO's own words (never a waiting worker's).
+TEST(Radiance, ACorruptFileIsRefusedWithOpenImageIOsWordsOnEveryThreadCount) {
+    const Bytes b =
+        probe_test::readFileBytes(std::string(PROBE_SOURCE_DIR) + "/tests/fixtures/corrupt_scanline_284.hdr");
+    ASSERT_FALSE(b.empty());
+    const probe_test::Outcome want = decodeWith(b, reader(probe::RadianceReader::OpenImageIO, 1));
+    ASSERT_FALSE(want.ok);
+    EXPECT_NE(want.message.find("bad scanline"), std::string::npos) << want.message;
+    for (int round = 0; round < 20; ++round)
+        for (int threads : {1, 2, 3})
+            for (probe::RadianceReader r : {probe::RadianceReader::Fast, probe::RadianceReader::OpenImageIO})
+                probe_test::expectSameOutcome(decodeWith(b, reader(r, threads)), want,
+                                              "threads " + std::to_string(threads));
+}
+
 // ---- Each scanline kind ----
 
 TEST(Radiance, RunLengthEncodedScanlinesAreOursAndAgree) {
