@@ -44,9 +44,11 @@ math(EXPR _last_shard "${_core_shards} - 1")
 # of every texel (pure arithmetic on vectors, 5-10x slower there: ~7 of script/test's minutes)
 # are left to the Release run; the projection code they check runs under the sanitizers in the
 # other projection cases (single texels, tiny and odd images, every layout against the oracle).
+# The corrupt file's 120 decodes through OpenImageIO (a race between threads, which the
+# sanitizers do not look for: 28 s there, 1 s here) are left to the Release run as well.
 set(_core_filter "")
 if(PROBE_SANITIZER_SUBSET)
-  set(_core_filter ";GTEST_FILTER=-TexelIntegral.*:Projection.FastPathEqualsTheOracleAtTinyAndOddSizes:ProjectionTables.PoleRowsCubeSeamsAndDiscRims:PaperTable.GraceAngularMapAgreesWithTheCubeAndTheTable")
+  set(_core_filter ";GTEST_FILTER=-TexelIntegral.*:Projection.FastPathEqualsTheOracleAtTinyAndOddSizes:ProjectionTables.PoleRowsCubeSeamsAndDiscRims:PaperTable.GraceAngularMapAgreesWithTheCubeAndTheTable:Radiance.ACorruptFileIsRefusedWithOpenImageIOsWordsOnEveryThreadCount")
 endif()
 foreach(shard RANGE ${_last_shard})
   math(EXPR _n "${shard} + 1")
