@@ -117,7 +117,8 @@ std::vector<OptionSet> optionSets() {
     add("auto", [](ProbeOptions& o) { o.autoModel = true; });
     add("auto-0.2", [](ProbeOptions& o) { o.autoModel = true, o.maxError = 0.2; });
     add("double", [](ProbeOptions& o) { o.precision = probe::SumPrecision::Double; });
-    add("sun-double", [](ProbeOptions& o) { o.sun = true, o.precision = probe::SumPrecision::Double; });
+    add("sun-double",
+        [](ProbeOptions& o) { o.sun = true, o.precision = probe::SumPrecision::Double; });
     add("no-error-model", [](ProbeOptions& o) { o.errorModel = false; });
     add("sun-no-error-model", [](ProbeOptions& o) { o.sun = true, o.errorModel = false; });
     add("frame-rotate-window", [](ProbeOptions& o) {
@@ -162,13 +163,11 @@ std::vector<Synthetic> synthetic() {
         Layout layout;
         int w, h;
     };
-    const Shape shapes[] = {{"equirect256", Layout::Equirect, 256, 128},
-                            {"equirect64", Layout::Equirect, 64, 32},
-                            {"angular128", Layout::Angular, 128, 128},
-                            {"mirrorball96", Layout::MirrorBall, 96, 96},
-                            {"cross192", Layout::Cross, 192, 144},
-                            {"strip96", Layout::Strip, 96, 16},
-                            {"equirect-odd", Layout::Equirect, 202, 101}};
+    const Shape shapes[] = {
+        {"equirect256", Layout::Equirect, 256, 128}, {"equirect64", Layout::Equirect, 64, 32},
+        {"angular128", Layout::Angular, 128, 128},   {"mirrorball96", Layout::MirrorBall, 96, 96},
+        {"cross192", Layout::Cross, 192, 144},       {"strip96", Layout::Strip, 96, 16},
+        {"equirect-odd", Layout::Equirect, 202, 101}};
     std::vector<Synthetic> out;
     for (const Shape& s : shapes) {
         Image im = probe_test::renderSky(s.layout, s.w, s.h);
@@ -233,7 +232,8 @@ int main(int argc, char** argv) {
         for (const OptionSet& set : sets) {
             ProbeOptions o = set.options;
             if (f.extension() == ".float") o.decode.raw = probe::RawFloat::BigEndian;
-            emit(f.filename().string() + " " + set.name, [&] { return probe::analyzeProbe(bytes, o); });
+            emit(f.filename().string() + " " + set.name,
+                 [&] { return probe::analyzeProbe(bytes, o); });
         }
     }
     for (const Synthetic& s : synthetic())

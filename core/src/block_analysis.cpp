@@ -8,10 +8,10 @@
 #include <numeric>
 #include <vector>
 
-#include "image_input.h"
-#include "probe/error_model.h"
-#include "probe/elapsed.h"
 #include "derived_reports.h"
+#include "image_input.h"
+#include "probe/elapsed.h"
+#include "probe/error_model.h"
 #include "reference_blocks.h"
 #include "sun_pass.h"
 
@@ -44,7 +44,6 @@ void add(PixelCounts& sum, const PixelCounts& c) {
     sum.negative += c.negative;
     sum.nonfinite += c.nonfinite;
 }
-
 
 // The rows of a source decoded again on demand, a block at a time, with the pixel rules
 // (the sun's second pass: the rows around the peak; the model choice's cut blocks).
@@ -122,8 +121,8 @@ Consumers consumersFor(Layout layout, int w, int h, int rows, int workers,
         c.copy = std::make_unique<BoxFilterStream>(layout, w, h, c.factor);
     }
     if (options.sun || options.autoModel)
-        c.scan = std::make_unique<LuminanceScanner>(
-            layout, w, h, rows, workers, std::int64_t(w) * h <= kSunPlaneTexels);
+        c.scan = std::make_unique<LuminanceScanner>(layout, w, h, rows, workers,
+                                                    std::int64_t(w) * h <= kSunPlaneTexels);
     if (options.autoModel) c.reference = std::make_unique<ReferenceBlocks>(layout, w, h, workers);
     return c;
 }
@@ -229,7 +228,8 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
     if (options.autoModel) {
         const IrradianceReference reference(std::move(*c.reference), again);
         ProbeResult r = chooseModelOf(
-            projection, options, [&](const Projection& p, const ProbeOptions& o) {
+            projection, options,
+            [&](const Projection& p, const ProbeOptions& o) {
                 ProbeResult one = deriveFromProjection(p, choice, w, h, o, counts, timings,
                                                        [&] { return errors; });
                 if (o.sun) one.sun = sunOf(p, o.order, one, layout, scan, coarse, again, w, h);

@@ -58,8 +58,8 @@ ProjectOptions projectOptionsFor(const ProbeOptions& options) {
     return p;
 }
 
-ProbeResult deriveFromProjection(const Projection& p, LayoutChoice choice, int width,
-                                 int height, const ProbeOptions& options, const PixelCounts& counts,
+ProbeResult deriveFromProjection(const Projection& p, LayoutChoice choice, int width, int height,
+                                 const ProbeOptions& options, const PixelCounts& counts,
                                  Timings timings,
                                  const std::function<IrradianceErrorReport()>& errorModel) {
     const auto t0 = Clock::now();

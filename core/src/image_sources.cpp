@@ -75,7 +75,7 @@ struct OiioReader {
     std::unique_ptr<OiioImage> input;
     std::function<std::unique_ptr<OiioImage>()> reopen;
     int position = 0;  // the row after the last one read
-    int colour = 3;  // RGB, or grey (with or without alpha) copied to the three channels
+    int colour = 3;    // RGB, or grey (with or without alpha) copied to the three channels
     std::mutex mutex;
     std::condition_variable turn;
     int nextRow = 0;
@@ -110,7 +110,8 @@ struct OiioReader {
                             why.substr(0, std::min<std::size_t>(why.size(), 200)));
         }
         if (colour == 1)
-            for (std::size_t i = 0; i < texels; ++i) rgb[i * 3] = rgb[i * 3 + 1] = rgb[i * 3 + 2] = grey[i];
+            for (std::size_t i = 0; i < texels; ++i)
+                rgb[i * 3] = rgb[i * 3 + 1] = rgb[i * 3 + 2] = grey[i];
     }
 };
 
@@ -152,7 +153,8 @@ RowBlockSource oiioSource(std::unique_ptr<OiioImage> input,
 RowBlockSource openOiioSource(std::span<const std::uint8_t> bytes, const DecodeLimits& limits) {
     OpenedImage opened = openImage(bytes, limits);
     return oiioSource(
-        std::move(opened.input), [bytes, limits] { return openImage(bytes, limits).input; }, limits);
+        std::move(opened.input), [bytes, limits] { return openImage(bytes, limits).input; },
+        limits);
 }
 
 RowBlockSource openSource(std::span<const std::uint8_t> bytes, const DecodeOptions& options) {
@@ -174,7 +176,8 @@ RowBlockSource imageSource(const Image& image) {
     s.finiteNonNegative = true;  // taken as they are: no rules run
     const Image* im = &image;
     s.rows = [im](int, int y0, int count, float* rgb, RowScratch&) {
-        std::memcpy(rgb, im->row(y0), sizeof(float) * 3 * std::size_t(im->width) * std::size_t(count));
+        std::memcpy(rgb, im->row(y0),
+                    sizeof(float) * 3 * std::size_t(im->width) * std::size_t(count));
     };
     return s;
 }
@@ -210,8 +213,8 @@ RowBlockSource facesSource(std::array<RowBlockSource, 6> faces) {
         for (std::size_t f = 0; f < 6; ++f) {
             st->faces[f].rows(worker, y0, count, buffer.data(), scratch);
             for (int j = 0; j < count; ++j)
-                std::memcpy(rgb + (std::size_t(j) * 6 + f) * row, buffer.data() + std::size_t(j) * row,
-                            sizeof(float) * row);
+                std::memcpy(rgb + (std::size_t(j) * 6 + f) * row,
+                            buffer.data() + std::size_t(j) * row, sizeof(float) * row);
         }
     };
     // Each face's rules on its part of every row (its own sRGB flag, its own fast path).

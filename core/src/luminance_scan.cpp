@@ -30,18 +30,18 @@ std::uint32_t orderKey(float f) {
 struct LuminanceScanner::State {
     Layout layout;
     int width, height, blockRows;
-    int faceSize = 0;                // cross: texels see a direction by their face cell
+    int faceSize = 0;                 // cross: texels see a direction by their face cell
     std::vector<std::uint8_t> cells;  // cross: whether each face cell sees a direction
     int cellsAcross = 0;
     bool keep = true;     // the luminances kept in `plane` (else a second pass brings the bucket's)
     PooledScratch plane;  // block b's luminances from b * blockRows * width
     std::vector<std::vector<float>> bucketValues;  // the second pass's, per block
-    std::vector<std::int64_t> counts;  // per block
+    std::vector<std::int64_t> counts;              // per block
     struct Peak {
         std::int64_t index = -1;
         double luminance = 0.0;
     };
-    std::vector<Peak> peaks;  // per block
+    std::vector<Peak> peaks;                // per block
     std::vector<PooledScratch> histograms;  // per worker: its `counts`
     // The median's bucket and the count of values in the buckets below it (selectBucket).
     std::int64_t n = -1;
@@ -55,7 +55,8 @@ struct LuminanceScanner::State {
         if (n == 0) return;
         std::vector<std::uint64_t> buckets(std::size_t(1) << kBucketBits, 0);
         for (PooledScratch& h : histograms)
-            for (std::size_t i = 0; i < h->counts.size(); ++i) buckets[i >> kLaneBits] += h->counts[i];
+            for (std::size_t i = 0; i < h->counts.size(); ++i)
+                buckets[i >> kLaneBits] += h->counts[i];
         const std::uint64_t rank = std::uint64_t(n) / 2;
         while (below + buckets[bucket] <= rank) below += buckets[bucket++];
     }
@@ -84,8 +85,8 @@ struct LuminanceScanner::State {
     }
 };
 
-LuminanceScanner::LuminanceScanner(Layout layout, int width, int height, int blockRows,
-                                   int workers, bool keepValues)
+LuminanceScanner::LuminanceScanner(Layout layout, int width, int height, int blockRows, int workers,
+                                   bool keepValues)
     : state_(std::make_unique<State>()) {
     State& s = *state_;
     s.keep = keepValues;
@@ -203,11 +204,13 @@ LuminanceScan LuminanceScanner::finish() {
                 s.plane->rows(0) + std::size_t(b) * std::size_t(s.blockRows) * std::size_t(s.width);
             std::vector<float>& found = s.bucketValues[std::size_t(b)];
             for (std::int64_t i = 0; i < s.counts[std::size_t(b)]; ++i)
-                if ((orderKey(values[i]) >> (32 - kBucketBits)) == s.bucket) found.push_back(values[i]);
+                if ((orderKey(values[i]) >> (32 - kBucketBits)) == s.bucket)
+                    found.push_back(values[i]);
         });
     }
     std::vector<float> inBucket;
-    for (const std::vector<float>& v : s.bucketValues) inBucket.insert(inBucket.end(), v.begin(), v.end());
+    for (const std::vector<float>& v : s.bucketValues)
+        inBucket.insert(inBucket.end(), v.begin(), v.end());
     const auto mid = inBucket.begin() + std::ptrdiff_t(std::uint64_t(s.n) / 2 - s.below);
     std::nth_element(inBucket.begin(), mid, inBucket.end());
     out.medianLuminance = *mid;

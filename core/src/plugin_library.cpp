@@ -20,8 +20,7 @@ std::string executableDir() {
 std::vector<std::string> candidates(const PluginSpec& spec) {
     if (const char* forced = std::getenv(spec.environment); forced && *forced) return {forced};
     std::vector<std::string> out;
-    if (const std::string dir = executableDir(); !dir.empty())
-        out.push_back(dir + "/" + spec.name);
+    if (const std::string dir = executableDir(); !dir.empty()) out.push_back(dir + "/" + spec.name);
     if (spec.buildPath) out.emplace_back(spec.buildPath);
     out.emplace_back(spec.name);
     return out;

@@ -17,7 +17,9 @@
 namespace probe::detail {
 
 // Rec. 709 luminance of an RGB texel, in double.
-inline double texelLuminance(const float* t) { return 0.2126 * t[0] + 0.7152 * t[1] + 0.0722 * t[2]; }
+inline double texelLuminance(const float* t) {
+    return 0.2126 * t[0] + 0.7152 * t[1] + 0.0722 * t[2];
+}
 
 // Whether texel (px, py) of a disc layout (angular, mirror ball) of this width has its centre
 // inside the disc.
@@ -38,9 +40,9 @@ struct LuminanceScan {
 
 // The luminance scan fed by blocks of rows from several threads at once (any order, each row
 // once). The median is found among the values of the one histogram bucket that holds it
-// (2^14 buckets, 128 KiB of counts per worker, pooled). keepValues: a float per texel is kept (a third
-// of the decoded image, from the scratch pool) and the bucket's values come from it; else, for
-// bounded memory, a second pass over the rows brings them (needsSecondPass, collect).
+// (2^14 buckets, 128 KiB of counts per worker, pooled). keepValues: a float per texel is kept (a
+// third of the decoded image, from the scratch pool) and the bucket's values come from it; else,
+// for bounded memory, a second pass over the rows brings them (needsSecondPass, collect).
 class LuminanceScanner {
   public:
     // Blocks start at multiples of blockRows (the last may be shorter).

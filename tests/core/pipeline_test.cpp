@@ -61,7 +61,8 @@ DirectScan directScan(const Image& image, Layout layout) {
             const float* t = image.texel(x, y);
             const double l = 0.2126 * t[0] + 0.7152 * t[1] + 0.0722 * t[2];
             lums.push_back(float(l));
-            if (s.peak < 0 || l > s.peakLuminance) s.peak = std::int64_t(y) * image.width + x, s.peakLuminance = l;
+            if (s.peak < 0 || l > s.peakLuminance)
+                s.peak = std::int64_t(y) * image.width + x, s.peakLuminance = l;
         }
     std::sort(lums.begin(), lums.end());
     s.median = lums[lums.size() / 2];
@@ -100,7 +101,8 @@ TEST(LuminanceScan, PeakAndMedianAreThoseOfEveryTexel) {
                 const int workers = 3;
                 detail::LuminanceScanner scanner(s.layout, s.w, s.h, blockRows, workers);
                 // Blocks from the last to the first, on rotating workers.
-                for (int y0 = ((s.h - 1) / blockRows) * blockRows, b = 0; y0 >= 0; y0 -= blockRows, ++b)
+                for (int y0 = ((s.h - 1) / blockRows) * blockRows, b = 0; y0 >= 0;
+                     y0 -= blockRows, ++b)
                     scanner.addBlock(y0, std::min(blockRows, s.h - y0), im.row(y0), b % workers);
                 const detail::LuminanceScan got = scanner.finish();
                 // The same without the values kept: the median's bucket from a second pass.
@@ -128,7 +130,8 @@ TEST(LuminanceScan, PeakAndMedianAreThoseOfEveryTexel) {
 // ---------------------------------------------------------------- sun=1 and model=auto
 
 Bytes pfmBytes(const Image& im) {
-    const std::string head = "PF\n" + std::to_string(im.width) + " " + std::to_string(im.height) + "\n-1.0\n";
+    const std::string head =
+        "PF\n" + std::to_string(im.width) + " " + std::to_string(im.height) + "\n-1.0\n";
     Bytes out(head.begin(), head.end());
     for (int y = im.height - 1; y >= 0; --y) {
         const auto* p = reinterpret_cast<const std::uint8_t*>(im.row(y));
@@ -138,8 +141,8 @@ Bytes pfmBytes(const Image& im) {
 }
 
 Bytes oiioBytes(const Image& im, const std::string& name, OIIO::TypeDesc type) {
-    const std::filesystem::path path =
-        std::filesystem::temp_directory_path() / ("pipeline_test_" + std::to_string(::getpid()) + name);
+    const std::filesystem::path path = std::filesystem::temp_directory_path() /
+                                       ("pipeline_test_" + std::to_string(::getpid()) + name);
     auto out = OIIO::ImageOutput::create(path.string());
     EXPECT_TRUE(out) << name;
     if (!out) return {};
@@ -155,12 +158,14 @@ Bytes oiioBytes(const Image& im, const std::string& name, OIIO::TypeDesc type) {
 void expectSameSh(const RadianceSH& a, const RadianceSH& b, const std::string& what) {
     ASSERT_EQ(a.L.size(), b.L.size()) << what;
     for (std::size_t k = 0; k < a.L.size(); ++k)
-        for (int c = 0; c < 3; ++c) EXPECT_EQ(a.L[k][c], b.L[k][c]) << what << " k " << k << " c " << c;
+        for (int c = 0; c < 3; ++c)
+            EXPECT_EQ(a.L[k][c], b.L[k][c]) << what << " k " << k << " c " << c;
 }
 
 // The sun report of r (paper frame, nothing applied after the projection) against extractSun
 // on the whole decoded image.
-void expectSunOfImage(const ProbeResult& r, const Image& image, Layout layout, const std::string& what) {
+void expectSunOfImage(const ProbeResult& r, const Image& image, Layout layout,
+                      const std::string& what) {
     ASSERT_TRUE(r.sun.has_value()) << what;
     const SunExtraction e = extractSun(image, layout, r.radiance);
     EXPECT_EQ(r.sun->reason, e.reason) << what;
@@ -263,7 +268,8 @@ TEST(Pipeline, ModelChoiceErrorIsThatOfTheWholeImagesReference) {
             o.decode.threads = threads;
             const ProbeResult r = analyzeProbe(e.bytes, o);
             ASSERT_TRUE(r.model.has_value()) << e.name;
-            EXPECT_EQ(r.model->candidates[1].error.worst, want.worst) << e.name << ", threads " << threads;
+            EXPECT_EQ(r.model->candidates[1].error.worst, want.worst)
+                << e.name << ", threads " << threads;
             EXPECT_EQ(r.model->candidates[1].error.byChannel, want.byChannel) << e.name;
         }
     }

@@ -18,9 +18,9 @@ struct PluginLibrary {
 };
 
 struct PluginSpec {
-    const char* name;         // "libprobe_oiio.so"
-    const char* environment;  // "PROBE_OIIO_LIBRARY"
-    const char* buildPath;    // the build tree's copy, or null
+    const char* name;           // "libprobe_oiio.so"
+    const char* environment;    // "PROBE_OIIO_LIBRARY"
+    const char* buildPath;      // the build tree's copy, or null
     const char* versionSymbol;  // int (*)(): must return `version`
     int version;
     std::vector<const char*> symbols;  // the entry points it must export
