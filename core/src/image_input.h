@@ -1,5 +1,5 @@
-// Internal to core: the pieces of decoding that the whole-image decoder (decode.cpp) and the
-// streaming decoder (stream.cpp) share, so that both apply the same checks and pixel rules.
+// Internal to core: the pieces of decoding that every reader's source (image_sources.cpp),
+// decode.cpp and stream.cpp share, so that all apply the same checks and pixel rules.
 #pragma once
 
 #include <cstdint>

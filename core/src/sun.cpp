@@ -56,7 +56,7 @@ class Texels {
         return it->second;
     }
 
-    // Whether the texel sees a direction: cheap tests for the whole-image scans.
+    // Whether the texel sees a direction (as the luminance scan counts texels: sun_pass.h).
     bool sees(int px, int py) {
         if (layout_ == Layout::Equirect || layout_ == Layout::Strip) return true;
         if (isDiscLayout(layout_)) return detail::insideDisc(width_, px, py);
