@@ -21,6 +21,7 @@ add_library(probe_core
   src/openexr.cpp
   src/openexr_blocks.cpp
   src/projection_tables.cpp
+  src/table_cache.cpp
   src/error_model.cpp
   src/model_choice.cpp
   src/window.cpp

@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <vector>
 
 #include "derived_reports.h"
@@ -24,6 +25,12 @@ void applySourceRules(const RowBlockSource& source, float* rgb, int y0, int coun
     else if (!source.finiteNonNegative)
         applyPixelRules(rgb, std::size_t(source.width) * std::size_t(count), source.srgb, options,
                         counts);
+}
+
+void decodeRows(const RowBlockSource& source, int worker, int y0, int count, float* rgb,
+                RowScratch& scratch, const DecodeOptions& options, PixelCounts& counts) {
+    source.rows(worker, y0, count, rgb, scratch);
+    applySourceRules(source, rgb, y0, count, options, counts);
 }
 
 namespace {
@@ -60,9 +67,9 @@ class SourceRows final : public TexelRows {
             const std::size_t floats = std::size_t(source_.width) * std::size_t(n) * 3;
             PooledScratch block(floats);
             float* rgb = block->rows(floats);
-            source_.rows(0, y0, n, rgb, *scratch_);
-            PixelCounts ignored;  // counted in the first pass
-            applySourceRules(source_, rgb, y0, n, options_, ignored);
+            if (!scratch_) scratch_.emplace();  // the decoder's, taken when first needed
+            PixelCounts ignored;               // counted in the first pass
+            decodeRows(source_, 0, y0, n, rgb, **scratch_, options_, ignored);
             it = blocks_.emplace(b, std::move(block)).first;
         }
         return it->second->rows(0) +
@@ -81,7 +88,7 @@ class SourceRows final : public TexelRows {
     const RowBlockSource& source_;
     int blockRows_;
     const DecodeOptions& options_;
-    PooledScratch scratch_;
+    std::optional<PooledScratch> scratch_;
     std::map<int, PooledScratch> blocks_;
 };
 
@@ -162,8 +169,7 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
         BlockWork& bw = work[std::size_t(b)];
         auto t = Clock::now();
         float* rgb = s.rows(std::size_t(w) * std::size_t(n) * 3);
-        source.rows(worker, y0, n, rgb, s);
-        applySourceRules(source, rgb, y0, n, options.decode, bw.counts);
+        decodeRows(source, worker, y0, n, rgb, s, options.decode, bw.counts);
         bw.decodeMs = msSince(t);
         t = Clock::now();
         c.projector.addBlock(y0, n, rgb);
@@ -216,9 +222,8 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
         forEachBlock(blocks, threads, [&](int b, int worker, RowScratch& s) {
             const int y0 = b * rows, n = std::min(rows, h - y0);
             float* rgb = s.rows(std::size_t(w) * std::size_t(n) * 3);
-            source.rows(worker, y0, n, rgb, s);
             PixelCounts ignored;  // counted in the first pass
-            applySourceRules(source, rgb, y0, n, options.decode, ignored);
+            decodeRows(source, worker, y0, n, rgb, s, options.decode, ignored);
             c.scan->collect(y0, n, rgb);
         });
     }
@@ -264,8 +269,7 @@ Decoded decodeBlocks(const RowBlockSource& source, const DecodeOptions& options,
     forEachBlock(blocks, threads, [&](int b, int worker, RowScratch& scratch) {
         const int y0 = b * rows, n = std::min(rows, h - y0);
         float* rgb = out.image.texel(0, y0);
-        source.rows(worker, y0, n, rgb, scratch);
-        applySourceRules(source, rgb, y0, n, options, counts[std::size_t(b)]);
+        decodeRows(source, worker, y0, n, rgb, scratch, options, counts[std::size_t(b)]);
     });
     for (const PixelCounts& c : counts) add(out.counts, c);
     rejectNonFinite(out.counts, out.image.texelCount(), options);

@@ -45,6 +45,9 @@ struct RowBlockSource {
 // The pixel rules of the source on a block it wrote (its own, or applyPixelRules).
 void applySourceRules(const RowBlockSource& source, float* rgb, int y0, int count,
                       const DecodeOptions& options, PixelCounts& counts);
+// Rows y0 .. y0 + count - 1 of the source on `worker`, with its pixel rules counted in `counts`.
+void decodeRows(const RowBlockSource& source, int worker, int y0, int count, float* rgb,
+                RowScratch& scratch, const DecodeOptions& options, PixelCounts& counts);
 
 // analyzeProbe of the source, every option; `faces`: the source is six faces' strip (layout
 // faces). `timings.decodeMs` holds the time spent before (header, scan). Throws what the

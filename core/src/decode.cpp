@@ -406,13 +406,10 @@ ImageHeader readHeader(std::span<const std::uint8_t> bytes, const DecodeOptions&
 }
 
 Decoded decodeImage(std::span<const std::uint8_t> bytes, const DecodeOptions& options) {
-    try {
-        const detail::RowBlockSource source = detail::openSource(bytes, options);
+    return detail::withOpenExrFallback(options, [&](const DecodeOptions& decode) {
+        const detail::RowBlockSource source = detail::openSource(bytes, decode);
         return detail::decodeBlocks(source, options, source.header);
-    } catch (const detail::OpenExrFailure&) {
-        const detail::RowBlockSource source = detail::openOiioSource(bytes, options.limits);
-        return detail::decodeBlocks(source, options, source.header);
-    }
+    });
 }
 
 }  // namespace probe

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <numbers>
 #include <memory>
-#include <mutex>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -15,6 +14,7 @@
 #include "probe/irradiance.h"
 #include "projection_tables.h"
 #include "quadrature.h"
+#include "table_cache.h"
 #include "probe/elapsed.h"
 
 namespace probe {
@@ -74,20 +74,16 @@ const std::vector<glm::dvec3>& errorNormals() {
 // The brute force's geometry of a copy of one layout and size: for each texel that sees a
 // direction (row-major), max(0, n.d) at every normal, so that the sum over texels is a run of
 // multiply-adds across the normals (in the texels' order: the same sums as texel by texel).
-// Made once per layout and size (a few kept, as the projection's tables are).
+// Made once per layout and size (the table cache, table_cache.h).
 struct CopyGeometry {
-    Layout layout;
-    int width, height;
     std::vector<std::uint32_t> texels;  // y * width + x of the texels with a solid angle
     std::vector<double> facing;         // texels.size() x normals
+    std::size_t bytes() const { return texels.size() * 4 + facing.size() * sizeof(double); }
 };
 
 std::shared_ptr<const CopyGeometry> makeCopyGeometry(Layout layout, int w, int h,
                                                      const std::vector<double>& weights) {
     auto g = std::make_shared<CopyGeometry>();
-    g->layout = layout;
-    g->width = w;
-    g->height = h;
     const std::vector<glm::dvec3>& normals = errorNormals();
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
@@ -102,34 +98,21 @@ std::shared_ptr<const CopyGeometry> makeCopyGeometry(Layout layout, int w, int h
     return g;
 }
 
-// The cached geometry of the copy, when its texels with a solid angle are those cached
-// (nullptr otherwise).
-std::shared_ptr<const CopyGeometry> copyGeometry(Layout layout, int w, int h,
-                                                 const std::vector<double>& weights) {
-    static std::mutex mutex;
-    static std::vector<std::shared_ptr<const CopyGeometry>> cache;  // most recent last
-    constexpr std::size_t kKeep = 8;
-    std::shared_ptr<const CopyGeometry> g;
-    {
-        std::lock_guard lock(mutex);
-        for (auto it = cache.begin(); it != cache.end(); ++it)
-            if ((*it)->layout == layout && (*it)->width == w && (*it)->height == h) {
-                g = *it;
-                cache.erase(it);
-                cache.push_back(g);
-                break;
-            }
-    }
-    if (!g) {
-        g = makeCopyGeometry(layout, w, h, weights);
-        std::lock_guard lock(mutex);
-        cache.push_back(g);
-        if (cache.size() > kKeep) cache.erase(cache.begin());
-    }
+// Whether the geometry's texels are those with a solid angle in `weights`.
+bool sameTexels(const CopyGeometry& g, const std::vector<double>& weights) {
     std::size_t seen = 0;
     for (std::size_t i = 0; i < weights.size(); ++i)
-        if (weights[i] > 0 && (seen >= g->texels.size() || g->texels[seen++] != i)) return nullptr;
-    return seen == g->texels.size() ? g : nullptr;
+        if (weights[i] > 0 && (seen >= g.texels.size() || g.texels[seen++] != i)) return false;
+    return seen == g.texels.size();
+}
+
+// The cached geometry of the copy (made anew, not kept, if the cached one's texels differ).
+std::shared_ptr<const CopyGeometry> copyGeometry(Layout layout, int w, int h,
+                                                 const std::vector<double>& weights) {
+    std::shared_ptr<const CopyGeometry> g = detail::cachedTable<CopyGeometry>(
+        {detail::kCopyGeometry + int(layout), w, h, 0, 0, 0},
+        [&] { return makeCopyGeometry(layout, w, h, weights); });
+    return sameTexels(*g, weights) ? g : makeCopyGeometry(layout, w, h, weights);
 }
 
 }  // namespace
@@ -307,8 +290,8 @@ IrradianceErrorReport irradianceErrorsOfCopy(const Image& coarse,
     const auto& normals = errorNormals();
     report.normals = int(normals.size());
     std::vector<double> bf(normals.size(), 0.0);
-    std::shared_ptr<const CopyGeometry> g = copyGeometry(layout, coarse.width, coarse.height, weights);
-    if (!g) g = makeCopyGeometry(layout, coarse.width, coarse.height, weights);  // not as cached
+    const std::shared_ptr<const CopyGeometry> g =
+        copyGeometry(layout, coarse.width, coarse.height, weights);
     const std::size_t N = normals.size();
     for (std::size_t k = 0; k < g->texels.size(); ++k) {
         const std::uint32_t i = g->texels[k];

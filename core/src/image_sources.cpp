@@ -150,6 +150,8 @@ RowBlockSource oiioSource(std::unique_ptr<OiioImage> input,
     return s;
 }
 
+
+// OpenImageIO's reader for the bytes, whatever their format (after our header checks).
 RowBlockSource openOiioSource(std::span<const std::uint8_t> bytes, const DecodeLimits& limits) {
     OpenedImage opened = openImage(bytes, limits);
     return oiioSource(

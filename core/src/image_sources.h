@@ -12,6 +12,7 @@
 
 #include "block_analysis.h"
 #include "oiio_plugin.h"
+#include "openexr.h"
 #include "probe/decode.h"
 
 namespace probe::detail {
@@ -21,11 +22,22 @@ namespace probe::detail {
 // (loaded on first use). Limits are checked from the header, before any pixel. `bytes`
 // outlive the source. Throws Error: Undecodable (also when OpenImageIO is needed and cannot
 // be loaded), TooLarge, Unusable. An OpenEXR source's rows may throw OpenExrFailure (then
-// openOiioSource reads the file).
+// withOpenExrFallback reads the file again).
 RowBlockSource openSource(std::span<const std::uint8_t> bytes, const DecodeOptions& options);
 
-// OpenImageIO's reader for the bytes, whatever their format (after our header checks).
-RowBlockSource openOiioSource(std::span<const std::uint8_t> bytes, const DecodeLimits& limits);
+// use(options); when OpenEXR fails on a file mid-way (OpenExrFailure), use again with the
+// OpenEXR files left to OpenImageIO (options.openexr), which decodes them or refuses them in
+// its own words.
+template <class Use>
+auto withOpenExrFallback(const DecodeOptions& options, Use use) {
+    try {
+        return use(options);
+    } catch (const OpenExrFailure&) {
+        DecodeOptions oiio = options;
+        oiio.openexr = OpenExrReader::OpenImageIO;
+        return use(oiio);
+    }
+}
 
 // An image opened with OpenImageIO, read in bands of `bandRows` scanlines (a tiled file: a row
 // of tiles), in row order whatever the threads (a mutex and a turn per band); `reopen` opens it

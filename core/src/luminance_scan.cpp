@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <optional>
 #include <vector>
 
 #include "probe/layout.h"
@@ -33,8 +34,10 @@ struct LuminanceScanner::State {
     int faceSize = 0;                 // cross: texels see a direction by their face cell
     std::vector<std::uint8_t> cells;  // cross: whether each face cell sees a direction
     int cellsAcross = 0;
-    bool keep = true;     // the luminances kept in `plane` (else a second pass brings the bucket's)
-    PooledScratch plane;  // block b's luminances from b * blockRows * width
+    // The luminances kept, block b's from b * blockRows * width (null: not kept, a second pass
+    // brings the bucket's), in a buffer of the scratch pool.
+    std::optional<PooledScratch> planeBuffer;
+    float* plane = nullptr;
     std::vector<std::vector<float>> bucketValues;  // the second pass's, per block
     std::vector<std::int64_t> counts;              // per block
     struct Peak {
@@ -89,7 +92,6 @@ LuminanceScanner::LuminanceScanner(Layout layout, int width, int height, int blo
                                    bool keepValues)
     : state_(std::make_unique<State>()) {
     State& s = *state_;
-    s.keep = keepValues;
     s.layout = layout == Layout::Faces ? Layout::Strip : layout;
     s.width = width;
     s.height = height;
@@ -107,10 +109,10 @@ LuminanceScanner::LuminanceScanner(Layout layout, int width, int height, int blo
                                   cy * s.faceSize + s.faceSize / 2)
                         .solidAngle > 0;
     }
-    if (s.keep) {
+    if (keepValues) {
         const std::size_t texels = std::size_t(width) * std::size_t(height);
-        s.plane = PooledScratch(texels);
-        s.plane->rows(texels);  // written before read
+        s.planeBuffer.emplace(texels);
+        s.plane = (*s.planeBuffer)->rows(texels);  // written before read
     }
     const int blocks = (height + blockRows - 1) / blockRows;
     s.counts.assign(std::size_t(blocks), 0);
@@ -127,7 +129,7 @@ void LuminanceScanner::addBlock(int y0, int count, const float* rgb, int worker)
     std::vector<std::uint32_t>& histogram = s.histograms[std::size_t(worker)]->counts;
     if (histogram.empty()) histogram.assign(std::size_t(kLanes) << kBucketBits, 0);
     std::uint32_t* counts = histogram.data();
-    float* out = s.keep ? s.plane->rows(0) + std::size_t(y0) * std::size_t(s.width) : nullptr;
+    float* out = s.plane ? s.plane + std::size_t(y0) * std::size_t(s.width) : nullptr;
     std::int64_t n = 0;
     State::Peak peak;
     std::vector<std::pair<int, int>> runs;
@@ -163,7 +165,7 @@ void LuminanceScanner::addBlock(int y0, int count, const float* rgb, int worker)
 bool LuminanceScanner::needsSecondPass() {
     State& s = *state_;
     s.selectBucket();
-    if (s.keep || s.n == 0) return false;
+    if (s.plane || s.n == 0) return false;
     s.bucketValues.assign(s.counts.size(), {});
     return true;
 }
@@ -193,7 +195,7 @@ LuminanceScan LuminanceScanner::finish() {
     if (s.n == 0) return out;
     // The element of rank n / 2: its bucket from the histograms, then its rank among the
     // bucket's values (the same value std::nth_element finds over all of them).
-    if (s.keep) {
+    if (s.plane) {
         // The kept values of the bucket, block by block on every worker (a thread pays from
         // 128k values, as in the projection).
         s.bucketValues.assign(s.counts.size(), {});
@@ -201,7 +203,7 @@ LuminanceScan LuminanceScanner::finish() {
         const int threads = s.n >= (1 << 17) ? std::min(int(s.histograms.size()), blocks) : 1;
         forEachBlock(blocks, threads, [&](int b, int, RowScratch&) {
             const float* values =
-                s.plane->rows(0) + std::size_t(b) * std::size_t(s.blockRows) * std::size_t(s.width);
+                s.plane + std::size_t(b) * std::size_t(s.blockRows) * std::size_t(s.width);
             std::vector<float>& found = s.bucketValues[std::size_t(b)];
             for (std::int64_t i = 0; i < s.counts[std::size_t(b)]; ++i)
                 if ((orderKey(values[i]) >> (32 - kBucketBits)) == s.bucket)

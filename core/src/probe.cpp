@@ -6,9 +6,7 @@
 #include <cstring>
 
 #include "block_analysis.h"
-#include "image_input.h"
 #include "image_sources.h"
-#include "openexr.h"
 #include "probe/elapsed.h"
 #include "probe/error.h"
 
@@ -23,20 +21,16 @@ void checkOrder(int order) {
         throw Error(ErrorKind::BadParameter, "bad_parameter", "order must be 1 or 2");
 }
 
-// The analysis of a source; an OpenEXR file that OpenEXR fails on mid-way is read again by
-// OpenImageIO, which decodes or refuses it with its own words.
+// The analysis of the bytes' source (an OpenEXR file that OpenEXR fails on mid-way: again, by
+// OpenImageIO).
 ProbeResult analyzeBytes(std::span<const std::uint8_t> bytes, const ProbeOptions& options,
                          Clock::time_point t0) {
-    Timings opening;
-    try {
-        const detail::RowBlockSource source = detail::openSource(bytes, options.decode);
+    return detail::withOpenExrFallback(options.decode, [&](const DecodeOptions& decode) {
+        const detail::RowBlockSource source = detail::openSource(bytes, decode);
+        Timings opening;
         opening.decodeMs = msSince(t0);
         return detail::analyzeBlocks(source, options, opening);
-    } catch (const detail::OpenExrFailure&) {
-        const detail::RowBlockSource source = detail::openOiioSource(bytes, options.decode.limits);
-        opening.decodeMs = msSince(t0);
-        return detail::analyzeBlocks(source, options, opening);
-    }
+    });
 }
 
 }  // namespace
@@ -59,25 +53,14 @@ ProbeResult analyzeFaces(const std::array<std::span<const std::uint8_t>, 6>& fac
     checkOrder(options.order);
     const auto t0 = Clock::now();
     // An OpenEXR face that OpenEXR fails on mid-way: every OpenEXR face read by OpenImageIO.
-    const auto analyze = [&](bool oiioForExr) {
+    return detail::withOpenExrFallback(options.decode, [&](const DecodeOptions& decode) {
         std::array<detail::RowBlockSource, 6> sources;
-        for (std::size_t f = 0; f < 6; ++f) {
-            const auto format = detail::sniffFormat(faces[f]);
-            const bool exr = format && format->format == detail::ImageFormat::OpenExr;
-            sources[f] = oiioForExr && exr && options.decode.raw == RawFloat::No
-                             ? detail::openOiioSource(faces[f], options.decode.limits)
-                             : detail::openSource(faces[f], options.decode);
-        }
+        for (std::size_t f = 0; f < 6; ++f) sources[f] = detail::openSource(faces[f], decode);
         const detail::RowBlockSource strip = detail::facesSource(std::move(sources));
         Timings timings;
         timings.decodeMs = msSince(t0);
         return detail::analyzeBlocks(strip, options, timings, true);
-    };
-    try {
-        return analyze(false);
-    } catch (const detail::OpenExrFailure&) {
-        return analyze(true);
-    }
+    });
 }
 
 Image assembleFaces(const std::array<const Image*, 6>& faces) {

@@ -1,12 +1,11 @@
 // Geometry tables of the projection, computed once per (layout, size, solid-angle rule) and
-// kept in a small LRU cache; and the fixed per-band matrices from a local basis to the paper's.
+// kept in the table cache (table_cache.h); and the fixed per-band matrices from a local basis to the paper's.
 #include "projection_tables.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <glm/geometric.hpp>
-#include <list>
 #include <map>
 #include <mutex>
 #include <numbers>
@@ -14,6 +13,7 @@
 #include <tuple>
 
 #include "quadrature.h"
+#include "table_cache.h"
 #include "texel_basis.h"
 
 namespace probe::detail {
@@ -38,56 +38,7 @@ double mirrorSignX(int m) {
 
 double mirrorSignY(int m) { return m < 0 ? -1.0 : 1.0; }
 
-// ---------------------------------------------------------------- cache
-
 namespace {
-
-constexpr std::size_t kCacheBytes = std::size_t(1) << 30;
-constexpr std::size_t kCacheEntries = 12;
-
-struct Key {
-    int kind, a, b, rule, order, precision;
-    bool operator==(const Key&) const = default;
-};
-
-struct Entry {
-    Key key;
-    std::shared_ptr<const void> value;
-    std::size_t bytes;
-};
-
-std::mutex cacheMutex;
-std::list<Entry> cache;  // most recent first
-
-template <class T, class Build>
-std::shared_ptr<const T> cached(Key key, Build build) {
-    {
-        std::lock_guard lock(cacheMutex);
-        for (auto it = cache.begin(); it != cache.end(); ++it) {
-            if (it->key == key) {
-                cache.splice(cache.begin(), cache, it);
-                return std::static_pointer_cast<const T>(cache.front().value);
-            }
-        }
-    }
-    std::shared_ptr<const T> value = build();  // outside the lock; two builders may race
-    std::lock_guard lock(cacheMutex);
-    const std::size_t bytes = value->bytes();
-    cache.push_front({key, value, bytes});
-    std::size_t total = 0, count = 0;
-    for (auto it = cache.begin(); it != cache.end();) {
-        total += it->bytes;
-        ++count;
-        if (it != cache.begin() && (total > kCacheBytes || count > kCacheEntries)) {
-            total -= it->bytes;
-            --count;
-            it = cache.erase(it);
-        } else {
-            ++it;
-        }
-    }
-    return value;
-}
 
 // Q_l^m(z) for m <= l <= order (the recurrence of sh.cpp), into q[pairIndex(l, m)].
 void legendreQ(int order, double z, double* q) {
@@ -418,20 +369,15 @@ std::shared_ptr<const QuadrantTables> buildQuadrant(Layout kind, int side, Solid
 }  // namespace
 
 std::shared_ptr<const EquirectTables> equirectTables(int width, int height, SolidAngleRule rule) {
-    return cached<EquirectTables>({0, width, height, int(rule), 0, 0},
-                                  [&] { return buildEquirect(width, height, rule); });
+    return cachedTable<EquirectTables>({kEquirectTables, width, height, int(rule), 0, 0},
+                                       [&] { return buildEquirect(width, height, rule); });
 }
 
 std::shared_ptr<const QuadrantTables> quadrantTables(Layout kind, int side, SolidAngleRule rule,
                                                      int order, SumPrecision precision) {
-    return cached<QuadrantTables>(
-        {1 + int(kind), side, side, int(rule), order, int(precision)},
+    return cachedTable<QuadrantTables>(
+        {kQuadrantTables + int(kind), side, side, int(rule), order, int(precision)},
         [&] { return buildQuadrant(kind, side, rule, order, precision); });
-}
-
-void clearTables() {
-    std::lock_guard lock(cacheMutex);
-    cache.clear();
 }
 
 // ---------------------------------------------------------------- basis transforms

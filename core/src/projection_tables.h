@@ -69,7 +69,6 @@ std::shared_ptr<const EquirectTables> equirectTables(int width, int height, Soli
 // `order` (-1: solid angles only) in `precision` (Double adds basisDouble).
 std::shared_ptr<const QuadrantTables> quadrantTables(Layout kind, int side, SolidAngleRule rule,
                                                      int order, SumPrecision precision);
-void clearTables();
 
 // A signed axis permutation: paper d[i] = sign[i] * l[from[i]].
 struct AxisMap {

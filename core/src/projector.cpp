@@ -12,6 +12,7 @@
 #include "probe/projection.h"
 #include "probe/sh.h"
 #include "projection_tables.h"
+#include "table_cache.h"
 
 namespace probe {
 

@@ -6,7 +6,6 @@
 #include <cstdint>
 #include <deque>
 #include <memory>
-#include <mutex>
 #include <glm/geometric.hpp>
 #include <numbers>
 #include <unordered_map>
@@ -16,6 +15,7 @@
 #include "probe/error_model.h"
 #include "probe/irradiance.h"
 #include "quadrature.h"
+#include "table_cache.h"
 #include "sun_pass.h"
 
 namespace probe {
@@ -219,33 +219,22 @@ ErrorStat errorStat(const std::vector<double>& model, const std::vector<double>&
 // The reference: brute force over the box-filtered copy, with the replaced texels' sun part
 // moved from their coarse texel's direction to their own.
 // The texel geometry of every texel of an image of this layout and size (row-major), made once
-// per layout and size (a few kept): the reference's coarse copy is of one size per probe size,
-// and a disc texel's exact solid angle is costly.
-std::shared_ptr<const std::vector<TexelGeometry>> imageGeometry(Layout layout, int w, int h) {
-    struct Entry {
-        Layout layout;
-        int w, h;
-        std::shared_ptr<const std::vector<TexelGeometry>> texels;
-    };
-    static std::mutex mutex;
-    static std::vector<Entry> cache;  // most recent last
-    {
-        std::lock_guard lock(mutex);
-        for (auto it = cache.begin(); it != cache.end(); ++it)
-            if (it->layout == layout && it->w == w && it->h == h) {
-                const Entry e = *it;
-                cache.erase(it);
-                cache.push_back(e);
-                return e.texels;
-            }
-    }
-    auto texels = std::make_shared<std::vector<TexelGeometry>>(std::size_t(w) * std::size_t(h));
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) (*texels)[std::size_t(y) * w + x] = texelGeometry(layout, w, h, x, y);
-    std::lock_guard lock(mutex);
-    cache.push_back({layout, w, h, texels});
-    if (cache.size() > 8) cache.erase(cache.begin());
-    return texels;
+// per layout and size (the table cache, table_cache.h): the reference's coarse copy is of one
+// size per probe size, and a disc texel's exact solid angle is costly.
+struct ImageGeometry {
+    std::vector<TexelGeometry> texels;
+    std::size_t bytes() const { return texels.size() * sizeof(TexelGeometry); }
+};
+
+std::shared_ptr<const ImageGeometry> imageGeometry(Layout layout, int w, int h) {
+    return detail::cachedTable<ImageGeometry>({detail::kTexelGeometry + int(layout), w, h, 0, 0, 0}, [&] {
+        auto g = std::make_shared<ImageGeometry>();
+        g->texels.resize(std::size_t(w) * std::size_t(h));
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                g->texels[std::size_t(y) * w + x] = texelGeometry(layout, w, h, x, y);
+        return g;
+    });
 }
 
 std::vector<double> referenceIrradiance(const Image& coarse, Layout layout, int width,
@@ -256,19 +245,20 @@ std::vector<double> referenceIrradiance(const Image& coarse, Layout layout, int 
         glm::dvec3 d;
         double lumOmega;
     };
-    const std::shared_ptr<const std::vector<TexelGeometry>> geometry =
-        imageGeometry(layout, coarse.width, coarse.height);
+    const std::shared_ptr<const ImageGeometry> kept =
+        imageGeometry(layout, coarse.width, coarse.height);  // held: the cache may drop it
+    const std::vector<TexelGeometry>& geometry = kept->texels;
     std::vector<Term> terms;
     for (int y = 0; y < coarse.height; ++y)
         for (int x = 0; x < coarse.width; ++x) {
-            const TexelGeometry& g = (*geometry)[std::size_t(y) * coarse.width + x];
+            const TexelGeometry& g = geometry[std::size_t(y) * coarse.width + x];
             if (g.solidAngle > 0)
                 terms.push_back({g.direction, luminance(coarse.texel(x, y)) * g.solidAngle});
         }
     for (const Replaced& r : replaced) {
         const int cx = int(r.texel % width) / k, cy = int(r.texel / width) / k;
         const double share = luminance(r.delta) * r.solidAngle;
-        terms.push_back({(*geometry)[std::size_t(cy) * coarse.width + cx].direction, -share});
+        terms.push_back({geometry[std::size_t(cy) * coarse.width + cx].direction, -share});
         terms.push_back({r.direction, share});
     }
     std::vector<double> E(normals.size(), 0.0);
