@@ -109,13 +109,11 @@ void writeFileAtomically(const std::string& path, std::string_view bytes) {
 Analysis analyze(const ProbeInput& input, const RequestParams& params) {
     Analysis a;
     const bool faces = input.files.size() == 6;
-    // Large single images: project while decoding by scanlines, memory bounded (stream.h).
-    // sun=1 reads the sun's texels and the sky around them, model=auto also its reference
-    // over every texel: the image stays in memory. Only a regular file is looked at first: a
-    // pipe's header, once read, would be gone.
+    // Large single images are opened by name (stream.h): their bytes are not held either, for
+    // every option (sun=1 and model=auto read the rows they need again from the file). Only a
+    // regular file is looked at first: a pipe's header, once read, would be gone.
     std::error_code ec;
-    if (!faces && !input.fromStdin && !params.probe.sun && !params.probe.autoModel &&
-        std::filesystem::is_regular_file(input.files[0], ec) &&
+    if (!faces && !input.fromStdin && std::filesystem::is_regular_file(input.files[0], ec) &&
         streamingPays(input.files[0], params.probe)) {
         StreamOptions so;
         so.probe = params.probe;

@@ -23,6 +23,7 @@ add_library(probe_core
   src/projection_tables.cpp
   src/table_cache.cpp
   src/error_model.cpp
+  src/row_solid_angles.cpp
   src/model_choice.cpp
   src/window.cpp
   src/stream.cpp

@@ -13,6 +13,7 @@
 #include "probe/error.h"
 #include "probe/irradiance.h"
 #include "projection_tables.h"
+#include "row_solid_angles.h"
 #include "quadrature.h"
 #include "table_cache.h"
 #include "probe/elapsed.h"
@@ -22,49 +23,6 @@ namespace probe {
 using std::numbers::pi;
 
 namespace {
-
-// Exact solid angles of row y (0 where a texel sees nothing), from the projection's tables.
-class RowSolidAngles {
-  public:
-    RowSolidAngles(Layout layout, int w, int h) : layout_(layout), w_(w), h_(h) {
-        if (layout == Layout::Equirect) return;
-        if (isCubeLayout(layout)) {
-            cells_ = detail::cubeCells(layout, w, h);
-            quadrant_ =
-                detail::quadrantTables(Layout::Cross, cells_[0].size, SolidAngleRule::Exact, -1,
-                                       SumPrecision::Float);
-        } else {
-            quadrant_ = detail::quadrantTables(layout, w, SolidAngleRule::Exact, -1, SumPrecision::Float);
-        }
-    }
-
-    void row(int y, double* out) const {
-        if (layout_ == Layout::Equirect) {
-            const double theta = pi * (y + 0.5) / h_;
-            const double omega = (2 * pi / w_) * 2 * std::sin(theta) * std::sin(0.5 * pi / h_);
-            std::fill(out, out + w_, omega);
-            return;
-        }
-        std::fill(out, out + w_, 0.0);
-        const detail::QuadrantTables& q = *quadrant_;
-        auto fill = [&](int x0, int j) {
-            const int b = j < q.half ? q.side - 1 - j - q.half : j - q.half;
-            for (int i = 0; i < q.side; ++i) {
-                const int a = i >= q.half ? i - q.half : q.side - 1 - i - q.half;
-                if (a < q.extent[b]) out[x0 + i] = q.w[std::size_t(b) * q.quadrant + a];
-            }
-        };
-        if (!isCubeLayout(layout_)) return fill(0, y);
-        for (const auto& cell : cells_)
-            if (y >= cell.y0 && y < cell.y0 + cell.size) fill(cell.x0, y - cell.y0);
-    }
-
-  private:
-    Layout layout_;
-    int w_, h_;
-    std::vector<detail::CubeCell> cells_;
-    std::shared_ptr<const detail::QuadrantTables> quadrant_;
-};
 
 const std::vector<glm::dvec3>& errorNormals() {
     static const std::vector<glm::dvec3> normals = detail::fibonacciSphere(64);
@@ -149,7 +107,7 @@ Image downsample(const Image& image, Layout layout, int factor, std::vector<doub
 struct BoxFilterStream::State {
     Layout layout;
     int w, h, factor, cw, ch, next = 0;
-    RowSolidAngles omegas;
+    detail::RowSolidAngles omegas;
     std::vector<double> sum, weight, omega;
     State(Layout l, int width, int height, int k)
         : layout(l),

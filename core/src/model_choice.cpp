@@ -5,12 +5,14 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <numbers>
+#include <optional>
 #include <thread>
 
 #include "probe/error_model.h"
 #include "projection_tables.h"
 #include "quadrature.h"
 #include "reference_blocks.h"
+#include "row_solid_angles.h"
 #include "texel_rows.h"
 
 namespace probe {
@@ -37,14 +39,15 @@ int blockFactor(Layout layout, int w, int h) {
 
 // The geometry of one image row: direction (paper frame) and solid angle of each texel.
 // Equirect rows share one solid angle and their columns' azimuths (cached); disc solid angles
-// come from the projection's exact quadrant tables (texelGeometry integrates each one anew);
-// cube layouts ask texelGeometry.
+// come from the projection's exact quadrant tables (RowSolidAngles: texelGeometry integrates
+// each one anew); cube layouts ask texelGeometry.
 class RowGeometry {
   public:
     RowGeometry(Layout layout, int w, int h) : layout_(layout), w_(w), h_(h), row_(w) {
-        if (isDiscLayout(layout))
-            quadrant_ =
-                detail::quadrantTables(layout, w, SolidAngleRule::Exact, -1, SumPrecision::Float);
+        if (isDiscLayout(layout)) {
+            discAngles_.emplace(layout, w, h);
+            omega_.resize(std::size_t(w));
+        }
         if (layout != Layout::Equirect) return;
         for (int x = 0; x < w; ++x) {
             const double phi = 2 * pi * (x + 0.5) / w - pi;
@@ -54,7 +57,7 @@ class RowGeometry {
     }
 
     const std::vector<TexelGeometry>& row(int y) {
-        if (quadrant_) return discRow(y);
+        if (discAngles_) return discRow(y);
         if (layout_ != Layout::Equirect) {
             for (int x = 0; x < w_; ++x) row_[x] = texelGeometry(layout_, w_, h_, x, y);
             return row_;
@@ -67,17 +70,11 @@ class RowGeometry {
     }
 
   private:
-    // The quadrant tables hold one quarter of the disc: row b, column a from the centre.
     const std::vector<TexelGeometry>& discRow(int y) {
-        const detail::QuadrantTables& q = *quadrant_;
-        const int b = y < q.half ? q.side - 1 - y - q.half : y - q.half;
-        for (int x = 0; x < w_; ++x) {
-            const int a = x >= q.half ? x - q.half : q.side - 1 - x - q.half;
-            const double omega =
-                a < q.extent[b] ? double(q.w[std::size_t(b) * q.quadrant + a]) : 0.0;
-            row_[x] = omega > 0 ? TexelGeometry{texelDirection(layout_, w_, w_, x, y), omega}
-                                : TexelGeometry{};
-        }
+        discAngles_->row(y, omega_.data());
+        for (int x = 0; x < w_; ++x)
+            row_[x] = omega_[x] > 0 ? TexelGeometry{texelDirection(layout_, w_, w_, x, y), omega_[x]}
+                                    : TexelGeometry{};
         return row_;
     }
 
@@ -85,7 +82,8 @@ class RowGeometry {
     int w_, h_;
     std::vector<TexelGeometry> row_;
     std::vector<double> cosPhi_, sinPhi_;
-    std::shared_ptr<const detail::QuadrantTables> quadrant_;
+    std::optional<detail::RowSolidAngles> discAngles_;
+    std::vector<double> omega_;  // a disc row's solid angles
 };
 
 // A block's sums per channel: V_c = sum L_c omega d, S_c = sum L_c omega, A_c = sum |L_c| omega.

@@ -22,9 +22,9 @@ struct TableKey {
 
 enum TableKind : int {
     kEquirectTables = 0,
-    kQuadrantTables = 1,     // + the layout
-    kCopyGeometry = 100,     // + the layout
-    kTexelGeometry = 200,    // + the layout
+    kQuadrantTables = 1,   // + the layout
+    kCopyGeometry = 100,   // + the layout
+    kTexelGeometry = 200,  // + the layout
 };
 
 // The table of `key`, or nullptr; a found one becomes the most recent.
