@@ -5,7 +5,9 @@
 // which clamps every channel to MAX_HDRI_VALUE (4096) before summing. For six faces, the faces
 // are read by HDRTools.RGBE_ReadPixels and given to the same projection as cube data (what
 // ConvertCubeMapTextureToSphericalPolynomial does with a cube texture's pixels).
+import { spawnSync } from 'node:child_process';
 import fs from 'node:fs';
+import { fileURLToPath } from 'node:url';
 import { performance } from 'node:perf_hooks';
 import { HDRTools } from '@babylonjs/core/Misc/HighDynamicRange/hdr.js';
 import { CubeMapToSphericalPolynomialTools } from '@babylonjs/core/Misc/HighDynamicRange/cubemapToSphericalPolynomial.js';
@@ -27,7 +29,8 @@ function readFaces(buffers) {
   return cube;
 }
 
-function once(buffers, clamp) {
+// One computation from the files' bytes: { e2e, proj (ms), polynomial, cube (its size) }.
+export function babylonOnce(buffers, clamp) {
   CubeMapToSphericalPolynomialTools.MAX_HDRI_VALUE = clamp;
   const t0 = performance.now();
   const cube = buffers.length === 6
@@ -44,12 +47,33 @@ function once(buffers, clamp) {
 // Infinity for "clamp raised"). One warm-up run, then `runs`.
 export function runBabylon(paths, clamp, runs) {
   const buffers = paths.map((p) => fs.readFileSync(p));
-  let last = once(buffers, clamp);
+  let last = babylonOnce(buffers, clamp);
   const e2e = [], proj = [];
   for (let i = 0; i < runs; ++i) {
-    last = once(buffers, clamp);
+    last = babylonOnce(buffers, clamp);
     e2e.push(last.e2e);
     proj.push(last.proj);
+  }
+  return { e2e, proj, polynomial: last.polynomial, cube: last.cube };
+}
+
+// The same as a new Node.js process per run (babylon_process.mjs), timed from spawn to exit as
+// probe-sh is: what a user who runs Babylon from a script waits for. One warm-up run (the file
+// cache), then `runs`.
+export function runBabylonProcess(paths, runs) {
+  const script = fileURLToPath(new URL('./babylon_process.mjs', import.meta.url));
+  const once = () => {
+    const r = spawnSync(process.execPath, [script, ...paths], { encoding: 'utf8', maxBuffer: 64 << 20 });
+    if (r.status !== 0) throw new Error(`babylon_process.mjs exited ${r.status}: ${(r.stderr || '').trim()}`);
+    return JSON.parse(r.stdout);
+  };
+  let last = once();
+  const e2e = [], proj = [];
+  for (let i = 0; i < runs; ++i) {
+    const t0 = performance.now();
+    last = once();
+    e2e.push(performance.now() - t0);
+    proj.push(last.proj_ms);
   }
   return { e2e, proj, polynomial: last.polynomial, cube: last.cube };
 }

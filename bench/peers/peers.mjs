@@ -7,7 +7,7 @@ import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { ThreePeer } from './three_peer.mjs';
-import { BABYLON_DEFAULT_CLAMP, runBabylon, babylonVersion } from './babylon_peer.mjs';
+import { BABYLON_DEFAULT_CLAMP, runBabylon, runBabylonProcess, babylonVersion } from './babylon_peer.mjs';
 import { babylonToPaper, relativeError, threeToPaper } from './sh_frames.mjs';
 import { makeProbes, reference, runLibrary, runProbeSh } from './ours.mjs';
 import { markdown, median, svg, TOOLS } from './report.mjs';
@@ -102,6 +102,12 @@ async function measure(c, tools, runs) {
       shape: clamp === BABYLON_DEFAULT_CLAMP ? 'circle' : 'square', notes: `cube ${t.cube}`,
     }));
   }
+  {
+    const t = runBabylonProcess(c.paths, runs);
+    rows.push(row('babylon', 'new process per run (default clamp)', c, t, babylonToPaper(t.polynomial, c.layout), ref, {
+      shape: 'circle', notes: `cube ${t.cube}; node start, import, read, compute, print`,
+    }));
+  }
   const lib = runLibrary(tools.peersBench, c.paths, runs);
   rows.push(row('seed', 'our decoder + trig loop, 1 thread', c, lib.seed, lib.seed.L, ref));
   for (const variant of ['default', 'double']) {
@@ -119,8 +125,17 @@ function ratio(a, b) {
   return a / b >= 10 ? (a / b).toFixed(0) : (a / b).toFixed(1);
 }
 
+// Whether a row is timed as a whole new process per run (probe-sh, Babylon.js's script), or as a
+// call inside a process already running with its code loaded (the library, Babylon.js's call,
+// three.js in its page, the trig loop): a process start (~3-8 ms here) is in the one and not in
+// the other, so each of ours is compared with the peers timed the same way first.
+function isProcess(r) {
+  return r.tool === 'probeSh' || (r.tool === 'babylon' && r.variant.startsWith('new process'));
+}
+
 // One line per case: ours (library default) against each peer's default; then, per case, the
-// peers' points that beat ours (library default or probe-sh default) in time or in error.
+// peers' points that beat ours (library default or probe-sh default) in time or in error: timed
+// the same way, then (time only) timed the other way.
 function summarise(allRows) {
   const lines = ['## Summary', ''];
   const byCase = new Map();
@@ -129,7 +144,9 @@ function summarise(allRows) {
     if (!byCase.has(key)) byCase.set(key, []);
     byCase.get(key).push(r);
   }
-  const wins = [];
+  const wins = [], across = [];
+  const isPeer = (p) => ['three', 'babylon', 'seed'].includes(p.tool);
+  const name = (p) => `${TOOLS[p.tool].name} ${p.variant}`;
   for (const [key, rows] of byCase) {
     const ours = rows.find((r) => r.tool === 'library' && r.variant.startsWith('default'));
     const cli = rows.find((r) => r.tool === 'probeSh' && r.variant === 'default');
@@ -138,21 +155,29 @@ function summarise(allRows) {
       const p = rows.find((r) => r.tool === peer);
       parts.push(`${TOOLS[peer].name} ${p.e2e.toFixed(0)} ms (${ratio(p.e2e, ours.e2e)}x), error ${p.error.toExponential(1)}`);
     }
-    lines.push(`- **${key}**: ours ${ours.e2e.toFixed(1)} ms from bytes (probe-sh ${cli.e2e.toFixed(0)} ms with process start), ` +
+    const babylonProcess = rows.find((r) => r.tool === 'babylon' && isProcess(r));
+    const asProcess = babylonProcess ? `, Babylon.js as a process ${babylonProcess.e2e.toFixed(0)} ms` : '';
+    lines.push(`- **${key}**: ours ${ours.e2e.toFixed(1)} ms from bytes (probe-sh ${cli.e2e.toFixed(0)} ms with process start${asProcess}), ` +
       `error ${ours.error.toExponential(1)}; ${parts.join('; ')}.`);
     for (const q of [ours, cli]) {
-      const faster = rows.filter((p) => ['three', 'babylon', 'seed'].includes(p.tool) && p.e2e < q.e2e);
-      const better = rows.filter((p) => ['three', 'babylon', 'seed'].includes(p.tool) && p.error < q.error);
-      const name = (p) => `${TOOLS[p.tool].name} ${p.variant}`;
+      const same = rows.filter((p) => isPeer(p) && isProcess(p) === isProcess(q));
+      const faster = same.filter((p) => p.e2e < q.e2e);
+      const better = rows.filter((p) => isPeer(p) && p.error < q.error);
       if (faster.length) wins.push(`${key}: faster end-to-end than ${TOOLS[q.tool].name} (${q.e2e.toFixed(1)} ms): ` +
         faster.map((p) => `${name(p)} ${p.e2e.toFixed(1)} ms`).join(', '));
       if (better.length) wins.push(`${key}: more accurate than ${TOOLS[q.tool].name} (${q.error.toExponential(1)}): ` +
         better.map((p) => `${name(p)} ${p.error.toExponential(1)}`).join(', '));
+      const other = rows.filter((p) => isPeer(p) && isProcess(p) !== isProcess(q) && p.e2e < q.e2e);
+      if (other.length) across.push(`${key}: ${TOOLS[q.tool].name} (${q.e2e.toFixed(1)} ms${isProcess(q) ? ', a new process' : ''}) ` +
+        `against ${other.map((p) => `${name(p)} ${p.e2e.toFixed(1)} ms`).join(', ')}`);
     }
   }
-  lines.push('', '### Where a peer wins a point (reasons in docs/performance.md)', '');
+  lines.push('', '### Where a peer wins a point, timed the same way (reasons in docs/performance.md)', '');
   if (!wins.length) lines.push('Nowhere in this run.');
   else lines.push(...wins.map((w) => `- ${w}`));
+  lines.push('', '### Faster, timed the other way (a call inside a running process against a new process)', '');
+  if (!across.length) lines.push('Nowhere in this run.');
+  else lines.push(...across.map((w) => `- ${w}`));
   return lines;
 }
 

@@ -26,10 +26,10 @@ function fmtErr(e) {
 }
 
 // One line per probe: end-to-end ms and error of each tool's default (and Babylon's raised
-// clamp, three's error without its decoder bias).
+// clamp and Babylon as a new process, three's error without its decoder bias).
 export function glance(rows) {
-  const out = ['| probe | ours, library | ours, probe-sh | three.js | Babylon.js | Babylon.js, clamp raised | seed\'s loop |',
-    '|---|---|---|---|---|---|---|'];
+  const out = ['| probe | ours, library | ours, probe-sh (new process) | three.js | Babylon.js | Babylon.js, clamp raised | Babylon.js, new process | seed\'s loop |',
+    '|---|---|---|---|---|---|---|---|'];
   const keys = [...new Set(rows.map((r) => `${r.probe}\t${r.size}`))];
   const cell = (r, extra = '') => (r ? `${fmtMs(r.e2e)} ms, ${fmtErr(r.error)}${extra}` : '-');
   for (const key of keys) {
@@ -39,6 +39,7 @@ export function glance(rows) {
     out.push(`| ${probe} ${size} | ${cell(of('library', (r) => r.variant.startsWith('default')))} | ` +
       `${cell(of('probeSh', (r) => r.variant === 'default'))} | ${cell(three, three ? ` (${fmtErr(three.errorUnbiased)} bias removed)` : '')} | ` +
       `${cell(of('babylon', (r) => r.variant.startsWith('default')))} | ${cell(of('babylon', (r) => r.variant === 'clamp raised'))} | ` +
+      `${cell(of('babylon', (r) => r.variant.startsWith('new process')))} | ` +
       `${cell(of('seed'))} |`);
   }
   return out;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "avx2.h"
 #include "probe/error.h"
 #include "probe/irradiance.h"
 #include "projection_tables.h"
@@ -43,6 +44,10 @@ std::shared_ptr<const CopyGeometry> makeCopyGeometry(Layout layout, int w, int h
                                                      const std::vector<double>& weights) {
     auto g = std::make_shared<CopyGeometry>();
     const std::vector<glm::dvec3>& normals = errorNormals();
+    const std::size_t seeing = std::size_t(std::count_if(weights.begin(), weights.end(),
+                                                         [](double omega) { return omega > 0; }));
+    g->texels.reserve(seeing);
+    g->facing.reserve(seeing * normals.size());
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             if (!(weights[std::size_t(y) * w + x] > 0)) continue;
@@ -54,6 +59,56 @@ std::shared_ptr<const CopyGeometry> makeCopyGeometry(Layout layout, int w, int h
             }
         }
     return g;
+}
+
+// bf[n] += lumOmega[k] * facing[k][n] for the texels k in order, four texels per pass over bf:
+// the same sums in the same order as texel by texel, with a quarter of the loads and stores of
+// bf. Each bf[n] is its own sum, so the vector width does not change them.
+inline __attribute__((always_inline)) void bruteForceSums(const double* lumOmega,
+                                                          const double* facing,
+                                                          std::size_t texels, std::size_t N,
+                                                          double* bf) {
+    std::size_t k = 0;
+    for (; k + 4 <= texels; k += 4) {
+        const double a0 = lumOmega[k], a1 = lumOmega[k + 1], a2 = lumOmega[k + 2],
+                     a3 = lumOmega[k + 3];
+        const double *f0 = facing + k * N, *f1 = f0 + N, *f2 = f1 + N, *f3 = f2 + N;
+        for (std::size_t n = 0; n < N; ++n)
+            bf[n] = (((bf[n] + a0 * f0[n]) + a1 * f1[n]) + a2 * f2[n]) + a3 * f3[n];
+    }
+    for (; k < texels; ++k) {
+        const double a = lumOmega[k], *f = facing + k * N;
+        for (std::size_t n = 0; n < N; ++n) bf[n] += a * f[n];
+    }
+}
+
+void bruteForceBaseline(const double* lumOmega, const double* facing, std::size_t texels,
+                        std::size_t N, double* bf) {
+    bruteForceSums(lumOmega, facing, texels, N, bf);
+}
+
+#ifdef PROBE_HAVE_AVX2_KERNEL
+// AVX2 without FMA: four products and sums at once, each rounded as in the baseline.
+__attribute__((target("avx2"))) void bruteForceAvx2(const double* lumOmega, const double* facing,
+                                                    std::size_t texels, std::size_t N,
+                                                    double* bf) {
+    bruteForceSums(lumOmega, facing, texels, N, bf);
+}
+#endif
+
+// The brute-force irradiance of the copy's luminance at every normal: sum over its texels of
+// lumOmega * max(0, n.d).
+std::vector<double> bruteForce(const CopyGeometry& g, const std::vector<double>& lumOmega,
+                               std::size_t N) {
+    std::vector<double> bf(N, 0.0);
+#ifdef PROBE_HAVE_AVX2_KERNEL
+    if (detail::useAvx2()) {
+        bruteForceAvx2(lumOmega.data(), g.facing.data(), lumOmega.size(), N, bf.data());
+        return bf;
+    }
+#endif
+    bruteForceBaseline(lumOmega.data(), g.facing.data(), lumOmega.size(), N, bf.data());
+    return bf;
 }
 
 // Whether the geometry's texels are those with a solid angle in `weights`.
@@ -247,18 +302,16 @@ IrradianceErrorReport irradianceErrorsOfCopy(const Image& coarse,
     // Brute force over the copy's texels (directions and exact solid angles of its layout).
     const auto& normals = errorNormals();
     report.normals = int(normals.size());
-    std::vector<double> bf(normals.size(), 0.0);
     const std::shared_ptr<const CopyGeometry> g =
         copyGeometry(layout, coarse.width, coarse.height, weights);
-    const std::size_t N = normals.size();
+    std::vector<double> lumOmega(g->texels.size());
     for (std::size_t k = 0; k < g->texels.size(); ++k) {
         const std::uint32_t i = g->texels[k];
         const float* L = coarse.rgb.data() + 3 * std::size_t(i);
         const double lum = 0.2126 * L[0] + 0.7152 * L[1] + 0.0722 * L[2];
-        const double lumOmega = lum * weights[i];
-        const double* facing = g->facing.data() + k * N;
-        for (std::size_t n = 0; n < N; ++n) bf[n] += lumOmega * facing[n];
+        lumOmega[k] = lum * weights[i];
     }
+    const std::vector<double> bf = bruteForce(*g, lumOmega, normals.size());
     double meanE = 0.0;
     for (double e : bf) meanE += e;
     meanE /= double(bf.size());

@@ -1,6 +1,7 @@
 #include "probe/irradiance.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -70,13 +71,28 @@ glm::dvec3 evaluateIrradiance(const IrradianceMatrices& M, glm::dvec3 n) {
     return {quadraticForm(M.r, n), quadraticForm(M.g, n), quadraticForm(M.b, n)};
 }
 
+namespace {
+
+// A_l of every band up to kMaxOrder: cosineLobe's values, computed once.
+const std::array<double, kMaxOrder + 1>& cosineLobes() {
+    static const std::array<double, kMaxOrder + 1> a = [] {
+        std::array<double, kMaxOrder + 1> t{};
+        for (int l = 0; l <= kMaxOrder; ++l) t[std::size_t(l)] = cosineLobe(l);
+        return t;
+    }();
+    return a;
+}
+
+}  // namespace
+
 // Eq. 11: E(n) = sum_lm A_l L_lm Y_lm(n).
 glm::dvec3 evaluateIrradiance(const RadianceSH& L, glm::dvec3 n) {
+    const std::array<double, kMaxOrder + 1>& A = cosineLobes();
     double Y[kMaxCoefficients];
     shEvaluate(L.order, n, Y);
     glm::dvec3 sum(0.0);
     for (int l = 0; l <= L.order; ++l)
-        for (int m = -l; m <= l; ++m) sum += cosineLobe(l) * L.L[shIndex(l, m)] * Y[shIndex(l, m)];
+        for (int m = -l; m <= l; ++m) sum += A[std::size_t(l)] * L.L[shIndex(l, m)] * Y[shIndex(l, m)];
     return sum;
 }
 

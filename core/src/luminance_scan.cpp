@@ -20,10 +20,31 @@ constexpr int kBucketBits = 14;
 // do not wait on each other's increments.
 constexpr int kLaneBits = 1, kLanes = 1 << kLaneBits;
 
-// The float's bits turned so that unsigned order is the order of the values.
+// The float's bits turned so that unsigned order is the order of the values: negative values
+// all bits flipped, others the sign bit set (without a branch, so that loops over it vectorise).
 std::uint32_t orderKey(float f) {
     const std::uint32_t u = std::bit_cast<std::uint32_t>(f);
-    return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+    const std::uint32_t negative = std::uint32_t(std::int32_t(u) >> 31);
+    return u ^ (negative | 0x80000000u);
+}
+
+std::uint32_t bucketOf(float f) { return orderKey(f) >> (32 - kBucketBits); }
+
+// The values of `bucket` among values[0, n), appended to `out`: 16 values at a time are tested
+// together (the bucket holds few of them) and only a group with one of them is looked at again.
+void appendBucketValues(const float* values, std::size_t n, std::uint32_t bucket,
+                        std::vector<float>& out) {
+    constexpr std::size_t kGroup = 16;
+    std::size_t i = 0;
+    for (; i + kGroup <= n; i += kGroup) {
+        std::uint32_t any = 0;
+        for (std::size_t j = 0; j < kGroup; ++j) any |= std::uint32_t(bucketOf(values[i + j]) == bucket);
+        if (!any) continue;
+        for (std::size_t j = 0; j < kGroup; ++j)
+            if (bucketOf(values[i + j]) == bucket) out.push_back(values[i + j]);
+    }
+    for (; i < n; ++i)
+        if (bucketOf(values[i]) == bucket) out.push_back(values[i]);
 }
 
 }  // namespace
@@ -147,7 +168,7 @@ void LuminanceScanner::addBlock(int y0, int count, const float* rgb, int worker)
                 const float f = float(l);
                 if (out) out[n] = f;
                 ++n;
-                ++counts[((orderKey(f) >> (32 - kBucketBits)) << kLaneBits) | (x & (kLanes - 1))];
+                ++counts[(bucketOf(f) << kLaneBits) | std::uint32_t(x & (kLanes - 1))];
                 largest = l > largest ? l : largest;
             }
             if (peak.index >= 0 && !(largest > peak.luminance)) continue;
@@ -180,7 +201,7 @@ void LuminanceScanner::collect(int y0, int count, const float* rgb) {
         for (const std::pair<int, int>& run : runs)
             for (int x = run.first; x < run.second; ++x) {
                 const float f = float(texelLuminance(row + 3 * std::size_t(x)));
-                if ((orderKey(f) >> (32 - kBucketBits)) == s.bucket) values.push_back(f);
+                if (bucketOf(f) == s.bucket) values.push_back(f);
             }
     }
 }
@@ -204,10 +225,8 @@ LuminanceScan LuminanceScanner::finish() {
         forEachBlock(blocks, threads, [&](int b, int, RowScratch&) {
             const float* values =
                 s.plane + std::size_t(b) * std::size_t(s.blockRows) * std::size_t(s.width);
-            std::vector<float>& found = s.bucketValues[std::size_t(b)];
-            for (std::int64_t i = 0; i < s.counts[std::size_t(b)]; ++i)
-                if ((orderKey(values[i]) >> (32 - kBucketBits)) == s.bucket)
-                    found.push_back(values[i]);
+            appendBucketValues(values, std::size_t(s.counts[std::size_t(b)]),
+                               std::uint32_t(s.bucket), s.bucketValues[std::size_t(b)]);
         });
     }
     std::vector<float> inBucket;

@@ -14,6 +14,7 @@
 #include "reference_blocks.h"
 #include "row_solid_angles.h"
 #include "texel_rows.h"
+#include "row_blocks.h"
 
 namespace probe {
 
@@ -358,7 +359,7 @@ glm::dvec3 IrradianceReference::at(glm::dvec3 n) const {
 std::vector<glm::dvec3> IrradianceReference::at(const std::vector<glm::dvec3>& normals,
                                                 int threads) const {
     std::vector<glm::dvec3> E(normals.size(), glm::dvec3(0.0));
-    if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    if (threads <= 0) threads = detail::hardwareThreads();
     threads = std::clamp(threads, 1, std::max(1, int(normals.size() / 256)));
     // Interleaved normals per thread: each thread gets as many of every region of the sphere.
     const auto part = [&](int t) {

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "avx2.h"
 #include "probe/sh.h"
 #include "projection_lanes.h"
 #include "projection_tables.h"
@@ -126,8 +127,7 @@ void equirectRowFloat(const float* px, int w, const float* modes, int stride, do
     equirectRowBody<Lanes4, Order>(px, w, modes, stride, S, range);
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define PROBE_HAVE_AVX2_KERNEL 1
+#ifdef PROBE_HAVE_AVX2_KERNEL
 template <int Order>
 __attribute__((target("avx2"))) void equirectRowAvx2(const float* px, int w, const float* modes,
                                                      int stride, double* S, RowRange& range) {
@@ -369,20 +369,6 @@ struct PickEqAvx2 {
 };
 #endif
 
-// The 8-lane kernels where the CPU has AVX2 (PROBE_NO_AVX2=1 in the environment turns them
-// off, for comparisons); their sums group lanes differently, so results differ from the 4-lane
-// kernels' in the last bits (never with the thread count).
-bool useAvx2() {
-#ifdef PROBE_HAVE_AVX2_KERNEL
-    static const bool yes = [] {
-        const char* off = std::getenv("PROBE_NO_AVX2");
-        return __builtin_cpu_supports("avx2") && !(off && *off && *off != '0');
-    }();
-    return yes;
-#else
-    return false;
-#endif
-}
 template <int O>
 struct PickEqD {
     static constexpr EquirectDoubleKernel f = equirectRowDouble<O>;
@@ -407,6 +393,21 @@ struct PickPairAvx2 {
 #endif
 
 }  // namespace
+
+// The 8-lane kernels where the CPU has AVX2 (PROBE_NO_AVX2=1 in the environment turns them
+// off, for comparisons); their sums group lanes differently, so results differ from the 4-lane
+// kernels' in the last bits (never with the thread count).
+bool useAvx2() {
+#ifdef PROBE_HAVE_AVX2_KERNEL
+    static const bool yes = [] {
+        const char* off = std::getenv("PROBE_NO_AVX2");
+        return __builtin_cpu_supports("avx2") && !(off && *off && *off != '0');
+    }();
+    return yes;
+#else
+    return false;
+#endif
+}
 
 RowKernels rowKernels(int order, int lanes) {
     RowKernels k;

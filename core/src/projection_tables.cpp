@@ -15,6 +15,7 @@
 #include "quadrature.h"
 #include "table_cache.h"
 #include "texel_basis.h"
+#include "row_blocks.h"
 
 namespace probe::detail {
 
@@ -64,7 +65,7 @@ void legendreQ(int order, double z, double* q) {
 // cost: an octant's row b has b + 1 texels); results do not depend on the thread count.
 template <class F>
 void parallelRows(int n, F f, int fewest = 64) {
-    const int threads = std::clamp(int(std::thread::hardware_concurrency()), 1, 64);
+    const int threads = std::clamp(hardwareThreads(), 1, 64);
     const auto rows = [&](int first, int step) {
         for (int r = first; r < n; r += step) f(r);
     };

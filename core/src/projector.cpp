@@ -13,6 +13,7 @@
 #include "probe/sh.h"
 #include "projection_tables.h"
 #include "table_cache.h"
+#include "row_blocks.h"
 
 namespace probe {
 
@@ -102,7 +103,7 @@ void Projector::addRows(int y0, int count, const float* rgb) {
         // calling thread. The chunks, and so the result, are the same either way.
         constexpr std::size_t kTexelsPerThread = std::size_t(1) << 17;
         const std::size_t texels = std::size_t(count) * std::size_t(rows.w);
-        threads = int(std::max(1u, std::thread::hardware_concurrency()));
+        threads = detail::hardwareThreads();
         threads = int(std::min<std::size_t>(std::size_t(threads), std::max<std::size_t>(1, texels / kTexelsPerThread)));
     }
     threads = std::min(threads, n);

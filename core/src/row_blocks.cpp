@@ -76,9 +76,13 @@ PooledScratch& PooledScratch::operator=(PooledScratch&& other) noexcept {
     return *this;
 }
 
+int hardwareThreads() {
+    static const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    return threads;
+}
+
 int blockThreads(int requested, int blocks) {
-    int threads =
-        requested > 0 ? requested : int(std::max(1u, std::thread::hardware_concurrency()));
+    int threads = requested > 0 ? requested : hardwareThreads();
     return std::max(1, std::min(threads, blocks));
 }
 

@@ -40,6 +40,10 @@ class PooledScratch {
     std::unique_ptr<RowScratch> scratch_;
 };
 
+// The machine's hardware threads (at least 1), read once: std::thread::hardware_concurrency
+// opens and reads a file in /sys on every call, ~10 us, more than a tiny probe's projection.
+int hardwareThreads();
+
 // Threads for `blocks` blocks: `requested` (0: one per hardware thread), at most `blocks`.
 int blockThreads(int requested, int blocks);
 

@@ -4,6 +4,7 @@
 // no trigonometry is needed: Y_lm = sqrt(2) K_lm Q_l^m(z) Re((x + i y)^m), and Im for m < 0.
 #include "probe/sh.h"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -26,7 +27,24 @@ double shNormalization(int l, int m) {
     return m == 0 ? k : std::sqrt(2.0) * k;
 }
 
-void shEvaluate(int order, glm::dvec3 d, double* out) {
+namespace {
+
+// K_lm of every band up to kMaxOrder, by shIndex(l, m) for m >= 0: shNormalization's values,
+// computed once (its factorials and square roots cost more than the rest of an evaluation).
+const std::array<double, kMaxCoefficients>& normalizations() {
+    static const std::array<double, kMaxCoefficients> k = [] {
+        std::array<double, kMaxCoefficients> t{};
+        for (int l = 0; l <= kMaxOrder; ++l)
+            for (int m = 0; m <= l; ++m) t[std::size_t(shIndex(l, m))] = shNormalization(l, m);
+        return t;
+    }();
+    return k;
+}
+
+// The basis up to band `order`, known when compiled, so that the loops unroll (the same
+// operations in the same order as for any other order: the bands below are the same bits).
+template <int order>
+void evaluateBasis(const std::array<double, kMaxCoefficients>& K, glm::dvec3 d, double* out) {
     const double x = d.x, y = d.y, z = d.z;
     // Re and Im of (x + i y)^m, m = 0..order.
     double C[kMaxOrder + 1], S[kMaxOrder + 1];
@@ -52,7 +70,7 @@ void shEvaluate(int order, glm::dvec3 d, double* out) {
                 qPrev = q;
                 q = next;
             }
-            const double kq = shNormalization(l, m) * q;
+            const double kq = K[std::size_t(shIndex(l, m))] * q;
             if (m == 0) {
                 out[shIndex(l, 0)] = kq;
             } else {
@@ -60,6 +78,20 @@ void shEvaluate(int order, glm::dvec3 d, double* out) {
                 out[shIndex(l, -m)] = kq * S[m];
             }
         }
+    }
+}
+
+}  // namespace
+
+void shEvaluate(int order, glm::dvec3 d, double* out) {
+    const std::array<double, kMaxCoefficients>& K = normalizations();
+    switch (order) {
+        case 0: return evaluateBasis<0>(K, d, out);
+        case 1: return evaluateBasis<1>(K, d, out);
+        case 2: return evaluateBasis<2>(K, d, out);
+        case 3: return evaluateBasis<3>(K, d, out);
+        case 4: return evaluateBasis<4>(K, d, out);
+        default: return;  // no band (order < 0); orders above kMaxOrder have no basis here
     }
 }
 

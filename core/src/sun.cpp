@@ -12,6 +12,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "avx2.h"
 #include "probe/error_model.h"
 #include "probe/irradiance.h"
 #include "quadrature.h"
@@ -237,6 +238,34 @@ std::shared_ptr<const ImageGeometry> imageGeometry(Layout layout, int w, int h) 
     });
 }
 
+// E[i] += lumOmega * max(n_i . d, 0) at every normal (glm::dot's sum, std::max's choice): the
+// normals side by side, so that the loop runs in vector lanes with each sum as it was.
+inline __attribute__((always_inline)) void addTermBody(glm::dvec3 d, double lumOmega,
+                                                       const double* nx, const double* ny,
+                                                       const double* nz, std::size_t count,
+                                                       double* E) {
+    for (std::size_t i = 0; i < count; ++i) {
+        const double c = nx[i] * d.x + ny[i] * d.y + nz[i] * d.z;
+        E[i] += lumOmega * (c < 0.0 ? 0.0 : c);
+    }
+}
+
+#ifdef PROBE_HAVE_AVX2_KERNEL
+__attribute__((target("avx2"))) void addTermAvx2(glm::dvec3 d, double lumOmega, const double* nx,
+                                                 const double* ny, const double* nz,
+                                                 std::size_t count, double* E) {
+    addTermBody(d, lumOmega, nx, ny, nz, count, E);
+}
+#endif
+
+void addTerm(glm::dvec3 d, double lumOmega, const double* nx, const double* ny, const double* nz,
+             std::size_t count, double* E) {
+#ifdef PROBE_HAVE_AVX2_KERNEL
+    if (detail::useAvx2()) return addTermAvx2(d, lumOmega, nx, ny, nz, count, E);
+#endif
+    addTermBody(d, lumOmega, nx, ny, nz, count, E);
+}
+
 std::vector<double> referenceIrradiance(const Image& coarse, Layout layout, int width,
                                         const std::vector<Replaced>& replaced,
                                         const std::vector<glm::dvec3>& normals) {
@@ -261,9 +290,11 @@ std::vector<double> referenceIrradiance(const Image& coarse, Layout layout, int 
         terms.push_back({geometry[std::size_t(cy) * coarse.width + cx].direction, -share});
         terms.push_back({r.direction, share});
     }
+    std::vector<double> nx, ny, nz;
+    for (const glm::dvec3& n : normals) nx.push_back(n.x), ny.push_back(n.y), nz.push_back(n.z);
     std::vector<double> E(normals.size(), 0.0);
-    for (std::size_t i = 0; i < normals.size(); ++i)
-        for (const Term& t : terms) E[i] += t.lumOmega * std::max(glm::dot(normals[i], t.d), 0.0);
+    for (const Term& t : terms)
+        addTerm(t.d, t.lumOmega, nx.data(), ny.data(), nz.data(), normals.size(), E.data());
     return E;
 }
 

@@ -3,6 +3,7 @@
 #include "probe/window.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -38,23 +39,77 @@ RadianceSH scaled(const RadianceSH& L, const std::array<double, kMaxOrder + 1>& 
     return out;
 }
 
-const std::vector<glm::dvec3>& fibonacciNormals() {
-    static const std::vector<glm::dvec3> normals = detail::fibonacciSphere(1024);
-    return normals;
+// The search's starting grid: 1024 Fibonacci normals and the basis at each, Y[k * count + i]
+// (shEvaluate's values at order kMaxOrder, whose first bands are those of every lower order).
+struct NormalGrid {
+    std::vector<glm::dvec3> normals;
+    std::vector<double> Y;
+};
+
+const NormalGrid& normalGrid() {
+    static const NormalGrid grid = [] {
+        NormalGrid g;
+        g.normals = detail::fibonacciSphere(1024);
+        const std::size_t n = g.normals.size();
+        g.Y.resize(std::size_t(kMaxCoefficients) * n);
+        double Y[kMaxCoefficients];
+        for (std::size_t i = 0; i < n; ++i) {
+            shEvaluate(kMaxOrder, g.normals[i], Y);
+            for (std::size_t k = 0; k < std::size_t(kMaxCoefficients); ++k) g.Y[k * n + i] = Y[k];
+        }
+        return g;
+    }();
+    return grid;
 }
 
-double minChannel(const RadianceSH& L, glm::dvec3 n) {
-    const glm::dvec3 e = evaluateIrradiance(L, n);
-    return std::min({e.x, e.y, e.z});
-}
+// Eq. 11's terms with A_l L_lm multiplied out once, so that E(n) = sum_k c_k Y_k(n) costs one
+// basis evaluation: evaluateIrradiance's sums, term by term in its order ((A_l L_lm) Y_lm).
+struct IrradianceTerms {
+    int order = 0, count = 0;
+    std::array<glm::dvec3, kMaxCoefficients> c{};
+
+    explicit IrradianceTerms(const RadianceSH& L) : order(L.order), count(coefficientCount(L.order)) {
+        for (int l = 0; l <= order; ++l)
+            for (int m = -l; m <= l; ++m)
+                c[std::size_t(shIndex(l, m))] = cosineLobe(l) * L.L[shIndex(l, m)];
+    }
+
+    // The smallest channel of E(n).
+    double minChannel(glm::dvec3 n) const {
+        double Y[kMaxCoefficients];
+        shEvaluate(order, n, Y);
+        glm::dvec3 sum(0.0);
+        for (int k = 0; k < count; ++k) sum += c[std::size_t(k)] * Y[k];
+        return std::min({sum.x, sum.y, sum.z});
+    }
+
+    // minChannel at every normal of the grid, with its index, all the normals at once.
+    std::vector<std::pair<double, int>> gridMinima() const {
+        const NormalGrid& g = normalGrid();
+        const std::size_t n = g.normals.size();
+        std::vector<double> r(n, 0.0), gr(n, 0.0), b(n, 0.0);
+        for (int k = 0; k < count; ++k) {
+            const glm::dvec3 ck = c[std::size_t(k)];
+            const double* Y = g.Y.data() + std::size_t(k) * n;
+            for (std::size_t i = 0; i < n; ++i) {
+                r[i] += ck.x * Y[i];
+                gr[i] += ck.y * Y[i];
+                b[i] += ck.z * Y[i];
+            }
+        }
+        std::vector<std::pair<double, int>> values;
+        values.reserve(n);
+        for (std::size_t i = 0; i < n; ++i) values.push_back({std::min({r[i], gr[i], b[i]}), int(i)});
+        return values;
+    }
+};
 
 }  // namespace
 
 double minimumIrradiance(const RadianceSH& L) {
-    const auto& normals = fibonacciNormals();
-    std::vector<std::pair<double, int>> values;
-    values.reserve(normals.size());
-    for (int i = 0; i < int(normals.size()); ++i) values.push_back({minChannel(L, normals[i]), i});
+    const auto& normals = normalGrid().normals;
+    const IrradianceTerms terms(L);
+    std::vector<std::pair<double, int>> values = terms.gridMinima();
     const int keep = std::min<int>(6, int(values.size()));
     std::partial_sort(values.begin(), values.begin() + keep, values.end());
     double best = values[0].first;
@@ -71,7 +126,7 @@ double minimumIrradiance(const RadianceSH& L) {
             for (glm::dvec3 d : {t1, -t1, t2, -t2}) {
                 glm::dvec3 m = n + step * d;
                 m /= std::sqrt(m.x * m.x + m.y * m.y + m.z * m.z);
-                const double mv = minChannel(L, m);
+                const double mv = terms.minChannel(m);
                 if (mv < v) {
                     v = mv;
                     n = m;

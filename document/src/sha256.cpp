@@ -1,6 +1,11 @@
 #include "probe/sha256.h"
 
-#include <openssl/evp.h>
+// OpenSSL's SHA256_Init/Update/Final: deprecated by OpenSSL 3 in favour of EVP, but still its
+// own assembly (SHA extensions where the CPU has them, ~1.7 GB/s here) without EVP's first-use
+// cost: loading openssl.cnf and the default provider, then fetching the digest, ~1-2 ms of a
+// process's first hash, more than probe-sh spends on a small probe. The digest is the same.
+#define OPENSSL_SUPPRESS_DEPRECATED
+#include <openssl/sha.h>
 
 #include <fstream>
 #include <memory>
@@ -11,18 +16,14 @@
 namespace probe {
 namespace {
 
-using DigestContext = std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)>;
-
 [[noreturn]] void digestFailed() { throw Error(ErrorKind::Internal, "internal", "SHA-256 failed"); }
 
-DigestContext begin() {
-    DigestContext ctx(EVP_MD_CTX_new(), EVP_MD_CTX_free);
-    if (!ctx || EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) != 1) digestFailed();
-    return ctx;
+void begin(SHA256_CTX& ctx) {
+    if (SHA256_Init(&ctx) != 1) digestFailed();
 }
 
-void digestUpdate(EVP_MD_CTX* ctx, const void* data, std::size_t size) {
-    if (size > 0 && EVP_DigestUpdate(ctx, data, size) != 1) digestFailed();
+void digestUpdate(SHA256_CTX& ctx, const void* data, std::size_t size) {
+    if (size > 0 && SHA256_Update(&ctx, data, size) != 1) digestFailed();
 }
 
 // Two lower-case hex digits per byte, high nibble first.
@@ -37,17 +38,17 @@ std::string hex(const unsigned char* bytes, unsigned int length) {
     return out;
 }
 
-std::string finish(EVP_MD_CTX* ctx) {
-    unsigned char digest[EVP_MAX_MD_SIZE];
-    unsigned int length = 0;
-    if (EVP_DigestFinal_ex(ctx, digest, &length) != 1) digestFailed();
-    return hex(digest, length);
+std::string finish(SHA256_CTX& ctx) {
+    unsigned char digest[SHA256_DIGEST_LENGTH];
+    if (SHA256_Final(digest, &ctx) != 1) digestFailed();
+    return hex(digest, SHA256_DIGEST_LENGTH);
 }
 
 }  // namespace
 
 struct Sha256::Context {
-    DigestContext digest = begin();
+    SHA256_CTX digest;
+    Context() { begin(digest); }
 };
 
 Sha256::Sha256() : context_(std::make_unique<Context>()) {}
@@ -56,12 +57,12 @@ Sha256::Sha256(Sha256&&) noexcept = default;
 Sha256& Sha256::operator=(Sha256&&) noexcept = default;
 
 void Sha256::update(std::string_view bytes) {
-    digestUpdate(context_->digest.get(), bytes.data(), bytes.size());
+    digestUpdate(context_->digest, bytes.data(), bytes.size());
 }
 
 std::string Sha256::hex() {
-    std::string out = finish(context_->digest.get());
-    if (EVP_DigestInit_ex(context_->digest.get(), EVP_sha256(), nullptr) != 1) digestFailed();
+    std::string out = finish(context_->digest);
+    begin(context_->digest);
     return out;
 }
 
@@ -70,23 +71,25 @@ std::string sha256Hex(std::string_view bytes) {
 }
 
 std::string sha256Hex(std::span<const std::string_view> parts) {
-    DigestContext ctx = begin();
-    for (std::string_view part : parts) digestUpdate(ctx.get(), part.data(), part.size());
-    return finish(ctx.get());
+    SHA256_CTX ctx;
+    begin(ctx);
+    for (std::string_view part : parts) digestUpdate(ctx, part.data(), part.size());
+    return finish(ctx);
 }
 
 std::string sha256HexOfFile(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(ErrorKind::Undecodable, "unreadable", "cannot read " + path);
-    DigestContext ctx = begin();
+    SHA256_CTX ctx;
+    begin(ctx);
     std::vector<char> block(std::size_t(1) << 20);
     while (in) {
         in.read(block.data(), std::streamsize(block.size()));
         const std::streamsize n = in.gcount();
-        if (n > 0) digestUpdate(ctx.get(), block.data(), std::size_t(n));
+        if (n > 0) digestUpdate(ctx, block.data(), std::size_t(n));
     }
     if (in.bad()) throw Error(ErrorKind::Undecodable, "unreadable", "cannot read " + path);
-    return finish(ctx.get());
+    return finish(ctx);
 }
 
 }  // namespace probe
