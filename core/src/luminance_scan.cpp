@@ -5,9 +5,14 @@
 #include <optional>
 #include <vector>
 
+#include "avx2.h"
 #include "probe/layout.h"
 #include "row_blocks.h"
 #include "sun_pass.h"
+
+#ifdef PROBE_HAVE_AVX2_KERNEL
+#include <immintrin.h>
+#endif
 
 namespace probe::detail {
 
@@ -45,6 +50,69 @@ void appendBucketValues(const float* values, std::size_t n, std::uint32_t bucket
     }
     for (; i < n; ++i)
         if (bucketOf(values[i]) == bucket) out.push_back(values[i]);
+}
+
+// The luminances of `count` texels (count >= 1) as floats into `values`, and the largest of
+// them in double: the one a scan that keeps the first strictly larger value finds, up to the
+// sign of a zero (the peak's own luminance is read again where it is found).
+inline __attribute__((always_inline)) double runLuminancesBody(const float* rgb, std::size_t count,
+                                                               float* values) {
+    double largest = texelLuminance(rgb);
+    for (std::size_t i = 0; i < count; ++i) {
+        const double l = texelLuminance(rgb + 3 * i);
+        values[i] = float(l);
+        largest = l > largest ? l : largest;
+    }
+    return largest;
+}
+
+#ifdef PROBE_HAVE_AVX2_KERNEL
+// Four texels at a time: their RGB floats split into channels, the luminance of each in a
+// double lane (multiplies and adds in texelLuminance's order, no FMA), rounded to float; the
+// lanes' largest as the scan's comparison keeps it (maxpd(l, m) is l > m ? l : m).
+__attribute__((target("avx2"))) double runLuminancesAvx2(const float* rgb, std::size_t count,
+                                                         float* values) {
+    const double first = texelLuminance(rgb);
+    __m256d largest4 = _mm256_set1_pd(first);
+    const __m256d kr = _mm256_set1_pd(0.2126), kg = _mm256_set1_pd(0.7152),
+                  kb = _mm256_set1_pd(0.0722);
+    std::size_t i = 0;
+    for (; i + 4 <= count; i += 4) {
+        const float* p = rgb + 3 * i;
+        const __m128 a = _mm_loadu_ps(p), b = _mm_loadu_ps(p + 4), c = _mm_loadu_ps(p + 8);
+        // a = r0 g0 b0 r1, b = g1 b1 r2 g2, c = b2 r3 g3 b3
+        const __m128 u = _mm_shuffle_ps(b, c, _MM_SHUFFLE(1, 0, 3, 2));  // r2 g2 b2 r3
+        const __m128 r = _mm_shuffle_ps(a, u, _MM_SHUFFLE(3, 0, 3, 0));
+        const __m128 g = _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(0, 0, 1, 1)),
+                                        _mm_shuffle_ps(b, c, _MM_SHUFFLE(2, 2, 3, 3)),
+                                        _MM_SHUFFLE(2, 0, 2, 0));
+        const __m128 bl = _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(1, 1, 2, 2)),
+                                         _mm_shuffle_ps(c, c, _MM_SHUFFLE(3, 3, 0, 0)),
+                                         _MM_SHUFFLE(2, 0, 2, 0));
+        const __m256d l = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(kr, _mm256_cvtps_pd(r)), _mm256_mul_pd(kg, _mm256_cvtps_pd(g))),
+            _mm256_mul_pd(kb, _mm256_cvtps_pd(bl)));
+        _mm_storeu_ps(values + i, _mm256_cvtpd_ps(l));
+        largest4 = _mm256_max_pd(l, largest4);
+    }
+    alignas(32) double lanes[4];
+    _mm256_store_pd(lanes, largest4);
+    double largest = first;
+    for (double v : lanes) largest = v > largest ? v : largest;
+    for (; i < count; ++i) {
+        const double l = texelLuminance(rgb + 3 * i);
+        values[i] = float(l);
+        largest = l > largest ? l : largest;
+    }
+    return largest;
+}
+#endif
+
+double runLuminances(const float* rgb, std::size_t count, float* values) {
+#ifdef PROBE_HAVE_AVX2_KERNEL
+    if (useAvx2()) return runLuminancesAvx2(rgb, count, values);
+#endif
+    return runLuminancesBody(rgb, count, values);
 }
 
 }  // namespace
@@ -151,6 +219,7 @@ void LuminanceScanner::addBlock(int y0, int count, const float* rgb, int worker)
     if (histogram.empty()) histogram.assign(std::size_t(kLanes) << kBucketBits, 0);
     std::uint32_t* counts = histogram.data();
     float* out = s.plane ? s.plane + std::size_t(y0) * std::size_t(s.width) : nullptr;
+    std::vector<float> rowValues(out ? 0 : std::size_t(s.width));  // without a plane
     std::int64_t n = 0;
     State::Peak peak;
     std::vector<std::pair<int, int>> runs;
@@ -158,25 +227,29 @@ void LuminanceScanner::addBlock(int y0, int count, const float* rgb, int worker)
         const float* row = rgb + std::size_t(y - y0) * std::size_t(s.width) * 3;
         s.seeingRuns(y, runs);
         for (const std::pair<int, int>& run : runs) {
-            const int begin = run.first, end = run.second;  // locals: the stores do not alias them
-            // The run's luminances, their buckets, and its largest; the peak is the first
-            // texel of the largest luminance in row-major order (a later run or row takes it
-            // only when strictly larger).
-            double largest = texelLuminance(row + 3 * std::size_t(begin));
-            for (int x = begin; x < end; ++x) {
-                const double l = texelLuminance(row + 3 * std::size_t(x));
-                const float f = float(l);
-                if (out) out[n] = f;
-                ++n;
-                ++counts[(bucketOf(f) << kLaneBits) | std::uint32_t(x & (kLanes - 1))];
-                largest = l > largest ? l : largest;
-            }
-            if (peak.index >= 0 && !(largest > peak.luminance)) continue;
+            const int begin = run.first, end = run.second;
+            // The run's luminances (kept as float) and its largest, then their buckets; the
+            // peak is the first texel of the largest luminance in row-major order (a later run
+            // or row takes it only when strictly larger).
+            float* values = out ? out + n : rowValues.data();
+            const double largest =
+                runLuminances(row + 3 * std::size_t(begin), std::size_t(end - begin), values);
             for (int x = begin; x < end; ++x)
-                if (texelLuminance(row + 3 * std::size_t(x)) == largest) {
-                    peak = {std::int64_t(y) * s.width + x, largest};
+                ++counts[(bucketOf(values[x - begin]) << kLaneBits) |
+                         std::uint32_t(x & (kLanes - 1))];
+            n += end - begin;
+            if (peak.index >= 0 && !(largest > peak.luminance)) continue;
+            // A texel of luminance `largest` has float(largest) among the values: only those
+            // are looked at in double.
+            const float candidate = float(largest);
+            for (int x = begin; x < end; ++x) {
+                if (!(values[x - begin] == candidate)) continue;
+                const double l = texelLuminance(row + 3 * std::size_t(x));
+                if (l == largest) {
+                    peak = {std::int64_t(y) * s.width + x, l};
                     break;
                 }
+            }
         }
     }
     s.counts[block] = n;

@@ -39,8 +39,11 @@ RadianceSH scaled(const RadianceSH& L, const std::array<double, kMaxOrder + 1>& 
     return out;
 }
 
-// The search's starting grid: 1024 Fibonacci normals and the basis at each, Y[k * count + i]
-// (shEvaluate's values at order kMaxOrder, whose first bands are those of every lower order).
+// The search's starting grid: 1024 Fibonacci normals and the basis at each up to order 2,
+// Y[k * count + i] (shEvaluate's values at order 2, whose first bands are those of every lower
+// order; higher orders evaluate the basis at each normal).
+constexpr int kGridOrder = 2;
+
 struct NormalGrid {
     std::vector<glm::dvec3> normals;
     std::vector<double> Y;
@@ -51,11 +54,12 @@ const NormalGrid& normalGrid() {
         NormalGrid g;
         g.normals = detail::fibonacciSphere(1024);
         const std::size_t n = g.normals.size();
-        g.Y.resize(std::size_t(kMaxCoefficients) * n);
+        const std::size_t count = std::size_t(coefficientCount(kGridOrder));
+        g.Y.resize(count * n);
         double Y[kMaxCoefficients];
         for (std::size_t i = 0; i < n; ++i) {
-            shEvaluate(kMaxOrder, g.normals[i], Y);
-            for (std::size_t k = 0; k < std::size_t(kMaxCoefficients); ++k) g.Y[k * n + i] = Y[k];
+            shEvaluate(kGridOrder, g.normals[i], Y);
+            for (std::size_t k = 0; k < count; ++k) g.Y[k * n + i] = Y[k];
         }
         return g;
     }();
@@ -87,6 +91,11 @@ struct IrradianceTerms {
     std::vector<std::pair<double, int>> gridMinima() const {
         const NormalGrid& g = normalGrid();
         const std::size_t n = g.normals.size();
+        if (order > kGridOrder) {
+            std::vector<std::pair<double, int>> values;
+            for (std::size_t i = 0; i < n; ++i) values.push_back({minChannel(g.normals[i]), int(i)});
+            return values;
+        }
         std::vector<double> r(n, 0.0), gr(n, 0.0), b(n, 0.0);
         for (int k = 0; k < count; ++k) {
             const glm::dvec3 ck = c[std::size_t(k)];
