@@ -35,21 +35,40 @@ std::uint32_t orderKey(float f) {
 
 std::uint32_t bucketOf(float f) { return orderKey(f) >> (32 - kBucketBits); }
 
-// The values of `bucket` among values[0, n), appended to `out`: 16 values at a time are tested
-// together (the bucket holds few of them) and only a group with one of them is looked at again.
+// The values of `bucket` among values[0, n), appended to `out` (the bucket holds few of them).
+void appendBucketValuesBaseline(const float* values, std::size_t n, std::uint32_t bucket,
+                                std::vector<float>& out) {
+    for (std::size_t i = 0; i < n; ++i)
+        if (bucketOf(values[i]) == bucket) out.push_back(values[i]);
+}
+
+#ifdef PROBE_HAVE_AVX2_KERNEL
+// The same, eight values' buckets computed and compared at once (orderKey in integer lanes);
+// only a group holding one of the bucket's values is looked at value by value.
+__attribute__((target("avx2"))) void appendBucketValuesAvx2(const float* values, std::size_t n,
+                                                            std::uint32_t bucket,
+                                                            std::vector<float>& out) {
+    const __m256i sign = _mm256_set1_epi32(std::int32_t(0x80000000u));
+    const __m256i wanted = _mm256_set1_epi32(std::int32_t(bucket));
+    std::size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m256i u = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(values + i));
+        const __m256i key = _mm256_xor_si256(u, _mm256_or_si256(_mm256_srai_epi32(u, 31), sign));
+        const __m256i hit = _mm256_cmpeq_epi32(_mm256_srli_epi32(key, 32 - kBucketBits), wanted);
+        if (_mm256_movemask_ps(_mm256_castsi256_ps(hit)) == 0) continue;
+        for (std::size_t j = i; j < i + 8; ++j)
+            if (bucketOf(values[j]) == bucket) out.push_back(values[j]);
+    }
+    appendBucketValuesBaseline(values + i, n - i, bucket, out);
+}
+#endif
+
 void appendBucketValues(const float* values, std::size_t n, std::uint32_t bucket,
                         std::vector<float>& out) {
-    constexpr std::size_t kGroup = 16;
-    std::size_t i = 0;
-    for (; i + kGroup <= n; i += kGroup) {
-        std::uint32_t any = 0;
-        for (std::size_t j = 0; j < kGroup; ++j) any |= std::uint32_t(bucketOf(values[i + j]) == bucket);
-        if (!any) continue;
-        for (std::size_t j = 0; j < kGroup; ++j)
-            if (bucketOf(values[i + j]) == bucket) out.push_back(values[i + j]);
-    }
-    for (; i < n; ++i)
-        if (bucketOf(values[i]) == bucket) out.push_back(values[i]);
+#ifdef PROBE_HAVE_AVX2_KERNEL
+    if (useAvx2()) return appendBucketValuesAvx2(values, n, bucket, out);
+#endif
+    appendBucketValuesBaseline(values, n, bucket, out);
 }
 
 // The luminances of `count` texels (count >= 1) as floats into `values`, and the largest of
@@ -290,11 +309,11 @@ LuminanceScan LuminanceScanner::finish() {
     // The element of rank n / 2: its bucket from the histograms, then its rank among the
     // bucket's values (the same value std::nth_element finds over all of them).
     if (s.plane) {
-        // The kept values of the bucket, block by block on every worker (a thread pays from
-        // 128k values, as in the projection).
+        // The kept values of the bucket, block by block (a thread pays from 2M values, at
+        // about 0.1 ms per million).
         s.bucketValues.assign(s.counts.size(), {});
         const int blocks = int(s.counts.size());
-        const int threads = s.n >= (1 << 17) ? std::min(int(s.histograms.size()), blocks) : 1;
+        const int threads = s.n >= (1 << 21) ? std::min(int(s.histograms.size()), blocks) : 1;
         forEachBlock(blocks, threads, [&](int b, int, RowScratch&) {
             const float* values =
                 s.plane + std::size_t(b) * std::size_t(s.blockRows) * std::size_t(s.width);
