@@ -28,6 +28,16 @@ case $what in
       grep -q "| $tool |" "$out/peers.md" || { echo "FAIL: peers.md has no row of $tool" >&2; exit 1; }
     done
     if grep -q "| NaN \|| - |" "$out/peers.md"; then echo "FAIL: peers.md has a missing number" >&2; exit 1; fi
+    # Babylon.js as a new process computes what its call in this process does, on every probe.
+    node -e '
+      const rows = JSON.parse(require("fs").readFileSync(process.argv[1], "utf8")).rows;
+      const cases = [...new Set(rows.map((r) => `${r.probe} ${r.size}`))];
+      for (const c of cases) {
+        const of = (v) => rows.find((r) => `${r.probe} ${r.size}` === c && r.tool === "babylon" && r.variant.startsWith(v));
+        const call = of("default"), proc = of("new process");
+        if (!call || !proc) throw new Error(`${c}: no Babylon.js row ${call ? "as a process" : "called in process"}`);
+        if (JSON.stringify(call.L) !== JSON.stringify(proc.L)) throw new Error(`${c}: Babylon.js as a process gave other coefficients`);
+      }' "$out/peers.json"
     echo "smoke: peers.md and peers_error_time.svg written with every tool" ;;
   *) echo "usage: run_test.sh mapping|smoke PEERS_BENCH PROBE_SH" >&2; exit 2 ;;
 esac
