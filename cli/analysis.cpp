@@ -79,6 +79,10 @@ FileBytes readFile(const std::string& path) {
     struct stat st {};
     if (::fstat(fd, &st) != 0) unreadable(path, errno);
     if (S_ISDIR(st.st_mode)) unreadable(path, EISDIR);
+    if (S_ISREG(st.st_mode)) {
+        FileBytes mapped = FileBytes::mapped(fd, std::size_t(st.st_size));
+        if (!mapped.empty()) return mapped;
+    }
     return readToEnd(fd, S_ISREG(st.st_mode) ? std::size_t(st.st_size) : 0, path);
 }
 
