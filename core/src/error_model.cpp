@@ -2,10 +2,12 @@
 #include "probe/error_model.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <numbers>
 #include <memory>
+#include <mutex>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -30,84 +32,130 @@ const std::vector<glm::dvec3>& errorNormals() {
     return normals;
 }
 
-// The brute force's geometry of a copy of one layout and size: for each texel that sees a
-// direction (row-major), max(0, n.d) at every normal, so that the sum over texels is a run of
-// multiply-adds across the normals (in the texels' order: the same sums as texel by texel).
-// Made once per layout and size (the table cache, table_cache.h).
+// The normals side by side (x, y, z arrays), for loops across them.
+struct NormalLanes {
+    std::vector<double> x, y, z;
+};
+
+const NormalLanes& errorNormalLanes() {
+    static const NormalLanes lanes = [] {
+        NormalLanes l;
+        for (const glm::dvec3& n : errorNormals())
+            l.x.push_back(n.x), l.y.push_back(n.y), l.z.push_back(n.z);
+        return l;
+    }();
+    return lanes;
+}
+
+// max(0, n.d) of a normal and a direction.
+inline __attribute__((always_inline)) double facing(double nx, double ny, double nz, double dx,
+                                                    double dy, double dz) {
+    const double c = nx * dx + ny * dy + nz * dz;
+    return c > 0 ? c : 0.0;
+}
+
+// The brute force's geometry of a copy of one layout and size (the table cache, table_cache.h):
+// the texels that see a direction (row-major), their directions, and, once the geometry has
+// served one request, max(0, n.d) of every texel at every normal (texels x normals), so that
+// the sums over texels are runs of multiply-adds. The first request computes max(0, n.d) where
+// it sums it, with the same operations (the same bits): in a new process, making the table
+// (1 MiB at 64 x 32) would cost more than the whole brute force.
 struct CopyGeometry {
     std::vector<std::uint32_t> texels;  // y * width + x of the texels with a solid angle
-    std::vector<double> facing;         // texels.size() x normals
-    std::size_t bytes() const { return texels.size() * 4 + facing.size() * sizeof(double); }
+    std::vector<double> x, y, z;        // their directions
+    mutable std::atomic<int> uses{0};
+    mutable std::once_flag tableMade;
+    mutable std::vector<double> table;  // made once, by tableMade
+
+    const std::vector<double>& facingTable() const {
+        std::call_once(tableMade, [this] {
+            const NormalLanes& n = errorNormalLanes();
+            table.resize(texels.size() * n.x.size());
+            double* out = table.data();
+            for (std::size_t k = 0; k < texels.size(); ++k)
+                for (std::size_t i = 0; i < n.x.size(); ++i)
+                    *out++ = facing(n.x[i], n.y[i], n.z[i], x[k], y[k], z[k]);
+        });
+        return table;
+    }
+    std::size_t bytes() const {
+        return texels.size() * (4 + 3 * sizeof(double) + errorNormals().size() * sizeof(double));
+    }
 };
 
 std::shared_ptr<const CopyGeometry> makeCopyGeometry(Layout layout, int w, int h,
                                                      const std::vector<double>& weights) {
     auto g = std::make_shared<CopyGeometry>();
-    const std::vector<glm::dvec3>& normals = errorNormals();
-    const std::size_t seeing = std::size_t(std::count_if(weights.begin(), weights.end(),
-                                                         [](double omega) { return omega > 0; }));
-    g->texels.reserve(seeing);
-    g->facing.reserve(seeing * normals.size());
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             if (!(weights[std::size_t(y) * w + x] > 0)) continue;
             g->texels.push_back(std::uint32_t(y * w + x));
             const glm::dvec3 d = texelDirection(layout, w, h, x, y);
-            for (const glm::dvec3& n : normals) {
-                const double c = n.x * d.x + n.y * d.y + n.z * d.z;
-                g->facing.push_back(c > 0 ? c : 0.0);
-            }
+            g->x.push_back(d.x), g->y.push_back(d.y), g->z.push_back(d.z);
         }
     return g;
 }
 
-// bf[n] += lumOmega[k] * facing[k][n] for the texels k in order, four texels per pass over bf:
-// the same sums in the same order as texel by texel, with a quarter of the loads and stores of
-// bf. Each bf[n] is its own sum, so the vector width does not change them.
-inline __attribute__((always_inline)) void bruteForceSums(const double* lumOmega,
-                                                          const double* facing,
-                                                          std::size_t texels, std::size_t N,
-                                                          double* bf) {
+// bf[n] += lumOmega[k] * max(0, n.d_k) for the texels k in order, four texels per pass over
+// bf: the same sums in the same order as texel by texel, with a quarter of the loads and stores
+// of bf. Each bf[n] is its own sum, so the vector width does not change them. `table`: the
+// geometry's facing table, or null to compute max(0, n.d) here.
+inline __attribute__((always_inline)) void bruteForceSums(const CopyGeometry& g,
+                                                          const double* table,
+                                                          const double* lumOmega, double* bf) {
+    const NormalLanes& normals = errorNormalLanes();
+    const std::size_t texels = g.texels.size(), N = normals.x.size();
+    const double *nx = normals.x.data(), *ny = normals.y.data(), *nz = normals.z.data();
+    const double *dx = g.x.data(), *dy = g.y.data(), *dz = g.z.data();
     std::size_t k = 0;
     for (; k + 4 <= texels; k += 4) {
         const double a0 = lumOmega[k], a1 = lumOmega[k + 1], a2 = lumOmega[k + 2],
                      a3 = lumOmega[k + 3];
-        const double *f0 = facing + k * N, *f1 = f0 + N, *f2 = f1 + N, *f3 = f2 + N;
+        if (table) {
+            const double *f0 = table + k * N, *f1 = f0 + N, *f2 = f1 + N, *f3 = f2 + N;
+            for (std::size_t n = 0; n < N; ++n)
+                bf[n] = (((bf[n] + a0 * f0[n]) + a1 * f1[n]) + a2 * f2[n]) + a3 * f3[n];
+            continue;
+        }
+        for (std::size_t n = 0; n < N; ++n) {
+            const double f0 = facing(nx[n], ny[n], nz[n], dx[k], dy[k], dz[k]);
+            const double f1 = facing(nx[n], ny[n], nz[n], dx[k + 1], dy[k + 1], dz[k + 1]);
+            const double f2 = facing(nx[n], ny[n], nz[n], dx[k + 2], dy[k + 2], dz[k + 2]);
+            const double f3 = facing(nx[n], ny[n], nz[n], dx[k + 3], dy[k + 3], dz[k + 3]);
+            bf[n] = (((bf[n] + a0 * f0) + a1 * f1) + a2 * f2) + a3 * f3;
+        }
+    }
+    for (; k < texels; ++k)
         for (std::size_t n = 0; n < N; ++n)
-            bf[n] = (((bf[n] + a0 * f0[n]) + a1 * f1[n]) + a2 * f2[n]) + a3 * f3[n];
-    }
-    for (; k < texels; ++k) {
-        const double a = lumOmega[k], *f = facing + k * N;
-        for (std::size_t n = 0; n < N; ++n) bf[n] += a * f[n];
-    }
+            bf[n] += lumOmega[k] * (table ? table[k * N + n]
+                                          : facing(nx[n], ny[n], nz[n], dx[k], dy[k], dz[k]));
 }
 
-void bruteForceBaseline(const double* lumOmega, const double* facing, std::size_t texels,
-                        std::size_t N, double* bf) {
-    bruteForceSums(lumOmega, facing, texels, N, bf);
+void bruteForceBaseline(const CopyGeometry& g, const double* table, const double* lumOmega,
+                        double* bf) {
+    bruteForceSums(g, table, lumOmega, bf);
 }
 
 #ifdef PROBE_HAVE_AVX2_KERNEL
-// AVX2 without FMA: four products and sums at once, each rounded as in the baseline.
-__attribute__((target("avx2"))) void bruteForceAvx2(const double* lumOmega, const double* facing,
-                                                    std::size_t texels, std::size_t N,
-                                                    double* bf) {
-    bruteForceSums(lumOmega, facing, texels, N, bf);
+// AVX2 without FMA: four normals at once, each product and sum rounded as in the baseline.
+__attribute__((target("avx2"))) void bruteForceAvx2(const CopyGeometry& g, const double* table,
+                                                    const double* lumOmega, double* bf) {
+    bruteForceSums(g, table, lumOmega, bf);
 }
 #endif
 
 // The brute-force irradiance of the copy's luminance at every normal: sum over its texels of
 // lumOmega * max(0, n.d).
-std::vector<double> bruteForce(const CopyGeometry& g, const std::vector<double>& lumOmega,
-                               std::size_t N) {
-    std::vector<double> bf(N, 0.0);
+std::vector<double> bruteForce(const CopyGeometry& g, const std::vector<double>& lumOmega) {
+    std::vector<double> bf(errorNormals().size(), 0.0);
+    const double* table = g.uses.fetch_add(1) > 0 ? g.facingTable().data() : nullptr;
 #ifdef PROBE_HAVE_AVX2_KERNEL
     if (detail::useAvx2()) {
-        bruteForceAvx2(lumOmega.data(), g.facing.data(), lumOmega.size(), N, bf.data());
+        bruteForceAvx2(g, table, lumOmega.data(), bf.data());
         return bf;
     }
 #endif
-    bruteForceBaseline(lumOmega.data(), g.facing.data(), lumOmega.size(), N, bf.data());
+    bruteForceBaseline(g, table, lumOmega.data(), bf.data());
     return bf;
 }
 
@@ -311,7 +359,7 @@ IrradianceErrorReport irradianceErrorsOfCopy(const Image& coarse,
         const double lum = 0.2126 * L[0] + 0.7152 * L[1] + 0.0722 * L[2];
         lumOmega[k] = lum * weights[i];
     }
-    const std::vector<double> bf = bruteForce(*g, lumOmega, normals.size());
+    const std::vector<double> bf = bruteForce(*g, lumOmega);
     double meanE = 0.0;
     for (double e : bf) meanE += e;
     meanE /= double(bf.size());
