@@ -348,33 +348,30 @@ check("6/6 probes" in text and "/s" in text and "left" in text and "6 probes, 1 
       f"progress bar on a terminal: {text[-120:]!r}")
 
 # A path that is a pipe (a FIFO, /dev/stdin from a pipe, bash's <(...)): read once, to its end.
-import threading
+import hashlib, threading
 fifo = os.path.join(work, "probe.fifo")
 os.mkfifo(fifo)
-def feed():
-    with open(fifo, "wb") as f:
-        f.write(open(const, "rb").read())
-writer = threading.Thread(target=feed)
-writer.start()
-code, out, err = run(fifo)
-writer.join()
+def run_through_fifo(source):
+    """probe-sh on the FIFO while another thread writes the bytes of `source` into it."""
+    def feed():
+        with open(fifo, "wb") as f:
+            f.write(open(source, "rb").read())
+    writer = threading.Thread(target=feed)
+    writer.start()
+    result = run(fifo)
+    writer.join()
+    return result
+code, out, err = run_through_fifo(const)
 check(code == 0 and json.loads(out)["coefficients"] == json.loads(run(const)[1])["coefficients"],
       f"a FIFO's bytes are read once, whole: the file's coefficients ({err.strip()[:80]})")
 
 # A regular file is mapped, not copied: its id is the SHA-256 of the file's bytes, and a FIFO of
 # the same bytes (read into a buffer) gives the same id.
-import hashlib
 probe_file = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "web", "probes", "rooitou_park.hdr")
 code, out, err = run(probe_file)
 want = hashlib.sha256(open(probe_file, "rb").read()).hexdigest()
 check(code == 0 and json.loads(out)["id"] == want, f"a mapped file's id is its SHA-256 ({err.strip()[:80]})")
-def feed_probe():
-    with open(fifo, "wb") as f:
-        f.write(open(probe_file, "rb").read())
-writer = threading.Thread(target=feed_probe)
-writer.start()
-code, fifo_out, err = run(fifo)
-writer.join()
+code, fifo_out, err = run_through_fifo(probe_file)
 check(code == 0 and json.loads(fifo_out)["id"] == want and
       json.loads(fifo_out)["coefficients"] == json.loads(out)["coefficients"],
       f"the same bytes through a FIFO: the same id and coefficients ({err.strip()[:80]})")
