@@ -20,11 +20,12 @@
 namespace probe::cli {
 
 class FileBytes {
-public:
+  public:
     FileBytes() = default;
     // `size` bytes, their values unset.
     explicit FileBytes(std::size_t size)
-        : data_(new char[std::max<std::size_t>(size, 1)]), size_(size),
+        : data_(new char[std::max<std::size_t>(size, 1)]),
+          size_(size),
           capacity_(std::max<std::size_t>(size, 1)) {}
     explicit FileBytes(std::string_view bytes) : FileBytes(bytes.size()) {
         if (!bytes.empty()) std::memcpy(data_.get(), bytes.data(), bytes.size());
@@ -70,7 +71,7 @@ public:
     }
     operator std::string_view() const { return {data(), size_}; }
 
-private:
+  private:
     void unmap() {
         if (mapping_) ::munmap(const_cast<char*>(mapping_), size_);
         mapping_ = nullptr;

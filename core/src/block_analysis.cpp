@@ -68,7 +68,7 @@ class SourceRows final : public TexelRows {
             PooledScratch block(floats);
             float* rgb = block->rows(floats);
             if (!scratch_) scratch_.emplace();  // the decoder's, taken when first needed
-            PixelCounts ignored;               // counted in the first pass
+            PixelCounts ignored;                // counted in the first pass
             decodeRows(source_, 0, y0, n, rgb, **scratch_, options_, ignored);
             it = blocks_.emplace(b, std::move(block)).first;
         }

@@ -43,7 +43,7 @@ struct RowBlockSource {
     // nothing, and are not run. Also set for an image already decoded (analyzeImage), whose
     // texels are taken as they are.
     bool finiteNonNegative = false;
-    ImageHeader header;          // what decodeImage reports
+    ImageHeader header;                // what decodeImage reports
     std::shared_ptr<const void> keep;  // the readers' state, alive as long as the source
 };
 

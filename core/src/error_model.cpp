@@ -5,21 +5,21 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <numbers>
 #include <memory>
 #include <mutex>
+#include <numbers>
 #include <numeric>
 #include <string>
 #include <vector>
 
 #include "avx2.h"
+#include "probe/elapsed.h"
 #include "probe/error.h"
 #include "probe/irradiance.h"
 #include "projection_tables.h"
-#include "row_solid_angles.h"
 #include "quadrature.h"
+#include "row_solid_angles.h"
 #include "table_cache.h"
-#include "probe/elapsed.h"
 
 namespace probe {
 
@@ -127,8 +127,8 @@ inline __attribute__((always_inline)) void bruteForceSums(const CopyGeometry& g,
     }
     for (; k < texels; ++k)
         for (std::size_t n = 0; n < N; ++n)
-            bf[n] += lumOmega[k] * (table ? table[k * N + n]
-                                          : facing(nx[n], ny[n], nz[n], dx[k], dy[k], dz[k]));
+            bf[n] += lumOmega[k] *
+                     (table ? table[k * N + n] : facing(nx[n], ny[n], nz[n], dx[k], dy[k], dz[k]));
 }
 
 void bruteForceBaseline(const CopyGeometry& g, const double* table, const double* lumOmega,
@@ -170,9 +170,9 @@ bool sameTexels(const CopyGeometry& g, const std::vector<double>& weights) {
 // The cached geometry of the copy (made anew, not kept, if the cached one's texels differ).
 std::shared_ptr<const CopyGeometry> copyGeometry(Layout layout, int w, int h,
                                                  const std::vector<double>& weights) {
-    std::shared_ptr<const CopyGeometry> g = detail::cachedTable<CopyGeometry>(
-        {detail::kCopyGeometry + int(layout), w, h, 0, 0, 0},
-        [&] { return makeCopyGeometry(layout, w, h, weights); });
+    std::shared_ptr<const CopyGeometry> g =
+        detail::cachedTable<CopyGeometry>({detail::kCopyGeometry + int(layout), w, h, 0, 0, 0},
+                                          [&] { return makeCopyGeometry(layout, w, h, weights); });
     return sameTexels(*g, weights) ? g : makeCopyGeometry(layout, w, h, weights);
 }
 

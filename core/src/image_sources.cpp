@@ -151,7 +151,6 @@ RowBlockSource oiioSource(std::unique_ptr<OiioImage> input,
     return s;
 }
 
-
 // OpenImageIO's reader for the bytes, whatever their format (after our header checks).
 RowBlockSource openOiioSource(std::span<const std::uint8_t> bytes, const DecodeLimits& limits) {
     OpenedImage opened = openImage(bytes, limits);
@@ -203,7 +202,8 @@ RowBlockSource facesSource(std::array<RowBlockSource, 6> faces) {
     s.header = {6 * F, F, 3, "faces"};
     for (const RowBlockSource& face : faces) s.chunkRows = std::lcm(s.chunkRows, face.chunkRows);
     s.chunkRows = std::min(s.chunkRows, F);
-    if (std::all_of(faces.begin(), faces.end(), [](const RowBlockSource& f) { return f.rereadRows > 0; }))
+    if (std::all_of(faces.begin(), faces.end(),
+                    [](const RowBlockSource& f) { return f.rereadRows > 0; }))
         s.rereadRows = directRereadRows(s.chunkRows);
     auto state = std::make_shared<Faces>(Faces{std::move(faces), {}});
     Faces* st = state.get();

@@ -3,9 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <numbers>
-
 #include <glm/geometric.hpp>
+#include <numbers>
 
 namespace probe {
 
@@ -92,7 +91,8 @@ glm::dvec3 evaluateIrradiance(const RadianceSH& L, glm::dvec3 n) {
     shEvaluate(L.order, n, Y);
     glm::dvec3 sum(0.0);
     for (int l = 0; l <= L.order; ++l)
-        for (int m = -l; m <= l; ++m) sum += A[std::size_t(l)] * L.L[shIndex(l, m)] * Y[shIndex(l, m)];
+        for (int m = -l; m <= l; ++m)
+            sum += A[std::size_t(l)] * L.L[shIndex(l, m)] * Y[shIndex(l, m)];
     return sum;
 }
 

@@ -102,15 +102,15 @@ __attribute__((target("avx2"))) double runLuminancesAvx2(const float* rgb, std::
         // a = r0 g0 b0 r1, b = g1 b1 r2 g2, c = b2 r3 g3 b3
         const __m128 u = _mm_shuffle_ps(b, c, _MM_SHUFFLE(1, 0, 3, 2));  // r2 g2 b2 r3
         const __m128 r = _mm_shuffle_ps(a, u, _MM_SHUFFLE(3, 0, 3, 0));
-        const __m128 g = _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(0, 0, 1, 1)),
-                                        _mm_shuffle_ps(b, c, _MM_SHUFFLE(2, 2, 3, 3)),
-                                        _MM_SHUFFLE(2, 0, 2, 0));
-        const __m128 bl = _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(1, 1, 2, 2)),
-                                         _mm_shuffle_ps(c, c, _MM_SHUFFLE(3, 3, 0, 0)),
-                                         _MM_SHUFFLE(2, 0, 2, 0));
-        const __m256d l = _mm256_add_pd(
-            _mm256_add_pd(_mm256_mul_pd(kr, _mm256_cvtps_pd(r)), _mm256_mul_pd(kg, _mm256_cvtps_pd(g))),
-            _mm256_mul_pd(kb, _mm256_cvtps_pd(bl)));
+        const __m128 g =
+            _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(0, 0, 1, 1)),
+                           _mm_shuffle_ps(b, c, _MM_SHUFFLE(2, 2, 3, 3)), _MM_SHUFFLE(2, 0, 2, 0));
+        const __m128 bl =
+            _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(1, 1, 2, 2)),
+                           _mm_shuffle_ps(c, c, _MM_SHUFFLE(3, 3, 0, 0)), _MM_SHUFFLE(2, 0, 2, 0));
+        const __m256d l = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(kr, _mm256_cvtps_pd(r)),
+                                                      _mm256_mul_pd(kg, _mm256_cvtps_pd(g))),
+                                        _mm256_mul_pd(kb, _mm256_cvtps_pd(bl)));
         _mm_storeu_ps(values + i, _mm256_cvtpd_ps(l));
         largest4 = _mm256_max_pd(l, largest4);
     }

@@ -12,9 +12,9 @@
 #include "projection_tables.h"
 #include "quadrature.h"
 #include "reference_blocks.h"
+#include "row_blocks.h"
 #include "row_solid_angles.h"
 #include "texel_rows.h"
-#include "row_blocks.h"
 
 namespace probe {
 
@@ -35,8 +35,6 @@ int blockFactor(Layout layout, int w, int h) {
             best = k;
     return best;
 }
-
-
 
 // The geometry of one image row: direction (paper frame) and solid angle of each texel.
 // Equirect rows share one solid angle and their columns' azimuths (cached); disc solid angles
@@ -74,8 +72,9 @@ class RowGeometry {
     const std::vector<TexelGeometry>& discRow(int y) {
         discAngles_->row(y, omega_.data());
         for (int x = 0; x < w_; ++x)
-            row_[x] = omega_[x] > 0 ? TexelGeometry{texelDirection(layout_, w_, w_, x, y), omega_[x]}
-                                    : TexelGeometry{};
+            row_[x] = omega_[x] > 0
+                          ? TexelGeometry{texelDirection(layout_, w_, w_, x, y), omega_[x]}
+                          : TexelGeometry{};
         return row_;
     }
 

@@ -1,5 +1,6 @@
 // Geometry tables of the projection, computed once per (layout, size, solid-angle rule) and
-// kept in the table cache (table_cache.h); and the fixed per-band matrices from a local basis to the paper's.
+// kept in the table cache (table_cache.h); and the fixed per-band matrices from a local basis to
+// the paper's.
 #include "projection_tables.h"
 
 #include <algorithm>
@@ -13,9 +14,9 @@
 #include <tuple>
 
 #include "quadrature.h"
+#include "row_blocks.h"
 #include "table_cache.h"
 #include "texel_basis.h"
-#include "row_blocks.h"
 
 namespace probe::detail {
 
@@ -327,22 +328,27 @@ std::shared_ptr<const QuadrantTables> buildQuadrant(Layout kind, int side, Solid
     std::vector<std::pair<int, std::pair<int, double>>> nonzero;
     for (int k = 0; k < K; ++k)
         for (int k2 = 0; k2 < K; ++k2)
-            if (T[std::size_t(k) * K + k2] != 0.0) nonzero.push_back({k, {k2, T[std::size_t(k) * K + k2]}});
+            if (T[std::size_t(k) * K + k2] != 0.0)
+                nonzero.push_back({k, {k2, T[std::size_t(k) * K + k2]}});
     constexpr int kTile = 32;
     const auto read = [&](std::size_t at) { return toDouble ? toDouble[at] : double(toFloat[at]); };
-    parallelRows((Q + kTile - 1) / kTile, [&](int tile) {
-        const int b0 = tile * kTile, b1 = std::min(Q, b0 + kTile);
-        for (int a0 = b0; a0 < Q; a0 += kTile) {
-            const int a1 = std::min(Q, a0 + kTile);
-            for (int b = b0; b < b1; ++b)
-                for (int a = std::max(a0, b + 1); a < a1; ++a) {
-                    const std::size_t to = std::size_t(b) * Q + a, from = std::size_t(a) * Q + b;
-                    double v[kMaxCoefficients] = {};
-                    for (const auto& [k, term] : nonzero) v[k] += term.second * read(std::size_t(term.first) * n + from);
-                    for (int k = 0; k < K; ++k) store(std::size_t(k) * n + to, v[k]);
-                }
-        }
-    }, 2);
+    parallelRows((Q + kTile - 1) / kTile,
+                 [&](int tile) {
+                     const int b0 = tile * kTile, b1 = std::min(Q, b0 + kTile);
+                     for (int a0 = b0; a0 < Q; a0 += kTile) {
+                         const int a1 = std::min(Q, a0 + kTile);
+                         for (int b = b0; b < b1; ++b)
+                             for (int a = std::max(a0, b + 1); a < a1; ++a) {
+                                 const std::size_t to = std::size_t(b) * Q + a,
+                                                   from = std::size_t(a) * Q + b;
+                                 double v[kMaxCoefficients] = {};
+                                 for (const auto& [k, term] : nonzero)
+                                     v[k] += term.second * read(std::size_t(term.first) * n + from);
+                                 for (int k = 0; k < K; ++k) store(std::size_t(k) * n + to, v[k]);
+                             }
+                     }
+                 },
+                 2);
     t->extent.assign(Q, 0);
     double sum = 0.0;
     std::size_t texels = 0;

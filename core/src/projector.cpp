@@ -12,8 +12,8 @@
 #include "probe/projection.h"
 #include "probe/sh.h"
 #include "projection_tables.h"
-#include "table_cache.h"
 #include "row_blocks.h"
+#include "table_cache.h"
 
 namespace probe {
 
@@ -104,7 +104,8 @@ void Projector::addRows(int y0, int count, const float* rgb) {
         constexpr std::size_t kTexelsPerThread = std::size_t(1) << 17;
         const std::size_t texels = std::size_t(count) * std::size_t(rows.w);
         threads = detail::hardwareThreads();
-        threads = int(std::min<std::size_t>(std::size_t(threads), std::max<std::size_t>(1, texels / kTexelsPerThread)));
+        threads = int(std::min<std::size_t>(std::size_t(threads),
+                                            std::max<std::size_t>(1, texels / kTexelsPerThread)));
     }
     threads = std::min(threads, n);
     std::vector<std::thread> pool;

@@ -15,7 +15,7 @@ namespace probe::detail {
 class RowScratch {
   public:
     float* rows(std::size_t floats);
-    std::vector<std::uint8_t> bytes;  // a decoder's own scratch (Radiance: channel planes)
+    std::vector<std::uint8_t> bytes;    // a decoder's own scratch (Radiance: channel planes)
     std::vector<std::uint32_t> counts;  // a histogram's (the sun's luminance scan)
     std::size_t capacity() const { return capacity_; }
 

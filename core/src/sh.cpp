@@ -1,5 +1,6 @@
 // The real SH basis without the Condon-Shortley phase, built from its closed form:
-//   Y_l0 = K_l0 P_l(z),  Y_lm = sqrt(2) K_lm P_l^m(z) cos(m phi),  Y_l-m = sqrt(2) K_lm P_l^m(z) sin(m phi),
+//   Y_l0 = K_l0 P_l(z),  Y_lm = sqrt(2) K_lm P_l^m(z) cos(m phi),  Y_l-m = sqrt(2) K_lm P_l^m(z)
+//   sin(m phi),
 // with P_l^m(z) = sin^m(theta) Q_l^m(z) and sin^m(theta) e^{i m phi} = (x + i y)^m, so that
 // no trigonometry is needed: Y_lm = sqrt(2) K_lm Q_l^m(z) Re((x + i y)^m), and Im for m < 0.
 #include "probe/sh.h"
@@ -86,12 +87,18 @@ void evaluateBasis(const std::array<double, kMaxCoefficients>& K, glm::dvec3 d, 
 void shEvaluate(int order, glm::dvec3 d, double* out) {
     const std::array<double, kMaxCoefficients>& K = normalizations();
     switch (order) {
-        case 0: return evaluateBasis<0>(K, d, out);
-        case 1: return evaluateBasis<1>(K, d, out);
-        case 2: return evaluateBasis<2>(K, d, out);
-        case 3: return evaluateBasis<3>(K, d, out);
-        case 4: return evaluateBasis<4>(K, d, out);
-        default: return;  // no band (order < 0); orders above kMaxOrder have no basis here
+        case 0:
+            return evaluateBasis<0>(K, d, out);
+        case 1:
+            return evaluateBasis<1>(K, d, out);
+        case 2:
+            return evaluateBasis<2>(K, d, out);
+        case 3:
+            return evaluateBasis<3>(K, d, out);
+        case 4:
+            return evaluateBasis<4>(K, d, out);
+        default:
+            return;  // no band (order < 0); orders above kMaxOrder have no basis here
     }
 }
 

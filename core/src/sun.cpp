@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdint>
 #include <deque>
-#include <memory>
 #include <glm/geometric.hpp>
+#include <memory>
 #include <numbers>
 #include <unordered_map>
 #include <unordered_set>
@@ -16,8 +16,8 @@
 #include "probe/error_model.h"
 #include "probe/irradiance.h"
 #include "quadrature.h"
-#include "table_cache.h"
 #include "sun_pass.h"
+#include "table_cache.h"
 
 namespace probe {
 
@@ -29,7 +29,6 @@ const glm::dvec3 kLuminance(0.2126, 0.7152, 0.0722);  // Rec. 709
 
 double luminance(glm::dvec3 c) { return glm::dot(c, kLuminance); }
 double luminance(const float* t) { return detail::texelLuminance(t); }
-
 
 // The probe's texels with their geometry computed once, on demand (exact disc solid angles
 // are costly; only the texels near the sun need them).
@@ -228,14 +227,15 @@ struct ImageGeometry {
 };
 
 std::shared_ptr<const ImageGeometry> imageGeometry(Layout layout, int w, int h) {
-    return detail::cachedTable<ImageGeometry>({detail::kTexelGeometry + int(layout), w, h, 0, 0, 0}, [&] {
-        auto g = std::make_shared<ImageGeometry>();
-        g->texels.resize(std::size_t(w) * std::size_t(h));
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x)
-                g->texels[std::size_t(y) * w + x] = texelGeometry(layout, w, h, x, y);
-        return g;
-    });
+    return detail::cachedTable<ImageGeometry>(
+        {detail::kTexelGeometry + int(layout), w, h, 0, 0, 0}, [&] {
+            auto g = std::make_shared<ImageGeometry>();
+            g->texels.resize(std::size_t(w) * std::size_t(h));
+            for (int y = 0; y < h; ++y)
+                for (int x = 0; x < w; ++x)
+                    g->texels[std::size_t(y) * w + x] = texelGeometry(layout, w, h, x, y);
+            return g;
+        });
 }
 
 // E[i] += lumOmega * max(n_i . d, 0) at every normal (glm::dot's sum, std::max's choice): the
@@ -381,9 +381,11 @@ SunExtraction detail::extractSun(TexelRows& rows, Layout layout, int width, int 
     }
     out.sun = sun;
     out.residual = residualOf(full, replaced);
-    const auto texels = [](std::size_t n) { return std::to_string(n) + (n == 1 ? " texel" : " texels"); };
-    out.reason = "found: " + texels(core.size()) + " above the threshold " + number(out.threshold) + ", " +
-                 std::to_string(sun.texels) + " replaced";
+    const auto texels = [](std::size_t n) {
+        return std::to_string(n) + (n == 1 ? " texel" : " texels");
+    };
+    out.reason = "found: " + texels(core.size()) + " above the threshold " + number(out.threshold) +
+                 ", " + std::to_string(sun.texels) + " replaced";
     out.errors = modelErrors(coarse, layout, width, full, out.residual, sun, replaced);
     return out;
 }

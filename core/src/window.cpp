@@ -1,5 +1,4 @@
 // Windows against ringing; the dering search (window.h).
-#include "quadrature.h"
 #include "probe/window.h"
 
 #include <algorithm>
@@ -9,6 +8,7 @@
 #include <vector>
 
 #include "probe/irradiance.h"
+#include "quadrature.h"
 
 namespace probe {
 
@@ -16,10 +16,14 @@ using std::numbers::pi;
 
 std::string_view windowName(Window window) {
     switch (window) {
-        case Window::None: return "none";
-        case Window::Hann: return "hann";
-        case Window::Lanczos: return "lanczos";
-        case Window::Dering: return "dering";
+        case Window::None:
+            return "none";
+        case Window::Hann:
+            return "hann";
+        case Window::Lanczos:
+            return "lanczos";
+        case Window::Dering:
+            return "dering";
     }
     return "none";
 }
@@ -72,7 +76,8 @@ struct IrradianceTerms {
     int order = 0, count = 0;
     std::array<glm::dvec3, kMaxCoefficients> c{};
 
-    explicit IrradianceTerms(const RadianceSH& L) : order(L.order), count(coefficientCount(L.order)) {
+    explicit IrradianceTerms(const RadianceSH& L)
+        : order(L.order), count(coefficientCount(L.order)) {
         for (int l = 0; l <= order; ++l)
             for (int m = -l; m <= l; ++m)
                 c[std::size_t(shIndex(l, m))] = cosineLobe(l) * L.L[shIndex(l, m)];
@@ -93,7 +98,8 @@ struct IrradianceTerms {
         const std::size_t n = g.normals.size();
         if (order > kGridOrder) {
             std::vector<std::pair<double, int>> values;
-            for (std::size_t i = 0; i < n; ++i) values.push_back({minChannel(g.normals[i]), int(i)});
+            for (std::size_t i = 0; i < n; ++i)
+                values.push_back({minChannel(g.normals[i]), int(i)});
             return values;
         }
         std::vector<double> r(n, 0.0), gr(n, 0.0), b(n, 0.0);
@@ -108,7 +114,8 @@ struct IrradianceTerms {
         }
         std::vector<std::pair<double, int>> values;
         values.reserve(n);
-        for (std::size_t i = 0; i < n; ++i) values.push_back({std::min({r[i], gr[i], b[i]}), int(i)});
+        for (std::size_t i = 0; i < n; ++i)
+            values.push_back({std::min({r[i], gr[i], b[i]}), int(i)});
         return values;
     }
 };
@@ -130,7 +137,8 @@ double minimumIrradiance(const RadianceSH& L) {
             const glm::dvec3 a = std::abs(n.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
             glm::dvec3 t1 = a - n * (a.x * n.x + a.y * n.y + a.z * n.z);
             t1 /= std::sqrt(t1.x * t1.x + t1.y * t1.y + t1.z * t1.z);
-            const glm::dvec3 t2(n.y * t1.z - n.z * t1.y, n.z * t1.x - n.x * t1.z, n.x * t1.y - n.y * t1.x);
+            const glm::dvec3 t2(n.y * t1.z - n.z * t1.y, n.z * t1.x - n.x * t1.z,
+                                n.x * t1.y - n.y * t1.x);
             bool moved = false;
             for (glm::dvec3 d : {t1, -t1, t2, -t2}) {
                 glm::dvec3 m = n + step * d;
@@ -155,7 +163,8 @@ WindowResult applyWindow(const RadianceSH& L, Window window) {
     const int N = L.order;
     r.minIrradianceBefore = minimumIrradiance(L);
     switch (window) {
-        case Window::None: break;
+        case Window::None:
+            break;
         case Window::Hann:
             for (int l = 0; l <= N; ++l) r.factors[l] = 0.5 * (1.0 + std::cos(pi * l / (N + 1)));
             break;
@@ -179,8 +188,10 @@ WindowResult applyWindow(const RadianceSH& L, Window window) {
             while (minimumIrradiance(scaled(L, family(hi))) < 0.0 && hi < 1e6) hi *= 4.0;
             for (int it = 0; it < 40; ++it) {
                 const double mid = 0.5 * (lo + hi);
-                if (minimumIrradiance(scaled(L, family(mid))) >= 0.0) hi = mid;
-                else lo = mid;
+                if (minimumIrradiance(scaled(L, family(mid))) >= 0.0)
+                    hi = mid;
+                else
+                    lo = mid;
             }
             r.strength = hi;
             r.factors = family(hi);
@@ -188,7 +199,8 @@ WindowResult applyWindow(const RadianceSH& L, Window window) {
         }
     }
     r.radiance = scaled(L, r.factors);
-    r.minIrradianceAfter = window == Window::None ? r.minIrradianceBefore : minimumIrradiance(r.radiance);
+    r.minIrradianceAfter =
+        window == Window::None ? r.minIrradianceBefore : minimumIrradiance(r.radiance);
     return r;
 }
 
