@@ -237,15 +237,17 @@ BoxFilterStream::BoxFilterStream(Layout layout, int w, int h, int factor) {
 BoxFilterStream::~BoxFilterStream() = default;
 BoxFilterStream::BoxFilterStream(BoxFilterStream&&) noexcept = default;
 
-// Rows y0 .. y0 + count - 1 into the sums of their coarse rows; `omegaRow`: scratch of w doubles.
+// Rows y0 .. y0 + count - 1 into the sums of their coarse rows; `omegaRow`: scratch of w doubles
+// (unused for an equirect image).
 void BoxFilterStream::State::sumRows(int y0, int count, const float* rgb, double* omegaRow) {
     State& s = *this;
     const int k = s.factor;
+    const bool uniformRow = s.layout == Layout::Equirect;  // one solid angle per row
     for (int y = y0; y < y0 + count; ++y) {
-        s.omegas.row(y, omegaRow);
+        const double rowOmega = uniformRow ? s.omegas.equirectRow(y) : 0.0;
+        if (!uniformRow) s.omegas.row(y, omegaRow);
         const float* p = rgb + std::size_t(y - y0) * s.w * 3;
         const std::size_t base = std::size_t(y / k) * s.cw;
-        const bool uniformRow = s.layout == Layout::Equirect;  // one solid angle per row
         for (int cx = 0; cx < s.cw; ++cx) {
             // Float partial sums over the block's k texels (two interleaved sets), then double.
             float r[2] = {0, 0}, g[2] = {0, 0}, b[2] = {0, 0};
@@ -261,7 +263,7 @@ void BoxFilterStream::State::sumRows(int y0, int count, const float* rgb, double
                 }
                 if (i < k) r0 += q[0], g0 += q[1], b0 += q[2];
                 r[0] = r0, r[1] = r1, g[0] = g0, g[1] = g1, b[0] = b0, b[1] = b1;
-                const double wgt = omegaRow[x0];
+                const double wgt = rowOmega;
                 o = wgt * k;
                 double* out = &s.sum[(base + cx) * 3];
                 out[0] += (double(r[0]) + double(r[1])) * wgt;
@@ -295,7 +297,8 @@ void BoxFilterStream::addBlock(int y0, int count, const float* rgb) {
     State& s = *state_;
     if (y0 % s.factor != 0 || (count % s.factor != 0 && y0 + count != s.h) || y0 + count > s.h)
         throw Error(ErrorKind::Internal, "internal", "box filter block not on coarse rows");
-    std::vector<double> omega(std::size_t(s.w));
+    // Scratch for a row's solid angles (an equirect row has one, and needs none).
+    std::vector<double> omega(s.layout == Layout::Equirect ? 0 : std::size_t(s.w));
     s.sumRows(y0, count, rgb, omega.data());
 }
 

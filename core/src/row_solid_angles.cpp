@@ -20,11 +20,14 @@ RowSolidAngles::RowSolidAngles(Layout layout, int w, int h) : layout_(layout), w
     }
 }
 
+double RowSolidAngles::equirectRow(int y) const {
+    const double theta = pi * (y + 0.5) / h_;
+    return (2 * pi / w_) * 2 * std::sin(theta) * std::sin(0.5 * pi / h_);
+}
+
 void RowSolidAngles::row(int y, double* out) const {
     if (layout_ == Layout::Equirect) {
-        const double theta = pi * (y + 0.5) / h_;
-        const double omega = (2 * pi / w_) * 2 * std::sin(theta) * std::sin(0.5 * pi / h_);
-        std::fill(out, out + w_, omega);
+        std::fill(out, out + w_, equirectRow(y));
         return;
     }
     std::fill(out, out + w_, 0.0);

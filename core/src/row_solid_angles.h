@@ -17,6 +17,8 @@ class RowSolidAngles {
     RowSolidAngles(Layout layout, int w, int h);
     // The row's w solid angles into out.
     void row(int y, double* out) const;
+    // Equirect only: the one solid angle of every texel of row y.
+    double equirectRow(int y) const;
 
   private:
     Layout layout_;
