@@ -14,6 +14,10 @@
 
 #include "avx2.h"
 #include "probe/elapsed.h"
+
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 #include "probe/error.h"
 #include "probe/irradiance.h"
 #include "projection_tables.h"
@@ -237,6 +241,41 @@ BoxFilterStream::BoxFilterStream(Layout layout, int w, int h, int factor) {
 BoxFilterStream::~BoxFilterStream() = default;
 BoxFilterStream::BoxFilterStream(BoxFilterStream&&) noexcept = default;
 
+namespace {
+
+// Over k texels (RGB floats at q, solid angles at omega): the float sums of L omega of the even
+// texels into r[0], g[0], b[0] and of the odd ones into r[1], g[1], b[1], and the double sum of
+// omega into o, each in the texels' order.
+void weightedSums(const float* q, const double* omega, int k, float r[2], float g[2], float b[2],
+                  double& o) {
+    int i = 0;
+#ifdef __SSE2__
+    // A pair of texels at a time, the six sums side by side in vector lanes (r0 g0 b0 r1 | g1 b1):
+    // each lane multiplies and adds as the scalar loop below does.
+    __m128 first = _mm_setzero_ps(), second = _mm_setzero_ps();
+    for (; i + 2 <= k; i += 2, q += 6) {
+        const float w0 = float(omega[i]), w1 = float(omega[i + 1]);
+        first = _mm_add_ps(first, _mm_mul_ps(_mm_loadu_ps(q), _mm_setr_ps(w0, w0, w0, w1)));
+        const __m128 rest = _mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(q + 4));
+        second = _mm_add_ps(second, _mm_mul_ps(rest, _mm_setr_ps(w1, w1, 0.0f, 0.0f)));
+        o += omega[i];
+        o += omega[i + 1];
+    }
+    float lanes[8];
+    _mm_storeu_ps(lanes, first);
+    _mm_storeu_ps(lanes + 4, second);
+    r[0] += lanes[0], g[0] += lanes[1], b[0] += lanes[2];
+    r[1] += lanes[3], g[1] += lanes[4], b[1] += lanes[5];
+#endif
+    for (; i < k; ++i, q += 3) {
+        const float wgt = float(omega[i]);
+        r[i & 1] += q[0] * wgt, g[i & 1] += q[1] * wgt, b[i & 1] += q[2] * wgt;
+        o += omega[i];
+    }
+}
+
+}  // namespace
+
 // Rows y0 .. y0 + count - 1 into the sums of their coarse rows; `omegaRow`: scratch of w doubles
 // (unused for an equirect image).
 void BoxFilterStream::State::sumRows(int y0, int count, const float* rgb, double* omegaRow) {
@@ -270,12 +309,7 @@ void BoxFilterStream::State::sumRows(int y0, int count, const float* rgb, double
                 out[1] += (double(g[0]) + double(g[1])) * wgt;
                 out[2] += (double(b[0]) + double(b[1])) * wgt;
             } else {
-                for (int i = 0; i < k; ++i) {
-                    const float* q = p + 3 * (x0 + i);
-                    const float wgt = float(omegaRow[x0 + i]);
-                    r[i & 1] += q[0] * wgt, g[i & 1] += q[1] * wgt, b[i & 1] += q[2] * wgt;
-                    o += omegaRow[x0 + i];
-                }
+                weightedSums(p + 3 * x0, omegaRow + x0, k, r, g, b, o);
                 double* out = &s.sum[(base + cx) * 3];
                 out[0] += double(r[0]) + double(r[1]);
                 out[1] += double(g[0]) + double(g[1]);

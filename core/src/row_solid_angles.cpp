@@ -33,12 +33,16 @@ void RowSolidAngles::row(int y, double* out) const {
     std::fill(out, out + w_, 0.0);
     const QuadrantTables& q = *quadrant_;
     // The tables hold one quarter of the disc (or face): row b, column a from the centre.
+    // Column i of the row is the quadrant's column a = i - half on the right (i >= half) and
+    // a = side - 1 - half - i on the left; texels a >= extent[b] see nothing (0).
     auto fill = [&](int x0, int j) {
         const int b = j < q.half ? q.side - 1 - j - q.half : j - q.half;
-        for (int i = 0; i < q.side; ++i) {
-            const int a = i >= q.half ? i - q.half : q.side - 1 - i - q.half;
-            if (a < q.extent[b]) out[x0 + i] = q.w[std::size_t(b) * q.quadrant + a];
-        }
+        const float* w = q.w.data() + std::size_t(b) * q.quadrant;
+        const int end = std::min(q.extent[b], q.quadrant);
+        double* right = out + x0 + q.half;
+        for (int a = 0; a < end; ++a) right[a] = w[a];
+        double* left = out + x0 + q.side - 1 - q.half;  // a at left[-a]
+        for (int a = q.odd; a < end; ++a) left[-a] = w[a];
     };
     if (!isCubeLayout(layout_)) return fill(0, y);
     for (const auto& cell : cells_)
