@@ -2,11 +2,9 @@
 #include "probe/error_model.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
-#include <mutex>
 #include <numbers>
 #include <numeric>
 #include <string>
@@ -59,32 +57,13 @@ inline __attribute__((always_inline)) double facing(double nx, double ny, double
 }
 
 // The brute force's geometry of a copy of one layout and size (the table cache, table_cache.h):
-// the texels that see a direction (row-major), their directions, and, once the geometry has
-// served one request, max(0, n.d) of every texel at every normal (texels x normals), so that
-// the sums over texels are runs of multiply-adds. The first request computes max(0, n.d) where
-// it sums it, with the same operations (the same bits): in a new process, making the table
-// (1 MiB at 64 x 32) would cost more than the whole brute force.
+// the texels that see a direction (row-major) and their directions. max(0, n.d) is computed
+// where it is summed: a table of it (1 MiB at 64 x 32) saved ~10 us a request once made, and
+// making it cost 3-5 ms of page faults, in every process.
 struct CopyGeometry {
     std::vector<std::uint32_t> texels;  // y * width + x of the texels with a solid angle
     std::vector<double> x, y, z;        // their directions
-    mutable std::atomic<int> uses{0};
-    mutable std::once_flag tableMade;
-    mutable std::vector<double> table;  // made once, by tableMade
-
-    const std::vector<double>& facingTable() const {
-        std::call_once(tableMade, [this] {
-            const NormalLanes& n = errorNormalLanes();
-            table.resize(texels.size() * n.x.size());
-            double* out = table.data();
-            for (std::size_t k = 0; k < texels.size(); ++k)
-                for (std::size_t i = 0; i < n.x.size(); ++i)
-                    *out++ = facing(n.x[i], n.y[i], n.z[i], x[k], y[k], z[k]);
-        });
-        return table;
-    }
-    std::size_t bytes() const {
-        return texels.size() * (4 + 3 * sizeof(double) + errorNormals().size() * sizeof(double));
-    }
+    std::size_t bytes() const { return texels.size() * (4 + 3 * sizeof(double)); }
 };
 
 std::shared_ptr<const CopyGeometry> makeCopyGeometry(Layout layout, int w, int h,
@@ -102,10 +81,8 @@ std::shared_ptr<const CopyGeometry> makeCopyGeometry(Layout layout, int w, int h
 
 // bf[n] += lumOmega[k] * max(0, n.d_k) for the texels k in order, four texels per pass over
 // bf: the same sums in the same order as texel by texel, with a quarter of the loads and stores
-// of bf. Each bf[n] is its own sum, so the vector width does not change them. `table`: the
-// geometry's facing table, or null to compute max(0, n.d) here.
+// of bf. Each bf[n] is its own sum, so the vector width does not change them.
 inline __attribute__((always_inline)) void bruteForceSums(const CopyGeometry& g,
-                                                          const double* table,
                                                           const double* lumOmega, double* bf) {
     const NormalLanes& normals = errorNormalLanes();
     const std::size_t texels = g.texels.size(), N = normals.x.size();
@@ -115,12 +92,6 @@ inline __attribute__((always_inline)) void bruteForceSums(const CopyGeometry& g,
     for (; k + 4 <= texels; k += 4) {
         const double a0 = lumOmega[k], a1 = lumOmega[k + 1], a2 = lumOmega[k + 2],
                      a3 = lumOmega[k + 3];
-        if (table) {
-            const double *f0 = table + k * N, *f1 = f0 + N, *f2 = f1 + N, *f3 = f2 + N;
-            for (std::size_t n = 0; n < N; ++n)
-                bf[n] = (((bf[n] + a0 * f0[n]) + a1 * f1[n]) + a2 * f2[n]) + a3 * f3[n];
-            continue;
-        }
         for (std::size_t n = 0; n < N; ++n) {
             const double f0 = facing(nx[n], ny[n], nz[n], dx[k], dy[k], dz[k]);
             const double f1 = facing(nx[n], ny[n], nz[n], dx[k + 1], dy[k + 1], dz[k + 1]);
@@ -131,20 +102,18 @@ inline __attribute__((always_inline)) void bruteForceSums(const CopyGeometry& g,
     }
     for (; k < texels; ++k)
         for (std::size_t n = 0; n < N; ++n)
-            bf[n] += lumOmega[k] *
-                     (table ? table[k * N + n] : facing(nx[n], ny[n], nz[n], dx[k], dy[k], dz[k]));
+            bf[n] += lumOmega[k] * facing(nx[n], ny[n], nz[n], dx[k], dy[k], dz[k]);
 }
 
-void bruteForceBaseline(const CopyGeometry& g, const double* table, const double* lumOmega,
-                        double* bf) {
-    bruteForceSums(g, table, lumOmega, bf);
+void bruteForceBaseline(const CopyGeometry& g, const double* lumOmega, double* bf) {
+    bruteForceSums(g, lumOmega, bf);
 }
 
 #ifdef PROBE_HAVE_AVX2_KERNEL
 // AVX2 without FMA: four normals at once, each product and sum rounded as in the baseline.
-__attribute__((target("avx2"))) void bruteForceAvx2(const CopyGeometry& g, const double* table,
-                                                    const double* lumOmega, double* bf) {
-    bruteForceSums(g, table, lumOmega, bf);
+__attribute__((target("avx2"))) void bruteForceAvx2(const CopyGeometry& g, const double* lumOmega,
+                                                    double* bf) {
+    bruteForceSums(g, lumOmega, bf);
 }
 #endif
 
@@ -152,14 +121,13 @@ __attribute__((target("avx2"))) void bruteForceAvx2(const CopyGeometry& g, const
 // lumOmega * max(0, n.d).
 std::vector<double> bruteForce(const CopyGeometry& g, const std::vector<double>& lumOmega) {
     std::vector<double> bf(errorNormals().size(), 0.0);
-    const double* table = g.uses.fetch_add(1) > 0 ? g.facingTable().data() : nullptr;
 #ifdef PROBE_HAVE_AVX2_KERNEL
     if (detail::useAvx2()) {
-        bruteForceAvx2(g, table, lumOmega.data(), bf.data());
+        bruteForceAvx2(g, lumOmega.data(), bf.data());
         return bf;
     }
 #endif
-    bruteForceBaseline(g, table, lumOmega.data(), bf.data());
+    bruteForceBaseline(g, lumOmega.data(), bf.data());
     return bf;
 }
 
