@@ -5,17 +5,13 @@ JSON error body. A row without a way to provoke it here fails the test, and so d
 provoke a row the table does not have; `internal` (a bug) is the one row that cannot be
 provoked from outside, and it is said so.
 Usage: error_table_test.py PROBE_SERVER README"""
-import json, os, re, shutil, signal, socket, struct, subprocess, sys, tempfile, threading, time
+import json, re, shutil, signal, socket, struct, sys, tempfile, threading, time
+
+import real_server
+from real_server import check, failures
 
 server_bin, readme = sys.argv[1], sys.argv[2]
 work = tempfile.mkdtemp(prefix="probe-error-table-")
-failures = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures.append(what)
 
 
 def table_rows():
@@ -25,34 +21,8 @@ def table_rows():
     return [(int(s), c) for s, c in rows]
 
 
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-class Server:
-    def __init__(self, *extra):
-        self.port = free_port()
-        self.cache = tempfile.mkdtemp(dir=work)
-        self.log = open(os.path.join(self.cache, "log"), "w")
-        self.proc = subprocess.Popen([server_bin, "--host", "127.0.0.1", "--port", str(self.port),
-                                      "--cache-dir", os.path.join(self.cache, "c"), *extra],
-                                     stdout=self.log, stderr=self.log)
-        for _ in range(200):
-            try:
-                if request(self, "GET", "/healthz")[0] == 200:
-                    return
-            except OSError:
-                time.sleep(0.05)
-        raise RuntimeError("probe-server did not start")
-
-    def stop(self):
-        self.proc.send_signal(signal.SIGTERM)
-        try:
-            self.proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
+def Server(*extra):
+    return real_server.Server(server_bin, work, *extra)
 
 
 def read_response(sock):

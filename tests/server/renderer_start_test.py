@@ -11,55 +11,22 @@ mapped and previews answer 503. A server that cannot find libprobe_render.so
 (PROBE_RENDER_LIBRARY pointing at a missing file) says "unavailable: cannot load
 libprobe_render.so: ..." naming it, answers previews 503 renderer_unavailable with that reason,
 and still analyses. Usage: renderer_start_test.py PROBE_SERVER"""
-import http.client, json, os, signal, socket, struct, subprocess, sys, tempfile, time
+import json, os, struct, sys, tempfile, time
+
+import real_server
+from real_server import check, request
 
 server_bin = sys.argv[1]
 work = tempfile.mkdtemp(prefix="probe-server-renderer-start-")
 missing = os.path.join(work, "nowhere", "libprobe_render.so")
-failures = []
 
 
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures.append(what)
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def request(port, method, path, body=None):
-    c = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
-    c.request(method, path, body=body, headers={"Content-Type": "application/octet-stream"})
-    r = c.getresponse()
-    data = r.read()
-    c.close()
-    return r.status, data
-
-
-class Server:
+class Server(real_server.Server):
     """A real probe-server; `first` is the "renderer" of its first /healthz 200."""
 
     def __init__(self, *extra, env_extra=None):
-        self.port = free_port()
-        cache = tempfile.mkdtemp(dir=work)
-        self.log = open(os.path.join(cache, "log"), "w")
-        self.proc = subprocess.Popen(
-            [server_bin, "--host", "127.0.0.1", "--port", str(self.port), "--cache-dir",
-             os.path.join(cache, "c"), *extra], stdout=self.log, stderr=self.log,
-            env=dict(os.environ, **(env_extra or {})))
-        for _ in range(2000):
-            try:
-                status, body = request(self.port, "GET", "/healthz")
-                if status == 200:
-                    self.first = json.loads(body)["renderer"]
-                    return
-            except OSError:
-                time.sleep(0.005)
-        raise RuntimeError("probe-server did not start")
+        super().__init__(server_bin, work, *extra, env_extra=env_extra)
+        self.first = self.health["renderer"]
 
     def renderer(self):
         return json.loads(request(self.port, "GET", "/healthz")[1])["renderer"]
@@ -72,16 +39,6 @@ class Server:
             time.sleep(0.01)
             seen.append(self.renderer())
         return seen
-
-    def maps(self, name):
-        return name in open(f"/proc/{self.proc.pid}/maps").read()
-
-    def stop(self):
-        self.proc.send_signal(signal.SIGTERM)
-        try:
-            self.proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
 
 
 vals = [0.5 + 0.01 * (i % 13) for i in range(32 * 16 * 3)]
@@ -164,5 +121,4 @@ try:
 finally:
     s.stop()
 
-print(f"{len(failures)} failure(s)")
-sys.exit(1 if failures else 0)
+real_server.finish()

@@ -5,61 +5,18 @@ its memory maps still hold none (/proc/PID/maps), a PNG upload loads it; a serve
 find libprobe_oiio.so (PROBE_OIIO_LIBRARY pointing at a missing file) still answers 201 for
 .hdr, .exr and .pfm, and 415 unsupported_media for a PNG with a message naming what it cannot
 read and why. Usage: without_oiio_test.py PROBE_SERVER SOURCE_DIR"""
-import http.client, json, os, signal, socket, struct, subprocess, sys, tempfile, time
+import json, os, struct, subprocess, sys, tempfile
+
+import real_server
+from real_server import check, request
 
 server_bin, source = sys.argv[1], sys.argv[2]
 work = tempfile.mkdtemp(prefix="probe-server-without-oiio-")
 missing = os.path.join(work, "nowhere", "libprobe_oiio.so")
-failures = []
 
 
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures.append(what)
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def request(port, method, path, body=None):
-    c = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
-    c.request(method, path, body=body, headers={"Content-Type": "application/octet-stream"})
-    r = c.getresponse()
-    data = r.read()
-    c.close()
-    return r.status, data
-
-
-class Server:
-    def __init__(self, env_extra=None):
-        self.port = free_port()
-        cache = tempfile.mkdtemp(dir=work)
-        self.log = open(os.path.join(cache, "log"), "w")
-        self.proc = subprocess.Popen(
-            [server_bin, "--host", "127.0.0.1", "--port", str(self.port), "--cache-dir",
-             os.path.join(cache, "c")], stdout=self.log, stderr=self.log,
-            env=dict(os.environ, **(env_extra or {})))
-        for _ in range(400):
-            try:
-                if request(self.port, "GET", "/healthz")[0] == 200:
-                    return
-            except OSError:
-                time.sleep(0.05)
-        raise RuntimeError("probe-server did not start")
-
-    def maps_oiio(self):
-        return "libOpenImageIO" in open(f"/proc/{self.proc.pid}/maps").read()
-
-    def stop(self):
-        self.proc.send_signal(signal.SIGTERM)
-        try:
-            self.proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
+def Server(env_extra=None):
+    return real_server.Server(server_bin, work, env_extra=env_extra)
 
 
 needed = subprocess.run(["readelf", "-d", server_bin], capture_output=True, text=True, check=True).stdout
@@ -85,13 +42,13 @@ png = read("web/probes/rooitou_park.png")
 
 s = Server()
 try:
-    check(not s.maps_oiio(), "an idle server has not loaded OpenImageIO")
+    check(not s.maps("libOpenImageIO"), "an idle server has not loaded OpenImageIO")
     for name, body in ours.items():
         status, _ = request(s.port, "POST", "/v1/probes", body)
         check(status == 201, f"{name} uploaded: {status}")
-    check(not s.maps_oiio(), "Radiance, OpenEXR and PFM uploads did not load OpenImageIO")
+    check(not s.maps("libOpenImageIO"), "Radiance, OpenEXR and PFM uploads did not load OpenImageIO")
     status, _ = request(s.port, "POST", "/v1/probes", png)
-    check(status == 201 and s.maps_oiio(), f"a PNG upload loads OpenImageIO and is read: {status}")
+    check(status == 201 and s.maps("libOpenImageIO"), f"a PNG upload loads OpenImageIO and is read: {status}")
 finally:
     s.stop()
 
@@ -110,5 +67,4 @@ try:
 finally:
     s.stop()
 
-print(f"{len(failures)} failure(s)")
-sys.exit(1 if failures else 0)
+real_server.finish()
