@@ -212,7 +212,7 @@ ProbeResult analyzeBlocks(const RowBlockSource& source, const ProbeOptions& opti
             errors.millis += copyCpu * share;
         }
     }
-    SourceRows again(source, source.rereadRows > 0 ? source.rereadRows : rows, options.decode);
+    SourceRows again(source, rereadRows(source, rows), options.decode);
     // A copy of factor 1 is the image itself (boxDownsample's, which the sun's reference uses).
     if (c.copy && c.factor == 1 && (options.sun || options.autoModel)) coarse = again.image();
     const double errorMs = msSince(t0) + copyCpu * share;

@@ -22,10 +22,10 @@ namespace probe::detail {
 struct RowBlockSource {
     int width = 0, height = 0;
     int chunkRows = 1;  // rows the file stores together: blocks are whole chunks
-    // Rows a block read again after the pass holds (a multiple of chunkRows; 0: the pass's
-    // blocks): few for readers that go straight to any chunk, so that the sun's region decodes
-    // few rows again; 0 for OpenImageIO's, which reopens the file to go back.
-    int rereadRows = 0;
+    // Whether a block read again after the pass opens the file again (OpenImageIO's reader):
+    // then rows are read again in the pass's blocks; else in blocks of about 8 rows
+    // (rereadRows), so that the sun's region decodes few rows again.
+    bool rereadReopens = false;
     // Called once, on the calling thread, with the number of workers, before any rows.
     std::function<void(int workers)> start;
     // Rows y0 .. y0 + count - 1 as linear RGB floats (3 per texel, row-major) into `rgb`,
@@ -47,8 +47,12 @@ struct RowBlockSource {
     std::shared_ptr<const void> keep;  // the readers' state, alive as long as the source
 };
 
-// rereadRows for a reader that goes straight to any chunk of `chunkRows` rows: about 8 rows.
-inline int directRereadRows(int chunkRows) { return chunkRows * std::max(1, 8 / chunkRows); }
+// The rows of a block read again after a pass of `passRows`-row blocks: whole chunks, about 8
+// rows where the source goes straight to any chunk.
+inline int rereadRows(const RowBlockSource& source, int passRows) {
+    if (source.rereadReopens) return passRows;
+    return source.chunkRows * std::max(1, 8 / source.chunkRows);
+}
 
 // The pixel rules of the source on a block it wrote (its own, or applyPixelRules).
 void applySourceRules(const RowBlockSource& source, float* rgb, int y0, int count,

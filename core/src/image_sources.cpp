@@ -29,7 +29,6 @@ RowBlockSource rawFloatSource(std::span<const std::uint8_t> bytes, RawFloat orde
     RowBlockSource s;
     s.width = s.height = side;
     s.header = {side, side, 3, "float"};
-    s.rereadRows = directRereadRows(s.chunkRows);
     const bool swap = (order == RawFloat::BigEndian) != (std::endian::native == std::endian::big);
     s.rows = [bytes, side, swap](int, int y0, int count, float* rgb, RowScratch&) {
         const std::size_t floats = std::size_t(side) * 3 * std::size_t(count);
@@ -144,6 +143,7 @@ RowBlockSource oiioSource(std::unique_ptr<OiioImage> input,
     s.height = spec.height;
     s.chunkRows = spec.tileHeight > 0 ? spec.tileHeight : std::max(1, bandRows);
     s.srgb = spec.srgb;
+    s.rereadReopens = true;  // OiioReader::read goes back by opening the file again
     s.header = {spec.width, spec.height, spec.nchannels, spec.formatName};
     OiioReader* r = reader.get();
     s.rows = [r](int, int y0, int count, float* rgb, RowScratch&) { r->read(y0, count, rgb); };
@@ -175,7 +175,6 @@ RowBlockSource imageSource(const Image& image) {
     s.width = image.width;
     s.height = image.height;
     s.header = {image.width, image.height, 3, "image"};
-    s.rereadRows = directRereadRows(s.chunkRows);
     s.finiteNonNegative = true;  // taken as they are: no rules run
     const Image* im = &image;
     s.rows = [im](int, int y0, int count, float* rgb, RowScratch&) {
@@ -202,9 +201,8 @@ RowBlockSource facesSource(std::array<RowBlockSource, 6> faces) {
     s.header = {6 * F, F, 3, "faces"};
     for (const RowBlockSource& face : faces) s.chunkRows = std::lcm(s.chunkRows, face.chunkRows);
     s.chunkRows = std::min(s.chunkRows, F);
-    if (std::all_of(faces.begin(), faces.end(),
-                    [](const RowBlockSource& f) { return f.rereadRows > 0; }))
-        s.rereadRows = directRereadRows(s.chunkRows);
+    s.rereadReopens = std::any_of(faces.begin(), faces.end(),
+                                  [](const RowBlockSource& f) { return f.rereadReopens; });
     auto state = std::make_shared<Faces>(Faces{std::move(faces), {}});
     Faces* st = state.get();
     s.start = [st](int workers) {

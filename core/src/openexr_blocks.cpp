@@ -29,7 +29,6 @@ std::optional<RowBlockSource> openExrSource(std::span<const std::uint8_t> bytes,
     s.width = scan->width;
     s.height = scan->height;
     s.chunkRows = scan->chunkRows;
-    s.rereadRows = directRereadRows(s.chunkRows);  // chunks from the offset table
     s.header = {scan->width, scan->height, scan->channels, "openexr"};
     OpenExrReaders* r = state.get();
     s.start = [r](int workers) { r->readers.resize(std::size_t(workers)); };

@@ -79,7 +79,6 @@ RowBlockSource pfmRowBlocks(std::span<const std::uint8_t> bytes, const PfmHeader
     source.width = header.width;
     source.height = header.height;
     source.header = {header.width, header.height, header.channels, "pnm"};
-    source.rereadRows = directRereadRows(source.chunkRows);
     const bool swap = header.bigEndian != (std::endian::native == std::endian::big);
     source.rows = [bytes, header, swap](int, int y0, int count, float* rgb, RowScratch&) {
         const std::size_t w = std::size_t(header.width), channels = std::size_t(header.channels);

@@ -20,7 +20,6 @@ std::optional<RowBlockSource> radianceSource(std::span<const std::uint8_t> bytes
     source.width = scan->header.width;
     source.height = scan->header.height;
     source.header = {source.width, source.height, 3, "hdr"};
-    source.rereadRows = directRereadRows(source.chunkRows);  // rows from the scan's offsets
     const RadianceScan* s = scan.get();
     source.rows = [bytes, s](int, int y0, int count, float* rgb, RowScratch& scratch) {
         decodeRadianceRows(bytes, *s, y0, count, rgb, scratch.bytes);
