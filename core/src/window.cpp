@@ -70,62 +70,43 @@ const NormalGrid& normalGrid() {
     return grid;
 }
 
-// Eq. 11's terms with A_l L_lm multiplied out once, so that E(n) = sum_k c_k Y_k(n) costs one
-// basis evaluation: evaluateIrradiance's sums, term by term in its order ((A_l L_lm) Y_lm).
-struct IrradianceTerms {
-    int order = 0, count = 0;
-    std::array<glm::dvec3, kMaxCoefficients> c{};
+double minChannel(const RadianceSH& L, glm::dvec3 n) {
+    const glm::dvec3 e = evaluateIrradiance(L, n);
+    return std::min({e.x, e.y, e.z});
+}
 
-    explicit IrradianceTerms(const RadianceSH& L)
-        : order(L.order), count(coefficientCount(L.order)) {
-        for (int l = 0; l <= order; ++l)
-            for (int m = -l; m <= l; ++m)
-                c[std::size_t(shIndex(l, m))] = cosineLobe(l) * L.L[shIndex(l, m)];
-    }
-
-    // The smallest channel of E(n).
-    double minChannel(glm::dvec3 n) const {
-        double Y[kMaxCoefficients];
-        shEvaluate(order, n, Y);
-        glm::dvec3 sum(0.0);
-        for (int k = 0; k < count; ++k) sum += c[std::size_t(k)] * Y[k];
-        return std::min({sum.x, sum.y, sum.z});
-    }
-
-    // minChannel at every normal of the grid, with its index, all the normals at once.
-    std::vector<std::pair<double, int>> gridMinima() const {
-        const NormalGrid& g = normalGrid();
-        const std::size_t n = g.normals.size();
-        if (order > kGridOrder) {
-            std::vector<std::pair<double, int>> values;
-            for (std::size_t i = 0; i < n; ++i)
-                values.push_back({minChannel(g.normals[i]), int(i)});
-            return values;
-        }
-        std::vector<double> r(n, 0.0), gr(n, 0.0), b(n, 0.0);
-        for (int k = 0; k < count; ++k) {
-            const glm::dvec3 ck = c[std::size_t(k)];
-            const double* Y = g.Y.data() + std::size_t(k) * n;
-            for (std::size_t i = 0; i < n; ++i) {
-                r[i] += ck.x * Y[i];
-                gr[i] += ck.y * Y[i];
-                b[i] += ck.z * Y[i];
-            }
-        }
-        std::vector<std::pair<double, int>> values;
-        values.reserve(n);
-        for (std::size_t i = 0; i < n; ++i)
-            values.push_back({std::min({r[i], gr[i], b[i]}), int(i)});
+// minChannel at every normal of the grid, with its index: evaluateIrradiance's sums, term by
+// term in its order ((A_l L_lm) Y_lm), over all the normals at once.
+std::vector<std::pair<double, int>> gridMinima(const RadianceSH& L) {
+    const NormalGrid& g = normalGrid();
+    const std::size_t n = g.normals.size();
+    std::vector<std::pair<double, int>> values;
+    values.reserve(n);
+    if (L.order > kGridOrder) {
+        for (std::size_t i = 0; i < n; ++i) values.push_back({minChannel(L, g.normals[i]), int(i)});
         return values;
     }
-};
+    std::vector<double> r(n, 0.0), gr(n, 0.0), b(n, 0.0);
+    for (int l = 0; l <= L.order; ++l)
+        for (int m = -l; m <= l; ++m) {
+            const std::size_t k = std::size_t(shIndex(l, m));
+            const glm::dvec3 c = cosineLobe(l) * L.L[k];
+            const double* Y = g.Y.data() + k * n;
+            for (std::size_t i = 0; i < n; ++i) {
+                r[i] += c.x * Y[i];
+                gr[i] += c.y * Y[i];
+                b[i] += c.z * Y[i];
+            }
+        }
+    for (std::size_t i = 0; i < n; ++i) values.push_back({std::min({r[i], gr[i], b[i]}), int(i)});
+    return values;
+}
 
 }  // namespace
 
 double minimumIrradiance(const RadianceSH& L) {
     const auto& normals = normalGrid().normals;
-    const IrradianceTerms terms(L);
-    std::vector<std::pair<double, int>> values = terms.gridMinima();
+    std::vector<std::pair<double, int>> values = gridMinima(L);
     const int keep = std::min<int>(6, int(values.size()));
     std::partial_sort(values.begin(), values.begin() + keep, values.end());
     double best = values[0].first;
@@ -143,7 +124,7 @@ double minimumIrradiance(const RadianceSH& L) {
             for (glm::dvec3 d : {t1, -t1, t2, -t2}) {
                 glm::dvec3 m = n + step * d;
                 m /= std::sqrt(m.x * m.x + m.y * m.y + m.z * m.z);
-                const double mv = terms.minChannel(m);
+                const double mv = minChannel(L, m);
                 if (mv < v) {
                     v = mv;
                     n = m;
